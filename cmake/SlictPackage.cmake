@@ -1,0 +1,20 @@
+# Exported package: after `cmake --install`, other projects can `find_package(slict)` and link
+# slict::interfaces, slict::mapping, slict::odometry, slict::loop, slict::io.
+include(CMakePackageConfigHelpers)
+get_property(_slict_targets GLOBAL PROPERTY SLICT_EXPORTED_TARGETS)
+install(TARGETS ${_slict_targets} EXPORT slictTargets
+  ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+  LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
+  INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+foreach(_dir interfaces mapping odometry loop tools/io)
+  if(EXISTS ${CMAKE_SOURCE_DIR}/${_dir}/include)
+    install(DIRECTORY ${CMAKE_SOURCE_DIR}/${_dir}/include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+  endif()
+endforeach()
+install(EXPORT slictTargets NAMESPACE slict:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/slict)
+configure_package_config_file(${CMAKE_SOURCE_DIR}/cmake/slictConfig.cmake.in
+  ${CMAKE_BINARY_DIR}/slictConfig.cmake INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/slict)
+write_basic_package_version_file(${CMAKE_BINARY_DIR}/slictConfigVersion.cmake
+  COMPATIBILITY SameMinorVersion)
+install(FILES ${CMAKE_BINARY_DIR}/slictConfig.cmake ${CMAKE_BINARY_DIR}/slictConfigVersion.cmake
+  DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/slict)

@@ -1,0 +1,4 @@
+# slict_mapping: see ARCHITECTURE.md. Sources are added as the module grows.
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/src)
+  file(GLOB SLICT_MAPPING_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
+endif()

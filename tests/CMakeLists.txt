@@ -1,0 +1,27 @@
+# Tests mirror the modules: tests/<name>/CMakeLists.txt each. Tests that need ../shared/data are
+# registered only when SLICT_DATA_DIR is set (see cmake/SlictData.cmake).
+include(GoogleTest)
+
+
+# slict_test(name SOURCES ... DEPS ... [LABELS ...]): a GoogleTest executable, each TEST a ctest case.
+function(slict_test name)
+  cmake_parse_arguments(ARG "" "" "SOURCES;DEPS;LABELS" ${ARGN})
+  add_executable(${name} ${ARG_SOURCES})
+  target_link_libraries(${name} PRIVATE ${ARG_DEPS} GTest::gtest GTest::gtest_main)
+  target_compile_definitions(${name} PRIVATE
+    SLICT_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
+    SLICT_TEST_TMP_DIR="${CMAKE_BINARY_DIR}/test_tmp"
+    SLICT_DATA_DIR="${SLICT_DATA_DIR}"
+    SLICT_UNPACKED_DATA_DIR="${SLICT_UNPACKED_DATA_DIR}")
+  slict_set_warnings(${name})
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "${ARG_LABELS}"
+                       WORKING_DIRECTORY ${CMAKE_BINARY_DIR})
+endfunction()
+
+file(MAKE_DIRECTORY ${CMAKE_BINARY_DIR}/test_tmp)
+file(GLOB _test_dirs LIST_DIRECTORIES true ${CMAKE_CURRENT_SOURCE_DIR}/*)
+foreach(_dir ${_test_dirs})
+  if(IS_DIRECTORY ${_dir} AND EXISTS ${_dir}/CMakeLists.txt)
+    add_subdirectory(${_dir})
+  endif()
+endforeach()

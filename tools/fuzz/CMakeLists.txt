@@ -1,0 +1,16 @@
+# libFuzzer targets, one per reader: tools/fuzz/fuzz_<reader>.cpp, each linking slict_io.
+# Build with clang: scripts/fuzz.sh configures a separate build folder with -DSLICT_BUILD_FUZZERS=ON.
+if(NOT SLICT_BUILD_FUZZERS)
+  return()
+endif()
+if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+  message(FATAL_ERROR "SLICT_BUILD_FUZZERS needs clang (libFuzzer): configure with CXX=clang++ CC=clang")
+endif()
+file(GLOB _fuzzers CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_*.cpp)
+foreach(_src ${_fuzzers})
+  get_filename_component(_name ${_src} NAME_WE)
+  add_executable(${_name} ${_src})
+  target_link_libraries(${_name} PRIVATE slict_io)
+  target_compile_options(${_name} PRIVATE -fsanitize=fuzzer)
+  target_link_options(${_name} PRIVATE -fsanitize=fuzzer)
+endforeach()
