@@ -6,7 +6,7 @@ set -euo pipefail
 PACKAGES=(
   build-essential cmake ninja-build pkg-config ccache git
   libeigen3-dev libceres-dev libsuitesparse-dev libcgal-dev
-  libopenvdb-dev libopenvdb-tools python3-openvdb
+  libopenvdb-dev libopenvdb-tools python3-openvdb libboost-iostreams-dev
   cyclonedds-dev cyclonedds-tools
   libyaml-cpp-dev libspdlog-dev libfmt-dev libtbb-dev libnanoflann-dev robin-map-dev
   liblz4-dev libbz2-dev libzstd-dev libsqlite3-dev sqlite3
