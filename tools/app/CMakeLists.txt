@@ -1,0 +1,6 @@
+# slict_app: the composition of every module's options into one configuration file (what the
+# offline tool and the components load), shared by the tools.
+slict_library(slict_app
+  SOURCES src/system_options.cpp
+  PUBLIC_DEPS slict_interfaces)
+set_target_properties(slict_app PROPERTIES EXPORT_NAME app)
