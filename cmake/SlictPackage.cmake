@@ -6,10 +6,10 @@ install(TARGETS ${_slict_targets} EXPORT slictTargets
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
   LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
   INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
-foreach(_dir interfaces mapping odometry loop tools/io)
-  if(EXISTS ${CMAKE_SOURCE_DIR}/${_dir}/include)
-    install(DIRECTORY ${CMAKE_SOURCE_DIR}/${_dir}/include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
-  endif()
+get_property(_slict_include_dirs GLOBAL PROPERTY SLICT_INCLUDE_DIRS)
+list(REMOVE_DUPLICATES _slict_include_dirs)
+foreach(_dir ${_slict_include_dirs})
+  install(DIRECTORY ${_dir}/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 endforeach()
 install(EXPORT slictTargets NAMESPACE slict:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/slict)
 configure_package_config_file(${CMAKE_SOURCE_DIR}/cmake/slictConfig.cmake.in

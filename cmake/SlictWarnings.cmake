@@ -21,6 +21,9 @@ function(slict_library name)
   target_link_libraries(${name} PUBLIC ${ARG_PUBLIC_DEPS} PRIVATE ${ARG_PRIVATE_DEPS})
   slict_set_warnings(${name})
   set_property(GLOBAL APPEND PROPERTY SLICT_EXPORTED_TARGETS ${name})
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/include)
+    set_property(GLOBAL APPEND PROPERTY SLICT_INCLUDE_DIRS ${CMAKE_CURRENT_SOURCE_DIR}/include)
+  endif()
 endfunction()
 
 # slict_executable(name SOURCES ... DEPS ...): a tool, installed to bin/.

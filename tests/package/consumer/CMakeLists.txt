@@ -1,0 +1,6 @@
+cmake_minimum_required(VERSION 3.20)
+project(slict_consumer LANGUAGES C CXX)
+set(CMAKE_CXX_STANDARD 20)
+find_package(slict REQUIRED)
+add_executable(consumer main.cpp)
+target_link_libraries(consumer PRIVATE slict::interfaces slict::io)
