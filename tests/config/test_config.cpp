@@ -3,6 +3,8 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <fstream>
+#include <sstream>
 #include <memory>
 
 #include "slict/app/system_options.hpp"
@@ -63,6 +65,20 @@ TEST(Config, KittiExtrinsicIsTheInverseOfThePublishedCalibration) {
   const Pose T_velo_imu = o.sensors.lidars[0].T_body_lidar.inverse();
   EXPECT_NEAR((T_velo_imu.p - Eigen::Vector3d(-8.086759e-01, 3.195559e-01, -7.997231e-01)).norm(), 0.0, 1e-6);
   EXPECT_EQ(o.sensors.lidars[0].missing_time, MissingPointTime::kAzimuth);
+}
+
+TEST(Config, ReadmeListsEveryKeyAsTheCodeDescribesIt) {
+  std::ifstream in(std::string(SLICT_SOURCE_DIR) + "/config/README.md");
+  ASSERT_TRUE(in) << "config/README.md is missing";
+  std::stringstream ss;
+  ss << in.rdbuf();
+  const std::string text = ss.str();
+  const std::string begin = "<!-- reference begin -->\n", end = "<!-- reference end -->";
+  const auto b = text.find(begin), e = text.find(end);
+  ASSERT_TRUE(b != std::string::npos && e != std::string::npos && e > b);
+  app::SystemOptions defaults;
+  EXPECT_EQ(text.substr(b + begin.size(), e - b - begin.size()), options_reference_markdown(defaults))
+      << "regenerate the table in config/README.md with `slict_config reference`";
 }
 
 }  // namespace

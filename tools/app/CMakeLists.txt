@@ -4,3 +4,5 @@ slict_library(slict_app
   SOURCES src/system_options.cpp
   PUBLIC_DEPS slict_interfaces)
 set_target_properties(slict_app PROPERTIES EXPORT_NAME app)
+
+slict_executable(slict_config SOURCES src/slict_config_main.cpp DEPS slict_app)

@@ -91,4 +91,8 @@ class FieldVisitor {
   virtual void end_list() = 0;
 };
 
+/// A markdown table of every key (dotted path), its default, its range or choices and its meaning,
+/// generated from describe(): config/README.md embeds it and a test keeps the two in step.
+std::string options_reference_markdown(Options& options);
+
 }  // namespace slict
