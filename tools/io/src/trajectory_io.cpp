@@ -18,6 +18,16 @@ constexpr int64_t kNsPerSecond = 1000000000;
 constexpr double kMinQuaternionNorm = 1e-6;
 constexpr double kMaxRotationDefect = 1e-3;  // ||R^T R - I||_F allowed in a KITTI row
 
+/// 'text' — built by append: GCC 12 at -O3 warns falsely (-Wrestrict) on "'" + std::string(...).
+std::string quote(std::string_view text) {
+  std::string out;
+  out.reserve(text.size() + 2);
+  out += '\'';
+  out.append(text);
+  out += '\'';
+  return out;
+}
+
 const char* format_name(TrajectoryFormat format) { return format == TrajectoryFormat::kTum ? "TUM" : "KITTI"; }
 size_t field_count(TrajectoryFormat format) { return format == TrajectoryFormat::kTum ? 8 : 12; }
 
@@ -63,9 +73,9 @@ Result<double> parse_finite(std::string_view field) {
   if (first != last && *first == '+') ++first;
   const auto [ptr, ec] = std::from_chars(first, last, value);
   if (ec != std::errc() || ptr != last) {
-    return make_error(ErrorCode::kCorrupt, "'" + std::string(field) + "' is not a number");
+    return make_error(ErrorCode::kCorrupt, quote(field) + " is not a number");
   }
-  if (!std::isfinite(value)) return make_error(ErrorCode::kCorrupt, "'" + std::string(field) + "' is not finite");
+  if (!std::isfinite(value)) return make_error(ErrorCode::kCorrupt, quote(field) + " is not finite");
   return value;
 }
 
@@ -173,7 +183,7 @@ Result<int> parse_exponent(std::string_view text) {
   if (first != last && *first == '+') ++first;
   const auto [ptr, ec] = std::from_chars(first, last, value);
   if (ec != std::errc() || ptr != last || value < -400 || value > 400) {
-    return make_error(ErrorCode::kCorrupt, "bad exponent '" + std::string(text) + "'");
+    return make_error(ErrorCode::kCorrupt, "bad exponent " + quote(text));
   }
   return value;
 }
@@ -191,10 +201,10 @@ Result<Decimal> parse_decimal(std::string_view text) {
       d.digits += c;
       if (seen_point) --d.exponent;
     } else {
-      return make_error(ErrorCode::kCorrupt, "'" + std::string(text) + "' is not a decimal time");
+      return make_error(ErrorCode::kCorrupt, quote(text) + " is not a decimal time");
     }
   }
-  if (d.digits.empty()) return make_error(ErrorCode::kCorrupt, "'" + std::string(text) + "' is not a decimal time");
+  if (d.digits.empty()) return make_error(ErrorCode::kCorrupt, quote(text) + " is not a decimal time");
   if (i < text.size()) {
     SLICT_ASSIGN_OR_RETURN(const int e, parse_exponent(text.substr(i + 1)));
     d.exponent += e;
@@ -207,15 +217,13 @@ Result<Decimal> parse_decimal(std::string_view text) {
 Result<Time> parse_time_seconds(std::string_view text) {
   SLICT_ASSIGN_OR_RETURN(Decimal d, parse_decimal(text));
   int shift = d.exponent + 9;  // ns = digits * 10^shift
+  // Digits past the nanosecond are dropped, the first of them rounds (half away from zero).
+  size_t keep = d.digits.size();
   bool round_up = false;
   if (shift < 0) {
     const size_t drop = static_cast<size_t>(-shift);
-    if (drop > d.digits.size()) {
-      d.digits.clear();
-    } else {
-      round_up = d.digits[d.digits.size() - drop] >= '5';
-      d.digits.resize(d.digits.size() - drop);
-    }
+    keep = drop >= d.digits.size() ? 0 : d.digits.size() - drop;
+    round_up = drop <= d.digits.size() && d.digits[keep] >= '5';
     shift = 0;
   }
   constexpr int64_t kMax = std::numeric_limits<int64_t>::max();
@@ -226,13 +234,16 @@ Result<Time> parse_time_seconds(std::string_view text) {
     return true;
   };
   bool fits = true;
-  for (const char c : d.digits) fits = fits && push_digit(c - '0');
+  for (size_t k = 0; k < keep && fits; ++k) fits = push_digit(d.digits[k] - '0');
   for (int k = 0; k < shift && fits; ++k) fits = ns == 0 || push_digit(0);
   if (fits && round_up) {
-    fits = ns < kMax;
-    ++ns;
+    if (ns < kMax) {
+      ++ns;
+    } else {
+      fits = false;
+    }
   }
-  if (!fits) return make_error(ErrorCode::kCorrupt, "time '" + std::string(text) + "' overflows int64 ns");
+  if (!fits) return make_error(ErrorCode::kCorrupt, "time " + quote(text) + " overflows int64 ns");
   return Time::from_ns(d.negative ? -ns : ns);
 }
 
@@ -243,7 +254,11 @@ std::string format_time_seconds(Time t) {
   const uint64_t sec = magnitude / uint64_t(kNsPerSecond);
   std::string frac = std::to_string(magnitude % uint64_t(kNsPerSecond));
   frac.insert(0, 9 - frac.size(), '0');
-  return (ns < 0 ? "-" : "") + std::to_string(sec) + "." + frac;
+  std::string out = ns < 0 ? "-" : "";
+  out += std::to_string(sec);
+  out += '.';
+  out += frac;
+  return out;
 }
 
 Result<std::vector<StampedPose>> parse_trajectory(std::string_view text, TrajectoryFormat format,
@@ -309,23 +324,26 @@ Status write_trajectory(const std::string& path, const std::vector<StampedPose>&
 Result<TrajectoryFormat> parse_trajectory_format(const std::string& name) {
   if (name == "tum") return TrajectoryFormat::kTum;
   if (name == "kitti") return TrajectoryFormat::kKitti;
-  return make_error(ErrorCode::kInvalidArgument, "unknown trajectory format '" + name + "' (expected tum or kitti)");
+  return make_error(ErrorCode::kInvalidArgument, "unknown trajectory format " + quote(name) + " (expected tum or kitti)");
 }
 
 Result<TrajectoryFormat> detect_trajectory_format(const std::string& path) {
   SLICT_ASSIGN_OR_RETURN(const std::string text, read_file_text(path));
-  size_t count = 0;
-  size_t first_line = 0;
-  const Status scan = for_each_data_line(text, [&](size_t line, const std::vector<std::string_view>& fields) -> Status {
-    count = fields.size();
-    first_line = line;
-    return make_error(ErrorCode::kFailed, "stop");  // only the first data line matters
-  });
-  if (scan.ok()) return make_error(ErrorCode::kCorrupt, path + ": no data line to detect the format from");
-  if (count == 8) return TrajectoryFormat::kTum;
-  if (count == 12) return TrajectoryFormat::kKitti;
-  return line_error(path, first_line,
-                    std::to_string(count) + " fields: neither TUM (8) nor KITTI (12)");
+  size_t line_number = 0;
+  size_t pos = 0;
+  while (pos < text.size()) {
+    size_t end = text.find('\n', pos);
+    if (end == std::string::npos) end = text.size();
+    ++line_number;
+    const size_t count = split_fields(std::string_view(text).substr(pos, end - pos)).size();
+    const bool skipped = count == 0 || text[text.find_first_not_of(" \t\r", pos)] == '#';
+    pos = end + 1;
+    if (skipped) continue;
+    if (count == 8) return TrajectoryFormat::kTum;
+    if (count == 12) return TrajectoryFormat::kKitti;
+    return line_error(path, line_number, std::to_string(count) + " fields: neither TUM (8) nor KITTI (12)");
+  }
+  return make_error(ErrorCode::kCorrupt, path + ": no data line to detect the format from");
 }
 
 Result<std::vector<Time>> read_time_list(const std::string& path) {
