@@ -1,0 +1,385 @@
+// PointCloud2 -> PointCloud with explicit conventions (cloud_decode.hpp documents every rule).
+#include "slict/io/cloud_decode.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <limits>
+#include <optional>
+#include <vector>
+
+#include "cloud_fields.hpp"
+
+namespace slict::io {
+namespace {
+
+using detail::FieldAccess;
+
+constexpr int64_t kNsPerSecond = 1000000000;
+constexpr double kAbsoluteThresholdSeconds = 1e6;  // sensors.hpp: PointTimeReference::kAuto
+
+Error layout_error(const PointCloud2Msg& msg, const std::string& what) {
+  return make_error(ErrorCode::kUnsupported, "PointCloud2 " + what + " (fields: " + describe_fields(msg) + ")");
+}
+
+/// A field this decoder reads: present, known type, inside point_step.
+Result<std::optional<FieldAccess>> access_field(const PointCloud2Msg& msg, const std::string& name) {
+  const PointFieldMsg* f = detail::find_field(msg.fields, name);
+  if (f == nullptr) return std::optional<FieldAccess>();
+  const uint32_t size = datatype_size(f->datatype);
+  if (size == 0) return layout_error(msg, "field '" + name + "' has an unknown datatype " + std::to_string(f->datatype));
+  if (f->count == 0) return layout_error(msg, "field '" + name + "' has count 0");
+  if (uint64_t{f->offset} + size > msg.point_step) {
+    return layout_error(msg, "field '" + name + "' (" + std::to_string(size) + " bytes at offset " +
+                                 std::to_string(f->offset) + ") reaches past point_step " + std::to_string(msg.point_step));
+  }
+  return std::optional<FieldAccess>(FieldAccess{name, f->offset, f->datatype, detail::needs_swap(msg.is_bigendian)});
+}
+
+/// The first present of `names`.
+Result<std::optional<FieldAccess>> access_first(const PointCloud2Msg& msg, std::initializer_list<const char*> names) {
+  for (const char* name : names) {
+    SLICT_ASSIGN_OR_RETURN(std::optional<FieldAccess> f, access_field(msg, name));
+    if (f) return f;
+  }
+  return std::optional<FieldAccess>();
+}
+
+Result<FieldAccess> access_coordinate(const PointCloud2Msg& msg, const char* name) {
+  SLICT_ASSIGN_OR_RETURN(std::optional<FieldAccess> f, access_field(msg, name));
+  if (!f) return layout_error(msg, std::string("has no field '") + name + "'");
+  if (!detail::is_float_type(f->type)) {
+    return layout_error(msg, std::string("field '") + name + "' is " + datatype_name(f->type) +
+                                 "; coordinates must be float32 or float64");
+  }
+  return *f;
+}
+
+Status check_sizes(const PointCloud2Msg& msg) {
+  if (msg.point_step == 0) return layout_error(msg, "has point_step 0");
+  const uint64_t row_bytes = uint64_t{msg.width} * msg.point_step;
+  if (msg.row_step < row_bytes) {
+    return layout_error(msg, "row_step " + std::to_string(msg.row_step) + " is below width " +
+                                 std::to_string(msg.width) + " x point_step " + std::to_string(msg.point_step));
+  }
+  const uint64_t expected = uint64_t{msg.row_step} * msg.height;
+  if (msg.data.size() != expected) {
+    return layout_error(msg, "data has " + std::to_string(msg.data.size()) + " bytes, but height " +
+                                 std::to_string(msg.height) + " x row_step " + std::to_string(msg.row_step) + " = " +
+                                 std::to_string(expected));
+  }
+  return ok_status();
+}
+
+/// How per-point times are read and converted.
+struct TimePlan {
+  PointTimeSource source = PointTimeSource::kInstantaneous;
+  FieldAccess field;
+  int64_t unit_ns = 1;       // nanoseconds per unit of the field
+  bool absolute = false;
+};
+
+int64_t unit_to_ns(PointTimeUnit unit) {
+  switch (unit) {
+    case PointTimeUnit::kNanoseconds: return 1;
+    case PointTimeUnit::kMicroseconds: return 1000;
+    case PointTimeUnit::kMilliseconds: return 1000000;
+    case PointTimeUnit::kSeconds: return kNsPerSecond;
+    case PointTimeUnit::kAuto: break;
+  }
+  return 0;
+}
+
+const char* unit_name(int64_t unit_ns) {
+  switch (unit_ns) {
+    case 1: return "ns";
+    case 1000: return "us";
+    case 1000000: return "ms";
+    default: return "s";
+  }
+}
+
+Result<int64_t> resolve_unit(const PointCloud2Msg& msg, const FieldAccess& f, PointTimeUnit unit) {
+  if (unit != PointTimeUnit::kAuto) {
+    const int64_t ns = unit_to_ns(unit);
+    if (ns == 0) return make_error(ErrorCode::kInvalidArgument, "time_unit: unknown value");
+    return ns;
+  }
+  if (f.name == "t" || f.name == "offset_time") return int64_t{1};
+  if (f.name == "time" || f.name == "timestamp") return kNsPerSecond;
+  return layout_error(msg, "time field '" + f.name + "' (" + datatype_name(f.type) +
+                               ") has no known unit convention; set time_unit");
+}
+
+/// The largest |value| of the time field, in seconds.
+double max_abs_seconds(const PointCloud2Msg& msg, const FieldAccess& f, int64_t unit_ns) {
+  double max_abs = 0;
+  for (uint32_t r = 0; r < msg.height; ++r) {
+    const uint8_t* row = msg.data.data() + uint64_t{r} * msg.row_step;
+    for (uint32_t c = 0; c < msg.width; ++c) {
+      const double v = std::fabs(f.read_double(row + uint64_t{c} * msg.point_step));
+      if (std::isfinite(v)) max_abs = std::max(max_abs, v);
+    }
+  }
+  return max_abs * static_cast<double>(unit_ns) * 1e-9;
+}
+
+Result<TimePlan> plan_times(const PointCloud2Msg& msg, const LidarOptions& options) {
+  TimePlan plan;
+  std::optional<FieldAccess> field;
+  if (options.time_field == "auto") {
+    SLICT_ASSIGN_OR_RETURN(field, access_first(msg, {"t", "offset_time", "time", "timestamp"}));
+  } else if (options.time_field != "none") {
+    SLICT_ASSIGN_OR_RETURN(field, access_field(msg, options.time_field));
+  }
+  if (!field) {
+    switch (options.missing_time) {
+      case MissingPointTime::kError:
+        return layout_error(msg, "has no per-point time field (time_field '" + options.time_field +
+                                     "'); set missing_time to azimuth or instantaneous, or name the field");
+      case MissingPointTime::kAzimuth: plan.source = PointTimeSource::kAzimuth; return plan;
+      case MissingPointTime::kInstantaneous: plan.source = PointTimeSource::kInstantaneous; return plan;
+    }
+    return make_error(ErrorCode::kInvalidArgument, "missing_time: unknown value");
+  }
+  plan.source = PointTimeSource::kField;
+  plan.field = *field;
+  SLICT_ASSIGN_OR_RETURN(plan.unit_ns, resolve_unit(msg, plan.field, options.time_unit));
+  switch (options.time_reference) {
+    case PointTimeReference::kRelative: plan.absolute = false; break;
+    case PointTimeReference::kAbsolute: plan.absolute = true; break;
+    case PointTimeReference::kAuto:
+      plan.absolute = max_abs_seconds(msg, plan.field, plan.unit_ns) > kAbsoluteThresholdSeconds;
+      break;
+  }
+  if (plan.absolute && plan.field.type == PointFieldMsg::kFloat32) {
+    return layout_error(msg, "time field '" + plan.field.name +
+                                 "' holds absolute times in float32, whose resolution at Unix times is over a minute");
+  }
+  return plan;
+}
+
+std::string convention_text(const TimePlan& plan, const LidarOptions& options) {
+  char buf[96];
+  switch (plan.source) {
+    case PointTimeSource::kField:
+      return datatype_name(plan.field.type) + std::string(" ") + unit_name(plan.unit_ns) +
+             (plan.absolute ? " absolute" : " relative");
+    case PointTimeSource::kAzimuth:
+      std::snprintf(buf, sizeof(buf), "azimuth %s %.4g s",
+                    options.spin_direction == SpinDirection::kClockwise ? "cw" : "ccw", options.sweep_period.seconds());
+      return buf;
+    case PointTimeSource::kInstantaneous: return "instantaneous";
+  }
+  return "";
+}
+
+/// Converts one point's time value to ns after the sweep start `start` (lidar clock); nullopt when it
+/// does not fit in int64 on the way.
+struct TimeConverter {
+  TimePlan plan;
+  Time header;          // lidar clock
+  Time start;           // sweep start, lidar clock
+
+  std::optional<int64_t> dt_ns(const uint8_t* point) const {
+    if (detail::is_integer_type(plan.field.type)) {
+      const int64_t v = plan.field.read_int64(point);
+      const int64_t limit = std::numeric_limits<int64_t>::max() / plan.unit_ns;
+      if (v > limit || v < -limit) return std::nullopt;
+      const int64_t ns = v * plan.unit_ns;
+      const int64_t base = plan.absolute ? 0 : header.ns();
+      int64_t offset = 0, dt = 0;
+      if (__builtin_sub_overflow(base, start.ns(), &offset) || __builtin_add_overflow(offset, ns, &dt)) {
+        return std::nullopt;
+      }
+      return dt;
+    }
+    const double v = plan.field.read_double(point);
+    if (!std::isfinite(v)) return std::nullopt;
+    if (plan.absolute) {
+      // Subtract whole seconds first so the double keeps the sub-microsecond part (Sterbenz).
+      const double seconds = v * (static_cast<double>(plan.unit_ns) * 1e-9);
+      const double rel = (seconds - static_cast<double>(start.sec_part())) * 1e9 - static_cast<double>(start.nsec_part());
+      if (!(std::fabs(rel) < 9e18)) return std::nullopt;
+      return std::llround(rel);
+    }
+    const double ns = v * static_cast<double>(plan.unit_ns);
+    if (!(std::fabs(ns) < 9e18)) return std::nullopt;
+    return std::llround(ns) + (header.ns() - start.ns());
+  }
+};
+
+enum class Verdict { kKeep, kNan, kZero, kRange };
+
+Verdict classify(double x, double y, double z, double min_range2, double max_range2) {
+  if (!std::isfinite(x) || !std::isfinite(y) || !std::isfinite(z)) return Verdict::kNan;
+  if (x == 0 && y == 0 && z == 0) return Verdict::kZero;
+  const double r2 = x * x + y * y + z * z;
+  if (r2 < min_range2 || r2 > max_range2) return Verdict::kRange;
+  return Verdict::kKeep;
+}
+
+uint16_t ring_value(double v, bool& bad) {
+  if (v == 65535.0) return Point::kNoRing;
+  if (!(v >= 0 && v <= 65534.0) || v != std::floor(v)) {
+    bad = true;
+    return Point::kNoRing;
+  }
+  return static_cast<uint16_t>(v);
+}
+
+struct Fields {
+  FieldAccess x, y, z;
+  std::optional<FieldAccess> intensity, ring;
+};
+
+Result<Fields> access_fields(const PointCloud2Msg& msg) {
+  Fields f;
+  SLICT_ASSIGN_OR_RETURN(f.x, access_coordinate(msg, "x"));
+  SLICT_ASSIGN_OR_RETURN(f.y, access_coordinate(msg, "y"));
+  SLICT_ASSIGN_OR_RETURN(f.z, access_coordinate(msg, "z"));
+  SLICT_ASSIGN_OR_RETURN(f.intensity, access_first(msg, {"intensity", "reflectivity", "signal"}));
+  SLICT_ASSIGN_OR_RETURN(f.ring, access_first(msg, {"ring", "channel", "line"}));
+  return f;
+}
+
+Status check_options(const LidarOptions& options) {
+  const int64_t period = options.sweep_period.ns();
+  if (period < 0 || period > std::numeric_limits<int32_t>::max()) {
+    return make_error(ErrorCode::kInvalidArgument, "sweep_period: must be in [0, 2.1] s");
+  }
+  if (!(options.min_range >= 0) || !(options.max_range >= options.min_range)) {
+    return make_error(ErrorCode::kInvalidArgument, "min_range/max_range: need 0 <= min_range <= max_range");
+  }
+  return ok_status();
+}
+
+Error time_error(const TimePlan& plan, uint64_t index, const std::string& what) {
+  return make_error(ErrorCode::kCorrupt, "point " + std::to_string(index) + ": time field '" + plan.field.name +
+                                             "' (" + datatype_name(plan.field.type) + ", read as " +
+                                             unit_name(plan.unit_ns) + (plan.absolute ? " absolute" : " relative") +
+                                             ") " + what + "; check time_unit, time_reference and the stamp");
+}
+
+/// Reads every point, filters, and fills cloud points with dt from the time field (when there is one).
+Status read_points(const PointCloud2Msg& msg, const Fields& f, const TimePlan& plan, const TimeConverter& conv,
+                   const LidarOptions& options, uint8_t lidar_id, DecodedCloud& out) {
+  CloudDecodeStats& s = out.stats;
+  std::vector<Point>& points = out.cloud.points;
+  points.reserve(s.input_points);
+  const double min2 = options.min_range * options.min_range;
+  const double max2 = options.max_range * options.max_range;
+  uint64_t index = 0;
+  for (uint32_t r = 0; r < msg.height; ++r) {
+    const uint8_t* row = msg.data.data() + uint64_t{r} * msg.row_step;
+    for (uint32_t c = 0; c < msg.width; ++c, ++index) {
+      const uint8_t* p = row + uint64_t{c} * msg.point_step;
+      const double x = f.x.read_double(p), y = f.y.read_double(p), z = f.z.read_double(p);
+      switch (classify(x, y, z, min2, max2)) {
+        case Verdict::kNan: ++s.dropped_nan; continue;
+        case Verdict::kZero: ++s.dropped_zero; continue;
+        case Verdict::kRange: ++s.dropped_range; continue;
+        case Verdict::kKeep: break;
+      }
+      Point pt;
+      pt.x = static_cast<float>(x);
+      pt.y = static_cast<float>(y);
+      pt.z = static_cast<float>(z);
+      pt.lidar_id = lidar_id;
+      if (f.intensity) pt.intensity = static_cast<float>(f.intensity->read_double(p));
+      if (f.ring) {
+        bool bad = false;
+        pt.ring = ring_value(f.ring->read_double(p), bad);
+        if (bad) ++s.bad_ring;
+      }
+      if (plan.source == PointTimeSource::kField) {
+        const std::optional<int64_t> dt = conv.dt_ns(p);
+        if (!dt) return time_error(plan, index, "is not a finite time");
+        if (*dt < std::numeric_limits<int32_t>::min() || *dt > std::numeric_limits<int32_t>::max()) {
+          char buf[64];
+          std::snprintf(buf, sizeof(buf), "is %.6g s from the sweep start, beyond +-2.1 s",
+                        static_cast<double>(*dt) * 1e-9);
+          return time_error(plan, index, buf);
+        }
+        pt.dt_ns = static_cast<int32_t>(*dt);
+      }
+      points.push_back(pt);
+    }
+  }
+  s.kept = points.size();
+  return ok_status();
+}
+
+void finish_stats(DecodedCloud& out) {
+  CloudDecodeStats& s = out.stats;
+  const std::vector<Point>& points = out.cloud.points;
+  if (points.empty()) return;
+  int32_t lo = points.front().dt_ns, hi = lo;
+  std::vector<bool> seen;
+  uint32_t rings = 0;
+  for (const Point& p : points) {
+    lo = std::min(lo, p.dt_ns);
+    hi = std::max(hi, p.dt_ns);
+    if (p.ring == Point::kNoRing) continue;
+    if (seen.empty()) seen.assign(65535, false);
+    if (!seen[p.ring]) {
+      seen[p.ring] = true;
+      ++rings;
+    }
+  }
+  s.time_min = Duration::nanoseconds(lo);
+  s.time_max = Duration::nanoseconds(hi);
+  s.rings = rings;
+}
+
+}  // namespace
+
+Result<DecodedCloud> decode_cloud(const PointCloud2Msg& msg, const LidarOptions& options, uint8_t lidar_id) {
+  SLICT_RETURN_IF_ERROR(check_options(options));
+  DecodedCloud out;
+  out.cloud.frame_id = msg.header.frame_id;
+  const Duration to_start = options.stamp_position == StampPosition::kEnd ? options.sweep_period : Duration();
+  const Time start_lidar = msg.header.stamp - to_start;
+  out.cloud.stamp = start_lidar + options.time_offset;
+  out.stats.input_points = uint64_t{msg.width} * msg.height;
+  if (msg.fields.empty() && out.stats.input_points == 0 && msg.data.empty()) return out;
+
+  SLICT_RETURN_IF_ERROR(check_sizes(msg));
+  SLICT_ASSIGN_OR_RETURN(const Fields fields, access_fields(msg));
+  SLICT_ASSIGN_OR_RETURN(const TimePlan plan, plan_times(msg, options));
+  out.stats.time_source = plan.source;
+  out.stats.time_field = plan.source == PointTimeSource::kField ? plan.field.name : "";
+  out.stats.time_convention = convention_text(plan, options);
+  out.stats.intensity_field = fields.intensity ? fields.intensity->name : "";
+  out.stats.ring_field = fields.ring ? fields.ring->name : "";
+
+  const TimeConverter conv{plan, msg.header.stamp, start_lidar};
+  SLICT_RETURN_IF_ERROR(read_points(msg, fields, plan, conv, options, lidar_id, out));
+  if (plan.source == PointTimeSource::kAzimuth) {
+    assign_azimuth_times(out.cloud.points, AzimuthTiming{options.spin_direction, options.sweep_period, true, 0.0});
+  } else if (plan.source == PointTimeSource::kInstantaneous) {
+    for (Point& p : out.cloud.points) p.dt_ns = static_cast<int32_t>(to_start.ns());
+  }
+  finish_stats(out);
+  return out;
+}
+
+Result<ImuSample> decode_imu_sample(const ImuMsg& msg, const ImuOptions& options) {
+  const char* names[3] = {"x", "y", "z"};
+  for (int i = 0; i < 3; ++i) {
+    if (!std::isfinite(msg.angular_velocity[i])) {
+      return make_error(ErrorCode::kCorrupt, std::string("Imu angular_velocity.") + names[i] + " is not finite");
+    }
+    if (!std::isfinite(msg.linear_acceleration[i])) {
+      return make_error(ErrorCode::kCorrupt, std::string("Imu linear_acceleration.") + names[i] + " is not finite");
+    }
+  }
+  ImuSample s;
+  s.stamp = msg.header.stamp + options.time_offset;
+  s.gyro = Eigen::Vector3d(msg.angular_velocity[0], msg.angular_velocity[1], msg.angular_velocity[2]);
+  s.accel = Eigen::Vector3d(msg.linear_acceleration[0], msg.linear_acceleration[1], msg.linear_acceleration[2]);
+  if (options.accel_in_g) s.accel *= options.gravity;
+  return s;
+}
+
+}  // namespace slict::io
