@@ -1,0 +1,74 @@
+#pragma once
+// Ceres factors of the sliding window (METHOD.md eq. 1-2, 7) with analytic Jacobians.
+//
+// Parameter blocks per state: pose[7] = (p_world_body (3), q_world_body (x, y, z, w)) on PoseManifold
+// (p + dp, q * Exp(dtheta): a right perturbation), and speed_bias[9] = (v_world, b_g, b_a), Euclidean.
+// Jacobians are returned in ambient coordinates as [J_local | 0]: PoseManifold's PlusJacobian is the lifting
+// [I6; 0], so Ceres recovers J_local exactly. Tests check every Jacobian against numeric differentiation
+// through Plus.
+#include <memory>
+
+#include <ceres/manifold.h>
+#include <ceres/sized_cost_function.h>
+#include <Eigen/Core>
+
+#include "slict/odometry/preintegration.hpp"
+#include "slict/odometry/state.hpp"
+
+namespace slict::odometry {
+
+class PoseManifold final : public ceres::Manifold {
+ public:
+  int AmbientSize() const override { return 7; }
+  int TangentSize() const override { return 6; }
+  bool Plus(const double* x, const double* delta, double* x_plus_delta) const override;
+  bool PlusJacobian(const double* x, double* jacobian) const override;
+  bool Minus(const double* y, const double* x, double* y_minus_x) const override;
+  bool MinusJacobian(const double* x, double* jacobian) const override;
+};
+
+/// Packs/unpacks NavState into the two parameter blocks.
+void to_blocks(const NavState& x, double* pose7, double* speed_bias9);
+void from_blocks(const double* pose7, const double* speed_bias9, NavState& x);
+
+/// IMU preintegration factor between states i and j: 15 residuals weighted by the preintegration's
+/// square-root information. Blocks: pose_i, speed_bias_i, pose_j, speed_bias_j.
+class ImuFactor final : public ceres::SizedCostFunction<15, 7, 9, 7, 9> {
+ public:
+  ImuFactor(std::shared_ptr<const Preintegration> preintegration, const Eigen::Vector3d& gravity_world);
+  bool Evaluate(double const* const* parameters, double* residuals, double** jacobians) const override;
+
+ private:
+  std::shared_ptr<const Preintegration> pre_;
+  Eigen::Vector3d g_;
+  Eigen::Matrix<double, 15, 15> sqrt_info_;
+};
+
+/// eq. (7): continuous-time point-to-surfel factor. The raw body-frame point f_body measured at
+/// s in [0, 1] between states a and b: r = w n^T (R_s f_body + p_s - mu), R_s = R_a Exp(s Log(R_a^T R_b)),
+/// p_s = (1 - s) p_a + s p_b. Blocks: pose_a, pose_b. When a == b (s = 0), pass the same block twice is not
+/// allowed by Ceres: use PointToSurfelFactorSingle.
+class PointToSurfelFactor final : public ceres::SizedCostFunction<1, 7, 7> {
+ public:
+  PointToSurfelFactor(const Eigen::Vector3d& f_body, double s, const Eigen::Vector3d& normal,
+                      const Eigen::Vector3d& mean, double weight);
+  bool Evaluate(double const* const* parameters, double* residuals, double** jacobians) const override;
+
+ private:
+  Eigen::Vector3d f_, n_, mu_;
+  double s_, w_;
+};
+
+/// Point-to-surfel factor tied to one state (a point measured exactly at a state instant).
+class PointToSurfelFactorSingle final : public ceres::SizedCostFunction<1, 7> {
+ public:
+  PointToSurfelFactorSingle(const Eigen::Vector3d& f_body, const Eigen::Vector3d& normal, const Eigen::Vector3d& mean,
+                            double weight);
+  bool Evaluate(double const* const* parameters, double* residuals, double** jacobians) const override;
+
+ private:
+  Eigen::Vector3d f_, n_, mu_;
+  double w_;
+};
+
+}  // namespace slict::odometry

@@ -1,0 +1,192 @@
+#include "slict/odometry/factors.hpp"
+
+#include "slict/interfaces/lie.hpp"
+
+namespace slict::odometry {
+
+using Eigen::Map;
+using Eigen::Matrix3d;
+using Eigen::Quaterniond;
+using Eigen::Vector3d;
+using lie::exp_quat;
+using lie::hat;
+using lie::log_quat;
+using lie::right_jacobian;
+using lie::right_jacobian_inv;
+
+namespace {
+
+using RowJac15x7 = Eigen::Matrix<double, 15, 7, Eigen::RowMajor>;
+using RowJac15x9 = Eigen::Matrix<double, 15, 9, Eigen::RowMajor>;
+
+Quaterniond quat(const double* pose7) { return Quaterniond(pose7[6], pose7[3], pose7[4], pose7[5]); }
+Vector3d position(const double* pose7) { return Vector3d(pose7[0], pose7[1], pose7[2]); }
+
+}  // namespace
+
+bool PoseManifold::Plus(const double* x, const double* delta, double* x_plus_delta) const {
+  const Quaterniond q = (quat(x) * exp_quat(Vector3d(delta[3], delta[4], delta[5]))).normalized();
+  for (int i = 0; i < 3; ++i) x_plus_delta[i] = x[i] + delta[i];
+  x_plus_delta[3] = q.x();
+  x_plus_delta[4] = q.y();
+  x_plus_delta[5] = q.z();
+  x_plus_delta[6] = q.w();
+  return true;
+}
+
+bool PoseManifold::PlusJacobian(const double*, double* jacobian) const {
+  Map<Eigen::Matrix<double, 7, 6, Eigen::RowMajor>> J(jacobian);
+  J.setZero();
+  J.topRows<6>().setIdentity();
+  return true;
+}
+
+bool PoseManifold::Minus(const double* y, const double* x, double* y_minus_x) const {
+  const Vector3d dtheta = log_quat(quat(x).conjugate() * quat(y));
+  for (int i = 0; i < 3; ++i) y_minus_x[i] = y[i] - x[i];
+  for (int i = 0; i < 3; ++i) y_minus_x[3 + i] = dtheta[i];
+  return true;
+}
+
+bool PoseManifold::MinusJacobian(const double*, double* jacobian) const {
+  Map<Eigen::Matrix<double, 6, 7, Eigen::RowMajor>> J(jacobian);
+  J.setZero();
+  J.leftCols<6>().setIdentity();
+  return true;
+}
+
+void to_blocks(const NavState& x, double* pose7, double* sb9) {
+  for (int i = 0; i < 3; ++i) pose7[i] = x.p_world_body[i];
+  pose7[3] = x.q_world_body.x();
+  pose7[4] = x.q_world_body.y();
+  pose7[5] = x.q_world_body.z();
+  pose7[6] = x.q_world_body.w();
+  for (int i = 0; i < 3; ++i) {
+    sb9[i] = x.v_world[i];
+    sb9[3 + i] = x.bias_gyro[i];
+    sb9[6 + i] = x.bias_accel[i];
+  }
+}
+
+void from_blocks(const double* pose7, const double* sb9, NavState& x) {
+  x.p_world_body = position(pose7);
+  x.q_world_body = quat(pose7).normalized();
+  x.v_world = Vector3d(sb9[0], sb9[1], sb9[2]);
+  x.bias_gyro = Vector3d(sb9[3], sb9[4], sb9[5]);
+  x.bias_accel = Vector3d(sb9[6], sb9[7], sb9[8]);
+}
+
+ImuFactor::ImuFactor(std::shared_ptr<const Preintegration> preintegration, const Vector3d& gravity_world)
+    : pre_(std::move(preintegration)), g_(gravity_world), sqrt_info_(pre_->sqrt_information()) {}
+
+bool ImuFactor::Evaluate(double const* const* parameters, double* residuals, double** jacobians) const {
+  NavState xi, xj;
+  from_blocks(parameters[0], parameters[1], xi);
+  from_blocks(parameters[2], parameters[3], xj);
+  const Eigen::Matrix<double, 15, 1> r = pre_->residual(xi, xj, g_);
+  Map<Eigen::Matrix<double, 15, 1>> res(residuals);
+  res = sqrt_info_ * r;
+  if (jacobians == nullptr) return true;
+
+  const double dt = pre_->dt();
+  const Matrix3d Ri = xi.q_world_body.toRotationMatrix();
+  const Matrix3d Rj = xj.q_world_body.toRotationMatrix();
+  const Matrix3d RiT = Ri.transpose();
+  const Vector3d rR = r.segment<3>(kResR);
+  const Matrix3d Jr_inv = right_jacobian_inv(rR);
+  const Vector3d dbg = xi.bias_gyro - pre_->bias_gyro();
+
+  if (jacobians[0]) {  // pose_i: (dp_i, dtheta_i)
+    Map<RowJac15x7> J(jacobians[0]);
+    Eigen::Matrix<double, 15, 6> Jl = Eigen::Matrix<double, 15, 6>::Zero();
+    Jl.block<3, 3>(kResR, 3) = -Jr_inv * Rj.transpose() * Ri;
+    Jl.block<3, 3>(kResV, 3) = hat(RiT * (xj.v_world - xi.v_world - g_ * dt));
+    Jl.block<3, 3>(kResP, 0) = -RiT;
+    Jl.block<3, 3>(kResP, 3) =
+        hat(RiT * (xj.p_world_body - xi.p_world_body - xi.v_world * dt - 0.5 * g_ * dt * dt));
+    J.setZero();
+    J.leftCols<6>() = sqrt_info_ * Jl;
+  }
+  if (jacobians[1]) {  // speed_bias_i: (v_i, bg_i, ba_i)
+    Map<RowJac15x9> J(jacobians[1]);
+    Eigen::Matrix<double, 15, 9> Jl = Eigen::Matrix<double, 15, 9>::Zero();
+    Jl.block<3, 3>(kResR, 3) =
+        -Jr_inv * lie::exp_so3(rR).transpose() * right_jacobian(pre_->dR_dbg() * dbg) * pre_->dR_dbg();
+    Jl.block<3, 3>(kResV, 0) = -RiT;
+    Jl.block<3, 3>(kResV, 3) = -pre_->dv_dbg();
+    Jl.block<3, 3>(kResV, 6) = -pre_->dv_dba();
+    Jl.block<3, 3>(kResP, 0) = -RiT * dt;
+    Jl.block<3, 3>(kResP, 3) = -pre_->dp_dbg();
+    Jl.block<3, 3>(kResP, 6) = -pre_->dp_dba();
+    Jl.block<3, 3>(kResBg, 3) = -Matrix3d::Identity();
+    Jl.block<3, 3>(kResBa, 6) = -Matrix3d::Identity();
+    J = sqrt_info_ * Jl;
+  }
+  if (jacobians[2]) {  // pose_j
+    Map<RowJac15x7> J(jacobians[2]);
+    Eigen::Matrix<double, 15, 6> Jl = Eigen::Matrix<double, 15, 6>::Zero();
+    Jl.block<3, 3>(kResR, 3) = Jr_inv;
+    Jl.block<3, 3>(kResP, 0) = RiT;
+    J.setZero();
+    J.leftCols<6>() = sqrt_info_ * Jl;
+  }
+  if (jacobians[3]) {  // speed_bias_j
+    Map<RowJac15x9> J(jacobians[3]);
+    Eigen::Matrix<double, 15, 9> Jl = Eigen::Matrix<double, 15, 9>::Zero();
+    Jl.block<3, 3>(kResV, 0) = RiT;
+    Jl.block<3, 3>(kResBg, 3) = Matrix3d::Identity();
+    Jl.block<3, 3>(kResBa, 6) = Matrix3d::Identity();
+    J = sqrt_info_ * Jl;
+  }
+  return true;
+}
+
+PointToSurfelFactor::PointToSurfelFactor(const Vector3d& f_body, double s, const Vector3d& normal,
+                                         const Vector3d& mean, double weight)
+    : f_(f_body), n_(normal), mu_(mean), s_(s), w_(weight) {}
+
+bool PointToSurfelFactor::Evaluate(double const* const* parameters, double* residuals, double** jacobians) const {
+  const Quaterniond qa = quat(parameters[0]).normalized(), qb = quat(parameters[1]).normalized();
+  const Vector3d pa = position(parameters[0]), pb = position(parameters[1]);
+  const Vector3d phi = log_quat(qa.conjugate() * qb);
+  const Quaterniond qs = qa * exp_quat(s_ * phi);
+  const Vector3d ps = (1.0 - s_) * pa + s_ * pb;
+  residuals[0] = w_ * n_.dot(qs * f_ + ps - mu_);
+  if (jacobians == nullptr) return true;
+  // d(R_s f) = -R_s [f]x dtheta_s, with dtheta_s = (Exp(-s phi) - s Jr(s phi) Jl^-1(phi)) dtheta_a
+  //                                              + s Jr(s phi) Jr^-1(phi) dtheta_b.
+  const Eigen::RowVector3d nRf = -w_ * n_.transpose() * qs.toRotationMatrix() * hat(f_);
+  const Matrix3d Jr_s = right_jacobian(s_ * phi);
+  if (jacobians[0]) {
+    Map<Eigen::Matrix<double, 1, 7, Eigen::RowMajor>> J(jacobians[0]);
+    const Matrix3d dtheta_a = lie::exp_so3(-s_ * phi) - s_ * Jr_s * right_jacobian_inv(-phi);
+    J.setZero();
+    J.leftCols<3>() = w_ * (1.0 - s_) * n_.transpose();
+    J.block<1, 3>(0, 3) = nRf * dtheta_a;
+  }
+  if (jacobians[1]) {
+    Map<Eigen::Matrix<double, 1, 7, Eigen::RowMajor>> J(jacobians[1]);
+    J.setZero();
+    J.leftCols<3>() = w_ * s_ * n_.transpose();
+    J.block<1, 3>(0, 3) = nRf * (s_ * Jr_s * right_jacobian_inv(phi));
+  }
+  return true;
+}
+
+PointToSurfelFactorSingle::PointToSurfelFactorSingle(const Vector3d& f_body, const Vector3d& normal,
+                                                     const Vector3d& mean, double weight)
+    : f_(f_body), n_(normal), mu_(mean), w_(weight) {}
+
+bool PointToSurfelFactorSingle::Evaluate(double const* const* parameters, double* residuals, double** jacobians) const {
+  const Quaterniond q = quat(parameters[0]).normalized();
+  residuals[0] = w_ * n_.dot(q * f_ + position(parameters[0]) - mu_);
+  if (jacobians && jacobians[0]) {
+    Map<Eigen::Matrix<double, 1, 7, Eigen::RowMajor>> J(jacobians[0]);
+    J.setZero();
+    J.leftCols<3>() = w_ * n_.transpose();
+    J.block<1, 3>(0, 3) = -w_ * n_.transpose() * q.toRotationMatrix() * hat(f_);
+  }
+  return true;
+}
+
+}  // namespace slict::odometry

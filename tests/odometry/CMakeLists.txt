@@ -1,0 +1,3 @@
+slict_test(test_odometry_factors
+  SOURCES test_preintegration.cpp test_factors.cpp
+  DEPS slict_odometry)

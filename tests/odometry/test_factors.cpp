@@ -1,0 +1,150 @@
+// Analytic Jacobians of the IMU and point-to-surfel factors against central differences through
+// PoseManifold::Plus, and residuals that vanish at the truth.
+#include <gtest/gtest.h>
+
+#include <random>
+
+#include "analytic_motion.hpp"
+#include "slict/interfaces/lie.hpp"
+#include "slict/odometry/factors.hpp"
+
+namespace slict::odometry {
+namespace {
+
+using test::AnalyticMotion;
+
+Time at(double t) { return Time::from_ns(static_cast<int64_t>(std::llround(t * 1e9))); }
+
+/// Compares a cost function's Jacobians (local coordinates: first tangent-size columns) with central
+/// differences through each block's Plus.
+void check_jacobians(const ceres::CostFunction& f, std::vector<std::vector<double>> blocks,
+                     const std::vector<const ceres::Manifold*>& manifolds, double tol) {
+  const int nr = f.num_residuals();
+  const auto& sizes = f.parameter_block_sizes();
+  std::vector<const double*> params;
+  for (auto& b : blocks) params.push_back(b.data());
+  std::vector<std::vector<double>> jac(blocks.size());
+  std::vector<double*> jac_ptrs;
+  for (size_t i = 0; i < blocks.size(); ++i) {
+    jac[i].resize(static_cast<size_t>(nr * sizes[i]));
+    jac_ptrs.push_back(jac[i].data());
+  }
+  std::vector<double> r0(static_cast<size_t>(nr));
+  ASSERT_TRUE(f.Evaluate(params.data(), r0.data(), jac_ptrs.data()));
+  const double h = 1e-6;
+  for (size_t i = 0; i < blocks.size(); ++i) {
+    const int ambient = sizes[i];
+    const int tangent = manifolds[i] ? manifolds[i]->TangentSize() : ambient;
+    for (int k = 0; k < tangent; ++k) {
+      std::vector<double> d(static_cast<size_t>(tangent), 0.0);
+      std::vector<double> rp(static_cast<size_t>(nr)), rm(static_cast<size_t>(nr));
+      for (double sign : {1.0, -1.0}) {
+        d[static_cast<size_t>(k)] = sign * h;
+        std::vector<double> moved(blocks[i].size());
+        if (manifolds[i]) {
+          manifolds[i]->Plus(blocks[i].data(), d.data(), moved.data());
+        } else {
+          for (size_t j = 0; j < moved.size(); ++j) moved[j] = blocks[i][j] + d[j];
+        }
+        std::vector<const double*> p2 = params;
+        p2[i] = moved.data();
+        ASSERT_TRUE(f.Evaluate(p2.data(), sign > 0 ? rp.data() : rm.data(), nullptr));
+      }
+      for (int r = 0; r < nr; ++r) {
+        const double numeric = (rp[static_cast<size_t>(r)] - rm[static_cast<size_t>(r)]) / (2 * h);
+        const double analytic = jac[i][static_cast<size_t>(r * ambient + k)];
+        EXPECT_NEAR(analytic, numeric, tol * std::max(1.0, std::abs(numeric)))
+            << "block " << i << " tangent " << k << " residual " << r;
+      }
+    }
+    // The unused ambient column of a pose block is zero ([J_local | 0] convention).
+    for (int k = tangent; k < ambient; ++k)
+      for (int r = 0; r < nr; ++r) EXPECT_EQ(jac[i][static_cast<size_t>(r * ambient + k)], 0.0);
+  }
+}
+
+std::vector<double> pose_block(const NavState& x) {
+  std::vector<double> p(7), sb(9);
+  to_blocks(x, p.data(), sb.data());
+  return p;
+}
+std::vector<double> sb_block(const NavState& x) {
+  std::vector<double> p(7), sb(9);
+  to_blocks(x, p.data(), sb.data());
+  return sb;
+}
+
+TEST(PoseManifold, PlusMinusInverse) {
+  const PoseManifold m;
+  NavState x;
+  x.q_world_body = lie::exp_quat(Eigen::Vector3d(0.3, -0.5, 1.0));
+  x.p_world_body = Eigen::Vector3d(1, 2, 3);
+  const auto p = pose_block(x);
+  const double d[6] = {0.1, -0.2, 0.3, 0.05, -0.02, 0.2};
+  double y[7], back[6];
+  m.Plus(p.data(), d, y);
+  m.Minus(y, p.data(), back);
+  for (int i = 0; i < 6; ++i) EXPECT_NEAR(back[i], d[i], 1e-12);
+}
+
+TEST(ImuFactor, ResidualVanishesAtTruthAndJacobiansMatchNumeric) {
+  const AnalyticMotion m;
+  ImuNoise noise;
+  auto pre = std::make_shared<Preintegration>(at(0.2), Eigen::Vector3d(0.01, 0.0, -0.01),
+                                              Eigen::Vector3d(0.05, -0.02, 0.03), noise);
+  ASSERT_TRUE(pre->integrate(m.imu(0.1, 0.5, 400, Eigen::Vector3d(0.01, 0.0, -0.01), Eigen::Vector3d(0.05, -0.02, 0.03)),
+                             at(0.4)));
+  const ImuFactor f(pre, m.gravity);
+  NavState xi = m.state(0.2), xj = m.state(0.4);
+  xi.bias_gyro = xj.bias_gyro = Eigen::Vector3d(0.01, 0.0, -0.01);
+  xi.bias_accel = xj.bias_accel = Eigen::Vector3d(0.05, -0.02, 0.03);
+  EXPECT_LT(pre->residual(xi, xj, m.gravity).norm(), 1e-4);
+  // Away from the truth and from the bias linearisation point, so that every term is exercised.
+  xi.q_world_body = xi.q_world_body * lie::exp_quat(Eigen::Vector3d(0.05, -0.03, 0.08));
+  xj.p_world_body += Eigen::Vector3d(0.2, -0.1, 0.05);
+  xi.v_world += Eigen::Vector3d(0.3, 0.1, -0.2);
+  xi.bias_gyro += Eigen::Vector3d(0.02, -0.03, 0.01);
+  xi.bias_accel += Eigen::Vector3d(-0.1, 0.2, 0.05);
+  const PoseManifold pm;
+  check_jacobians(f, {pose_block(xi), sb_block(xi), pose_block(xj), sb_block(xj)}, {&pm, nullptr, &pm, nullptr}, 1e-4);
+}
+
+TEST(PointToSurfelFactor, ResidualIsSignedPlaneDistanceOfTheInterpolatedPoint) {
+  NavState a, b;
+  a.q_world_body = lie::exp_quat(Eigen::Vector3d(0.1, 0.2, 0.3));
+  a.p_world_body = Eigen::Vector3d(1, 0, 0);
+  b.q_world_body = lie::exp_quat(Eigen::Vector3d(-0.2, 0.4, 0.9));
+  b.p_world_body = Eigen::Vector3d(2, 1, 0.5);
+  const Eigen::Vector3d f(4, -1, 2), n = Eigen::Vector3d(1, 2, 2).normalized(), mu(3, 0, 1);
+  const double s = 0.3;
+  const PointToSurfelFactor factor(f, s, n, mu, 2.0);
+  const auto pa = pose_block(a), pb = pose_block(b);
+  const double* params[] = {pa.data(), pb.data()};
+  double r = 0;
+  ASSERT_TRUE(factor.Evaluate(params, &r, nullptr));
+  const Pose Ts = lie::interpolate(a.T_world_body(), b.T_world_body(), s);
+  EXPECT_NEAR(r, 2.0 * n.dot(Ts * f - mu), 1e-12);
+}
+
+TEST(PointToSurfelFactor, JacobiansMatchNumeric) {
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> u(-1, 1);
+  const PoseManifold pm;
+  for (int trial = 0; trial < 20; ++trial) {
+    NavState a, b;
+    a.q_world_body = lie::exp_quat(Eigen::Vector3d(u(rng), u(rng), u(rng)));
+    b.q_world_body = a.q_world_body * lie::exp_quat(0.8 * Eigen::Vector3d(u(rng), u(rng), u(rng)));
+    a.p_world_body = Eigen::Vector3d(u(rng), u(rng), u(rng)) * 10;
+    b.p_world_body = a.p_world_body + Eigen::Vector3d(u(rng), u(rng), u(rng));
+    const Eigen::Vector3d f = 20 * Eigen::Vector3d(u(rng), u(rng), u(rng));
+    const Eigen::Vector3d n = Eigen::Vector3d(u(rng), u(rng), u(rng)).normalized();
+    const double s = 0.5 * (u(rng) + 1);
+    const PointToSurfelFactor factor(f, s, n, Eigen::Vector3d(u(rng), u(rng), u(rng)), 1.5);
+    check_jacobians(factor, {pose_block(a), pose_block(b)}, {&pm, &pm}, 1e-5);
+    const PointToSurfelFactorSingle single(f, n, Eigen::Vector3d::Zero(), 0.7);
+    check_jacobians(single, {pose_block(a)}, {&pm}, 1e-5);
+  }
+}
+
+}  // namespace
+}  // namespace slict::odometry
