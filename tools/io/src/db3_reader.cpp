@@ -212,7 +212,8 @@ Result<std::vector<Db3Reader::Row>> Db3Reader::ordered_rows(const std::vector<st
   std::string filter;
   for (const auto& [id, index] : topic_by_id_) {
     if (topics.empty() || std::find(topics.begin(), topics.end(), topics_[index].name) != topics.end()) {
-      filter += (filter.empty() ? "" : ",") + std::to_string(id);
+      if (!filter.empty()) filter += ',';
+      filter += std::to_string(id);
     }
   }
   std::vector<Row> rows;
