@@ -209,16 +209,6 @@ struct TimeConverter {
   }
 };
 
-enum class Verdict { kKeep, kNan, kZero, kRange };
-
-Verdict classify(double x, double y, double z, double min_range2, double max_range2) {
-  if (!std::isfinite(x) || !std::isfinite(y) || !std::isfinite(z)) return Verdict::kNan;
-  if (x == 0 && y == 0 && z == 0) return Verdict::kZero;
-  const double r2 = x * x + y * y + z * z;
-  if (r2 < min_range2 || r2 > max_range2) return Verdict::kRange;
-  return Verdict::kKeep;
-}
-
 uint16_t ring_value(double v, bool& bad) {
   if (v == 65535.0) return Point::kNoRing;
   if (!(v >= 0 && v <= 65534.0) || v != std::floor(v)) {
@@ -275,11 +265,11 @@ Status read_points(const PointCloud2Msg& msg, const Fields& f, const TimePlan& p
     for (uint32_t c = 0; c < msg.width; ++c, ++index) {
       const uint8_t* p = row + uint64_t{c} * msg.point_step;
       const double x = f.x.read_double(p), y = f.y.read_double(p), z = f.z.read_double(p);
-      switch (classify(x, y, z, min2, max2)) {
-        case Verdict::kNan: ++s.dropped_nan; continue;
-        case Verdict::kZero: ++s.dropped_zero; continue;
-        case Verdict::kRange: ++s.dropped_range; continue;
-        case Verdict::kKeep: break;
+      switch (detail::classify_point(x, y, z, min2, max2)) {
+        case detail::Verdict::kNan: ++s.dropped_nan; continue;
+        case detail::Verdict::kZero: ++s.dropped_zero; continue;
+        case detail::Verdict::kRange: ++s.dropped_range; continue;
+        case detail::Verdict::kKeep: break;
       }
       Point pt;
       pt.x = static_cast<float>(x);
@@ -310,28 +300,6 @@ Status read_points(const PointCloud2Msg& msg, const Fields& f, const TimePlan& p
   return ok_status();
 }
 
-void finish_stats(DecodedCloud& out) {
-  CloudDecodeStats& s = out.stats;
-  const std::vector<Point>& points = out.cloud.points;
-  if (points.empty()) return;
-  int32_t lo = points.front().dt_ns, hi = lo;
-  std::vector<bool> seen;
-  uint32_t rings = 0;
-  for (const Point& p : points) {
-    lo = std::min(lo, p.dt_ns);
-    hi = std::max(hi, p.dt_ns);
-    if (p.ring == Point::kNoRing) continue;
-    if (seen.empty()) seen.assign(65535, false);
-    if (!seen[p.ring]) {
-      seen[p.ring] = true;
-      ++rings;
-    }
-  }
-  s.time_min = Duration::nanoseconds(lo);
-  s.time_max = Duration::nanoseconds(hi);
-  s.rings = rings;
-}
-
 }  // namespace
 
 Result<DecodedCloud> decode_cloud(const PointCloud2Msg& msg, const LidarOptions& options, uint8_t lidar_id) {
@@ -360,7 +328,7 @@ Result<DecodedCloud> decode_cloud(const PointCloud2Msg& msg, const LidarOptions&
   } else if (plan.source == PointTimeSource::kInstantaneous) {
     for (Point& p : out.cloud.points) p.dt_ns = static_cast<int32_t>(to_start.ns());
   }
-  finish_stats(out);
+  detail::finish_point_stats(out.cloud.points, out.stats);
   return out;
 }
 

@@ -35,6 +35,26 @@ void write_value(uint8_t* p, uint8_t type, double v, bool swap) {
   }
 }
 
+void finish_point_stats(const std::vector<Point>& points, CloudDecodeStats& stats) {
+  if (points.empty()) return;
+  int32_t lo = points.front().dt_ns, hi = lo;
+  std::vector<bool> seen;
+  uint32_t rings = 0;
+  for (const Point& p : points) {
+    lo = std::min(lo, p.dt_ns);
+    hi = std::max(hi, p.dt_ns);
+    if (p.ring == Point::kNoRing) continue;
+    if (seen.empty()) seen.assign(65535, false);
+    if (!seen[p.ring]) {
+      seen[p.ring] = true;
+      ++rings;
+    }
+  }
+  stats.time_min = Duration::nanoseconds(lo);
+  stats.time_max = Duration::nanoseconds(hi);
+  stats.rings = rings;
+}
+
 const PointFieldMsg* find_field(const std::vector<PointFieldMsg>& fields, const std::string& name) {
   for (const PointFieldMsg& f : fields) {
     if (f.name == name) return &f;
@@ -68,23 +88,42 @@ std::string datatype_name(uint8_t datatype) {
     case PointFieldMsg::kUint32: return "uint32";
     case PointFieldMsg::kFloat32: return "float32";
     case PointFieldMsg::kFloat64: return "float64";
-    default: return "datatype " + std::to_string(datatype);
+    default: {
+      std::string out = "datatype ";
+      out += std::to_string(datatype);
+      return out;
+    }
   }
 }
 
 std::string describe_fields(const PointCloud2Msg& msg) {
+  // Built by append: GCC 12 at -O3 warns falsely (-Wrestrict) on "x" + std::string(...).
   std::string out;
   constexpr size_t kMaxFields = 32;  // a hostile message may list thousands
   for (size_t i = 0; i < msg.fields.size() && i < kMaxFields; ++i) {
     const PointFieldMsg& f = msg.fields[i];
     if (!out.empty()) out += ' ';
-    out += (f.name.size() > 64 ? f.name.substr(0, 64) + "..." : f.name) + ":" + datatype_name(f.datatype);
-    if (f.count != 1) out += "[" + std::to_string(f.count) + "]";
-    out += "@" + std::to_string(f.offset);
+    out.append(f.name, 0, 64);
+    if (f.name.size() > 64) out += "...";
+    out += ':';
+    out += datatype_name(f.datatype);
+    if (f.count != 1) {
+      out += '[';
+      out += std::to_string(f.count);
+      out += ']';
+    }
+    out += '@';
+    out += std::to_string(f.offset);
   }
-  if (msg.fields.size() > kMaxFields) out += " ... (" + std::to_string(msg.fields.size()) + " fields)";
+  if (msg.fields.size() > kMaxFields) {
+    out += " ... (";
+    out += std::to_string(msg.fields.size());
+    out += " fields)";
+  }
   if (msg.fields.empty()) out = "none";
-  out += " (point_step " + std::to_string(msg.point_step) + (msg.is_bigendian ? ", big-endian)" : ")");
+  out += " (point_step ";
+  out += std::to_string(msg.point_step);
+  out += msg.is_bigendian ? ", big-endian)" : ")";
   return out;
 }
 

@@ -9,6 +9,8 @@
 #include <string>
 #include <vector>
 
+#include "slict/interfaces/types.hpp"
+#include "slict/io/cloud_decode.hpp"
 #include "slict/io/ros_msgs.hpp"
 
 namespace slict::io::detail {
@@ -76,6 +78,20 @@ struct FieldAccess {
     }
   }
 };
+
+/// Why a point is dropped, in the order decode_cloud checks (cloud_decode.hpp).
+enum class Verdict { kKeep, kNan, kZero, kRange };
+
+inline Verdict classify_point(double x, double y, double z, double min_range2, double max_range2) {
+  if (!std::isfinite(x) || !std::isfinite(y) || !std::isfinite(z)) return Verdict::kNan;
+  if (x == 0 && y == 0 && z == 0) return Verdict::kZero;
+  const double r2 = x * x + y * y + z * z;
+  if (r2 < min_range2 || r2 > max_range2) return Verdict::kRange;
+  return Verdict::kKeep;
+}
+
+/// Fills time_min, time_max and rings of `stats` from the kept points.
+void finish_point_stats(const std::vector<Point>& points, CloudDecodeStats& stats);
 
 /// Writes `v` as `type` (integers round to nearest and clamp to the type's range; NaN becomes 0).
 void write_value(uint8_t* p, uint8_t type, double v, bool swap);
