@@ -1,0 +1,48 @@
+#pragma once
+// The command line of slict_sim: flags, the scenario they select and adjust, and the run.
+#include <optional>
+#include <ostream>
+#include <string>
+#include <vector>
+
+#include "slict/interfaces/options_yaml.hpp"
+#include "slict/sim/scenario.hpp"
+#include "slict/sim/sequence.hpp"
+
+namespace slict::sim {
+
+struct CliOptions {
+  std::string scenario = "urban_loop";  // a built-in name or a YAML file
+  std::optional<int> seed;
+  std::optional<double> duration;       // s
+  std::optional<double> imu_rate;       // Hz
+  std::optional<int> lidar_rings;
+  std::optional<int> lidars;            // 1 or 2
+  std::optional<LidarModel> lidar_model;
+  std::optional<PointLayout> layout;
+  std::optional<BagFormat> format;      // default: from the --out extension (.mcap), else bag
+  io::Compression compression = io::Compression::kNone;
+  std::string out;                      // default: <scenario name>.bag / .mcap
+  std::string gt;                       // default: <out stem>.gt.tum
+  std::string calib;                    // default: <out stem>.calib.yaml
+  std::vector<OptionOverride> overrides;  // --set key=value into the scenario
+  bool no_noise = false;
+  bool print_scenario = false;
+  bool quiet = false;
+  bool help = false;
+  int threads = 0;                      // 0: all cores
+};
+
+/// Parses argv[1..]; errors name the flag and the value at fault.
+Result<CliOptions> parse_cli(const std::vector<std::string>& args);
+std::string usage();
+
+/// The scenario the flags select (preset or file, with --set), adjusted by the other flags.
+Result<ScenarioOptions> resolve_scenario(const CliOptions& cli);
+/// Output paths from the flags and the scenario name.
+SequenceOutput resolve_output(const CliOptions& cli, const ScenarioOptions& scenario);
+
+/// Builds and writes the sequence, printing a summary to `log` (unless quiet).
+Status run_cli(const CliOptions& cli, std::ostream& log);
+
+}  // namespace slict::sim
