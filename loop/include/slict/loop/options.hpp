@@ -1,0 +1,108 @@
+#pragma once
+// Options of the loop-closure library (METHOD.md step 9). Every threshold of the candidate search,
+// the registration, the acceptance of a loop and the pose graph lives here, with its unit and range
+// in describe(). `LoopOptions` groups them as one configuration block.
+#include <vector>
+
+#include "slict/interfaces/options.hpp"
+#include "slict/interfaces/time.hpp"
+
+namespace slict::loop {
+
+/// Which keyframes are loop candidates for a new keyframe: among its K nearest (by position), those
+/// far enough in time AND in path length travelled, and close enough in space.
+struct CandidateOptions final : Options {
+  int k_nearest = 10;                                // K nearest keyframes searched
+  double max_distance = 10.0;                        // m, largest candidate distance to the new keyframe
+  Duration min_time_separation = Duration::seconds(30.0);  // |t_new - t_candidate| at least this
+  double min_path_separation = 25.0;                 // m travelled between candidate and new keyframe
+  int max_registrations = 2;                         // candidates registered per keyframe (nearest first)
+  int cooldown_keyframes = 5;                        // keyframes without a search after an accepted loop
+
+  void describe(FieldVisitor& v) override;
+  Status validate() const override;
+};
+
+enum class RobustKernel { kNone = 0, kHuber = 1, kCauchy = 2, kGemanMcClure = 3 };
+
+/// Point-to-plane ICP: source voxel downsampling, a coarse-to-fine schedule of maximum correspondence
+/// distances, IRLS with a robust kernel, normals of the target from local PCA.
+struct IcpOptions final : Options {
+  double source_voxel_size = 0.25;                   // m; 0 keeps every source point
+  std::vector<double> correspondence_distances{2.0, 1.0, 0.5, 0.25};  // m, one stage each, decreasing
+  int max_iterations = 30;                           // Gauss-Newton iterations per stage
+  double convergence_translation = 1e-4;             // m; a smaller step ends a stage
+  double convergence_rotation = 1e-5;                // rad; a smaller step ends a stage
+  RobustKernel kernel = RobustKernel::kCauchy;
+  double kernel_scale_ratio = 0.5;                   // kernel width = ratio x the stage's distance
+  int normal_neighbours = 10;                        // k of the target's local PCA
+  double max_surface_variation = 0.1;                // lambda0 / (lambda0+lambda1+lambda2) of a usable normal
+  int min_correspondences = 30;                      // fewer is a failure
+  double residual_sigma_floor = 0.01;                // m; information = H / max(fitness, floor)^2
+
+  void describe(FieldVisitor& v) override;
+  Status validate() const override;
+};
+
+/// When a registered candidate becomes a loop constraint. False loops are worse than missed ones: all
+/// checks must pass.
+struct AcceptanceOptions final : Options {
+  double max_fitness = 0.10;                         // m, RMSE of the inliers' point-to-plane residuals
+  double min_inlier_ratio = 0.4;                     // inliers / source points after downsampling
+  double max_correction_translation = 1.0;           // m, |ICP - odometry guess| allowed at 0 m travelled
+  double max_correction_translation_per_m = 0.03;    // m per m travelled between the two keyframes
+  double max_correction_rotation_deg = 3.0;          // deg at 0 m travelled
+  double max_correction_rotation_deg_per_m = 0.05;   // deg per m travelled
+  double min_translation_observability = 0.02;       // lambda_min / lambda_max of the ICP Hessian's
+                                                     // translation block (0 = degenerate, e.g. a corridor)
+
+  void describe(FieldVisitor& v) override;
+  Status validate() const override;
+};
+
+/// The SE(3) pose graph: odometry edges between consecutive keyframes, loop edges from ICP.
+struct PoseGraphOptions final : Options {
+  double odometry_sigma_translation = 0.02;          // m per edge
+  double odometry_sigma_translation_per_m = 0.01;    // m per m of the edge's length
+  double odometry_sigma_rotation_deg = 0.1;          // deg per edge
+  double odometry_sigma_rotation_deg_per_m = 0.05;   // deg per m of the edge's length
+  double loop_sigma_floor = 0.03;                    // m (and rad): loop information clamped to 1/floor^2
+  RobustKernel loop_kernel = RobustKernel::kCauchy;
+  double loop_kernel_scale = 3.0;                    // in whitened units (sqrt of chi^2)
+  double outlier_chi2 = 16.8;                        // loop edge chi^2 after the solve above this: outlier
+  int max_iterations = 100;
+  double function_tolerance = 1e-10;
+  int num_threads = 1;
+
+  void describe(FieldVisitor& v) override;
+  Status validate() const override;
+};
+
+/// The target of a loop registration: the candidate keyframe and its neighbours, in the world frame.
+struct SubmapOptions final : Options {
+  int neighbours = 5;                                // keyframes before and after the candidate
+  double voxel_size = 0.15;                          // m, downsampling of the merged submap
+  double keyframe_voxel_size = 0.1;                  // m, downsampling of each stored keyframe cloud
+
+  void describe(FieldVisitor& v) override;
+};
+
+struct LoopOptions final : Options {
+  bool enabled = true;
+  CandidateOptions candidates;
+  SubmapOptions submap;
+  IcpOptions icp;
+  AcceptanceOptions acceptance;
+  PoseGraphOptions pose_graph;
+
+  void describe(FieldVisitor& v) override;
+  /// Checks every field's range (as describe() states it) and every group's validate().
+  Status validate() const override;
+};
+
+/// Range-checks every field of `options` against the ranges describe() states, and runs validate() of
+/// each nested group, naming the key at fault: what the YAML loader checks, for options built in code.
+/// Values are not changed (describe() takes a non-const reference only to visit them).
+Status check_fields(Options& options);
+
+}  // namespace slict::loop

@@ -1,0 +1,144 @@
+// Point-to-plane ICP by Gauss-Newton with iteratively reweighted robust kernels.
+//
+// Residual of source point p matched to target point q with normal n, at T = (R, t):
+//   r = n^T (R p + t - q).
+// Under the right perturbation T (+) [phi; rho] = (R Exp(phi), t + R rho) (icp.hpp), with a = R^T n:
+//   dr/dphi = (p x a)^T,   dr/drho = a^T.
+// Each iteration solves (sum w J^T J) delta = -(sum w J^T r) and sets T <- T (+) delta.
+#include <cmath>
+#include <limits>
+#include <string>
+
+#include <Eigen/Cholesky>
+#include <Eigen/Eigenvalues>
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_reduce.h>
+
+#include "slict/interfaces/lie.hpp"
+#include "slict/loop/icp.hpp"
+#include "slict/loop/robust_kernel.hpp"
+
+namespace slict::loop {
+namespace {
+
+/// The normal equations of one iteration, summed over correspondences.
+struct NormalEquations {
+  Matrix6d H = Matrix6d::Zero();
+  Vector6d g = Vector6d::Zero();
+  size_t count = 0;      // correspondences used
+  double sum_r2 = 0;     // sum of squared (unweighted) residuals
+
+  void add(const NormalEquations& o) {
+    H += o.H;
+    g += o.g;
+    count += o.count;
+    sum_r2 += o.sum_r2;
+  }
+};
+
+NormalEquations accumulate(const Points& source, const IcpTarget& target, const Pose& T, double max_distance,
+                           RobustKernel kernel, double kernel_scale) {
+  const Eigen::Matrix3d R = T.R();
+  const Points& q_pts = target.points();
+  const Points& normals = target.normals();
+  return tbb::parallel_reduce(
+      tbb::blocked_range<size_t>(0, source.size(), 512), NormalEquations{},
+      [&](const tbb::blocked_range<size_t>& range, NormalEquations acc) {
+        for (size_t i = range.begin(); i != range.end(); ++i) {
+          const Eigen::Vector3d& p = source[i];
+          size_t j = 0;
+          if (!target.nearest(R * p + T.p, max_distance, j)) continue;
+          const Eigen::Vector3d& n = normals[j];
+          if (n.squaredNorm() == 0) continue;
+          const double r = n.dot(R * p + T.p - q_pts[j]);
+          const Eigen::Vector3d a = R.transpose() * n;
+          Vector6d J;
+          J << p.cross(a), a;
+          const double w = robust_weight(kernel, r, kernel_scale);
+          acc.H.noalias() += w * J * J.transpose();
+          acc.g.noalias() += w * r * J;
+          acc.count += 1;
+          acc.sum_r2 += r * r;
+        }
+        return acc;
+      },
+      [](NormalEquations a, const NormalEquations& b) {
+        a.add(b);
+        return a;
+      });
+}
+
+/// Runs one stage of the schedule; returns false (with a message) when the system cannot be solved.
+bool run_stage(const Points& source, const IcpTarget& target, double distance, const IcpOptions& options,
+               IcpResult& result, bool& stage_converged) {
+  stage_converged = false;
+  const double kernel_scale = options.kernel_scale_ratio * distance;
+  for (int it = 0; it < options.max_iterations; ++it) {
+    const NormalEquations ne =
+        accumulate(source, target, result.T_target_source, distance, options.kernel, kernel_scale);
+    ++result.iterations;
+    if (ne.count < static_cast<size_t>(options.min_correspondences)) {
+      result.message = std::to_string(ne.count) + " correspondences within " + std::to_string(distance) +
+                       " m, fewer than min_correspondences (" + std::to_string(options.min_correspondences) + ")";
+      return false;
+    }
+    const Eigen::LDLT<Matrix6d> ldlt(ne.H);
+    const Vector6d delta = ldlt.solve(-ne.g);
+    if (ldlt.info() != Eigen::Success || !delta.allFinite()) {
+      result.message = "singular Gauss-Newton system at " + std::to_string(distance) + " m";
+      return false;
+    }
+    result.T_target_source = oplus(result.T_target_source, delta);
+    if (delta.head<3>().norm() < options.convergence_rotation &&
+        delta.tail<3>().norm() < options.convergence_translation) {
+      stage_converged = true;
+      return true;
+    }
+  }
+  return true;
+}
+
+/// Inliers, fitness and information at the final pose, with the final stage's distance.
+void final_statistics(const Points& source, const IcpTarget& target, const IcpOptions& options, IcpResult& result) {
+  const double distance = options.correspondence_distances.back();
+  const NormalEquations ne = accumulate(source, target, result.T_target_source, distance, options.kernel,
+                                        options.kernel_scale_ratio * distance);
+  result.inliers = ne.count;
+  result.inlier_ratio = static_cast<double>(ne.count) / static_cast<double>(source.size());
+  result.fitness = ne.count > 0 ? std::sqrt(ne.sum_r2 / static_cast<double>(ne.count)) : 0.0;
+  const double sigma = std::max(result.fitness, options.residual_sigma_floor);
+  result.information = ne.H / (sigma * sigma);
+}
+
+}  // namespace
+
+Pose oplus(const Pose& T, const Vector6d& delta) {
+  const Eigen::Quaterniond dq = lie::exp_quat(delta.head<3>());
+  return Pose(T.q * dq, T.p + T.q * delta.tail<3>());
+}
+
+Result<IcpResult> register_point_to_plane(const Points& source_points, const IcpTarget& target,
+                                          const Pose& T_target_source_guess, const IcpOptions& options) {
+  SLICT_RETURN_IF_ERROR(options.validate());
+  const Points source = voxel_downsample(source_points, options.source_voxel_size);
+  if (source.empty()) return make_error(ErrorCode::kInvalidArgument, "ICP: the source cloud is empty");
+  IcpResult result;
+  result.T_target_source = T_target_source_guess;
+  result.source_points = source.size();
+  if (target.planar_count() < static_cast<size_t>(options.min_correspondences)) {
+    result.message = "the target has " + std::to_string(target.planar_count()) + " points with a usable normal";
+    return result;
+  }
+  bool stage_converged = false;
+  for (double distance : options.correspondence_distances) {
+    if (!run_stage(source, target, distance, options, result, stage_converged)) return result;
+  }
+  final_statistics(source, target, options, result);
+  result.converged = stage_converged;
+  if (!stage_converged) {
+    result.message = "no convergence within " + std::to_string(options.max_iterations) + " iterations of the final stage";
+  }
+  return result;
+}
+
+}  // namespace slict::loop

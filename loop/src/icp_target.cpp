@@ -1,0 +1,87 @@
+// IcpTarget: a k-d tree over the target points and a normal per point from the PCA of its k nearest
+// neighbours (the eigenvector of the smallest eigenvalue of their covariance).
+#include <algorithm>
+#include <vector>
+
+#include <Eigen/Eigenvalues>
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+
+#include "point_kdtree.hpp"
+#include "slict/loop/icp.hpp"
+
+namespace slict::loop {
+
+struct IcpTarget::Impl {
+  explicit Impl(Points pts) : points(std::move(pts)), tree(points) {}
+  Points points;  // declared before tree: the tree reads it
+  detail::PointKdTree tree;
+  Points normals;
+  size_t planar = 0;
+};
+
+namespace {
+
+/// Unit normal of the k nearest neighbours of `p`, or zero when their surface variation
+/// lambda0 / (lambda0 + lambda1 + lambda2) exceeds the limit (edges, corners, scattered points).
+Eigen::Vector3d pca_normal(const detail::PointKdTree& tree, const Points& points, const Eigen::Vector3d& p,
+                           size_t k, double max_variation) {
+  std::vector<size_t> idx(k);
+  std::vector<double> d2(k);
+  const size_t n = tree.knn(p, k, idx.data(), d2.data());
+  if (n < 3) return Eigen::Vector3d::Zero();
+  Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+  for (size_t i = 0; i < n; ++i) mean += points[idx[i]];
+  mean /= static_cast<double>(n);
+  Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
+  for (size_t i = 0; i < n; ++i) {
+    const Eigen::Vector3d d = points[idx[i]] - mean;
+    cov += d * d.transpose();
+  }
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(cov);
+  const Eigen::Vector3d lambda = eig.eigenvalues().cwiseMax(0.0);
+  const double sum = lambda.sum();
+  if (!(sum > 0) || lambda[0] / sum > max_variation) return Eigen::Vector3d::Zero();
+  return eig.eigenvectors().col(0).normalized();
+}
+
+}  // namespace
+
+Result<IcpTarget> IcpTarget::build(Points points, const IcpOptions& options) {
+  SLICT_RETURN_IF_ERROR(options.validate());
+  const auto k = static_cast<size_t>(options.normal_neighbours);
+  if (points.size() < k) {
+    return make_error(ErrorCode::kInvalidArgument, "ICP target: " + std::to_string(points.size()) +
+                                                       " points, fewer than normal_neighbours (" +
+                                                       std::to_string(k) + ")");
+  }
+  auto impl = std::make_unique<Impl>(std::move(points));
+  impl->normals.assign(impl->points.size(), Eigen::Vector3d::Zero());
+  const Impl& in = *impl;
+  Points& normals = impl->normals;
+  tbb::parallel_for(tbb::blocked_range<size_t>(0, in.points.size(), 256), [&](const tbb::blocked_range<size_t>& r) {
+    for (size_t i = r.begin(); i != r.end(); ++i) {
+      normals[i] = pca_normal(in.tree, in.points, in.points[i], k, options.max_surface_variation);
+    }
+  });
+  impl->planar = static_cast<size_t>(
+      std::count_if(normals.begin(), normals.end(), [](const Eigen::Vector3d& n) { return n.squaredNorm() > 0; }));
+  return IcpTarget(std::move(impl));
+}
+
+IcpTarget::IcpTarget(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
+IcpTarget::IcpTarget(IcpTarget&&) noexcept = default;
+IcpTarget& IcpTarget::operator=(IcpTarget&&) noexcept = default;
+IcpTarget::~IcpTarget() = default;
+
+size_t IcpTarget::size() const { return impl_->points.size(); }
+const Points& IcpTarget::points() const { return impl_->points; }
+const Points& IcpTarget::normals() const { return impl_->normals; }
+size_t IcpTarget::planar_count() const { return impl_->planar; }
+
+bool IcpTarget::nearest(const Eigen::Vector3d& p_target, double max_distance, size_t& index) const {
+  double d2 = 0;
+  return impl_->tree.nearest(p_target, max_distance * max_distance, index, d2);
+}
+
+}  // namespace slict::loop

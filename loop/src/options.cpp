@@ -1,0 +1,210 @@
+#include "slict/loop/options.hpp"
+
+#include <cmath>
+#include <optional>
+#include <sstream>
+#include <string>
+
+namespace slict::loop {
+namespace {
+
+Status invalid(const std::string& message) { return make_error(ErrorCode::kInvalidArgument, message); }
+
+/// Walks describe() and remembers the first field outside its range (or the first failing group).
+class RangeChecker final : public FieldVisitor {
+ public:
+  Status status() const { return error_ ? Status(*error_) : ok_status(); }
+
+  void field(std::string_view key, double& value, Range range, std::string_view) override {
+    check(key, value, range, "");
+  }
+  void field(std::string_view key, int& value, Range range, std::string_view) override {
+    check(key, static_cast<double>(value), range, "");
+  }
+  void field(std::string_view, bool&, std::string_view) override {}
+  void field(std::string_view, std::string&, std::string_view) override {}
+  void field(std::string_view key, Duration& value, Range range, std::string_view) override {
+    check(key, value.seconds(), range, " s");
+  }
+  void choice(std::string_view key, int& index, std::initializer_list<std::string_view> choices,
+              std::string_view) override {
+    if (index < 0 || static_cast<size_t>(index) >= choices.size()) {
+      fail(path(key) + ": choice index " + std::to_string(index) + " is not one of the " +
+           std::to_string(choices.size()) + " choices");
+    }
+  }
+  void transform(std::string_view, std::string_view, Pose&, std::string_view) override {}
+  void group(std::string_view key, Options& sub, std::string_view) override {
+    prefix_ += std::string(key) + ".";
+    sub.describe(*this);
+    prefix_.resize(prefix_.size() - key.size() - 1);
+    if (error_) return;
+    const Status s = sub.validate();
+    if (!s.ok()) fail(path(key) + "." + s.error().message);
+  }
+  void numbers(std::string_view key, std::vector<double>& values, size_t size, std::string_view) override {
+    if (size > 0 && values.size() != size) {
+      fail(path(key) + ": " + std::to_string(size) + " numbers expected, got " + std::to_string(values.size()));
+    }
+    for (double x : values) {
+      if (!std::isfinite(x)) fail(path(key) + ": every number must be finite");
+    }
+  }
+
+ protected:
+  size_t begin_list(std::string_view, size_t current_size, std::string_view) override { return current_size; }
+  void begin_item(size_t) override {}
+  void end_item(size_t, Options& item) override {
+    const Status s = item.validate();
+    if (!s.ok()) fail(s.error().message);
+  }
+  void end_list() override {}
+
+ private:
+  std::string path(std::string_view key) const { return prefix_ + std::string(key); }
+  void check(std::string_view key, double value, const Range& range, const char* unit) {
+    if (std::isfinite(value) && range.contains(value)) return;
+    std::ostringstream os;
+    os << path(key) << ": value " << value << unit << " is out of range " << range.to_string();
+    fail(os.str());
+  }
+  void fail(std::string message) {
+    if (!error_) error_ = make_error(ErrorCode::kInvalidArgument, std::move(message));
+  }
+  std::string prefix_;
+  std::optional<Error> error_;
+};
+
+}  // namespace
+
+Status check_fields(Options& options) {
+  RangeChecker checker;
+  options.describe(checker);
+  return checker.status();
+}
+
+void CandidateOptions::describe(FieldVisitor& v) {
+  v.field("k_nearest", k_nearest, Range::closed(1, 1000), "nearest keyframes (by position) searched for a loop");
+  v.field("max_distance", max_distance, Range::positive(), "m; a candidate is at most this far from the new keyframe");
+  v.field("min_time_separation", min_time_separation, Range::non_negative(),
+          "seconds; a candidate is at least this much older or newer than the new keyframe");
+  v.field("min_path_separation", min_path_separation, Range::non_negative(),
+          "m of path travelled between a candidate and the new keyframe, at least");
+  v.field("max_registrations", max_registrations, Range::closed(1, 100),
+          "candidates registered by ICP per keyframe, nearest first");
+  v.field("cooldown_keyframes", cooldown_keyframes, Range::closed(0, 100000),
+          "keyframes added after an accepted loop before the next search");
+}
+
+Status CandidateOptions::validate() const {
+  CandidateOptions copy = *this;
+  return check_fields(copy);
+}
+
+void IcpOptions::describe(FieldVisitor& v) {
+  v.field("source_voxel_size", source_voxel_size, Range::non_negative(),
+          "m; voxel downsampling of the source cloud (0 keeps every point)");
+  v.numbers("correspondence_distances", correspondence_distances, 0,
+            "m; maximum correspondence distance of each stage, coarse to fine (decreasing)");
+  v.field("max_iterations", max_iterations, Range::closed(1, 1000), "Gauss-Newton iterations per stage, at most");
+  v.field("convergence_translation", convergence_translation, Range::positive(), "m; a smaller step ends a stage");
+  v.field("convergence_rotation", convergence_rotation, Range::positive(), "rad; a smaller step ends a stage");
+  v.choice_enum("kernel", kernel, {"none", "huber", "cauchy", "geman_mcclure"},
+                "robust kernel on point-to-plane residuals (iteratively reweighted)");
+  v.field("kernel_scale_ratio", kernel_scale_ratio, Range::positive(),
+          "kernel width as a fraction of the stage's correspondence distance");
+  v.field("normal_neighbours", normal_neighbours, Range::closed(3, 100), "k nearest target points of each normal's PCA");
+  v.field("max_surface_variation", max_surface_variation, Range::closed(0.0, 1.0 / 3.0),
+          "lambda0 / (lambda0 + lambda1 + lambda2) of the PCA above which a target point has no usable normal");
+  v.field("min_correspondences", min_correspondences, Range::closed(6, 1e9),
+          "fewer correspondences in an iteration is a registration failure");
+  v.field("residual_sigma_floor", residual_sigma_floor, Range::positive(),
+          "m; the information is H / max(fitness, floor)^2");
+}
+
+Status IcpOptions::validate() const {
+  IcpOptions copy = *this;
+  SLICT_RETURN_IF_ERROR(check_fields(copy));
+  if (correspondence_distances.empty()) return invalid("correspondence_distances: at least one stage is needed");
+  for (size_t i = 0; i < correspondence_distances.size(); ++i) {
+    if (!(correspondence_distances[i] > 0)) {
+      return invalid("correspondence_distances[" + std::to_string(i) + "]: must be > 0");
+    }
+    if (i > 0 && correspondence_distances[i] > correspondence_distances[i - 1]) {
+      return invalid("correspondence_distances[" + std::to_string(i) + "]: the stages must not grow (coarse to fine)");
+    }
+  }
+  return ok_status();
+}
+
+void AcceptanceOptions::describe(FieldVisitor& v) {
+  v.field("max_fitness", max_fitness, Range::positive(), "m; largest RMSE of the inliers' point-to-plane residuals");
+  v.field("min_inlier_ratio", min_inlier_ratio, Range::closed(0.0, 1.0),
+          "smallest share of the (downsampled) source points with a correspondence at the final stage");
+  v.field("max_correction_translation", max_correction_translation, Range::non_negative(),
+          "m; largest translation between the ICP result and the odometry guess, at 0 m travelled");
+  v.field("max_correction_translation_per_m", max_correction_translation_per_m, Range::non_negative(),
+          "m added to the bound per m travelled between the two keyframes");
+  v.field("max_correction_rotation_deg", max_correction_rotation_deg, Range::closed(0.0, 180.0),
+          "deg; largest rotation between the ICP result and the odometry guess, at 0 m travelled");
+  v.field("max_correction_rotation_deg_per_m", max_correction_rotation_deg_per_m, Range::non_negative(),
+          "deg added to the bound per m travelled");
+  v.field("min_translation_observability", min_translation_observability, Range::closed(0.0, 1.0),
+          "smallest lambda_min / lambda_max of the translation block of the ICP Hessian (0: accept degenerate)");
+}
+
+Status AcceptanceOptions::validate() const {
+  AcceptanceOptions copy = *this;
+  return check_fields(copy);
+}
+
+void PoseGraphOptions::describe(FieldVisitor& v) {
+  v.field("odometry_sigma_translation", odometry_sigma_translation, Range::positive(),
+          "m; standard deviation of an odometry edge's translation, per edge");
+  v.field("odometry_sigma_translation_per_m", odometry_sigma_translation_per_m, Range::non_negative(),
+          "m added per m of the edge's length");
+  v.field("odometry_sigma_rotation_deg", odometry_sigma_rotation_deg, Range::positive(),
+          "deg; standard deviation of an odometry edge's rotation, per edge");
+  v.field("odometry_sigma_rotation_deg_per_m", odometry_sigma_rotation_deg_per_m, Range::non_negative(),
+          "deg added per m of the edge's length");
+  v.field("loop_sigma_floor", loop_sigma_floor, Range::positive(),
+          "m and rad; eigenvalues of a loop edge's information are clamped to 1 / floor^2");
+  v.choice_enum("loop_kernel", loop_kernel, {"none", "huber", "cauchy", "geman_mcclure"},
+                "robust loss on loop edges");
+  v.field("loop_kernel_scale", loop_kernel_scale, Range::positive(),
+          "scale of the loop edges' robust loss, in whitened units (sqrt of chi^2)");
+  v.field("outlier_chi2", outlier_chi2, Range::positive(),
+          "a loop edge whose chi^2 after the solve exceeds this is reported as an outlier");
+  v.field("max_iterations", max_iterations, Range::closed(1, 10000), "Levenberg-Marquardt iterations, at most");
+  v.field("function_tolerance", function_tolerance, Range::positive(), "relative cost decrease that ends the solve");
+  v.field("num_threads", num_threads, Range::closed(1, 256), "threads of the Ceres solver");
+}
+
+Status PoseGraphOptions::validate() const {
+  PoseGraphOptions copy = *this;
+  return check_fields(copy);
+}
+
+void SubmapOptions::describe(FieldVisitor& v) {
+  v.field("neighbours", neighbours, Range::closed(0, 1000),
+          "keyframes before and after the candidate merged into the registration target");
+  v.field("voxel_size", voxel_size, Range::non_negative(), "m; voxel downsampling of the merged target (0: none)");
+  v.field("keyframe_voxel_size", keyframe_voxel_size, Range::non_negative(),
+          "m; voxel downsampling of each keyframe cloud kept by the loop closer (0: none)");
+}
+
+void LoopOptions::describe(FieldVisitor& v) {
+  v.field("enabled", enabled, "run loop closure");
+  v.group("candidates", candidates, "which keyframes are loop candidates");
+  v.group("submap", submap, "the registration target around a candidate");
+  v.group("icp", icp, "point-to-plane ICP");
+  v.group("acceptance", acceptance, "when a registration becomes a loop constraint");
+  v.group("pose_graph", pose_graph, "the SE(3) pose graph");
+}
+
+Status LoopOptions::validate() const {
+  LoopOptions copy = *this;
+  return check_fields(copy);
+}
+
+}  // namespace slict::loop

@@ -1,0 +1,253 @@
+// The SE(3) pose graph on Ceres: each node is an Eigen quaternion (EigenQuaternionManifold) and a
+// translation; each edge an autodiff cost of the residual in pose_graph.hpp, whitened by the square root
+// of its information; loop edges wrapped in the configured robust loss.
+#include "slict/loop/pose_graph.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <memory>
+
+#include <Eigen/Eigenvalues>
+#include <ceres/autodiff_cost_function.h>
+#include <ceres/loss_function.h>
+#include <ceres/manifold.h>
+#include <ceres/problem.h>
+#include <ceres/rotation.h>
+#include <ceres/solver.h>
+
+#include "slict/loop/robust_kernel.hpp"
+
+namespace slict::loop {
+namespace {
+
+constexpr double kDegToRad = 3.14159265358979323846 / 180.0;
+
+/// S with S^T S = Omega for a symmetric positive semi-definite Omega (eigen decomposition, so a rank-
+/// deficient information, e.g. of a degenerate registration, is fine).
+Matrix6d sqrt_information(const Matrix6d& information) {
+  const Eigen::SelfAdjointEigenSolver<Matrix6d> eig(0.5 * (information + information.transpose()));
+  const Vector6d d = eig.eigenvalues().cwiseMax(0.0).cwiseSqrt();
+  return d.asDiagonal() * eig.eigenvectors().transpose();
+}
+
+template <class T>
+Eigen::Matrix<T, 6, 1> edge_residual(const Eigen::Quaterniond& q_meas, const Eigen::Vector3d& p_meas,
+                                     const Eigen::Quaternion<T>& q_from, const Eigen::Matrix<T, 3, 1>& p_from,
+                                     const Eigen::Quaternion<T>& q_to, const Eigen::Matrix<T, 3, 1>& p_to) {
+  const Eigen::Quaternion<T> q_from_to = q_from.conjugate() * q_to;
+  const Eigen::Matrix<T, 3, 1> p_from_to = q_from.conjugate() * (p_to - p_from);
+  const Eigen::Quaternion<T> q_meas_inv = q_meas.conjugate().cast<T>();
+  const Eigen::Quaternion<T> q_err = q_meas_inv * q_from_to;
+  const Eigen::Matrix<T, 3, 1> t_err = q_meas_inv * (p_from_to - p_meas.cast<T>());
+  const T wxyz[4] = {q_err.w(), q_err.x(), q_err.y(), q_err.z()};
+  T phi[3];
+  ceres::QuaternionToAngleAxis(wxyz, phi);
+  Eigen::Matrix<T, 6, 1> r;
+  r << phi[0], phi[1], phi[2], t_err;
+  return r;
+}
+
+struct EdgeCost {
+  EdgeCost(const PoseGraphEdge& edge) : q_meas(edge.T_from_to.q), p_meas(edge.T_from_to.p),
+                                        sqrt_info(sqrt_information(edge.information)) {}
+
+  template <class T>
+  bool operator()(const T* q_from, const T* p_from, const T* q_to, const T* p_to, T* out) const {
+    const Eigen::Map<const Eigen::Quaternion<T>> qa(q_from);
+    const Eigen::Map<const Eigen::Matrix<T, 3, 1>> pa(p_from);
+    const Eigen::Map<const Eigen::Quaternion<T>> qb(q_to);
+    const Eigen::Map<const Eigen::Matrix<T, 3, 1>> pb(p_to);
+    Eigen::Map<Eigen::Matrix<T, 6, 1>> r(out);
+    r = sqrt_info.cast<T>() * edge_residual<T>(q_meas, p_meas, qa, pa, qb, pb);
+    return true;
+  }
+
+  Eigen::Quaterniond q_meas;
+  Eigen::Vector3d p_meas;
+  Matrix6d sqrt_info;
+};
+
+/// Geman-McClure in Ceres' convention (cost = 1/2 rho(s), s = squared whitened norm):
+/// rho(s) = s a^2 / (a^2 + s), rho' = a^4 / (a^2 + s)^2, rho'' = -2 a^4 / (a^2 + s)^3.
+class GemanMcClureLoss final : public ceres::LossFunction {
+ public:
+  explicit GemanMcClureLoss(double a) : a2_(a * a) {}
+  void Evaluate(double s, double rho[3]) const override {
+    const double d = a2_ + s;
+    rho[0] = s * a2_ / d;
+    rho[1] = a2_ * a2_ / (d * d);
+    rho[2] = -2.0 * a2_ * a2_ / (d * d * d);
+  }
+
+ private:
+  double a2_;
+};
+
+ceres::LossFunction* make_loss(RobustKernel kernel, double scale) {
+  switch (kernel) {
+    case RobustKernel::kNone:
+      return nullptr;
+    case RobustKernel::kHuber:
+      return new ceres::HuberLoss(scale);
+    case RobustKernel::kCauchy:
+      return new ceres::CauchyLoss(scale);
+    case RobustKernel::kGemanMcClure:
+      return new GemanMcClureLoss(scale);
+  }
+  return nullptr;
+}
+
+/// The optimisation variables: one quaternion (x, y, z, w as Eigen stores it) and translation per node.
+struct NodeBlocks {
+  std::vector<Eigen::Quaterniond> q;
+  std::vector<Eigen::Vector3d> p;
+};
+
+void configure_solver(const PoseGraphOptions& options, ceres::Solver::Options& solver) {
+  solver.linear_solver_type = ceres::SPARSE_NORMAL_CHOLESKY;
+  solver.sparse_linear_algebra_library_type = ceres::SUITE_SPARSE;
+  solver.minimizer_type = ceres::TRUST_REGION;
+  solver.trust_region_strategy_type = ceres::LEVENBERG_MARQUARDT;
+  solver.max_num_iterations = options.max_iterations;
+  solver.function_tolerance = options.function_tolerance;
+  solver.num_threads = options.num_threads;
+  solver.logging_type = ceres::SILENT;
+  solver.minimizer_progress_to_stdout = false;
+}
+
+}  // namespace
+
+Status PoseGraph::add_node(uint64_t id, const Pose& T_world_body) {
+  if (index_of_id_.count(id) != 0) {
+    return make_error(ErrorCode::kInvalidArgument, "pose graph: node " + std::to_string(id) + " already exists");
+  }
+  index_of_id_.emplace(id, nodes_.size());
+  nodes_.emplace_back(id, T_world_body);
+  return ok_status();
+}
+
+Status PoseGraph::set_estimate(uint64_t id, const Pose& T_world_body) {
+  const auto it = index_of_id_.find(id);
+  if (it == index_of_id_.end()) return make_error(ErrorCode::kNotFound, "pose graph: no node " + std::to_string(id));
+  nodes_[it->second].second = T_world_body;
+  return ok_status();
+}
+
+Status PoseGraph::add_edge(PoseGraphEdge edge) {
+  for (uint64_t id : {edge.from, edge.to}) {
+    if (index_of_id_.count(id) == 0) {
+      return make_error(ErrorCode::kNotFound, "pose graph: edge " + std::to_string(edge.from) + " -> " +
+                                                  std::to_string(edge.to) + " names unknown node " + std::to_string(id));
+    }
+  }
+  if (edge.from == edge.to) {
+    return make_error(ErrorCode::kInvalidArgument, "pose graph: edge from node " + std::to_string(edge.from) + " to itself");
+  }
+  if (!edge.information.allFinite() || !edge.T_from_to.p.allFinite() || !edge.T_from_to.q.coeffs().allFinite()) {
+    return make_error(ErrorCode::kInvalidArgument, "pose graph: edge " + std::to_string(edge.from) + " -> " +
+                                                       std::to_string(edge.to) + " is not finite");
+  }
+  edges_.push_back(std::move(edge));
+  return ok_status();
+}
+
+Status PoseGraph::add_odometry_edge(uint64_t from, uint64_t to, const Pose& T_from_to, const Matrix6d& information) {
+  return add_edge(PoseGraphEdge{from, to, T_from_to, information, false});
+}
+
+Status PoseGraph::add_loop_edge(uint64_t from, uint64_t to, const Pose& T_from_to, const Matrix6d& information) {
+  return add_edge(PoseGraphEdge{from, to, T_from_to, information, true});
+}
+
+void PoseGraph::pop_edge() {
+  if (!edges_.empty()) edges_.pop_back();
+}
+
+Vector6d PoseGraph::residual(const PoseGraphEdge& edge, const Pose& T_world_from, const Pose& T_world_to) {
+  return edge_residual<double>(edge.T_from_to.q, edge.T_from_to.p, T_world_from.q, T_world_from.p, T_world_to.q,
+                               T_world_to.p);
+}
+
+Matrix6d PoseGraph::odometry_information(const Pose& T_from_to, const PoseGraphOptions& options) {
+  const double length = T_from_to.p.norm();
+  const double sigma_t = options.odometry_sigma_translation + options.odometry_sigma_translation_per_m * length;
+  const double sigma_r =
+      (options.odometry_sigma_rotation_deg + options.odometry_sigma_rotation_deg_per_m * length) * kDegToRad;
+  Vector6d d;
+  d << Eigen::Vector3d::Constant(1.0 / (sigma_r * sigma_r)), Eigen::Vector3d::Constant(1.0 / (sigma_t * sigma_t));
+  return d.asDiagonal();
+}
+
+Matrix6d PoseGraph::clamp_information(const Matrix6d& information, double sigma_floor) {
+  const Eigen::SelfAdjointEigenSolver<Matrix6d> eig(0.5 * (information + information.transpose()));
+  const double max_eigenvalue = 1.0 / (sigma_floor * sigma_floor);
+  const Vector6d d = eig.eigenvalues().cwiseMax(0.0).cwiseMin(max_eigenvalue);
+  return eig.eigenvectors() * d.asDiagonal() * eig.eigenvectors().transpose();
+}
+
+Result<PoseGraphResult> PoseGraph::solve(const PoseGraphOptions& options) const {
+  SLICT_RETURN_IF_ERROR(options.validate());
+  NodeBlocks blocks;
+  for (const auto& [id, pose] : nodes_) {
+    blocks.q.push_back(pose.q.normalized());
+    blocks.p.push_back(pose.p);
+  }
+  ceres::Problem::Options problem_options;
+  problem_options.manifold_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
+  ceres::Problem problem(problem_options);
+  ceres::EigenQuaternionManifold quaternion_manifold;
+  for (const PoseGraphEdge& e : edges_) {
+    const size_t a = index_of_id_.at(e.from);
+    const size_t b = index_of_id_.at(e.to);
+    auto* cost = new ceres::AutoDiffCostFunction<EdgeCost, 6, 4, 3, 4, 3>(new EdgeCost(e));
+    ceres::LossFunction* loss = e.loop ? make_loss(options.loop_kernel, options.loop_kernel_scale) : nullptr;
+    problem.AddResidualBlock(cost, loss, blocks.q[a].coeffs().data(), blocks.p[a].data(), blocks.q[b].coeffs().data(),
+                             blocks.p[b].data());
+  }
+  for (size_t i = 0; i < nodes_.size(); ++i) {
+    if (!problem.HasParameterBlock(blocks.q[i].coeffs().data())) continue;
+    problem.SetManifold(blocks.q[i].coeffs().data(), &quaternion_manifold);
+    if (i == 0) {
+      problem.SetParameterBlockConstant(blocks.q[i].coeffs().data());
+      problem.SetParameterBlockConstant(blocks.p[i].data());
+    }
+  }
+  PoseGraphResult result;
+  result.summary.nodes = nodes_.size();
+  result.summary.edges = edges_.size();
+  if (problem.NumResidualBlocks() > 0) {
+    ceres::Solver::Options solver_options;
+    configure_solver(options, solver_options);
+    ceres::Solver::Summary summary;
+    ceres::Solve(solver_options, &problem, &summary);
+    if (!summary.IsSolutionUsable()) {
+      return make_error(ErrorCode::kFailed, "pose graph: Ceres found no usable solution: " + summary.message);
+    }
+    result.summary.converged = summary.termination_type == ceres::CONVERGENCE;
+    result.summary.iterations = static_cast<int>(summary.iterations.size());
+    result.summary.initial_cost = summary.initial_cost;
+    result.summary.final_cost = summary.final_cost;
+    result.summary.solve_seconds = summary.total_time_in_seconds;
+    result.summary.message = summary.message;
+  } else {
+    result.summary.converged = true;
+    result.summary.message = "no edges";
+  }
+  for (size_t i = 0; i < nodes_.size(); ++i) {
+    result.poses.emplace_back(nodes_[i].first, Pose(blocks.q[i], blocks.p[i]));
+  }
+  for (size_t k = 0; k < edges_.size(); ++k) {
+    const PoseGraphEdge& e = edges_[k];
+    if (!e.loop) continue;
+    const Pose& from = result.poses[index_of_id_.at(e.from)].second;
+    const Pose& to = result.poses[index_of_id_.at(e.to)].second;
+    const Vector6d r = residual(e, from, to);
+    LoopEdgeReport report{k, e.from, e.to, r.dot(e.information * r), 1.0, false};
+    report.weight = robust_weight(options.loop_kernel, std::sqrt(report.chi2), options.loop_kernel_scale);
+    report.outlier = report.chi2 > options.outlier_chi2;
+    result.loops.push_back(report);
+  }
+  return result;
+}
+
+}  // namespace slict::loop
