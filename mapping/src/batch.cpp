@@ -1,0 +1,200 @@
+#include "batch.hpp"
+
+#include <algorithm>
+#include <atomic>
+#include <bit>
+#include <cmath>
+#include <sstream>
+
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+
+#include "morton.hpp"
+
+namespace slict::mapping::detail {
+
+namespace {
+
+constexpr uint64_t kInvalid = ~uint64_t{0};
+constexpr size_t kPointGrain = 8192;
+constexpr size_t kRunGrain = 1024;
+
+template <class F>
+void parallel_chunks(size_t n, size_t grain, F&& f) {
+  if (n <= grain) {
+    f(size_t{0}, n);
+    return;
+  }
+  tbb::parallel_for(tbb::blocked_range<size_t>(0, n, grain),
+                    [&](const tbb::blocked_range<size_t>& r) { f(r.begin(), r.end()); });
+}
+
+}  // namespace
+
+Status Batch::build(const NodeStore& store, const PointCloud& cloud, const Pose& T_world_cloud) {
+  depth_min_ = store.depth_min;
+  levels_below_top_ = store.depth_max - store.depth_min;
+  transform_and_key(store, cloud, T_world_cloud);
+  SLICT_RETURN_IF_ERROR(check_range(cloud, store));
+  assign_codes();
+  const int bits = 3 * levels_below_top_ + static_cast<int>(std::bit_width(top_keys_.size()));
+  radix_sort(keyed_, scratch_, bits);
+  levels_.resize(static_cast<size_t>(levels_below_top_ + 1));
+  finest_runs(store);
+  for (int d = store.depth_min + 1; d <= store.depth_max; ++d) coarser_runs(store, d);
+  return ok_status();
+}
+
+void Batch::transform_and_key(const NodeStore& store, const PointCloud& cloud, const Pose& T) {
+  const size_t n = cloud.size();
+  world_.resize(n);
+  top_packed_.resize(n);
+  local_morton_.resize(n);
+  const Eigen::Matrix3d R = T.R();
+  const Eigen::Vector3d t = T.p;
+  const double inv_edge = 1.0 / store.edge(store.depth_min);
+  const double extent = store.extent();
+  const int L = levels_below_top_;
+  std::atomic<int64_t> first_bad{std::numeric_limits<int64_t>::max()};
+  parallel_chunks(n, kPointGrain, [&](size_t begin, size_t end) {
+    for (size_t i = begin; i < end; ++i) {
+      const Point& q = cloud.points[i];
+      if (!std::isfinite(q.x) || !std::isfinite(q.y) || !std::isfinite(q.z)) {
+        top_packed_[i] = kInvalid;
+        continue;
+      }
+      const Eigen::Vector3d w = R * q.xyz_d() + t;
+      world_[i] = w;
+      if (!(std::abs(w.x()) <= extent && std::abs(w.y()) <= extent && std::abs(w.z()) <= extent)) {
+        top_packed_[i] = kInvalid;
+        int64_t cur = first_bad.load(std::memory_order_relaxed);
+        const auto ii = static_cast<int64_t>(i);
+        while (ii < cur && !first_bad.compare_exchange_weak(cur, ii)) {
+        }
+        continue;
+      }
+      std::array<int64_t, 3> top{};
+      std::array<uint64_t, 3> local{};
+      for (int a = 0; a < 3; ++a) {
+        const auto c = static_cast<int64_t>(std::floor(w[a] * inv_edge));
+        top[static_cast<size_t>(a)] = c >> L;
+        local[static_cast<size_t>(a)] = static_cast<uint64_t>(c - (top[static_cast<size_t>(a)] << L));
+      }
+      top_packed_[i] = pack_top(top[0], top[1], top[2]);
+      local_morton_[i] = morton3(local[0], local[1], local[2]);
+    }
+  });
+  const int64_t bad = first_bad.load();
+  first_out_of_range_ = bad == std::numeric_limits<int64_t>::max() ? -1 : bad;
+}
+
+Status Batch::check_range(const PointCloud& cloud, const NodeStore& store) const {
+  if (first_out_of_range_ < 0) return ok_status();
+  const auto i = static_cast<size_t>(first_out_of_range_);
+  const Eigen::Vector3d& w = world_[i];
+  std::ostringstream os;
+  os << "point " << i << " of the cloud lies at (" << w.x() << ", " << w.y() << ", " << w.z()
+     << ") m in the map frame, outside the map's range of +-" << store.extent()
+     << " m (2^20 voxels of the coarsest depth per axis); the cloud was not inserted";
+  (void)cloud;
+  return make_error(ErrorCode::kInvalidArgument, os.str());
+}
+
+void Batch::assign_codes() {
+  top_ids_.clear();
+  top_keys_.clear();
+  keyed_.clear();
+  keyed_.reserve(top_packed_.size());
+  const int shift = 3 * levels_below_top_;
+  uint64_t last_packed = kInvalid;
+  uint64_t last_id = 0;
+  for (size_t i = 0; i < top_packed_.size(); ++i) {
+    const uint64_t packed = top_packed_[i];
+    if (packed == kInvalid) continue;
+    if (packed != last_packed) {
+      const auto [it, inserted] = top_ids_.try_emplace(packed, static_cast<uint32_t>(top_keys_.size()));
+      if (inserted) top_keys_.push_back(unpack_top(packed));
+      last_packed = packed;
+      last_id = it->second;
+    }
+    keyed_.push_back({(last_id << shift) | local_morton_[i], static_cast<uint32_t>(i)});
+  }
+  points_ = keyed_.size();
+}
+
+VoxelKey Batch::key_of(int depth, uint64_t code) const {
+  const int below = depth_min_ + levels_below_top_ - depth;  // depth_max - depth
+  const auto& top = top_keys_[static_cast<size_t>(code >> (3 * below))];
+  const uint64_t local = code & ((uint64_t{1} << (3 * below)) - 1);
+  return {depth, (top[0] << below) + static_cast<int64_t>(compact3(local)),
+          (top[1] << below) + static_cast<int64_t>(compact3(local >> 1)),
+          (top[2] << below) + static_cast<int64_t>(compact3(local >> 2))};
+}
+
+void Batch::finest_runs(const NodeStore& store) {
+  const size_t n = keyed_.size();
+  sorted_.resize(n);
+  parallel_chunks(n, kPointGrain, [&](size_t b, size_t e) {
+    for (size_t k = b; k < e; ++k) sorted_[k] = world_[keyed_[k].index];
+  });
+  run_starts_.clear();
+  for (size_t k = 0; k < n; ++k) {
+    if (k == 0 || keyed_[k].code != keyed_[k - 1].code) run_starts_.push_back(static_cast<uint32_t>(k));
+  }
+  run_starts_.push_back(static_cast<uint32_t>(n));
+  auto& runs = levels_[0];
+  runs.resize(run_starts_.size() - 1);
+  const int d = store.depth_min;
+  parallel_chunks(runs.size(), kRunGrain, [&](size_t b, size_t e) {
+    Eigen::Vector3d local[64];
+    for (size_t r = b; r < e; ++r) {
+      BatchNode& node = runs[r];
+      const uint32_t begin = run_starts_[r], end = run_starts_[r + 1];
+      node.code = keyed_[begin].code;
+      node.child_begin = begin;
+      node.child_end = end;
+      const Eigen::Vector3d centre = voxel_centre(key_of(d, node.code), store.leaf_size);
+      // Two passes (mean, then scatter) over the run, in blocks relative to the centre.
+      Moments m;
+      for (uint32_t k0 = begin; k0 < end; k0 += 64) {
+        const uint32_t k1 = std::min<uint32_t>(end, k0 + 64);
+        for (uint32_t k = k0; k < k1; ++k) local[k - k0] = sorted_[k] - centre;
+        merge_into(m, Moments::of_points(local, k1 - k0));
+      }
+      node.moments = m;
+    }
+  });
+}
+
+void Batch::coarser_runs(const NodeStore& store, int depth) {
+  const auto& fine = levels_[static_cast<size_t>(depth - 1 - depth_min_)];
+  auto& runs = levels_[static_cast<size_t>(depth - depth_min_)];
+  runs.clear();
+  for (size_t k = 0; k < fine.size(); ++k) {
+    const uint64_t code = fine[k].code >> 3;
+    if (runs.empty() || runs.back().code != code) {
+      BatchNode node;
+      node.code = code;
+      node.child_begin = static_cast<uint32_t>(k);
+      runs.push_back(node);
+    }
+    runs.back().child_end = static_cast<uint32_t>(k + 1);
+  }
+  const double half_child = 0.5 * store.edge(depth - 1);
+  parallel_chunks(runs.size(), kRunGrain, [&](size_t b, size_t e) {
+    for (size_t r = b; r < e; ++r) {
+      BatchNode& node = runs[r];
+      Moments m;
+      for (uint32_t k = node.child_begin; k < node.child_end; ++k) {
+        // child centre - parent centre = (bit - 1/2) * child edge, per axis (exact).
+        const auto o = static_cast<unsigned>(fine[k].code & 7);
+        const Eigen::Vector3d shift((o & 1) ? half_child : -half_child, (o & 2) ? half_child : -half_child,
+                                    (o & 4) ? half_child : -half_child);
+        merge_into(m, fine[k].moments.reanchored(shift));
+      }
+      node.moments = m;
+    }
+  });
+}
+
+}  // namespace slict::mapping::detail

@@ -1,0 +1,90 @@
+#include "node_store.hpp"
+
+namespace slict::mapping::detail {
+
+Moments NodeMoments::to_moments() const {
+  Moments m;
+  m.n = n;
+  m.s = Eigen::Vector3d(s[0], s[1], s[2]);
+  m.c << c[0], c[1], c[2],  //
+      c[1], c[3], c[4],     //
+      c[2], c[4], c[5];
+  return m;
+}
+
+void NodeMoments::set(const Moments& m) {
+  n = m.n;
+  for (int a = 0; a < 3; ++a) s[a] = m.s[a];
+  c[0] = m.c(0, 0);
+  c[1] = m.c(0, 1);
+  c[2] = m.c(0, 2);
+  c[3] = m.c(1, 1);
+  c[4] = m.c(1, 2);
+  c[5] = m.c(2, 2);
+}
+
+uint32_t Level::allocate() {
+  uint32_t slot;
+  if (!free_slots.empty()) {
+    slot = free_slots.back();
+    free_slots.pop_back();
+  } else {
+    slot = high_water++;
+    moments.ensure(slot);
+    cache.ensure(slot);
+    if (has_links) links.ensure(slot);
+  }
+  moments[slot] = NodeMoments{};
+  cache[slot] = NodeCache{};
+  if (has_links) links[slot].child.fill(kNoNode);
+  ++live;
+  return slot;
+}
+
+void Level::release(uint32_t slot) {
+  free_slots.push_back(slot);
+  --live;
+}
+
+size_t Level::bytes() const {
+  return moments.bytes() + cache.bytes() + (has_links ? links.bytes() : 0) +
+         free_slots.capacity() * sizeof(uint32_t);
+}
+
+NodeStore::NodeStore(double leaf, int dmin, int dmax) : leaf_size(leaf), depth_min(dmin), depth_max(dmax) {
+  for (int d = dmin; d <= dmax; ++d) {
+    Level l;
+    l.depth = d;
+    l.has_links = d > dmin;
+    levels.push_back(std::move(l));
+  }
+}
+
+uint32_t NodeStore::find(const VoxelKey& key) const {
+  if (key.depth < depth_min || key.depth > depth_max) return kNoNode;
+  const int up = depth_max - key.depth;
+  const int64_t tx = key.x >> up, ty = key.y >> up, tz = key.z >> up;
+  if (tx <= -kTopCoordLimit || tx >= kTopCoordLimit || ty <= -kTopCoordLimit || ty >= kTopCoordLimit ||
+      tz <= -kTopCoordLimit || tz >= kTopCoordLimit) {
+    return kNoNode;
+  }
+  const auto it = top.find(pack_top(tx, ty, tz));
+  if (it == top.end()) return kNoNode;
+  uint32_t slot = it->second;
+  for (int d = depth_max; d > key.depth && slot != kNoNode; --d) {
+    const int shift = d - 1 - key.depth;
+    const auto o = static_cast<unsigned>(((key.x >> shift) & 1) | (((key.y >> shift) & 1) << 1) |
+                                         (((key.z >> shift) & 1) << 2));
+    slot = child(d, slot, o);
+  }
+  return slot;
+}
+
+size_t NodeStore::bytes() const {
+  // A robin_map bucket: the (key, slot) pair (16 B) plus its probe distance and flag, padded to 24 B.
+  size_t b = top.bucket_count() * 24;
+  for (const Level& l : levels) b += l.bytes();
+  return b;
+}
+
+}  // namespace slict::mapping::detail

@@ -1,0 +1,148 @@
+#pragma once
+// The octree's storage (internal). One Level per stored depth holds the nodes of that depth in chunked
+// structure-of-arrays pools addressed by a 32-bit slot index:
+//   moments (80 B)  N, S (relative to the voxel centre), C        -- touched by updates
+//   cache   (32 B)  mean - centre, normal, rho as float, N|state  -- touched by queries
+//   links   (32 B)  8 child slots (only above the finest depth)   -- touched by both
+// Chunks are never moved, so growing a pool costs no copy and no transient doubling of memory. Only the
+// coarsest depth is hashed; children are reached through links, so a lookup below the top costs one
+// array access instead of a hash probe.
+#include <array>
+#include <atomic>
+#include <cstdint>
+#include <memory>
+#include <vector>
+
+#include <tsl/robin_map.h>
+
+#include "slict/mapping/surfel_math.hpp"
+#include "slict/mapping/voxel.hpp"
+
+namespace slict::mapping::detail {
+
+inline constexpr uint32_t kNoNode = 0xFFFFFFFFu;
+
+struct NodeMoments {
+  double n;
+  double s[3];
+  double c[6];  // xx xy xz yy yz zz
+
+  Moments to_moments() const;
+  void set(const Moments& m);
+};
+
+/// What a query reads. `tag` packs min(N, 2^24 - 1) << 8 with a state byte (kStale, kComputing, kValid).
+struct NodeCache {
+  float mean[3];    // mu - centre, m
+  float normal[3];
+  float planarity;
+  uint32_t tag;
+};
+
+inline constexpr uint32_t kStale = 0, kComputing = 1, kValid = 2;
+inline constexpr uint32_t kMaxTagCount = (1u << 24) - 1;
+
+inline uint32_t stale_tag(double n) {
+  const uint32_t c = n >= double(kMaxTagCount) ? kMaxTagCount : static_cast<uint32_t>(n);
+  return (c << 8) | kStale;
+}
+
+struct NodeLinks {
+  std::array<uint32_t, 8> child;
+};
+
+/// Fixed-size chunks of T addressed by slot index; never reallocates existing elements.
+template <class T>
+class ChunkedPool {
+ public:
+  static constexpr uint32_t kShift = 14;
+  static constexpr uint32_t kChunk = 1u << kShift;
+
+  T& operator[](uint32_t i) { return chunks_[i >> kShift][i & (kChunk - 1)]; }
+  const T& operator[](uint32_t i) const { return chunks_[i >> kShift][i & (kChunk - 1)]; }
+  /// Makes slot `i` addressable (slots are handed out in increasing order).
+  void ensure(uint32_t i) {
+    while ((i >> kShift) >= chunks_.size()) chunks_.push_back(std::make_unique<T[]>(kChunk));
+  }
+  size_t bytes() const { return chunks_.size() * kChunk * sizeof(T) + chunks_.capacity() * sizeof(void*); }
+  void clear() { chunks_.clear(); }
+
+ private:
+  std::vector<std::unique_ptr<T[]>> chunks_;
+};
+
+struct Level {
+  int depth = 0;
+  bool has_links = false;
+  ChunkedPool<NodeMoments> moments;
+  mutable ChunkedPool<NodeCache> cache;  // filled lazily by const queries (atomic tag protocol, query.cpp)
+  ChunkedPool<NodeLinks> links;
+  std::vector<uint32_t> free_slots;
+  uint32_t high_water = 0;  // slots ever handed out
+  size_t live = 0;
+
+  /// A fresh node: zero moments, stale cache, no children.
+  uint32_t allocate();
+  void release(uint32_t slot);
+  size_t bytes() const;
+};
+
+/// Packs coarsest-depth voxel coordinates (each within +-2^20) into one 63-bit key.
+inline constexpr int64_t kTopCoordLimit = int64_t{1} << 20;
+inline uint64_t pack_top(int64_t x, int64_t y, int64_t z) {
+  const auto u = [](int64_t v) { return static_cast<uint64_t>(v + kTopCoordLimit); };
+  return (u(x) << 42) | (u(y) << 21) | u(z);
+}
+inline std::array<int64_t, 3> unpack_top(uint64_t k) {
+  const auto s = [](uint64_t v) { return static_cast<int64_t>(v & ((uint64_t{1} << 21) - 1)) - kTopCoordLimit; };
+  return {s(k >> 42), s(k >> 21), s(k)};
+}
+
+/// splitmix64 finaliser: the packed key's low bits are only z, so it must be mixed.
+struct TopKeyHash {
+  size_t operator()(uint64_t k) const {
+    k ^= k >> 30;
+    k *= 0xbf58476d1ce4e5b9ull;
+    k ^= k >> 27;
+    k *= 0x94d049bb133111ebull;
+    k ^= k >> 31;
+    return static_cast<size_t>(k);
+  }
+};
+
+using TopMap = tsl::robin_map<uint64_t, uint32_t, TopKeyHash>;
+
+/// All levels plus the coarsest-depth hash.
+struct NodeStore {
+  double leaf_size = 0;
+  int depth_min = 0;
+  int depth_max = 0;
+  std::vector<Level> levels;  // levels[d - depth_min]
+  TopMap top;
+
+  NodeStore(double leaf, int dmin, int dmax);
+  Level& level(int depth) { return levels[static_cast<size_t>(depth - depth_min)]; }
+  const Level& level(int depth) const { return levels[static_cast<size_t>(depth - depth_min)]; }
+  double edge(int depth) const { return voxel_edge(leaf_size, depth); }
+  /// Largest |coordinate| (m) the map can hold.
+  double extent() const { return double(kTopCoordLimit - 1) * edge(depth_max); }
+
+  /// Slot of the node, or kNoNode.
+  uint32_t find(const VoxelKey& key) const;
+  /// Child slot `octant` (bit 0 x, bit 1 y, bit 2 z) of a node at `depth` > depth_min.
+  uint32_t child(int depth, uint32_t slot, unsigned octant) const {
+    return level(depth).links[slot].child[octant];
+  }
+  size_t bytes() const;
+};
+
+/// Octant of `child` within its parent: bit 0 x, bit 1 y, bit 2 z.
+inline unsigned octant_of(const VoxelKey& child) {
+  return static_cast<unsigned>((child.x & 1) | ((child.y & 1) << 1) | ((child.z & 1) << 2));
+}
+inline VoxelKey child_key(const VoxelKey& parent, unsigned octant) {
+  return {parent.depth - 1, 2 * parent.x + (octant & 1), 2 * parent.y + ((octant >> 1) & 1),
+          2 * parent.z + ((octant >> 2) & 1)};
+}
+
+}  // namespace slict::mapping::detail
