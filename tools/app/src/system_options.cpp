@@ -4,6 +4,17 @@ namespace slict::app {
 
 void SystemOptions::describe(FieldVisitor& v) {
   v.group("sensors", sensors, "lidars, IMU and their conventions");
+  v.group("map", map, "the multi-scale surfel map (odometry's replica and the global map)");
+  v.group("odometry", odometry, "the sliding-window estimator");
+}
+
+odometry::ImuNoise imu_noise(const ImuOptions& imu) {
+  odometry::ImuNoise n;
+  n.gyro_noise = imu.gyro_noise;
+  n.accel_noise = imu.accel_noise;
+  n.gyro_bias_random_walk = imu.gyro_bias_random_walk;
+  n.accel_bias_random_walk = imu.accel_bias_random_walk;
+  return n;
 }
 
 }  // namespace slict::app

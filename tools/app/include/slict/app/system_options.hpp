@@ -1,15 +1,23 @@
 #pragma once
 // The whole configuration of a slict run: one YAML file with a group per module. config/*.yaml are
-// instances of it (config/README.md lists every key). Groups are added as the modules land.
+// instances of it (config/README.md lists every key).
 #include "slict/interfaces/options.hpp"
 #include "slict/interfaces/sensors.hpp"
+#include "slict/mapping/surfel_map_options.hpp"
+#include "slict/odometry/estimator_options.hpp"
+#include "slict/odometry/preintegration.hpp"
 
 namespace slict::app {
 
 struct SystemOptions final : Options {
   SensorOptions sensors;
+  mapping::SurfelMapOptions map;
+  odometry::EstimatorOptions odometry;
 
   void describe(FieldVisitor& v) override;
 };
+
+/// The IMU noise of the sensor configuration, as the preintegration takes it.
+odometry::ImuNoise imu_noise(const ImuOptions& imu);
 
 }  // namespace slict::app

@@ -1,0 +1,94 @@
+#pragma once
+// The sliding-window lidar-inertial estimator (METHOD.md steps 2-8): for every synchronised scan bundle,
+// new states from IMU preintegration, association of the window's points with the multi-scale surfel map,
+// a Ceres solve of IMU and continuous-time point-to-surfel factors with re-association between rounds,
+// marginalisation of the oldest scan's states into a prior, and keyframes inserted into the surfel map.
+#include <functional>
+#include <memory>
+#include <optional>
+#include <vector>
+
+#include "slict/interfaces/status.hpp"
+#include "slict/interfaces/types.hpp"
+#include "slict/mapping/surfel_map.hpp"
+#include "slict/odometry/estimator_options.hpp"
+#include "slict/odometry/preintegration.hpp"
+#include "slict/odometry/state.hpp"
+#include "slict/odometry/sync.hpp"
+
+namespace slict::odometry {
+
+/// Where keyframes go (the odometry's own map is updated by the estimator itself; a sink forwards them
+/// to a keyframe store, a loop closer, or a DDS publisher).
+class KeyframeSink {
+ public:
+  virtual ~KeyframeSink() = default;
+  virtual void on_keyframe(const Keyframe& keyframe) = 0;
+};
+
+/// Wall-clock time of each stage of one scan, in seconds.
+struct StageTimes {
+  double propagate = 0;
+  double deskew = 0;      // points to the world frame for association
+  double associate = 0;
+  double solve = 0;
+  double marginalize = 0;
+  double map_update = 0;
+  double total = 0;
+};
+
+struct ScanReport {
+  uint64_t index = 0;
+  NavState state;                  // the newest state (end of the scan), after the solve
+  StageTimes times;
+  size_t factor_points = 0;        // points selected for factors in this scan
+  size_t associated = 0;           // window points with a surfel match in the last round
+  std::vector<size_t> associations_per_depth;  // last round, index = depth
+  int solver_iterations = 0;
+  double final_cost = 0;
+  bool degenerate = false;
+  Eigen::Vector3d degenerate_direction = Eigen::Vector3d::Zero();  // weakest translation direction
+  double min_translation_information = 0;   // per factor, lidar information along the weakest direction
+  bool keyframe = false;           // a keyframe was made (from the scan that left the window)
+  bool initialising = false;       // buffered for initialisation; no state yet
+};
+
+struct EstimatorStatistics {
+  uint64_t scans = 0;
+  uint64_t keyframes = 0;
+  uint64_t degenerate_scans = 0;
+  uint64_t imu_gap_scans = 0;
+  uint64_t skipped_scans = 0;      // scans without usable IMU
+  bool static_start = false;
+  StageTimes total_times;
+  std::vector<uint64_t> associations_per_depth;
+};
+
+class Estimator {
+ public:
+  static Result<std::unique_ptr<Estimator>> create(const EstimatorOptions& options,
+                                                   const mapping::SurfelMapOptions& map_options,
+                                                   const ImuNoise& noise, double gravity);
+  ~Estimator();
+
+  /// Processes one bundle. Errors only for misuse (bundles out of order); bad data is reported.
+  Result<ScanReport> process(const ScanBundle& bundle);
+  /// End of data: every state still in the window is final.
+  void finish();
+
+  /// States that left the window (final estimates), oldest first, and then those of finish().
+  const std::vector<NavState>& final_states() const;
+  /// The latest estimate of each scan's end state, as reported when the scan was processed.
+  const std::vector<NavState>& latest_states() const;
+  const mapping::SurfelMap& map() const;
+  const std::vector<Keyframe>& keyframes() const;
+  const EstimatorStatistics& statistics() const;
+  void set_keyframe_sink(KeyframeSink* sink);
+
+ private:
+  struct Impl;
+  explicit Estimator(std::unique_ptr<Impl> impl);
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace slict::odometry

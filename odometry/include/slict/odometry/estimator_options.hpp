@@ -1,0 +1,47 @@
+#pragma once
+// Options of the sliding-window estimator (METHOD.md steps 4-8). Defaults follow METHOD.md's reference
+// values where it gives them.
+#include "slict/interfaces/options.hpp"
+#include "slict/interfaces/time.hpp"
+
+namespace slict::odometry {
+
+struct KeyframeOptions final : Options {
+  double min_distance = 0.5;       // (ref) m to the nearest keyframes
+  double min_angle_deg = 10.0;     // (ref) degrees to the nearest keyframes
+  int neighbours = 5;              // (ref) nearest keyframes compared
+  Duration max_interval = Duration::seconds(10.0);  // a keyframe at least this often while moving
+
+  void describe(FieldVisitor& v) override;
+};
+
+struct InitOptions final : Options {
+  Duration duration = Duration::milliseconds(300);  // IMU span used to initialise
+  double static_gyro_max = 0.05;     // rad/s: larger mean or spread means a moving start
+  double static_accel_max = 0.3;     // m/s^2: | |mean a| - g | and the spread of a
+  void describe(FieldVisitor& v) override;
+};
+
+struct EstimatorOptions final : Options {
+  int scans_in_window = 3;           // scans whose states are optimised together
+  int states_per_scan = 2;           // state instants per scan (METHOD.md: 2 to 8)
+  int max_points_per_scan = 800;     // lidar factors per scan, after downsampling
+  double downsample_voxel = 0.6;     // m, body-frame voxel grid that picks the factor points
+  double min_point_range = 1.0;      // m, closer points are not used for factors
+  int outer_iterations = 3;          // association + solve rounds per scan (METHOD.md step 7)
+  int max_solver_iterations = 6;     // per round
+  Duration max_solve_time = Duration::milliseconds(40);  // per round (wall clock)
+  double lidar_sigma = 0.05;         // m, point-to-surfel standard deviation
+  double huber = 0.3;                // m, robust-loss threshold of the point-to-surfel residual
+  bool marginalize = true;           // prior from the oldest states (Schur complement); else drop them
+  double bias_repropagate = 0.05;    // re-integrate a preintegration when its bias moved by this (rad/s or m/s^2)
+  double degeneracy_min_eigenvalue = 50.0;  // per-axis lidar information below this (1/m^2 normalised) is degenerate
+  int threads = 0;                   // association threads (0: all)
+  KeyframeOptions keyframes;
+  InitOptions init;
+
+  void describe(FieldVisitor& v) override;
+  Status validate() const override;
+};
+
+}  // namespace slict::odometry

@@ -1,0 +1,529 @@
+// The sliding-window estimator (estimator.hpp). One file per idea: window bookkeeping and the solve
+// loop live here; factors, preintegration, marginalisation and initialisation have their own files.
+#include "slict/odometry/estimator.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <deque>
+
+#include <ceres/loss_function.h>
+#include <ceres/problem.h>
+#include <ceres/solver.h>
+#include <Eigen/Eigenvalues>
+
+#include "initialization.hpp"
+#include "point_selection.hpp"
+#include "slict/interfaces/lie.hpp"
+#include "slict/odometry/factors.hpp"
+#include "slict/odometry/marginalization.hpp"
+
+namespace slict::odometry {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
+
+/// A state with its Ceres parameter blocks at a stable address.
+struct StateSlot {
+  NavState x;
+  double pose[7];
+  double sb[9];
+  void to_blocks_() { to_blocks(x, pose, sb); }
+  void from_blocks_() {
+    const Time t = x.stamp;
+    from_blocks(pose, sb, x);
+    x.stamp = t;
+  }
+};
+
+/// One lidar factor as built in the last round (kept for marginalisation).
+struct LidarFactorData {
+  size_t point;  // index into WindowScan::points
+  Eigen::Vector3d normal, mean;
+  double weight;
+  int depth;
+};
+
+struct WindowScan {
+  uint64_t index = 0;
+  Time t_start, t_end;
+  uint64_t first_state = 0;            // absolute id of the state at t_start
+  std::shared_ptr<const PointCloud> cloud_body;  // all points, for the keyframe
+  std::vector<FactorPoint> points;     // selected for factors
+  std::vector<LidarFactorData> factors;
+  bool keyframe_done = false;          // already inserted (the first scan)
+};
+
+double quat_angle_deg(const Eigen::Quaterniond& a, const Eigen::Quaterniond& b) {
+  return lie::log_quat(a.conjugate() * b).norm() * 180.0 / M_PI;
+}
+
+}  // namespace
+
+struct Estimator::Impl {
+  EstimatorOptions opt;
+  ImuNoise noise;
+  Eigen::Vector3d g_world;
+  mapping::SurfelMap map;
+  PoseManifold pose_manifold;
+
+  std::deque<std::unique_ptr<StateSlot>> states;  // states[0] has absolute id base_id
+  uint64_t base_id = 0;
+  std::deque<std::shared_ptr<Preintegration>> preints;  // preints[i] between states[i] and states[i+1]
+  std::deque<WindowScan> scans;
+  std::shared_ptr<Prior> prior;
+  std::vector<ImuSample> imu;  // merged IMU samples, time-ordered, unique stamps
+
+  bool initialized = false;
+  std::vector<ScanBundle> pending;  // bundles buffered until initialisation
+  std::vector<NavState> final_states, latest_states;
+  std::vector<Keyframe> keyframes;
+  KeyframeSink* sink = nullptr;
+  EstimatorStatistics stats;
+  Time last_keyframe_time;
+
+  explicit Impl(mapping::SurfelMap m) : map(std::move(m)) {}
+
+  StateSlot& state(uint64_t id) { return *states[static_cast<size_t>(id - base_id)]; }
+  uint64_t last_id() const { return base_id + states.size() - 1; }
+
+  void merge_imu(const std::vector<ImuSample>& samples) {
+    for (const ImuSample& s : samples) {
+      if (!imu.empty() && s.stamp <= imu.back().stamp) {
+        // Already held (bundles overlap by the samples around their ends); a true out-of-order sample
+        // cannot come from the synchroniser.
+        continue;
+      }
+      imu.push_back(s);
+    }
+    // Keep what the window's preintegrations may need again (re-integration keeps its own copy).
+    const Time keep_from = states.empty() ? imu.back().stamp - Duration::seconds(2.0) : states.front()->x.stamp;
+    size_t drop = 0;
+    while (drop + 2 < imu.size() && imu[drop + 1].stamp < keep_from) ++drop;
+    imu.erase(imu.begin(), imu.begin() + static_cast<std::ptrdiff_t>(drop));
+  }
+
+  Result<ScanReport> process(const ScanBundle& b);
+  Result<ScanReport> process_initialized(const ScanBundle& b);
+  bool add_states(const ScanBundle& b, ScanReport& report);
+  void solve_window(ScanReport& report);
+  void associate_and_build(ceres::Problem& problem, ScanReport& report, bool build);
+  void analyse_degeneracy(const WindowScan& scan, ScanReport& report);
+  void slide(ScanReport& report);
+  void make_keyframe_if_needed(const WindowScan& scan, ScanReport& report, bool force);
+  Pose pose_at(const WindowScan& scan, const FactorPoint& p);
+  std::shared_ptr<PointCloud> deskew_to_end(const WindowScan& scan);
+};
+
+// ---------------------------------------------------------------------------------------------------
+
+Result<ScanReport> Estimator::Impl::process(const ScanBundle& b) {
+  if (!latest_states.empty() && b.t_start < latest_states.back().stamp - Duration::nanoseconds(1)) {
+    return make_error(ErrorCode::kInvalidArgument, "estimator: bundle " + std::to_string(b.index) +
+                                                       " starts before the previous one ended");
+  }
+  if (b.imu.empty()) {
+    ++stats.skipped_scans;
+    ScanReport r;
+    r.index = b.index;
+    r.initialising = !initialized;
+    return r;
+  }
+  merge_imu(b.imu);
+  if (initialized) return process_initialized(b);
+  pending.push_back(b);
+  if ((imu.back().stamp - pending.front().t_start) < opt.init.duration) {
+    ScanReport r;
+    r.index = b.index;
+    r.initialising = true;
+    return r;
+  }
+  const InitResult init = initialize_from_imu(imu, pending.front().t_start, opt.init, g_world.norm());
+  stats.static_start = init.is_static;
+  auto slot = std::make_unique<StateSlot>();
+  slot->x = init.state;
+  slot->to_blocks_();
+  states.push_back(std::move(slot));
+  base_id = 0;
+  // Gauge: the first pose is fixed by a strong prior; velocity and biases by what initialisation knows.
+  prior = std::make_shared<Prior>();
+  prior->blocks.push_back(PriorBlock{states[0]->pose, BlockKind::kPose, 7, std::vector<double>(states[0]->pose, states[0]->pose + 7)});
+  prior->blocks.push_back(PriorBlock{states[0]->sb, BlockKind::kEuclidean, 9, std::vector<double>(states[0]->sb, states[0]->sb + 9)});
+  Eigen::VectorXd sigma(15);
+  sigma << Eigen::VectorXd::Constant(6, 1e-3), Eigen::VectorXd::Constant(3, init.is_static ? 0.05 : 5.0),
+      Eigen::VectorXd::Constant(3, init.is_static ? 0.005 : 0.05), Eigen::VectorXd::Constant(3, 0.3);
+  prior->J = sigma.cwiseInverse().asDiagonal();
+  prior->r0 = Eigen::VectorXd::Zero(15);
+  initialized = true;
+  std::vector<ScanBundle> todo = std::move(pending);
+  pending.clear();
+  ScanReport last;
+  for (const ScanBundle& p : todo) {
+    auto r = process_initialized(p);
+    if (!r.ok()) return r;
+    last = *r;
+  }
+  return last;
+}
+
+bool Estimator::Impl::add_states(const ScanBundle& b, ScanReport& report) {
+  const auto t0 = Clock::now();
+  const int K = opt.states_per_scan;
+  const Time t_prev = states.back()->x.stamp;
+  const Time t_end = b.t_end;
+  if (t_end <= t_prev) return false;
+  std::vector<std::unique_ptr<StateSlot>> fresh;
+  std::vector<std::shared_ptr<Preintegration>> fresh_pre;
+  NavState x = states.back()->x;
+  for (int j = 1; j <= K; ++j) {
+    const Time tj = t_prev + (t_end - t_prev) * j / K;
+    auto pre = std::make_shared<Preintegration>(x.stamp, x.bias_gyro, x.bias_accel, noise);
+    if (!pre->integrate(imu, tj)) return false;
+    x = pre->predict(x, g_world);
+    auto slot = std::make_unique<StateSlot>();
+    slot->x = x;
+    slot->to_blocks_();
+    fresh.push_back(std::move(slot));
+    fresh_pre.push_back(std::move(pre));
+  }
+  for (auto& s : fresh) states.push_back(std::move(s));
+  for (auto& p : fresh_pre) preints.push_back(std::move(p));
+  report.times.propagate = since(t0);
+  return true;
+}
+
+Result<ScanReport> Estimator::Impl::process_initialized(const ScanBundle& b) {
+  const auto t_total = Clock::now();
+  ScanReport report;
+  report.index = b.index;
+  if (b.imu_gap) ++stats.imu_gap_scans;
+  const uint64_t first_state = last_id();
+  if (!add_states(b, report)) {
+    ++stats.skipped_scans;
+    return report;
+  }
+  WindowScan scan;
+  scan.index = b.index;
+  scan.t_start = states[static_cast<size_t>(first_state - base_id)]->x.stamp;
+  scan.t_end = b.t_end;
+  scan.first_state = first_state;
+  scan.cloud_body = std::make_shared<PointCloud>(b.points_body);
+  std::vector<Time> state_times;
+  for (uint64_t id = first_state; id <= last_id(); ++id) state_times.push_back(state(id).x.stamp);
+  scan.points = select_factor_points(b.points_body, state_times, first_state, opt);
+  report.factor_points = scan.points.size();
+  const bool first_scan = keyframes.empty();
+  scans.push_back(std::move(scan));
+  if (first_scan) {
+    // Nothing to register against yet: the first scan, deskewed with the IMU alone, starts the map.
+    make_keyframe_if_needed(scans.back(), report, true);
+    scans.back().keyframe_done = true;
+    scans.back().points.clear();
+  } else {
+    solve_window(report);
+    analyse_degeneracy(scans.back(), report);
+  }
+  slide(report);
+  report.state = states.back()->x;
+  latest_states.push_back(report.state);
+  report.times.total = since(t_total);
+  ++stats.scans;
+  stats.total_times.propagate += report.times.propagate;
+  stats.total_times.deskew += report.times.deskew;
+  stats.total_times.associate += report.times.associate;
+  stats.total_times.solve += report.times.solve;
+  stats.total_times.marginalize += report.times.marginalize;
+  stats.total_times.map_update += report.times.map_update;
+  stats.total_times.total += report.times.total;
+  if (report.degenerate) ++stats.degenerate_scans;
+  if (stats.associations_per_depth.size() < report.associations_per_depth.size()) {
+    stats.associations_per_depth.resize(report.associations_per_depth.size(), 0);
+  }
+  for (size_t d = 0; d < report.associations_per_depth.size(); ++d) {
+    stats.associations_per_depth[d] += report.associations_per_depth[d];
+  }
+  return report;
+}
+
+Pose Estimator::Impl::pose_at(const WindowScan&, const FactorPoint& p) {
+  const StateSlot& a = state(p.state);
+  const StateSlot& b = state(p.state + 1);
+  return lie::interpolate(a.x.T_world_body(), b.x.T_world_body(), p.s);
+}
+
+void Estimator::Impl::associate_and_build(ceres::Problem& problem, ScanReport& report, bool build) {
+  auto t0 = Clock::now();
+  std::vector<Eigen::Vector3d> world;
+  std::vector<double> ranges;
+  std::vector<std::pair<size_t, size_t>> owner;  // (scan, point)
+  for (size_t si = 0; si < scans.size(); ++si) {
+    WindowScan& scan = scans[si];
+    for (size_t pi = 0; pi < scan.points.size(); ++pi) {
+      const FactorPoint& p = scan.points[pi];
+      world.push_back(pose_at(scan, p) * p.f_body);
+      ranges.push_back(p.range);
+      owner.emplace_back(si, pi);
+    }
+    scan.factors.clear();
+  }
+  report.times.deskew += since(t0);
+  t0 = Clock::now();
+  mapping::AssociationBatch batch;
+  map.associate_batch(world, ranges, map.options().association, batch);
+  report.times.associate += since(t0);
+  report.associated = batch.associated_points();
+  report.associations_per_depth.assign(static_cast<size_t>(map.options().depth_max + 1), 0);
+  for (size_t i = 0; i < batch.points(); ++i) {
+    for (const mapping::SurfelMatch& m : batch.of(i)) {
+      WindowScan& scan = scans[owner[i].first];
+      const double w = m.score / opt.lidar_sigma;
+      scan.factors.push_back(LidarFactorData{owner[i].second, m.normal, m.mean, w, m.voxel.depth});
+      ++report.associations_per_depth[static_cast<size_t>(m.voxel.depth)];
+    }
+  }
+  if (!build) return;
+  for (auto& scan : scans) {
+    for (const LidarFactorData& f : scan.factors) {
+      const FactorPoint& p = scan.points[f.point];
+      auto* cost = new PointToSurfelFactor(p.f_body, p.s, f.normal, f.mean, f.weight);
+      problem.AddResidualBlock(cost, new ceres::HuberLoss(opt.huber / opt.lidar_sigma), state(p.state).pose,
+                               state(p.state + 1).pose);
+    }
+  }
+}
+
+void Estimator::Impl::solve_window(ScanReport& report) {
+  for (int round = 0; round < opt.outer_iterations; ++round) {
+    ceres::Problem::Options po;
+    po.manifold_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
+    ceres::Problem problem(po);
+    for (auto& s : states) {
+      problem.AddParameterBlock(s->pose, 7, &pose_manifold);
+      problem.AddParameterBlock(s->sb, 9);
+    }
+    for (size_t i = 0; i < preints.size(); ++i) {
+      problem.AddResidualBlock(new ImuFactor(preints[i], g_world), nullptr, states[i]->pose, states[i]->sb,
+                               states[i + 1]->pose, states[i + 1]->sb);
+    }
+    if (prior && !prior->empty()) {
+      std::vector<double*> blocks;
+      for (const auto& pb : prior->blocks) blocks.push_back(pb.block);
+      problem.AddResidualBlock(new PriorFactor(prior), nullptr, blocks);
+    }
+    associate_and_build(problem, report, true);
+    const auto t0 = Clock::now();
+    ceres::Solver::Options so;
+    so.linear_solver_type = ceres::SPARSE_NORMAL_CHOLESKY;
+    so.sparse_linear_algebra_library_type = ceres::SUITE_SPARSE;
+    so.max_num_iterations = opt.max_solver_iterations;
+    so.max_solver_time_in_seconds = opt.max_solve_time.seconds();
+    so.num_threads = 1;
+    so.minimizer_progress_to_stdout = false;
+    so.logging_type = ceres::SILENT;
+    ceres::Solver::Summary summary;
+    ceres::Solve(so, &problem, &summary);
+    report.times.solve += since(t0);
+    report.solver_iterations += static_cast<int>(summary.iterations.size());
+    report.final_cost = summary.final_cost;
+    for (auto& s : states) s->from_blocks_();
+    // Re-integrate preintegrations whose bias estimate moved away from their linearisation point.
+    for (size_t i = 0; i < preints.size(); ++i) {
+      const NavState& xi = states[i]->x;
+      if ((xi.bias_gyro - preints[i]->bias_gyro()).norm() > opt.bias_repropagate ||
+          (xi.bias_accel - preints[i]->bias_accel()).norm() > opt.bias_repropagate) {
+        auto pre = std::make_shared<Preintegration>(*preints[i]);
+        pre->repropagate(xi.bias_gyro, xi.bias_accel);
+        preints[i] = std::move(pre);
+      }
+    }
+  }
+}
+
+void Estimator::Impl::analyse_degeneracy(const WindowScan& scan, ScanReport& report) {
+  // Lidar information of the newest scan about a rigid translation of its states: sum of w^2 n n^T.
+  Eigen::Matrix3d H = Eigen::Matrix3d::Zero();
+  size_t n = 0;
+  for (const LidarFactorData& f : scan.factors) {
+    H += f.weight * f.weight * opt.lidar_sigma * opt.lidar_sigma * f.normal * f.normal.transpose();
+    ++n;
+  }
+  if (n == 0) {
+    report.degenerate = true;
+    return;
+  }
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(H);
+  // Normalised: the information of an ideal set of n factors spread evenly over three axes is n/3 per axis.
+  report.min_translation_information = es.eigenvalues()[0];
+  report.degenerate_direction = es.eigenvectors().col(0);
+  report.degenerate = es.eigenvalues()[0] < opt.degeneracy_min_eigenvalue * opt.lidar_sigma * opt.lidar_sigma;
+}
+
+std::shared_ptr<PointCloud> Estimator::Impl::deskew_to_end(const WindowScan& scan) {
+  // eq. (6) with the final states of the scan: each point to the world at its own time, then to the
+  // body frame of the scan's end state.
+  auto out = std::make_shared<PointCloud>();
+  out->stamp = scan.t_end;
+  out->frame_id = "body";
+  const uint64_t K = static_cast<uint64_t>(opt.states_per_scan);
+  std::vector<Pose> poses;
+  std::vector<Time> times;
+  for (uint64_t id = scan.first_state; id <= scan.first_state + K; ++id) {
+    poses.push_back(state(id).x.T_world_body());
+    times.push_back(state(id).x.stamp);
+  }
+  const Pose T_end_world = poses.back().inverse();
+  const auto& in = scan.cloud_body->points;
+  out->points.reserve(in.size());
+  size_t seg = 0;
+  for (const Point& p : in) {
+    const Time t = scan.cloud_body->stamp + Duration::nanoseconds(p.dt_ns);
+    while (seg + 2 < times.size() && t >= times[seg + 1]) ++seg;
+    const double span = static_cast<double>((times[seg + 1] - times[seg]).ns());
+    const double s = std::clamp(static_cast<double>((t - times[seg]).ns()) / span, 0.0, 1.0);
+    const Pose T = lie::interpolate(poses[seg], poses[seg + 1], s);
+    const Eigen::Vector3d q = T_end_world * (T * p.xyz_d());
+    Point o = p;
+    o.x = static_cast<float>(q.x());
+    o.y = static_cast<float>(q.y());
+    o.z = static_cast<float>(q.z());
+    o.dt_ns = 0;
+    out->points.push_back(o);
+  }
+  return out;
+}
+
+void Estimator::Impl::make_keyframe_if_needed(const WindowScan& scan, ScanReport& report, bool force) {
+  const auto t0 = Clock::now();
+  const uint64_t end_id = scan.first_state + static_cast<uint64_t>(opt.states_per_scan);
+  const NavState& x = state(end_id).x;
+  bool make = force || keyframes.empty();
+  if (!make) {
+    // Far enough from the nearest keyframes (by position), in distance or angle; or the time bound.
+    std::vector<std::pair<double, size_t>> near;
+    for (size_t i = 0; i < keyframes.size(); ++i) {
+      near.emplace_back((keyframes[i].T_world_body.p - x.p_world_body).norm(), i);
+    }
+    const size_t k = std::min(near.size(), static_cast<size_t>(opt.keyframes.neighbours));
+    std::partial_sort(near.begin(), near.begin() + static_cast<std::ptrdiff_t>(k), near.end());
+    bool close = false;
+    for (size_t i = 0; i < k && !close; ++i) {
+      const Keyframe& kf = keyframes[near[i].second];
+      close = near[i].first < opt.keyframes.min_distance &&
+              quat_angle_deg(kf.T_world_body.q, x.q_world_body) < opt.keyframes.min_angle_deg;
+    }
+    const bool moved = (keyframes.back().T_world_body.p - x.p_world_body).norm() > 0.1 * opt.keyframes.min_distance;
+    make = !close || (moved && x.stamp - last_keyframe_time > opt.keyframes.max_interval);
+  }
+  if (!make) return;
+  Keyframe kf;
+  kf.id = keyframes.size();
+  kf.stamp = x.stamp;
+  kf.T_world_body = x.T_world_body();
+  kf.cloud_body = deskew_to_end(scan);
+  const Status s = map.insert_keyframe(kf);
+  if (!s.ok()) return;  // a cloud outside the map's range: the keyframe is not made
+  keyframes.push_back(kf);
+  last_keyframe_time = x.stamp;
+  ++stats.keyframes;
+  report.keyframe = true;
+  if (sink) sink->on_keyframe(kf);
+  report.times.map_update += since(t0);
+}
+
+void Estimator::Impl::slide(ScanReport& report) {
+  if (static_cast<int>(scans.size()) <= opt.scans_in_window) return;
+  const auto t0 = Clock::now();
+  WindowScan& old = scans.front();
+  const uint64_t K = static_cast<uint64_t>(opt.states_per_scan);
+  const uint64_t boundary = old.first_state + K;
+  if (opt.marginalize) {
+    Marginalizer marg;
+    std::vector<std::unique_ptr<ceres::CostFunction>> owned;
+    std::vector<std::unique_ptr<ceres::LossFunction>> losses;
+    for (uint64_t id = old.first_state; id <= boundary; ++id) {
+      marg.set_block(state(id).pose, BlockKind::kPose, 7);
+      marg.set_block(state(id).sb, BlockKind::kEuclidean, 9);
+    }
+    for (uint64_t id = old.first_state; id < boundary; ++id) {
+      const size_t i = static_cast<size_t>(id - base_id);
+      owned.push_back(std::make_unique<ImuFactor>(preints[i], g_world));
+      marg.add_factor(owned.back().get(), nullptr, {states[i]->pose, states[i]->sb, states[i + 1]->pose, states[i + 1]->sb});
+    }
+    for (const LidarFactorData& f : old.factors) {
+      const FactorPoint& p = old.points[f.point];
+      owned.push_back(std::make_unique<PointToSurfelFactor>(p.f_body, p.s, f.normal, f.mean, f.weight));
+      losses.push_back(std::make_unique<ceres::HuberLoss>(opt.huber / opt.lidar_sigma));
+      marg.add_factor(owned.back().get(), losses.back().get(), {state(p.state).pose, state(p.state + 1).pose});
+    }
+    std::unique_ptr<PriorFactor> prior_factor;
+    if (prior && !prior->empty()) {
+      std::vector<double*> blocks;
+      for (const auto& pb : prior->blocks) {
+        blocks.push_back(pb.block);
+        marg.set_block(pb.block, pb.kind, pb.ambient);
+      }
+      prior_factor = std::make_unique<PriorFactor>(prior);
+      marg.add_factor(prior_factor.get(), nullptr, blocks);
+    }
+    std::vector<double*> remove;
+    for (uint64_t id = old.first_state; id < boundary; ++id) {
+      remove.push_back(state(id).pose);
+      remove.push_back(state(id).sb);
+    }
+    auto next = marg.marginalize(remove);
+    if (next.ok()) {
+      prior = std::make_shared<Prior>(std::move(next).value());
+    } else {
+      prior.reset();
+    }
+  } else {
+    prior.reset();
+  }
+  report.times.marginalize += since(t0);
+  if (!old.keyframe_done) make_keyframe_if_needed(old, report, false);
+  for (uint64_t id = old.first_state; id < boundary; ++id) {
+    final_states.push_back(states.front()->x);
+    states.pop_front();
+    preints.pop_front();
+    ++base_id;
+  }
+  scans.pop_front();
+}
+
+// ---------------------------------------------------------------------------------------------------
+
+Result<std::unique_ptr<Estimator>> Estimator::create(const EstimatorOptions& options,
+                                                     const mapping::SurfelMapOptions& map_options,
+                                                     const ImuNoise& noise, double gravity) {
+  SLICT_RETURN_IF_ERROR(options.validate());
+  auto map = mapping::SurfelMap::create(map_options);
+  if (!map.ok()) return map.error();
+  auto impl = std::make_unique<Impl>(std::move(map).value());
+  impl->opt = options;
+  impl->noise = noise;
+  impl->g_world = Eigen::Vector3d(0, 0, -gravity);
+  return std::unique_ptr<Estimator>(new Estimator(std::move(impl)));
+}
+
+Estimator::Estimator(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
+Estimator::~Estimator() = default;
+
+Result<ScanReport> Estimator::process(const ScanBundle& bundle) { return impl_->process(bundle); }
+
+void Estimator::finish() {
+  for (auto& s : impl_->states) impl_->final_states.push_back(s->x);
+  impl_->states.clear();
+  impl_->preints.clear();
+  impl_->scans.clear();
+  impl_->prior.reset();
+}
+
+const std::vector<NavState>& Estimator::final_states() const { return impl_->final_states; }
+const std::vector<NavState>& Estimator::latest_states() const { return impl_->latest_states; }
+const mapping::SurfelMap& Estimator::map() const { return impl_->map; }
+const std::vector<Keyframe>& Estimator::keyframes() const { return impl_->keyframes; }
+const EstimatorStatistics& Estimator::statistics() const { return impl_->stats; }
+void Estimator::set_keyframe_sink(KeyframeSink* sink) { impl_->sink = sink; }
+
+}  // namespace slict::odometry

@@ -1,0 +1,43 @@
+#include "slict/odometry/estimator_options.hpp"
+
+namespace slict::odometry {
+
+void KeyframeOptions::describe(FieldVisitor& v) {
+  v.field("min_distance", min_distance, Range::non_negative(), "m to the nearest keyframes for a new keyframe");
+  v.field("min_angle_deg", min_angle_deg, Range::closed(0, 180), "degrees to the nearest keyframes for a new keyframe");
+  v.field("neighbours", neighbours, Range::closed(1, 100), "nearest keyframes compared");
+  v.field("max_interval", max_interval, Range::closed(0.1, 1e6), "s: a keyframe at least this often while moving");
+}
+
+void InitOptions::describe(FieldVisitor& v) {
+  v.field("duration", duration, Range::closed(0.01, 10.0), "s of IMU used to initialise gravity and gyro bias");
+  v.field("static_gyro_max", static_gyro_max, Range::positive(), "rad/s: beyond this the start is moving");
+  v.field("static_accel_max", static_accel_max, Range::positive(), "m/s^2: beyond this the start is moving");
+}
+
+void EstimatorOptions::describe(FieldVisitor& v) {
+  v.field("scans_in_window", scans_in_window, Range::closed(1, 20), "scans whose states are optimised together");
+  v.field("states_per_scan", states_per_scan, Range::closed(1, 8), "state instants per scan");
+  v.field("max_points_per_scan", max_points_per_scan, Range::closed(10, 100000), "lidar factors per scan");
+  v.field("downsample_voxel", downsample_voxel, Range::positive(), "m, voxel grid that picks factor points");
+  v.field("min_point_range", min_point_range, Range::non_negative(), "m, closer points make no factors");
+  v.field("outer_iterations", outer_iterations, Range::closed(1, 10), "association + solve rounds per scan");
+  v.field("max_solver_iterations", max_solver_iterations, Range::closed(1, 100), "solver iterations per round");
+  v.field("max_solve_time", max_solve_time, Range::closed(0.001, 10.0), "s, wall-clock cap of one solve");
+  v.field("lidar_sigma", lidar_sigma, Range::positive(), "m, point-to-surfel standard deviation");
+  v.field("huber", huber, Range::positive(), "m, Huber threshold of point-to-surfel residuals");
+  v.field("marginalize", marginalize, "turn the oldest states into a prior (else drop them)");
+  v.field("bias_repropagate", bias_repropagate, Range::positive(), "bias change that triggers re-integration");
+  v.field("degeneracy_min_eigenvalue", degeneracy_min_eigenvalue, Range::non_negative(),
+          "lidar information per factor below which a direction is degenerate");
+  v.field("threads", threads, Range::closed(0, 256), "association threads (0: all cores)");
+  v.group("keyframes", keyframes, "keyframe selection");
+  v.group("init", init, "initialisation");
+}
+
+Status EstimatorOptions::validate() const {
+  if (scans_in_window < 1) return make_error(ErrorCode::kInvalidArgument, "scans_in_window must be at least 1");
+  return ok_status();
+}
+
+}  // namespace slict::odometry

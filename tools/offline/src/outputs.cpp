@@ -1,0 +1,157 @@
+#include "outputs.hpp"
+
+#include <filesystem>
+#include <fstream>
+
+#include "json_writer.hpp"
+#include "slict/eval/evaluation.hpp"
+#include "slict/eval/json_report.hpp"
+#include "slict/eval/plot.hpp"
+#include "slict/interfaces/options_yaml.hpp"
+#include "slict/io/trajectory_io.hpp"
+
+namespace slict::offline {
+namespace {
+
+namespace fs = std::filesystem;
+
+std::vector<StampedPose> poses_of(const std::vector<odometry::NavState>& states) {
+  std::vector<StampedPose> out;
+  out.reserve(states.size());
+  for (const auto& x : states) {
+    if (!out.empty() && x.stamp <= out.back().stamp) continue;
+    out.push_back(StampedPose{x.stamp, x.T_world_body()});
+  }
+  return out;
+}
+
+Status write_text(const fs::path& path, const std::string& text) {
+  std::ofstream out(path, std::ios::binary);
+  out << text;
+  out.close();
+  if (!out) return make_error(ErrorCode::kIo, "cannot write '" + path.string() + "'");
+  return ok_status();
+}
+
+void write_times(JsonWriter& j, const std::string& key, const odometry::StageTimes& t, double scale) {
+  j.begin_object(key)
+      .value("propagate", t.propagate * scale)
+      .value("deskew", t.deskew * scale)
+      .value("associate", t.associate * scale)
+      .value("solve", t.solve * scale)
+      .value("marginalize", t.marginalize * scale)
+      .value("map_update", t.map_update * scale)
+      .value("total", t.total * scale)
+      .end_object();
+}
+
+struct EvalNumbers {
+  bool ok = false;
+  double ate_se3 = 0, ate_sim3 = 0, rpe = 0;
+  std::string json_se3, json_sim3;
+};
+
+Result<EvalNumbers> evaluate(const OfflineRequest& req, const std::vector<StampedPose>& est, const fs::path& dir) {
+  EvalNumbers out;
+  SLICT_ASSIGN_OR_RETURN(auto format, io::detect_trajectory_format(req.ground_truth));
+  SLICT_ASSIGN_OR_RETURN(auto ref, io::read_trajectory(req.ground_truth, format));
+  eval::EvalOptions se3;
+  se3.align = eval::AlignMode::kSe3;
+  se3.tolerance = Duration::milliseconds(20);
+  SLICT_ASSIGN_OR_RETURN(auto ev, eval::evaluate(est, ref, se3));
+  eval::EvalOptions sim3 = se3;
+  sim3.align = eval::AlignMode::kSim3;
+  SLICT_ASSIGN_OR_RETURN(auto ev_sim3, eval::evaluate(est, ref, sim3));
+  const eval::InputInfo est_info{(dir / "trajectory.tum").string(), "tum"};
+  const eval::InputInfo ref_info{req.ground_truth, io::TrajectoryFormat::kTum == format ? "tum" : "kitti"};
+  out.json_se3 = eval::to_json(ev, est_info, ref_info);
+  out.json_sim3 = eval::to_json(ev_sim3, est_info, ref_info);
+  SLICT_RETURN_IF_ERROR(write_text(dir / "eval.json", out.json_se3));
+  SLICT_RETURN_IF_ERROR(write_text(dir / "eval_sim3.json", out.json_sim3));
+  const eval::Figure fig = eval::make_figure(ev);
+  SLICT_RETURN_IF_ERROR(eval::write_plot((dir / "eval.png").string(), fig));
+  SLICT_RETURN_IF_ERROR(eval::write_plot((dir / "eval.svg").string(), fig));
+  out.ok = true;
+  out.ate_se3 = ev.ate.translation_m.rmse;
+  out.ate_sim3 = ev_sim3.ate.translation_m.rmse;
+  out.rpe = ev.rpe_frames.translation_m.rmse;
+  return out;
+}
+
+}  // namespace
+
+Result<OfflineSummary> write_outputs(const OfflineRequest& req, app::SystemOptions& options,
+                                     const odometry::Estimator& estimator, const RunRecord& record) {
+  const fs::path dir(req.out_dir);
+  const auto final_poses = poses_of(estimator.final_states());
+  SLICT_RETURN_IF_ERROR(io::write_trajectory((dir / "trajectory.tum").string(), final_poses, io::TrajectoryFormat::kTum));
+  SLICT_RETURN_IF_ERROR(
+      io::write_trajectory((dir / "trajectory.kitti").string(), final_poses, io::TrajectoryFormat::kKitti));
+  SLICT_RETURN_IF_ERROR(io::write_trajectory((dir / "odometry.tum").string(), poses_of(estimator.latest_states()),
+                                             io::TrajectoryFormat::kTum));
+  std::vector<StampedPose> kf_poses;
+  for (const Keyframe& kf : estimator.keyframes()) kf_poses.push_back(StampedPose{kf.stamp, kf.T_world_body});
+  SLICT_RETURN_IF_ERROR(io::write_trajectory((dir / "keyframes.tum").string(), kf_poses, io::TrajectoryFormat::kTum));
+  SLICT_RETURN_IF_ERROR(write_text(dir / "config_effective.yaml", options_to_yaml(options)));
+
+  OfflineSummary summary;
+  summary.scans = record.reports.size();
+  summary.keyframes = estimator.keyframes().size();
+  summary.data_duration_s = (record.last_time - record.first_time).seconds();
+  summary.processing_s = record.processing_s;
+  summary.real_time_factor = summary.data_duration_s > 0 ? summary.processing_s / summary.data_duration_s : 0.0;
+  const auto& stats = estimator.statistics();
+  summary.degenerate_scans = stats.degenerate_scans;
+
+  EvalNumbers ev;
+  if (!req.ground_truth.empty()) {
+    SLICT_ASSIGN_OR_RETURN(ev, evaluate(req, final_poses, dir));
+    summary.evaluated = true;
+    summary.ate_rmse_m = ev.ate_se3;
+    summary.ate_rmse_sim3_m = ev.ate_sim3;
+    summary.rpe_frame_m = ev.rpe;
+  }
+
+  JsonWriter j;
+  j.begin_object();
+  j.value("input", req.input).value("config", req.config_path);
+  j.value("scans", static_cast<unsigned long long>(summary.scans));
+  j.value("keyframes", static_cast<unsigned long long>(summary.keyframes));
+  j.value("data_duration_s", summary.data_duration_s);
+  j.value("processing_s", summary.processing_s);
+  j.value("real_time_factor", summary.real_time_factor);
+  j.value("static_start", stats.static_start);
+  j.value("degenerate_scans", static_cast<unsigned long long>(stats.degenerate_scans));
+  j.value("imu_gap_scans", static_cast<unsigned long long>(stats.imu_gap_scans));
+  j.value("skipped_scans", static_cast<unsigned long long>(stats.skipped_scans));
+  const double per_scan = summary.scans ? 1000.0 / static_cast<double>(summary.scans) : 0.0;
+  write_times(j, "stage_ms_per_scan", stats.total_times, per_scan);
+  j.begin_array("associations_per_depth");
+  for (uint64_t n : stats.associations_per_depth) j.value("", static_cast<unsigned long long>(n));
+  j.end_array();
+  size_t iterations = 0, factor_points = 0, associated = 0;
+  for (const auto& r : record.reports) {
+    iterations += static_cast<size_t>(r.solver_iterations);
+    factor_points += r.factor_points;
+    associated += r.associated;
+  }
+  j.begin_object("solve")
+      .value("iterations_per_scan", summary.scans ? static_cast<double>(iterations) / static_cast<double>(summary.scans) : 0.0)
+      .value("factor_points_per_scan",
+             summary.scans ? static_cast<double>(factor_points) / static_cast<double>(summary.scans) : 0.0)
+      .value("associated_window_points_per_scan",
+             summary.scans ? static_cast<double>(associated) / static_cast<double>(summary.scans) : 0.0)
+      .end_object();
+  j.value("synchronisation", record.sync.to_string());
+  j.value("source", record.source_stats);
+  if (ev.ok) {
+    j.raw("eval_se3", ev.json_se3);
+    j.raw("eval_sim3", ev.json_sim3);
+  }
+  j.end_object();
+  summary.report_path = (dir / "report.json").string();
+  SLICT_RETURN_IF_ERROR(write_text(summary.report_path, j.str() + "\n"));
+  return summary;
+}
+
+}  // namespace slict::offline

@@ -1,0 +1,92 @@
+#include "slict/offline/pipeline.hpp"
+
+#include <chrono>
+#include <filesystem>
+#include <fstream>
+
+#include "json_writer.hpp"
+#include "outputs.hpp"
+#include "progress.hpp"
+#include "slict/io/sensor_source.hpp"
+#include "slict/odometry/sync.hpp"
+
+namespace slict::offline {
+namespace {
+
+namespace fs = std::filesystem;
+using Clock = std::chrono::steady_clock;
+
+/// The IMU measurement in the body frame (rotation only: a lever arm between IMU and body is not modelled,
+/// so the body should be the IMU frame, the default).
+ImuSample to_body(const ImuSample& s, const Pose& T_body_imu) {
+  ImuSample b = s;
+  b.gyro = T_body_imu.q * s.gyro;
+  b.accel = T_body_imu.q * s.accel;
+  return b;
+}
+
+size_t primary_scan_count(const io::SourceInfo& info, int primary) {
+  for (const auto& s : info.streams) {
+    if (s.kind == io::StreamKind::kLidar && s.lidar_index == primary) return s.message_count;
+  }
+  return 0;
+}
+
+}  // namespace
+
+Result<OfflineSummary> run_offline(const OfflineRequest& req) {
+  app::SystemOptions options;
+  SLICT_RETURN_IF_ERROR(load_options_from_file(req.config_path, options, req.overrides));
+  std::error_code ec;
+  fs::create_directories(req.out_dir, ec);
+  if (ec) return make_error(ErrorCode::kIo, "cannot create output folder '" + req.out_dir + "': " + ec.message());
+
+  SLICT_ASSIGN_OR_RETURN(auto source, io::open_sensor_source(req.input, options.sensors));
+  SLICT_ASSIGN_OR_RETURN(auto sync, odometry::Synchronizer::create(odometry::sync_options_from_sensors(options.sensors, false)));
+  SLICT_ASSIGN_OR_RETURN(auto estimator, odometry::Estimator::create(options.odometry, options.map,
+                                                                     app::imu_noise(options.sensors.imu),
+                                                                     options.sensors.imu.gravity));
+  const size_t total = primary_scan_count(source->info(), options.sensors.primary_lidar);
+  ProgressBar bar(req.max_scans ? std::min(total, req.max_scans) : total, req.progress);
+  RunRecord record;
+  const auto t0 = Clock::now();
+  bool stop = false;
+  Status process_error;
+  auto drain = [&]() -> Status {
+    while (auto bundle = sync.next_bundle()) {
+      if (record.first_time.ns() == 0) record.first_time = bundle->t_start;
+      record.last_time = bundle->t_end;
+      SLICT_ASSIGN_OR_RETURN(auto report, estimator->process(*bundle));
+      record.reports.push_back(report);
+      bar.update(record.reports.size(), (record.last_time - record.first_time).seconds());
+      if (req.max_scans && record.reports.size() >= req.max_scans) {
+        stop = true;
+        break;
+      }
+    }
+    return ok_status();
+  };
+  const Pose T_body_imu = options.sensors.imu.T_body_imu;
+  const Status read = source->read([&](io::SensorEvent& e) -> Result<bool> {
+    if (e.is_scan()) {
+      SLICT_RETURN_IF_ERROR(sync.add_lidar(static_cast<size_t>(e.scan().lidar_index), e.scan().cloud));
+    } else {
+      sync.add_imu(to_body(e.imu(), T_body_imu));
+    }
+    SLICT_RETURN_IF_ERROR(drain());
+    return !stop;
+  });
+  SLICT_RETURN_IF_ERROR(read);
+  if (!stop) {
+    sync.finish();
+    SLICT_RETURN_IF_ERROR(drain());
+  }
+  estimator->finish();
+  bar.finish();
+  record.processing_s = std::chrono::duration<double>(Clock::now() - t0).count();
+  record.sync = sync.statistics();
+  record.source_stats = source->stats().to_string(source->info());
+  return write_outputs(req, options, *estimator, record);
+}
+
+}  // namespace slict::offline

@@ -1,0 +1,76 @@
+// slict_offline: runs the odometry and the surfel map on a recorded dataset.
+#include <cstdio>
+#include <cstdlib>
+#include <string>
+#include <vector>
+
+#include "slict/offline/pipeline.hpp"
+
+namespace {
+
+constexpr const char* kUsage =
+    "usage: slict_offline --config FILE --input DATASET --out DIR [--gt FILE] [--set key=value ...]\n"
+    "                     [--max-scans N] [--no-map] [--quiet]\n"
+    "  DATASET: a ROS 1 bag, a ROS 2 bag (.db3 or MCAP, file or folder), a KITTI raw folder, or slict_sim output.\n"
+    "  --gt FILE: ground truth (TUM) of the body frame: ATE and RPE go to DIR/eval.json with a plot.\n";
+
+int fail(const std::string& msg) {
+  std::fprintf(stderr, "slict_offline: %s\n", msg.c_str());
+  return 1;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  slict::offline::OfflineRequest req;
+  const std::vector<std::string> args(argv + 1, argv + argc);
+  for (size_t i = 0; i < args.size(); ++i) {
+    const std::string& a = args[i];
+    auto next = [&](std::string& into) {
+      if (i + 1 >= args.size()) return false;
+      into = args[++i];
+      return true;
+    };
+    std::string value;
+    if (a == "--help" || a == "-h") {
+      std::fputs(kUsage, stdout);
+      return 0;
+    } else if (a == "--config" && next(req.config_path)) {
+    } else if (a == "--input" && next(req.input)) {
+    } else if (a == "--out" && next(req.out_dir)) {
+    } else if (a == "--gt" && next(req.ground_truth)) {
+    } else if (a == "--set" && next(value)) {
+      auto o = slict::OptionOverride::parse(value);
+      if (!o.ok()) return fail(o.error().message);
+      req.overrides.push_back(*o);
+    } else if (a == "--max-scans" && next(value)) {
+      char* end = nullptr;
+      const long n = std::strtol(value.c_str(), &end, 10);
+      if (*end != '\0' || n <= 0) return fail("--max-scans needs a positive integer, got '" + value + "'");
+      req.max_scans = static_cast<size_t>(n);
+    } else if (a == "--no-map") {
+      req.write_map = false;
+    } else if (a == "--quiet") {
+      req.progress = false;
+    } else {
+      std::fprintf(stderr, "slict_offline: unknown or incomplete argument '%s'\n%s", a.c_str(), kUsage);
+      return 2;
+    }
+  }
+  if (req.config_path.empty() || req.input.empty() || req.out_dir.empty()) {
+    std::fprintf(stderr, "slict_offline: --config, --input and --out are required\n%s", kUsage);
+    return 2;
+  }
+  auto summary = slict::offline::run_offline(req);
+  if (!summary.ok()) return fail(summary.error().to_string());
+  const auto& s = *summary;
+  std::printf("scans %zu, keyframes %zu, data %.1f s, processing %.1f s, real-time factor %.3f\n", s.scans, s.keyframes,
+              s.data_duration_s, s.processing_s, s.real_time_factor);
+  if (s.degenerate_scans) std::printf("degenerate geometry in %zu scans (the IMU carried those directions)\n", s.degenerate_scans);
+  if (s.evaluated) {
+    std::printf("ATE %.4f m (SE(3) aligned), %.4f m (Sim(3)); per-frame RPE %.4f m\n", s.ate_rmse_m, s.ate_rmse_sim3_m,
+                s.rpe_frame_m);
+  }
+  std::printf("report: %s\n", s.report_path.c_str());
+  return 0;
+}
