@@ -73,13 +73,35 @@ Status require_columns(sqlite3* db, const std::string& table, const std::vector<
   return ok_status();
 }
 
-Status check_sqlite_magic(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
+uint32_t big_endian(const unsigned char* p, size_t n) {
+  uint32_t v = 0;
+  for (size_t i = 0; i < n; ++i) v = (v << 8) | p[i];
+  return v;
+}
+
+// The 100-byte SQLite header: the magic, and the database size (page size at 16, page count at 28, valid
+// when the version-valid-for number at 92 equals the change counter at 24), so a cut file is named as such.
+Status check_sqlite_header(const std::string& path) {
+  std::ifstream in(path, std::ios::binary | std::ios::ate);
   if (!in) return make_error(ErrorCode::kIo, path + ": cannot open");
-  char head[16] = {};
-  in.read(head, sizeof(head));
-  if (in.gcount() != sizeof(head) || std::memcmp(head, "SQLite format 3", 16) != 0) {
+  const auto file_size = static_cast<uint64_t>(in.tellg());
+  in.seekg(0);
+  unsigned char head[100] = {};
+  in.read(reinterpret_cast<char*>(head), sizeof(head));
+  if (in.gcount() < 16 || std::memcmp(head, "SQLite format 3", 16) != 0) {
     return make_error(ErrorCode::kCorrupt, path + ": not an SQLite 3 database (no \"SQLite format 3\" header)");
+  }
+  if (in.gcount() != sizeof(head)) {
+    return make_error(ErrorCode::kTruncated, path + ": " + std::to_string(in.gcount()) +
+                                                 " bytes, shorter than the SQLite header");
+  }
+  const uint32_t raw_page_size = big_endian(head + 16, 2);
+  const uint64_t page_size = raw_page_size == 1 ? 65536 : raw_page_size;
+  const uint64_t pages = big_endian(head + 28, 4);
+  if (big_endian(head + 92, 4) == big_endian(head + 24, 4) && pages * page_size > file_size) {
+    return make_error(ErrorCode::kTruncated, path + ": " + std::to_string(file_size) + " bytes, but its header says " +
+                                                 std::to_string(pages) + " pages of " + std::to_string(page_size) +
+                                                 " bytes (truncated)");
   }
   return ok_status();
 }
@@ -87,7 +109,7 @@ Status check_sqlite_magic(const std::string& path) {
 class Db3Reader final : public MessageReader {
  public:
   static Result<std::unique_ptr<MessageReader>> open(const std::string& path) {
-    SLICT_RETURN_IF_ERROR(check_sqlite_magic(path));
+    SLICT_RETURN_IF_ERROR(check_sqlite_header(path));
     std::unique_ptr<Db3Reader> reader(new Db3Reader(path));
     const int rc = sqlite3_open_v2(path.c_str(), &reader->db_, SQLITE_OPEN_READONLY | SQLITE_OPEN_NOMUTEX, nullptr);
     if (rc != SQLITE_OK) {

@@ -90,7 +90,28 @@ struct Block {
   Time start;           // no message in the block is earlier
   bool is_chunk = false;
   std::vector<uint16_t> channels;  // the channels it holds; empty when unknown
+  std::optional<mcap::ChunkIndex> index;  // what the summary says of the chunk, checked when it is loaded
 };
+
+/// A Chunk record must agree with its ChunkIndex on times, compression and sizes.
+Status check_against_index(const mcap::Chunk& chunk, const mcap::ChunkIndex& index, uint64_t offset) {
+  if (chunk.message_start_time != index.message_start_time || chunk.message_end_time != index.message_end_time ||
+      chunk.compression != index.compression || chunk.uncompressed_size != index.uncompressed_size ||
+      chunk.records.size() != index.compressed_size) {
+    return make_error(ErrorCode::kCorrupt, at(offset) + ": the Chunk record disagrees with its ChunkIndex "
+                                                        "(times, compression or sizes)");
+  }
+  return ok_status();
+}
+
+/// Every message of a chunk lies in the chunk's [message_start_time, message_end_time].
+Status check_in_chunk(const mcap::MessageRecord& m, const mcap::Chunk& chunk, uint64_t offset) {
+  if (m.log_time < chunk.message_start_time || m.log_time > chunk.message_end_time) {
+    return make_error(ErrorCode::kCorrupt, at(offset) + ": message log_time " + std::to_string(m.log_time) +
+                                               " lies outside its chunk's time range");
+  }
+  return ok_status();
+}
 
 /// A message of a loaded block, waiting in the merge heap.
 struct Pending {
@@ -285,7 +306,7 @@ Status McapReader::use_chunk_indexes(const std::vector<mcap::ChunkIndex>& indexe
     }
     SLICT_ASSIGN_OR_RETURN(Time start, to_time(index.message_start_time, index.chunk_start_offset));
     SLICT_ASSIGN_OR_RETURN(Time end, to_time(index.message_end_time, index.chunk_start_offset));
-    Block block{index.chunk_start_offset, index.chunk_length, start, true, {}};
+    Block block{index.chunk_start_offset, index.chunk_length, start, true, {}, index};
     for (const auto& [channel, offset] : index.message_index_offsets) block.channels.push_back(channel);
     blocks_.push_back(std::move(block));
     compressions_.insert(index.compression);
@@ -359,7 +380,7 @@ Status McapReader::scan_data_section(uint64_t begin, uint64_t end, uint32_t crc)
       Time first = Time::from_ns(std::numeric_limits<int64_t>::max());
       Time last = Time::from_ns(std::numeric_limits<int64_t>::min());
       SLICT_RETURN_IF_ERROR(note_message(m, offset, first, last));
-      blocks_.push_back(Block{offset, r.total_size(), first, false, {m.channel_id}});
+      blocks_.push_back(Block{offset, r.total_size(), first, false, {m.channel_id}, std::nullopt});
     } else if (r.opcode == Op::kChunk) {
       SLICT_RETURN_IF_ERROR(scan_chunk(r, offset));
     }
@@ -414,13 +435,15 @@ Status McapReader::scan_chunk(const mcap::RecordView& record, uint64_t file_offs
       SLICT_RETURN_IF_ERROR(add_channel(std::move(c), file_offset));
     } else if (r.opcode == Op::kMessage) {
       SLICT_ASSIGN_OR_RETURN(mcap::MessageRecord m, mcap::parse_message(r.content, inner));
+      SLICT_RETURN_IF_ERROR(check_in_chunk(m, chunk, file_offset));
       SLICT_RETURN_IF_ERROR(note_message(m, file_offset, start, end));
       channels.insert(m.channel_id);
     }
     pos += static_cast<size_t>(r.total_size());
   }
   if (!channels.empty()) {
-    blocks_.push_back(Block{file_offset, record.total_size(), start, true, {channels.begin(), channels.end()}});
+    blocks_.push_back(
+        Block{file_offset, record.total_size(), start, true, {channels.begin(), channels.end()}, std::nullopt});
   }
   return ok_status();
 }
@@ -525,6 +548,8 @@ Status McapReader::load_block(const Block& block, const std::unordered_set<uint1
     SLICT_ASSIGN_OR_RETURN(mcap::MessageRecord m, mcap::parse_message(record.content, at(block.offset)));
     return push(m, 0, file_bytes);
   }
+  SLICT_ASSIGN_OR_RETURN(mcap::Chunk chunk, mcap::parse_chunk(record.content, at(block.offset)));
+  if (block.index) SLICT_RETURN_IF_ERROR(check_against_index(chunk, *block.index, block.offset));
   auto scratch = std::make_shared<std::vector<uint8_t>>();
   SLICT_ASSIGN_OR_RETURN(std::span<const uint8_t> records, chunk_records(record, block.offset, *scratch));
   std::shared_ptr<const std::vector<uint8_t>> owner = scratch->empty() ? file_bytes : scratch;
@@ -534,6 +559,7 @@ Status McapReader::load_block(const Block& block, const std::unordered_set<uint1
     if (r.opcode == Op::kMessage) {
       SLICT_ASSIGN_OR_RETURN(mcap::MessageRecord m,
                              mcap::parse_message(r.content, where + ", record at byte " + std::to_string(pos)));
+      SLICT_RETURN_IF_ERROR(check_in_chunk(m, chunk, block.offset));
       SLICT_RETURN_IF_ERROR(push(m, pos, owner));
     }
     pos += static_cast<size_t>(r.total_size());

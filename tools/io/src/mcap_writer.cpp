@@ -325,9 +325,11 @@ Status McapWriter::write_summary() {
   b.begin(mcap::kFooter);
   b.u64(summary_start);
   b.u64(summary_offset_start);
-  const uint32_t summary_crc = mcap::crc32(out);  // summary through the Footer's summary_offset_start
-  b.u32(summary_crc);
+  b.u32(0);
   b.end();
+  // The summary CRC covers the summary through the Footer's summary_offset_start field.
+  const uint32_t summary_crc = mcap::crc32(std::span(out).first(out.size() - 4));
+  for (size_t i = 0; i < 4; ++i) out[out.size() - 4 + i] = static_cast<uint8_t>(summary_crc >> (8 * i));
   out.insert(out.end(), std::begin(mcap::kMagic), std::end(mcap::kMagic));
   return sink_.write(out);
 }
