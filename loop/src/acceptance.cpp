@@ -30,17 +30,18 @@ double translation_observability(const Matrix6d& information) {
 
 std::string acceptance_failure(const IcpResult& icp, const Pose& T_guess, double path_separation,
                                const AcceptanceOptions& options) {
+  const double observability = translation_observability(icp.information);
+  // Degeneracy first when there is a fit to judge: it explains a registration that slid without converging.
+  if (icp.inliers > 0 && observability < options.min_translation_observability) {
+    return "translation observability " + num(observability) + " below " +
+           num(options.min_translation_observability) + " (degenerate geometry)";
+  }
   if (!icp.converged) return "ICP did not converge: " + icp.message;
   if (icp.fitness > options.max_fitness) {
     return "fitness " + num(icp.fitness) + " m above max_fitness " + num(options.max_fitness) + " m";
   }
   if (icp.inlier_ratio < options.min_inlier_ratio) {
     return "inlier ratio " + num(icp.inlier_ratio) + " below min_inlier_ratio " + num(options.min_inlier_ratio);
-  }
-  const double observability = translation_observability(icp.information);
-  if (observability < options.min_translation_observability) {
-    return "translation observability " + num(observability) + " below " +
-           num(options.min_translation_observability) + " (degenerate geometry)";
   }
   const Pose correction = T_guess.inverse() * icp.T_target_source;
   const double max_t = options.max_correction_translation + options.max_correction_translation_per_m * path_separation;

@@ -82,7 +82,9 @@ bool run_stage(const Points& source, const IcpTarget& target, double distance, c
                        " m, fewer than min_correspondences (" + std::to_string(options.min_correspondences) + ")";
       return false;
     }
-    const Eigen::LDLT<Matrix6d> ldlt(ne.H);
+    // A tiny Levenberg damping keeps a degenerate direction (a corridor's axis) from wandering on noise.
+    const Matrix6d H = ne.H + 1e-6 * ne.H.trace() / 6.0 * Matrix6d::Identity();
+    const Eigen::LDLT<Matrix6d> ldlt(H);
     const Vector6d delta = ldlt.solve(-ne.g);
     if (ldlt.info() != Eigen::Success || !delta.allFinite()) {
       result.message = "singular Gauss-Newton system at " + std::to_string(distance) + " m";

@@ -23,9 +23,10 @@ struct IcpTarget::Impl {
 namespace {
 
 /// Unit normal of the k nearest neighbours of `p`, or zero when their surface variation
-/// lambda0 / (lambda0 + lambda1 + lambda2) exceeds the limit (edges, corners, scattered points).
+/// lambda0 / (lambda0 + lambda1 + lambda2) exceeds the limit (edges, corners, scattered points) or their
+/// planarity 2 (lambda1 - lambda0) / sum is below the limit (a line, e.g. one lidar ring).
 Eigen::Vector3d pca_normal(const detail::PointKdTree& tree, const Points& points, const Eigen::Vector3d& p,
-                           size_t k, double max_variation) {
+                           size_t k, const IcpOptions& options) {
   std::vector<size_t> idx(k);
   std::vector<double> d2(k);
   const size_t n = tree.knn(p, k, idx.data(), d2.data());
@@ -41,7 +42,8 @@ Eigen::Vector3d pca_normal(const detail::PointKdTree& tree, const Points& points
   const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(cov);
   const Eigen::Vector3d lambda = eig.eigenvalues().cwiseMax(0.0);
   const double sum = lambda.sum();
-  if (!(sum > 0) || lambda[0] / sum > max_variation) return Eigen::Vector3d::Zero();
+  if (!(sum > 0) || lambda[0] / sum > options.max_surface_variation) return Eigen::Vector3d::Zero();
+  if (2 * (lambda[1] - lambda[0]) / sum < options.min_planarity) return Eigen::Vector3d::Zero();
   return eig.eigenvectors().col(0).normalized();
 }
 
@@ -61,7 +63,7 @@ Result<IcpTarget> IcpTarget::build(Points points, const IcpOptions& options) {
   Points& normals = impl->normals;
   tbb::parallel_for(tbb::blocked_range<size_t>(0, in.points.size(), 256), [&](const tbb::blocked_range<size_t>& r) {
     for (size_t i = r.begin(); i != r.end(); ++i) {
-      normals[i] = pca_normal(in.tree, in.points, in.points[i], k, options.max_surface_variation);
+      normals[i] = pca_normal(in.tree, in.points, in.points[i], k, options);
     }
   });
   impl->planar = static_cast<size_t>(

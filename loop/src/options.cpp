@@ -116,6 +116,9 @@ void IcpOptions::describe(FieldVisitor& v) {
   v.field("normal_neighbours", normal_neighbours, Range::closed(3, 100), "k nearest target points of each normal's PCA");
   v.field("max_surface_variation", max_surface_variation, Range::closed(0.0, 1.0 / 3.0),
           "lambda0 / (lambda0 + lambda1 + lambda2) of the PCA above which a target point has no usable normal");
+  v.field("min_planarity", min_planarity, Range::closed(0.0, 1.0),
+          "planarity 2 (lambda1 - lambda0) / (lambda0 + lambda1 + lambda2) (METHOD.md) below which a target "
+          "point has no usable normal: rejects line-like neighbourhoods (a single lidar ring)");
   v.field("min_correspondences", min_correspondences, Range::closed(6, 1e9),
           "fewer correspondences in an iteration is a registration failure");
   v.field("residual_sigma_floor", residual_sigma_floor, Range::positive(),

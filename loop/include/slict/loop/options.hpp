@@ -35,8 +35,9 @@ struct IcpOptions final : Options {
   double convergence_rotation = 1e-5;                // rad; a smaller step ends a stage
   RobustKernel kernel = RobustKernel::kCauchy;
   double kernel_scale_ratio = 0.5;                   // kernel width = ratio x the stage's distance
-  int normal_neighbours = 10;                        // k of the target's local PCA
+  int normal_neighbours = 20;                        // k of the target's local PCA
   double max_surface_variation = 0.1;                // lambda0 / (lambda0+lambda1+lambda2) of a usable normal
+  double min_planarity = 0.3;                        // 2 (lambda1-lambda0) / (lambda0+lambda1+lambda2): not a line
   int min_correspondences = 30;                      // fewer is a failure
   double residual_sigma_floor = 0.01;                // m; information = H / max(fitness, floor)^2
 

@@ -1,0 +1,9 @@
+# Loop closure: ICP on simulated pairs and the real registration pair, the pose graph on synthetic loops,
+# the candidate search against brute force, the loop closer, options.
+add_library(slict_loop_test_scene STATIC sim_scene.cpp)
+target_link_libraries(slict_loop_test_scene PUBLIC slict_loop)
+slict_set_warnings(slict_loop_test_scene)
+
+slict_test(test_loop
+  SOURCES test_icp.cpp
+  DEPS slict_loop slict_loop_test_scene)
