@@ -1,3 +1,3 @@
 slict_test(test_odometry_factors
-  SOURCES test_preintegration.cpp test_factors.cpp
+  SOURCES test_preintegration.cpp test_factors.cpp test_marginalization.cpp
   DEPS slict_odometry)
