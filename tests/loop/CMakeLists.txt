@@ -5,5 +5,11 @@ target_link_libraries(slict_loop_test_scene PUBLIC slict_loop)
 slict_set_warnings(slict_loop_test_scene)
 
 slict_test(test_loop
-  SOURCES test_icp.cpp
+  SOURCES test_icp.cpp test_pose_graph.cpp
   DEPS slict_loop slict_loop_test_scene)
+
+if(SLICT_DATA_DIR)
+  slict_test(test_loop_real_data
+    SOURCES test_icp_real.cpp
+    DEPS slict_loop slict_loop_test_scene)
+endif()
