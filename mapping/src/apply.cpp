@@ -6,35 +6,9 @@ namespace slict::mapping::detail {
 
 namespace {
 
-void merge_run(NodeStore& store, const Batch& batch, int depth, const BatchNode& run, uint32_t slot) {
-  Level& level = store.level(depth);
-  Moments m = level.moments[slot].to_moments();
-  merge_into(m, run.moments);  // eq. (4)
-  level.moments[slot].set(m);
-  level.cache[slot].tag = stale_tag(m.n);
-  if (depth == store.depth_min) return;
-  const auto& fine = batch.runs(depth - 1);
-  for (uint32_t k = run.child_begin; k < run.child_end; ++k) {
-    const auto octant = static_cast<unsigned>(fine[k].code & 7);
-    uint32_t child = level.links[slot].child[octant];
-    if (child == kNoNode) {
-      child = store.level(depth - 1).allocate();
-      level.links[slot].child[octant] = child;
-    }
-    merge_run(store, batch, depth - 1, fine[k], child);
-  }
-}
+constexpr size_t kAhead = 8;  // runs prefetched ahead
 
-void release_subtree(NodeStore& store, int depth, uint32_t slot) {
-  Level& level = store.level(depth);
-  if (level.has_links) {
-    for (uint32_t& c : level.links[slot].child) {
-      if (c != kNoNode) release_subtree(store, depth - 1, c);
-      c = kNoNode;
-    }
-  }
-  level.release(slot);
-}
+inline void prefetch(const void* p) { __builtin_prefetch(p, 1, 3); }
 
 Error inconsistent(const Batch& batch, int depth, const BatchNode& run, const std::string& what) {
   const VoxelKey k = batch.key_of(depth, run.code);
@@ -43,57 +17,117 @@ Error inconsistent(const Batch& batch, int depth, const BatchNode& run, const st
                                             std::to_string(k.z) + ") " + what);
 }
 
-/// Returns whether the node is now empty (and must be released by the caller).
-Result<bool> subtract_run(NodeStore& store, const Batch& batch, int depth, const BatchNode& run, uint32_t slot) {
-  Level& level = store.level(depth);
-  Moments m = level.moments[slot].to_moments();
-  if (m.n < run.moments.n) {
-    return inconsistent(batch, depth, run,
-                        "holds " + std::to_string(m.n) + " points, fewer than the " + std::to_string(run.moments.n) +
-                            " to subtract");
+/// eq. (4) for every run of one depth, into the slots found for them.
+void merge_depth(Level& level, const std::vector<BatchNode>& runs, const std::vector<uint32_t>& slots) {
+  for (size_t r = 0; r < runs.size(); ++r) {
+    if (r + kAhead < runs.size()) prefetch(&level.moments[slots[r + kAhead]]);
+    NodeMoments& m = level.moments[slots[r]];
+    merge_packed(m, runs[r].moments);
+    level.cache(slots[r]).tag = stale_tag(m.n);
   }
-  subtract_from(m, run.moments);  // eq. (5)
-  level.moments[slot].set(m);
-  level.cache[slot].tag = stale_tag(m.n);
-  if (depth > store.depth_min) {
-    const auto& fine = batch.runs(depth - 1);
-    for (uint32_t k = run.child_begin; k < run.child_end; ++k) {
-      const auto octant = static_cast<unsigned>(fine[k].code & 7);
-      const uint32_t child = level.links[slot].child[octant];
-      if (child == kNoNode) return inconsistent(batch, depth - 1, fine[k], "is missing");
-      SLICT_ASSIGN_OR_RETURN(const bool empty, subtract_run(store, batch, depth - 1, fine[k], child));
-      if (empty) {
-        release_subtree(store, depth - 1, child);
-        level.links[slot].child[octant] = kNoNode;
-      }
+}
+
+/// Slots of the runs one depth finer, creating missing children when `create`.
+bool child_slots(NodeStore& store, int depth, const Batch& batch, const std::vector<uint32_t>& slots,
+                 std::vector<uint32_t>& out, bool create) {
+  Level& level = store.level(depth);
+  Level& finer = store.level(depth - 1);
+  const auto& fine = batch.runs(depth - 1);
+  out.resize(fine.size());
+  for (size_t k = 0; k < fine.size(); ++k) {
+    if (k + kAhead < fine.size()) prefetch(&level.links(slots[fine[k + kAhead].parent]));
+    uint32_t& link = level.links(slots[fine[k].parent]).child[fine[k].code & 7];
+    if (link == kNoNode) {
+      if (!create) return false;
+      link = finer.allocate();
+    }
+    out[k] = link;
+  }
+  return true;
+}
+
+void release_subtree(NodeStore& store, int depth, uint32_t slot) {
+  Level& level = store.level(depth);
+  if (level.has_links) {
+    for (uint32_t& c : level.links(slot).child) {
+      if (c != kNoNode) release_subtree(store, depth - 1, c);
+      c = kNoNode;
     }
   }
-  return m.n == 0;
+  level.release(slot);
 }
 
 }  // namespace
 
-void apply_add(NodeStore& store, const Batch& batch) {
+void apply_add(NodeStore& store, Batch& batch) {
   const int top = store.depth_max;
-  for (const BatchNode& run : batch.runs(top)) {
-    const VoxelKey k = batch.key_of(top, run.code);
+  const auto& top_runs = batch.runs(top);
+  auto& top_slots = batch.slots(top);
+  top_slots.resize(top_runs.size());
+  for (size_t r = 0; r < top_runs.size(); ++r) {
+    const VoxelKey k = batch.key_of(top, top_runs[r].code);
     const auto [it, inserted] = store.top.try_emplace(pack_top(k.x, k.y, k.z), kNoNode);
     if (inserted) it.value() = store.level(top).allocate();
-    merge_run(store, batch, top, run, it->second);
+    top_slots[r] = it->second;
+  }
+  for (int d = top; d >= store.depth_min; --d) {
+    if (d > store.depth_min) child_slots(store, d, batch, batch.slots(d), batch.slots(d - 1), true);
+    merge_depth(store.level(d), batch.runs(d), batch.slots(d));
   }
 }
 
-Status apply_subtract(NodeStore& store, const Batch& batch) {
+Status apply_subtract(NodeStore& store, Batch& batch) {
   const int top = store.depth_max;
-  for (const BatchNode& run : batch.runs(top)) {
-    const VoxelKey k = batch.key_of(top, run.code);
+  // Find every node and check its count before changing anything.
+  const auto& top_runs = batch.runs(top);
+  auto& top_slots = batch.slots(top);
+  top_slots.resize(top_runs.size());
+  for (size_t r = 0; r < top_runs.size(); ++r) {
+    const VoxelKey k = batch.key_of(top, top_runs[r].code);
     const auto it = store.top.find(pack_top(k.x, k.y, k.z));
-    if (it == store.top.end()) return inconsistent(batch, top, run, "is missing");
-    const uint32_t slot = it->second;
-    SLICT_ASSIGN_OR_RETURN(const bool empty, subtract_run(store, batch, top, run, slot));
-    if (empty) {
-      release_subtree(store, top, slot);
-      store.top.erase(it);
+    if (it == store.top.end()) return inconsistent(batch, top, top_runs[r], "is missing");
+    top_slots[r] = it->second;
+  }
+  for (int d = top; d >= store.depth_min; --d) {
+    const auto& runs = batch.runs(d);
+    const auto& slots = batch.slots(d);
+    for (size_t r = 0; r < runs.size(); ++r) {
+      const double n = store.level(d).moments[slots[r]].n;
+      if (n < runs[r].moments.n) {
+        return inconsistent(batch, d, runs[r], "holds " + std::to_string(n) + " points, fewer than the " +
+                                                   std::to_string(runs[r].moments.n) + " to subtract");
+      }
+    }
+    if (d > store.depth_min && !child_slots(store, d, batch, slots, batch.slots(d - 1), false)) {
+      return make_error(ErrorCode::kFailed, "surfel map is inconsistent: a voxel of depth " + std::to_string(d - 1) +
+                                                " to subtract from is missing");
+    }
+  }
+  // eq. (5) everywhere, then remove the nodes left empty, finest first (their parents are still linked).
+  for (int d = top; d >= store.depth_min; --d) {
+    Level& level = store.level(d);
+    const auto& runs = batch.runs(d);
+    const auto& slots = batch.slots(d);
+    for (size_t r = 0; r < runs.size(); ++r) {
+      if (r + kAhead < runs.size()) prefetch(&level.moments[slots[r + kAhead]]);
+      NodeMoments& m = level.moments[slots[r]];
+      subtract_packed(m, runs[r].moments);
+      level.cache(slots[r]).tag = stale_tag(m.n);
+    }
+  }
+  for (int d = store.depth_min; d <= top; ++d) {
+    Level& level = store.level(d);
+    const auto& runs = batch.runs(d);
+    const auto& slots = batch.slots(d);
+    for (size_t r = 0; r < runs.size(); ++r) {
+      if (level.moments[slots[r]].n != 0) continue;
+      release_subtree(store, d, slots[r]);  // its children are empty too, and already released
+      if (d == top) {
+        const VoxelKey k = batch.key_of(top, runs[r].code);
+        store.top.erase(pack_top(k.x, k.y, k.z));
+      } else {
+        store.level(d + 1).links(batch.slots(d + 1)[runs[r].parent]).child[runs[r].code & 7] = kNoNode;
+      }
     }
   }
   return ok_status();

@@ -146,7 +146,6 @@ void Batch::finest_runs(const NodeStore& store) {
   runs.resize(run_starts_.size() - 1);
   const int d = store.depth_min;
   parallel_chunks(runs.size(), kRunGrain, [&](size_t b, size_t e) {
-    Eigen::Vector3d local[64];
     for (size_t r = b; r < e; ++r) {
       BatchNode& node = runs[r];
       const uint32_t begin = run_starts_[r], end = run_starts_[r + 1];
@@ -154,12 +153,23 @@ void Batch::finest_runs(const NodeStore& store) {
       node.child_begin = begin;
       node.child_end = end;
       const Eigen::Vector3d centre = voxel_centre(key_of(d, node.code), store.leaf_size);
-      // Two passes (mean, then scatter) over the run, in blocks relative to the centre.
-      Moments m;
-      for (uint32_t k0 = begin; k0 < end; k0 += 64) {
-        const uint32_t k1 = std::min<uint32_t>(end, k0 + 64);
-        for (uint32_t k = k0; k < k1; ++k) local[k - k0] = sorted_[k] - centre;
-        merge_into(m, Moments::of_points(local, k1 - k0));
+      // Two passes over the run relative to the centre: mean, then scatter.
+      NodeMoments m{};
+      m.n = static_cast<double>(end - begin);
+      Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+      for (uint32_t k = begin; k < end; ++k) sum += sorted_[k] - centre;
+      for (int a = 0; a < 3; ++a) m.s[a] = sum[a];
+      if (end - begin > 1) {
+        const Eigen::Vector3d mu = sum / m.n;
+        for (uint32_t k = begin; k < end; ++k) {
+          const Eigen::Vector3d q = sorted_[k] - centre - mu;
+          m.c[0] += q.x() * q.x();
+          m.c[1] += q.x() * q.y();
+          m.c[2] += q.x() * q.z();
+          m.c[3] += q.y() * q.y();
+          m.c[4] += q.y() * q.z();
+          m.c[5] += q.z() * q.z();
+        }
       }
       node.moments = m;
     }
@@ -167,7 +177,7 @@ void Batch::finest_runs(const NodeStore& store) {
 }
 
 void Batch::coarser_runs(const NodeStore& store, int depth) {
-  const auto& fine = levels_[static_cast<size_t>(depth - 1 - depth_min_)];
+  auto& fine = levels_[static_cast<size_t>(depth - 1 - depth_min_)];
   auto& runs = levels_[static_cast<size_t>(depth - depth_min_)];
   runs.clear();
   for (size_t k = 0; k < fine.size(); ++k) {
@@ -179,18 +189,22 @@ void Batch::coarser_runs(const NodeStore& store, int depth) {
       runs.push_back(node);
     }
     runs.back().child_end = static_cast<uint32_t>(k + 1);
+    fine[k].parent = static_cast<uint32_t>(runs.size() - 1);
   }
-  const double half_child = 0.5 * store.edge(depth - 1);
+  const double half = 0.5 * store.edge(depth - 1);
   parallel_chunks(runs.size(), kRunGrain, [&](size_t b, size_t e) {
     for (size_t r = b; r < e; ++r) {
       BatchNode& node = runs[r];
-      Moments m;
+      NodeMoments m{};
       for (uint32_t k = node.child_begin; k < node.child_end; ++k) {
-        // child centre - parent centre = (bit - 1/2) * child edge, per axis (exact).
+        // Re-anchor the child at the parent's centre: child centre - parent centre = (bit - 1/2) child edge
+        // per axis (exact), S' = S + N (a_child - a_parent); C is unchanged.
+        NodeMoments c = fine[k].moments;
         const auto o = static_cast<unsigned>(fine[k].code & 7);
-        const Eigen::Vector3d shift((o & 1) ? half_child : -half_child, (o & 2) ? half_child : -half_child,
-                                    (o & 4) ? half_child : -half_child);
-        merge_into(m, fine[k].moments.reanchored(shift));
+        c.s[0] += c.n * ((o & 1) ? half : -half);
+        c.s[1] += c.n * ((o & 2) ? half : -half);
+        c.s[2] += c.n * ((o & 4) ? half : -half);
+        merge_packed(m, c);  // eq. (4)
       }
       node.moments = m;
     }

@@ -24,7 +24,8 @@ struct BatchNode {
   uint64_t code = 0;         // top id << 3(depth_max - d) | Morton code of the voxel inside its top voxel
   uint32_t child_begin = 0;  // children: [child_begin, child_end) of the next finer depth's runs
   uint32_t child_end = 0;
-  Moments moments;           // relative to the voxel centre
+  uint32_t parent = 0;       // index of the run containing this one at the next coarser depth
+  NodeMoments moments{};     // relative to the voxel centre
 };
 
 class Batch {
@@ -39,6 +40,12 @@ class Batch {
   VoxelKey key_of(int depth, uint64_t code) const;
   /// Finite points grouped (non-finite ones are skipped).
   uint64_t points() const { return points_; }
+  /// Scratch for apply_*: the node slot of each run at `depth`.
+  std::vector<uint32_t>& slots(int depth) {
+    const auto i = static_cast<size_t>(depth - depth_min_);
+    if (slots_.size() <= i) slots_.resize(i + 1);
+    return slots_[i];
+  }
 
  private:
   void transform_and_key(const NodeStore& store, const PointCloud& cloud, const Pose& T);
@@ -59,6 +66,7 @@ class Batch {
   std::vector<std::array<int64_t, 3>> top_keys_;  // per top id
   tsl::robin_map<uint64_t, uint32_t, TopKeyHash> top_ids_;
   std::vector<std::vector<BatchNode>> levels_;
+  std::vector<std::vector<uint32_t>> slots_;
   int64_t first_out_of_range_ = -1;
 };
 

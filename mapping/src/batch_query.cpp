@@ -13,12 +13,13 @@ void SurfelMap::associate_batch(std::span<const Eigen::Vector3d> f_world, std::s
   const size_t n = f_world.size();
   const size_t blocks = (n + kBlock - 1) / kBlock;
   const bool has_range = range.size() == n;
-  std::vector<std::vector<SurfelMatch>> parts(blocks);
+  auto& parts = out.block_scratch;
+  if (parts.size() < blocks) parts.resize(blocks);
   out.offsets.assign(n + 1, 0);
   tbb::parallel_for(tbb::blocked_range<size_t>(0, blocks, 1), [&](const tbb::blocked_range<size_t>& r) {
     for (size_t b = r.begin(); b < r.end(); ++b) {
       auto& part = parts[b];
-      part.reserve(kBlock * (options.keep == AssociationKeep::kAll ? 4 : 1));
+      part.clear();
       const size_t end = std::min(n, (b + 1) * kBlock);
       for (size_t i = b * kBlock; i < end; ++i) {
         const size_t before = part.size();

@@ -1,6 +1,23 @@
 #include "node_store.hpp"
 
+#include <sys/mman.h>
+
+#include <cstdlib>
+
 namespace slict::mapping::detail {
+
+namespace {
+constexpr size_t kHugePage = size_t{2} << 20;
+}  // namespace
+
+void ChunkFree::operator()(void* p) const { std::free(p); }
+
+void* allocate_chunk(size_t bytes) {
+  const size_t rounded = (bytes + kHugePage - 1) / kHugePage * kHugePage;
+  void* p = std::aligned_alloc(kHugePage, rounded);
+  if (p != nullptr) madvise(p, rounded, MADV_HUGEPAGE);  // advice only: failure just means small pages
+  return p;
+}
 
 Moments NodeMoments::to_moments() const {
   Moments m;
@@ -12,15 +29,8 @@ Moments NodeMoments::to_moments() const {
   return m;
 }
 
-void NodeMoments::set(const Moments& m) {
-  n = m.n;
-  for (int a = 0; a < 3; ++a) s[a] = m.s[a];
-  c[0] = m.c(0, 0);
-  c[1] = m.c(0, 1);
-  c[2] = m.c(0, 2);
-  c[3] = m.c(1, 1);
-  c[4] = m.c(1, 2);
-  c[5] = m.c(2, 2);
+NodeMoments NodeMoments::from(const Moments& m) {
+  return {m.n, {m.s[0], m.s[1], m.s[2]}, {m.c(0, 0), m.c(0, 1), m.c(0, 2), m.c(1, 1), m.c(1, 2), m.c(2, 2)}};
 }
 
 uint32_t Level::allocate() {
@@ -31,12 +41,15 @@ uint32_t Level::allocate() {
   } else {
     slot = high_water++;
     moments.ensure(slot);
-    cache.ensure(slot);
-    if (has_links) links.ensure(slot);
+    if (has_links) {
+      linked.ensure(slot);
+    } else {
+      finest.ensure(slot);
+    }
   }
   moments[slot] = NodeMoments{};
-  cache[slot] = NodeCache{};
-  if (has_links) links[slot].child.fill(kNoNode);
+  cache(slot) = NodeCache{};
+  if (has_links) links(slot).child.fill(kNoNode);
   ++live;
   return slot;
 }
@@ -47,8 +60,7 @@ void Level::release(uint32_t slot) {
 }
 
 size_t Level::bytes() const {
-  return moments.bytes() + cache.bytes() + (has_links ? links.bytes() : 0) +
-         free_slots.capacity() * sizeof(uint32_t);
+  return moments.bytes() + linked.bytes() + finest.bytes() + free_slots.capacity() * sizeof(uint32_t);
 }
 
 NodeStore::NodeStore(double leaf, int dmin, int dmax) : leaf_size(leaf), depth_min(dmin), depth_max(dmax) {

@@ -1,9 +1,10 @@
 #pragma once
 // The octree's storage (internal). One Level per stored depth holds the nodes of that depth in chunked
-// structure-of-arrays pools addressed by a 32-bit slot index:
-//   moments (80 B)  N, S (relative to the voxel centre), C        -- touched by updates
-//   cache   (32 B)  mean - centre, normal, rho as float, N|state  -- touched by queries
-//   links   (32 B)  8 child slots (only above the finest depth)   -- touched by both
+// pools addressed by a 32-bit slot index:
+//   moments (80 B)        N, S (relative to the voxel centre), C       -- updates
+//   cache + links (64 B)  mean - centre, normal, rho (float), N|state, -- queries, and updates' descent
+//                         8 child slots; one cache line per node
+//   cache only (32 B)     at the finest stored depth, which has no children
 // Chunks are never moved, so growing a pool costs no copy and no transient doubling of memory. Only the
 // coarsest depth is hashed; children are reached through links, so a lookup below the top costs one
 // array access instead of a hash probe.
@@ -11,6 +12,8 @@
 #include <atomic>
 #include <cstdint>
 #include <memory>
+#include <new>
+#include <type_traits>
 #include <vector>
 
 #include <tsl/robin_map.h>
@@ -22,14 +25,58 @@ namespace slict::mapping::detail {
 
 inline constexpr uint32_t kNoNode = 0xFFFFFFFFu;
 
+/// eq. (3) moments, packed: N, S relative to the voxel centre, C as xx xy xz yy yz zz.
 struct NodeMoments {
   double n;
   double s[3];
-  double c[6];  // xx xy xz yy yz zz
+  double c[6];
 
   Moments to_moments() const;
-  void set(const Moments& m);
+  static NodeMoments from(const Moments& m);
 };
+
+/// eq. (4) on packed moments (same anchor): the arithmetic of merge_into().
+inline void merge_packed(NodeMoments& m, const NodeMoments& n) {
+  if (m.n == 0) {
+    m = n;
+    return;
+  }
+  const double alpha = 1.0 / (m.n * n.n * (m.n + n.n));
+  const double b0 = n.n * m.s[0] - m.n * n.s[0];
+  const double b1 = n.n * m.s[1] - m.n * n.s[1];
+  const double b2 = n.n * m.s[2] - m.n * n.s[2];
+  m.c[0] += n.c[0] + alpha * b0 * b0;
+  m.c[1] += n.c[1] + alpha * b0 * b1;
+  m.c[2] += n.c[2] + alpha * b0 * b2;
+  m.c[3] += n.c[3] + alpha * b1 * b1;
+  m.c[4] += n.c[4] + alpha * b1 * b2;
+  m.c[5] += n.c[5] + alpha * b2 * b2;
+  m.n += n.n;
+  for (int a = 0; a < 3; ++a) m.s[a] += n.s[a];
+}
+
+/// eq. (5) on packed moments: the arithmetic of subtract_from().
+inline void subtract_packed(NodeMoments& i, const NodeMoments& n) {
+  i.n -= n.n;
+  for (int a = 0; a < 3; ++a) i.s[a] -= n.s[a];
+  if (i.n <= 0) {
+    i = NodeMoments{};
+    return;
+  }
+  const double alpha = 1.0 / (i.n * n.n * (i.n + n.n));
+  const double b0 = n.n * i.s[0] - i.n * n.s[0];
+  const double b1 = n.n * i.s[1] - i.n * n.s[1];
+  const double b2 = n.n * i.s[2] - i.n * n.s[2];
+  i.c[0] -= n.c[0] + alpha * b0 * b0;
+  i.c[1] -= n.c[1] + alpha * b0 * b1;
+  i.c[2] -= n.c[2] + alpha * b0 * b2;
+  i.c[3] -= n.c[3] + alpha * b1 * b1;
+  i.c[4] -= n.c[4] + alpha * b1 * b2;
+  i.c[5] -= n.c[5] + alpha * b2 * b2;
+  if (i.n == 1) {
+    for (double& c : i.c) c = 0;  // a single point has no scatter; drop the rounding residue
+  }
+}
 
 /// What a query reads. `tag` packs min(N, 2^24 - 1) << 8 with a state byte (kStale, kComputing, kValid).
 struct NodeCache {
@@ -51,35 +98,58 @@ struct NodeLinks {
   std::array<uint32_t, 8> child;
 };
 
+/// A node above the finest depth: what the query reads, in one cache line.
+struct alignas(64) LinkedNode {
+  NodeCache cache;
+  NodeLinks links;
+};
+
+/// Chunk memory: 2 MiB aligned and advised for transparent huge pages, so a growing map takes one
+/// page fault per 2 MiB instead of one per 4 KiB. Holds trivially constructible node types only.
+struct ChunkFree {
+  void operator()(void* p) const;
+};
+void* allocate_chunk(size_t bytes);
+
 /// Fixed-size chunks of T addressed by slot index; never reallocates existing elements.
 template <class T>
 class ChunkedPool {
+  static_assert(std::is_trivially_default_constructible_v<T> && std::is_trivially_destructible_v<T>);
+
  public:
-  static constexpr uint32_t kShift = 14;
+  static constexpr uint32_t kShift = 16;
   static constexpr uint32_t kChunk = 1u << kShift;
 
-  T& operator[](uint32_t i) { return chunks_[i >> kShift][i & (kChunk - 1)]; }
-  const T& operator[](uint32_t i) const { return chunks_[i >> kShift][i & (kChunk - 1)]; }
-  /// Makes slot `i` addressable (slots are handed out in increasing order).
+  T& operator[](uint32_t i) { return chunks_[i >> kShift].get()[i & (kChunk - 1)]; }
+  const T& operator[](uint32_t i) const { return chunks_[i >> kShift].get()[i & (kChunk - 1)]; }
+  /// Makes slot `i` addressable (slots are handed out in increasing order). Elements are left
+  /// uninitialised: Level::allocate() initialises each slot it hands out.
   void ensure(uint32_t i) {
-    while ((i >> kShift) >= chunks_.size()) chunks_.push_back(std::make_unique<T[]>(kChunk));
+    while ((i >> kShift) >= chunks_.size()) {
+      chunks_.emplace_back(static_cast<T*>(allocate_chunk(kChunk * sizeof(T))));
+      if (!chunks_.back()) throw std::bad_alloc();
+    }
   }
   size_t bytes() const { return chunks_.size() * kChunk * sizeof(T) + chunks_.capacity() * sizeof(void*); }
-  void clear() { chunks_.clear(); }
 
  private:
-  std::vector<std::unique_ptr<T[]>> chunks_;
+  std::vector<std::unique_ptr<T, ChunkFree>> chunks_;
 };
 
 struct Level {
   int depth = 0;
-  bool has_links = false;
+  bool has_links = false;  // false only at the finest stored depth
   ChunkedPool<NodeMoments> moments;
-  mutable ChunkedPool<NodeCache> cache;  // filled lazily by const queries (atomic tag protocol, query.cpp)
-  ChunkedPool<NodeLinks> links;
+  // The caches are filled lazily by const queries (atomic tag protocol, query.cpp), hence mutable.
+  mutable ChunkedPool<LinkedNode> linked;  // when has_links
+  mutable ChunkedPool<NodeCache> finest;   // when !has_links
   std::vector<uint32_t> free_slots;
   uint32_t high_water = 0;  // slots ever handed out
   size_t live = 0;
+
+  NodeCache& cache(uint32_t slot) const { return has_links ? linked[slot].cache : finest[slot]; }
+  NodeLinks& links(uint32_t slot) { return linked[slot].links; }
+  const NodeLinks& links(uint32_t slot) const { return linked[slot].links; }
 
   /// A fresh node: zero moments, stale cache, no children.
   uint32_t allocate();
@@ -131,7 +201,7 @@ struct NodeStore {
   uint32_t find(const VoxelKey& key) const;
   /// Child slot `octant` (bit 0 x, bit 1 y, bit 2 z) of a node at `depth` > depth_min.
   uint32_t child(int depth, uint32_t slot, unsigned octant) const {
-    return level(depth).links[slot].child[octant];
+    return level(depth).links(slot).child[octant];
   }
   size_t bytes() const;
 };

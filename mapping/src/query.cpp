@@ -17,7 +17,7 @@ uint32_t load_tag(const NodeCache& c) {
 }  // namespace
 
 CachedSurfel cached_surfel(const Level& level, uint32_t slot) {
-  NodeCache& cache = level.cache[slot];
+  NodeCache& cache = level.cache(slot);
   std::atomic_ref<uint32_t> tag(cache.tag);
   uint32_t t = tag.load(std::memory_order_acquire);
   if ((t & 0xff) == kValid) {
@@ -65,7 +65,7 @@ class PointQuery {
   void evaluate(const VoxelKey& key, uint32_t slot) {
     if (key.depth < o_.depth_min || key.depth > o_.depth_max) return;
     const Level& level = store_.level(key.depth);
-    if ((load_tag(level.cache[slot]) >> 8) < static_cast<uint32_t>(o_.min_points)) return;
+    if ((load_tag(level.cache(slot)) >> 8) < static_cast<uint32_t>(o_.min_points)) return;
     const CachedSurfel s = cached_surfel(level, slot);
     if (!(static_cast<double>(s.planarity) > o_.planarity_threshold(key.depth))) return;
     const Eigen::Vector3d f_local = f_ - voxel_centre(key, store_.leaf_size);
@@ -128,7 +128,7 @@ void descend(const NodeStore& store, PointQuery& q, int lowest, const VoxelKey& 
   q.evaluate(key, slot);
   const int child_depth = key.depth - 1;
   if (child_depth < lowest) return;
-  const NodeLinks& links = store.level(key.depth).links[slot];
+  const NodeLinks& links = store.level(key.depth).links(slot);
   const double e = store.edge(child_depth);
   const Eigen::Vector3d& p = q.point();
   const std::array<int64_t, 3> k{key.x, key.y, key.z};

@@ -59,13 +59,13 @@ Status place(detail::NodeStore& store, const NodeRecord& r) {
     const VoxelKey parent = r.key.parent();
     const uint32_t p = store.find(parent);
     if (p == detail::kNoNode) return corrupt(name(r.key) + " has no parent " + name(parent));
-    link = &store.level(parent.depth).links[p].child[detail::octant_of(r.key)];
+    link = &store.level(parent.depth).links(p).child[detail::octant_of(r.key)];
     if (*link != detail::kNoNode) return corrupt(name(r.key) + " appears twice");
   }
   const uint32_t slot = level.allocate();
   *link = slot;
-  level.moments[slot].set(r.moments);
-  level.cache[slot].tag = detail::stale_tag(r.moments.n);
+  level.moments[slot] = detail::NodeMoments::from(r.moments);
+  level.cache(slot).tag = detail::stale_tag(r.moments.n);
   return ok_status();
 }
 
@@ -75,7 +75,7 @@ Status check_counts(const detail::NodeStore& store) {
   detail::visit_nodes(store, [&](const VoxelKey& k, uint32_t slot) {
     if (!status || k.depth == store.depth_min) return;
     double sum = 0;
-    for (uint32_t c : store.level(k.depth).links[slot].child) {
+    for (uint32_t c : store.level(k.depth).links(slot).child) {
       if (c != detail::kNoNode) sum += store.level(k.depth - 1).moments[c].n;
     }
     const double n = store.level(k.depth).moments[slot].n;

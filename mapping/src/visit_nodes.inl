@@ -9,7 +9,7 @@ template <class F>
 void visit_subtree(const NodeStore& store, const VoxelKey& key, uint32_t slot, F& f) {
   f(key, slot);
   if (key.depth == store.depth_min) return;
-  const NodeLinks& links = store.level(key.depth).links[slot];
+  const NodeLinks& links = store.level(key.depth).links(slot);
   for (unsigned o = 0; o < 8; ++o) {
     if (links.child[o] != kNoNode) visit_subtree(store, child_key(key, o), links.child[o], f);
   }

@@ -59,6 +59,8 @@ struct SurfelMatch {
 struct AssociationBatch {
   std::vector<uint32_t> offsets;
   std::vector<SurfelMatch> matches;
+  /// Per-block buffers of associate_batch, kept so that a reused batch allocates nothing: not a result.
+  std::vector<std::vector<SurfelMatch>> block_scratch;
 
   size_t points() const { return offsets.empty() ? 0 : offsets.size() - 1; }
   std::span<const SurfelMatch> of(size_t i) const {
