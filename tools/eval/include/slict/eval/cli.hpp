@@ -1,0 +1,31 @@
+#pragma once
+// Command line of slict_eval (parsing and running, so tests can drive it without a process).
+#include <optional>
+#include <ostream>
+#include <string>
+#include <vector>
+
+#include "slict/eval/options.hpp"
+#include "slict/interfaces/status.hpp"
+
+namespace slict::eval {
+
+struct CliArgs {
+  std::string est_path, ref_path;
+  std::string est_format = "auto", ref_format = "auto";  // tum | kitti | auto
+  std::string kitti_times_est, kitti_times_ref;          // times files for KITTI inputs ("" = none)
+  std::optional<AssociationMode> association;            // unset: index when a KITTI input has no times
+  EvalOptions options;
+  std::string json_path;                                 // "-" = stdout
+  std::vector<std::string> plot_paths;
+  bool quiet = false;
+  bool help = false;
+};
+
+/// Parses argv[1..]. Errors name the flag and the bad value.
+Result<CliArgs> parse_cli(const std::vector<std::string>& args);
+std::string cli_usage();
+/// Reads, evaluates, writes; returns the process exit status (0 ok, 1 failure) and reports on `out`/`err`.
+int run_cli(const CliArgs& args, std::ostream& out, std::ostream& err);
+
+}  // namespace slict::eval

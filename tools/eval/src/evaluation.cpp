@@ -1,0 +1,88 @@
+#include "slict/eval/evaluation.hpp"
+
+#include <algorithm>
+#include <string>
+
+#include "slict/io/trajectory_io.hpp"
+
+namespace slict::eval {
+namespace {
+
+std::string time_range(const std::vector<StampedPose>& poses) {
+  const auto [lo, hi] = std::minmax_element(poses.begin(), poses.end(), [](const StampedPose& a, const StampedPose& b) {
+    return a.stamp < b.stamp;
+  });
+  return "[" + io::format_time_seconds(lo->stamp) + ", " + io::format_time_seconds(hi->stamp) + "] s";
+}
+
+Status check_inputs(const std::vector<StampedPose>& est, const std::vector<StampedPose>& ref,
+                    const EvalOptions& options) {
+  SLICT_RETURN_IF_ERROR(options.validate());
+  if (est.empty()) return make_error(ErrorCode::kInvalidArgument, "the estimate has no poses");
+  if (ref.empty()) return make_error(ErrorCode::kInvalidArgument, "the reference has no poses");
+  return ok_status();
+}
+
+Association associate(const std::vector<StampedPose>& est, const std::vector<StampedPose>& ref,
+                      const EvalOptions& options) {
+  if (options.association == AssociationMode::kIndex) return associate_by_index(est.size(), ref.size());
+  return associate_by_time(est, ref, options.tolerance);
+}
+
+Status align(Evaluation& ev, const std::vector<Pose>& est_pairs, const EvalOptions& options) {
+  ev.alignment_pairs = est_pairs.size();
+  if (options.align_first_n > 0) {
+    ev.alignment_pairs = std::min(ev.alignment_pairs, static_cast<size_t>(options.align_first_n));
+  }
+  if (options.align == AlignMode::kNone) return ok_status();
+  std::vector<Eigen::Vector3d> x, y;
+  for (size_t i = 0; i < ev.alignment_pairs; ++i) {
+    x.push_back(est_pairs[i].p);
+    y.push_back(ev.ref[i].p);
+  }
+  auto result = umeyama(x, y, options.align == AlignMode::kSim3);
+  if (!result.ok()) return result.error().wrap("alignment");
+  ev.alignment = *result;
+  return ok_status();
+}
+
+std::vector<StampedPose> sorted_by_time(std::vector<StampedPose> poses) {
+  std::stable_sort(poses.begin(), poses.end(),
+                   [](const StampedPose& a, const StampedPose& b) { return a.stamp < b.stamp; });
+  return poses;
+}
+
+}  // namespace
+
+Result<Evaluation> evaluate(const std::vector<StampedPose>& est, const std::vector<StampedPose>& ref,
+                            const EvalOptions& options) {
+  SLICT_RETURN_IF_ERROR(check_inputs(est, ref, options));
+  Evaluation ev;
+  ev.options = options;
+  ev.est_poses = est.size();
+  ev.ref_poses = ref.size();
+  ev.association = associate(est, ref, options);
+  if (ev.association.pairs.empty()) {
+    return make_error(ErrorCode::kFailed, "no estimate pose has a reference pose within the tolerance (estimate " +
+                                              time_range(est) + ", reference " + time_range(ref) + ")");
+  }
+  std::vector<Pose> est_pairs;
+  for (const PosePair& p : ev.association.pairs) {
+    ev.stamps.push_back(ref[p.ref].stamp);
+    ev.ref.push_back(ref[p.ref].pose);
+    est_pairs.push_back(est[p.est].pose);
+  }
+  SLICT_RETURN_IF_ERROR(align(ev, est_pairs, options));
+  const Similarity& S = ev.alignment.S_ref_est;
+  for (const Pose& T : est_pairs) ev.est_aligned.push_back(S.apply(T));
+  ev.ref_all = sorted_by_time(ref);
+  for (const StampedPose& sp : sorted_by_time(est)) ev.est_all_aligned.push_back({sp.stamp, S.apply(sp.pose)});
+
+  ev.ate = compute_ate(ev.ref, ev.est_aligned);
+  ev.rpe_frames = compute_frame_rpe(ev.ref, ev.est_aligned, static_cast<size_t>(options.delta_frames));
+  ev.rpe_segments = compute_segment_rpe(ev.ref, ev.est_aligned, options.segment_lengths_m,
+                                        static_cast<size_t>(options.segment_step));
+  return ev;
+}
+
+}  // namespace slict::eval
