@@ -105,6 +105,28 @@ Result<std::vector<Eigen::Vector2d>> route_of(const TrajectoryOptions& o, const 
   return w;
 }
 
+/// The route moved `offset` m to its right: every segment shifted along its right normal, the
+/// vertices at the mitre p + d (n1 + n2) / (1 + n1 . n2). Shifting the route (not the samples) keeps
+/// the speed limits true on the shifted path.
+std::vector<Eigen::Vector2d> offset_route(const std::vector<Eigen::Vector2d>& w, bool closed, double offset) {
+  const size_t n = w.size();
+  if (offset == 0.0 || n < 2) return w;
+  auto right = [&](size_t a, size_t b) {
+    const Eigen::Vector2d u = (w[b] - w[a]).normalized();
+    return Eigen::Vector2d(u.y(), -u.x());
+  };
+  std::vector<Eigen::Vector2d> out(n);
+  for (size_t i = 0; i < n; ++i) {
+    const bool has_prev = closed || i > 0, has_next = closed || i + 1 < n;
+    const Eigen::Vector2d n1 = has_prev ? right((i + n - 1) % n, i) : right(i, (i + 1) % n);
+    const Eigen::Vector2d n2 = has_next ? right(i, (i + 1) % n) : n1;
+    const double denom = 1.0 + n1.dot(n2);
+    const Eigen::Vector2d shift = denom > 1e-6 ? Eigen::Vector2d(offset * (n1 + n2) / denom) : Eigen::Vector2d(offset * n1);
+    out[i] = w[i] + shift;
+  }
+  return out;
+}
+
 /// One control point: position, yaw, pitch, roll at time t (s since the sequence start).
 Eigen::Matrix<double, 6, 1> control_point(const Profile& prof, const TrajectoryOptions& o, const Path& path,
                                           const SpeedProfile& speed, const RouteContext& ctx, double t) {
@@ -118,7 +140,7 @@ Eigen::Matrix<double, 6, 1> control_point(const Profile& prof, const TrajectoryO
   auto wobble = [&](Channel c) { return activity * osc[static_cast<size_t>(c)]; };
 
   const Eigen::Vector2d left(-std::sin(ps.heading), std::cos(ps.heading));
-  const Eigen::Vector2d xy = ps.xy + (wobble(kLateral) - o.lane_offset) * left;
+  const Eigen::Vector2d xy = ps.xy + wobble(kLateral) * left;
   const double ground = ctx.ground_height(xy.x(), xy.y());
   double pitch = -prof.pitch_per_longitudinal * dv + wobble(kPitch);
   double roll = prof.roll_per_lateral * v * v * ps.curvature + wobble(kRoll);
@@ -171,7 +193,8 @@ Result<Trajectory> make_trajectory(const TrajectoryOptions& options, const Route
   const Profile prof = make_profile(options, seed);
   bool closed = true;
   SLICT_ASSIGN_OR_RETURN(const std::vector<Eigen::Vector2d> route, route_of(options, context, closed));
-  SLICT_ASSIGN_OR_RETURN(const Path path, Path::from_waypoints(route, closed, prof.corner));
+  SLICT_ASSIGN_OR_RETURN(const Path path,
+                         Path::from_waypoints(offset_route(route, closed, options.lane_offset), closed, prof.corner));
   const double m = margin.seconds();
   const double total = duration.seconds();
   const SpeedProfile speed(path, options.still_time.seconds(), total + 2.0 * m, prof.speed, prof.lateral,
