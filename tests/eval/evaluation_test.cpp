@@ -142,7 +142,8 @@ TEST(Cli, ParsesFlagsAndRejectsBadValues) {
   EXPECT_EQ(a->plot_paths.size(), 2u);
   for (const std::vector<std::string>& bad :
        {std::vector<std::string>{"--align", "affine"}, {"--segments", "1,,2"}, {"--segments", "1,-2"},
-        {"--delta", "0"}, {"--tolerance", "x"}, {"--bogus", "1"}, {"--est"}, {"--format-est", "csv"}}) {
+        {"--delta", "0"}, {"--tolerance", "x"}, {"--bogus", "1"}, {"--est"}, {"--format-est", "csv"},
+        {"--ref", "a", "--ref", "b"}}) {
     const auto r = parse_cli(bad);
     ASSERT_FALSE(r.ok()) << bad[0];
     EXPECT_NE(r.error().message.find(bad[0]), std::string::npos) << r.error().message;

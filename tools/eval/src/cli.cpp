@@ -1,5 +1,6 @@
 #include "slict/eval/cli.hpp"
 
+#include <algorithm>
 #include <charconv>
 #include <cmath>
 #include <fstream>
@@ -182,6 +183,7 @@ std::string cli_usage() {
 
 Result<CliArgs> parse_cli(const std::vector<std::string>& args) {
   CliArgs out;
+  std::vector<std::string> seen;
   for (size_t i = 0; i < args.size(); ++i) {
     const std::string& flag = args[i];
     if (flag == "--help" || flag == "-h") {
@@ -195,6 +197,10 @@ Result<CliArgs> parse_cli(const std::vector<std::string>& args) {
     const auto it = setters().find(flag);
     if (it == setters().end()) return make_error(ErrorCode::kInvalidArgument, "unknown argument '" + flag + "'");
     if (i + 1 >= args.size()) return make_error(ErrorCode::kInvalidArgument, flag + " needs a value");
+    if (flag != "--plot" && std::find(seen.begin(), seen.end(), flag) != seen.end()) {
+      return make_error(ErrorCode::kInvalidArgument, flag + " given twice");
+    }
+    seen.push_back(flag);
     SLICT_RETURN_IF_ERROR(it->second(out, args[++i]));
   }
   return out;

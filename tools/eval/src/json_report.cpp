@@ -191,8 +191,7 @@ std::string to_json(const Evaluation& ev, const InputInfo& estimate, const Input
 
 std::string to_text(const Evaluation& ev) {
   std::ostringstream os;
-  os.setf(std::ios::fixed);
-  os.precision(4);
+  os.precision(6);
   const Stats& t = ev.ate.translation_m;
   os << "pairs " << ev.association.pairs.size() << " of " << ev.est_poses << " estimate / " << ev.ref_poses
      << " reference poses (max |dt| " << ev.association.max_abs_dt.seconds() << " s)\n";
