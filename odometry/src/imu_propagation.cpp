@@ -53,11 +53,23 @@ Duration longest_step(std::span<const ImuSample> imu, Time t0, Time t1) {
   return longest;
 }
 
-// The interval's measurement: the mean of its two knots (midpoint) or its first knot (Euler).
-std::pair<Eigen::Vector3d, Eigen::Vector3d> interval_measurement(const ImuSample& a, const ImuSample& b,
-                                                                 IntegrationScheme scheme) {
-  if (scheme == IntegrationScheme::kEuler) return {a.gyro, a.accel};
-  return {0.5 * (a.gyro + b.gyro), 0.5 * (a.accel + b.accel)};
+// The step's body rate (bias removed).
+Eigen::Vector3d step_rate(const NavState& x, const ImuSample& a, const ImuSample& b, IntegrationScheme scheme) {
+  const Eigen::Vector3d gyro = scheme == IntegrationScheme::kEuler ? a.gyro : 0.5 * (a.gyro + b.gyro);
+  return gyro - x.bias_gyro;
+}
+
+// The step's world acceleration from the rotations at its start, middle and end.
+Eigen::Vector3d step_acceleration(const Eigen::Quaterniond& q_a, const Eigen::Quaterniond& q_mid,
+                                  const Eigen::Quaterniond& q_b, const ImuSample& a, const ImuSample& b,
+                                  const Eigen::Vector3d& bias_accel, const PropagationOptions& options) {
+  Eigen::Vector3d acc = q_a * (a.accel - bias_accel);  // kEuler
+  if (options.scheme == IntegrationScheme::kMidpoint) {
+    acc = q_mid * (0.5 * (a.accel + b.accel) - bias_accel);
+  } else if (options.scheme == IntegrationScheme::kTrapezoid) {
+    acc = 0.5 * (acc + q_b * (b.accel - bias_accel));
+  }
+  return acc + options.gravity_world();
 }
 
 Result<Propagation> finish(std::vector<NavState> states, std::span<const ImuSample> imu, Time t0, Time t1,
@@ -77,8 +89,9 @@ Result<Propagation> finish(std::vector<NavState> states, std::span<const ImuSamp
 }  // namespace
 
 void PropagationOptions::describe(FieldVisitor& v) {
-  v.choice_enum("scheme", scheme, {"euler", "midpoint"},
-                "IMU value per step: the interval's first sample (euler) or the mean of its two ends (midpoint)");
+  v.choice_enum("scheme", scheme, {"euler", "midpoint", "trapezoid"},
+                "step discretisation: euler (first order), midpoint (mean sample rotated at the step's middle, as "
+                "the preintegration; second order) or trapezoid (each end's sample rotated at its end; second order)");
   v.field("gravity", gravity, Range::closed(0.0, 20.0), "m/s^2; g_world = (0, 0, -gravity)");
 }
 
@@ -116,26 +129,28 @@ Result<std::vector<ImuSample>> imu_knots(std::span<const ImuSample> imu, Time t0
 
 NavState propagate_step(const NavState& x, const ImuSample& a, const ImuSample& b, const PropagationOptions& options) {
   const double dt = (b.stamp - a.stamp).seconds();
-  const auto [gyro, accel] = interval_measurement(a, b, options.scheme);
-  const Eigen::Vector3d acc_world = x.q_world_body * (accel - x.bias_accel) + options.gravity_world();
   NavState y = x;
   y.stamp = b.stamp;
-  y.q_world_body = (x.q_world_body * lie::exp_quat((gyro - x.bias_gyro) * dt)).normalized();
-  y.v_world = x.v_world + acc_world * dt;
-  y.p_world_body = x.p_world_body + x.v_world * dt + 0.5 * acc_world * dt * dt;
+  const Eigen::Vector3d rate = step_rate(x, a, b, options.scheme);
+  y.q_world_body = (x.q_world_body * lie::exp_quat(rate * dt)).normalized();
+  const Eigen::Quaterniond q_mid = x.q_world_body * lie::exp_quat(0.5 * rate * dt);
+  const Eigen::Vector3d acc = step_acceleration(x.q_world_body, q_mid, y.q_world_body, a, b, x.bias_accel, options);
+  y.v_world = x.v_world + acc * dt;
+  y.p_world_body = x.p_world_body + x.v_world * dt + 0.5 * acc * dt * dt;
   return y;
 }
 
 NavState propagate_step_back(const NavState& x, const ImuSample& a, const ImuSample& b,
                              const PropagationOptions& options) {
   const double dt = (b.stamp - a.stamp).seconds();
-  const auto [gyro, accel] = interval_measurement(a, b, options.scheme);
   NavState y = x;
   y.stamp = a.stamp;
-  y.q_world_body = (x.q_world_body * lie::exp_quat(-(gyro - x.bias_gyro) * dt)).normalized();
-  const Eigen::Vector3d acc_world = y.q_world_body * (accel - x.bias_accel) + options.gravity_world();
-  y.v_world = x.v_world - acc_world * dt;
-  y.p_world_body = x.p_world_body - y.v_world * dt - 0.5 * acc_world * dt * dt;
+  const Eigen::Vector3d rate = step_rate(x, a, b, options.scheme);
+  y.q_world_body = (x.q_world_body * lie::exp_quat(-rate * dt)).normalized();
+  const Eigen::Quaterniond q_mid = x.q_world_body * lie::exp_quat(-0.5 * rate * dt);
+  const Eigen::Vector3d acc = step_acceleration(y.q_world_body, q_mid, x.q_world_body, a, b, x.bias_accel, options);
+  y.v_world = x.v_world - acc * dt;
+  y.p_world_body = x.p_world_body - y.v_world * dt - 0.5 * acc * dt * dt;
   return y;
 }
 

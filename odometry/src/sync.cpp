@@ -154,13 +154,16 @@ Status Synchronizer::add_lidar(size_t lidar_index, const PointCloud& cloud_lidar
   ++st.scans_accepted;
   if (stream.newest_stamp_ns && stamp_ns < *stream.newest_stamp_ns) ++st.scans_out_of_order;
   stream.newest_stamp_ns = stream.newest_stamp_ns ? std::max(*stream.newest_stamp_ns, stamp_ns) : stamp_ns;
-  int64_t covered_ns = stamp_ns + options_.lidars[lidar_index].sweep_period.ns();
+  int64_t covered_start_ns = stamp_ns;
+  int64_t covered_end_ns = stamp_ns + options_.lidars[lidar_index].sweep_period.ns();
   if (!chunk.points.empty()) {
-    covered_ns = std::max(covered_ns, chunk.points.back().t_ns + 1);
+    covered_start_ns = std::min(covered_start_ns, chunk.points.front().t_ns);
+    covered_end_ns = std::max(covered_end_ns, chunk.points.back().t_ns + 1);
     stream.silent = false;
     stream.chunks.emplace(stamp_ns, std::move(chunk));
   }
-  stream.covered_until_ns = stream.covered_until_ns ? std::max(*stream.covered_until_ns, covered_ns) : covered_ns;
+  add_coverage(stream, covered_start_ns, covered_end_ns);
+  stream.newest_end_ns = stream.newest_end_ns ? std::max(*stream.newest_end_ns, covered_end_ns) : covered_end_ns;
   note_stamp(stamp_ns);
   if (primary) {
     pending_ends_ns_.insert(window_end_ns);
@@ -242,13 +245,39 @@ void Synchronizer::expire_imu() {
 
 void Synchronizer::finish() { finished_ = true; }
 
+// Inserts [start, end) and merges it with every interval within scan_gap_tolerance of it.
+void Synchronizer::add_coverage(LidarStream& stream, int64_t start_ns, int64_t end_ns) const {
+  const int64_t tol = options_.scan_gap_tolerance.ns();
+  auto it = stream.coverage.upper_bound(start_ns - tol);
+  if (it != stream.coverage.begin() && std::prev(it)->second + tol >= start_ns) --it;
+  while (it != stream.coverage.end() && it->first <= end_ns + tol) {
+    start_ns = std::min(start_ns, it->first);
+    end_ns = std::max(end_ns, it->second);
+    it = stream.coverage.erase(it);
+  }
+  stream.coverage.emplace(start_ns, end_ns);
+}
+
+bool Synchronizer::covers(const LidarStream& stream, int64_t start_ns, int64_t end_ns) const {
+  const int64_t tol = options_.scan_gap_tolerance.ns();
+  auto it = stream.coverage.upper_bound(start_ns + tol);
+  if (it == stream.coverage.begin()) return false;
+  return std::prev(it)->second + tol >= end_ns;
+}
+
+int64_t Synchronizer::window_start(int64_t t_end_ns) const {
+  const int64_t start_ns = t_end_ns - options_.window_period.ns();
+  return emitted_end_ns_ ? std::max(start_ns, *emitted_end_ns_) : start_ns;
+}
+
 bool Synchronizer::ready(int64_t t_end_ns) const {
   if (finished_) return true;
   if (primary_newest_end_ns_ && *primary_newest_end_ns_ - t_end_ns > options_.max_latency.ns()) return true;
   if (!imu_silent_ && (!imu_newest_ns_ || *imu_newest_ns_ < t_end_ns)) return false;
+  const int64_t t_start_ns = window_start(t_end_ns);
   for (size_t j = 0; j < lidars_.size(); ++j) {
     if (j == static_cast<size_t>(options_.primary_lidar) || lidars_[j].silent) continue;
-    if (!lidars_[j].covered_until_ns || *lidars_[j].covered_until_ns < t_end_ns) return false;
+    if (!covers(lidars_[j], t_start_ns, t_end_ns)) return false;
   }
   return true;
 }
@@ -261,8 +290,7 @@ std::optional<ScanBundle> Synchronizer::next_bundle() {
 }
 
 ScanBundle Synchronizer::emit(int64_t t_end_ns) {
-  int64_t t_start_ns = t_end_ns - options_.window_period.ns();
-  if (emitted_end_ns_) t_start_ns = std::max(t_start_ns, *emitted_end_ns_);
+  const int64_t t_start_ns = window_start(t_end_ns);
   ScanBundle bundle;
   bundle.index = next_index_++;
   bundle.t_start = Time::from_ns(t_start_ns);
@@ -271,10 +299,16 @@ ScanBundle Synchronizer::emit(int64_t t_end_ns) {
   for (size_t j = 0; j < lidars_.size(); ++j) {
     if (j == static_cast<size_t>(options_.primary_lidar)) continue;
     LidarStream& stream = lidars_[j];
-    bundle.lidars[j].complete = stream.covered_until_ns && *stream.covered_until_ns >= t_end_ns;
+    bundle.lidars[j].complete = covers(stream, t_start_ns, t_end_ns);
     if (!bundle.lidars[j].complete) {
       ++stats_.lidars[j].bundles_missed;
-      stream.silent = true;
+      // Not even reaching the end: the lidar stopped (a hole from a lost message is not silence).
+      if (!stream.newest_end_ns || *stream.newest_end_ns < t_end_ns) stream.silent = true;
+    }
+    // Coverage wholly before this bundle's end is no longer needed.
+    const int64_t tol = options_.scan_gap_tolerance.ns();
+    while (!stream.coverage.empty() && stream.coverage.begin()->second + tol < t_end_ns) {
+      stream.coverage.erase(stream.coverage.begin());
     }
   }
   if (!imu_newest_ns_ || *imu_newest_ns_ < t_end_ns) imu_silent_ = true;

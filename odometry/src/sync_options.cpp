@@ -32,6 +32,8 @@ void SyncOptions::describe(FieldVisitor& v) {
   v.field("max_latency", max_latency, Range::closed(0.0, 10.0),
           "seconds the primary may run ahead of a bundle's end before it is emitted without the streams that "
           "have not covered it");
+  v.field("scan_gap_tolerance", scan_gap_tolerance, Range::closed(0.0, 1.0),
+          "seconds; holes this small between a lidar's consecutive scans (stamp jitter) still count as covered");
   v.field("imu_max_gap", imu_max_gap, Range::closed(1e-4, 10.0), "seconds; a longer IMU step flags the bundle");
   v.field("max_lead", max_lead, Range::closed(1e-3, 3600.0),
           "seconds; a message this far ahead of every stream is early (dropped unless the next one confirms it)");
@@ -57,6 +59,9 @@ Status SyncOptions::validate() const {
                       "window_period: at most 2 s (per-point dt_ns is int32), got " + seconds_text(window_period));
   }
   if (max_latency.ns() < 0) return make_error(ErrorCode::kInvalidArgument, "max_latency: must not be negative");
+  if (scan_gap_tolerance.ns() < 0) {
+    return make_error(ErrorCode::kInvalidArgument, "scan_gap_tolerance: must not be negative");
+  }
   SLICT_RETURN_IF_ERROR(check_positive("imu_max_gap", imu_max_gap));
   SLICT_RETURN_IF_ERROR(check_positive("max_lead", max_lead));
   if (buffer_duration < max_latency + window_period * 2) {

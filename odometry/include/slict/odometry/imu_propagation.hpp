@@ -1,14 +1,16 @@
 #pragma once
 // IMU propagation, forward and backward (METHOD.md step 2, paper Sec. III-B): from a state at t0 to t1 (or
-// from a state at t1 back to t0), one step per interval between consecutive IMU knots, with the same
-// discretisation as the preintegration (preintegration.hpp):
+// from a state at t1 back to t0), one step per interval [tau_i, tau_i+1] between consecutive IMU knots (the
+// IMU signal is piecewise linear between samples and interpolated at t0 and t1), on-manifold:
 //   R_i+1 = R_i Exp((w - b_g) dt)
-//   v_i+1 = v_i + (R_i (a - b_a) + g) dt
-//   p_i+1 = p_i + v_i dt + 1/2 (R_i (a - b_a) + g) dt^2
-// with (w, a) the mean of the interval's two knots (midpoint) or its first knot (Euler). The IMU signal is
-// piecewise linear between samples and interpolated at t0 and t1. The backward step is the exact inverse
-// of the forward one, so forward then backward returns the start state up to rounding.
-// The IMU is the body frame (state.hpp); g_world = (0, 0, -gravity).
+//   v_i+1 = v_i + a dt,   p_i+1 = p_i + v_i dt + 1/2 a dt^2,   a = world acceleration of the step,
+// with w = (w_i + w_i+1)/2 and a_m = (a_i + a_i+1)/2 the means of the interval's two knots:
+//   kMidpoint  (default) a = R_i Exp((w - b_g) dt/2) (a_m - b_a) + g: the specific force rotated at the
+//              step's middle, the discretisation of Preintegration (preintegration.hpp); second order;
+//   kTrapezoid a = (R_i (a_i - b_a) + R_i+1 (a_i+1 - b_a))/2 + g: second order;
+//   kEuler     w = w_i, a = R_i (a_i - b_a) + g: first order.
+// The backward step is the exact inverse of the forward one, so forward then backward returns the start
+// state up to rounding. The IMU is the body frame (state.hpp); g_world = (0, 0, -gravity).
 #include <span>
 #include <vector>
 
@@ -23,7 +25,7 @@
 
 namespace slict::odometry {
 
-enum class IntegrationScheme { kEuler = 0, kMidpoint = 1 };
+enum class IntegrationScheme { kEuler = 0, kMidpoint = 1, kTrapezoid = 2 };
 
 struct PropagationOptions final : Options {
   IntegrationScheme scheme = IntegrationScheme::kMidpoint;
@@ -53,7 +55,7 @@ ImuSample interpolate_imu(const ImuSample& a, const ImuSample& b, Time t);
 /// `covers`). Fails on no samples, t1 < t0, unsorted or non-finite samples.
 Result<std::vector<ImuSample>> imu_knots(std::span<const ImuSample> imu, Time t0, Time t1, bool* covers = nullptr);
 
-/// One step of the scheme above over [a.stamp, b.stamp] (the knots at the ends of the interval).
+/// One step of the chosen scheme over [a.stamp, b.stamp] (the knots at the ends of the interval).
 NavState propagate_step(const NavState& x, const ImuSample& a, const ImuSample& b, const PropagationOptions& options);
 /// Its inverse: the state at a.stamp from the state at b.stamp.
 NavState propagate_step_back(const NavState& x, const ImuSample& a, const ImuSample& b,

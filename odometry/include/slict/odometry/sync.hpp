@@ -15,10 +15,12 @@
 // - late data (times before the end of the last emitted bundle) is dropped;
 // - early messages (more than max_lead ahead of every stream) are dropped, unless the next message of the
 //   same stream confirms the jump (then the stream really moved on);
-// - a bundle waits for every secondary lidar and the IMU to cover t_k, but only until the primary is more
-//   than max_latency ahead of t_k (data time, so offline runs are deterministic); then it is emitted
-//   without the silent stream's missing part, which is counted, and a lidar that timed out is not waited
-//   for again until it publishes;
+// - a bundle waits until every secondary lidar's received scans cover [t_start, t_end) (holes up to
+//   scan_gap_tolerance ignored; a scan stamped s covers [s, s + sweep_period) and its points) and the IMU
+//   reaches t_end, but only until the primary is more than max_latency ahead of t_end (data time, so
+//   offline runs are deterministic); then it is emitted without the missing part, which is counted; a
+//   stream that timed out without reaching the bundle's end (it stopped, rather than lost a message) is
+//   not waited for again until it publishes;
 // - an IMU gap longer than imu_max_gap inside (or at the ends of) a bundle flags the bundle;
 // - a stream's data older than buffer_duration behind that stream's newest stamp is dropped (bounded
 //   memory, even when the primary lidar is silent).
@@ -54,6 +56,7 @@ struct SyncOptions final : Options {
   int primary_lidar = 0;
   Duration window_period = Duration::milliseconds(100);  // Delta: the primary lidar's sweep period
   Duration max_latency = Duration::milliseconds(200);    // bounded wait for the other streams
+  Duration scan_gap_tolerance = Duration::milliseconds(10);  // smaller holes in a lidar's coverage are ignored
   Duration imu_max_gap = Duration::milliseconds(100);    // a longer step between IMU samples is a gap
   Duration max_lead = Duration::seconds(1.0);            // farther ahead of every stream: early
   Duration buffer_duration = Duration::seconds(3.0);     // data this far behind its stream's newest: dropped
@@ -111,7 +114,7 @@ struct SyncStatistics {
 /// One lidar's part of a bundle.
 struct LidarContribution {
   size_t points = 0;
-  bool complete = true;  // false: emitted on timeout before this lidar covered the interval
+  bool complete = true;  // false: emitted on timeout before this lidar's scans covered the interval
 };
 
 /// The scan P_k: every lidar's points in [t_start, t_end) and the IMU samples around it.
@@ -168,7 +171,8 @@ class Synchronizer {
     std::map<int64_t, Chunk> chunks;     // by body-clock stamp
     std::deque<int64_t> recent_stamps;   // for duplicate detection, bounded
     std::optional<int64_t> newest_stamp_ns;
-    std::optional<int64_t> covered_until_ns;
+    std::map<int64_t, int64_t> coverage;  // disjoint [start, end) of received scans, merged
+    std::optional<int64_t> newest_end_ns;  // the latest end of any received scan
     std::optional<int64_t> rejected_early_ns;
     bool silent = false;
   };
@@ -182,6 +186,9 @@ class Synchronizer {
   void insert_imu(const ImuSample& sample);
   void expire_lidar(LidarStream& stream, LidarSyncStatistics& stats);
   void expire_imu();
+  void add_coverage(LidarStream& stream, int64_t start_ns, int64_t end_ns) const;
+  bool covers(const LidarStream& stream, int64_t start_ns, int64_t end_ns) const;
+  int64_t window_start(int64_t t_end_ns) const;
   bool ready(int64_t t_end_ns) const;
   ScanBundle emit(int64_t t_end_ns);
   void collect_points(int64_t t_start_ns, int64_t t_end_ns, ScanBundle& bundle);
