@@ -1,0 +1,179 @@
+// The loop closer end to end on a simulated drive: 1.5 laps of a 40 m loop in the courtyard, keyframe
+// clouds ray-cast at the true poses, odometry with injected drift. The revisit is found, registered and
+// accepted; the corrected trajectory is much closer to the truth; the odometry shift is consistent; a
+// keyframe whose cloud is from elsewhere is not accepted as a loop.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+
+#include "sim_scene.hpp"
+#include "slict/loop/loop_closer.hpp"
+
+namespace slict::loop {
+namespace {
+
+constexpr double kDeg = 3.14159265358979323846 / 180.0;
+constexpr int kKeyframes = 60;
+
+/// The true path: a 16 m x 4 m rectangle at y in [-3, 1], one keyframe per metre, sensor 1.5 m high.
+Pose truth_pose(int i) {
+  const int k = i % 40;
+  Eigen::Vector3d p;
+  double yaw;
+  if (k < 16) {
+    p = {-8.0 + k, -3, 1.5}, yaw = 0;
+  } else if (k < 20) {
+    p = {8, -3.0 + (k - 16), 1.5}, yaw = 90 * kDeg;
+  } else if (k < 36) {
+    p = {8.0 - (k - 20), 1, 1.5}, yaw = 180 * kDeg;
+  } else {
+    p = {-8, 1.0 - (k - 36), 1.5}, yaw = 270 * kDeg;
+  }
+  return test::yaw_pose(yaw, p);
+}
+
+/// Odometry: each true step with 0.1 deg of yaw bias and a 1 % scale error.
+std::vector<Pose> drifted_odometry() {
+  std::vector<Pose> odom{truth_pose(0)};
+  for (int i = 1; i < kKeyframes; ++i) {
+    Pose step = truth_pose(i - 1).inverse() * truth_pose(i);
+    step.p *= 1.01;
+    step = step * test::yaw_pose(0.1 * kDeg, Eigen::Vector3d::Zero());
+    odom.push_back(odom.back() * step);
+  }
+  return odom;
+}
+
+const std::vector<Points>& keyframe_clouds() {
+  static const std::vector<Points> clouds = [] {
+    std::vector<Points> c;
+    const test::Scene scene = test::courtyard();
+    test::LidarModel lidar;
+    lidar.range_noise = 0.01;
+    for (int i = 0; i < kKeyframes; ++i) c.push_back(test::scan(scene, truth_pose(i), lidar, static_cast<uint32_t>(i + 1)));
+    return c;
+  }();
+  return clouds;
+}
+
+Time stamp(int i) { return Time::from_ns(int64_t{1000000000} * i); }
+
+/// What loop closure fixes: the consistency of the two passes over the same places. The largest error
+/// of the relative pose between keyframe i (lap 1) and i + 40 (lap 2) against the truth. (Absolute errors
+/// would also count the 1 % scale error of the odometry, which no loop on a closed path can observe.)
+double max_revisit_error(const std::vector<std::pair<uint64_t, Pose>>& poses) {
+  double e = 0;
+  for (size_t i = 0; i + 40 < poses.size(); ++i) {
+    const Pose estimate = poses[i].second.inverse() * poses[i + 40].second;
+    const Pose truth = truth_pose(static_cast<int>(i)).inverse() * truth_pose(static_cast<int>(i + 40));
+    e = std::max(e, test::translation_error(estimate, truth));
+  }
+  return e;
+}
+
+TEST(LoopCloser, ClosesTheSimulatedLoopAndReducesTheError) {
+  const std::vector<Pose> odom = drifted_odometry();
+  auto closer = LoopCloser::create(LoopOptions{});
+  ASSERT_TRUE(closer.ok()) << closer.error().message;
+  int first_accepted = -1;
+  for (int i = 0; i < kKeyframes; ++i) {
+    auto r = closer->add_keyframe(static_cast<uint64_t>(i), stamp(i), odom[static_cast<size_t>(i)],
+                                  keyframe_clouds()[static_cast<size_t>(i)]);
+    ASSERT_TRUE(r.ok()) << r.error().message;
+    if (i < 30) {
+      EXPECT_FALSE(r->found) << i;  // too recent for any candidate
+    }
+    if (!r->accepted) continue;
+    if (first_accepted < 0) first_accepted = i;
+    // No false loop: the loop edge's measured relative pose is the true one.
+    const PoseGraphEdge& edge = closer->graph().edges().back();
+    ASSERT_TRUE(edge.loop);
+    const Pose truth = truth_pose(static_cast<int>(edge.from)).inverse() * truth_pose(static_cast<int>(edge.to));
+    EXPECT_LT(test::translation_error(edge.T_from_to, truth), 0.05) << i << " matched " << edge.from;
+    EXPECT_LT(test::rotation_error_deg(edge.T_from_to, truth), 0.5) << i << " matched " << edge.from;
+    EXPECT_FALSE(r->corrections.empty());
+    // T_world_odom maps the latest odometry pose onto its corrected pose.
+    const Pose corrected_latest = closer->poses().back().second;
+    EXPECT_LT(((r->corrections.T_world_odom * odom[static_cast<size_t>(i)]).p - corrected_latest.p).norm(), 1e-9);
+    EXPECT_EQ(r->corrections.keyframes.back().id, static_cast<uint64_t>(i));
+  }
+  std::vector<std::pair<uint64_t, Pose>> drifted;
+  for (int i = 0; i < kKeyframes; ++i) drifted.emplace_back(static_cast<uint64_t>(i), odom[static_cast<size_t>(i)]);
+  const double before = max_revisit_error(drifted);
+  const double after = max_revisit_error(closer->poses());
+  std::printf("simulated loop: %zu loops accepted (first at keyframe %d); revisit error %.3f m -> %.3f m\n",
+              closer->loops_accepted(), first_accepted, before, after);
+  EXPECT_GE(first_accepted, 30);  // min_time_separation
+  EXPECT_LE(first_accepted, 45);
+  EXPECT_GE(closer->loops_accepted(), 2u);
+  EXPECT_GT(before, 0.5);
+  EXPECT_LT(after, 0.25 * before);
+}
+
+TEST(LoopCloser, ShiftingTheOdometryGivesTheSameCorrectedPoses) {
+  const std::vector<Pose> odom = drifted_odometry();
+  auto plain = LoopCloser::create(LoopOptions{});
+  auto shifted = LoopCloser::create(LoopOptions{});
+  ASSERT_TRUE(plain.ok() && shifted.ok());
+  Pose T_shift;  // what the shifted odometry has applied so far
+  for (int i = 0; i < kKeyframes; ++i) {
+    const auto k = static_cast<size_t>(i);
+    auto a = plain->add_keyframe(k, stamp(i), odom[k], keyframe_clouds()[k]);
+    auto b = shifted->add_keyframe(k, stamp(i), T_shift * odom[k], keyframe_clouds()[k]);
+    ASSERT_TRUE(a.ok() && b.ok());
+    EXPECT_EQ(a->accepted, b->accepted) << i;
+    if (b->accepted) {
+      // The odometry applies the correction to its states and acknowledges it.
+      T_shift = b->corrections.T_world_odom * T_shift;
+      shifted->acknowledge_odometry_shift(b->corrections.T_world_odom);
+      EXPECT_LT(shifted->T_world_odom().p.norm(), 1e-9);
+    }
+  }
+  ASSERT_GE(plain->loops_accepted(), 1u);
+  const auto pa = plain->poses();
+  const auto pb = shifted->poses();
+  for (size_t i = 0; i < pa.size(); ++i) {
+    EXPECT_LT((pa[i].second.p - pb[i].second.p).norm(), 1e-4) << i;
+    EXPECT_LT(pa[i].second.q.angularDistance(pb[i].second.q), 1e-5) << i;
+  }
+}
+
+TEST(LoopCloser, ACloudFromElsewhereIsNotAcceptedAsALoop) {
+  // Keyframe 40 claims (by odometry) to be back at the start, but its cloud was taken 9 m away on the
+  // other side of a column: the registration must not turn that into a loop constraint.
+  const std::vector<Pose> odom = drifted_odometry();
+  LoopOptions options;
+  options.candidates.min_time_separation = Duration::seconds(39.5);  // only keyframe 40 may find a loop
+  auto closer = LoopCloser::create(options);
+  ASSERT_TRUE(closer.ok());
+  for (int i = 0; i < 40; ++i) {
+    const auto k = static_cast<size_t>(i);
+    ASSERT_TRUE(closer->add_keyframe(k, stamp(i), odom[k], keyframe_clouds()[k]).ok());
+  }
+  test::LidarModel lidar;
+  const Points elsewhere = test::scan(test::courtyard(), test::yaw_pose(1.2, {1.0, 8.0, 1.5}), lidar, 99);
+  auto r = closer->add_keyframe(40, stamp(40), odom[40], elsewhere);
+  ASSERT_TRUE(r.ok());
+  EXPECT_TRUE(r->found);
+  EXPECT_FALSE(r->accepted) << r->reason;
+  EXPECT_EQ(closer->loops_accepted(), 0u);
+  std::printf("cloud from elsewhere: %s\n", r->reason.c_str());
+}
+
+TEST(LoopCloser, DisabledDuplicateAndInvalid) {
+  LoopOptions options;
+  options.enabled = false;
+  auto closer = LoopCloser::create(options);
+  ASSERT_TRUE(closer.ok());
+  auto r = closer->add_keyframe(1, stamp(0), Pose(), keyframe_clouds()[0]);
+  ASSERT_TRUE(r.ok());
+  EXPECT_FALSE(r->searched);
+  EXPECT_FALSE(closer->add_keyframe(1, stamp(1), Pose(), keyframe_clouds()[1]).ok());
+  options.icp.max_iterations = -3;
+  EXPECT_FALSE(LoopCloser::create(options).ok());
+}
+
+}  // namespace
+}  // namespace slict::loop
