@@ -470,7 +470,9 @@ Result<std::span<const uint8_t>> McapReader::chunk_records(const mcap::RecordVie
 
 void McapReader::build_topics() {
   std::vector<std::pair<uint16_t, size_t>> assignment;
-  for (const auto& [id, channel] : channels_) {
+  for (const auto& entry : channels_) {
+    const uint16_t id = entry.first;
+    const mcap::Channel& channel = entry.second;  // not a structured binding: the lambda below captures it
     Encoding encoding{};
     if (channel.message_encoding == "cdr") {
       encoding = Encoding::kCdr;
