@@ -328,40 +328,51 @@ ScanBundle Synchronizer::emit(int64_t t_end_ns) {
 // Moves every buffered point with t in [t_start, t_end) into the bundle (sorted by time); points before
 // t_start lie between two windows and are dropped.
 void Synchronizer::collect_points(int64_t t_start_ns, int64_t t_end_ns, ScanBundle& bundle) {
-  std::vector<TimedPoint> merged;
-  std::vector<size_t> run_starts;
+  struct Run {
+    const TimedPoint* begin;
+    const TimedPoint* end;
+  };
+  const auto before = [](const TimedPoint& p, int64_t t) { return p.t_ns < t; };
+  std::vector<Run> runs;
+  size_t total = 0;
   for (size_t j = 0; j < lidars_.size(); ++j) {
     LidarSyncStatistics& st = stats_.lidars[j];
-    const size_t before = merged.size();
-    for (auto it = lidars_[j].chunks.begin(); it != lidars_[j].chunks.end();) {
-      Chunk& chunk = it->second;
-      size_t k = chunk.next;
-      while (k < chunk.points.size() && chunk.points[k].t_ns < t_start_ns) ++k;
-      st.points_between_windows += k - chunk.next;
-      const size_t run_start = merged.size();
-      while (k < chunk.points.size() && chunk.points[k].t_ns < t_end_ns) merged.push_back(chunk.points[k++]);
-      if (merged.size() > run_start) run_starts.push_back(run_start);
-      chunk.next = k;
-      it = k == chunk.points.size() ? lidars_[j].chunks.erase(it) : std::next(it);
+    size_t n = 0;
+    for (auto& [stamp, chunk] : lidars_[j].chunks) {
+      const auto first = chunk.points.begin() + static_cast<std::ptrdiff_t>(chunk.next);
+      const auto from = std::lower_bound(first, chunk.points.end(), t_start_ns, before);
+      const auto to = std::lower_bound(from, chunk.points.end(), t_end_ns, before);
+      st.points_between_windows += static_cast<uint64_t>(from - first);
+      if (to != from) runs.push_back(Run{&*from, &*from + (to - from)});
+      n += static_cast<size_t>(to - from);
+      chunk.next = static_cast<size_t>(to - chunk.points.begin());
     }
-    bundle.lidars[j].points = merged.size() - before;
-    st.points_emitted += merged.size() - before;
-  }
-  // Each chunk's run is sorted; merge the runs pairwise in order.
-  const auto by_time = [](const TimedPoint& a, const TimedPoint& b) { return a.t_ns < b.t_ns; };
-  for (size_t r = 1; r < run_starts.size(); ++r) {
-    const auto end = r + 1 < run_starts.size() ? merged.begin() + static_cast<std::ptrdiff_t>(run_starts[r + 1])
-                                               : merged.end();
-    std::inplace_merge(merged.begin(), merged.begin() + static_cast<std::ptrdiff_t>(run_starts[r]), end, by_time);
+    bundle.lidars[j].points = n;
+    st.points_emitted += n;
+    total += n;
   }
   PointCloud& cloud = bundle.points_body;
   cloud.stamp = bundle.t_start;
   cloud.frame_id = "body";
-  cloud.points.reserve(merged.size());
-  for (const TimedPoint& tp : merged) {
-    Point p = tp.p_body;
-    p.dt_ns = static_cast<int32_t>(tp.t_ns - t_start_ns);  // < window_period <= 2 s (validated)
-    cloud.points.push_back(p);
+  cloud.points.reserve(total);
+  std::vector<size_t> run_starts;
+  for (const Run& run : runs) {
+    run_starts.push_back(cloud.points.size());
+    for (const TimedPoint* tp = run.begin; tp != run.end; ++tp) {
+      cloud.points.push_back(tp->p_body);
+      cloud.points.back().dt_ns = static_cast<int32_t>(tp->t_ns - t_start_ns);  // < window_period <= 2 s
+    }
+  }
+  // Each run is sorted; merge them in order.
+  const auto by_time = [](const Point& a, const Point& b) { return a.dt_ns < b.dt_ns; };
+  for (size_t r = 1; r < run_starts.size(); ++r) {
+    const auto mid = cloud.points.begin() + static_cast<std::ptrdiff_t>(run_starts[r]);
+    const auto end = r + 1 < run_starts.size() ? cloud.points.begin() + static_cast<std::ptrdiff_t>(run_starts[r + 1])
+                                               : cloud.points.end();
+    std::inplace_merge(cloud.points.begin(), mid, end, by_time);
+  }
+  for (auto& stream : lidars_) {
+    std::erase_if(stream.chunks, [](const auto& entry) { return entry.second.next == entry.second.points.size(); });
   }
 }
 
