@@ -159,6 +159,8 @@ TEST(Plot, NiceTicks) {
   EXPECT_EQ(tick_label(a.ticks.front(), a.decimals), "0.0");
   EXPECT_EQ(tick_label(a.ticks[1], a.decimals), "0.2");
   EXPECT_EQ(tick_label(a.ticks.back(), a.decimals), "0.8");
+  const Axis tiny = nice_axis(0, 3e-14, 6);  // 5e-15 steps: short labels, not 15 decimals
+  EXPECT_EQ(tick_label(tiny.ticks[1], tiny.decimals), "5e-15");
   const Axis flat = nice_axis(5, 5, 6);  // zero range is widened, not divided by
   EXPECT_LT(flat.lo, 5.0);
   EXPECT_GT(flat.hi, 5.0);

@@ -8,6 +8,7 @@
 namespace slict::eval {
 namespace {
 
+constexpr int kMaxFixedDecimals = 4;
 constexpr double kMarginLeft = 80, kMarginRight = 20, kMarginTop = 50, kMarginBottom = 60, kGap = 40;
 
 struct Bounds {
@@ -75,7 +76,11 @@ Axis nice_axis(double lo, double hi, int target) {
 
 std::string tick_label(double value, int decimals) {
   char buf[64];
-  std::snprintf(buf, sizeof(buf), "%.*f", decimals, value);
+  if (decimals <= kMaxFixedDecimals && std::abs(value) < 1e7) {
+    std::snprintf(buf, sizeof(buf), "%.*f", decimals, value);
+  } else {
+    std::snprintf(buf, sizeof(buf), "%.3g", value);  // e.g. "2.5e-14": short, and the font has 'e'
+  }
   return buf;
 }
 
@@ -91,6 +96,7 @@ std::vector<PanelLayout> layout_figure(const Figure& figure) {
     L.y0 = kMarginTop;
     L.y1 = figure.height - kMarginBottom;
     Bounds b = data_bounds(figure.panels[i]);
+    if (figure.panels[i].y_from_zero) b.y_lo = std::min(b.y_lo, 0.0);
     const double pad_x = 0.03 * (b.x_hi - b.x_lo), pad_y = 0.05 * (b.y_hi - b.y_lo);
     b = {b.x_lo - pad_x, b.x_hi + pad_x, b.y_lo - pad_y, b.y_hi + pad_y};
     if (figure.panels[i].equal_aspect) equalise(b, L.x1 - L.x0, L.y1 - L.y0);

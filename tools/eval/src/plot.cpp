@@ -58,6 +58,7 @@ Figure make_figure(const Evaluation& ev) {
   err.title = "ATE translation error";
   err.x_label = "time (s)";
   err.y_label = "error (m)";
+  err.y_from_zero = true;
   err.series.push_back(error_over_time(ev));
   f.panels = {top, err};
   return f;

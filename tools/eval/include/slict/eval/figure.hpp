@@ -24,6 +24,7 @@ struct Panel {
   std::string x_label;
   std::string y_label;
   bool equal_aspect = false;  // same metres per pixel on both axes (top views)
+  bool y_from_zero = false;   // the y axis includes 0 (error plots)
   std::vector<Series> series;
 };
 
@@ -49,6 +50,7 @@ struct PanelLayout {
 std::vector<PanelLayout> layout_figure(const Figure& figure);
 /// Ticks at 1, 2 or 5 times a power of ten, about `target` of them, covering [lo, hi].
 Axis nice_axis(double lo, double hi, int target);
+/// Fixed with `decimals` places; "%.3g" when that would need more than 4 decimals or 8 digits.
 std::string tick_label(double value, int decimals);
 
 }  // namespace slict::eval
