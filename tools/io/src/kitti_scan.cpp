@@ -65,7 +65,9 @@ uint32_t assign_kitti_rings(std::span<Point> points) {
   uint32_t run = 0;
   double previous = azimuth_ccw(points[0]);
   for (Point& p : points) {
-    const double a = azimuth_ccw(p);
+    double a = azimuth_ccw(p);
+    // Straight ahead (y quantised to 0) after half a turn ends the current run rather than starting one.
+    if (p.y == 0.0f && p.x > 0.0f && previous > std::numbers::pi) a = 2.0 * std::numbers::pi;
     if (a < previous - std::numbers::pi) ++run;  // back from just right of ahead to just left of it
     previous = a;
     p.ring = static_cast<uint16_t>(std::min<uint32_t>(run, Point::kNoRing - 1));

@@ -18,7 +18,8 @@
 // - Rings: each file holds 64 runs, one per laser, each with azimuth growing counter-clockwise from
 //   just left of straight ahead round to just right of it. Point::ring = the run index (0 = the first
 //   run, the highest laser, +2.4 deg; 63 the lowest, -23.6 deg on drive 0005): a new run starts where the
-//   azimuth falls back by more than half a turn.
+//   azimuth falls back by more than half a turn (a point exactly ahead, y = 0 after the 1 cm quantisation,
+//   ends a run that is past half a turn).
 // OXTS records become ImuSamples: accel = (ax, ay, az), gyro = (wx, wy, wz), in the IMU/vehicle frame
 // (x forward, y left, z up), specific force (az ~ +9.8 m/s^2 when level). The f/l/u values are in an
 // earth-parallel frame and are not the IMU's axes.
