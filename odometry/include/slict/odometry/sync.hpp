@@ -136,6 +136,7 @@ struct ScanBundle {
   bool complete() const;           // every lidar complete, the IMU covers the window without a gap
 };
 
+/// Not thread-safe: one thread adds data and takes bundles.
 class Synchronizer {
  public:
   /// Fails when the options do not validate.
