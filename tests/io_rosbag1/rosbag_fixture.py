@@ -1,11 +1,14 @@
 #!/usr/bin/python3
 """Independent ROS 1 bag writer and checker for slict's rosbag1 tests, using Debian's python3-rosbag.
 
-  rosbag_fixture.py write OUT COMPRESSION [--unclosed]   writes the fixture bag (none, bz2 or lz4)
+  rosbag_fixture.py write OUT COMPRESSION [--unclosed | --open-chunk]
+                                                         writes the fixture bag (none, bz2 or lz4)
   rosbag_fixture.py check IN COMPRESSION                 checks a bag slict wrote; exit 1 on any mismatch
 
 The fixture values are formulas of the message index; fixture_values.hpp in this folder has the same ones.
 --unclosed leaves the bag as a recorder killed before close() would: chunks on disk, no index.
+--open-chunk copies it while a chunk is still open: that chunk's header says 0 bytes, and its
+records (uncompressed) or its partial compressed stream follow.
 """
 import shutil
 import struct
@@ -78,8 +81,8 @@ def make_cloud(j):
     return m
 
 
-def write(path, compression, unclosed):
-    out = path + '.open' if unclosed else path
+def write(path, compression, unclosed, open_chunk):
+    out = path + '.open' if unclosed or open_chunk else path
     bag = rosbag.Bag(out, 'w', compression=compression, chunk_threshold=8192)
     # All IMU messages first, then all clouds: chunks overlap in time, so readers must merge them.
     for i in range(N_IMU):
@@ -88,6 +91,9 @@ def write(path, compression, unclosed):
         bag.write('/points', make_cloud(j), stamp(BASE_NS + j * CLOUD_PERIOD_NS + CLOUD_LOG_DELAY_NS))
     if unclosed:
         bag.flush()  # the chunks are on disk; the index is written only by close()
+        shutil.copyfile(out, path)
+    if open_chunk:
+        bag._file.flush()  # what the file holds mid-chunk; the chunk is closed only by flush() or close()
         shutil.copyfile(out, path)
     bag.close()
 
@@ -155,7 +161,7 @@ def check(path, compression):
 
 def main(argv):
     if len(argv) >= 3 and argv[0] == 'write':
-        write(argv[1], argv[2], '--unclosed' in argv[3:])
+        write(argv[1], argv[2], '--unclosed' in argv[3:], '--open-chunk' in argv[3:])
     elif len(argv) == 3 and argv[0] == 'check':
         check(argv[1], argv[2])
     else:

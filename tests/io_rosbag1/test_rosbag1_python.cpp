@@ -50,6 +50,40 @@ TEST_P(Rosbag1Python, ReadsAnUnclosedBagByScanning) {
   test::expect_fixture_bag(**reader);
 }
 
+TEST_P(Rosbag1Python, ReadsABagCopiedWhileAChunkWasOpen) {
+  const std::string path = name("open_chunk");
+  ASSERT_EQ(test::run_fixture("write " + path + " " + test::compression_arg(GetParam()) + " --open-chunk"), 0);
+  auto reader = open_rosbag1(path);
+  ASSERT_TRUE(reader.ok()) << reader.error().to_string();
+  ASSERT_FALSE((*reader)->warnings().empty());
+  if (GetParam() == Compression::kNone) {
+    // The open chunk's records lie uncompressed in the file: scanning recovers every message.
+    test::expect_fixture_bag(**reader);
+    return;
+  }
+  // A partial compressed stream cannot be read (bz2 holds it all in its compressor; lz4 leaves part of it
+  // on disk, where the scan stops and says so): the closed chunks are read.
+  for (size_t k = 1; k < (*reader)->warnings().size(); ++k) {
+    EXPECT_NE((*reader)->warnings()[k].find("byte offset"), std::string::npos) << (*reader)->warnings()[k];
+  }
+  uint64_t counted = 0;
+  for (const TopicInfo& t : (*reader)->topics()) counted += t.message_count;
+  EXPECT_GT(counted, 0u);
+  EXPECT_LT(counted, static_cast<uint64_t>(fixture::kNumImu + fixture::kNumCloud));
+  auto messages = test::read_all(**reader);
+  ASSERT_TRUE(messages.ok()) << messages.error().to_string();
+  EXPECT_EQ(messages->size(), counted);
+  for (const auto& m : *messages) {
+    if (m.topic == "/imu") {
+      auto imu = decode_imu(m.data, Encoding::kRos1);
+      ASSERT_TRUE(imu.ok());
+      const auto i = static_cast<int>((imu->header.stamp - fixture::imu_stamp(0)).ns() / fixture::kImuPeriodNs);
+      test::expect_imu_equal(*imu, fixture::make_imu(i));
+      EXPECT_EQ(m.log_time, fixture::imu_log_time(i));
+    }
+  }
+}
+
 INSTANTIATE_TEST_SUITE_P(AllCompressions, Rosbag1Python,
                          ::testing::Values(Compression::kNone, Compression::kBz2, Compression::kLz4),
                          [](const ::testing::TestParamInfo<Compression>& p) { return std::string(test::compression_arg(p.param)); });

@@ -2,6 +2,7 @@
 // when that is missing or broken, by scanning every record from the start as `rosbag reindex` does.
 #include <algorithm>
 #include <map>
+#include <unordered_set>
 
 #include "rosbag1_bytes.hpp"
 #include "rosbag1_reader_detail.hpp"
@@ -64,11 +65,11 @@ Status locate_chunk(const BagFile& file, ChunkRef& chunk) {
 }
 
 Status check_connections_known(const BagLayout& layout) {
+  std::unordered_set<uint32_t> ids;
+  for (const Connection& c : layout.connections) ids.insert(c.id);
   for (const ChunkRef& chunk : layout.chunks) {
     for (const auto& [conn, count] : chunk.conn_counts) {
-      const bool known = std::any_of(layout.connections.begin(), layout.connections.end(),
-                                     [id = conn](const Connection& c) { return c.id == id; });
-      if (!known) {
+      if (ids.count(conn) == 0) {
         return make_error(ErrorCode::kCorrupt, "chunk at offset " + std::to_string(chunk.record_pos) +
                                                    " has messages of connection " + std::to_string(conn) +
                                                    ", which has no connection record");

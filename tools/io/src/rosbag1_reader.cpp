@@ -214,25 +214,28 @@ Status Rosbag1Reader::read(const std::vector<std::string>& topics, const std::fu
   const auto load = [&](const ChunkRef& chunk) -> Status {
     SLICT_ASSIGN_OR_RETURN(std::vector<uint8_t> bytes, ros1_detail::load_chunk(file_, chunk));
     const size_t slot = slots.acquire(std::move(bytes));
-    uint64_t seen = 0;
+    // Messages left to see per connection: what the chunk info (or the scan) counted.
+    std::unordered_map<uint32_t, int64_t> left;
+    for (const auto& [conn, count] : chunk.conn_counts) left[conn] += count;
     ros1_detail::ChunkVisitor visitor;
     visitor.on_message = [&](uint32_t conn, Time t, size_t offset, std::span<const uint8_t> data) -> Status {
-      const auto topic = topic_of_conn_.find(conn);
-      if (topic == topic_of_conn_.end() || t < chunk.start || chunk.end < t) {
+      const auto expected = left.find(conn);
+      if (expected == left.end() || --expected->second < 0 || t < chunk.start || chunk.end < t) {
         return make_error(ErrorCode::kCorrupt, "message of connection " + std::to_string(conn) + " at time " +
                                                    t.to_string() + " is not one its chunk info lists");
       }
-      ++seen;
-      if (!selected[topic->second]) return ok_status();
+      const size_t topic = topic_of_conn_.at(conn);
+      if (!selected[topic]) return ok_status();
       slots.add_pending(slot);
-      queue.push(Pending{t.ns(), chunk.record_pos, offset, slot, &topics_[topic->second], data});
+      queue.push(Pending{t.ns(), chunk.record_pos, offset, slot, &topics_[topic], data});
       return ok_status();
     };
     SLICT_RETURN_IF_ERROR(ros1_detail::visit_chunk(slots.bytes(slot), chunk.record_pos, visitor));
-    if (seen != chunk.message_count()) {
+    for (const auto& [conn, count] : left) {
+      if (count == 0) continue;
       return make_error(ErrorCode::kCorrupt, "chunk at offset " + std::to_string(chunk.record_pos) + " holds " +
-                                                 std::to_string(seen) + " messages, its chunk info says " +
-                                                 std::to_string(chunk.message_count()));
+                                                 std::to_string(count) + " fewer messages of connection " +
+                                                 std::to_string(conn) + " than its chunk info says");
     }
     slots.add_pending(slot);  // balance: release the slot now if nothing in it was selected
     slots.release_one(slot);
