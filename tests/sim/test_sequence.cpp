@@ -38,6 +38,7 @@ ScenarioOptions test_scenario(const std::string& name) {
   SimLidarOptions second = vertical_lidar(s.sensors.lidars[0]);
   second.time_offset = Duration::milliseconds(10);
   s.sensors.lidars.push_back(second);
+  s.sensors.imu.time_offset = Duration::milliseconds(-3);
   return s;
 }
 
@@ -137,6 +138,26 @@ TEST(Sequence, EveryScenarioInBothFormatsReadsBackOntoTheTrueSurfaces) {
       ASSERT_TRUE(reader.ok());
       EXPECT_NE((*reader)->format_name().find(format == BagFormat::kMcap ? "mcap" : "ros1"), std::string::npos);
     }
+  }
+}
+
+TEST(Sequence, EveryPointLayoutDecodesOntoTheTrueSurfaces) {
+  struct Case {
+    PointLayout layout;
+    StampPosition stamp;
+    const char* tag;
+  };
+  for (const Case& c : {Case{PointLayout::kVelodyne, StampPosition::kEnd, "velodyne_end"},
+                        Case{PointLayout::kLivox, StampPosition::kStart, "livox"},
+                        Case{PointLayout::kHesai, StampPosition::kEnd, "hesai_end"},
+                        Case{PointLayout::kNoTime, StampPosition::kStart, "no_time"}}) {
+    SCOPED_TRACE(c.tag);
+    ScenarioOptions s = test_scenario("aggressive");
+    for (SimLidarOptions& l : s.sensors.lidars) {
+      l.layout = c.layout;
+      l.stamp_position = c.stamp;
+    }
+    check_readback(write(s, BagFormat::kMcap, std::string("layout_") + c.tag));
   }
 }
 

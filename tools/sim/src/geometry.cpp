@@ -212,13 +212,16 @@ bool Heightfield::intersect(const Ray& ray, Hit& hit) const {
     t1 = std::min(t1, tb);
   }
   if (t0 > t1) return false;
-  // Sphere tracing: |d gap / dt| <= sqrt(1 + L^2) along a unit ray, so a step of gap / sqrt(1 + L^2)
-  // cannot cross the surface; near it, fixed steps of 2 % of the range (>= 5 cm) find the sign change.
-  const double lipschitz = std::sqrt(1.0 + max_slope_ * max_slope_);
+  // Sphere tracing: along the unit ray d gap/dt = d_z - grad h . d_xy >= d_z - L |d_xy|, so the gap
+  // shrinks at most at rate L |d_xy| - d_z, and a step of gap / rate cannot cross the surface (a ray
+  // for which the rate is not positive never reaches it). Near the surface, steps of 2 % of the
+  // range (>= 5 cm) find the sign change.
+  const double rate = max_slope_ * ray.direction.head<2>().norm() - dz;
+  if (rate <= 0.0) return false;
   double t_prev = t0, g_prev = gap(ray, t0);
   if (g_prev <= 0.0) return false;  // starts under the ground: sees nothing of it
   for (int iter = 0; iter < 4096 && t_prev < t1; ++iter) {
-    const double step = std::max(g_prev / lipschitz, std::max(0.05, 0.02 * t_prev));
+    const double step = std::max(g_prev / rate, std::max(0.05, 0.02 * t_prev));
     const double t = std::min(t_prev + step, t1);
     const double g = gap(ray, t);
     if (g <= 0.0) {
@@ -226,7 +229,7 @@ bool Heightfield::intersect(const Ray& ray, Hit& hit) const {
       double a = t_prev, fa = g_prev, b = t, fb = g;
       double t_hit = b;
       int side = 0;
-      for (int k = 0; k < 60 && b - a > 1e-9; ++k) {
+      for (int k = 0; k < 60 && b - a > 1e-8; ++k) {
         const double c = (a * fb - b * fa) / (fb - fa);
         t_hit = c;
         const double fc = gap(ray, c);
@@ -239,7 +242,7 @@ bool Heightfield::intersect(const Ray& ray, Hit& hit) const {
           if (side == 1) fa *= 0.5;
           side = 1;
         }
-        if (std::abs(fc) < 1e-10) break;
+        if (std::abs(fc) < 1e-8) break;
       }
       if (t_hit >= hit.t) return false;
       const Eigen::Vector3d p = ray.origin + t_hit * ray.direction;
