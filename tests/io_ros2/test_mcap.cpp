@@ -233,6 +233,24 @@ TEST(Mcap, ScanModeChecksTheDataSectionCrc) {
   EXPECT_NE(error->message.find("data section CRC"), std::string::npos) << error->message;
 }
 
+TEST(Mcap, ImpossibleUncompressedSizesAreRefusedBeforeAllocating) {
+  const std::string dir = scratch_dir("chunk_size");
+  for (const Compression c : {Compression::kLz4, Compression::kZstd}) {
+    ASSERT_TRUE(write_fixture_mcap(dir + "/f.mcap", c, 4096, all_messages()).ok());
+    std::vector<uint8_t> bytes = read_bytes(dir + "/f.mcap");
+    std::fill(bytes.end() - 8 - 20, bytes.end() - 8, uint8_t{0});  // scan: the Chunk header itself is trusted
+    const auto records = walk_records(bytes);
+    const auto chunk = std::find_if(records.begin(), records.end(), [](const RecordAt& r) { return r.opcode == 0x06; });
+    ASSERT_NE(chunk, records.end());
+    const uint64_t claimed = uint64_t{1} << 31;  // 2 GiB from a few kB
+    std::memcpy(bytes.data() + chunk->offset + 9 + 16, &claimed, sizeof(claimed));
+    write_bytes(dir + "/c.mcap", bytes);
+    const auto error = open_and_read(dir + "/c.mcap");
+    ASSERT_TRUE(error.has_value());
+    EXPECT_NE(error->message.find("impossible uncompressed size"), std::string::npos) << error->message;
+  }
+}
+
 TEST(Mcap, NotAnMcapFile) {
   const std::string path = scratch_dir("not_mcap") + "/x.mcap";
   const std::string text = "#ROSBAG V2.0\nnot this";

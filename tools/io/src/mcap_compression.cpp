@@ -11,7 +11,7 @@ namespace {
 // 4 bytes into 128 KiB. Claims beyond these cannot be honest.
 constexpr uint64_t kLz4MaxRatio = 256;
 constexpr uint64_t kZstdMaxRatio = 32768;
-constexpr uint64_t kSlackBytes = 1 << 20;
+constexpr uint64_t kSlackBytes = 1 << 16;
 constexpr uint64_t kMaxChunkBytes = uint64_t{1} << 32;
 
 Error size_error(const std::string& compression, size_t src, uint64_t claimed) {
@@ -47,8 +47,9 @@ Status ChunkDecompressor::decompress(const std::string& compression, std::span<c
     return make_error(ErrorCode::kUnsupported, "chunk compression \"" + compression +
                                                    "\" (slict reads none, lz4 and zstd)");
   }
+  const uint64_t reachable = static_cast<uint64_t>(src.size()) * max_ratio + kSlackBytes;
   if (compression.empty() ? uncompressed_size != src.size()
-                          : (uncompressed_size > kMaxChunkBytes || uncompressed_size / max_ratio > src.size() + kSlackBytes)) {
+                          : (uncompressed_size > kMaxChunkBytes || uncompressed_size > reachable)) {
     return size_error(compression.empty() ? "none" : compression, src.size(), uncompressed_size);
   }
   dst.resize(static_cast<size_t>(uncompressed_size));
