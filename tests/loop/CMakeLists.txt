@@ -13,3 +13,7 @@ if(SLICT_DATA_DIR)
     SOURCES test_icp_real.cpp
     DEPS slict_loop slict_loop_test_scene)
 endif()
+
+slict_test(test_keyframe_store
+  SOURCES test_keyframe_store.cpp
+  DEPS slict_io)

@@ -29,7 +29,7 @@ using slict::loop::PoseGraphOptions;
 using slict::loop::Vector6d;
 
 constexpr double kPi = 3.14159265358979323846;
-constexpr int kLap = 100;  // keyframes per lap (1 m apart on a circle of radius 100 / 2 pi)
+constexpr int kLap = 50;  // keyframes per lap (1 m apart on a circle of radius 50 / 2 pi)
 
 Pose circle_pose(int i) {
   const double a = 2 * kPi * (i % kLap) / kLap;

@@ -123,17 +123,18 @@ Result<KeyframeStoreWriter> KeyframeStoreWriter::open(const std::string& dir) {
   if (ec) return make_error(ErrorCode::kIo, dir + ": cannot create the keyframe store: " + ec.message());
   auto impl = std::make_unique<Impl>();
   impl->dir = dir;
-  bool needs_newline = false;
   if (fs::exists(index_path(dir))) {
     SLICT_ASSIGN_OR_RETURN(KeyframeStoreIndex existing, read_keyframe_store_index(dir));
     for (const auto& e : existing.entries) impl->ids.insert(e.id);
-    // A cut-short last line is left behind a newline so the next line starts cleanly.
-    needs_newline = existing.truncated_tail;
+    // A cut-short last line goes: completed by the next append it could parse as a wrong pose.
+    if (existing.truncated_tail) {
+      fs::resize_file(index_path(dir), existing.valid_bytes, ec);
+      if (ec) return make_error(ErrorCode::kIo, index_path(dir) + ": cannot drop the cut-short last line: " + ec.message());
+    }
   }
   impl->index.open(index_path(dir), std::ios::app);
   if (!impl->index) return make_error(ErrorCode::kIo, index_path(dir) + ": cannot open for appending");
   if (fs::file_size(index_path(dir), ec) == 0) impl->index << "# id t x y z qx qy qz qw (T_world_body, TUM)\n";
-  if (needs_newline) impl->index << "\n";
   impl->index.flush();
   return KeyframeStoreWriter(std::move(impl));
 }
@@ -166,6 +167,7 @@ Result<KeyframeStoreIndex> read_keyframe_store_index(const std::string& dir) {
     const bool complete = end != std::string::npos;
     const std::string line = text.substr(start, complete ? end - start : std::string::npos);
     start = complete ? end + 1 : text.size();
+    if (complete) index.valid_bytes = start;
     if (line.empty() || line[0] == '#') continue;
     const std::string where = path + ":" + std::to_string(line_no);
     auto entry = parse_index_line(line, where);

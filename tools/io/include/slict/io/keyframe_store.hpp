@@ -33,13 +33,15 @@ struct KeyframeStoreEntry {
 struct KeyframeStoreIndex {
   std::vector<KeyframeStoreEntry> entries;  // in the order written
   bool truncated_tail = false;              // the last line was cut short and was dropped
+  uint64_t valid_bytes = 0;                 // length of the index up to the end of its last whole line
   std::vector<uint64_t> missing_clouds;     // entries without a cloud file (kept in `entries`)
 };
 
 class KeyframeStoreWriter {
  public:
   /// Opens STORE for appending (creating it and clouds/ when absent). Ids already in its index are
-  /// remembered, so appending one again is an error.
+  /// remembered, so appending one again is an error. A cut-short last index line is removed first (its
+  /// keyframe counts as not stored).
   static Result<KeyframeStoreWriter> open(const std::string& dir);
   KeyframeStoreWriter(KeyframeStoreWriter&&) noexcept;
   KeyframeStoreWriter& operator=(KeyframeStoreWriter&&) noexcept;
