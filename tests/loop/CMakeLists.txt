@@ -17,3 +17,9 @@ endif()
 slict_test(test_keyframe_store
   SOURCES test_keyframe_store.cpp
   DEPS slict_io)
+
+if(TARGET slict_remap_lib)
+  slict_test(test_remap
+    SOURCES test_remap.cpp
+    DEPS slict_remap_lib slict_io slict_loop_test_scene)
+endif()
