@@ -17,6 +17,12 @@ bool finite(const Point& p) { return std::isfinite(p.x) && std::isfinite(p.y) &&
 
 bool finite(const ImuSample& s) { return s.gyro.allFinite() && s.accel.allFinite(); }
 
+// Stamps within +-2^62 ns (+-146 years around the epoch) leave room for every offset and window sum.
+bool sane_stamp(int64_t t_ns) {
+  constexpr int64_t kLimit = int64_t{1} << 62;
+  return t_ns > -kLimit && t_ns < kLimit;
+}
+
 }  // namespace
 
 bool ScanBundle::complete() const {
@@ -32,9 +38,10 @@ std::string SyncStatistics::to_string() const {
     const LidarSyncStatistics& l = lidars[i];
     out << "lidar " << i << ": scans " << l.scans_received << " accepted " << l.scans_accepted << " duplicate "
         << l.scans_duplicate << " out-of-order " << l.scans_out_of_order << " late " << l.scans_late << " early "
-        << l.scans_early << "; points " << l.points_received << " emitted " << l.points_emitted << " late "
-        << l.points_late << " between windows " << l.points_between_windows << " expired " << l.points_expired
-        << " invalid " << l.points_invalid << "; bundles missed " << l.bundles_missed << "\n";
+        << l.scans_early << " invalid " << l.scans_invalid << "; points " << l.points_received << " emitted "
+        << l.points_emitted << " rejected " << l.points_rejected << " late " << l.points_late << " between windows "
+        << l.points_between_windows << " expired " << l.points_expired << " invalid " << l.points_invalid
+        << "; bundles missed " << l.bundles_missed << "\n";
   }
   out << "imu: samples " << imu.received << " accepted " << imu.accepted << " duplicate " << imu.duplicate
       << " out-of-order " << imu.out_of_order << " late " << imu.late << " early " << imu.early << " invalid "
@@ -130,13 +137,20 @@ Status Synchronizer::add_lidar(size_t lidar_index, const PointCloud& cloud_lidar
   LidarStream& stream = lidars_[lidar_index];
   ++st.scans_received;
   st.points_received += cloud_lidar.size();
+  if (!sane_stamp(cloud_lidar.stamp.ns())) {
+    ++st.scans_invalid;
+    st.points_rejected += cloud_lidar.size();
+    return ok_status();
+  }
   const int64_t stamp_ns = (cloud_lidar.stamp + options_.lidars[lidar_index].time_offset).ns();
   if (is_duplicate(stream, stamp_ns)) {
     ++st.scans_duplicate;
+    st.points_rejected += cloud_lidar.size();
     return ok_status();
   }
   if (is_early(stream.rejected_early_ns, stamp_ns)) {
     ++st.scans_early;
+    st.points_rejected += cloud_lidar.size();
     return ok_status();
   }
   stream.recent_stamps.push_back(stamp_ns);
@@ -177,7 +191,7 @@ Status Synchronizer::add_lidar(size_t lidar_index, const PointCloud& cloud_lidar
 void Synchronizer::add_imu(const ImuSample& sample) {
   ImuSyncStatistics& st = stats_.imu;
   ++st.received;
-  if (!finite(sample)) {
+  if (!finite(sample) || !sane_stamp(sample.stamp.ns())) {
     ++st.invalid;
     return;
   }

@@ -50,8 +50,17 @@ Status SyncOptions::validate() const {
                                                        std::to_string(lidars.size()) + " given)");
   }
   for (size_t i = 0; i < lidars.size(); ++i) {
+    const std::string where = "lidars[" + std::to_string(i) + "]";
     const Status s = check_positive("sweep_period", lidars[i].sweep_period);
-    if (!s.ok()) return s.error().wrap("lidars[" + std::to_string(i) + "]");
+    if (!s.ok()) return s.error().wrap(where);
+    if (lidars[i].sweep_period > Duration::seconds(2.0)) {
+      return make_error(ErrorCode::kInvalidArgument, where + ": sweep_period: at most 2 s, got " +
+                                                         seconds_text(lidars[i].sweep_period));
+    }
+    if (lidars[i].time_offset > Duration::seconds(3600.0) || lidars[i].time_offset < -Duration::seconds(3600.0)) {
+      return make_error(ErrorCode::kInvalidArgument, where + ": time_offset: at most one hour either way, got " +
+                                                         seconds_text(lidars[i].time_offset));
+    }
   }
   SLICT_RETURN_IF_ERROR(check_positive("window_period", window_period));
   if (window_period > Duration::seconds(2.0)) {

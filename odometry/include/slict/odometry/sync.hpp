@@ -77,7 +77,11 @@ struct LidarSyncStatistics {
   uint64_t scans_out_of_order = 0;  // older than the newest scan of this lidar, still accepted
   uint64_t scans_late = 0;          // had points in already-emitted time (those points dropped)
   uint64_t scans_early = 0;         // too far ahead of every stream: dropped
+  uint64_t scans_invalid = 0;       // stamp so far from zero that window arithmetic would overflow: dropped
+  /// Every received point ends in exactly one of: emitted, rejected, late, between_windows, expired,
+  /// invalid, or still buffered (Synchronizer::buffered_points()).
   uint64_t points_received = 0;
+  uint64_t points_rejected = 0;     // in duplicate, early or invalid scans
   uint64_t points_emitted = 0;
   uint64_t points_late = 0;         // time before the end of the last emitted bundle
   uint64_t points_between_windows = 0;  // in a gap between two bundles (primary stamps jumped)
