@@ -1,0 +1,149 @@
+// slict_data info: what a bag or a KITTI raw folder holds, as text or one JSON object.
+#include <algorithm>
+#include <cstdio>
+#include <ostream>
+
+#include "data_commands.hpp"
+#include "json_writer.hpp"
+#include "slict/io/kitti_raw.hpp"
+#include "slict/io/message_reader.hpp"
+#include "slict/io/ros_msgs.hpp"
+
+namespace slict::data {
+namespace {
+
+const char* topic_kind(const std::string& type) {
+  if (io::is_pointcloud2_type(type)) return "pointcloud2";
+  if (io::is_imu_type(type)) return "imu";
+  return "other";
+}
+
+std::string seconds_text(Duration d) {
+  char buf[32];
+  std::snprintf(buf, sizeof(buf), "%.3f s", d.seconds());
+  return buf;
+}
+
+void json_time_span(JsonWriter& j, Time start, Time end) {
+  j.field("start", start.to_string()).field("start_ns", start.ns());
+  j.field("end", end.to_string()).field("end_ns", end.ns());
+  j.field("duration_s", (end - start).seconds());
+}
+
+void json_warnings(JsonWriter& j, const std::vector<std::string>& warnings) {
+  j.key("warnings").begin_array();
+  for (const std::string& w : warnings) j.value(w);
+  j.end_array();
+}
+
+Status bag_info(const InfoArgs& args, std::ostream& out) {
+  SLICT_ASSIGN_OR_RETURN(const std::unique_ptr<io::MessageReader> reader, io::open_bag(args.dataset));
+  uint64_t total = 0;
+  for (const io::TopicInfo& t : reader->topics()) total += t.message_count;
+  if (args.json) {
+    JsonWriter j;
+    j.begin_object().field("path", args.dataset).field("format", reader->format_name());
+    json_time_span(j, reader->start_time(), reader->end_time());
+    j.field("message_count", total).key("topics").begin_array();
+    for (const io::TopicInfo& t : reader->topics()) {
+      j.begin_object().field("name", t.name).field("type", t.type).field("kind", topic_kind(t.type));
+      j.field("encoding", t.encoding == io::Encoding::kRos1 ? "ros1" : "cdr").field("message_count", t.message_count);
+      j.end_object();
+    }
+    j.end_array();
+    json_warnings(j, reader->warnings());
+    out << j.end_object().str() << "\n";
+    return ok_status();
+  }
+  out << "path:      " << args.dataset << "\nformat:    " << reader->format_name() << "\n";
+  out << "start:     " << reader->start_time().to_string() << "\nend:       " << reader->end_time().to_string() << "\n";
+  out << "duration:  " << seconds_text(reader->end_time() - reader->start_time()) << "\nmessages:  " << total << "\n";
+  out << "topics:\n";
+  size_t width = 0;
+  for (const io::TopicInfo& t : reader->topics()) width = std::max(width, t.name.size());
+  for (const io::TopicInfo& t : reader->topics()) {
+    char buf[64];
+    std::snprintf(buf, sizeof(buf), " %8llu msgs  ", static_cast<unsigned long long>(t.message_count));
+    out << "  " << t.name << std::string(width - t.name.size(), ' ') << buf << t.type << "\n";
+  }
+  for (const std::string& w : reader->warnings()) out << "warning:   " << w << "\n";
+  return ok_status();
+}
+
+struct KittiSummary {
+  uint64_t total = 0, smallest = 0, largest = 0;
+  std::vector<std::string> warnings;
+};
+
+Result<KittiSummary> summarise(const io::KittiRawDataset& ds) {
+  KittiSummary s;
+  for (size_t i = 0; i < ds.scan_count(); ++i) {
+    SLICT_ASSIGN_OR_RETURN(const uint64_t n, ds.scan_point_count(i));
+    s.total += n;
+    s.smallest = i == 0 ? n : std::min(s.smallest, n);
+    s.largest = std::max(s.largest, n);
+  }
+  if (ds.scan_count() > 0 && ds.scan_times() == ds.oxts_times()) {
+    s.warnings.push_back("velodyne_points/timestamps.txt equals oxts/timestamps.txt: the scan stamps are the OXTS record "
+                         "times, not the Velodyne's own");
+  }
+  return s;
+}
+
+Time first_time(const io::KittiRawDataset& ds) {
+  return ds.scan_count() == 0 ? Time() : std::min(ds.scan_times().front(), ds.oxts_times().front());
+}
+Time last_time(const io::KittiRawDataset& ds) {
+  return ds.scan_count() == 0 ? Time() : std::max(ds.scan_times().back(), ds.oxts_times().back());
+}
+
+void kitti_json(const InfoArgs& args, const io::KittiRawDataset& ds, const KittiSummary& s, std::ostream& out) {
+  const io::KittiCalibration& c = ds.calibration();
+  const Pose T_imu_velo = c.T_velo_imu.inverse();
+  JsonWriter j;
+  j.begin_object().field("path", args.dataset).field("format", "kitti raw").field("drive", ds.drive_dir());
+  json_time_span(j, first_time(ds), last_time(ds));
+  j.field("scans", static_cast<uint64_t>(ds.scan_count())).field("oxts_records", static_cast<uint64_t>(ds.oxts_count()));
+  j.key("points").begin_object().field("total", s.total).field("min", s.smallest).field("max", s.largest).end_object();
+  j.field("scan_conventions", io::KittiScanOptions().to_string());
+  j.key("calibration").begin_object().field("calib_time", c.calib_time);
+  j.numbers("R", c.R.data(), 9).numbers("T", c.T.data(), 3);
+  const double p[3] = {T_imu_velo.p.x(), T_imu_velo.p.y(), T_imu_velo.p.z()};
+  const double q[4] = {T_imu_velo.q.x(), T_imu_velo.q.y(), T_imu_velo.q.z(), T_imu_velo.q.w()};
+  j.key("T_imu_velo").begin_object().numbers("translation", p, 3).numbers("rotation_xyzw", q, 4).end_object();
+  j.end_object();
+  json_warnings(j, s.warnings);
+  out << j.end_object().str() << "\n";
+}
+
+void kitti_text(const InfoArgs& args, const io::KittiRawDataset& ds, const KittiSummary& s, std::ostream& out) {
+  const io::KittiCalibration& c = ds.calibration();
+  out << "path:      " << args.dataset << "\nformat:    kitti raw\ndrive:     " << ds.drive_dir() << "\n";
+  out << "start:     " << first_time(ds).to_string() << "\nend:       " << last_time(ds).to_string() << "\n";
+  out << "duration:  " << seconds_text(last_time(ds) - first_time(ds)) << "\n";
+  out << "scans:     " << ds.scan_count() << " (velodyne_points, " << s.total << " points, " << s.smallest << " to "
+      << s.largest << " per scan; " << io::KittiScanOptions().to_string() << ")\n";
+  out << "oxts:      " << ds.oxts_count() << " records\n";
+  char buf[256];
+  std::snprintf(buf, sizeof(buf), "calib:     T_velo_imu R [%g %g %g; %g %g %g; %g %g %g] T [%g %g %g] (%s)\n", c.R[0],
+                c.R[1], c.R[2], c.R[3], c.R[4], c.R[5], c.R[6], c.R[7], c.R[8], c.T[0], c.T[1], c.T[2],
+                c.calib_time.c_str());
+  out << buf;
+  for (const std::string& w : s.warnings) out << "warning:   " << w << "\n";
+}
+
+}  // namespace
+
+Status run_info(const InfoArgs& args, std::ostream& out) {
+  if (!io::is_kitti_raw_path(args.dataset)) return bag_info(args, out);
+  SLICT_ASSIGN_OR_RETURN(const io::KittiRawDataset ds, io::KittiRawDataset::open(args.dataset));
+  SLICT_ASSIGN_OR_RETURN(const KittiSummary s, summarise(ds));
+  if (args.json) {
+    kitti_json(args, ds, s, out);
+  } else {
+    kitti_text(args, ds, s, out);
+  }
+  return ok_status();
+}
+
+}  // namespace slict::data
