@@ -159,7 +159,8 @@ float64 z)msgdef";
   return kText;
 }
 
-// ros2msg: the .msg text, then each dependency after 80 '=' and "MSG: <type>".
+// ros2msg as rosbag2 writes it: the .msg text, then each dependency (sorted by name, depth first, each
+// once) after a newline, 80 '=' and "MSG: <package>/<type>".
 const std::string& pointcloud2_definition_ros2() {
   static const std::string kText = R"msgdef(# This message holds a collection of N-dimensional points, which may
 # contain additional information such as normals, intensity, etc. The
@@ -187,27 +188,7 @@ uint32  row_step     # Length of a row in bytes
 uint8[] data         # Actual point data, size is (row_step*height)
 
 bool is_dense        # True if there are no invalid points
-================================================================================
-MSG: std_msgs/Header
-# Standard metadata for higher-level stamped data types.
-# This is generally used to communicate timestamped data
-# in a particular coordinate frame.
 
-# Two-integer timestamp that is expressed as seconds and nanoseconds.
-builtin_interfaces/Time stamp
-
-# Transform frame with which this data is associated.
-string frame_id
-================================================================================
-MSG: builtin_interfaces/Time
-# This message communicates ROS Time defined here:
-# https://design.ros2.org/articles/clock_and_time.html
-
-# The seconds component, valid over all int32 values.
-int32 sec
-
-# The nanoseconds component, valid in the range [0, 1e9).
-uint32 nanosec
 ================================================================================
 MSG: sensor_msgs/PointField
 # This message holds the description of one point entry in the
@@ -226,6 +207,32 @@ string name      # Name of field
 uint32 offset    # Offset from start of point struct
 uint8  datatype  # Datatype enumeration, see above
 uint32 count     # How many elements in the field
+
+================================================================================
+MSG: std_msgs/Header
+# Standard metadata for higher-level stamped data types.
+# This is generally used to communicate timestamped data
+# in a particular coordinate frame.
+
+# Two-integer timestamp that is expressed as seconds and nanoseconds.
+builtin_interfaces/Time stamp
+
+# Transform frame with which this data is associated.
+string frame_id
+
+================================================================================
+MSG: builtin_interfaces/Time
+# This message communicates ROS Time defined here:
+# https://design.ros2.org/articles/clock_and_time.html
+
+# The seconds component, valid over all int32 values.
+int32 sec
+
+# The nanoseconds component, valid in the range [0, 1e9), to be added to the seconds component.
+# e.g.
+# The time -1.7 seconds is represented as {sec: -2, nanosec: 3e8}
+# The time 1.7 seconds is represented as {sec: 1, nanosec: 7e8}
+uint32 nanosec
 )msgdef";
   return kText;
 }
@@ -256,6 +263,29 @@ float64[9] angular_velocity_covariance # Row major about x, y, z axes
 
 geometry_msgs/Vector3 linear_acceleration
 float64[9] linear_acceleration_covariance # Row major x, y z
+
+================================================================================
+MSG: geometry_msgs/Quaternion
+# This represents an orientation in free space in quaternion form.
+
+float64 x 0
+float64 y 0
+float64 z 0
+float64 w 1
+
+================================================================================
+MSG: geometry_msgs/Vector3
+# This represents a vector in free space.
+
+# This is semantically different than a point.
+# A vector is always anchored at the origin.
+# When a trasform is applied to a vector only
+# the rotational component is applied.
+
+float64 x
+float64 y
+float64 z
+
 ================================================================================
 MSG: std_msgs/Header
 # Standard metadata for higher-level stamped data types.
@@ -267,6 +297,7 @@ builtin_interfaces/Time stamp
 
 # Transform frame with which this data is associated.
 string frame_id
+
 ================================================================================
 MSG: builtin_interfaces/Time
 # This message communicates ROS Time defined here:
@@ -275,27 +306,11 @@ MSG: builtin_interfaces/Time
 # The seconds component, valid over all int32 values.
 int32 sec
 
-# The nanoseconds component, valid in the range [0, 1e9).
+# The nanoseconds component, valid in the range [0, 1e9), to be added to the seconds component.
+# e.g.
+# The time -1.7 seconds is represented as {sec: -2, nanosec: 3e8}
+# The time 1.7 seconds is represented as {sec: 1, nanosec: 7e8}
 uint32 nanosec
-================================================================================
-MSG: geometry_msgs/Quaternion
-# This represents an orientation in free space in quaternion form.
-
-float64 x 0
-float64 y 0
-float64 z 0
-float64 w 1
-================================================================================
-MSG: geometry_msgs/Vector3
-# This represents a vector in free space.
-
-# This is semantically different than a point.
-# A vector is always anchored at the origin.
-# When a transform is applied to a vector, only the rotational component is applied.
-
-float64 x
-float64 y
-float64 z
 )msgdef";
   return kText;
 }

@@ -1,6 +1,7 @@
 // Chunk compression of ROS 1 bags: bzip2 streams (libbz2) and LZ4 frames (liblz4's frame API, which
-// reads what roslz4 writes). Decompression output grows only as data is actually produced, and never
-// past the chunk header's `size`, so hostile size fields cannot force a large allocation.
+// reads what roslz4 writes). Decompression output is sized from the input (and what the reused output
+// buffer already holds), grows only as data is actually produced, and never past the chunk header's
+// `size`, so hostile size fields cannot force a large allocation.
 #include <bzlib.h>
 #include <lz4frame.h>
 
@@ -15,11 +16,30 @@ namespace {
 
 constexpr size_t kMinOutputStep = 64 * 1024;
 
-/// Grows `out` towards `size`: doubles, at least kMinOutputStep, never past `size`.
-void grow_output(std::vector<uint8_t>& out, size_t size) {
-  const size_t next = std::max(out.size() * 2, kMinOutputStep);
-  out.resize(std::min(next, size));
-}
+/// Output space for a decompressor: grows `out` (never shrinking what it already holds) so that
+/// `capacity` bytes are usable, `capacity` never passing the chunk's `size`.
+class Output {
+ public:
+  /// Starts with min(size, initial) usable bytes, or more if `out` already holds them.
+  Output(std::vector<uint8_t>& out, size_t size, size_t initial) : out_(out), size_(size) {
+    capacity_ = std::min(size, std::max(initial, out.size()));
+    if (out_.size() < capacity_) out_.resize(capacity_);
+  }
+  uint8_t* at(size_t offset) { return out_.data() + offset; }
+  size_t capacity() const { return capacity_; }
+  bool at_limit() const { return capacity_ == size_; }
+  /// Doubles the usable bytes (at least kMinOutputStep more), up to `size`; copies what was produced.
+  void grow() {
+    capacity_ = std::min(size_, std::max(capacity_ * 2, capacity_ + kMinOutputStep));
+    if (out_.size() < capacity_) out_.resize(capacity_);
+  }
+  void finish(size_t produced) { out_.resize(produced); }
+
+ private:
+  std::vector<uint8_t>& out_;
+  size_t size_;
+  size_t capacity_ = 0;
+};
 
 Error too_much(const char* codec, size_t size) {
   return make_error(ErrorCode::kCorrupt,
@@ -39,7 +59,26 @@ struct Bz2Stream {
   }
 };
 
-Result<std::vector<uint8_t>> decompress_bz2(std::span<const uint8_t> data, uint32_t size) {
+/// With the output full, a 1-byte probe tells a stream that ends here from one that has more.
+Status bz2_expect_end(bz_stream& s, size_t size) {
+  char probe = 0;
+  s.next_out = &probe;
+  s.avail_out = 1;
+  const int rc = BZ2_bzDecompress(&s);
+  if (rc == BZ_STREAM_END && s.avail_out == 1) return ok_status();
+  if (rc != BZ_OK && rc != BZ_STREAM_END) {
+    return make_error(ErrorCode::kCorrupt, "bz2 chunk data is corrupt (bzlib error " + std::to_string(rc) + ")");
+  }
+  if (s.avail_out == 1 && s.avail_in == 0) {
+    return make_error(ErrorCode::kTruncated, "bz2 chunk data ends before its stream does");
+  }
+  return too_much("bz2", size);
+}
+
+/// bzip2 rarely compresses point data more than ~10x; past that the output grows as it is produced.
+constexpr size_t kBz2InitialRatio = 16;
+
+Status decompress_bz2(std::span<const uint8_t> data, uint32_t size, std::vector<uint8_t>& out) {
   Bz2Stream stream;
   if (BZ2_bzDecompressInit(&stream.s, 0, 0) != BZ_OK) return make_error(ErrorCode::kFailed, "bz2: cannot initialise");
   stream.initialised = true;
@@ -47,31 +86,21 @@ Result<std::vector<uint8_t>> decompress_bz2(std::span<const uint8_t> data, uint3
   // bzlib takes non-const pointers but does not write through next_in.
   stream.s.next_in = const_cast<char*>(reinterpret_cast<const char*>(data.data()));
   stream.s.avail_in = static_cast<unsigned>(data.size());
-  std::vector<uint8_t> out;
+  Output output(out, size, data.size() * kBz2InitialRatio + kMinOutputStep);
   size_t produced = 0;
   while (true) {
-    if (produced == out.size()) {
-      if (out.size() == size) {
-        // Output is full: the stream must end here without producing more.
-        char probe = 0;
-        stream.s.next_out = &probe;
-        stream.s.avail_out = 1;
-        const int rc = BZ2_bzDecompress(&stream.s);
-        if (rc == BZ_STREAM_END && stream.s.avail_out == 1) break;
-        if (rc == BZ_OK && stream.s.avail_out == 1 && stream.s.avail_in == 0) {
-          return make_error(ErrorCode::kTruncated, "bz2 chunk data ends before its stream does");
-        }
-        if (rc != BZ_OK && rc != BZ_STREAM_END) {
-          return make_error(ErrorCode::kCorrupt, "bz2 chunk data is corrupt (bzlib error " + std::to_string(rc) + ")");
-        }
-        return too_much("bz2", size);
+    if (produced == output.capacity()) {
+      if (output.at_limit()) {
+        SLICT_RETURN_IF_ERROR(bz2_expect_end(stream.s, size));
+        break;
       }
-      grow_output(out, size);
+      output.grow();
     }
-    stream.s.next_out = reinterpret_cast<char*>(out.data() + produced);
-    stream.s.avail_out = static_cast<unsigned>(out.size() - produced);
+    const size_t room = std::min<size_t>(output.capacity() - produced, std::numeric_limits<unsigned>::max());
+    stream.s.next_out = reinterpret_cast<char*>(output.at(produced));
+    stream.s.avail_out = static_cast<unsigned>(room);
     const int rc = BZ2_bzDecompress(&stream.s);
-    produced = out.size() - stream.s.avail_out;
+    produced += room - stream.s.avail_out;
     if (rc == BZ_STREAM_END) break;
     if (rc != BZ_OK) {
       return make_error(ErrorCode::kCorrupt, "bz2 chunk data is corrupt (bzlib error " + std::to_string(rc) + ")");
@@ -81,8 +110,8 @@ Result<std::vector<uint8_t>> decompress_bz2(std::span<const uint8_t> data, uint3
     }
   }
   if (produced != size) return size_mismatch("bz2", produced, size);
-  out.resize(produced);
-  return out;
+  output.finish(produced);
+  return ok_status();
 }
 
 struct Lz4Context {
@@ -90,22 +119,25 @@ struct Lz4Context {
   ~Lz4Context() { LZ4F_freeDecompressionContext(ctx); }
 };
 
-Result<std::vector<uint8_t>> decompress_lz4(std::span<const uint8_t> data, uint32_t size) {
+/// LZ4 expands at most ~255x, so its output is sized from the input once.
+constexpr size_t kLz4MaxRatio = 255;
+
+Status decompress_lz4(std::span<const uint8_t> data, uint32_t size, std::vector<uint8_t>& out) {
   Lz4Context context;
   if (LZ4F_isError(LZ4F_createDecompressionContext(&context.ctx, LZ4F_VERSION))) {
     return make_error(ErrorCode::kFailed, "lz4: cannot create a decompression context");
   }
-  std::vector<uint8_t> out;
+  Output output(out, size, data.size() * kLz4MaxRatio + kMinOutputStep);
   size_t produced = 0;
   size_t consumed = 0;
   while (true) {
-    if (produced == out.size() && out.size() < size) grow_output(out, size);
-    // With a full output buffer, a 1-byte probe shows whether the frame has more to give.
+    if (produced == output.capacity() && !output.at_limit()) output.grow();
+    // With the output full, a 1-byte probe shows whether the frame has more to give.
     uint8_t probe = 0;
-    const bool full = produced == out.size();
-    size_t dst_size = full ? 1 : out.size() - produced;
+    const bool full = produced == output.capacity();
+    size_t dst_size = full ? 1 : output.capacity() - produced;
     size_t src_size = data.size() - consumed;
-    const size_t hint = LZ4F_decompress(context.ctx, full ? &probe : out.data() + produced, &dst_size,
+    const size_t hint = LZ4F_decompress(context.ctx, full ? &probe : output.at(produced), &dst_size,
                                         data.data() + consumed, &src_size, nullptr);
     if (LZ4F_isError(hint)) {
       return make_error(ErrorCode::kCorrupt, std::string("lz4 chunk data is corrupt: ") + LZ4F_getErrorName(hint));
@@ -124,8 +156,8 @@ Result<std::vector<uint8_t>> decompress_lz4(std::span<const uint8_t> data, uint3
                                                " bytes after its frame");
   }
   if (produced != size) return size_mismatch("lz4", produced, size);
-  out.resize(produced);
-  return out;
+  output.finish(produced);
+  return ok_status();
 }
 
 Result<std::vector<uint8_t>> compress_bz2(std::span<const uint8_t> data) {
@@ -159,17 +191,20 @@ Result<std::vector<uint8_t>> compress_lz4(std::span<const uint8_t> data) {
 
 }  // namespace
 
-Result<std::vector<uint8_t>> decompress_chunk(Compression compression, std::span<const uint8_t> data, uint32_t size) {
+Status decompress_chunk(Compression compression, std::span<const uint8_t> data, uint32_t size,
+                        std::vector<uint8_t>& out) {
   switch (compression) {
     case Compression::kNone:
       if (data.size() != size) return size_mismatch("uncompressed", data.size(), size);
-      return std::vector<uint8_t>(data.begin(), data.end());
+      out.assign(data.begin(), data.end());
+      return ok_status();
     case Compression::kBz2:
-      if (size == 0 && data.empty()) return std::vector<uint8_t>();
-      return decompress_bz2(data, size);
     case Compression::kLz4:
-      if (size == 0 && data.empty()) return std::vector<uint8_t>();
-      return decompress_lz4(data, size);
+      if (size == 0 && data.empty()) {  // rosbag's placeholder for a chunk it had not finished
+        out.clear();
+        return ok_status();
+      }
+      return compression == Compression::kBz2 ? decompress_bz2(data, size, out) : decompress_lz4(data, size, out);
     case Compression::kZstd: break;
   }
   return make_error(ErrorCode::kUnsupported, "ROS 1 bag chunks are none, bz2 or lz4");

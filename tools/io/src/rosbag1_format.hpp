@@ -88,9 +88,11 @@ const char* compression_name(Compression compression);
 /// From a chunk header's compression field; kUnsupported for anything else.
 Result<Compression> parse_compression(const std::string& name);
 
-/// Decompresses one chunk's data to exactly `size` bytes. Memory grows with the output actually
+/// Decompresses one chunk's data into `out`, which ends up exactly `size` bytes long. `out` is reused:
+/// its memory is kept from call to call. Beyond what `out` holds, memory grows with the output actually
 /// produced, so a lying `size` field costs nothing. kCorrupt/kTruncated when the data disagrees.
-Result<std::vector<uint8_t>> decompress_chunk(Compression compression, std::span<const uint8_t> data, uint32_t size);
+Status decompress_chunk(Compression compression, std::span<const uint8_t> data, uint32_t size,
+                        std::vector<uint8_t>& out);
 /// Compresses chunk data (bz2 as a bzip2 stream, lz4 as one LZ4 frame).
 Result<std::vector<uint8_t>> compress_chunk(Compression compression, std::span<const uint8_t> data);
 

@@ -142,6 +142,8 @@ class Scanner {
   bool run_open_ = false;
   ChunkRef run_;
   std::map<uint32_t, uint32_t> run_counts_;
+  std::vector<uint8_t> compressed_;  // buffers reused from chunk to chunk
+  std::vector<uint8_t> records_;
 };
 
 void Scanner::count(ChunkRef& chunk, std::map<uint32_t, uint32_t>& counts, uint32_t conn, Time t) {
@@ -168,7 +170,8 @@ Status Scanner::scan_chunk(const FileRecord& record) {
   ChunkRef chunk;
   chunk.record_pos = record.pos;
   SLICT_RETURN_IF_ERROR(locate_chunk(file_, chunk));
-  SLICT_ASSIGN_OR_RETURN(const std::vector<uint8_t> records, load_chunk(file_, chunk));
+  SLICT_RETURN_IF_ERROR(load_chunk(file_, chunk, compressed_, records_));
+  const std::vector<uint8_t>& records = records_;
   std::map<uint32_t, uint32_t> counts;
   std::map<uint32_t, Connection> found;
   ChunkVisitor visitor;

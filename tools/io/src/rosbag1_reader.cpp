@@ -163,35 +163,30 @@ struct DeliversLater {
   }
 };
 
-/// Decompressed chunks held while their messages wait; a slot is freed when its last message is delivered.
+/// Decompressed chunks held while their messages wait. A slot is free again when its last message is
+/// delivered; its buffer keeps its memory for the next chunk, so steady reading allocates nothing.
 class ChunkSlots {
  public:
-  size_t acquire(std::vector<uint8_t> bytes) {
-    size_t slot = slots_.size();
+  size_t acquire() {
     if (!free_.empty()) {
-      slot = free_.back();
+      const size_t slot = free_.back();
       free_.pop_back();
-    } else {
-      slots_.emplace_back();
-      pending_.push_back(0);
+      pending_[slot] = 0;
+      return slot;
     }
-    slots_[slot] = std::move(bytes);
-    pending_[slot] = 0;
-    return slot;
+    buffers_.emplace_back();
+    pending_.push_back(0);
+    return buffers_.size() - 1;
   }
-  std::span<const uint8_t> bytes(size_t slot) const { return slots_[slot]; }
+  std::vector<uint8_t>& buffer(size_t slot) { return buffers_[slot]; }
   void add_pending(size_t slot) { ++pending_[slot]; }
   void release_one(size_t slot) {
     if (pending_[slot] > 0) --pending_[slot];
-    if (pending_[slot] == 0) release(slot);
-  }
-  void release(size_t slot) {
-    slots_[slot] = std::vector<uint8_t>();
-    free_.push_back(slot);
+    if (pending_[slot] == 0) free_.push_back(slot);
   }
 
  private:
-  std::vector<std::vector<uint8_t>> slots_;
+  std::vector<std::vector<uint8_t>> buffers_;
   std::vector<size_t> pending_;
   std::vector<size_t> free_;
 };
@@ -211,9 +206,10 @@ Status Rosbag1Reader::read(const std::vector<std::string>& topics, const std::fu
 
   std::priority_queue<Pending, std::vector<Pending>, DeliversLater> queue;
   ChunkSlots slots;
+  std::vector<uint8_t> compressed;
   const auto load = [&](const ChunkRef& chunk) -> Status {
-    SLICT_ASSIGN_OR_RETURN(std::vector<uint8_t> bytes, ros1_detail::load_chunk(file_, chunk));
-    const size_t slot = slots.acquire(std::move(bytes));
+    const size_t slot = slots.acquire();
+    SLICT_RETURN_IF_ERROR(ros1_detail::load_chunk(file_, chunk, compressed, slots.buffer(slot)));
     // Messages left to see per connection: what the chunk info (or the scan) counted.
     std::unordered_map<uint32_t, int64_t> left;
     for (const auto& [conn, count] : chunk.conn_counts) left[conn] += count;
@@ -230,7 +226,7 @@ Status Rosbag1Reader::read(const std::vector<std::string>& topics, const std::fu
       queue.push(Pending{t.ns(), chunk.record_pos, offset, slot, &topics_[topic], data});
       return ok_status();
     };
-    SLICT_RETURN_IF_ERROR(ros1_detail::visit_chunk(slots.bytes(slot), chunk.record_pos, visitor));
+    SLICT_RETURN_IF_ERROR(ros1_detail::visit_chunk(slots.buffer(slot), chunk.record_pos, visitor));
     for (const auto& [conn, count] : left) {
       if (count == 0) continue;
       return make_error(ErrorCode::kCorrupt, "chunk at offset " + std::to_string(chunk.record_pos) + " holds " +

@@ -85,8 +85,10 @@ Result<BagLayout> read_index(const BagFile& file, uint64_t index_pos, uint32_t c
 /// Stops at the first unreadable record with a warning; kUnsupported errors are returned.
 Result<BagLayout> scan_records(const BagFile& file, uint64_t pos);
 
-/// The decompressed records of one chunk.
-Result<std::vector<uint8_t>> load_chunk(const BagFile& file, const ChunkRef& chunk);
+/// Loads the decompressed records of one chunk into `out` (exactly its size). `compressed` holds the
+/// chunk's data meanwhile; both keep their memory from call to call.
+Status load_chunk(const BagFile& file, const ChunkRef& chunk, std::vector<uint8_t>& compressed,
+                  std::vector<uint8_t>& out);
 
 struct ChunkVisitor {
   std::function<Status(const Connection&)> on_connection;

@@ -121,20 +121,22 @@ uint64_t ChunkRef::message_count() const {
   return n;
 }
 
-Result<std::vector<uint8_t>> load_chunk(const BagFile& file, const ChunkRef& chunk) {
+Status load_chunk(const BagFile& file, const ChunkRef& chunk, std::vector<uint8_t>& compressed,
+                  std::vector<uint8_t>& out) {
   const std::string where = "chunk at offset " + std::to_string(chunk.record_pos);
-  std::vector<uint8_t> data(chunk.data_len);
-  SLICT_RETURN_IF_ERROR(file.read_at(chunk.data_pos, data, where + ": data"));
   if (chunk.compression == Compression::kNone) {
-    if (data.size() != chunk.size) {
-      return make_error(ErrorCode::kCorrupt, where + ": uncompressed data of " + std::to_string(data.size()) +
+    if (chunk.data_len != chunk.size) {
+      return make_error(ErrorCode::kCorrupt, where + ": uncompressed data of " + std::to_string(chunk.data_len) +
                                                  " bytes, its header says " + std::to_string(chunk.size));
     }
-    return data;
+    out.resize(chunk.data_len);
+    return file.read_at(chunk.data_pos, out, where + ": data");
   }
-  auto records = decompress_chunk(chunk.compression, data, chunk.size);
-  if (!records.ok()) return records.error().wrap(where);
-  return records;
+  compressed.resize(chunk.data_len);
+  SLICT_RETURN_IF_ERROR(file.read_at(chunk.data_pos, compressed, where + ": data"));
+  Status status = decompress_chunk(chunk.compression, compressed, chunk.size, out);
+  if (!status.ok()) return status.error().wrap(where);
+  return ok_status();
 }
 
 namespace {
