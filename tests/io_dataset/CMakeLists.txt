@@ -5,6 +5,11 @@ slict_test(test_io_cloud_decode
 slict_test(test_io_kitti
   SOURCES test_kitti_synthetic.cpp test_sensor_source.cpp
   DEPS slict_io)
-if(SLICT_DATA_DIR)
-  slict_test(test_io_kitti_real SOURCES test_kitti_real.cpp DEPS slict_io)
+if(TARGET slict_data_cli)
+  slict_test(test_slict_data SOURCES test_slict_data.cpp DEPS slict_data_cli)
+  target_compile_definitions(test_slict_data PRIVATE SLICT_DATA_TOOL="$<TARGET_FILE:slict_data>")
+  add_dependencies(test_slict_data slict_data)
+endif()
+if(SLICT_DATA_DIR AND TARGET slict_data_cli)
+  slict_test(test_io_kitti_real SOURCES test_kitti_real.cpp DEPS slict_io slict_data_cli)
 endif()

@@ -6,8 +6,10 @@
 #include <cmath>
 #include <filesystem>
 #include <numbers>
+#include <sstream>
 #include <vector>
 
+#include "data_commands.hpp"
 #include "slict/io/kitti_raw.hpp"
 #include "slict/io/sensor_source.hpp"
 #include "slict/io/trajectory_io.hpp"
@@ -169,6 +171,19 @@ TEST(KittiReal, SensorSourceDeliversAllInTimeOrder) {
   EXPECT_EQ(stats.streams[0].points.input_points, 9467482u);
   EXPECT_GT(stats.streams[0].points.dropped_range, 0u);  // the 2.5 m minimum range removes the car's roof
   EXPECT_EQ(stats.streams[0].points.kept + stats.streams[0].points.dropped_range, 9467482u);
+}
+
+TEST(KittiReal, SlictDataInfoCounts) {
+  std::ostringstream out, err;
+  ASSERT_EQ(data::run_slict_data({"info", kRoot.string(), "--json"}, out, err), 0) << err.str();
+  const std::string j = out.str();
+  EXPECT_NE(j.find("\"scans\":77,\"oxts_records\":77,\"points\":{\"total\":9467482,\"min\":122084,\"max\":124122}"),
+            std::string::npos) << j;
+  EXPECT_NE(j.find("\"start\":\"1317042272.349659964\""), std::string::npos) << j;
+  EXPECT_NE(j.find("\"T\":[-0.8086759,0.3195559,-0.7997231]"), std::string::npos) << j;
+  std::ostringstream dump;
+  ASSERT_EQ(data::run_slict_data({"dump", kRoot.string(), "--topic", "oxts", "--limit", "1"}, dump, err), 0);
+  EXPECT_NE(dump.str().find("\"az\":9.9957015129717,"), std::string::npos) << dump.str();
 }
 
 }  // namespace
