@@ -251,6 +251,20 @@ TEST(Mcap, ImpossibleUncompressedSizesAreRefusedBeforeAllocating) {
   }
 }
 
+// Inputs the fuzzer (tools/fuzz/fuzz_mcap.cpp) found troublesome, with the error each must now give.
+TEST(Mcap, FuzzerFindingsAreErrors) {
+  const std::string dir = std::string(SLICT_SOURCE_DIR) + "/tests/io_ros2/regressions/mcap/";
+  const std::pair<const char*, const char*> findings[] = {
+      // 75 lz4 bytes claiming 168 MB: was allocated (and zero-filled) before decompression failed.
+      {"lz4_chunk_claims_huge_size.mcap", "impossible uncompressed size"},
+  };
+  for (const auto& [file, expected] : findings) {
+    const auto error = open_and_read(dir + file);
+    ASSERT_TRUE(error.has_value()) << file;
+    EXPECT_NE(error->message.find(expected), std::string::npos) << file << ": " << error->message;
+  }
+}
+
 TEST(Mcap, NotAnMcapFile) {
   const std::string path = scratch_dir("not_mcap") + "/x.mcap";
   const std::string text = "#ROSBAG V2.0\nnot this";
