@@ -3,3 +3,7 @@ slict_test(test_sim
   DEPS slict_sim_lib slict_io)
 add_dependencies(test_sim slict_sim)
 target_compile_definitions(test_sim PRIVATE SLICT_SIM_BINARY="$<TARGET_FILE:slict_sim>")
+if(TARGET slict_data)
+  add_dependencies(test_sim slict_data)
+  target_compile_definitions(test_sim PRIVATE SLICT_DATA_BINARY="$<TARGET_FILE:slict_data>")
+endif()

@@ -13,7 +13,7 @@ namespace {
 
 Result<CliOptions> parse(std::vector<std::string> args) { return parse_cli(args); }
 
-TEST(Cli, FlagsSelectAndAdjustTheScenario) {
+TEST(SimCli, FlagsSelectAndAdjustTheScenario) {
   auto cli = parse({"--scenario", "forest", "--seed", "7", "--duration=12.5", "--imu-rate", "400", "--lidar-rings",
                     "32", "--lidars", "2", "--format", "mcap", "--out", "/tmp/x/run.mcap", "--set",
                     "trajectory.speed=1.2", "--no-noise"});
@@ -38,7 +38,7 @@ TEST(Cli, FlagsSelectAndAdjustTheScenario) {
   EXPECT_EQ(out.scenario_path, "/tmp/x/run.scenario.yaml");
 }
 
-TEST(Cli, DefaultsFollowTheScenarioAndTheExtension) {
+TEST(SimCli, DefaultsFollowTheScenarioAndTheExtension) {
   auto cli = parse({"--out", "seq.mcap"});
   ASSERT_TRUE(cli.ok());
   auto s = resolve_scenario(*cli);
@@ -50,7 +50,7 @@ TEST(Cli, DefaultsFollowTheScenarioAndTheExtension) {
   EXPECT_EQ(resolve_output(*plain, *s).bag_path, "urban_loop.bag");
 }
 
-TEST(Cli, BadFlagsAreNamed) {
+TEST(SimCli, BadFlagsAreNamed) {
   const std::vector<std::pair<std::vector<std::string>, std::string>> cases = {
       {{"--bogus", "1"}, "unknown flag --bogus"},
       {{"--seed"}, "--seed: needs a value"},
@@ -78,7 +78,7 @@ TEST(Cli, BadFlagsAreNamed) {
   EXPECT_NE(s2.error().message.find("trajectory.sped"), std::string::npos) << s2.error().message;
 }
 
-TEST(Cli, ShippedScenarioFilesAreTheBuiltInScenarios) {
+TEST(SimCli, ShippedScenarioFilesAreTheBuiltInScenarios) {
   for (const std::string& name : scenario_names()) {
     SCOPED_TRACE(name);
     const std::string path = std::string(SLICT_SOURCE_DIR) + "/config/sim/" + name + ".yaml";
@@ -91,7 +91,7 @@ TEST(Cli, ShippedScenarioFilesAreTheBuiltInScenarios) {
   }
 }
 
-TEST(Cli, ScenarioFilesDescribeOwnRigs) {
+TEST(SimCli, ScenarioFilesDescribeOwnRigs) {
   // A user's rig: a Livox-like lidar tilted down, a box in an empty world, a waypoint route.
   const std::string yaml = R"(name: my_rig
 duration: 2
@@ -127,7 +127,7 @@ int run(const std::string& args, std::string& output) {
   return pclose(p);
 }
 
-TEST(Cli, TheBinaryExitsNonZeroWithAMessageOnBadFlags) {
+TEST(SimCli, TheBinaryExitsNonZeroWithAMessageOnBadFlags) {
   std::string out;
   EXPECT_NE(run("--lidars 5", out), 0);
   EXPECT_NE(out.find("--lidars: 5 is outside [1, 2]"), std::string::npos) << out;

@@ -27,7 +27,7 @@ double cast_t(const Primitive& p, const Ray& r) {
   return p.intersect(r, h) ? h.t : -1.0;
 }
 
-TEST(Geometry, BoxHitsAndMissesByHand) {
+TEST(SimGeometry, BoxHitsAndMissesByHand) {
   // A box 2 x 4 x 6 centred at (10, 0, 0), turned 90 degrees about z: its x half extent is 2 now.
   const Primitive box(Shape::kBox, Pose(quaternion_from_ypr(0.5 * std::numbers::pi, 0, 0), Eigen::Vector3d(10, 0, 0)),
                       Eigen::Vector3d(1, 2, 3), 0.5F);
@@ -40,7 +40,7 @@ TEST(Geometry, BoxHitsAndMissesByHand) {
   EXPECT_NEAR(box.distance({13, 2, 3}), std::hypot(1.0, 1.0), 1e-12);  // off a corner edge
 }
 
-TEST(Geometry, CylinderSideAndCaps) {
+TEST(SimGeometry, CylinderSideAndCaps) {
   const Primitive pole(Shape::kCylinder, Pose(Eigen::Quaterniond::Identity(), Eigen::Vector3d(5, 0, 2)),
                        Eigen::Vector3d(0.5, 0.5, 2.0), 0.5F);
   EXPECT_NEAR(cast_t(pole, ray({0, 0, 1}, {1, 0, 0})), 4.5, 1e-12);
@@ -51,7 +51,7 @@ TEST(Geometry, CylinderSideAndCaps) {
   EXPECT_NEAR(pole.distance({5, 0, 5}), 1.0, 1e-12);
 }
 
-TEST(Geometry, EllipsoidAndSphere) {
+TEST(SimGeometry, EllipsoidAndSphere) {
   const Primitive e(Shape::kEllipsoid, Pose(Eigen::Quaterniond::Identity(), Eigen::Vector3d(0, 0, 0)),
                     Eigen::Vector3d(3, 2, 1), 0.5F);
   EXPECT_NEAR(cast_t(e, ray({10, 0, 0}, {-1, 0, 0})), 7.0, 1e-12);
@@ -66,7 +66,7 @@ TEST(Geometry, EllipsoidAndSphere) {
   EXPECT_NEAR(cast_t(sphere, ray({1, 1, 1}, {0, 1, 0})), 2.0, 1e-12);  // from inside
 }
 
-TEST(Geometry, PlaneAndHeightfield) {
+TEST(SimGeometry, PlaneAndHeightfield) {
   const Plane ground{Eigen::Vector3d::UnitZ(), 0.0, 0.3F};
   Hit h;
   h.t = 1e9;
@@ -95,7 +95,7 @@ TEST(Geometry, PlaneAndHeightfield) {
   EXPECT_FALSE(hf.intersect(ray({0, 0, 2}, {0.1, 0, 1}), up));
 }
 
-TEST(World, GridCastEqualsBruteForceInEveryWorld) {
+TEST(SimWorld, GridCastEqualsBruteForceInEveryWorld) {
   for (const WorldKind kind : {WorldKind::kUrban, WorldKind::kForest, WorldKind::kCorridor}) {
     WorldOptions o;
     o.kind = kind;

@@ -16,7 +16,7 @@ using testing::rotation_error;
 using testing::short_scenario;
 using testing::true_state;
 
-TEST(Imu, StillAndLevelItMeasuresGravityUpAndNoRotation) {
+TEST(SimImu, StillAndLevelItMeasuresGravityUpAndNoRotation) {
   auto sim = create(short_scenario("urban_loop", 3.0, true));
   ASSERT_NE(sim, nullptr);
   const auto imu = sim->imu();
@@ -53,14 +53,14 @@ void expect_noise_free_integration_exact(const std::string& name, double rate_hz
   EXPECT_LT(worst_r, bound) << "rad";
 }
 
-TEST(Imu, NoiseFreeSamplesIntegrateToTheTrajectory) {
+TEST(SimImu, NoiseFreeSamplesIntegrateToTheTrajectory) {
   // Measured: car 200 Hz 4e-8, walking 100 Hz 2.5e-6, drone 400 Hz 6e-9 (worst of m, m/s, rad).
   expect_noise_free_integration_exact("urban_loop", 200.0, 2e-7);
   expect_noise_free_integration_exact("forest", 100.0, 1e-5);
   expect_noise_free_integration_exact("aggressive", 400.0, 5e-8);
 }
 
-TEST(Imu, WrongGravitySignIsCaught) {
+TEST(SimImu, WrongGravitySignIsCaught) {
   // The same integration with gravity along +z is metres off after 1 s: the test above can fail.
   auto sim = create(short_scenario("urban_loop", 4.0, true));
   ASSERT_NE(sim, nullptr);
@@ -70,7 +70,7 @@ TEST(Imu, WrongGravitySignIsCaught) {
   EXPECT_GT((x1.p - true_state(sim->trajectory(), imu[201].t_true).p).norm(), 5.0);
 }
 
-TEST(Imu, DiscreteNoiseHasTheContinuousDensityTimesRootRate) {
+TEST(SimImu, DiscreteNoiseHasTheContinuousDensityTimesRootRate) {
   ScenarioOptions s = short_scenario("urban_loop", 50.0, false);
   s.sensors.imu.rate_hz = 400.0;
   auto sim = create(s);
@@ -148,7 +148,7 @@ void expect_noisy_integration_within_noise(const std::string& name) {
   EXPECT_LT(worst_p, 8.0);
 }
 
-TEST(Imu, NoisySamplesOverOneSecondWindowsLandWithinWhatTheNoiseExplains) {
+TEST(SimImu, NoisySamplesOverOneSecondWindowsLandWithinWhatTheNoiseExplains) {
   expect_noisy_integration_within_noise("urban_loop");
   expect_noisy_integration_within_noise("aggressive");
 }

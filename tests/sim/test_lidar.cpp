@@ -72,7 +72,7 @@ ScenarioOptions two_lidar_scenario(const std::string& name, bool noise_free) {
   return s;
 }
 
-TEST(Lidar, NoiseFreePointsLieOnTheSurfaces) {
+TEST(SimLidar, NoiseFreePointsLieOnTheSurfaces) {
   for (const std::string& name : scenario_names()) {
     SCOPED_TRACE(name);
     auto sim = create(two_lidar_scenario(name, true));
@@ -85,7 +85,7 @@ TEST(Lidar, NoiseFreePointsLieOnTheSurfaces) {
   }
 }
 
-TEST(Lidar, NoisyPointsLieWithinTheRangeNoise) {
+TEST(SimLidar, NoisyPointsLieWithinTheRangeNoise) {
   for (const std::string name : {"urban_loop", "forest"}) {
     SCOPED_TRACE(name);
     const ScenarioOptions s = two_lidar_scenario(name, false);
@@ -102,7 +102,7 @@ TEST(Lidar, NoisyPointsLieWithinTheRangeNoise) {
   }
 }
 
-TEST(Lidar, IgnoringPerPointTimeMovesPointsOffTheSurfaces) {
+TEST(SimLidar, IgnoringPerPointTimeMovesPointsOffTheSurfaces) {
   // The same check with the sweep-start pose for every point fails on a fast drone: the test
   // above depends on each point's own time.
   auto sim = create(two_lidar_scenario("aggressive", true));
@@ -111,7 +111,7 @@ TEST(Lidar, IgnoringPerPointTimeMovesPointsOffTheSurfaces) {
   EXPECT_GT(summarise(d).fraction_above(0.05, d), 0.2);
 }
 
-TEST(Lidar, SpinningPatternCoversItsFieldOfView) {
+TEST(SimLidar, SpinningPatternCoversItsFieldOfView) {
   SimLidarOptions o;
   const auto beams = sweep_beams(o, 0);
   ASSERT_EQ(beams.size(), 16U * 1024U);
@@ -137,7 +137,7 @@ TEST(Lidar, SpinningPatternCoversItsFieldOfView) {
   EXPECT_EQ(quarter.dt_ns, o.sweep_period().ns() / 4);
 }
 
-TEST(Lidar, RosetteIsNonRepetitiveAndStaysInsideItsCircle) {
+TEST(SimLidar, RosetteIsNonRepetitiveAndStaysInsideItsCircle) {
   SimLidarOptions o;
   o.model = LidarModel::kRosette;
   const auto a = sweep_beams(o, 0), b = sweep_beams(o, 1);
@@ -165,7 +165,7 @@ TEST(Lidar, RosetteIsNonRepetitiveAndStaysInsideItsCircle) {
   EXPECT_GT(coverage(5), coverage(1) + coverage(1) / 10);
 }
 
-TEST(Lidar, DropoutsAndRangeLimitsAreCounted) {
+TEST(SimLidar, DropoutsAndRangeLimitsAreCounted) {
   ScenarioOptions s = short_scenario("urban_loop", 2.0, false);
   s.sensors.lidars[0].dropout = 0.2;
   s.sensors.lidars[0].max_range = 30.0;

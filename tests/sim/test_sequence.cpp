@@ -128,7 +128,7 @@ void check_readback(const Written& w) {
   EXPECT_LT(static_cast<double>(far), 0.005 * static_cast<double>(checked));
 }
 
-TEST(Sequence, EveryScenarioInBothFormatsReadsBackOntoTheTrueSurfaces) {
+TEST(SimSequence, EveryScenarioInBothFormatsReadsBackOntoTheTrueSurfaces) {
   for (const std::string& name : scenario_names()) {
     for (const BagFormat format : {BagFormat::kRosbag1, BagFormat::kMcap}) {
       SCOPED_TRACE(name + (format == BagFormat::kMcap ? " mcap" : " bag"));
@@ -141,7 +141,7 @@ TEST(Sequence, EveryScenarioInBothFormatsReadsBackOntoTheTrueSurfaces) {
   }
 }
 
-TEST(Sequence, EveryPointLayoutDecodesOntoTheTrueSurfaces) {
+TEST(SimSequence, EveryPointLayoutDecodesOntoTheTrueSurfaces) {
   struct Case {
     PointLayout layout;
     StampPosition stamp;
@@ -174,7 +174,7 @@ std::string run_command(const std::string& command, int& status) {
   return out;
 }
 
-TEST(Sequence, DebianRosbagReadsEveryScenario) {
+TEST(SimSequence, DebianRosbagReadsEveryScenario) {
   int status = 0;
   run_command("/usr/bin/python3 -c 'import rosbag, sensor_msgs.point_cloud2' 2>&1", status);
   if (status != 0) GTEST_SKIP() << "Debian's python3-rosbag and python3-sensor-msgs are not installed (scripts/setup.sh)";
@@ -231,6 +231,20 @@ for path in sys.argv[1:]:
   EXPECT_EQ(out, expected_all);
 }
 
+#ifdef SLICT_DATA_BINARY
+TEST(SimSequence, SlictDataReadsBothFormats) {
+  for (const BagFormat format : {BagFormat::kRosbag1, BagFormat::kMcap}) {
+    const Written w = write(test_scenario("corridor"), format, "slict_data");
+    int status = 0;
+    const std::string out = run_command(std::string(SLICT_DATA_BINARY) + " info --json " + w.out.bag_path + " 2>&1", status);
+    ASSERT_EQ(status, 0) << out;
+    const uint64_t total = w.stats.imu_samples + w.stats.sweeps[0] + w.stats.sweeps[1];
+    EXPECT_NE(out.find("\"message_count\":" + std::to_string(total) + ","), std::string::npos) << out;
+    EXPECT_NE(out.find("\"warnings\":[]"), std::string::npos) << out;
+  }
+}
+#endif
+
 std::string file_bytes(const std::string& path) {
   std::ifstream f(path, std::ios::binary);
   std::ostringstream os;
@@ -238,7 +252,7 @@ std::string file_bytes(const std::string& path) {
   return os.str();
 }
 
-TEST(Sequence, DeterministicForASeed) {
+TEST(SimSequence, DeterministicForASeed) {
   ScenarioOptions s = short_scenario("urban_loop", 0.6, false);
   s.sensors.lidars[0].columns = 256;
   for (const BagFormat format : {BagFormat::kRosbag1, BagFormat::kMcap}) {

@@ -15,7 +15,7 @@ namespace {
 using testing::create;
 using testing::short_scenario;
 
-TEST(QuinticBSpline, BasisIsAPartitionOfUnityAndDerivativesSumToZero) {
+TEST(SimQuinticBSpline, BasisIsAPartitionOfUnityAndDerivativesSumToZero) {
   for (double x = 0.0; x <= 1.0; x += 0.125) {
     for (int m = 0; m <= 4; ++m) {
       double sum = 0.0;
@@ -28,7 +28,7 @@ TEST(QuinticBSpline, BasisIsAPartitionOfUnityAndDerivativesSumToZero) {
   EXPECT_NEAR(cardinal_quintic(2.3, 0), cardinal_quintic(3.7, 0), 1e-13);
 }
 
-TEST(QuinticBSpline, ReproducesCubicsExactly) {
+TEST(SimQuinticBSpline, ReproducesCubicsExactly) {
   // A degree-5 B-spline reproduces polynomials up to degree 5; control points of a cubic are not its
   // samples, but a linear function's are: c_i = a + b t_i with t_i the control times.
   const double h = 0.2, origin = -1.0;
@@ -43,7 +43,7 @@ TEST(QuinticBSpline, ReproducesCubicsExactly) {
   }
 }
 
-TEST(QuinticBSpline, DerivativesMatchFiniteDifferencesAndStayContinuousAtKnots) {
+TEST(SimQuinticBSpline, DerivativesMatchFiniteDifferencesAndStayContinuousAtKnots) {
   const double h = 0.1;
   QuinticBSpline<1>::Control c(1, 40);
   for (Eigen::Index i = 0; i < c.cols(); ++i) c(0, i) = std::sin(0.7 * static_cast<double>(i)) + 0.1 * static_cast<double>(i % 3);
@@ -122,7 +122,7 @@ Motion measure(const Simulation& sim) {
   return m;
 }
 
-TEST(Trajectory, AnalyticDerivativesOfEveryPlatform) {
+TEST(SimTrajectory, AnalyticDerivativesOfEveryPlatform) {
   for (const std::string name : {"urban_loop", "forest", "aggressive"}) {
     SCOPED_TRACE(name);
     auto sim = create(short_scenario(name, 20.0, true));
@@ -131,7 +131,7 @@ TEST(Trajectory, AnalyticDerivativesOfEveryPlatform) {
   }
 }
 
-TEST(Trajectory, CarDrivesAtCitySpeedsFromRest) {
+TEST(SimTrajectory, CarDrivesAtCitySpeedsFromRest) {
   auto sim = create(short_scenario("urban_loop", 60.0, true));
   ASSERT_NE(sim, nullptr);
   const Motion m = measure(*sim);
@@ -148,7 +148,7 @@ TEST(Trajectory, CarDrivesAtCitySpeedsFromRest) {
   EXPECT_LT(closest, 5.0);
 }
 
-TEST(Trajectory, HandheldWalksWithSway) {
+TEST(SimTrajectory, HandheldWalksWithSway) {
   auto sim = create(short_scenario("forest", 30.0, true));
   ASSERT_NE(sim, nullptr);
   const Motion m = measure(*sim);
@@ -157,7 +157,7 @@ TEST(Trajectory, HandheldWalksWithSway) {
   EXPECT_LT(m.max_rate, 2.0);
 }
 
-TEST(Trajectory, DroneRotatesFast) {
+TEST(SimTrajectory, DroneRotatesFast) {
   auto sim = create(short_scenario("aggressive", 30.0, true));
   ASSERT_NE(sim, nullptr);
   const Motion m = measure(*sim);
@@ -165,7 +165,7 @@ TEST(Trajectory, DroneRotatesFast) {
   EXPECT_LT(m.max_rate, 8.0);
 }
 
-TEST(Path, FilletsKeepTheRouteSmoothAndClosed) {
+TEST(SimPath, FilletsKeepTheRouteSmoothAndClosed) {
   auto path = Path::from_waypoints({{0, 0}, {40, 0}, {40, 20}, {0, 20}}, true, 5.0);
   ASSERT_TRUE(path.ok());
   // Four quarter circles of radius 5 replace the corners: length 2 (40 + 20) - 8 * 5 + 4 (pi/2) 5.

@@ -100,6 +100,30 @@ Eigen::AlignedBox3d ellipsoid_bounds(const Eigen::Matrix3d& R, const Eigen::Vect
   return Eigen::AlignedBox3d(c - e, c + e);
 }
 
+/// The root of f in [a, b] (f(a) > 0 >= f(b)) by the Illinois variant of regula falsi, to 10 nm.
+template <class F>
+double refine_crossing(double a, double fa, double b, double fb, F&& f) {
+  double root = b;
+  int side = 0;
+  for (int k = 0; k < 60 && b - a > 1e-8; ++k) {
+    root = (a * fb - b * fa) / (fb - fa);
+    const double fc = f(root);
+    if (std::abs(fc) < 1e-8) break;
+    if (fc > 0.0) {
+      a = root;
+      fa = fc;
+      if (side == -1) fb *= 0.5;
+      side = -1;
+    } else {
+      b = root;
+      fb = fc;
+      if (side == 1) fa *= 0.5;
+      side = 1;
+    }
+  }
+  return root;
+}
+
 }  // namespace
 
 Primitive::Primitive(Shape shape, const Pose& T_world_local, const Eigen::Vector3d& half_size, float reflectivity)
@@ -225,25 +249,7 @@ bool Heightfield::intersect(const Ray& ray, Hit& hit) const {
     const double t = std::min(t_prev + step, t1);
     const double g = gap(ray, t);
     if (g <= 0.0) {
-      // Refine the bracket [t_prev, t] by the Illinois variant of regula falsi.
-      double a = t_prev, fa = g_prev, b = t, fb = g;
-      double t_hit = b;
-      int side = 0;
-      for (int k = 0; k < 60 && b - a > 1e-8; ++k) {
-        const double c = (a * fb - b * fa) / (fb - fa);
-        t_hit = c;
-        const double fc = gap(ray, c);
-        if (fc > 0.0) {
-          a = c; fa = fc;
-          if (side == -1) fb *= 0.5;
-          side = -1;
-        } else {
-          b = c; fb = fc;
-          if (side == 1) fa *= 0.5;
-          side = 1;
-        }
-        if (std::abs(fc) < 1e-8) break;
-      }
+      const double t_hit = refine_crossing(t_prev, g_prev, t, g, [&](double x) { return gap(ray, x); });
       if (t_hit >= hit.t) return false;
       const Eigen::Vector3d p = ray.origin + t_hit * ray.direction;
       const Eigen::Vector2d grad = gradient(p.x(), p.y());

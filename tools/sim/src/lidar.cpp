@@ -73,6 +73,41 @@ struct Slot {
   Point point;
 };
 
+/// One return: the beam cast from T_world_lidar, then dropout, range noise and range limits (draw
+/// `draw` of the lidar's streams).
+Slot cast_beam(const World& world, const SimLidarOptions& o, const Pose& T_world_lidar, const Beam& b, uint64_t seed,
+               uint64_t draw) {
+  Slot slot;
+  Ray ray;
+  ray.origin = T_world_lidar.p;
+  ray.direction = T_world_lidar.q * b.direction;
+  ray.t_min = 1e-3;  // nearer than min_range still occludes; dropped below
+  ray.t_max = o.max_range + 6.0 * o.range_noise;
+  const std::optional<Hit> hit = world.cast(ray);
+  if (!hit) return slot;  // kNoReturn
+  if (uniform01(seed, Stream::kLidarDropout, draw) < o.dropout) {
+    slot.outcome = Outcome::kDropped;
+    return slot;
+  }
+  const double range = hit->t + o.range_noise * gaussian(seed, Stream::kLidarRange, draw);
+  if (range < o.min_range || range > o.max_range) {
+    slot.outcome = Outcome::kOutOfRange;
+    return slot;
+  }
+  const Eigen::Vector3d p = range * b.direction;
+  // Intensity: reflectivity scaled by the incidence, 0..255.
+  const double cos_incidence = std::abs(hit->normal.dot(ray.direction));
+  slot.outcome = Outcome::kPoint;
+  slot.point.x = static_cast<float>(p.x());
+  slot.point.y = static_cast<float>(p.y());
+  slot.point.z = static_cast<float>(p.z());
+  slot.point.intensity =
+      static_cast<float>(std::clamp(255.0 * static_cast<double>(hit->reflectivity) * (0.25 + 0.75 * cos_incidence), 0.0, 255.0));
+  slot.point.dt_ns = static_cast<int32_t>(b.dt_ns);
+  slot.point.ring = b.ring;
+  return slot;
+}
+
 }  // namespace
 
 void SimLidarOptions::describe(FieldVisitor& v) {
@@ -180,39 +215,13 @@ SimSweep simulate_sweep(const World& world, const Trajectory& trajectory, const 
   tbb::parallel_for(tbb::blocked_range<size_t>(0, beams.size(), 512), [&](const tbb::blocked_range<size_t>& r) {
     Pose T_world_lidar;
     for (size_t i = r.begin(); i < r.end(); ++i) {
-      const Beam& b = beams[i];
       // Beams of one spinning column share their instant: one pose evaluation per column.
-      if (i == r.begin() || b.dt_ns != beams[i - 1].dt_ns) {
-        T_world_lidar = trajectory.pose_seconds(t0 + 1e-9 * static_cast<double>(b.dt_ns)) * options.T_body_lidar;
+      if (i == r.begin() || beams[i].dt_ns != beams[i - 1].dt_ns) {
+        T_world_lidar =
+            trajectory.pose_seconds(t0 + 1e-9 * static_cast<double>(beams[i].dt_ns)) * options.T_body_lidar;
       }
-      const uint64_t draw = first_draw + i;
-      Slot& slot = slots[i];
-      Ray ray;
-      ray.origin = T_world_lidar.p;
-      ray.direction = T_world_lidar.q * b.direction;
-      ray.t_min = 1e-3;
-      ray.t_max = options.max_range + 6.0 * options.range_noise;
-      const std::optional<Hit> hit = world.cast(ray);
-      if (!hit) continue;  // kNoReturn
-      if (uniform01(lidar_seed, Stream::kLidarDropout, draw) < options.dropout) {
-        slot.outcome = Outcome::kDropped;
-        continue;
-      }
-      const double range = hit->t + options.range_noise * gaussian(lidar_seed, Stream::kLidarRange, draw);
-      if (range < options.min_range || range > options.max_range) {
-        slot.outcome = Outcome::kOutOfRange;
-        continue;
-      }
-      const Eigen::Vector3d p = range * b.direction;
-      const double cos_incidence = std::abs(hit->normal.dot(ray.direction));
-      slot.outcome = Outcome::kPoint;
-      slot.point.x = static_cast<float>(p.x());
-      slot.point.y = static_cast<float>(p.y());
-      slot.point.z = static_cast<float>(p.z());
-      slot.point.intensity = static_cast<float>(std::clamp(255.0 * static_cast<double>(hit->reflectivity) * (0.25 + 0.75 * cos_incidence), 0.0, 255.0));
-      slot.point.dt_ns = static_cast<int32_t>(b.dt_ns);
-      slot.point.ring = b.ring;
-      slot.point.lidar_id = lidar_id;
+      slots[i] = cast_beam(world, options, T_world_lidar, beams[i], lidar_seed, first_draw + i);
+      slots[i].point.lidar_id = lidar_id;
     }
   });
   sweep.cloud.points.reserve(slots.size());
