@@ -244,6 +244,16 @@ Status check_options(const LidarOptions& options) {
   return ok_status();
 }
 
+/// Stamps this far from 1970 (year 2096) are corrupt; the bound keeps stamp arithmetic from overflowing.
+constexpr int64_t kMaxStampNs = 4000000000000000000;
+
+Status check_stamp(Time stamp) {
+  if (stamp.ns() > kMaxStampNs || stamp.ns() < -kMaxStampNs) {
+    return make_error(ErrorCode::kCorrupt, "header stamp " + stamp.to_string() + " is beyond the year 2096");
+  }
+  return ok_status();
+}
+
 Error time_error(const TimePlan& plan, uint64_t index, const std::string& what) {
   return make_error(ErrorCode::kCorrupt, "point " + std::to_string(index) + ": time field '" + plan.field.name +
                                              "' (" + datatype_name(plan.field.type) + ", read as " +
@@ -264,17 +274,20 @@ Status read_points(const PointCloud2Msg& msg, const Fields& f, const TimePlan& p
     const uint8_t* row = msg.data.data() + uint64_t{r} * msg.row_step;
     for (uint32_t c = 0; c < msg.width; ++c, ++index) {
       const uint8_t* p = row + uint64_t{c} * msg.point_step;
-      const double x = f.x.read_double(p), y = f.y.read_double(p), z = f.z.read_double(p);
-      switch (detail::classify_point(x, y, z, min2, max2)) {
+      // Classified as the float32 coordinates the point keeps (float64 values may round to 0 or inf).
+      const auto x = static_cast<float>(f.x.read_double(p));
+      const auto y = static_cast<float>(f.y.read_double(p));
+      const auto z = static_cast<float>(f.z.read_double(p));
+      switch (detail::classify_point(double{x}, double{y}, double{z}, min2, max2)) {
         case detail::Verdict::kNan: ++s.dropped_nan; continue;
         case detail::Verdict::kZero: ++s.dropped_zero; continue;
         case detail::Verdict::kRange: ++s.dropped_range; continue;
         case detail::Verdict::kKeep: break;
       }
       Point pt;
-      pt.x = static_cast<float>(x);
-      pt.y = static_cast<float>(y);
-      pt.z = static_cast<float>(z);
+      pt.x = x;
+      pt.y = y;
+      pt.z = z;
       pt.lidar_id = lidar_id;
       if (f.intensity) pt.intensity = static_cast<float>(f.intensity->read_double(p));
       if (f.ring) {
@@ -304,6 +317,7 @@ Status read_points(const PointCloud2Msg& msg, const Fields& f, const TimePlan& p
 
 Result<DecodedCloud> decode_cloud(const PointCloud2Msg& msg, const LidarOptions& options, uint8_t lidar_id) {
   SLICT_RETURN_IF_ERROR(check_options(options));
+  SLICT_RETURN_IF_ERROR(check_stamp(msg.header.stamp));
   DecodedCloud out;
   out.cloud.frame_id = msg.header.frame_id;
   const Duration to_start = options.stamp_position == StampPosition::kEnd ? options.sweep_period : Duration();

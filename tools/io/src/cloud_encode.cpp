@@ -98,6 +98,14 @@ void write_point(uint8_t* p, const PointCloud2Msg& msg, const Point& pt, double 
 Result<PointCloud2Msg> make_pointcloud2(const PointCloud& cloud, const CloudLayout& layout) {
   PointCloud2Msg msg;
   SLICT_RETURN_IF_ERROR(build_fields(msg, layout));
+  constexpr int64_t kMaxStampNs = 4000000000000000000;  // year 2096: keeps stamp + offset from overflowing
+  if (cloud.stamp.ns() > kMaxStampNs || cloud.stamp.ns() < -kMaxStampNs) {
+    return make_error(ErrorCode::kInvalidArgument, "make_pointcloud2: stamp " + cloud.stamp.to_string() +
+                                                       " is beyond the year 2096");
+  }
+  if (layout.sweep_period < Duration() || layout.sweep_period > Duration::seconds(10.0)) {
+    return make_error(ErrorCode::kInvalidArgument, "CloudLayout: sweep_period must be in [0, 10] s");
+  }
   const Duration header_shift = layout.stamp_position == StampPosition::kEnd ? layout.sweep_period : Duration();
   msg.header.stamp = cloud.stamp + header_shift;
   msg.header.frame_id = cloud.frame_id;

@@ -9,8 +9,10 @@
 //   copied unscaled); 0 when none is present. Ring from the first present of "ring", "channel", "line"
 //   (any numeric type; the value must be an integer in [0, 65534], 65535 means "no ring"; other values
 //   keep the point with Point::kNoRing and are counted in bad_ring).
-// - Dropped and counted, in this order: a non-finite coordinate (dropped_nan), x = y = z = 0 (the "no
+// - Dropped and counted, in this order, on the coordinates as float32 (what the point keeps): a
+//   non-finite coordinate (dropped_nan; float64 values beyond float range too), x = y = z = 0 (the "no
 //   return" of organised clouds, dropped_zero), range |p| outside [min_range, max_range] (dropped_range).
+// - A header stamp beyond +-4e18 ns (year 2096) is an error.
 // - Stamp: cloud.stamp is the sweep start in the body clock:
 //     stamp = header.stamp + time_offset                  (stamp_position start)
 //     stamp = header.stamp + time_offset - sweep_period   (stamp_position end)
