@@ -84,7 +84,8 @@ void check(const slict::io::DecodedCloud& d, const LidarOptions& o) {
   if (s.kept != d.cloud.size()) __builtin_trap();
   for (const slict::Point& p : d.cloud.points) {
     if (!std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.z)) __builtin_trap();
-    const double r = std::sqrt(double{p.x} * p.x + double{p.y} * p.y + double{p.z} * p.z);
+    const double x = p.x, y = p.y, z = p.z;
+    const double r = std::sqrt(x * x + y * y + z * z);
     // Coordinates are rounded to float after the range test: allow that rounding.
     if (r < o.min_range * (1 - 1e-6) || r > o.max_range * (1 + 1e-6)) __builtin_trap();
     if (p.dt_ns < s.time_min.ns() || p.dt_ns > s.time_max.ns()) __builtin_trap();
