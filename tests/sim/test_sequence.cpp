@@ -9,6 +9,8 @@
 #include <map>
 #include <sstream>
 
+#include <tbb/global_control.h>
+
 #include "sim_test_util.hpp"
 #include "slict/interfaces/lie.hpp"
 #include "slict/interfaces/options_yaml.hpp"
@@ -252,12 +254,17 @@ std::string file_bytes(const std::string& path) {
   return os.str();
 }
 
-TEST(SimSequence, DeterministicForASeed) {
+TEST(SimSequence, DeterministicForASeedWhateverTheThreadCount) {
   ScenarioOptions s = short_scenario("urban_loop", 0.6, false);
   s.sensors.lidars[0].columns = 256;
   for (const BagFormat format : {BagFormat::kRosbag1, BagFormat::kMcap}) {
     const Written a = write(s, format, "det_a");
-    const Written b = write(s, format, "det_b");
+    Written b;
+    {
+      // One worker thread instead of all: the same bytes (counter-based random draws).
+      const tbb::global_control one_thread(tbb::global_control::max_allowed_parallelism, 1);
+      b = write(s, format, "det_b");
+    }
     ASSERT_FALSE(file_bytes(a.out.bag_path).empty());
     EXPECT_EQ(file_bytes(a.out.bag_path), file_bytes(b.out.bag_path));
     EXPECT_EQ(file_bytes(a.out.ground_truth_path), file_bytes(b.out.ground_truth_path));
