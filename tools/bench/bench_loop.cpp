@@ -82,7 +82,7 @@ void BM_PoseGraphSolve(benchmark::State& state) {
   state.counters["edges"] = static_cast<double>(graph.edges().size());
   state.counters["lm_iterations"] = iterations;
 }
-BENCHMARK(BM_PoseGraphSolve)->Arg(100)->Arg(1000)->Arg(5000)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_PoseGraphSolve)->Arg(100)->Arg(1000)->Arg(5000)->Unit(benchmark::kMillisecond)->UseRealTime()->MeasureProcessCPUTime();
 
 #ifdef SLICT_BENCH_HAS_MAPPING
 /// 2000 points of a keyframe in its body frame: ground within 20 m and two walls.
@@ -134,7 +134,7 @@ void BM_MapUpdate(benchmark::State& state) {
   state.counters["keyframes"] = n;
   state.counters["points_moved"] = 2000.0 * n;
 }
-BENCHMARK(BM_MapUpdate)->Arg(100)->Arg(1000)->Arg(5000)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(2);
+BENCHMARK(BM_MapUpdate)->Arg(100)->Arg(1000)->Arg(5000)->Unit(benchmark::kMillisecond)->UseRealTime()->MeasureProcessCPUTime()->Iterations(2);
 #endif
 
 /// The real pair (binary little-endian PLY, x y z scalar_intensity float32).
@@ -167,7 +167,7 @@ void BM_IcpTargetBuild(benchmark::State& state) {
   }
   state.counters["target_points"] = static_cast<double>(target.size());
 }
-BENCHMARK(BM_IcpTargetBuild)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_IcpTargetBuild)->Unit(benchmark::kMillisecond)->UseRealTime()->MeasureProcessCPUTime();
 
 void BM_IcpRegister(benchmark::State& state) {
   const auto source = read_ply(kPairDir + "source.ply");
@@ -190,6 +190,6 @@ void BM_IcpRegister(benchmark::State& state) {
   state.counters["icp_iterations"] = iterations;
   state.counters["source_points"] = static_cast<double>(source.size());
 }
-BENCHMARK(BM_IcpRegister)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_IcpRegister)->Unit(benchmark::kMillisecond)->UseRealTime()->MeasureProcessCPUTime();
 
 }  // namespace
