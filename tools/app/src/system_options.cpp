@@ -4,6 +4,7 @@ namespace slict::app {
 
 void SystemOptions::describe(FieldVisitor& v) {
   v.group("sensors", sensors, "lidars, IMU and their conventions");
+  v.group("frontend", frontend, "synchronisation timing, IMU propagation and deskew");
   v.group("map", map, "the multi-scale surfel map (odometry's replica and the global map)");
   v.group("odometry", odometry, "the sliding-window estimator");
 }

@@ -42,7 +42,7 @@ Result<OfflineSummary> run_offline(const OfflineRequest& req) {
   if (ec) return make_error(ErrorCode::kIo, "cannot create output folder '" + req.out_dir + "': " + ec.message());
 
   SLICT_ASSIGN_OR_RETURN(auto source, io::open_sensor_source(req.input, options.sensors));
-  SLICT_ASSIGN_OR_RETURN(auto sync, odometry::Synchronizer::create(odometry::sync_options_from_sensors(options.sensors, false)));
+  SLICT_ASSIGN_OR_RETURN(auto sync, odometry::Synchronizer::create(options.frontend.sync_options(options.sensors, false)));
   SLICT_ASSIGN_OR_RETURN(auto estimator, odometry::Estimator::create(options.odometry, options.map,
                                                                      app::imu_noise(options.sensors.imu),
                                                                      options.sensors.imu.gravity));

@@ -5,12 +5,14 @@
 #include "slict/interfaces/sensors.hpp"
 #include "slict/mapping/surfel_map_options.hpp"
 #include "slict/odometry/estimator_options.hpp"
+#include "slict/odometry/front_end_options.hpp"
 #include "slict/odometry/preintegration.hpp"
 
 namespace slict::app {
 
 struct SystemOptions final : Options {
   SensorOptions sensors;
+  odometry::FrontEndOptions frontend;
   mapping::SurfelMapOptions map;
   odometry::EstimatorOptions odometry;
 

@@ -1,0 +1,36 @@
+# The simulator's default sensors (slict_sim, one 16-ring spinning lidar at 10 Hz, a 200 Hz VN100-like IMU).
+# The same values as the calibration file slict_sim writes beside each sequence.
+sensors:
+  lidars:
+    - topic: /lidar0/points
+      kind: spinning
+      T_body_lidar:
+        translation: [0.05, 0, 0.12]
+        rotation: [0, 0, 0, 1]
+      time_offset: 0
+      stamp_position: start
+      time_field: t
+      time_unit: ns
+      time_reference: relative
+      missing_time: error
+      spin_direction: ccw
+      sweep_period: 0.1
+      min_range: 0.5
+      max_range: 100
+      rings: 16
+  imu:
+    topic: /imu/data
+    T_body_imu:
+      translation: [0, 0, 0]
+      rotation: [0, 0, 0, 1]
+    time_offset: 0
+    rate_hz: 200
+    accel_in_g: false
+    max_gap: 0.1
+    gyro_noise: 0.00017
+    accel_noise: 0.002
+    gyro_bias_random_walk: 1e-05
+    accel_bias_random_walk: 1e-04
+    gravity: 9.80665
+  primary_lidar: 0
+  stamp_source: header

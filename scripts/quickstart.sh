@@ -1,0 +1,19 @@
+#!/usr/bin/env bash
+# The main job on the built-in default (README quick start): installs what slict needs, builds the tools,
+# simulates the default sequence (urban_loop, 60 s, one 16-ring lidar at 10 Hz, a 200 Hz IMU) and runs
+# slict_offline on it, printing the ATE against the simulator's ground truth and the real-time factor.
+# usage: scripts/quickstart.sh [BUILD_DIR] [OUT_DIR]     (defaults: build/, build/quickstart/)
+set -euo pipefail
+here=$(cd "$(dirname "$0")/.." && pwd)
+build=${1:-$here/build}
+out=${2:-$build/quickstart}
+jobs=${SLICT_JOBS:-$(nproc)}
+bash "$here/scripts/setup.sh"
+cmake -S "$here" -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=Release >/dev/null
+cmake --build "$build" -j"$jobs" --target slict_sim slict_offline
+mkdir -p "$out"
+"$build/tools/sim/slict_sim" --scenario urban_loop --duration 60 --seed 1 --format bag \
+  --out "$out/urban_loop.bag" --gt "$out/urban_loop.gt.tum" --calib "$out/urban_loop.calib.yaml"
+"$build/tools/offline/slict_offline" --config "$here/config/sim.yaml" --input "$out/urban_loop.bag" \
+  --gt "$out/urban_loop.gt.tum" --out "$out/run"
+echo "quickstart: outputs in $out/run (trajectory.tum, keyframes.tum, report.json, eval.png)"
