@@ -6,3 +6,5 @@ slict_test(test_pcd_ply SOURCES test_pcd_ply.cpp DEPS slict_io)
 if(SLICT_DATA_DIR)
   target_compile_definitions(test_pcd_ply PRIVATE SLICT_HAVE_DATA=1)
 endif()
+
+slict_test(test_map_io SOURCES test_map_io.cpp DEPS slict_mapping_io slict_io OpenVDB::openvdb)

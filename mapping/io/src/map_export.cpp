@@ -1,0 +1,74 @@
+#include "slict/mapping/map_export.hpp"
+
+#include <limits>
+
+#include "slict/io/pcd_ply.hpp"
+
+namespace slict::mapping {
+
+namespace {
+
+using io::PointField;
+using io::PointTable;
+using io::ScalarType;
+
+PointField& column(PointTable& t, const char* name, ScalarType type, size_t reserve) {
+  t.fields.push_back({name, type, {}});
+  t.fields.back().values.reserve(reserve);
+  return t.fields.back();
+}
+
+}  // namespace
+
+Status write_map_points(const SurfelMap& map, const std::string& path, const PointExportOptions& options) {
+  const ScalarType xyz = options.double_coordinates ? ScalarType::kFloat64 : ScalarType::kFloat32;
+  const std::vector<uint64_t> ids = map.keyframe_ids();
+  size_t n = 0;
+  bool small_ids = true;
+  for (uint64_t id : ids) {
+    n += map.find_keyframe(id)->cloud_body->size();
+    small_ids = small_ids && id <= std::numeric_limits<uint32_t>::max();
+  }
+  PointTable t;
+  t.fields.reserve(5);
+  PointField& x = column(t, "x", xyz, n);
+  PointField& y = column(t, "y", xyz, n);
+  PointField& z = column(t, "z", xyz, n);
+  PointField& intensity = column(t, "intensity", ScalarType::kFloat32, n);
+  PointField* keyframe = small_ids ? &column(t, "keyframe", ScalarType::kUInt32, n) : nullptr;
+  for (uint64_t id : ids) {
+    const Keyframe& kf = *map.find_keyframe(id);
+    const Eigen::Matrix3d R = kf.T_world_body.R();
+    for (const Point& p : kf.cloud_body->points) {
+      const Eigen::Vector3d w = R * p.xyz_d() + kf.T_world_body.p;
+      x.values.push_back(w.x());
+      y.values.push_back(w.y());
+      z.values.push_back(w.z());
+      intensity.values.push_back(static_cast<double>(p.intensity));
+      if (keyframe) keyframe->values.push_back(static_cast<double>(id));
+    }
+  }
+  return io::write_point_table(path, t);
+}
+
+Status write_surfels(const SurfelMap& map, const std::string& path, const SurfelExportOptions& options) {
+  const ScalarType xyz = options.double_coordinates ? ScalarType::kFloat64 : ScalarType::kFloat32;
+  PointTable t;
+  const char* names[] = {"x", "y", "z", "normal_x", "normal_y", "normal_z", "planarity", "lambda0", "lambda1", "lambda2"};
+  for (size_t i = 0; i < 10; ++i) t.fields.push_back({names[i], i < 3 ? xyz : ScalarType::kFloat32, {}});
+  t.fields.push_back({"depth", ScalarType::kUInt8, {}});
+  t.fields.push_back({"count", ScalarType::kUInt32, {}});
+  map.for_each_node([&](const NodeView& v) {
+    if (options.depth >= 0 && v.key.depth != options.depth) return;
+    if (v.moments.n < options.min_points) return;
+    const Surfel s = v.surfel();
+    if (!(s.planarity > options.min_planarity)) return;
+    const double row[12] = {s.mean.x(),        s.mean.y(),        s.mean.z(),       s.normal.x(),
+                            s.normal.y(),      s.normal.z(),      s.planarity,      s.eigenvalues[0],
+                            s.eigenvalues[1],  s.eigenvalues[2],  double(s.depth),  double(s.count)};
+    for (size_t i = 0; i < 12; ++i) t.fields[i].values.push_back(row[i]);
+  });
+  return io::write_point_table(path, t);
+}
+
+}  // namespace slict::mapping
