@@ -9,13 +9,20 @@ namespace {
 
 std::string with_slash(const std::string& topic) { return !topic.empty() && topic[0] != '/' ? "/" + topic : topic; }
 
+/// names[value], or "?" for a value outside the enum.
+template <class E, size_t N>
+const char* enum_name(E value, const char* const (&names)[N]) {
+  const auto i = static_cast<size_t>(value);
+  return i < N ? names[i] : "?";
+}
+
 std::string lidar_convention(const LidarOptions& o, size_t index) {
-  static const char* units[] = {"auto", "ns", "us", "ms", "s"};
-  static const char* refs[] = {"auto", "relative", "absolute"};
-  static const char* missing[] = {"error", "azimuth", "instantaneous"};
+  static const char* const units[] = {"auto", "ns", "us", "ms", "s"};
+  static const char* const refs[] = {"auto", "relative", "absolute"};
+  static const char* const missing[] = {"error", "azimuth", "instantaneous"};
   return "lidar " + std::to_string(index) + " " + o.topic + ": time_field " + o.time_field + ", unit " +
-         units[static_cast<int>(o.time_unit)] + ", reference " + refs[static_cast<int>(o.time_reference)] +
-         ", missing " + missing[static_cast<int>(o.missing_time)] + ", stamp at sweep " +
+         enum_name(o.time_unit, units) + ", reference " + enum_name(o.time_reference, refs) + ", missing " +
+         enum_name(o.missing_time, missing) + ", stamp at sweep " +
          (o.stamp_position == StampPosition::kEnd ? "end" : "start") + ", range [" + std::to_string(o.min_range) +
          ", " + std::to_string(o.max_range) + "] m";
 }
