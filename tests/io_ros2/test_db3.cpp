@@ -81,6 +81,9 @@ TEST(Db3, ReadsABagFolder) {
     ASSERT_TRUE(reader.ok()) << reader.error().to_string();
     EXPECT_TRUE(holds_fixture(**reader));
   }
+  auto by_metadata = open_bag(dir + "/metadata.yaml");
+  ASSERT_TRUE(by_metadata.ok()) << by_metadata.error().to_string();
+  EXPECT_TRUE(holds_fixture(**by_metadata));
   // Older rosbag2 listed paths with the folder's name in front.
   write_text(dir + "/metadata.yaml", metadata_yaml("sqlite3", {"folder/folder_0.db3"}));
   auto reader = open_bag(dir);

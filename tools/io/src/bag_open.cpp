@@ -41,6 +41,10 @@ std::string describe(const std::string& head) {
 Result<std::unique_ptr<MessageReader>> open_bag(const std::string& path) {
   std::error_code ec;
   if (std::filesystem::is_directory(path, ec)) return detail::open_ros2_bag_folder(path);
+  const std::filesystem::path as_path(path);
+  if (as_path.filename() == "metadata.yaml") {  // a ROS 2 bag folder named by its metadata file
+    return detail::open_ros2_bag_folder(as_path.has_parent_path() ? as_path.parent_path().string() : ".");
+  }
   std::ifstream in(path, std::ios::binary);
   if (!in) {
     return make_error(std::filesystem::exists(path, ec) ? ErrorCode::kIo : ErrorCode::kNotFound,
