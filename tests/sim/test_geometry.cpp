@@ -38,6 +38,8 @@ TEST(SimGeometry, BoxHitsAndMissesByHand) {
   EXPECT_NEAR(box.distance({10, 0, 5}), 2.0, 1e-12);
   EXPECT_NEAR(box.distance({10, 0, 2}), 1.0, 1e-12);  // inside, 1 m under the top
   EXPECT_NEAR(box.distance({13, 2, 3}), std::hypot(1.0, 1.0), 1e-12);  // off a corner edge
+  EXPECT_TRUE(box.contains({11.9, 0.9, 2.9}));
+  EXPECT_FALSE(box.contains({10, 1.1, 0}));  // the turned box is 1 m wide along y
 }
 
 TEST(SimGeometry, CylinderSideAndCaps) {
@@ -49,6 +51,8 @@ TEST(SimGeometry, CylinderSideAndCaps) {
   EXPECT_LT(cast_t(pole, ray({0, 0, 4.5}, {1, 0, 0})), 0.0);           // over it
   EXPECT_NEAR(pole.distance({5, 2, 1}), 1.5, 1e-12);
   EXPECT_NEAR(pole.distance({5, 0, 5}), 1.0, 1e-12);
+  EXPECT_TRUE(pole.contains({5.3, 0.3, 3.9}));
+  EXPECT_FALSE(pole.contains({5.4, 0.4, 1}));  // outside the radius
 }
 
 TEST(SimGeometry, EllipsoidAndSphere) {
@@ -60,6 +64,8 @@ TEST(SimGeometry, EllipsoidAndSphere) {
   // Distance is exact on the surface and along an axis (first order elsewhere).
   EXPECT_NEAR(e.distance({3, 0, 0}), 0.0, 1e-12);
   EXPECT_NEAR(e.distance({0, 0, 1.01}), 0.01, 1e-4);
+  EXPECT_TRUE(e.contains({2.9, 0, 0}));
+  EXPECT_FALSE(e.contains({0, 0, 1.01}));
   const Primitive sphere(Shape::kEllipsoid, Pose(Eigen::Quaterniond::Identity(), Eigen::Vector3d(1, 1, 1)),
                          Eigen::Vector3d(2, 2, 2), 0.5F);
   EXPECT_NEAR(sphere.distance({1, 1, 4}), 1.0, 1e-12);

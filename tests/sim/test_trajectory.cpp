@@ -165,6 +165,22 @@ TEST(SimTrajectory, DroneRotatesFast) {
   EXPECT_LT(m.max_rate, 8.0);
 }
 
+TEST(SimTrajectory, TheBodyStaysClearOfEverySurface) {
+  // No scenario drives through a parked car, walks into a tree or flies through a pole.
+  for (const std::string& name : scenario_names()) {
+    SCOPED_TRACE(name);
+    auto sim = create(short_scenario(name, 60.0, true));
+    ASSERT_NE(sim, nullptr);
+    double closest = 1e9;
+    for (Time t = sim->start(); t <= sim->end(); t += Duration::milliseconds(50)) {
+      const Eigen::Vector3d p = sim->trajectory().pose(t).p;
+      ASSERT_FALSE(sim->world().inside(p)) << "at " << (t - sim->start()).seconds() << " s";
+      closest = std::min(closest, sim->world().distance(p, 10.0));
+    }
+    EXPECT_GT(closest, 0.5);
+  }
+}
+
 TEST(SimPath, FilletsKeepTheRouteSmoothAndClosed) {
   auto path = Path::from_waypoints({{0, 0}, {40, 0}, {40, 20}, {0, 20}}, true, 5.0);
   ASSERT_TRUE(path.ok());

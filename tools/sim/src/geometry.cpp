@@ -183,6 +183,16 @@ double Primitive::distance(const Eigen::Vector3d& p_world) const {
   return kInf;
 }
 
+bool Primitive::contains(const Eigen::Vector3d& p_world) const {
+  const Eigen::Vector3d p = R_world_local_.transpose() * (p_world - T_world_local_.p);
+  switch (shape_) {
+    case Shape::kBox: return (p.cwiseAbs() - half_size_).maxCoeff() < 0.0;
+    case Shape::kCylinder: return std::hypot(p.x(), p.y()) < half_size_.x() && std::abs(p.z()) < half_size_.z();
+    case Shape::kEllipsoid: return p.cwiseQuotient(half_size_).squaredNorm() < 1.0;
+  }
+  return false;
+}
+
 bool Plane::intersect(const Ray& ray, Hit& hit) const {
   const double denom = normal.dot(ray.direction);
   if (std::abs(denom) < kParallel) return false;

@@ -117,6 +117,7 @@ Result<std::unique_ptr<Simulation>> Simulation::create(const ScenarioOptions& sc
   SLICT_RETURN_IF_ERROR(scenario.sensors.validate());
   for (const SimLidarOptions& l : scenario.sensors.lidars) SLICT_RETURN_IF_ERROR(l.validate());
   SLICT_RETURN_IF_ERROR(scenario.trajectory.validate());
+  SLICT_RETURN_IF_ERROR(scenario.world.urban.validate());
   std::unique_ptr<Simulation> sim(new Simulation());
   sim->scenario_ = scenario;
   sim->start_ = Time::from_sec_nsec(scenario.start_time_sec, 0);

@@ -132,6 +132,18 @@ double World::distance(const Eigen::Vector3d& p, double radius) const {
   return best;
 }
 
+bool World::inside(const Eigen::Vector3d& p) const {
+  if (ground_ && p.z() < ground_->height(p.x(), p.y())) return true;
+  auto test = [&](const Primitive& prim) { return prim.bounds().contains(p) && prim.contains(p); };
+  if (!built_ || nx_ == 0) return std::any_of(primitives_.begin(), primitives_.end(), test);
+  const Cell c = cell_of(p.x(), p.y());
+  const size_t ci = cell_index(c.ix, c.iy);
+  for (uint32_t k = cell_start_[ci]; k < cell_start_[ci + 1]; ++k) {
+    if (test(primitives_[cell_items_[k]])) return true;
+  }
+  return false;
+}
+
 double World::ground_height(double x, double y) const {
   if (ground_) return ground_->height(x, y);
   double z = -kInf;

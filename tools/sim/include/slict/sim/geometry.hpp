@@ -44,6 +44,8 @@ class Primitive {
   bool intersect(const Ray& ray, Hit& hit) const;
   /// Unsigned distance from a world point to the surface.
   double distance(const Eigen::Vector3d& p_world) const;
+  /// True when the world point is inside the solid.
+  bool contains(const Eigen::Vector3d& p_world) const;
 
  private:
   bool intersect_local(const Eigen::Vector3d& o, const Eigen::Vector3d& d, double t_min, double& t,

@@ -25,6 +25,8 @@ class World {
   std::optional<Hit> cast(const Ray& ray) const;
   /// Distance from p to the nearest surface, or `radius` when no surface is within `radius`.
   double distance(const Eigen::Vector3d& p, double radius = 1.0) const;
+  /// True when p is inside a primitive or under the heightfield ground.
+  bool inside(const Eigen::Vector3d& p) const;
   /// Height of the ground under (x, y): the heightfield, else the highest horizontal plane, else 0.
   double ground_height(double x, double y) const;
 
