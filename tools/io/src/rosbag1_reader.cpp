@@ -153,7 +153,7 @@ struct Pending {
   uint64_t chunk_pos = 0;
   size_t offset = 0;
   size_t slot = 0;
-  const TopicInfo* topic = nullptr;
+  size_t topic = 0;
   std::span<const uint8_t> data;
 };
 
@@ -191,8 +191,73 @@ class ChunkSlots {
   std::vector<size_t> free_;
 };
 
+/// Delivers the messages of a time-sorted list of chunks in log-time order: a chunk is loaded once
+/// the earliest waiting message is not earlier than its start time, so with chunks that do not
+/// overlap in time only one or two are in memory at once.
+class ChunkMerger {
+ public:
+  ChunkMerger(const BagFile& file, const std::vector<TopicInfo>& topics,
+              const std::unordered_map<uint32_t, size_t>& topic_of_conn, std::vector<bool> selected)
+      : file_(file), topics_(topics), topic_of_conn_(topic_of_conn), selected_(std::move(selected)) {}
+
+  Status run(const std::vector<const ChunkRef*>& order, const std::function<Status(const Message&)>& fn) {
+    size_t next = 0;
+    while (true) {
+      while (next < order.size() && (queue_.empty() || order[next]->start.ns() <= queue_.top().t_ns)) {
+        SLICT_RETURN_IF_ERROR(load(*order[next]));
+        ++next;
+      }
+      if (queue_.empty()) return ok_status();
+      const Pending p = queue_.top();
+      queue_.pop();
+      SLICT_RETURN_IF_ERROR(fn(Message{&topics_[p.topic], Time::from_ns(p.t_ns), p.data}));
+      slots_.release_one(p.slot);
+    }
+  }
+
+ private:
+  /// Decompresses a chunk and queues its selected messages, checking them against the chunk's counts.
+  Status load(const ChunkRef& chunk) {
+    const size_t slot = slots_.acquire();
+    SLICT_RETURN_IF_ERROR(ros1_detail::load_chunk(file_, chunk, compressed_, slots_.buffer(slot)));
+    std::unordered_map<uint32_t, int64_t> left;  // messages still to see per connection
+    for (const auto& [conn, count] : chunk.conn_counts) left[conn] += count;
+    ros1_detail::ChunkVisitor visitor;
+    visitor.on_message = [&](uint32_t conn, Time t, size_t offset, std::span<const uint8_t> data) -> Status {
+      const auto expected = left.find(conn);
+      if (expected == left.end() || --expected->second < 0 || t < chunk.start || chunk.end < t) {
+        return make_error(ErrorCode::kCorrupt, "message of connection " + std::to_string(conn) + " at time " +
+                                                   t.to_string() + " is not one its chunk info lists");
+      }
+      const size_t topic = topic_of_conn_.at(conn);
+      if (!selected_[topic]) return ok_status();
+      slots_.add_pending(slot);
+      queue_.push(Pending{t.ns(), chunk.record_pos, offset, slot, topic, data});
+      return ok_status();
+    };
+    SLICT_RETURN_IF_ERROR(ros1_detail::visit_chunk(slots_.buffer(slot), chunk.record_pos, visitor));
+    for (const auto& [conn, count] : left) {
+      if (count == 0) continue;
+      return make_error(ErrorCode::kCorrupt, "chunk at offset " + std::to_string(chunk.record_pos) + " holds " +
+                                                 std::to_string(count) + " fewer messages of connection " +
+                                                 std::to_string(conn) + " than its chunk info says");
+    }
+    slots_.add_pending(slot);  // balance: frees the slot now if nothing in it was selected
+    slots_.release_one(slot);
+    return ok_status();
+  }
+
+  const BagFile& file_;
+  const std::vector<TopicInfo>& topics_;
+  const std::unordered_map<uint32_t, size_t>& topic_of_conn_;
+  std::vector<bool> selected_;
+  std::priority_queue<Pending, std::vector<Pending>, DeliversLater> queue_;
+  ChunkSlots slots_;
+  std::vector<uint8_t> compressed_;
+};
+
 Status Rosbag1Reader::read(const std::vector<std::string>& topics, const std::function<Status(const Message&)>& fn) {
-  const std::vector<bool> selected = select_topics(topics);
+  std::vector<bool> selected = select_topics(topics);
   std::vector<const ChunkRef*> order;
   for (const ChunkRef& chunk : layout_.chunks) {
     const bool wanted = std::any_of(chunk.conn_counts.begin(), chunk.conn_counts.end(), [&](const auto& cc) {
@@ -203,54 +268,7 @@ Status Rosbag1Reader::read(const std::vector<std::string>& topics, const std::fu
   std::stable_sort(order.begin(), order.end(), [](const ChunkRef* a, const ChunkRef* b) {
     return std::tie(a->start, a->record_pos) < std::tie(b->start, b->record_pos);
   });
-
-  std::priority_queue<Pending, std::vector<Pending>, DeliversLater> queue;
-  ChunkSlots slots;
-  std::vector<uint8_t> compressed;
-  const auto load = [&](const ChunkRef& chunk) -> Status {
-    const size_t slot = slots.acquire();
-    SLICT_RETURN_IF_ERROR(ros1_detail::load_chunk(file_, chunk, compressed, slots.buffer(slot)));
-    // Messages left to see per connection: what the chunk info (or the scan) counted.
-    std::unordered_map<uint32_t, int64_t> left;
-    for (const auto& [conn, count] : chunk.conn_counts) left[conn] += count;
-    ros1_detail::ChunkVisitor visitor;
-    visitor.on_message = [&](uint32_t conn, Time t, size_t offset, std::span<const uint8_t> data) -> Status {
-      const auto expected = left.find(conn);
-      if (expected == left.end() || --expected->second < 0 || t < chunk.start || chunk.end < t) {
-        return make_error(ErrorCode::kCorrupt, "message of connection " + std::to_string(conn) + " at time " +
-                                                   t.to_string() + " is not one its chunk info lists");
-      }
-      const size_t topic = topic_of_conn_.at(conn);
-      if (!selected[topic]) return ok_status();
-      slots.add_pending(slot);
-      queue.push(Pending{t.ns(), chunk.record_pos, offset, slot, &topics_[topic], data});
-      return ok_status();
-    };
-    SLICT_RETURN_IF_ERROR(ros1_detail::visit_chunk(slots.buffer(slot), chunk.record_pos, visitor));
-    for (const auto& [conn, count] : left) {
-      if (count == 0) continue;
-      return make_error(ErrorCode::kCorrupt, "chunk at offset " + std::to_string(chunk.record_pos) + " holds " +
-                                                 std::to_string(count) + " fewer messages of connection " +
-                                                 std::to_string(conn) + " than its chunk info says");
-    }
-    slots.add_pending(slot);  // balance: release the slot now if nothing in it was selected
-    slots.release_one(slot);
-    return ok_status();
-  };
-
-  size_t next = 0;
-  while (true) {
-    while (next < order.size() && (queue.empty() || order[next]->start.ns() <= queue.top().t_ns)) {
-      SLICT_RETURN_IF_ERROR(load(*order[next]));
-      ++next;
-    }
-    if (queue.empty()) break;
-    const Pending p = queue.top();
-    queue.pop();
-    SLICT_RETURN_IF_ERROR(fn(Message{p.topic, Time::from_ns(p.t_ns), p.data}));
-    slots.release_one(p.slot);
-  }
-  return ok_status();
+  return ChunkMerger(file_, topics_, topic_of_conn_, std::move(selected)).run(order, fn);
 }
 
 }  // namespace
