@@ -4,74 +4,17 @@
 #include <fstream>
 
 #include "map_tool.hpp"
+#include "slict/io/balm_poses.hpp"
 #include "slict/io/kitti_raw.hpp"
 #include "slict/io/pcd_ply.hpp"
 #include "slict/io/trajectory_io.hpp"
 
 namespace slict::map_tool {
 
-namespace {
-
-Error at_line(const std::string& path, size_t line, const std::string& what) {
-  return make_error(ErrorCode::kCorrupt, path + ":" + std::to_string(line) + ": " + what);
-}
-
-/// "a,b,c,d," -> 4 numbers.
-bool parse_csv4(std::string_view line, double (&out)[4]) {
-  size_t k = 0;
-  while (k < 4) {
-    while (!line.empty() && (line.front() == ' ' || line.front() == '\t')) line.remove_prefix(1);
-    const auto r = std::from_chars(line.data(), line.data() + line.size(), out[k]);
-    if (r.ec != std::errc()) return false;
-    line.remove_prefix(static_cast<size_t>(r.ptr - line.data()));
-    ++k;
-    while (!line.empty() && (line.front() == ' ' || line.front() == '\t' || line.front() == '\r')) line.remove_prefix(1);
-    if (!line.empty() && line.front() == ',') line.remove_prefix(1);
-  }
-  while (!line.empty() && (line.front() == ' ' || line.front() == '\r' || line.front() == ',')) line.remove_prefix(1);
-  return line.empty();
-}
-
-}  // namespace
-
-Result<std::vector<StampedPose>> read_balm_poses(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) return make_error(ErrorCode::kNotFound, path + ": cannot open for reading");
-  std::vector<std::array<double, 4>> rows;
-  std::string line;
-  size_t line_no = 0;
-  while (std::getline(in, line)) {
-    ++line_no;
-    if (line.find_first_not_of(" \t\r") == std::string::npos) continue;
-    double v[4];
-    if (!parse_csv4(line, v)) return at_line(path, line_no, "expected 4 comma-separated numbers");
-    rows.push_back({v[0], v[1], v[2], v[3]});
-    if (rows.size() % 4 == 0 && (rows.back()[0] != 0 || rows.back()[1] != 0 || rows.back()[2] != 0)) {
-      return at_line(path, line_no, "the 4th line of a pose must be 0,0,0,<time>");
-    }
-  }
-  if (rows.size() % 4 != 0) {
-    return make_error(ErrorCode::kTruncated, path + ": " + std::to_string(rows.size()) + " lines, not a multiple of 4");
-  }
-  std::vector<StampedPose> poses;
-  for (size_t k = 0; k < rows.size(); k += 4) {
-    Eigen::Matrix4d T = Eigen::Matrix4d::Identity();
-    for (int r = 0; r < 3; ++r) {
-      for (int c = 0; c < 4; ++c) T(r, c) = rows[k + static_cast<size_t>(r)][static_cast<size_t>(c)];
-    }
-    const Eigen::Matrix3d R = T.topLeftCorner<3, 3>();
-    if ((R.transpose() * R - Eigen::Matrix3d::Identity()).norm() > 1e-3) {
-      return at_line(path, k + 1, "pose " + std::to_string(k / 4) + " has no rotation matrix in its first 3 columns");
-    }
-    poses.push_back({Time::from_seconds(rows[k + 3][3]), Pose::from_matrix(T)});
-  }
-  return poses;
-}
-
 Result<std::vector<Pose>> read_poses(const std::string& path) {
   std::vector<StampedPose> stamped;
   if (path.size() >= 4 && path.substr(path.size() - 4) == ".csv") {
-    SLICT_ASSIGN_OR_RETURN(stamped, read_balm_poses(path));
+    SLICT_ASSIGN_OR_RETURN(stamped, io::read_balm_poses(path));
   } else {
     SLICT_ASSIGN_OR_RETURN(const io::TrajectoryFormat format, io::detect_trajectory_format(path));
     SLICT_ASSIGN_OR_RETURN(stamped, io::read_trajectory(path, format));

@@ -34,8 +34,6 @@ struct PosedScan {
   std::shared_ptr<PointCloud> cloud;
 };
 
-/// BALM's alidarPose.csv: 4 lines per pose, rows of [R | t] then "0,0,0,<unix seconds>" (trailing commas).
-Result<std::vector<StampedPose>> read_balm_poses(const std::string& path);
 /// Poses by file type: *.csv is BALM, otherwise a TUM or KITTI trajectory (detected).
 Result<std::vector<Pose>> read_poses(const std::string& path);
 
