@@ -8,6 +8,7 @@
 #include <Eigen/Core>
 
 #include "slict/sim/geometry.hpp"
+#include "slict/sim/grid_walk.hpp"
 
 namespace slict::sim {
 
@@ -36,11 +37,6 @@ class World {
   size_t size() const { return primitives_.size() + planes_.size() + (ground_ ? 1 : 0); }
 
  private:
-  struct Cell {
-    int ix = 0, iy = 0;
-  };
-  Cell cell_of(double x, double y) const;
-  size_t cell_index(int ix, int iy) const { return static_cast<size_t>(iy) * static_cast<size_t>(nx_) + static_cast<size_t>(ix); }
   void cast_grid(const Ray& ray, Hit& hit, bool& found) const;
 
   std::vector<Primitive> primitives_;
@@ -49,9 +45,7 @@ class World {
 
   // Grid in compressed rows: the primitives of cell c are cell_items_[cell_start_[c] .. cell_start_[c+1]).
   bool built_ = false;
-  double cell_ = 4.0;
-  Eigen::Vector2d grid_min_ = Eigen::Vector2d::Zero();
-  int nx_ = 0, ny_ = 0;
+  Grid2 grid_;
   std::vector<uint32_t> cell_start_;
   std::vector<uint32_t> cell_items_;
 };
