@@ -9,6 +9,7 @@
 #include "sim_scene.hpp"
 #include "slict/io/keyframe_store.hpp"
 #include "slict/io/trajectory_io.hpp"
+#include "slict/mapping/map_file.hpp"
 #include "slict/remap/remap.hpp"
 
 namespace slict::remap {
@@ -72,6 +73,14 @@ TEST(Remap, MovingStoredKeyframesEqualsInsertingThemAtTheNewPoses) {
   EXPECT_GT(a->surfels, 100u);
   EXPECT_EQ(a->surfels, b->surfels);
   EXPECT_EQ(file_size(out_moved + "/points.ply"), file_size(out_fresh + "/points.ply"));
+  EXPECT_EQ(file_size(out_moved + "/surfels.ply"), file_size(out_fresh + "/surfels.ply"));
+  EXPECT_GT(file_size(out_moved + "/map.vdb"), 0u);
+  // The native map file holds the re-mapped keyframes at their new poses.
+  auto loaded = mapping::load_map(out_moved + "/map.slictmap");
+  ASSERT_TRUE(loaded.ok()) << loaded.error().message;
+  EXPECT_EQ(loaded->stats().points, a->points);
+  ASSERT_NE(loaded->find_keyframe(13), nullptr);
+  EXPECT_LT((loaded->find_keyframe(13)->T_world_body.p - truth(3).p).norm(), 1e-9);
   auto used = io::read_trajectory(out_moved + "/poses.tum", io::TrajectoryFormat::kTum);
   ASSERT_TRUE(used.ok());
   ASSERT_EQ(used->size(), 4u);

@@ -2,7 +2,6 @@
 
 #include <cmath>
 #include <cstdint>
-#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -12,6 +11,8 @@
 #include "slict/io/keyframe_store.hpp"
 #include "slict/io/trajectory_io.hpp"
 #include "slict/loop/correction.hpp"
+#include "slict/mapping/map_export.hpp"
+#include "slict/mapping/map_file.hpp"
 #include "slict/mapping/surfel_map.hpp"
 #include "slict/remap/map_correction_sink.hpp"
 
@@ -46,57 +47,25 @@ Result<std::vector<Pose>> match_poses(const std::vector<io::KeyframeStoreEntry>&
   return out;
 }
 
-template <class T>
-void put(std::ofstream& out, T value) {
-  char bytes[sizeof(T)];
-  std::memcpy(bytes, &value, sizeof(T));
-  out.write(bytes, sizeof(T));
-}
-
-Status write_points_ply(const std::string& path, const mapping::SurfelMap& map, size_t& count) {
-  count = 0;
-  for (uint64_t id : map.keyframe_ids()) count += map.find_keyframe(id)->cloud_body->size();
-  std::ofstream out(path, std::ios::binary);
-  if (!out) return make_error(ErrorCode::kIo, path + ": cannot open for writing");
-  out << "ply\nformat binary_little_endian 1.0\nelement vertex " << count
-      << "\nproperty float x\nproperty float y\nproperty float z\nproperty float intensity\nend_header\n";
-  for (uint64_t id : map.keyframe_ids()) {
-    const Keyframe* kf = map.find_keyframe(id);
-    for (const Point& p : kf->cloud_body->points) {
-      const Eigen::Vector3d w = kf->T_world_body * p.xyz_d();
-      put(out, static_cast<float>(w.x()));
-      put(out, static_cast<float>(w.y()));
-      put(out, static_cast<float>(w.z()));
-      put(out, p.intensity);
-    }
-  }
-  if (!out) return make_error(ErrorCode::kIo, path + ": write failed");
-  return ok_status();
-}
-
-Status write_surfels_ply(const std::string& path, const mapping::SurfelMap& map, size_t& count) {
-  const mapping::AssociationOptions& assoc = map.options().association;
-  std::vector<Surfel> planar;
+/// Nodes with at least min_points points (those write_surfels exports with these options).
+size_t count_surfels(const mapping::SurfelMap& map, int min_points) {
+  size_t n = 0;
   map.for_each_node([&](const mapping::NodeView& node) {
-    const Surfel s = node.surfel();
-    if (s.count >= static_cast<uint32_t>(assoc.min_points) && s.planarity > assoc.planarity_threshold(s.depth)) {
-      planar.push_back(s);
-    }
+    if (node.moments.n >= static_cast<double>(min_points)) ++n;
   });
-  count = planar.size();
-  std::ofstream out(path, std::ios::binary);
-  if (!out) return make_error(ErrorCode::kIo, path + ": cannot open for writing");
-  out << "ply\nformat binary_little_endian 1.0\nelement vertex " << count
-      << "\nproperty float x\nproperty float y\nproperty float z\nproperty float nx\nproperty float ny\n"
-         "property float nz\nproperty float planarity\nproperty int depth\nproperty int count\nend_header\n";
-  for (const Surfel& s : planar) {
-    for (int i = 0; i < 3; ++i) put(out, static_cast<float>(s.mean[i]));
-    for (int i = 0; i < 3; ++i) put(out, static_cast<float>(s.normal[i]));
-    put(out, static_cast<float>(s.planarity));
-    put(out, static_cast<int32_t>(s.depth));
-    put(out, static_cast<int32_t>(s.count));
-  }
-  if (!out) return make_error(ErrorCode::kIo, path + ": write failed");
+  return n;
+}
+
+Status write_exports(const mapping::SurfelMap& map, const RemapRequest& request, RemapSummary& summary) {
+  const fs::path out(request.out);
+  SLICT_RETURN_IF_ERROR(mapping::write_map_points(map, (out / "points.ply").string()));
+  mapping::SurfelExportOptions surfel_options;
+  surfel_options.min_points = map.options().association.min_points;
+  SLICT_RETURN_IF_ERROR(mapping::write_surfels(map, (out / "surfels.ply").string(), surfel_options));
+  SLICT_RETURN_IF_ERROR(mapping::write_vdb(map, (out / "map.vdb").string(), request.vdb_depth));
+  SLICT_RETURN_IF_ERROR(mapping::save_map(map, (out / "map.slictmap").string()));
+  summary.points = map.stats().points;
+  summary.surfels = count_surfels(map, surfel_options.min_points);
   return ok_status();
 }
 
@@ -132,8 +101,7 @@ Result<RemapSummary> remap(const RemapRequest& request) {
   if (ec) return make_error(ErrorCode::kIo, request.out + ": cannot create: " + ec.message());
   const fs::path out(request.out);
   SLICT_RETURN_IF_ERROR(io::write_trajectory((out / "poses.tum").string(), used, io::TrajectoryFormat::kTum));
-  SLICT_RETURN_IF_ERROR(write_points_ply((out / "points.ply").string(), map, summary.points));
-  SLICT_RETURN_IF_ERROR(write_surfels_ply((out / "surfels.ply").string(), map, summary.surfels));
+  SLICT_RETURN_IF_ERROR(write_exports(map, request, summary));
   summary.keyframes = index.entries.size();
   summary.moved = corrections.keyframes.size();
   return summary;

@@ -10,10 +10,10 @@ namespace {
 
 int usage(const char* why, int status = 2) {
   std::fprintf(status == 0 ? stdout : stderr,
-               "slict_remap: %s\nusage: slict_remap --keyframes STORE --poses FILE --out DIR [--leaf-size M]\n"
+               "slict_remap: %s\nusage: slict_remap --keyframes STORE --poses FILE --out DIR [--leaf-size M] [--vdb-depth D]\n"
                "  STORE  a keyframe store (index.txt + clouds/)\n"
                "  FILE   TUM poses (matched to keyframes by stamp) or KITTI poses (one per keyframe, in order)\n"
-               "  DIR    receives poses.tum, points.ply, surfels.ply\n",
+               "  DIR    receives poses.tum, points.ply, surfels.ply, map.vdb (depth D, default 2), map.slictmap\n",
                why);
   return status;
 }
@@ -37,6 +37,13 @@ int main(int argc, char** argv) {
       char* end = nullptr;
       request.map.leaf_size = std::strtod(value.c_str(), &end);
       if (end == value.c_str() || *end != '\0') return usage(("--leaf-size: not a number: " + value).c_str());
+    } else if (arg == "--vdb-depth") {
+      char* end = nullptr;
+      const long depth = std::strtol(value.c_str(), &end, 10);
+      if (end == value.c_str() || *end != '\0' || depth < 0 || depth > 12) {
+        return usage(("--vdb-depth: not a depth in [0, 12]: " + value).c_str());
+      }
+      request.vdb_depth = static_cast<int>(depth);
     } else {
       return usage(("unknown argument " + arg).c_str());
     }

@@ -14,20 +14,23 @@ struct RemapRequest {
   std::string poses;      // TUM (matched to keyframes by stamp) or KITTI (one pose per keyframe, in order)
   std::string out;        // output folder, created when absent
   mapping::SurfelMapOptions map;
+  int vdb_depth = 2;      // depth of the OpenVDB export (voxel 2^depth leaf_size)
 };
 
 struct RemapSummary {
   size_t keyframes = 0;   // keyframes in the map
   size_t moved = 0;       // keyframes whose pose differs from the stored one
   size_t points = 0;      // points in the map
-  size_t surfels = 0;     // planar nodes written to surfels.ply
+  size_t surfels = 0;     // nodes with N >= the association's min_points (the rows of surfels.ply)
 };
 
 /// Inserts every stored keyframe at its stored pose, moves those whose new pose differs (through
 /// MapCorrectionSink, as a loop correction would), and writes to `out`:
-///   poses.tum    the keyframe poses used (TUM, T_world_body)
-///   points.ply   every keyframe point in the world frame (binary PLY: x y z intensity, float32)
-///   surfels.ply  every planar node (binary PLY: x y z nx ny nz planarity float32, depth count int32)
+///   poses.tum      the keyframe poses used (TUM, T_world_body)
+///   points.ply     the map's points (slict/mapping/map_export.hpp: write_map_points)
+///   surfels.ply    every node with N >= min_points (write_surfels)
+///   map.vdb        the nodes at vdb_depth (write_vdb)
+///   map.slictmap   the native map file (slict/mapping/map_file.hpp), loadable by load_map
 /// A pose that matches no keyframe is ignored; a keyframe without a pose, a missing cloud or a cut-short
 /// index is an error naming it.
 Result<RemapSummary> remap(const RemapRequest& request);
