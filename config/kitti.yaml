@@ -34,3 +34,7 @@ sensors:
     gyro_bias_random_walk: 1.0e-5
     accel_bias_random_walk: 1.0e-4
   stamp_source: header
+map:
+  leaf_size: 0.1
+  association:
+    keep: finest                          # one factor per point: the finest passing scale (reference code)

@@ -34,3 +34,7 @@ sensors:
     gravity: 9.80665
   primary_lidar: 0
   stamp_source: header
+map:
+  leaf_size: 0.1
+  association:
+    keep: finest                          # one factor per point: the finest passing scale (reference code)

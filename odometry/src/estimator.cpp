@@ -108,7 +108,8 @@ struct Estimator::Impl {
   Result<ScanReport> process_initialized(const ScanBundle& b);
   bool add_states(const ScanBundle& b, ScanReport& report);
   void solve_window(ScanReport& report);
-  void associate_and_build(ceres::Problem& problem, ScanReport& report, bool build);
+  void associate(ScanReport& report, bool all_scans);
+  void add_lidar_factors(ceres::Problem& problem);
   void analyse_degeneracy(const WindowScan& scan, ScanReport& report);
   void slide(ScanReport& report);
   void make_keyframe_if_needed(const WindowScan& scan, ScanReport& report, bool force);
@@ -252,12 +253,15 @@ Pose Estimator::Impl::pose_at(const WindowScan&, const FactorPoint& p) {
   return lie::interpolate(a.x.T_world_body(), b.x.T_world_body(), p.s);
 }
 
-void Estimator::Impl::associate_and_build(ceres::Problem& problem, ScanReport& report, bool build) {
+void Estimator::Impl::associate(ScanReport& report, bool all_scans) {
+  // The newest scan is re-associated every round (METHOD.md step 7); older scans, whose states move
+  // little once they have been solved, only in the first round of each bundle.
   auto t0 = Clock::now();
   std::vector<Eigen::Vector3d> world;
   std::vector<double> ranges;
   std::vector<std::pair<size_t, size_t>> owner;  // (scan, point)
-  for (size_t si = 0; si < scans.size(); ++si) {
+  const size_t first = all_scans ? 0 : scans.size() - 1;
+  for (size_t si = first; si < scans.size(); ++si) {
     WindowScan& scan = scans[si];
     for (size_t pi = 0; pi < scan.points.size(); ++pi) {
       const FactorPoint& p = scan.points[pi];
@@ -282,7 +286,9 @@ void Estimator::Impl::associate_and_build(ceres::Problem& problem, ScanReport& r
       ++report.associations_per_depth[static_cast<size_t>(m.voxel.depth)];
     }
   }
-  if (!build) return;
+}
+
+void Estimator::Impl::add_lidar_factors(ceres::Problem& problem) {
   for (auto& scan : scans) {
     for (const LidarFactorData& f : scan.factors) {
       const FactorPoint& p = scan.points[f.point];
@@ -311,7 +317,8 @@ void Estimator::Impl::solve_window(ScanReport& report) {
       for (const auto& pb : prior->blocks) blocks.push_back(pb.block);
       problem.AddResidualBlock(new PriorFactor(prior), nullptr, blocks);
     }
-    associate_and_build(problem, report, true);
+    associate(report, round == 0);
+    add_lidar_factors(problem);
     const auto t0 = Clock::now();
     ceres::Solver::Options so;
     so.linear_solver_type = ceres::SPARSE_NORMAL_CHOLESKY;
