@@ -13,6 +13,7 @@ constexpr size_t kHugePage = size_t{2} << 20;
 void ChunkFree::operator()(void* p) const { std::free(p); }
 
 void* allocate_chunk(size_t bytes) {
+  if (bytes < kHugePage) return std::aligned_alloc(64, (bytes + 63) / 64 * 64);
   const size_t rounded = (bytes + kHugePage - 1) / kHugePage * kHugePage;
   void* p = std::aligned_alloc(kHugePage, rounded);
   if (p != nullptr) madvise(p, rounded, MADV_HUGEPAGE);  // advice only: failure just means small pages

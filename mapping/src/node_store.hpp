@@ -10,6 +10,7 @@
 // array access instead of a hash probe.
 #include <array>
 #include <atomic>
+#include <bit>
 #include <cstdint>
 #include <memory>
 #include <new>
@@ -104,36 +105,56 @@ struct alignas(64) LinkedNode {
   NodeLinks links;
 };
 
-/// Chunk memory: 2 MiB aligned and advised for transparent huge pages, so a growing map takes one
-/// page fault per 2 MiB instead of one per 4 KiB. Holds trivially constructible node types only.
+/// Chunk memory, cache-line aligned; chunks of 2 MiB or more are 2 MiB aligned and advised for
+/// transparent huge pages, so a growing map takes one page fault per 2 MiB instead of one per 4 KiB.
 struct ChunkFree {
   void operator()(void* p) const;
 };
 void* allocate_chunk(size_t bytes);
 
-/// Fixed-size chunks of T addressed by slot index; never reallocates existing elements.
+/// Chunks of T addressed by slot index; never reallocates existing elements. Chunk sizes double from
+/// 1024 to 65536 elements, then stay at 65536, so a small map holds little and a large one wastes little.
 template <class T>
 class ChunkedPool {
   static_assert(std::is_trivially_default_constructible_v<T> && std::is_trivially_destructible_v<T>);
+  static constexpr uint32_t kFirstShift = 10;  // first chunk: 1024 elements
+  static constexpr uint32_t kGrowing = 7;      // chunks 0..6 double; from chunk 7 on, 65536 each
+  static constexpr uint32_t kFixedShift = kFirstShift + kGrowing - 1;
+  static constexpr uint32_t kGrowingSlots = ((1u << kGrowing) - 1) << kFirstShift;
 
  public:
-  static constexpr uint32_t kShift = 16;
-  static constexpr uint32_t kChunk = 1u << kShift;
+  T& operator[](uint32_t i) { return at(i); }
+  const T& operator[](uint32_t i) const { return const_cast<ChunkedPool*>(this)->at(i); }
 
-  T& operator[](uint32_t i) { return chunks_[i >> kShift].get()[i & (kChunk - 1)]; }
-  const T& operator[](uint32_t i) const { return chunks_[i >> kShift].get()[i & (kChunk - 1)]; }
   /// Makes slot `i` addressable (slots are handed out in increasing order). Elements are left
   /// uninitialised: Level::allocate() initialises each slot it hands out.
   void ensure(uint32_t i) {
-    while ((i >> kShift) >= chunks_.size()) {
-      chunks_.emplace_back(static_cast<T*>(allocate_chunk(kChunk * sizeof(T))));
+    while (chunk_of(i) >= chunks_.size()) {
+      const size_t bytes = chunk_size(static_cast<uint32_t>(chunks_.size())) * sizeof(T);
+      chunks_.emplace_back(static_cast<T*>(allocate_chunk(bytes)));
       if (!chunks_.back()) throw std::bad_alloc();
+      bytes_ += bytes;
     }
   }
-  size_t bytes() const { return chunks_.size() * kChunk * sizeof(T) + chunks_.capacity() * sizeof(void*); }
+  size_t bytes() const { return bytes_ + chunks_.capacity() * sizeof(void*); }
 
  private:
+  static uint32_t chunk_of(uint32_t i) {
+    if (i < kGrowingSlots) return static_cast<uint32_t>(std::bit_width((i >> kFirstShift) + 1u)) - 1;
+    return kGrowing + ((i - kGrowingSlots) >> kFixedShift);
+  }
+  static uint32_t chunk_size(uint32_t c) { return 1u << (c < kGrowing ? kFirstShift + c : kFixedShift); }
+  T& at(uint32_t i) {
+    if (i < kGrowingSlots) {
+      const uint32_t c = static_cast<uint32_t>(std::bit_width((i >> kFirstShift) + 1u)) - 1;
+      return chunks_[c].get()[i - (((1u << c) - 1) << kFirstShift)];
+    }
+    const uint32_t j = i - kGrowingSlots;
+    return chunks_[kGrowing + (j >> kFixedShift)].get()[j & ((1u << kFixedShift) - 1)];
+  }
+
   std::vector<std::unique_ptr<T, ChunkFree>> chunks_;
+  size_t bytes_ = 0;
 };
 
 struct Level {
