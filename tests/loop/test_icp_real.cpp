@@ -7,6 +7,7 @@
 #include <string>
 
 #include "registration_data.hpp"
+#include "slict/io/pcd_ply.hpp"
 #include "sim_scene.hpp"
 #include "slict/loop/icp.hpp"
 
@@ -14,6 +15,11 @@ namespace slict::loop {
 namespace {
 
 const std::string kDir = std::string(SLICT_DATA_DIR) + "/registration/";
+
+Result<Points> read_points(const std::string& path) {
+  SLICT_ASSIGN_OR_RETURN(const PointCloud cloud, io::read_point_cloud(path));
+  return to_points(cloud);
+}
 
 void register_and_compare(const Points& source, const Points& target, const char* label) {
   auto ref_small = test::read_matrix4(kDir + "small_gicp/T_target_source.txt");
@@ -36,8 +42,8 @@ void register_and_compare(const Points& source, const Points& target, const char
 }
 
 TEST(IcpReal, PlyPairMatchesBothReferences) {
-  auto source = test::read_ply_xyzi(kDir + "small_gicp/source.ply");
-  auto target = test::read_ply_xyzi(kDir + "small_gicp/target.ply");
+  auto source = read_points(kDir + "small_gicp/source.ply");
+  auto target = read_points(kDir + "small_gicp/target.ply");
   ASSERT_TRUE(source.ok()) << source.error().message;
   ASSERT_TRUE(target.ok()) << target.error().message;
   EXPECT_EQ(source->size(), 69792u);
@@ -46,8 +52,8 @@ TEST(IcpReal, PlyPairMatchesBothReferences) {
 }
 
 TEST(IcpReal, PcdPairMatchesBothReferences) {
-  auto source = test::read_pcd_xyzi(kDir + "fast_gicp/251371071.pcd");
-  auto target = test::read_pcd_xyzi(kDir + "fast_gicp/251370668.pcd");
+  auto source = read_points(kDir + "fast_gicp/251371071.pcd");
+  auto target = read_points(kDir + "fast_gicp/251370668.pcd");
   ASSERT_TRUE(source.ok()) << source.error().message;
   ASSERT_TRUE(target.ok()) << target.error().message;
   EXPECT_EQ(source->size(), 69792u);

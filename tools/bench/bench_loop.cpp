@@ -8,12 +8,12 @@
 
 #include <cmath>
 #include <cstdio>
-#include <fstream>
 #include <memory>
 #include <random>
 #include <string>
 #include <vector>
 
+#include "slict/io/pcd_ply.hpp"
 #include "slict/loop/icp.hpp"
 #include "slict/loop/pose_graph.hpp"
 #ifdef SLICT_BENCH_HAS_MAPPING  // defined by tools/bench/CMakeLists.txt when slict_mapping is built
@@ -137,20 +137,10 @@ void BM_MapUpdate(benchmark::State& state) {
 BENCHMARK(BM_MapUpdate)->Arg(100)->Arg(1000)->Arg(5000)->Unit(benchmark::kMillisecond)->UseRealTime()->MeasureProcessCPUTime()->Iterations(2);
 #endif
 
-/// The real pair (binary little-endian PLY, x y z scalar_intensity float32).
+/// A cloud of the real pair (empty when the data is absent).
 slict::loop::Points read_ply(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::string line;
-  long long count = 0;
-  while (std::getline(in, line) && line != "end_header") {
-    if (line.rfind("element vertex ", 0) == 0) count = std::stoll(line.substr(15));
-  }
-  slict::loop::Points out;
-  float v[4];
-  for (long long i = 0; i < count && in.read(reinterpret_cast<char*>(v), sizeof(v)); ++i) {
-    out.emplace_back(double(v[0]), double(v[1]), double(v[2]));
-  }
-  return out;
+  auto cloud = slict::io::read_point_cloud(path);
+  return cloud.ok() ? slict::loop::to_points(*cloud) : slict::loop::Points{};
 }
 
 const std::string kPairDir = std::string(SLICT_DATA_DIR) + "/registration/small_gicp/";
