@@ -9,7 +9,7 @@ world:
   urban:
     blocks_x: 2
     blocks_y: 1
-    block_size: 50
+    block_size: 40
     street_width: 14
     building_height_min: 6
     building_height_max: 25

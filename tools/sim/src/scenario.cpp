@@ -78,7 +78,6 @@ Result<ScenarioOptions> preset_scenario(const std::string& name) {
     s.world.kind = WorldKind::kUrban;
     s.world.urban.blocks_x = 1;
     s.world.urban.blocks_y = 1;
-    s.world.urban.block_size = 40.0;
     s.trajectory.platform = Platform::kDrone;
     s.trajectory.lane_offset = 2.0;
     s.sensors.imu.rate_hz = 400.0;

@@ -16,7 +16,7 @@ enum class WorldKind { kUrban = 0, kForest = 1, kCorridor = 2, kEmpty = 3 };
 struct UrbanOptions final : Options {
   int blocks_x = 2;               // blocks inside the loop along x
   int blocks_y = 1;
-  double block_size = 50.0;       // m, edge of a block
+  double block_size = 40.0;       // m, edge of a block
   double street_width = 14.0;     // m, kerb to kerb
   double building_height_min = 6.0;
   double building_height_max = 25.0;
