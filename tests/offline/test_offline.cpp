@@ -1,0 +1,80 @@
+// End to end: a short simulated sequence through slict_offline's pipeline, scored against the
+// simulator's ground truth; and the pipeline's errors on bad input.
+#include <gtest/gtest.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+
+#include "slict/interfaces/options_yaml.hpp"
+#include "slict/offline/pipeline.hpp"
+
+namespace slict {
+namespace {
+
+namespace fs = std::filesystem;
+
+struct Sequence {
+  std::string bag, gt;
+};
+
+/// A sequence made by slict_sim, as a user makes one.
+Sequence simulate(const std::string& scenario_name, double seconds, const std::string& tag) {
+  const fs::path dir = fs::path(SLICT_TEST_TMP_DIR) / "offline" / tag;
+  fs::create_directories(dir);
+  Sequence s{(dir / "seq.bag").string(), (dir / "seq.gt.tum").string()};
+  const std::string cmd = std::string(SLICT_SIM_BIN) + " --quiet --scenario " + scenario_name + " --duration " +
+                          std::to_string(seconds) + " --out " + s.bag + " --gt " + s.gt;
+  EXPECT_EQ(std::system(cmd.c_str()), 0) << cmd;
+  return s;
+}
+
+offline::OfflineRequest request(const Sequence& s, const std::string& tag) {
+  offline::OfflineRequest r;
+  r.config_path = std::string(SLICT_SOURCE_DIR) + "/config/sim.yaml";
+  r.input = s.bag;
+  r.ground_truth = s.gt;
+  r.out_dir = (fs::path(SLICT_TEST_TMP_DIR) / "offline" / tag / "run").string();
+  r.progress = false;
+  return r;
+}
+
+TEST(Offline, UrbanLoopEndToEndMeetsTheAteBound) {
+  const Sequence seq = simulate("urban_loop", 8.0, "urban8");
+  auto summary = offline::run_offline(request(seq, "urban8"));
+  ASSERT_TRUE(summary.ok()) << summary.error().to_string();
+  EXPECT_EQ(summary->scans, 80u);
+  ASSERT_TRUE(summary->evaluated);
+  // The bound for urban_loop is 0.05 m; 8 s with a static start and a car pulling away.
+  EXPECT_LT(summary->ate_rmse_m, 0.05);
+  EXPECT_GT(summary->keyframes, 3u);
+  for (const char* f : {"trajectory.tum", "trajectory.kitti", "odometry.tum", "keyframes.tum", "report.json",
+                        "eval.json", "eval.png", "eval.svg", "config_effective.yaml"}) {
+    EXPECT_TRUE(fs::exists(fs::path(request(seq, "urban8").out_dir) / f)) << f;
+  }
+}
+
+TEST(Offline, BadInputsGiveErrorsNamingTheProblem) {
+  offline::OfflineRequest r;
+  r.config_path = std::string(SLICT_SOURCE_DIR) + "/config/sim.yaml";
+  r.out_dir = (fs::path(SLICT_TEST_TMP_DIR) / "offline" / "bad").string();
+  r.progress = false;
+  r.input = "/nonexistent/dataset.bag";
+  auto missing = offline::run_offline(r);
+  ASSERT_FALSE(missing.ok());
+  EXPECT_NE(missing.error().message.find("/nonexistent/dataset.bag"), std::string::npos) << missing.error().message;
+
+  const fs::path garbage = fs::path(SLICT_TEST_TMP_DIR) / "offline" / "garbage.bag";
+  fs::create_directories(garbage.parent_path());
+  std::ofstream(garbage) << "#ROSBAG V2.0\nthis is not a bag";
+  r.input = garbage.string();
+  EXPECT_FALSE(offline::run_offline(r).ok());
+
+  r.overrides = {*OptionOverride::parse("odometry.states_per_scan=0")};
+  auto bad_key = offline::run_offline(r);
+  ASSERT_FALSE(bad_key.ok());
+  EXPECT_NE(bad_key.error().message.find("odometry.states_per_scan"), std::string::npos) << bad_key.error().message;
+}
+
+}  // namespace
+}  // namespace slict
