@@ -1,6 +1,10 @@
 #include "apply.hpp"
 
+#include <atomic>
 #include <string>
+
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
 
 namespace slict::mapping::detail {
 
@@ -17,31 +21,58 @@ Error inconsistent(const Batch& batch, int depth, const BatchNode& run, const st
                                             std::to_string(k.z) + ") " + what);
 }
 
-/// eq. (4) for every run of one depth, into the slots found for them.
-void merge_depth(Level& level, const std::vector<BatchNode>& runs, const std::vector<uint32_t>& slots) {
-  for (size_t r = 0; r < runs.size(); ++r) {
-    if (r + kAhead < runs.size()) prefetch(&level.moments[slots[r + kAhead]]);
-    NodeMoments& m = level.moments[slots[r]];
-    merge_packed(m, runs[r].moments);
-    level.cache(slots[r]).tag = stale_tag(m.n);
+constexpr size_t kGrain = 4096;  // runs per parallel task
+
+template <class F>
+void for_ranges(size_t n, F&& f) {
+  if (n <= kGrain) {
+    f(size_t{0}, n);
+    return;
   }
+  tbb::parallel_for(tbb::blocked_range<size_t>(0, n, kGrain),
+                    [&](const tbb::blocked_range<size_t>& r) { f(r.begin(), r.end()); });
 }
 
-/// Slots of the runs one depth finer, creating missing children when `create`.
+/// eq. (4) for every run of one depth, into the slots found for them. Runs have distinct nodes, so the
+/// merges run in parallel.
+void merge_depth(Level& level, const std::vector<BatchNode>& runs, const std::vector<uint32_t>& slots) {
+  for_ranges(runs.size(), [&](size_t begin, size_t end) {
+    for (size_t r = begin; r < end; ++r) {
+      if (r + kAhead < end) {
+        prefetch(&level.moments(slots[r + kAhead]));
+        prefetch(&level.cache(slots[r + kAhead]));
+      }
+      NodeMoments& m = level.moments(slots[r]);
+      merge_packed(m, runs[r].moments);
+      level.cache(slots[r]).tag = stale_tag(m.n);
+    }
+  });
+}
+
+/// Slots of the runs one depth finer. Existing children are looked up in parallel; missing ones are
+/// created afterwards in order (when `create`; otherwise their slot is kNoNode and false is returned).
 bool child_slots(NodeStore& store, int depth, const Batch& batch, const std::vector<uint32_t>& slots,
                  std::vector<uint32_t>& out, bool create) {
   Level& level = store.level(depth);
   Level& finer = store.level(depth - 1);
   const auto& fine = batch.runs(depth - 1);
   out.resize(fine.size());
-  for (size_t k = 0; k < fine.size(); ++k) {
-    if (k + kAhead < fine.size()) prefetch(&level.links(slots[fine[k + kAhead].parent]));
-    uint32_t& link = level.links(slots[fine[k].parent]).child[fine[k].code & 7];
-    if (link == kNoNode) {
-      if (!create) return false;
-      link = finer.allocate();
+  std::atomic<bool> missing{false};
+  for_ranges(fine.size(), [&](size_t begin, size_t end) {
+    bool any = false;
+    for (size_t k = begin; k < end; ++k) {
+      if (k + kAhead < end) prefetch(&level.links(slots[fine[k + kAhead].parent]));
+      out[k] = level.links(slots[fine[k].parent]).child[fine[k].code & 7];
+      any = any || out[k] == kNoNode;
     }
-    out[k] = link;
+    if (any) missing.store(true, std::memory_order_relaxed);
+  });
+  if (!missing.load()) return true;
+  if (!create) return false;
+  for (size_t k = 0; k < fine.size(); ++k) {
+    if (out[k] != kNoNode) continue;
+    out[k] = finer.allocate();
+    level.links(slots[fine[k].parent]).child[fine[k].code & 7] = out[k];
   }
   return true;
 }
@@ -92,7 +123,7 @@ Status apply_subtract(NodeStore& store, Batch& batch) {
     const auto& runs = batch.runs(d);
     const auto& slots = batch.slots(d);
     for (size_t r = 0; r < runs.size(); ++r) {
-      const double n = store.level(d).moments[slots[r]].n;
+      const double n = store.level(d).moments(slots[r]).n;
       if (n < runs[r].moments.n) {
         return inconsistent(batch, d, runs[r], "holds " + std::to_string(n) + " points, fewer than the " +
                                                    std::to_string(runs[r].moments.n) + " to subtract");
@@ -109,8 +140,8 @@ Status apply_subtract(NodeStore& store, Batch& batch) {
     const auto& runs = batch.runs(d);
     const auto& slots = batch.slots(d);
     for (size_t r = 0; r < runs.size(); ++r) {
-      if (r + kAhead < runs.size()) prefetch(&level.moments[slots[r + kAhead]]);
-      NodeMoments& m = level.moments[slots[r]];
+      if (r + kAhead < runs.size()) prefetch(&level.moments(slots[r + kAhead]));
+      NodeMoments& m = level.moments(slots[r]);
       subtract_packed(m, runs[r].moments);
       level.cache(slots[r]).tag = stale_tag(m.n);
     }
@@ -120,7 +151,7 @@ Status apply_subtract(NodeStore& store, Batch& batch) {
     const auto& runs = batch.runs(d);
     const auto& slots = batch.slots(d);
     for (size_t r = 0; r < runs.size(); ++r) {
-      if (level.moments[slots[r]].n != 0) continue;
+      if (level.moments(slots[r]).n != 0) continue;
       release_subtree(store, d, slots[r]);  // its children are empty too, and already released
       if (d == top) {
         const VoxelKey k = batch.key_of(top, runs[r].code);

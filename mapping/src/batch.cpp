@@ -76,7 +76,7 @@ void Batch::transform_and_key(const NodeStore& store, const PointCloud& cloud, c
       std::array<int64_t, 3> top{};
       std::array<uint64_t, 3> local{};
       for (int a = 0; a < 3; ++a) {
-        const auto c = static_cast<int64_t>(std::floor(w[a] * inv_edge));
+        const int64_t c = floor_to_int(w[a] * inv_edge);
         top[static_cast<size_t>(a)] = c >> L;
         local[static_cast<size_t>(a)] = static_cast<uint64_t>(c - (top[static_cast<size_t>(a)] << L));
       }

@@ -40,7 +40,7 @@ MapStats SurfelMap::stats() const {
   refresh_surfels();
   detail::visit_nodes(store, [&](const VoxelKey& k, uint32_t slot) {
     const detail::Level& level = store.level(k.depth);
-    if (level.moments[slot].n < o.min_points) return;
+    if (level.moments(slot).n < o.min_points) return;
     if (static_cast<double>(detail::cached_surfel(level, slot).planarity) > o.planarity_threshold(k.depth)) {
       ++s.levels[static_cast<size_t>(k.depth - store.depth_min)].planar;
     }

@@ -41,14 +41,14 @@ uint32_t Level::allocate() {
     free_slots.pop_back();
   } else {
     slot = high_water++;
-    moments.ensure(slot);
     if (has_links) {
+      upper_moments.ensure(slot);
       linked.ensure(slot);
     } else {
       finest.ensure(slot);
     }
   }
-  moments[slot] = NodeMoments{};
+  moments(slot) = NodeMoments{};
   cache(slot) = NodeCache{};
   if (has_links) links(slot).child.fill(kNoNode);
   ++live;
@@ -61,7 +61,7 @@ void Level::release(uint32_t slot) {
 }
 
 size_t Level::bytes() const {
-  return moments.bytes() + linked.bytes() + finest.bytes() + free_slots.capacity() * sizeof(uint32_t);
+  return upper_moments.bytes() + linked.bytes() + finest.bytes() + free_slots.capacity() * sizeof(uint32_t);
 }
 
 NodeStore::NodeStore(double leaf, int dmin, int dmax) : leaf_size(leaf), depth_min(dmin), depth_max(dmax) {

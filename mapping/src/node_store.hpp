@@ -1,10 +1,11 @@
 #pragma once
 // The octree's storage (internal). One Level per stored depth holds the nodes of that depth in chunked
-// pools addressed by a 32-bit slot index:
+// pools addressed by a 32-bit slot index. Above the finest stored depth:
 //   moments (80 B)        N, S (relative to the voxel centre), C       -- updates
 //   cache + links (64 B)  mean - centre, normal, rho (float), N|state, -- queries, and updates' descent
 //                         8 child slots; one cache line per node
-//   cache only (32 B)     at the finest stored depth, which has no children
+// At the finest stored depth (most of the nodes; no children) cache and moments share one 128-byte node,
+// so an update touches two adjacent cache lines instead of three scattered ones, and a query one.
 // Chunks are never moved, so growing a pool costs no copy and no transient doubling of memory. Only the
 // coarsest depth is hashed; children are reached through links, so a lookup below the top costs one
 // array access instead of a hash probe.
@@ -99,6 +100,13 @@ struct NodeLinks {
   std::array<uint32_t, 8> child;
 };
 
+/// A node of the finest stored depth: the query reads the first line, an update both.
+struct alignas(64) FinestNode {
+  NodeCache cache;
+  NodeMoments moments;
+};
+static_assert(sizeof(FinestNode) == 128);
+
 /// A node above the finest depth: what the query reads, in one cache line.
 struct alignas(64) LinkedNode {
   NodeCache cache;
@@ -160,15 +168,17 @@ class ChunkedPool {
 struct Level {
   int depth = 0;
   bool has_links = false;  // false only at the finest stored depth
-  ChunkedPool<NodeMoments> moments;
   // The caches are filled lazily by const queries (atomic tag protocol, query.cpp), hence mutable.
+  ChunkedPool<NodeMoments> upper_moments;  // when has_links
   mutable ChunkedPool<LinkedNode> linked;  // when has_links
-  mutable ChunkedPool<NodeCache> finest;   // when !has_links
+  mutable ChunkedPool<FinestNode> finest;  // when !has_links
   std::vector<uint32_t> free_slots;
   uint32_t high_water = 0;  // slots ever handed out
   size_t live = 0;
 
-  NodeCache& cache(uint32_t slot) const { return has_links ? linked[slot].cache : finest[slot]; }
+  NodeCache& cache(uint32_t slot) const { return has_links ? linked[slot].cache : finest[slot].cache; }
+  NodeMoments& moments(uint32_t slot) { return has_links ? upper_moments[slot] : finest[slot].moments; }
+  const NodeMoments& moments(uint32_t slot) const { return has_links ? upper_moments[slot] : finest[slot].moments; }
   NodeLinks& links(uint32_t slot) { return linked[slot].links; }
   const NodeLinks& links(uint32_t slot) const { return linked[slot].links; }
 

@@ -24,7 +24,7 @@ CachedSurfel cached_surfel(const Level& level, uint32_t slot) {
     return {Eigen::Vector3f(cache.mean[0], cache.mean[1], cache.mean[2]),
             Eigen::Vector3f(cache.normal[0], cache.normal[1], cache.normal[2]), cache.planarity};
   }
-  const Surfel s = surfel_from_moments(level.moments[slot].to_moments(), Eigen::Vector3d::Zero(), level.depth);
+  const Surfel s = surfel_from_moments(level.moments(slot).to_moments(), Eigen::Vector3d::Zero(), level.depth);
   const CachedSurfel v{s.mean.cast<float>(), s.normal.cast<float>(), static_cast<float>(s.planarity)};
   // Publish only when the node is still stale and nobody else is computing it; readers never see the
   // fields before the release store of kValid.
@@ -104,7 +104,7 @@ class PointQuery {
   SurfelMatch to_match(const Candidate& c) const {
     SurfelMatch m;
     m.voxel = c.key;
-    m.count = static_cast<uint64_t>(store_.level(c.key.depth).moments[c.slot].n);
+    m.count = static_cast<uint64_t>(store_.level(c.key.depth).moments(c.slot).n);
     m.planarity = static_cast<double>(c.surfel.planarity);
     m.mean = voxel_centre(c.key, store_.leaf_size) + c.surfel.mean.cast<double>();
     m.normal = c.surfel.normal.cast<double>();
@@ -150,7 +150,7 @@ void descend(const NodeStore& store, PointQuery& q, int lowest, const VoxelKey& 
 
 /// Coarsest-depth voxel coordinates whose slab along one axis is within r of p.
 std::pair<int64_t, int64_t> axis_candidates(double p, double r, double e) {
-  const auto k0 = static_cast<int64_t>(std::floor(p / e));
+  const int64_t k0 = floor_to_int(p / e);
   int64_t lo = k0, hi = k0;
   while (axis_gap(static_cast<double>(lo - 1) * e, static_cast<double>(lo) * e, p) <= r) --lo;
   while (axis_gap(static_cast<double>(hi + 1) * e, static_cast<double>(hi + 2) * e, p) <= r) ++hi;

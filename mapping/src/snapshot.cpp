@@ -15,7 +15,7 @@ MapSnapshot SurfelMap::snapshot() const {
   snap.depth_max = impl_->options.depth_max;
   snap.keep_leaves = impl_->options.keep_leaves;
   detail::visit_nodes(store, [&](const VoxelKey& k, uint32_t slot) {
-    snap.nodes.push_back({k, store.level(k.depth).moments[slot].to_moments()});
+    snap.nodes.push_back({k, store.level(k.depth).moments(slot).to_moments()});
   });
   for (const auto& [id, kf] : impl_->keyframes) snap.keyframes.push_back(kf);
   return snap;
@@ -64,7 +64,7 @@ Status place(detail::NodeStore& store, const NodeRecord& r) {
   }
   const uint32_t slot = level.allocate();
   *link = slot;
-  level.moments[slot] = detail::NodeMoments::from(r.moments);
+  level.moments(slot) = detail::NodeMoments::from(r.moments);
   level.cache(slot).tag = detail::stale_tag(r.moments.n);
   return ok_status();
 }
@@ -76,9 +76,9 @@ Status check_counts(const detail::NodeStore& store) {
     if (!status || k.depth == store.depth_min) return;
     double sum = 0;
     for (uint32_t c : store.level(k.depth).links(slot).child) {
-      if (c != detail::kNoNode) sum += store.level(k.depth - 1).moments[c].n;
+      if (c != detail::kNoNode) sum += store.level(k.depth - 1).moments(c).n;
     }
-    const double n = store.level(k.depth).moments[slot].n;
+    const double n = store.level(k.depth).moments(slot).n;
     if (sum != n) {
       status = corrupt(name(k) + " holds " + std::to_string(n) + " points but its children hold " + std::to_string(sum));
     }
@@ -109,7 +109,7 @@ Result<SurfelMap> SurfelMap::from_snapshot(const MapSnapshot& snap, const Associ
   SLICT_RETURN_IF_ERROR(check_counts(m.store));
   uint64_t in_nodes = 0;
   for (const auto& [packed, slot] : m.store.top) {
-    in_nodes += static_cast<uint64_t>(m.store.level(m.store.depth_max).moments[slot].n);
+    in_nodes += static_cast<uint64_t>(m.store.level(m.store.depth_max).moments(slot).n);
   }
   for (const Keyframe& kf : snap.keyframes) {
     if (!kf.cloud_body) return corrupt("keyframe " + std::to_string(kf.id) + " has no cloud");

@@ -102,7 +102,7 @@ void SurfelMap::associate_exhaustive(const Eigen::Vector3d& f_world, double rang
 namespace {
 
 NodeView view_of(const detail::NodeStore& store, const VoxelKey& key, uint32_t slot) {
-  return {key, voxel_centre(key, store.leaf_size), store.level(key.depth).moments[slot].to_moments()};
+  return {key, voxel_centre(key, store.leaf_size), store.level(key.depth).moments(slot).to_moments()};
 }
 
 }  // namespace
@@ -124,8 +124,8 @@ VoxelKey SurfelMap::voxel_of(const Eigen::Vector3d& p, int depth) const {
   const int base = std::min(depth, store.depth_min);
   const double inv = 1.0 / store.edge(base);
   const int up = depth - base;
-  return {depth, static_cast<int64_t>(std::floor(p.x() * inv)) >> up,
-          static_cast<int64_t>(std::floor(p.y() * inv)) >> up, static_cast<int64_t>(std::floor(p.z() * inv)) >> up};
+  if (!(p.cwiseAbs().maxCoeff() < 0x1p62 / inv)) return {depth, 0, 0, 0};  // outside any map's range
+  return {depth, floor_to_int(p.x() * inv) >> up, floor_to_int(p.y() * inv) >> up, floor_to_int(p.z() * inv) >> up};
 }
 
 }  // namespace slict::mapping

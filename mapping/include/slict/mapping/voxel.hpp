@@ -16,6 +16,13 @@ struct VoxelKey {
   VoxelKey parent() const { return {depth + 1, x >> 1, y >> 1, z >> 1}; }  // >> floors negative keys
 };
 
+/// floor(x) as an integer for |x| < 2^62, exact (a truncating conversion and one compare: much cheaper
+/// than std::floor on baseline x86-64, which has no rounding instruction).
+inline int64_t floor_to_int(double x) {
+  const auto i = static_cast<int64_t>(x);
+  return x < static_cast<double>(i) ? i - 1 : i;
+}
+
 /// Edge of a voxel at `depth`, m (exact: leaf_size scaled by a power of two).
 inline double voxel_edge(double leaf_size, int depth) { return std::ldexp(leaf_size, depth); }
 
