@@ -6,6 +6,8 @@ set -euo pipefail
 here=$(cd "$(dirname "$0")/.." && pwd)
 build=${1:-$here/build}
 jobs=${SLICT_JOBS:-$(nproc)}
+# ccache hits across clones: paths below the checkout are hashed relative to it.
+export CCACHE_BASEDIR=${CCACHE_BASEDIR:-$here}
 bash "$here/scripts/setup.sh"
 cmake -S "$here" -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=Release -DSLICT_BUILD_TESTS=ON -DSLICT_BUILD_BENCHMARKS=ON
 cmake --build "$build" -j"$jobs"

@@ -140,7 +140,10 @@ Result<ScanReport> Estimator::Impl::process(const ScanBundle& b) {
     r.initialising = true;
     return r;
   }
-  const InitResult init = initialize_from_imu(imu, pending.front().t_start, opt.init, g_world.norm());
+  // The first state sits where the IMU starts if the first scan begins earlier (preintegration needs
+  // samples at or before each state).
+  const Time t0 = std::max(pending.front().t_start, imu.front().stamp);
+  const InitResult init = initialize_from_imu(imu, t0, opt.init, g_world.norm());
   stats.static_start = init.is_static;
   auto slot = std::make_unique<StateSlot>();
   slot->x = init.state;

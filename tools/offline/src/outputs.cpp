@@ -105,8 +105,14 @@ Result<OfflineSummary> write_outputs(const OfflineRequest& req, app::SystemOptio
 
   EvalNumbers ev;
   if (!req.ground_truth.empty()) {
-    SLICT_ASSIGN_OR_RETURN(ev, evaluate(req, final_poses, dir));
-    summary.evaluated = true;
+    auto evaluated = evaluate(req, final_poses, dir);
+    if (!evaluated.ok()) {
+      // The run's outputs are still worth having: the evaluation's failure is reported, not fatal.
+      summary.eval_error = evaluated.error().to_string();
+    } else {
+      ev = *evaluated;
+    }
+    summary.evaluated = ev.ok;
     summary.ate_rmse_m = ev.ate_se3;
     summary.ate_rmse_sim3_m = ev.ate_sim3;
     summary.rpe_frame_m = ev.rpe;
@@ -144,6 +150,7 @@ Result<OfflineSummary> write_outputs(const OfflineRequest& req, app::SystemOptio
       .end_object();
   j.value("synchronisation", record.sync.to_string());
   j.value("source", record.source_stats);
+  if (!summary.eval_error.empty()) j.value("eval_error", summary.eval_error);
   if (ev.ok) {
     j.raw("eval_se3", ev.json_se3);
     j.raw("eval_sim3", ev.json_sim3);

@@ -71,6 +71,7 @@ int main(int argc, char** argv) {
     std::printf("ATE %.4f m (SE(3) aligned), %.4f m (Sim(3)); per-frame RPE %.4f m\n", s.ate_rmse_m, s.ate_rmse_sim3_m,
                 s.rpe_frame_m);
   }
+  if (!s.eval_error.empty()) std::printf("evaluation failed: %s\n", s.eval_error.c_str());
   std::printf("report: %s\n", s.report_path.c_str());
   return 0;
 }

@@ -18,7 +18,7 @@ class Duration {
   static Duration seconds(double s);
 
   constexpr int64_t ns() const { return ns_; }
-  constexpr double seconds() const { return static_cast<double>(ns_) * 1e-9; }
+  constexpr double seconds() const { return static_cast<double>(ns_) / 1e9; }
 
   constexpr Duration operator+(Duration o) const { return Duration(ns_ + o.ns_); }
   constexpr Duration operator-(Duration o) const { return Duration(ns_ - o.ns_); }
@@ -45,7 +45,7 @@ class Time {
   static Time from_seconds(double s);
 
   constexpr int64_t ns() const { return ns_; }
-  constexpr double seconds() const { return static_cast<double>(ns_) * 1e-9; }
+  constexpr double seconds() const { return static_cast<double>(ns_) / 1e9; }
   constexpr int64_t sec_part() const { return ns_ >= 0 ? ns_ / 1000000000 : -((-ns_ + 999999999) / 1000000000); }
   constexpr int64_t nsec_part() const { return ns_ - sec_part() * 1000000000; }
 

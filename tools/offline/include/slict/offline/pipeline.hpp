@@ -33,6 +33,7 @@ struct OfflineSummary {
   double ate_rmse_sim3_m = 0;
   double rpe_frame_m = 0;                  // per-frame translation RMSE
   size_t degenerate_scans = 0;
+  std::string eval_error;                  // why the evaluation failed (the run's other outputs are written)
   std::string report_path;
 };
 
