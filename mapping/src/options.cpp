@@ -74,11 +74,11 @@ void AssociationOptions::describe(FieldVisitor& v) {
   v.field("min_planarity_depth_1", min_planarity_depth_1, Range::closed(0.0, 1.0),
           "rho_min at depth 1 (ref 0.2)");
   v.field("radius", radius, Range::positive(), "r, m: a surfel's cube must meet the sphere of this radius (ref 0.1)");
-  v.field("max_distance", max_distance, Range::positive(), "d_max, m: |n^T (f - mu)| must be below it (ref 0.3)");
+  v.field("max_distance", max_distance, Range::positive(), "d_max, m: the point-to-plane distance abs(n^T (f - mu)) must be below it (ref 0.3)");
   v.choice_enum("keep", keep, {"all", "finest"},
                 "all: every passing surfel; finest: per depth the nearest, then the finest depth scoring above min_score");
   v.field("min_score", min_score, Range::closed(-1.0, 1.0),
-          "finest: score (1 - 0.9 |d| / |f_body|) rho must exceed it (reference code 0.1)");
+          "finest: the score (1 - 0.9 abs(d) / range) rho must exceed it, range = norm(f_body) (reference code 0.1)");
 }
 
 Status AssociationOptions::validate() const {

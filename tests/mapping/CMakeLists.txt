@@ -8,3 +8,7 @@ if(SLICT_DATA_DIR)
 endif()
 
 slict_test(test_map_io SOURCES test_map_io.cpp DEPS slict_mapping_io slict_io OpenVDB::openvdb)
+
+if(SLICT_DATA_DIR)
+  slict_test(test_mapping_real_data SOURCES test_real_data.cpp DEPS slict_mapping slict_io)
+endif()
