@@ -18,8 +18,9 @@ sensors:
       missing_time: azimuth
       spin_direction: ccw
       sweep_period: 0.1
-      # The scan's stamp (the synced OXTS record time) stands in for the sweep's middle; KITTI's own
-      # Velodyne start/end stamps are not in the synced product.
+      # KITTI's times name the forward-facing instant, the middle of the sweep; the KITTI reader cuts each
+      # sweep behind the car and stamps the cloud at its start (file time - sweep_period / 2), so the clouds
+      # it delivers are start-stamped.
       stamp_position: start
       min_range: 2.5                      # the car's roof and the sensor mount
       max_range: 120.0

@@ -49,7 +49,8 @@ TEST(Offline, UrbanLoopEndToEndMeetsTheAteBound) {
   EXPECT_LT(summary->ate_rmse_m, 0.05);
   EXPECT_GT(summary->keyframes, 3u);
   for (const char* f : {"trajectory.tum", "trajectory.kitti", "odometry.tum", "keyframes.tum", "report.json",
-                        "eval.json", "eval.png", "eval.svg", "config_effective.yaml"}) {
+                        "eval.json", "eval.png", "eval.svg", "config_effective.yaml", "keyframes/index.txt",
+                        "map_points.ply", "map_surfels.ply", "map.vdb", "map.slictmap"}) {
     EXPECT_TRUE(fs::exists(fs::path(request(seq, "urban8").out_dir) / f)) << f;
   }
 }

@@ -8,7 +8,10 @@
 #include "slict/eval/json_report.hpp"
 #include "slict/eval/plot.hpp"
 #include "slict/interfaces/options_yaml.hpp"
+#include "slict/io/keyframe_store.hpp"
 #include "slict/io/trajectory_io.hpp"
+#include "slict/mapping/map_export.hpp"
+#include "slict/mapping/map_file.hpp"
 
 namespace slict::offline {
 namespace {
@@ -50,6 +53,21 @@ struct EvalNumbers {
   double ate_se3 = 0, ate_sim3 = 0, rpe = 0;
   std::string json_se3, json_sim3;
 };
+
+/// keyframes/ (a store slict_remap reads), and the map: points.ply, surfels.ply (N >= N_min), map.vdb at
+/// depth 2, map.slictmap (the native file, loadable again).
+Status write_map_outputs(const OfflineRequest& req, const odometry::Estimator& estimator, const fs::path& dir) {
+  SLICT_ASSIGN_OR_RETURN(auto store, io::KeyframeStoreWriter::open((dir / "keyframes").string()));
+  for (const Keyframe& kf : estimator.keyframes()) SLICT_RETURN_IF_ERROR(store.append(kf));
+  if (!req.write_map) return ok_status();
+  const mapping::SurfelMap& map = estimator.map();
+  SLICT_RETURN_IF_ERROR(mapping::write_map_points(map, (dir / "map_points.ply").string()));
+  mapping::SurfelExportOptions surfels;
+  surfels.min_points = map.options().association.min_points;
+  SLICT_RETURN_IF_ERROR(mapping::write_surfels(map, (dir / "map_surfels.ply").string(), surfels));
+  SLICT_RETURN_IF_ERROR(mapping::write_vdb(map, (dir / "map.vdb").string(), std::min(2, map.options().depth_max)));
+  return mapping::save_map(map, (dir / "map.slictmap").string());
+}
 
 Result<EvalNumbers> evaluate(const OfflineRequest& req, const std::vector<StampedPose>& est, const fs::path& dir) {
   EvalNumbers out;
@@ -93,6 +111,7 @@ Result<OfflineSummary> write_outputs(const OfflineRequest& req, app::SystemOptio
   for (const Keyframe& kf : estimator.keyframes()) kf_poses.push_back(StampedPose{kf.stamp, kf.T_world_body});
   SLICT_RETURN_IF_ERROR(io::write_trajectory((dir / "keyframes.tum").string(), kf_poses, io::TrajectoryFormat::kTum));
   SLICT_RETURN_IF_ERROR(write_text(dir / "config_effective.yaml", options_to_yaml(options)));
+  SLICT_RETURN_IF_ERROR(write_map_outputs(req, estimator, dir));
 
   OfflineSummary summary;
   summary.scans = record.reports.size();

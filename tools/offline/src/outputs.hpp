@@ -19,7 +19,7 @@ struct RunRecord {
 };
 
 /// Writes trajectory.tum / trajectory.kitti (final window estimates), odometry.tum (the estimate when each
-/// scan was processed), keyframes/, the map exports, report.json and, with ground truth, eval.json and
+/// scan was processed), keyframes/ (a keyframe store), map_points.ply, map_surfels.ply, map.vdb, map.slictmap, report.json and, with ground truth, eval.json and
 /// eval.png / eval.svg.
 Result<OfflineSummary> write_outputs(const OfflineRequest& req, app::SystemOptions& options,
                                      const odometry::Estimator& estimator, const RunRecord& record);
