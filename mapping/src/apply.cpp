@@ -10,7 +10,7 @@ namespace slict::mapping::detail {
 
 namespace {
 
-constexpr size_t kAhead = 8;  // runs prefetched ahead
+constexpr size_t kAhead = 16;  // runs prefetched ahead
 
 inline void prefetch(const void* p) { __builtin_prefetch(p, 1, 3); }
 

@@ -16,6 +16,19 @@ namespace slict::mapping::detail {
 namespace {
 
 constexpr uint64_t kInvalid = ~uint64_t{0};
+
+/// spread3() of every 8-bit value: the Morton code of a voxel inside its coarsest voxel with one table
+/// lookup per axis when the map stores at most 9 depths below the coarsest.
+constexpr std::array<uint64_t, 256> make_spread8() {
+  std::array<uint64_t, 256> t{};
+  for (uint64_t v = 0; v < 256; ++v) {
+    uint64_t r = 0;
+    for (int b = 0; b < 8; ++b) r |= ((v >> b) & 1) << (3 * b);
+    t[v] = r;
+  }
+  return t;
+}
+constexpr std::array<uint64_t, 256> kSpread8 = make_spread8();
 constexpr size_t kPointGrain = 8192;
 constexpr size_t kRunGrain = 1024;
 
@@ -81,7 +94,8 @@ void Batch::transform_and_key(const NodeStore& store, const PointCloud& cloud, c
         local[static_cast<size_t>(a)] = static_cast<uint64_t>(c - (top[static_cast<size_t>(a)] << L));
       }
       top_packed_[i] = pack_top(top[0], top[1], top[2]);
-      local_morton_[i] = morton3(local[0], local[1], local[2]);
+      local_morton_[i] = L <= 8 ? kSpread8[local[0]] | (kSpread8[local[1]] << 1) | (kSpread8[local[2]] << 2)
+                                : morton3(local[0], local[1], local[2]);
     }
   });
   const int64_t bad = first_bad.load();
@@ -144,7 +158,8 @@ void Batch::finest_runs(const NodeStore& store) {
   run_starts_.push_back(static_cast<uint32_t>(n));
   auto& runs = levels_[0];
   runs.resize(run_starts_.size() - 1);
-  const int d = store.depth_min;
+  const double edge = store.edge(store.depth_min);
+  const double inv_edge = 1.0 / edge;
   parallel_chunks(runs.size(), kRunGrain, [&](size_t b, size_t e) {
     for (size_t r = b; r < e; ++r) {
       BatchNode& node = runs[r];
@@ -152,7 +167,11 @@ void Batch::finest_runs(const NodeStore& store) {
       node.code = keyed_[begin].code;
       node.child_begin = begin;
       node.child_end = end;
-      const Eigen::Vector3d centre = voxel_centre(key_of(d, node.code), store.leaf_size);
+      // The run's voxel, keyed from its first point exactly as transform_and_key() keyed it.
+      const Eigen::Vector3d& w0 = sorted_[begin];
+      const Eigen::Vector3d centre((static_cast<double>(floor_to_int(w0.x() * inv_edge)) + 0.5) * edge,
+                                   (static_cast<double>(floor_to_int(w0.y() * inv_edge)) + 0.5) * edge,
+                                   (static_cast<double>(floor_to_int(w0.z() * inv_edge)) + 0.5) * edge);
       // Two passes over the run relative to the centre: mean, then scatter.
       NodeMoments m{};
       m.n = static_cast<double>(end - begin);
@@ -183,10 +202,9 @@ void Batch::coarser_runs(const NodeStore& store, int depth) {
   for (size_t k = 0; k < fine.size(); ++k) {
     const uint64_t code = fine[k].code >> 3;
     if (runs.empty() || runs.back().code != code) {
-      BatchNode node;
+      BatchNode& node = runs.emplace_back();
       node.code = code;
       node.child_begin = static_cast<uint32_t>(k);
-      runs.push_back(node);
     }
     runs.back().child_end = static_cast<uint32_t>(k + 1);
     fine[k].parent = static_cast<uint32_t>(runs.size() - 1);
@@ -195,7 +213,7 @@ void Batch::coarser_runs(const NodeStore& store, int depth) {
   parallel_chunks(runs.size(), kRunGrain, [&](size_t b, size_t e) {
     for (size_t r = b; r < e; ++r) {
       BatchNode& node = runs[r];
-      NodeMoments m{};
+      NodeMoments& m = node.moments;
       for (uint32_t k = node.child_begin; k < node.child_end; ++k) {
         // Re-anchor the child at the parent's centre: child centre - parent centre = (bit - 1/2) child edge
         // per axis (exact), S' = S + N (a_child - a_parent); C is unchanged.
@@ -204,9 +222,12 @@ void Batch::coarser_runs(const NodeStore& store, int depth) {
         c.s[0] += c.n * ((o & 1) ? half : -half);
         c.s[1] += c.n * ((o & 2) ? half : -half);
         c.s[2] += c.n * ((o & 4) ? half : -half);
-        merge_packed(m, c);  // eq. (4)
+        if (k == node.child_begin) {
+          m = c;
+        } else {
+          merge_packed(m, c);  // eq. (4)
+        }
       }
-      node.moments = m;
     }
   });
 }

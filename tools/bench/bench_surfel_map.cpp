@@ -3,15 +3,16 @@
 // the 16 BALM keyframes (SLICT_UNPACKED_DATA_DIR/balm_head), and synthetic 16,384-point scans of a room.
 // The folders come from the environment variables of those names, else from the build folder's
 // CMakeCache.txt (this executable lives in <build>/tools/bench). Benchmarks whose data is missing skip.
+// Times: wall (real) time and process CPU time of all threads; threads = TBB's allowed parallelism.
 //
 // - BM_Insert/<set>/<leaf mm>/<threads>: builds the whole map (every scan a keyframe); items = points.
 //   Counters: nodes, node memory (MB, and B per point), process RSS growth (MB).
 // - BM_Query/<set>/<leaf mm>/<threads>: the association (METHOD.md step 4, reference defaults, finest
 //   depth kept) of one full scan against that map; items = points; counter: associated (%).
 // - BM_QueryAll/...: the same keeping every passing surfel (all scales).
-// - BM_GrowthInsert/<M points>, BM_GrowthQuery/<M points>: one map grown from 1 to 20 million points by
-//   repeating the KITTI drive 1 km further along x each time; insertion of the last million points, and
-//   the association of KITTI frame 38 (first copy) at that size (0.05 m leaf, one thread).
+// - BM_GrowthInsert/<M points>, BM_GrowthQuery/<M points>: one map grown from 1 to 20 million points
+//   (see Growth below); insertion of the same ~1 M points into fresh space at that size, and the
+//   association of KITTI frame 38, whose neighbourhood never changes, at that size (0.05 m leaf, 1 thread).
 #include <benchmark/benchmark.h>
 #include <tbb/global_control.h>
 #include <unistd.h>
@@ -280,11 +281,16 @@ void run_query(benchmark::State& state, const std::string& set, AssociationKeep 
 void BM_Query(benchmark::State& state, const std::string& set) { run_query(state, set, AssociationKeep::kFinest); }
 void BM_QueryAll(benchmark::State& state, const std::string& set) { run_query(state, set, AssociationKeep::kAll); }
 
-/// The growing map: the KITTI drive, repeated 1 km further along x each time round.
+/// The growing map. It starts with KITTI frames 34..41 around the query frame 38 (~1 M points); every
+/// later million is the same 8 frames placed 1 km further along y (the "probe", timed), and the fill
+/// in between is copies of the whole drive placed 1 km further along x each. So frame 38's
+/// neighbourhood never changes, and every timed insertion has the same content into fresh space.
 struct Growth {
   std::unique_ptr<SurfelMap> map;
-  size_t next = 0;  // scans inserted so far (over all copies)
+  uint64_t next_id = 0;
   size_t points = 0;
+  size_t fill_scans = 0;
+  int probes = 0;
 };
 
 Growth& growth() {
@@ -292,22 +298,34 @@ Growth& growth() {
   return g;
 }
 
-bool grow_to(const DataSet& d, size_t target_points) {
+constexpr size_t kProbeFirst = 34, kProbeCount = 8;
+
+bool insert_scan(const DataSet& d, size_t i, const Eigen::Vector3d& offset) {
   Growth& g = growth();
-  if (!g.map) {
-    SurfelMapOptions o;
-    o.leaf_size = 0.05;
-    g.map = std::make_unique<SurfelMap>(std::move(SurfelMap::create(o)).value());
+  Keyframe kf;
+  kf.id = g.next_id++;
+  kf.T_world_body = Pose(Eigen::Quaterniond::Identity(), offset) * d.scans[i].T_world_scan;
+  kf.cloud_body = d.scans[i].cloud;
+  if (!g.map->insert_keyframe(kf).ok()) return false;
+  g.points += kf.cloud_body->size();
+  return true;
+}
+
+bool insert_probe(const DataSet& d) {
+  Growth& g = growth();
+  const Eigen::Vector3d offset(0, 1000.0 * g.probes++, 0);
+  for (size_t i = kProbeFirst; i < kProbeFirst + kProbeCount; ++i) {
+    if (!insert_scan(d, i, offset)) return false;
   }
+  return true;
+}
+
+bool fill_to(const DataSet& d, size_t target_points) {
+  Growth& g = growth();
   while (g.points < target_points) {
-    const size_t copy = g.next / d.scans.size(), i = g.next % d.scans.size();
-    Keyframe kf;
-    kf.id = g.next++;
-    kf.T_world_body = Pose(Eigen::Quaterniond::Identity(), Eigen::Vector3d(1000.0 * static_cast<double>(copy), 0, 0)) *
-                      d.scans[i].T_world_scan;
-    kf.cloud_body = d.scans[i].cloud;
-    if (!g.map->insert_keyframe(kf).ok()) return false;
-    g.points += kf.cloud_body->size();
+    const size_t copy = 1 + g.fill_scans / d.scans.size(), i = g.fill_scans % d.scans.size();
+    ++g.fill_scans;
+    if (!insert_scan(d, i, Eigen::Vector3d(1000.0 * static_cast<double>(copy), 0, 0))) return false;
   }
   return true;
 }
@@ -319,21 +337,27 @@ void BM_GrowthInsert(benchmark::State& state) {
     return;
   }
   tbb::global_control threads(tbb::global_control::max_allowed_parallelism, 1);
+  Growth& g = growth();
+  if (!g.map) {
+    SurfelMapOptions o;
+    o.leaf_size = 0.05;
+    g.map = std::make_unique<SurfelMap>(std::move(SurfelMap::create(o)).value());
+  }
   const size_t target = static_cast<size_t>(state.range(0)) * 1000000;
   size_t inserted = 0;
   for (auto _ : state) {
     state.PauseTiming();
-    if (!grow_to(*d, target - 1000000)) state.SkipWithError("insert failed");
-    const size_t before = growth().points;
+    if (g.points > 0 && !fill_to(*d, target - std::min(target, size_t{1000000}))) state.SkipWithError("insert failed");
+    const size_t before = g.points;
     state.ResumeTiming();
-    if (!grow_to(*d, target)) state.SkipWithError("insert failed");
-    inserted += growth().points - before;
+    if (!insert_probe(*d)) state.SkipWithError("insert failed");
+    inserted += g.points - before;
   }
-  const auto stats = growth().map->stats();
+  const auto stats = g.map->stats();
   state.SetItemsProcessed(static_cast<int64_t>(inserted));
-  state.counters["map_points"] = static_cast<double>(growth().points);
+  state.counters["map_points"] = static_cast<double>(g.points);
   state.counters["node_MB"] = static_cast<double>(stats.node_bytes) * 1e-6;
-  state.counters["B_per_point"] = static_cast<double>(stats.node_bytes) / static_cast<double>(growth().points);
+  state.counters["B_per_point"] = static_cast<double>(stats.node_bytes) / static_cast<double>(g.points);
 }
 
 void BM_GrowthQuery(benchmark::State& state) {
@@ -368,19 +392,19 @@ int register_all() {
       if (s != "kitti" && leaf == 100) continue;  // the reference table has 0.1 m for KITTI only
       for (const int threads : {1, 2}) {
         benchmark::RegisterBenchmark(("BM_Insert/" + s).c_str(), BM_Insert, s)
-            ->Args({leaf, threads})->Unit(benchmark::kMillisecond)->UseRealTime();
+            ->Args({leaf, threads})->Unit(benchmark::kMillisecond)->UseRealTime()->MeasureProcessCPUTime();
         benchmark::RegisterBenchmark(("BM_Query/" + s).c_str(), BM_Query, s)
-            ->Args({leaf, threads})->Unit(benchmark::kMillisecond)->UseRealTime();
+            ->Args({leaf, threads})->Unit(benchmark::kMillisecond)->UseRealTime()->MeasureProcessCPUTime();
         benchmark::RegisterBenchmark(("BM_QueryAll/" + s).c_str(), BM_QueryAll, s)
-            ->Args({leaf, threads})->Unit(benchmark::kMillisecond)->UseRealTime();
+            ->Args({leaf, threads})->Unit(benchmark::kMillisecond)->UseRealTime()->MeasureProcessCPUTime();
       }
     }
   }
   for (const int millions : {1, 2, 5, 10, 20}) {
     benchmark::RegisterBenchmark("BM_GrowthInsert", BM_GrowthInsert)->Arg(millions)->Iterations(1)
-        ->Unit(benchmark::kMillisecond)->UseRealTime();
+        ->Unit(benchmark::kMillisecond)->UseRealTime()->MeasureProcessCPUTime();
     benchmark::RegisterBenchmark("BM_GrowthQuery", BM_GrowthQuery)->Arg(millions)
-        ->Unit(benchmark::kMillisecond)->UseRealTime();
+        ->Unit(benchmark::kMillisecond)->UseRealTime()->MeasureProcessCPUTime();
   }
   return 0;
 }
