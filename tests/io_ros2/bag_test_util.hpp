@@ -16,9 +16,19 @@
 
 namespace slict::io::test {
 
-/// A fresh, empty folder under the test build's tmp dir.
+/// The running test's own folder under the test build's tmp dir (ctest runs tests in parallel).
+inline std::filesystem::path test_root() {
+  const testing::TestInfo* info = testing::UnitTest::GetInstance()->current_test_info();
+  std::string name = std::string(info->test_suite_name()) + "." + info->name();
+  for (char& c : name) {
+    if (c == '/') c = '_';
+  }
+  return std::filesystem::path(SLICT_TEST_TMP_DIR) / "io_ros2" / name;
+}
+
+/// A fresh, empty folder of the running test.
 inline std::string scratch_dir(const std::string& name) {
-  const std::filesystem::path dir = std::filesystem::path(SLICT_TEST_TMP_DIR) / "io_ros2" / name;
+  const std::filesystem::path dir = test_root() / name;
   std::filesystem::remove_all(dir);
   std::filesystem::create_directories(dir);
   return dir.string();

@@ -15,7 +15,8 @@ namespace {
 
 /// Runs `node <script> <args>` from tests/io_ros2; returns the exit status, and the output in `log`.
 int run_node(const std::string& script, const std::vector<std::string>& args, std::string& log) {
-  const std::string out = std::string(SLICT_TEST_TMP_DIR) + "/io_ros2/node_" + script + ".log";
+  std::filesystem::create_directories(test_root());
+  const std::string out = (test_root() / ("node_" + script + ".log")).string();
   std::string command = "NODE_PATH='" + std::string(SLICT_NODE_PATH) + "' '" + SLICT_NODE_EXECUTABLE + "' '" +
                         SLICT_IO_ROS2_SCRIPTS + "/" + script + "'";
   for (const std::string& a : args) command += " '" + a + "'";
