@@ -160,10 +160,10 @@ Result<ScanReport> Estimator::Impl::process(const ScanBundle& b) {
   prior->J = sigma.cwiseInverse().asDiagonal();
   prior->r0 = Eigen::VectorXd::Zero(15);
   initialized = true;
-  std::vector<ScanBundle> todo = std::move(pending);
+  std::vector<ScanBundle> buffered = std::move(pending);
   pending.clear();
   ScanReport last;
-  for (const ScanBundle& p : todo) {
+  for (const ScanBundle& p : buffered) {
     auto r = process_initialized(p);
     if (!r.ok()) return r;
     last = *r;
