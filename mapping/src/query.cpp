@@ -140,12 +140,20 @@ void descend(const NodeStore& store, PointQuery& q, int lowest, const VoxelKey& 
       g2[a][b] = g * g;
     }
   }
+  // Children meeting the sphere; their cache lines are prefetched together so that the misses overlap.
+  const Level& finer = store.level(child_depth);
+  unsigned hit[8];
+  unsigned hits = 0;
   for (unsigned o = 0; o < 8; ++o) {
     const uint32_t c = links.child[o];
     if (c == kNoNode) continue;
     const double d2 = g2[0][o & 1] + g2[1][(o >> 1) & 1] + g2[2][(o >> 2) & 1];
-    if (d2 <= q.r2()) descend(store, q, lowest, child_key(key, o), c);
+    if (d2 <= q.r2()) {
+      __builtin_prefetch(&finer.cache(c));
+      hit[hits++] = o;
+    }
   }
+  for (unsigned h = 0; h < hits; ++h) descend(store, q, lowest, child_key(key, hit[h]), links.child[hit[h]]);
 }
 
 /// Coarsest-depth voxel coordinates whose slab along one axis is within r of p.

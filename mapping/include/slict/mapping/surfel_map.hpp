@@ -59,8 +59,10 @@ struct SurfelMatch {
 struct AssociationBatch {
   std::vector<uint32_t> offsets;
   std::vector<SurfelMatch> matches;
-  /// Per-block buffers of associate_batch, kept so that a reused batch allocates nothing: not a result.
+  /// Buffers of associate_batch, kept so that a reused batch allocates nothing: not results.
   std::vector<std::vector<SurfelMatch>> block_scratch;
+  std::vector<uint64_t> order_scratch;
+  std::vector<uint32_t> where_scratch;
 
   size_t points() const { return offsets.empty() ? 0 : offsets.size() - 1; }
   std::span<const SurfelMatch> of(size_t i) const {
@@ -113,7 +115,9 @@ class SurfelMap {
                  std::vector<SurfelMatch>& out) const;
   /// With the map's own association options.
   void associate(const Eigen::Vector3d& f_world, double range, std::vector<SurfelMatch>& out) const;
-  /// Every point of a batch, in parallel (TBB). `range` is empty (unknown) or one per point.
+  /// Every point of a batch, in parallel (TBB), visited in Morton order of their position (neighbouring
+  /// points reuse the same nodes while they are in cache); results in the input order. `range` is empty
+  /// (unknown) or one per point.
   void associate_batch(std::span<const Eigen::Vector3d> f_world, std::span<const double> range,
                        const AssociationOptions& options, AssociationBatch& out) const;
   /// The same answer as associate(), found by testing every node of the map: the brute-force reference.

@@ -23,8 +23,11 @@ inline int64_t floor_to_int(double x) {
   return x < static_cast<double>(i) ? i - 1 : i;
 }
 
-/// Edge of a voxel at `depth`, m (exact: leaf_size scaled by a power of two).
-inline double voxel_edge(double leaf_size, int depth) { return std::ldexp(leaf_size, depth); }
+/// Edge of a voxel at `depth` (0..62), m: leaf_size times a power of two, exact (the same value as
+/// std::ldexp(leaf_size, depth), without the library call).
+inline double voxel_edge(double leaf_size, int depth) {
+  return leaf_size * static_cast<double>(int64_t{1} << depth);
+}
 
 /// Lower corner of the voxel, m.
 inline Eigen::Vector3d voxel_lower(const VoxelKey& k, double leaf_size) {
