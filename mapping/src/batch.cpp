@@ -48,7 +48,7 @@ Status Batch::build(const NodeStore& store, const PointCloud& cloud, const Pose&
   depth_min_ = store.depth_min;
   levels_below_top_ = store.depth_max - store.depth_min;
   transform_and_key(store, cloud, T_world_cloud);
-  SLICT_RETURN_IF_ERROR(check_range(cloud, store));
+  SLICT_RETURN_IF_ERROR(check_range(store));
   assign_codes();
   const int bits = 3 * levels_below_top_ + static_cast<int>(std::bit_width(top_keys_.size()));
   radix_sort(keyed_, scratch_, bits);
@@ -102,7 +102,7 @@ void Batch::transform_and_key(const NodeStore& store, const PointCloud& cloud, c
   first_out_of_range_ = bad == std::numeric_limits<int64_t>::max() ? -1 : bad;
 }
 
-Status Batch::check_range(const PointCloud& cloud, const NodeStore& store) const {
+Status Batch::check_range(const NodeStore& store) const {
   if (first_out_of_range_ < 0) return ok_status();
   const auto i = static_cast<size_t>(first_out_of_range_);
   const Eigen::Vector3d& w = world_[i];
@@ -110,7 +110,6 @@ Status Batch::check_range(const PointCloud& cloud, const NodeStore& store) const
   os << "point " << i << " of the cloud lies at (" << w.x() << ", " << w.y() << ", " << w.z()
      << ") m in the map frame, outside the map's range of +-" << store.extent()
      << " m (2^20 voxels of the coarsest depth per axis); the cloud was not inserted";
-  (void)cloud;
   return make_error(ErrorCode::kInvalidArgument, os.str());
 }
 

@@ -49,7 +49,7 @@ class Batch {
 
  private:
   void transform_and_key(const NodeStore& store, const PointCloud& cloud, const Pose& T);
-  Status check_range(const PointCloud& cloud, const NodeStore& store) const;
+  Status check_range(const NodeStore& store) const;
   void assign_codes();
   void finest_runs(const NodeStore& store);
   void coarser_runs(const NodeStore& store, int depth);
