@@ -12,3 +12,10 @@ slict_test(test_map_io SOURCES test_map_io.cpp DEPS slict_mapping_io slict_io Op
 if(SLICT_DATA_DIR)
   slict_test(test_mapping_real_data SOURCES test_real_data.cpp DEPS slict_mapping slict_io)
 endif()
+
+if(SLICT_DATA_DIR AND TARGET slict_map)
+  add_test(NAME slict_map_kitti_exports
+    COMMAND ${CMAKE_COMMAND} -DSLICT_MAP=$<TARGET_FILE:slict_map>
+      -DKITTI=${SLICT_UNPACKED_DATA_DIR}/kitti_0005_head -DGT=${SLICT_DATA_DIR}/kitti_0005_head.gt_velo.kitti
+      -DOUT=${CMAKE_BINARY_DIR}/test_tmp/slict_map_kitti -P ${CMAKE_CURRENT_SOURCE_DIR}/check_slict_map.cmake)
+endif()
