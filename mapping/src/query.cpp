@@ -10,9 +10,8 @@ namespace slict::mapping::detail {
 
 namespace {
 
-uint32_t load_tag(const NodeCache& c) {
-  return std::atomic_ref<const uint32_t>(c.tag).load(std::memory_order_acquire);
-}
+/// The node caches are mutable (Level::cache() returns them from const levels); so is their tag.
+uint32_t load_tag(NodeCache& c) { return std::atomic_ref<uint32_t>(c.tag).load(std::memory_order_acquire); }
 
 }  // namespace
 
