@@ -40,11 +40,11 @@ void merge_depth(Level& level, const std::vector<BatchNode>& runs, const std::ve
     for (size_t r = begin; r < end; ++r) {
       if (r + kAhead < end) {
         prefetch(&level.moments(slots[r + kAhead]));
-        prefetch(&level.cache(slots[r + kAhead]));
+        if (level.has_cache) prefetch(&level.cache(slots[r + kAhead]));
       }
       NodeMoments& m = level.moments(slots[r]);
       merge_packed(m, runs[r].moments);
-      level.cache(slots[r]).tag = stale_tag(m.n);
+      if (level.has_cache) level.cache(slots[r]).tag = stale_tag(m.n);
     }
   });
 }
@@ -143,7 +143,7 @@ Status apply_subtract(NodeStore& store, Batch& batch) {
       if (r + kAhead < runs.size()) prefetch(&level.moments(slots[r + kAhead]));
       NodeMoments& m = level.moments(slots[r]);
       subtract_packed(m, runs[r].moments);
-      level.cache(slots[r]).tag = stale_tag(m.n);
+      if (level.has_cache) level.cache(slots[r]).tag = stale_tag(m.n);
     }
   }
   for (int d = store.depth_min; d <= top; ++d) {

@@ -16,7 +16,9 @@ struct NodeRef {
 
 std::vector<NodeRef> all_nodes(const detail::NodeStore& store) {
   std::vector<NodeRef> nodes;
-  detail::visit_nodes(store, [&](const VoxelKey& k, uint32_t slot) { nodes.push_back({k.depth, slot}); });
+  detail::visit_nodes(store, [&](const VoxelKey& k, uint32_t slot) {
+    if (store.level(k.depth).has_cache) nodes.push_back({k.depth, slot});
+  });
   return nodes;
 }
 
@@ -41,7 +43,9 @@ MapStats SurfelMap::stats() const {
   detail::visit_nodes(store, [&](const VoxelKey& k, uint32_t slot) {
     const detail::Level& level = store.level(k.depth);
     if (level.moments(slot).n < o.min_points) return;
-    if (static_cast<double>(detail::cached_surfel(level, slot).planarity) > o.planarity_threshold(k.depth)) {
+    const double rho = level.has_cache ? static_cast<double>(detail::cached_surfel(level, slot).planarity)
+                                       : surfel_from_moments(level.moments(slot).to_moments(), Eigen::Vector3d::Zero(), 0).planarity;
+    if (rho > o.planarity_threshold(k.depth)) {
       ++s.levels[static_cast<size_t>(k.depth - store.depth_min)].planar;
     }
   });

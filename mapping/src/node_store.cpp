@@ -41,15 +41,15 @@ uint32_t Level::allocate() {
     free_slots.pop_back();
   } else {
     slot = high_water++;
-    if (has_links) {
-      upper_moments.ensure(slot);
-      linked.ensure(slot);
-    } else {
+    if (in_finest()) {
       finest.ensure(slot);
+    } else {
+      moments_pool.ensure(slot);
+      if (has_links) linked.ensure(slot);
     }
   }
   moments(slot) = NodeMoments{};
-  cache(slot) = NodeCache{};
+  if (has_cache) cache(slot) = NodeCache{};
   if (has_links) links(slot).child.fill(kNoNode);
   ++live;
   return slot;
@@ -61,7 +61,7 @@ void Level::release(uint32_t slot) {
 }
 
 size_t Level::bytes() const {
-  return upper_moments.bytes() + linked.bytes() + finest.bytes() + free_slots.capacity() * sizeof(uint32_t);
+  return moments_pool.bytes() + linked.bytes() + finest.bytes() + free_slots.capacity() * sizeof(uint32_t);
 }
 
 NodeStore::NodeStore(double leaf, int dmin, int dmax) : leaf_size(leaf), depth_min(dmin), depth_max(dmax) {
@@ -69,6 +69,7 @@ NodeStore::NodeStore(double leaf, int dmin, int dmax) : leaf_size(leaf), depth_m
     Level l;
     l.depth = d;
     l.has_links = d > dmin;
+    l.has_cache = d > 0;
     levels.push_back(std::move(l));
   }
 }

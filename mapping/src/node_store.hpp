@@ -5,7 +5,8 @@
 //   cache + links (64 B)  mean - centre, normal, rho (float), N|state, -- queries, and updates' descent
 //                         8 child slots; one cache line per node
 // At the finest stored depth (most of the nodes; no children) cache and moments share one 128-byte node,
-// so an update touches two adjacent cache lines instead of three scattered ones, and a query one.
+// so an update touches two adjacent cache lines instead of three scattered ones, and a query one. Leaves
+// (depth 0, stored only with keep_leaves) are never associated: they hold their moments only (80 B).
 // Chunks are never moved, so growing a pool costs no copy and no transient doubling of memory. Only the
 // coarsest depth is hashed; children are reached through links, so a lookup below the top costs one
 // array access instead of a hash probe.
@@ -168,17 +169,20 @@ class ChunkedPool {
 struct Level {
   int depth = 0;
   bool has_links = false;  // false only at the finest stored depth
+  bool has_cache = true;   // false only for leaves (depth 0), which are never associated
   // The caches are filled lazily by const queries (atomic tag protocol, query.cpp), hence mutable.
-  ChunkedPool<NodeMoments> upper_moments;  // when has_links
+  ChunkedPool<NodeMoments> moments_pool;   // when has_links or !has_cache
   mutable ChunkedPool<LinkedNode> linked;  // when has_links
-  mutable ChunkedPool<FinestNode> finest;  // when !has_links
+  mutable ChunkedPool<FinestNode> finest;  // when !has_links and has_cache
   std::vector<uint32_t> free_slots;
   uint32_t high_water = 0;  // slots ever handed out
   size_t live = 0;
 
+  /// Only when has_cache.
   NodeCache& cache(uint32_t slot) const { return has_links ? linked[slot].cache : finest[slot].cache; }
-  NodeMoments& moments(uint32_t slot) { return has_links ? upper_moments[slot] : finest[slot].moments; }
-  const NodeMoments& moments(uint32_t slot) const { return has_links ? upper_moments[slot] : finest[slot].moments; }
+  NodeMoments& moments(uint32_t slot) { return in_finest() ? finest[slot].moments : moments_pool[slot]; }
+  const NodeMoments& moments(uint32_t slot) const { return in_finest() ? finest[slot].moments : moments_pool[slot]; }
+  bool in_finest() const { return !has_links && has_cache; }
   NodeLinks& links(uint32_t slot) { return linked[slot].links; }
   const NodeLinks& links(uint32_t slot) const { return linked[slot].links; }
 

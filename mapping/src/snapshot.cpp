@@ -65,7 +65,7 @@ Status place(detail::NodeStore& store, const NodeRecord& r) {
   const uint32_t slot = level.allocate();
   *link = slot;
   level.moments(slot) = detail::NodeMoments::from(r.moments);
-  level.cache(slot).tag = detail::stale_tag(r.moments.n);
+  if (level.has_cache) level.cache(slot).tag = detail::stale_tag(r.moments.n);
   return ok_status();
 }
 
