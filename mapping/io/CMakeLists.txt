@@ -5,3 +5,5 @@ slict_library(slict_mapping_io
   PUBLIC_DEPS slict_mapping
   PRIVATE_DEPS slict_io OpenVDB::openvdb ZLIB::ZLIB)
 set_target_properties(slict_mapping_io PROPERTIES EXPORT_NAME mapping_io)
+# The top-level install covers mapping/include; these headers live in mapping/io/include.
+install(DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
