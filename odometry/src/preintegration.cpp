@@ -94,11 +94,20 @@ void Preintegration::step(const Step& s) {
   Bg.block<3, 3>(0, 0) = Jr * dt;
   Ba.block<3, 3>(3, 0) = dRm * dt;
   Ba.block<3, 3>(6, 0) = 0.5 * dRm * dt * dt;
-  // Continuous densities to discrete variances over dt.
+  // Continuous white noise integrated over the step. Gyro: Cov[theta] = sg^2 dt (through Jr). Accel, in
+  // the (isotropic, so rotation-free) preintegration frame: Cov[v] = sa^2 dt, Cov[p, v] = sa^2 dt^2 / 2,
+  // Cov[p] = sa^2 dt^3 / 3. The exact dt^3/3 (not the (dt^2/2)^2 / dt of a noise sample held over the step)
+  // keeps the (v, p) block full rank when an interval holds a single step: with one IMU sample per state
+  // interval (a 10 Hz IMU) a held sample would tie p to v with infinite information.
   const double var_g = noise_.gyro_noise * noise_.gyro_noise / dt;
-  const double var_a = noise_.accel_noise * noise_.accel_noise / dt;
+  const double sa2 = noise_.accel_noise * noise_.accel_noise;
+  Eigen::Matrix<double, 9, 9> Q = var_g * Bg * Bg.transpose();
+  Q.block<3, 3>(3, 3) += Mat3::Identity() * (sa2 * dt);
+  Q.block<3, 3>(3, 6) += Mat3::Identity() * (sa2 * dt * dt / 2.0);
+  Q.block<3, 3>(6, 3) += Mat3::Identity() * (sa2 * dt * dt / 2.0);
+  Q.block<3, 3>(6, 6) += Mat3::Identity() * (sa2 * dt * dt * dt / 3.0);
   const Eigen::Matrix<double, 9, 9> P = cov_.topLeftCorner<9, 9>();
-  cov_.topLeftCorner<9, 9>() = A * P * A.transpose() + var_g * Bg * Bg.transpose() + var_a * Ba * Ba.transpose();
+  cov_.topLeftCorner<9, 9>() = A * P * A.transpose() + Q;
   cov_.block<3, 3>(9, 9) += Mat3::Identity() * noise_.gyro_bias_random_walk * noise_.gyro_bias_random_walk * dt;
   cov_.block<3, 3>(12, 12) += Mat3::Identity() * noise_.accel_bias_random_walk * noise_.accel_bias_random_walk * dt;
 

@@ -4,6 +4,8 @@
 
 #include <random>
 
+#include <Eigen/Eigenvalues>
+
 #include "analytic_motion.hpp"
 #include "slict/interfaces/lie.hpp"
 #include "slict/odometry/preintegration.hpp"
@@ -130,6 +132,41 @@ TEST(Preintegration, CovarianceMatchesMonteCarlo) {
     // 1000 trials: the sample variance is within ~10 % of the truth; allow 20 %.
     EXPECT_NEAR(sample(i, i) / model(i, i), 1.0, 0.2) << "diagonal " << i;
   }
+}
+
+TEST(Preintegration, SingleStepCovarianceIsTheIntegratedWhiteNoise) {
+  // One IMU sample per state interval (a 10 Hz IMU): one integration step. White accelerometer noise of
+  // density s integrated over dt gives Cov[v] = s^2 dt, Cov[p, v] = s^2 dt^2 / 2, Cov[p] = s^2 dt^3 / 3 (per
+  // axis, with no rotation: the gyro is zero), a positive definite block; its information stays finite.
+  ImuNoise noise;
+  noise.accel_noise = 2e-3;
+  noise.gyro_noise = 1.7e-4;
+  const double dt = 0.05;
+  std::vector<ImuSample> samples(2);
+  samples[0].stamp = at(0.0);
+  samples[1].stamp = at(dt);
+  for (auto& s : samples) s.accel = Eigen::Vector3d(0.3, -0.1, 9.81);
+  Preintegration p(at(0.0), Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero(), noise);
+  ASSERT_TRUE(p.integrate(samples, at(dt)));
+  const auto& C = p.covariance();
+  const double s2 = noise.accel_noise * noise.accel_noise;
+  for (int i = 0; i < 3; ++i) {
+    EXPECT_NEAR(C(kResV + i, kResV + i) / (s2 * dt), 1.0, 1e-9);
+    EXPECT_NEAR(C(kResP + i, kResV + i) / (s2 * dt * dt / 2), 1.0, 1e-9);
+    EXPECT_NEAR(C(kResP + i, kResP + i) / (s2 * dt * dt * dt / 3), 1.0, 1e-9);
+  }
+  Eigen::Matrix<double, 6, 6> pv;
+  pv << C.block<3, 3>(kResV, kResV), C.block<3, 3>(kResV, kResP),
+      C.block<3, 3>(kResP, kResV), C.block<3, 3>(kResP, kResP);
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, 6, 6>> es(pv);
+  // The smallest eigenvalue of [[dt, dt^2/2], [dt^2/2, dt^3/3]] s^2 (the exact 2x2 solution).
+  const double a = dt, b = dt * dt / 2, c = dt * dt * dt / 3;
+  const double lmin = s2 * ((a + c) / 2 - std::sqrt((a - c) * (a - c) / 4 + b * b));
+  EXPECT_NEAR(es.eigenvalues()[0] / lmin, 1.0, 1e-6);
+  const Preintegration::Mat15 L = p.sqrt_information();
+  EXPECT_TRUE(L.allFinite());
+  // The information along p - v dt / 2 is 1 / (s^2 dt^3 / 12), not the 1e12 of a singular covariance.
+  EXPECT_LT((L.transpose() * L)(kResP, kResP), 2.0 / (s2 * dt * dt * dt / 12));
 }
 
 }  // namespace

@@ -19,12 +19,13 @@ struct Sequence {
 };
 
 /// A sequence made by slict_sim, as a user makes one.
-Sequence simulate(const std::string& scenario_name, double seconds, const std::string& tag) {
+Sequence simulate(const std::string& scenario_name, double seconds, const std::string& tag,
+                  const std::string& extra_flags = "") {
   const fs::path dir = fs::path(SLICT_TEST_TMP_DIR) / "offline" / tag;
   fs::create_directories(dir);
   Sequence s{(dir / "seq.bag").string(), (dir / "seq.gt.tum").string()};
   const std::string cmd = std::string(SLICT_SIM_BIN) + " --quiet --scenario " + scenario_name + " --duration " +
-                          std::to_string(seconds) + " --out " + s.bag + " --gt " + s.gt;
+                          std::to_string(seconds) + " --out " + s.bag + " --gt " + s.gt + " " + extra_flags;
   EXPECT_EQ(std::system(cmd.c_str()), 0) << cmd;
   return s;
 }
@@ -53,6 +54,20 @@ TEST(Offline, UrbanLoopEndToEndMeetsTheAteBound) {
                         "map_points.ply", "map_surfels.ply", "map.vdb", "map.slictmap"}) {
     EXPECT_TRUE(fs::exists(fs::path(request(seq, "urban8").out_dir) / f)) << f;
   }
+}
+
+TEST(Offline, MovingStartWithATenHertzImu) {
+  // No still phase (the car pulls away at t = 0) and one IMU sample per scan, as in KITTI's sync product:
+  // velocity comes from the lidar, and the preintegration of a single-sample interval stays well posed.
+  const Sequence seq = simulate("urban_loop", 6.0, "moving10", "--imu-rate 10 --set trajectory.still_time=0");
+  offline::OfflineRequest r = request(seq, "moving10");
+  r.write_map = false;
+  r.overrides = {OptionOverride{"sensors.imu.rate_hz", "10"}, OptionOverride{"sensors.imu.max_gap", "0.25"}};
+  auto summary = offline::run_offline(r);
+  ASSERT_TRUE(summary.ok()) << summary.error().to_string();
+  ASSERT_TRUE(summary->evaluated);
+  EXPECT_LT(summary->ate_rmse_m, 0.05);
+  EXPECT_LT(summary->rpe_frame_m, 0.02);
 }
 
 TEST(Offline, BadInputsGiveErrorsNamingTheProblem) {
