@@ -5,6 +5,7 @@
 namespace slict::lie {
 namespace {
 constexpr double kSmallAngle = 1e-6;
+constexpr double kSeriesAngle = 0.25;  // rad, below which exp_quat uses its series
 }
 
 Eigen::Matrix3d hat(const Eigen::Vector3d& v) {
@@ -18,11 +19,20 @@ Eigen::Matrix3d hat(const Eigen::Vector3d& v) {
 Eigen::Vector3d vee(const Eigen::Matrix3d& S) { return {S(2, 1), S(0, 2), S(1, 0)}; }
 
 Eigen::Quaterniond exp_quat(const Eigen::Vector3d& phi) {
-  const double theta = phi.norm();
-  const double half = 0.5 * theta;
-  // sin(theta/2)/theta, by its series near 0.
-  const double k = theta < kSmallAngle ? 0.5 - theta * theta / 48.0 : std::sin(half) / theta;
-  Eigen::Quaterniond q(std::cos(half), k * phi.x(), k * phi.y(), k * phi.z());
+  const double t2 = phi.squaredNorm();
+  double w, k;  // cos(theta/2) and sin(theta/2)/theta
+  if (t2 < kSeriesAngle * kSeriesAngle) {
+    // Series in h^2 = theta^2/4 up to h^8: the first omitted terms are below 3e-16 for theta < 0.25.
+    // Deskew and the continuous-time factor call this per point, with the small angles of one scan.
+    const double h2 = 0.25 * t2;
+    w = 1.0 - h2 / 2.0 * (1.0 - h2 / 12.0 * (1.0 - h2 / 30.0 * (1.0 - h2 / 56.0)));
+    k = 0.5 * (1.0 - h2 / 6.0 * (1.0 - h2 / 20.0 * (1.0 - h2 / 42.0 * (1.0 - h2 / 72.0))));
+  } else {
+    const double theta = std::sqrt(t2);
+    w = std::cos(0.5 * theta);
+    k = std::sin(0.5 * theta) / theta;
+  }
+  Eigen::Quaterniond q(w, k * phi.x(), k * phi.y(), k * phi.z());
   return q.normalized();
 }
 
@@ -64,10 +74,13 @@ Eigen::Matrix3d right_jacobian_inv(const Eigen::Vector3d& phi) {
 
 Eigen::Matrix3d left_jacobian(const Eigen::Vector3d& phi) { return right_jacobian(-phi); }
 
-Pose interpolate(const Pose& a, const Pose& b, double s) {
+Pose interpolate(const Pose& a, const Pose& b, double s) { return Interpolator(a, b).at(s); }
+
+Interpolator::Interpolator(const Pose& a, const Pose& b) : a_(a), b_(b), phi_(log_quat(a.q.conjugate() * b.q)) {}
+
+Pose Interpolator::at(double s) const {
   // eq. (7): R_s = R_a Exp(s Log(R_a^T R_b)), p_s = (1 - s) p_a + s p_b
-  const Eigen::Vector3d phi = log_quat(a.q.conjugate() * b.q);
-  return Pose(a.q * exp_quat(s * phi), (1.0 - s) * a.p + s * b.p);
+  return Pose(a_.q * exp_quat(s * phi_), (1.0 - s) * a_.p + s * b_.p);
 }
 
 }  // namespace slict::lie

@@ -376,23 +376,24 @@ std::shared_ptr<PointCloud> Estimator::Impl::deskew_to_end(const WindowScan& sca
   out->stamp = scan.t_end;
   out->frame_id = "body";
   const uint64_t K = static_cast<uint64_t>(opt.states_per_scan);
-  std::vector<Pose> poses;
   std::vector<Time> times;
-  for (uint64_t id = scan.first_state; id <= scan.first_state + K; ++id) {
-    poses.push_back(state(id).x.T_world_body());
-    times.push_back(state(id).x.stamp);
+  for (uint64_t id = scan.first_state; id <= scan.first_state + K; ++id) times.push_back(state(id).x.stamp);
+  // Each segment relative to the end state, so a point needs one interpolation and one transform.
+  const Pose T_end_world = state(scan.first_state + K).x.T_world_body().inverse();
+  std::vector<lie::Interpolator> segments;
+  for (uint64_t id = scan.first_state; id < scan.first_state + K; ++id) {
+    segments.emplace_back(T_end_world * state(id).x.T_world_body(), T_end_world * state(id + 1).x.T_world_body());
   }
-  const Pose T_end_world = poses.back().inverse();
   const auto& in = scan.cloud_body->points;
   out->points.reserve(in.size());
-  size_t seg = 0;
   for (const Point& p : in) {
+    // The segment holding t, whatever the point order (the last one also takes times past the end).
     const Time t = scan.cloud_body->stamp + Duration::nanoseconds(p.dt_ns);
-    while (seg + 2 < times.size() && t >= times[seg + 1]) ++seg;
+    const auto after = std::upper_bound(times.begin() + 1, times.end() - 1, t);
+    const size_t seg = static_cast<size_t>(after - times.begin()) - 1;
     const double span = static_cast<double>((times[seg + 1] - times[seg]).ns());
     const double s = std::clamp(static_cast<double>((t - times[seg]).ns()) / span, 0.0, 1.0);
-    const Pose T = lie::interpolate(poses[seg], poses[seg + 1], s);
-    const Eigen::Vector3d q = T_end_world * (T * p.xyz_d());
+    const Eigen::Vector3d q = segments[seg].at(s) * p.xyz_d();
     Point o = p;
     o.x = static_cast<float>(q.x());
     o.y = static_cast<float>(q.y());

@@ -127,6 +127,31 @@ TEST(Lie, InterpolationEq7) {
   }
 }
 
+TEST(Lie, ExpSeriesAgreesWithAngleAxisAcrossItsThreshold) {
+  // exp_quat uses a series below 0.25 rad: compare with Eigen's sin/cos form on both sides and at it.
+  std::mt19937 rng(11);
+  for (double angle : {1e-9, 1e-4, 0.01, 0.1, 0.2, 0.2499999, 0.25, 0.2500001, 0.7}) {
+    for (int i = 0; i < 20; ++i) {
+      const Vector3d axis = random_axis(rng);
+      const Eigen::Quaterniond q = lie::exp_quat(angle * axis);
+      const Eigen::Quaterniond ref(Eigen::AngleAxisd(angle, axis));
+      EXPECT_NEAR(q.angularDistance(ref), 0.0, 1e-14) << angle;
+      EXPECT_NEAR(q.norm(), 1.0, 1e-15);
+    }
+  }
+}
+
+TEST(Lie, InterpolatorEqualsInterpolate) {
+  const Pose a(lie::exp_quat(Vector3d(0.1, 0.2, -0.3)), Vector3d(1, 2, 3));
+  const Pose b(lie::exp_quat(Vector3d(-0.4, 0.5, 1.2)), Vector3d(-2, 0, 5));
+  const lie::Interpolator ab(a, b);
+  for (double s : {-0.1, 0.0, 0.3, 0.5, 1.0, 1.2}) {
+    const Pose x = ab.at(s), y = lie::interpolate(a, b, s);
+    EXPECT_NEAR(rotation_distance(x.R(), y.R()), 0.0, 1e-14);
+    EXPECT_NEAR((x.p - y.p).norm(), 0.0, 1e-14);
+  }
+}
+
 TEST(Pose, ComposeInverseAndMatrix) {
   const Pose T_a_b(lie::exp_quat(Vector3d(0.3, -0.1, 2.0)), Vector3d(1, -1, 0.5));
   const Pose T_b_c(lie::exp_quat(Vector3d(-0.7, 0.2, 0.1)), Vector3d(0, 4, -2));

@@ -29,4 +29,15 @@ Eigen::Matrix3d left_jacobian(const Eigen::Vector3d& phi);
 /// (values outside extrapolate along the same geodesic).
 Pose interpolate(const Pose& a, const Pose& b, double s);
 
+/// interpolate() between two fixed poses, with Log(R_a^T R_b) computed once: for deskewing many points.
+class Interpolator {
+ public:
+  Interpolator(const Pose& a, const Pose& b);
+  Pose at(double s) const;
+
+ private:
+  Pose a_, b_;
+  Eigen::Vector3d phi_;
+};
+
 }  // namespace slict::lie
