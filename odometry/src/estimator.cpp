@@ -6,6 +6,7 @@
 #include <chrono>
 #include <cmath>
 #include <deque>
+#include <map>
 
 #include <ceres/loss_function.h>
 #include <ceres/problem.h>
@@ -292,13 +293,17 @@ void Estimator::Impl::associate(ScanReport& report, bool all_scans) {
 }
 
 void Estimator::Impl::add_lidar_factors(ceres::Problem& problem) {
-  for (auto& scan : scans) {
+  // One batched residual block per pair of consecutive states (the points measured between them).
+  std::map<uint64_t, std::vector<PointToSurfelBatchFactor::Item>> by_state;
+  for (const auto& scan : scans) {
     for (const LidarFactorData& f : scan.factors) {
       const FactorPoint& p = scan.points[f.point];
-      auto* cost = new PointToSurfelFactor(p.f_body, p.s, f.normal, f.mean, f.weight);
-      problem.AddResidualBlock(cost, new ceres::HuberLoss(opt.huber / opt.lidar_sigma), state(p.state).pose,
-                               state(p.state + 1).pose);
+      by_state[p.state].push_back(PointToSurfelBatchFactor::Item{p.f_body, f.normal, f.mean, p.s, f.weight});
     }
+  }
+  for (auto& [id, items] : by_state) {
+    problem.AddResidualBlock(new PointToSurfelBatchFactor(std::move(items), opt.huber / opt.lidar_sigma), nullptr,
+                             state(id).pose, state(id + 1).pose);
   }
 }
 

@@ -1,5 +1,8 @@
 #include "slict/odometry/factors.hpp"
 
+#include <cmath>
+#include <utility>
+
 #include "slict/interfaces/lie.hpp"
 
 namespace slict::odometry {
@@ -169,6 +172,57 @@ bool PointToSurfelFactor::Evaluate(double const* const* parameters, double* resi
     J.setZero();
     J.leftCols<3>() = w_ * s_ * n_.transpose();
     J.block<1, 3>(0, 3) = nRf * (s_ * Jr_s * right_jacobian_inv(phi));
+  }
+  return true;
+}
+
+PointToSurfelBatchFactor::PointToSurfelBatchFactor(std::vector<Item> items, double huber)
+    : items_(std::move(items)), huber_(huber) {
+  set_num_residuals(static_cast<int>(items_.size()));
+  mutable_parameter_block_sizes()->assign({7, 7});
+}
+
+bool PointToSurfelBatchFactor::Evaluate(double const* const* parameters, double* residuals, double** jacobians) const {
+  const Quaterniond qa = quat(parameters[0]).normalized(), qb = quat(parameters[1]).normalized();
+  const Vector3d pa = position(parameters[0]), pb = position(parameters[1]);
+  const Vector3d phi = log_quat(qa.conjugate() * qb);
+  const Matrix3d Ra = qa.toRotationMatrix();
+  const bool jac = jacobians != nullptr && (jacobians[0] != nullptr || jacobians[1] != nullptr);
+  const Matrix3d Jri_neg = jac ? right_jacobian_inv(-phi) : Matrix3d::Identity();
+  const Matrix3d Jri_pos = jac ? right_jacobian_inv(phi) : Matrix3d::Identity();
+  using Row7 = Eigen::Matrix<double, 1, 7>;
+  for (size_t i = 0; i < items_.size(); ++i) {
+    const Item& it = items_[i];
+    const double s = it.s;
+    const Matrix3d Rrel = lie::exp_so3(s * phi);  // R_a^T R_s
+    const Matrix3d Rs = Ra * Rrel;
+    const Vector3d ps = (1.0 - s) * pa + s * pb;
+    const double r = it.weight * it.normal.dot(Rs * it.f_body + ps - it.mean);
+    // Huber by the square-root reparametrisation (see the header).
+    double r_out = r, scale = 1.0;
+    const double a = std::abs(r);
+    if (huber_ > 0 && a > huber_) {
+      r_out = std::copysign(std::sqrt(2.0 * huber_ * a - huber_ * huber_), r);
+      scale = huber_ / std::abs(r_out);
+    }
+    residuals[i] = r_out;
+    if (!jac) continue;
+    // As PointToSurfelFactor: d(R_s f) = -R_s [f]x dtheta_s.
+    const Eigen::RowVector3d nRf = -scale * it.weight * it.normal.transpose() * Rs * hat(it.f_body);
+    const Matrix3d Jr_s = right_jacobian(s * phi);
+    const Eigen::RowVector3d wn = scale * it.weight * it.normal.transpose();
+    if (jacobians[0] != nullptr) {
+      Map<Row7> J(jacobians[0] + 7 * i);
+      J.setZero();
+      J.leftCols<3>() = (1.0 - s) * wn;
+      J.block<1, 3>(0, 3) = nRf * (Rrel.transpose() - s * Jr_s * Jri_neg);
+    }
+    if (jacobians[1] != nullptr) {
+      Map<Row7> J(jacobians[1] + 7 * i);
+      J.setZero();
+      J.leftCols<3>() = s * wn;
+      J.block<1, 3>(0, 3) = nRf * (s * Jr_s * Jri_pos);
+    }
   }
   return true;
 }

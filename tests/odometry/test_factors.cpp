@@ -4,6 +4,8 @@
 
 #include <random>
 
+#include <ceres/loss_function.h>
+
 #include "analytic_motion.hpp"
 #include "slict/interfaces/lie.hpp"
 #include "slict/odometry/factors.hpp"
@@ -144,6 +146,73 @@ TEST(PointToSurfelFactor, JacobiansMatchNumeric) {
     const PointToSurfelFactorSingle single(f, n, Eigen::Vector3d::Zero(), 0.7);
     check_jacobians(single, {pose_block(a)}, {&pm}, 1e-5);
   }
+}
+
+TEST(PointToSurfelBatchFactor, JacobiansMatchNumericInsideAndOutsideTheHuberRegion) {
+  std::mt19937 rng(12);
+  std::uniform_real_distribution<double> u(-1, 1);
+  const PoseManifold pm;
+  for (int trial = 0; trial < 10; ++trial) {
+    NavState a, b;
+    a.q_world_body = lie::exp_quat(Eigen::Vector3d(u(rng), u(rng), u(rng)));
+    b.q_world_body = a.q_world_body * lie::exp_quat(0.8 * Eigen::Vector3d(u(rng), u(rng), u(rng)));
+    a.p_world_body = Eigen::Vector3d(u(rng), u(rng), u(rng)) * 10;
+    b.p_world_body = a.p_world_body + Eigen::Vector3d(u(rng), u(rng), u(rng));
+    std::vector<PointToSurfelBatchFactor::Item> items;
+    for (int k = 0; k < 8; ++k) {
+      items.push_back({20 * Eigen::Vector3d(u(rng), u(rng), u(rng)), Eigen::Vector3d(u(rng), u(rng), u(rng)).normalized(),
+                       Eigen::Vector3d(u(rng), u(rng), u(rng)), 0.5 * (u(rng) + 1), 1.0 + u(rng) * 0.5});
+    }
+    // Residuals reach tens of units: a threshold of 3 puts some inside and some outside.
+    const PointToSurfelBatchFactor batch(items, 3.0);
+    check_jacobians(batch, {pose_block(a), pose_block(b)}, {&pm, &pm}, 1e-5);
+  }
+}
+
+TEST(PointToSurfelBatchFactor, CostAndGradientEqualSingleFactorsWithHuberLoss) {
+  std::mt19937 rng(13);
+  std::uniform_real_distribution<double> u(-1, 1);
+  NavState a, b;
+  a.q_world_body = lie::exp_quat(Eigen::Vector3d(0.3, -0.2, 0.5));
+  b.q_world_body = a.q_world_body * lie::exp_quat(Eigen::Vector3d(0.05, 0.02, -0.1));
+  a.p_world_body = Eigen::Vector3d(3, 1, 0);
+  b.p_world_body = Eigen::Vector3d(3.4, 1.1, 0.05);
+  const auto pa = pose_block(a), pb = pose_block(b);
+  const double* params[] = {pa.data(), pb.data()};
+  const double huber = 2.0;
+  const ceres::HuberLoss loss(huber);
+  std::vector<PointToSurfelBatchFactor::Item> items;
+  double cost_single = 0;
+  Eigen::Matrix<double, 1, 14> grad_single = Eigen::Matrix<double, 1, 14>::Zero();
+  for (int k = 0; k < 50; ++k) {
+    const PointToSurfelBatchFactor::Item it{10 * Eigen::Vector3d(u(rng), u(rng), u(rng)),
+                                            Eigen::Vector3d(u(rng), u(rng), u(rng)).normalized(),
+                                            Eigen::Vector3d(u(rng), u(rng), u(rng)), 0.5 * (u(rng) + 1), 20.0};
+    items.push_back(it);
+    const PointToSurfelFactor single(it.f_body, it.s, it.normal, it.mean, it.weight);
+    double r = 0;
+    Eigen::Matrix<double, 1, 7, Eigen::RowMajor> Ja, Jb;
+    double* jac[] = {Ja.data(), Jb.data()};
+    ASSERT_TRUE(single.Evaluate(params, &r, jac));
+    double rho[3];
+    loss.Evaluate(r * r, rho);
+    cost_single += 0.5 * rho[0];
+    grad_single.leftCols<7>() += rho[1] * r * Ja;
+    grad_single.rightCols<7>() += rho[1] * r * Jb;
+  }
+  const PointToSurfelBatchFactor batch(items, huber);
+  std::vector<double> r(items.size());
+  Eigen::Matrix<double, Eigen::Dynamic, 7, Eigen::RowMajor> Ja(items.size(), 7), Jb(items.size(), 7);
+  double* jac[] = {Ja.data(), Jb.data()};
+  ASSERT_TRUE(batch.Evaluate(params, r.data(), jac));
+  const Eigen::Map<const Eigen::VectorXd> rv(r.data(), static_cast<Eigen::Index>(r.size()));
+  int outside = 0;
+  for (double x : r) outside += std::abs(x) > huber ? 1 : 0;
+  EXPECT_GT(outside, 5);  // the comparison covers the robust branch
+  EXPECT_NEAR(0.5 * rv.squaredNorm(), cost_single, 1e-9 * cost_single);
+  Eigen::Matrix<double, 1, 14> grad_batch;
+  grad_batch << rv.transpose() * Ja, rv.transpose() * Jb;
+  EXPECT_NEAR((grad_batch - grad_single).norm(), 0.0, 1e-9 * grad_single.norm());
 }
 
 }  // namespace

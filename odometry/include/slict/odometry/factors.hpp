@@ -7,7 +7,9 @@
 // [I6; 0], so Ceres recovers J_local exactly. Tests check every Jacobian against numeric differentiation
 // through Plus.
 #include <memory>
+#include <vector>
 
+#include <ceres/cost_function.h>
 #include <ceres/manifold.h>
 #include <ceres/sized_cost_function.h>
 #include <Eigen/Core>
@@ -57,6 +59,27 @@ class PointToSurfelFactor final : public ceres::SizedCostFunction<1, 7, 7> {
  private:
   Eigen::Vector3d f_, n_, mu_;
   double s_, w_;
+};
+
+/// Every eq. (7) factor between the same two states in one cost function (one residual per point).
+/// Log(R_a^T R_b) and the Jacobian terms shared by the points are computed once per evaluation, and Ceres
+/// handles one residual block per state pair instead of one per point: the solve's cost per point drops.
+/// Each residual keeps its own Huber loss (threshold `huber` in units of the weighted residual; <= 0: none),
+/// applied as r' = sign(r) sqrt(rho(r^2)), J' = J rho'(r^2) |r| / |r'|, whose cost 0.5 r'^2 = 0.5 rho(r^2) and
+/// gradient equal those of a PointToSurfelFactor with ceres::HuberLoss(huber).
+class PointToSurfelBatchFactor final : public ceres::CostFunction {
+ public:
+  struct Item {
+    Eigen::Vector3d f_body, normal, mean;
+    double s = 0, weight = 1;
+  };
+  PointToSurfelBatchFactor(std::vector<Item> items, double huber);
+  bool Evaluate(double const* const* parameters, double* residuals, double** jacobians) const override;
+  size_t size() const { return items_.size(); }
+
+ private:
+  std::vector<Item> items_;
+  double huber_;
 };
 
 /// Point-to-surfel factor tied to one state (a point measured exactly at a state instant).
