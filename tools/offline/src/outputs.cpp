@@ -119,6 +119,8 @@ Result<OfflineSummary> write_outputs(const OfflineRequest& req, app::SystemOptio
   summary.data_duration_s = (record.last_time - record.first_time).seconds();
   summary.processing_s = record.processing_s;
   summary.real_time_factor = summary.data_duration_s > 0 ? summary.processing_s / summary.data_duration_s : 0.0;
+  summary.processing_cpu_s = record.processing_cpu_s;
+  summary.cpu_real_time_factor = summary.data_duration_s > 0 ? summary.processing_cpu_s / summary.data_duration_s : 0.0;
   const auto& stats = estimator.statistics();
   summary.degenerate_scans = stats.degenerate_scans;
 
@@ -145,6 +147,8 @@ Result<OfflineSummary> write_outputs(const OfflineRequest& req, app::SystemOptio
   j.value("data_duration_s", summary.data_duration_s);
   j.value("processing_s", summary.processing_s);
   j.value("real_time_factor", summary.real_time_factor);
+  j.value("processing_cpu_s", summary.processing_cpu_s);
+  j.value("cpu_real_time_factor", summary.cpu_real_time_factor);
   j.value("static_start", stats.static_start);
   j.value("degenerate_scans", static_cast<unsigned long long>(stats.degenerate_scans));
   j.value("imu_gap_scans", static_cast<unsigned long long>(stats.imu_gap_scans));

@@ -14,6 +14,7 @@ struct RunRecord {
   std::vector<odometry::ScanReport> reports;
   Time first_time, last_time;        // data span processed
   double processing_s = 0;
+  double processing_cpu_s = 0;       // CPU time of the process over the run (all threads)
   odometry::SyncStatistics sync;
   std::string source_stats;
 };

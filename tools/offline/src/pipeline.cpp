@@ -1,6 +1,7 @@
 #include "slict/offline/pipeline.hpp"
 
 #include <chrono>
+#include <ctime>
 #include <filesystem>
 #include <fstream>
 
@@ -15,6 +16,13 @@ namespace {
 
 namespace fs = std::filesystem;
 using Clock = std::chrono::steady_clock;
+
+/// CPU time of every thread of the process (the association and map threads included).
+double process_cpu_seconds() {
+  timespec ts{};
+  if (clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts) != 0) return 0.0;
+  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+}
 
 /// The IMU measurement in the body frame (rotation only: a lever arm between IMU and body is not modelled,
 /// so the body should be the IMU frame, the default).
@@ -50,6 +58,7 @@ Result<OfflineSummary> run_offline(const OfflineRequest& req) {
   ProgressBar bar(req.max_scans ? std::min(total, req.max_scans) : total, req.progress);
   RunRecord record;
   const auto t0 = Clock::now();
+  const double cpu0 = process_cpu_seconds();
   bool stop = false;
   Status process_error;
   auto drain = [&]() -> Status {
@@ -84,6 +93,7 @@ Result<OfflineSummary> run_offline(const OfflineRequest& req) {
   estimator->finish();
   bar.finish();
   record.processing_s = std::chrono::duration<double>(Clock::now() - t0).count();
+  record.processing_cpu_s = process_cpu_seconds() - cpu0;
   record.sync = sync.statistics();
   record.source_stats = source->stats().to_string(source->info());
   return write_outputs(req, options, *estimator, record);

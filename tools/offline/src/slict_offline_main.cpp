@@ -64,8 +64,9 @@ int main(int argc, char** argv) {
   auto summary = slict::offline::run_offline(req);
   if (!summary.ok()) return fail(summary.error().to_string());
   const auto& s = *summary;
-  std::printf("scans %zu, keyframes %zu, data %.1f s, processing %.1f s, real-time factor %.3f\n", s.scans, s.keyframes,
-              s.data_duration_s, s.processing_s, s.real_time_factor);
+  std::printf("scans %zu, keyframes %zu, data %.1f s, processing %.1f s, real-time factor %.3f (CPU %.1f s, %.3f)\n",
+              s.scans, s.keyframes, s.data_duration_s, s.processing_s, s.real_time_factor, s.processing_cpu_s,
+              s.cpu_real_time_factor);
   if (s.degenerate_scans) std::printf("degenerate geometry in %zu scans (the IMU carried those directions)\n", s.degenerate_scans);
   if (s.evaluated) {
     std::printf("ATE %.4f m (SE(3) aligned), %.4f m (Sim(3)); per-frame RPE %.4f m\n", s.ate_rmse_m, s.ate_rmse_sim3_m,

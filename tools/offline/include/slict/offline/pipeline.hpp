@@ -28,6 +28,8 @@ struct OfflineSummary {
   double data_duration_s = 0;
   double processing_s = 0;
   double real_time_factor = 0;             // processing / data duration
+  double processing_cpu_s = 0;             // CPU time of all threads: the load-independent cost
+  double cpu_real_time_factor = 0;         // processing_cpu_s / data duration
   bool evaluated = false;
   double ate_rmse_m = 0;                   // SE(3)-aligned
   double ate_rmse_sim3_m = 0;
