@@ -12,8 +12,9 @@ void LidarOptions::describe(FieldVisitor& v) {
   v.choice_enum("stamp_position", stamp_position, {"start", "end"}, "which instant of the sweep the header stamp names");
   v.field("time_field", time_field, "per-point time field: auto, none, or a field name (t, time, timestamp, offset_time)");
   v.choice_enum("time_unit", time_unit, {"auto", "ns", "us", "ms", "s"}, "unit of the per-point time field");
-  v.choice_enum("time_reference", time_reference, {"auto", "relative", "absolute"},
-                "per-point times relative to the header stamp or absolute (Unix)");
+  v.choice_enum("time_reference", time_reference, {"auto", "relative", "absolute", "sweep_start"},
+                "per-point times relative to the header stamp, absolute (Unix), or relative to the sweep start "
+                "(differs from relative when stamp_position is end)");
   v.choice_enum("missing_time", missing_time, {"error", "azimuth", "instantaneous"},
                 "what to do when a cloud has no per-point time field");
   v.choice_enum("spin_direction", spin_direction, {"ccw", "cw"}, "rotation seen from above, for azimuth-derived times");

@@ -114,6 +114,44 @@ TEST(CloudDecode, EndStampedCloudMovesToTheSweepStart) {
   EXPECT_NEAR(static_cast<double>(r->cloud.point_time(1).ns()), static_cast<double>((header - Duration::milliseconds(50)).ns()), 4);
 }
 
+TEST(CloudDecode, EndStampedOusterWithTFromTheSweepStart) {
+  // NTU VIRAL's Ouster driver: the header names the sweep end, t counts ns from the sweep start.
+  const Time header = Time::from_sec_nsec(100, 100000000);
+  const PointCloud2Msg msg = ouster_builder()
+                                 .stamp(header)
+                                 .point({1, 0, 0, 0, 0, 0, 0})
+                                 .point({0, 1, 0, 0, 50000000, 0, 1})
+                                 .point({-1, 0, 0, 0, 99999999, 0, 2})
+                                 .build();
+  LidarOptions o = open_range();
+  o.stamp_position = StampPosition::kEnd;
+  o.sweep_period = Duration::milliseconds(100);
+  o.time_reference = PointTimeReference::kSweepStart;
+  const Result<DecodedCloud> r = decode_cloud(msg, o);
+  ASSERT_TRUE(r.ok()) << r.error().to_string();
+  EXPECT_EQ(r->cloud.stamp, Time::from_sec_nsec(100, 0));
+  EXPECT_EQ(r->cloud.points[0].dt_ns, 0);
+  EXPECT_EQ(r->cloud.points[1].dt_ns, 50000000);
+  EXPECT_EQ(r->cloud.points[2].dt_ns, 99999999);
+  EXPECT_EQ(r->stats.time_convention, "uint32 ns from sweep start");
+
+  // The same cloud read as offsets from the (end) header puts every point a sweep late.
+  o.time_reference = PointTimeReference::kRelative;
+  const Result<DecodedCloud> late = decode_cloud(msg, o);
+  ASSERT_TRUE(late.ok()) << late.error().to_string();
+  EXPECT_EQ(late->cloud.points[0].dt_ns, 100000000);
+
+  // A start-stamped cloud reads the same either way.
+  o.stamp_position = StampPosition::kStart;
+  for (PointTimeReference ref : {PointTimeReference::kRelative, PointTimeReference::kSweepStart}) {
+    o.time_reference = ref;
+    const Result<DecodedCloud> s = decode_cloud(msg, o);
+    ASSERT_TRUE(s.ok()) << s.error().to_string();
+    EXPECT_EQ(s->cloud.stamp, header);
+    EXPECT_EQ(s->cloud.points[2].dt_ns, 99999999);
+  }
+}
+
 TEST(CloudDecode, AbsoluteFloat64TimestampsAreDetected) {
   // Hesai / Robosense: "timestamp" float64, absolute Unix seconds. Binary fractions are exact in float64.
   const Time header = Time::from_sec_nsec(1700000000, 500000000);

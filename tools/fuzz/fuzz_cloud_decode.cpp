@@ -68,7 +68,7 @@ LidarOptions make_options(Bytes& in) {
   const char* fields[] = {"auto", "none", "t", "time", "timestamp", "offset_time", "q", "x"};
   o.time_field = fields[a % 8];
   o.time_unit = static_cast<slict::PointTimeUnit>((a >> 3) % 5);
-  o.time_reference = static_cast<slict::PointTimeReference>((a >> 6) % 3);
+  o.time_reference = static_cast<slict::PointTimeReference>(a >> 6);  // all four
   o.missing_time = static_cast<slict::MissingPointTime>(b % 3);
   o.stamp_position = static_cast<slict::StampPosition>((b >> 2) % 2);
   o.spin_direction = static_cast<slict::SpinDirection>((b >> 3) % 2);

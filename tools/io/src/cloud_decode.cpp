@@ -77,6 +77,9 @@ struct TimePlan {
   FieldAccess field;
   int64_t unit_ns = 1;       // nanoseconds per unit of the field
   bool absolute = false;
+  bool from_sweep_start = false;  // relative values count from the sweep start, not the header stamp
+
+  const char* reference_name() const { return absolute ? "absolute" : from_sweep_start ? "from sweep start" : "relative"; }
 };
 
 int64_t unit_to_ns(PointTimeUnit unit) {
@@ -148,6 +151,7 @@ Result<TimePlan> plan_times(const PointCloud2Msg& msg, const LidarOptions& optio
   switch (options.time_reference) {
     case PointTimeReference::kRelative: plan.absolute = false; break;
     case PointTimeReference::kAbsolute: plan.absolute = true; break;
+    case PointTimeReference::kSweepStart: plan.from_sweep_start = true; break;
     case PointTimeReference::kAuto:
       plan.absolute = max_abs_seconds(msg, plan.field, plan.unit_ns) > kAbsoluteThresholdSeconds;
       break;
@@ -164,7 +168,7 @@ std::string convention_text(const TimePlan& plan, const LidarOptions& options) {
   switch (plan.source) {
     case PointTimeSource::kField:
       return datatype_name(plan.field.type) + std::string(" ") + unit_name(plan.unit_ns) +
-             (plan.absolute ? " absolute" : " relative");
+             " " + plan.reference_name();
     case PointTimeSource::kAzimuth:
       std::snprintf(buf, sizeof(buf), "azimuth %s %.4g s",
                     options.spin_direction == SpinDirection::kClockwise ? "cw" : "ccw", options.sweep_period.seconds());
@@ -187,7 +191,7 @@ struct TimeConverter {
       const int64_t limit = std::numeric_limits<int64_t>::max() / plan.unit_ns;
       if (v > limit || v < -limit) return std::nullopt;
       const int64_t ns = v * plan.unit_ns;
-      const int64_t base = plan.absolute ? 0 : header.ns();
+      const int64_t base = plan.absolute ? 0 : plan.from_sweep_start ? start.ns() : header.ns();
       int64_t offset = 0, dt = 0;
       if (__builtin_sub_overflow(base, start.ns(), &offset) || __builtin_add_overflow(offset, ns, &dt)) {
         return std::nullopt;
@@ -205,7 +209,7 @@ struct TimeConverter {
     }
     const double ns = v * static_cast<double>(plan.unit_ns);
     if (!(std::fabs(ns) < 9e18)) return std::nullopt;
-    return std::llround(ns) + (header.ns() - start.ns());
+    return std::llround(ns) + (plan.from_sweep_start ? 0 : header.ns() - start.ns());
   }
 };
 
@@ -257,7 +261,7 @@ Status check_stamp(Time stamp) {
 Error time_error(const TimePlan& plan, uint64_t index, const std::string& what) {
   return make_error(ErrorCode::kCorrupt, "point " + std::to_string(index) + ": time field '" + plan.field.name +
                                              "' (" + datatype_name(plan.field.type) + ", read as " +
-                                             unit_name(plan.unit_ns) + (plan.absolute ? " absolute" : " relative") +
+                                             unit_name(plan.unit_ns) + " " + plan.reference_name() +
                                              ") " + what + "; check time_unit, time_reference and the stamp");
 }
 

@@ -18,7 +18,7 @@ const char* enum_name(E value, const char* const (&names)[N]) {
 
 std::string lidar_convention(const LidarOptions& o, size_t index) {
   static const char* const units[] = {"auto", "ns", "us", "ms", "s"};
-  static const char* const refs[] = {"auto", "relative", "absolute"};
+  static const char* const refs[] = {"auto", "relative", "absolute", "sweep_start"};
   static const char* const missing[] = {"error", "azimuth", "instantaneous"};
   return "lidar " + std::to_string(index) + " " + o.topic + ": time_field " + o.time_field + ", unit " +
          enum_name(o.time_unit, units) + ", reference " + enum_name(o.time_reference, refs) + ", missing " +

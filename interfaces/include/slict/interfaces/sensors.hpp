@@ -16,9 +16,12 @@ enum class StampPosition { kStart = 0, kEnd = 1 };
 /// Unit of the per-point time field. kAuto uses the driver convention of the field's name:
 /// `t` (Ouster) ns, `offset_time` (Livox) ns, `time`/`timestamp` (Velodyne, Hesai) seconds.
 enum class PointTimeUnit { kAuto = 0, kNanoseconds = 1, kMicroseconds = 2, kMilliseconds = 3, kSeconds = 4 };
-/// Whether per-point times are relative to the header stamp or absolute (Unix) times. kAuto decides per
-/// cloud: values larger than 1e6 s after conversion to seconds are absolute.
-enum class PointTimeReference { kAuto = 0, kRelative = 1, kAbsolute = 2 };
+/// Whether per-point times are relative to the header stamp, relative to the sweep start, or absolute
+/// (Unix) times. kAuto decides per cloud: values larger than 1e6 s after conversion to seconds are
+/// absolute, else relative to the header stamp. kSweepStart differs from kRelative only for end-stamped
+/// clouds: some Ouster drivers stamp the header at the sweep end but count `t` from the sweep start
+/// (NTU VIRAL).
+enum class PointTimeReference { kAuto = 0, kRelative = 1, kAbsolute = 2, kSweepStart = 3 };
 /// What to do when a cloud has no per-point time field.
 enum class MissingPointTime { kError = 0, kAzimuth = 1, kInstantaneous = 2 };
 enum class SpinDirection { kCounterClockwise = 0, kClockwise = 1 };

@@ -23,7 +23,9 @@
 //   nanoseconds, time (Velodyne) and timestamp (Hesai, Robosense) seconds; another name needs an explicit
 //   time_unit. Any numeric type; integers are converted exactly. Reference (time_reference auto): a cloud
 //   whose largest |value| exceeds 1e6 s is absolute (Unix time in the lidar clock, + time_offset), else
-//   the values are offsets from the header stamp (so negative for an end-stamped Velodyne cloud).
+//   the values are offsets from the header stamp (so negative for an end-stamped Velodyne cloud);
+//   time_reference sweep_start: offsets from the sweep start (header.stamp - sweep_period when
+//   end-stamped, as NTU VIRAL's Ouster clouds).
 //   Absolute times in float32 (resolution >= 64 s) are rejected. A dt_ns that does not fit int32
 //   (+-2.1 s) is an error naming the point, the value and the convention (usually a wrong unit).
 // - No time field (or "none"), by missing_time: kError -> an error naming the fields found;
