@@ -2,8 +2,10 @@
 // files, and the binary's exit status.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <numbers>
 
 #include "slict/interfaces/options_yaml.hpp"
 #include "slict/sim/cli.hpp"
@@ -50,6 +52,51 @@ TEST(SimCli, DefaultsFollowTheScenarioAndTheExtension) {
   EXPECT_EQ(resolve_output(*plain, *s).bag_path, "urban_loop.bag");
 }
 
+TEST(SimCli, SecondLidarRosetteAndSetOnTheAddedLidar) {
+  auto cli = parse({"--second-lidar", "rosette", "--set", "sensors.lidars.1.point_rate=50000"});
+  ASSERT_TRUE(cli.ok()) << cli.error().to_string();
+  auto s = resolve_scenario(*cli);
+  ASSERT_TRUE(s.ok()) << s.error().to_string();
+  ASSERT_EQ(s->sensors.lidars.size(), 2U);
+  const SimLidarOptions& spin = s->sensors.lidars[0];
+  const SimLidarOptions& rosette = s->sensors.lidars[1];
+  EXPECT_EQ(spin.model, LidarModel::kSpinning);
+  EXPECT_EQ(rosette.model, LidarModel::kRosette);
+  EXPECT_EQ(rosette.layout, PointLayout::kLivox);
+  EXPECT_EQ(rosette.topic, "/lidar1/points");
+  EXPECT_EQ(rosette.point_rate, 50000.0);  // --set reached the lidar --second-lidar added
+  EXPECT_EQ(rosette.phase.ns(), spin.sweep_period().ns() / 2);
+  // Boresight (lidar x) 10 deg below the body x axis.
+  const Eigen::Vector3d boresight = rosette.T_body_lidar.q * Eigen::Vector3d::UnitX();
+  EXPECT_NEAR(std::asin(-boresight.z()) * 180.0 / std::numbers::pi, 10.0, 1e-9);
+  const SensorOptions calib = calibration_of(*s);
+  ASSERT_EQ(calib.lidars.size(), 2U);
+  EXPECT_EQ(calib.lidars[1].kind, LidarKind::kSolidState);
+  EXPECT_EQ(calib.lidars[1].time_field, "offset_time");
+  EXPECT_EQ(calib.lidars[0].time_field, "t");
+
+  // --lidars 2 alone keeps the vertical spinning lidar; --set on lidar 1 works there too.
+  auto vertical = parse({"--lidars", "2", "--set", "sensors.lidars.1.rings=8"});
+  ASSERT_TRUE(vertical.ok());
+  auto v = resolve_scenario(*vertical);
+  ASSERT_TRUE(v.ok()) << v.error().to_string();
+  ASSERT_EQ(v->sensors.lidars.size(), 2U);
+  EXPECT_EQ(v->sensors.lidars[1].model, LidarModel::kSpinning);
+  EXPECT_EQ(v->sensors.lidars[1].rings, 8);
+  EXPECT_EQ(v->sensors.lidars[0].rings, 16);
+
+  auto contradiction = parse({"--second-lidar", "rosette", "--lidars", "1"});
+  ASSERT_TRUE(contradiction.ok());
+  auto c = resolve_scenario(*contradiction);
+  ASSERT_FALSE(c.ok());
+  EXPECT_NE(c.error().message.find("--second-lidar"), std::string::npos) << c.error().message;
+  auto one = parse({"--set", "sensors.lidars.1.rings=8"});
+  ASSERT_TRUE(one.ok());
+  auto o = resolve_scenario(*one);
+  ASSERT_FALSE(o.ok());
+  EXPECT_NE(o.error().message.find("sensors.lidars.1"), std::string::npos) << o.error().message;
+}
+
 TEST(SimCli, BadFlagsAreNamed) {
   const std::vector<std::pair<std::vector<std::string>, std::string>> cases = {
       {{"--bogus", "1"}, "unknown flag --bogus"},
@@ -57,6 +104,7 @@ TEST(SimCli, BadFlagsAreNamed) {
       {{"--seed", "x1"}, "--seed: 'x1' is not an integer"},
       {{"--duration", "-3"}, "--duration: -3 is outside"},
       {{"--lidars", "3"}, "--lidars: 3 is outside [1, 2]"},
+      {{"--second-lidar", "solid"}, "--second-lidar: 'solid' is not one of vertical, rosette"},
       {{"--format", "db3"}, "--format: 'db3' is not one of bag, mcap"},
       {{"--set", "novalue"}, "--set:"},
       {{"stray"}, "unexpected argument 'stray'"},

@@ -68,6 +68,11 @@ Status apply_flag(CliOptions& o, const std::string& flag, const std::string& val
     return ok_status();
   }
   if (flag == "--lidars") { SLICT_ASSIGN_OR_RETURN(o.lidars, parse_int(flag, value, 1, 2)); return ok_status(); }
+  if (flag == "--second-lidar") {
+    SLICT_ASSIGN_OR_RETURN(o.second_lidar, parse_choice<SecondLidar>(flag, value, {{"vertical", SecondLidar::kVertical},
+                                                                                   {"rosette", SecondLidar::kRosette}}));
+    return ok_status();
+  }
   if (flag == "--threads") { SLICT_ASSIGN_OR_RETURN(o.threads, parse_int(flag, value, 1, 256)); return ok_status(); }
   if (flag == "--lidar-model") {
     SLICT_ASSIGN_OR_RETURN(o.lidar_model, parse_choice<LidarModel>(flag, value, {{"spinning", LidarModel::kSpinning},
@@ -130,7 +135,9 @@ std::string usage() {
         "  --duration S          seconds of data [scenario's, 60]\n"
         "  --imu-rate HZ         IMU rate, 10-2000 [scenario's, 200]\n"
         "  --lidar-rings N       rings of every spinning lidar [16]\n"
-        "  --lidars 1|2          1: lidar 0 only; 2: add a vertical spinning lidar (like NTU VIRAL)\n"
+        "  --lidars 1|2          1: lidar 0 only; 2: add lidar 1 (--second-lidar, vertical by default)\n"
+        "  --second-lidar M      lidar 1 for --lidars 2 (implied): vertical (spinning on its side, like NTU VIRAL)\n"
+        "                        or rosette (forward-looking Livox Mid-40-like, offset_time) [vertical]\n"
         "  --lidar-model M       spinning or rosette (Livox-like), for every lidar\n"
         "  --layout L            PointCloud2 fields: ouster (t uint32 ns, default), velodyne (time float32 s),\n"
         "                        livox (offset_time uint32 ns), hesai (timestamp float64 absolute s), no_time\n"
@@ -139,7 +146,8 @@ std::string usage() {
         "  --out PATH            the bag or MCAP file [<scenario>.bag or .mcap]\n"
         "  --gt PATH             ground truth, TUM [<out stem>.gt.tum]\n"
         "  --calib PATH          calibration YAML [<out stem>.calib.yaml]\n"
-        "  --set KEY=VALUE       override a scenario key, e.g. --set trajectory.speed=12 (repeatable)\n"
+        "  --set KEY=VALUE       override a scenario key, e.g. --set trajectory.speed=12 (repeatable); applied\n"
+        "                        after --lidars, so --set sensors.lidars.1.KEY=V adjusts the added lidar\n"
         "  --no-noise            no range noise, dropouts, IMU noise or biases\n"
         "  --threads N           worker threads [all cores]\n"
         "  --print-scenario      print the effective scenario YAML and exit\n"
@@ -178,24 +186,33 @@ Result<CliOptions> parse_cli(const std::vector<std::string>& args) {
 }
 
 Result<ScenarioOptions> resolve_scenario(const CliOptions& cli) {
-  ScenarioOptions s;
+  ScenarioOptions base;
   auto preset = preset_scenario(cli.scenario);
   if (preset.ok()) {
-    ScenarioOptions base = *preset;
-    SLICT_RETURN_IF_ERROR(load_options_from_string(options_to_yaml(base), s, "scenario " + cli.scenario, cli.overrides));
+    base = *preset;
   } else if (std::filesystem::is_regular_file(cli.scenario)) {
-    SLICT_RETURN_IF_ERROR(load_options_from_file(cli.scenario, s, cli.overrides));
+    SLICT_RETURN_IF_ERROR(load_options_from_file(cli.scenario, base));
   } else {
     return preset.error().wrap("--scenario");
   }
+  std::vector<SimLidarOptions>& lidars = base.sensors.lidars;
+  const int count = cli.lidars ? *cli.lidars : cli.second_lidar ? 2 : 0;  // 0: as the scenario has them
+  if (cli.second_lidar && count == 1) {
+    return make_error(ErrorCode::kInvalidArgument, "--second-lidar: needs --lidars 2 (it adds lidar 1), not --lidars 1");
+  }
+  if (count == 1) lidars.resize(1);
+  if (count == 2 && !lidars.empty()) {
+    lidars.resize(std::min<size_t>(lidars.size(), 2));
+    const bool rosette = cli.second_lidar == SecondLidar::kRosette;
+    SimLidarOptions second = rosette ? rosette_lidar(lidars[0]) : vertical_lidar(lidars[0]);
+    if (lidars.size() == 1) lidars.push_back(second);
+    else if (cli.second_lidar) lidars[1] = second;
+  }
+  ScenarioOptions s;
+  SLICT_RETURN_IF_ERROR(load_options_from_string(options_to_yaml(base), s, "scenario " + cli.scenario, cli.overrides));
   if (cli.seed) s.seed = *cli.seed;
   if (cli.duration) s.duration = Duration::seconds(*cli.duration);
   if (cli.imu_rate) s.sensors.imu.rate_hz = *cli.imu_rate;
-  if (cli.lidars) {
-    if (*cli.lidars == 1) s.sensors.lidars.resize(1);
-    if (*cli.lidars == 2 && s.sensors.lidars.size() == 1) s.sensors.lidars.push_back(vertical_lidar(s.sensors.lidars[0]));
-    if (*cli.lidars == 2 && s.sensors.lidars.size() > 2) s.sensors.lidars.resize(2);
-  }
   for (SimLidarOptions& l : s.sensors.lidars) {
     if (cli.lidar_model) l.model = *cli.lidar_model;
     if (cli.lidar_rings) l.rings = *cli.lidar_rings;

@@ -61,6 +61,24 @@ SimLidarOptions vertical_lidar(const SimLidarOptions& first) {
   return l;
 }
 
+SimLidarOptions rosette_lidar(const SimLidarOptions& first) {
+  SimLidarOptions l;  // the rosette defaults are a Livox Mid-40's
+  l.topic = "/lidar1/points";
+  l.frame_id = "lidar1";
+  l.model = LidarModel::kRosette;
+  l.layout = PointLayout::kLivox;
+  // Ry(+10 deg) turns the boresight (lidar x) 10 deg below the body's x axis.
+  l.T_body_lidar = Pose(Eigen::Quaterniond(Eigen::AngleAxisd(10.0 * std::numbers::pi / 180.0, Eigen::Vector3d::UnitY())),
+                        Eigen::Vector3d(0.15, 0.0, 0.20));
+  l.rate_hz = first.rate_hz;
+  l.phase = Duration::nanoseconds(first.phase.ns() + first.sweep_period().ns() / 2);
+  l.min_range = first.min_range;
+  l.max_range = first.max_range;
+  l.range_noise = first.range_noise;
+  l.dropout = first.dropout;
+  return l;
+}
+
 Result<ScenarioOptions> preset_scenario(const std::string& name) {
   ScenarioOptions s;
   s.name = name;

@@ -11,6 +11,9 @@
 
 namespace slict::sim {
 
+/// Which lidar 1 `--lidars 2` adds: vertical_lidar() or rosette_lidar() (scenario.hpp).
+enum class SecondLidar { kVertical = 0, kRosette = 1 };
+
 struct CliOptions {
   std::string scenario = "urban_loop";  // a built-in name or a YAML file
   std::optional<int> seed;
@@ -18,6 +21,7 @@ struct CliOptions {
   std::optional<double> imu_rate;       // Hz
   std::optional<int> lidar_rings;
   std::optional<int> lidars;            // 1 or 2
+  std::optional<SecondLidar> second_lidar;  // the lidar 1 that --lidars 2 adds (implies --lidars 2)
   std::optional<LidarModel> lidar_model;
   std::optional<PointLayout> layout;
   std::optional<BagFormat> format;      // default: from the --out extension (.mcap), else bag
@@ -37,7 +41,8 @@ struct CliOptions {
 Result<CliOptions> parse_cli(const std::vector<std::string>& args);
 std::string usage();
 
-/// The scenario the flags select (preset or file, with --set), adjusted by the other flags.
+/// The scenario the flags select (preset or file), with lidar 1 added or removed by --lidars and
+/// --second-lidar, then --set applied (so sensors.lidars.1.* reaches an added lidar), then the other flags.
 Result<ScenarioOptions> resolve_scenario(const CliOptions& cli);
 /// Output paths from the flags and the scenario name.
 SequenceOutput resolve_output(const CliOptions& cli, const ScenarioOptions& scenario);

@@ -43,6 +43,10 @@ Result<ScenarioOptions> preset_scenario(const std::string& name);
 /// The second lidar `--lidars 2` adds: a spinning lidar turned on its side (spin axis along body y),
 /// like the vertical Ouster of NTU VIRAL, with its sweeps half a period after lidar 0's.
 SimLidarOptions vertical_lidar(const SimLidarOptions& first);
+/// The second lidar `--second-lidar rosette` adds: a Livox Mid-40-like solid-state lidar (38.4 deg
+/// circular field of view, 100k points/s, offset_time layout) looking forward and 10 deg down, at
+/// lidar 0's rate with its frames half a period after lidar 0's sweeps.
+SimLidarOptions rosette_lidar(const SimLidarOptions& first);
 /// Removes every noise source (range noise, dropouts, IMU noise and biases).
 void make_noise_free(ScenarioOptions& scenario);
 
