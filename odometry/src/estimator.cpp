@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <ctime>
 #include <cmath>
 #include <deque>
 #include <map>
@@ -24,6 +25,32 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 double since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
+
+double process_cpu_seconds() {
+  timespec ts{};
+  if (clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts) != 0) return 0.0;
+  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+}
+
+/// Wall-clock and process CPU time since construction, added to one stage of a report.
+struct Lap {
+  Clock::time_point wall0 = Clock::now();
+  double cpu0 = process_cpu_seconds();
+  void add(double StageTimes::*stage, ScanReport& r) const {
+    r.times.*stage += since(wall0);
+    r.cpu_times.*stage += process_cpu_seconds() - cpu0;
+  }
+};
+
+void accumulate(StageTimes& total, const StageTimes& t) {
+  total.propagate += t.propagate;
+  total.deskew += t.deskew;
+  total.associate += t.associate;
+  total.solve += t.solve;
+  total.marginalize += t.marginalize;
+  total.map_update += t.map_update;
+  total.total += t.total;
+}
 
 /// A state with its Ceres parameter blocks at a stable address.
 struct StateSlot {
@@ -173,7 +200,7 @@ Result<ScanReport> Estimator::Impl::process(const ScanBundle& b) {
 }
 
 bool Estimator::Impl::add_states(const ScanBundle& b, ScanReport& report) {
-  const auto t0 = Clock::now();
+  const Lap lap;
   const int K = opt.states_per_scan;
   const Time t_prev = states.back()->x.stamp;
   const Time t_end = b.t_end;
@@ -194,12 +221,12 @@ bool Estimator::Impl::add_states(const ScanBundle& b, ScanReport& report) {
   }
   for (auto& s : fresh) states.push_back(std::move(s));
   for (auto& p : fresh_pre) preints.push_back(std::move(p));
-  report.times.propagate = since(t0);
+  lap.add(&StageTimes::propagate, report);
   return true;
 }
 
 Result<ScanReport> Estimator::Impl::process_initialized(const ScanBundle& b) {
-  const auto t_total = Clock::now();
+  const Lap lap_total;
   ScanReport report;
   report.index = b.index;
   if (b.imu_gap) ++stats.imu_gap_scans;
@@ -232,15 +259,10 @@ Result<ScanReport> Estimator::Impl::process_initialized(const ScanBundle& b) {
   slide(report);
   report.state = states.back()->x;
   latest_states.push_back(report.state);
-  report.times.total = since(t_total);
+  lap_total.add(&StageTimes::total, report);
   ++stats.scans;
-  stats.total_times.propagate += report.times.propagate;
-  stats.total_times.deskew += report.times.deskew;
-  stats.total_times.associate += report.times.associate;
-  stats.total_times.solve += report.times.solve;
-  stats.total_times.marginalize += report.times.marginalize;
-  stats.total_times.map_update += report.times.map_update;
-  stats.total_times.total += report.times.total;
+  accumulate(stats.total_times, report.times);
+  accumulate(stats.total_cpu_times, report.cpu_times);
   if (report.degenerate) ++stats.degenerate_scans;
   if (stats.associations_per_depth.size() < report.associations_per_depth.size()) {
     stats.associations_per_depth.resize(report.associations_per_depth.size(), 0);
@@ -260,7 +282,7 @@ Pose Estimator::Impl::pose_at(const WindowScan&, const FactorPoint& p) {
 void Estimator::Impl::associate(ScanReport& report, bool all_scans) {
   // The newest scan is re-associated every round (METHOD.md step 7); older scans, whose states move
   // little once they have been solved, only in the first round of each bundle.
-  auto t0 = Clock::now();
+  const Lap lap_deskew;
   std::vector<Eigen::Vector3d> world;
   std::vector<double> ranges;
   std::vector<std::pair<size_t, size_t>> owner;  // (scan, point)
@@ -275,11 +297,11 @@ void Estimator::Impl::associate(ScanReport& report, bool all_scans) {
     }
     scan.factors.clear();
   }
-  report.times.deskew += since(t0);
-  t0 = Clock::now();
+  lap_deskew.add(&StageTimes::deskew, report);
+  const Lap lap_associate;
   mapping::AssociationBatch batch;
   map.associate_batch(world, ranges, map.options().association, batch);
-  report.times.associate += since(t0);
+  lap_associate.add(&StageTimes::associate, report);
   report.associated = batch.associated_points();
   report.associations_per_depth.assign(static_cast<size_t>(map.options().depth_max + 1), 0);
   for (size_t i = 0; i < batch.points(); ++i) {
@@ -327,7 +349,7 @@ void Estimator::Impl::solve_window(ScanReport& report) {
     }
     associate(report, round == 0);
     add_lidar_factors(problem);
-    const auto t0 = Clock::now();
+    const Lap lap;
     ceres::Solver::Options so;
     so.linear_solver_type = ceres::SPARSE_NORMAL_CHOLESKY;
     so.sparse_linear_algebra_library_type = ceres::SUITE_SPARSE;
@@ -338,7 +360,7 @@ void Estimator::Impl::solve_window(ScanReport& report) {
     so.logging_type = ceres::SILENT;
     ceres::Solver::Summary summary;
     ceres::Solve(so, &problem, &summary);
-    report.times.solve += since(t0);
+    lap.add(&StageTimes::solve, report);
     report.solver_iterations += static_cast<int>(summary.iterations.size());
     report.final_cost = summary.final_cost;
     for (auto& s : states) s->from_blocks_();
@@ -410,7 +432,7 @@ std::shared_ptr<PointCloud> Estimator::Impl::deskew_to_end(const WindowScan& sca
 }
 
 void Estimator::Impl::make_keyframe_if_needed(const WindowScan& scan, ScanReport& report, bool force) {
-  const auto t0 = Clock::now();
+  const Lap lap;
   const uint64_t end_id = scan.first_state + static_cast<uint64_t>(opt.states_per_scan);
   const NavState& x = state(end_id).x;
   bool make = force || keyframes.empty();
@@ -444,12 +466,12 @@ void Estimator::Impl::make_keyframe_if_needed(const WindowScan& scan, ScanReport
   ++stats.keyframes;
   report.keyframe = true;
   if (sink) sink->on_keyframe(kf);
-  report.times.map_update += since(t0);
+  lap.add(&StageTimes::map_update, report);
 }
 
 void Estimator::Impl::slide(ScanReport& report) {
   if (static_cast<int>(scans.size()) <= opt.scans_in_window) return;
-  const auto t0 = Clock::now();
+  const Lap lap;
   WindowScan& old = scans.front();
   const uint64_t K = static_cast<uint64_t>(opt.states_per_scan);
   const uint64_t boundary = old.first_state + K;
@@ -496,7 +518,7 @@ void Estimator::Impl::slide(ScanReport& report) {
   } else {
     prior.reset();
   }
-  report.times.marginalize += since(t0);
+  lap.add(&StageTimes::marginalize, report);
   if (!old.keyframe_done) make_keyframe_if_needed(old, report, false);
   for (uint64_t id = old.first_state; id < boundary; ++id) {
     final_states.push_back(states.front()->x);

@@ -155,6 +155,7 @@ Result<OfflineSummary> write_outputs(const OfflineRequest& req, app::SystemOptio
   j.value("skipped_scans", static_cast<unsigned long long>(stats.skipped_scans));
   const double per_scan = summary.scans ? 1000.0 / static_cast<double>(summary.scans) : 0.0;
   write_times(j, "stage_ms_per_scan", stats.total_times, per_scan);
+  write_times(j, "stage_cpu_ms_per_scan", stats.total_cpu_times, per_scan);
   j.begin_array("associations_per_depth");
   for (uint64_t n : stats.associations_per_depth) j.value("", static_cast<unsigned long long>(n));
   j.end_array();

@@ -26,7 +26,8 @@ class KeyframeSink {
   virtual void on_keyframe(const Keyframe& keyframe) = 0;
 };
 
-/// Wall-clock time of each stage of one scan, in seconds.
+/// Time of each stage of one scan, in seconds (wall clock, or CPU time of the whole process: the
+/// association and map threads included, and independent of how loaded the machine is).
 struct StageTimes {
   double propagate = 0;
   double deskew = 0;      // points to the world frame for association
@@ -40,7 +41,8 @@ struct StageTimes {
 struct ScanReport {
   uint64_t index = 0;
   NavState state;                  // the newest state (end of the scan), after the solve
-  StageTimes times;
+  StageTimes times;                // wall clock
+  StageTimes cpu_times;            // process CPU time
   size_t factor_points = 0;        // points selected for factors in this scan
   size_t associated = 0;           // window points with a surfel match in the last round
   std::vector<size_t> associations_per_depth;  // last round, index = depth
@@ -61,6 +63,7 @@ struct EstimatorStatistics {
   uint64_t skipped_scans = 0;      // scans without usable IMU
   bool static_start = false;
   StageTimes total_times;
+  StageTimes total_cpu_times;
   std::vector<uint64_t> associations_per_depth;
 };
 
