@@ -3,7 +3,7 @@ slict_test(test_io_cloud_decode
   SOURCES test_cloud_decode.cpp test_cloud_roundtrip.cpp test_azimuth.cpp
   DEPS slict_io)
 slict_test(test_io_kitti
-  SOURCES test_kitti_synthetic.cpp test_sensor_source.cpp
+  SOURCES test_kitti_synthetic.cpp test_sensor_source.cpp test_read_ahead.cpp
   DEPS slict_io)
 if(TARGET slict_data_cli)
   slict_test(test_slict_data SOURCES test_slict_data.cpp DEPS slict_data_cli)

@@ -36,13 +36,15 @@ offline::OfflineRequest request(const Sequence& s, const std::string& tag) {
   r.input = s.bag;
   r.ground_truth = s.gt;
   r.out_dir = (fs::path(SLICT_TEST_TMP_DIR) / "offline" / tag / "run").string();
+  fs::remove_all(r.out_dir);  // a run of an earlier build leaves its keyframe store there
   r.progress = false;
   return r;
 }
 
 TEST(Offline, UrbanLoopEndToEndMeetsTheAteBound) {
   const Sequence seq = simulate("urban_loop", 8.0, "urban8");
-  auto summary = offline::run_offline(request(seq, "urban8"));
+  const offline::OfflineRequest req = request(seq, "urban8");
+  auto summary = offline::run_offline(req);
   ASSERT_TRUE(summary.ok()) << summary.error().to_string();
   EXPECT_EQ(summary->scans, 80u);
   ASSERT_TRUE(summary->evaluated);
@@ -52,7 +54,7 @@ TEST(Offline, UrbanLoopEndToEndMeetsTheAteBound) {
   for (const char* f : {"trajectory.tum", "trajectory.kitti", "odometry.tum", "keyframes.tum", "report.json",
                         "eval.json", "eval.png", "eval.svg", "config_effective.yaml", "keyframes/index.txt",
                         "map_points.ply", "map_surfels.ply", "map.vdb", "map.slictmap"}) {
-    EXPECT_TRUE(fs::exists(fs::path(request(seq, "urban8").out_dir) / f)) << f;
+    EXPECT_TRUE(fs::exists(fs::path(req.out_dir) / f)) << f;
   }
 }
 

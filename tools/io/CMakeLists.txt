@@ -4,5 +4,5 @@ file(GLOB SLICT_IO_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.c
 slict_library(slict_io
   SOURCES ${SLICT_IO_SOURCES}
   PUBLIC_DEPS slict_interfaces
-  PRIVATE_DEPS BZip2::BZip2 PkgConfig::LZ4 PkgConfig::ZSTD SQLite::SQLite3 yaml-cpp ZLIB::ZLIB)
+  PRIVATE_DEPS BZip2::BZip2 PkgConfig::LZ4 PkgConfig::ZSTD SQLite::SQLite3 yaml-cpp ZLIB::ZLIB Threads::Threads)
 set_target_properties(slict_io PROPERTIES EXPORT_NAME io)

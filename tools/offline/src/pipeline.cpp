@@ -8,6 +8,7 @@
 #include "json_writer.hpp"
 #include "outputs.hpp"
 #include "progress.hpp"
+#include "slict/io/read_ahead.hpp"
 #include "slict/io/sensor_source.hpp"
 #include "slict/odometry/sync.hpp"
 
@@ -76,7 +77,9 @@ Result<OfflineSummary> run_offline(const OfflineRequest& req) {
     return ok_status();
   };
   const Pose T_body_imu = options.sensors.imu.T_body_imu;
-  const Status read = source->read([&](io::SensorEvent& e) -> Result<bool> {
+  // The source is read (files, decompression, point decoding) on its own thread, a few events ahead.
+  constexpr size_t kReadAheadEvents = 32;
+  const Status read = io::read_ahead(*source, kReadAheadEvents, [&](io::SensorEvent& e) -> Result<bool> {
     if (e.is_scan()) {
       SLICT_RETURN_IF_ERROR(sync.add_lidar(static_cast<size_t>(e.scan().lidar_index), e.scan().cloud));
     } else {
