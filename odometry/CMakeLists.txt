@@ -4,5 +4,6 @@
 file(GLOB SLICT_ODOMETRY_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
 slict_library(slict_odometry
   SOURCES ${SLICT_ODOMETRY_SOURCES}
-  PUBLIC_DEPS slict_interfaces slict_mapping Ceres::ceres TBB::tbb)
+  PUBLIC_DEPS slict_interfaces slict_mapping Ceres::ceres TBB::tbb
+  PRIVATE_DEPS tsl::robin_map)
 set_target_properties(slict_odometry PROPERTIES EXPORT_NAME odometry)

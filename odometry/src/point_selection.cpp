@@ -2,7 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
-#include <unordered_map>
+
+#include <tsl/robin_map.h>
 
 namespace slict::odometry {
 namespace {
@@ -12,6 +13,16 @@ uint64_t voxel_hash(const Eigen::Vector3d& p, double voxel) {
   return (q(p.x()) << 42) | (q(p.y()) << 21) | q(p.z());
 }
 
+/// The packed key's low bits are z alone: mix them before robin_map takes the low bits.
+struct MixHash {
+  size_t operator()(uint64_t k) const {
+    k ^= k >> 33;
+    k *= 0xff51afd7ed558ccdULL;
+    k ^= k >> 33;
+    return static_cast<size_t>(k);
+  }
+};
+
 }  // namespace
 
 std::vector<FactorPoint> select_factor_points(const PointCloud& cloud, const std::vector<Time>& state_times,
@@ -19,8 +30,8 @@ std::vector<FactorPoint> select_factor_points(const PointCloud& cloud, const std
   std::vector<FactorPoint> out;
   if (state_times.size() < 2) return out;
   const double voxel = options.downsample_voxel;
-  std::unordered_map<uint64_t, std::pair<size_t, double>> best;  // voxel -> (point index, distance to centre)
-  best.reserve(cloud.size() / 4 + 16);
+  tsl::robin_map<uint64_t, std::pair<size_t, double>, MixHash> best;  // voxel -> (point index, distance to centre)
+  best.reserve(cloud.size() / 8 + 16);
   for (size_t i = 0; i < cloud.size(); ++i) {
     const Eigen::Vector3d p = cloud.points[i].xyz_d();
     const double r = p.norm();
@@ -28,7 +39,7 @@ std::vector<FactorPoint> select_factor_points(const PointCloud& cloud, const std
     const Eigen::Vector3d centre = ((p / voxel).array().floor() + 0.5).matrix() * voxel;
     const double d = (p - centre).squaredNorm();
     auto [it, inserted] = best.try_emplace(voxel_hash(p, voxel), i, d);
-    if (!inserted && d < it->second.second) it->second = {i, d};
+    if (!inserted && d < it->second.second) it.value() = {i, d};
   }
   std::vector<size_t> picked;
   picked.reserve(best.size());
