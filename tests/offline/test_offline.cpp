@@ -36,7 +36,6 @@ offline::OfflineRequest request(const Sequence& s, const std::string& tag) {
   r.input = s.bag;
   r.ground_truth = s.gt;
   r.out_dir = (fs::path(SLICT_TEST_TMP_DIR) / "offline" / tag / "run").string();
-  fs::remove_all(r.out_dir);  // a run of an earlier build leaves its keyframe store there
   r.progress = false;
   return r;
 }
@@ -70,6 +69,25 @@ TEST(Offline, MovingStartWithATenHertzImu) {
   ASSERT_TRUE(summary->evaluated);
   EXPECT_LT(summary->ate_rmse_m, 0.05);
   EXPECT_LT(summary->rpe_frame_m, 0.02);
+}
+
+TEST(Offline, ARunIntoTheFolderOfAnEarlierRunReplacesItsOutputs) {
+  const Sequence seq = simulate("urban_loop", 3.0, "rerun");
+  offline::OfflineRequest r = request(seq, "rerun");
+  r.write_map = false;
+  ASSERT_TRUE(offline::run_offline(r).ok());
+  auto again = offline::run_offline(r);
+  ASSERT_TRUE(again.ok()) << again.error().to_string();
+  EXPECT_EQ(again->scans, 30u);
+  // A "keyframes" folder that is not a keyframe store is not deleted: the run stops before processing.
+  offline::OfflineRequest other = r;
+  other.out_dir = (fs::path(SLICT_TEST_TMP_DIR) / "offline" / "rerun" / "foreign").string();
+  fs::create_directories(fs::path(other.out_dir) / "keyframes");
+  std::ofstream(fs::path(other.out_dir) / "keyframes" / "notes.txt") << "mine\n";
+  auto refused = offline::run_offline(other);
+  ASSERT_FALSE(refused.ok());
+  EXPECT_NE(refused.error().to_string().find("is not a slict keyframe store"), std::string::npos);
+  EXPECT_TRUE(fs::exists(fs::path(other.out_dir) / "keyframes" / "notes.txt"));
 }
 
 TEST(Offline, BadInputsGiveErrorsNamingTheProblem) {
