@@ -111,6 +111,17 @@ TEST(ImuFactor, ResidualVanishesAtTruthAndJacobiansMatchNumeric) {
   check_jacobians(f, {pose_block(xi), sb_block(xi), pose_block(xj), sb_block(xj)}, {&pm, nullptr, &pm, nullptr}, 1e-4);
 }
 
+/// Two states up to 0.8 rad and 1.7 m apart, the first anywhere within 10 m of the origin.
+std::pair<NavState, NavState> random_state_pair(std::mt19937& rng) {
+  std::uniform_real_distribution<double> u(-1, 1);
+  NavState a, b;
+  a.q_world_body = lie::exp_quat(Eigen::Vector3d(u(rng), u(rng), u(rng)));
+  b.q_world_body = a.q_world_body * lie::exp_quat(0.8 * Eigen::Vector3d(u(rng), u(rng), u(rng)));
+  a.p_world_body = Eigen::Vector3d(u(rng), u(rng), u(rng)) * 10;
+  b.p_world_body = a.p_world_body + Eigen::Vector3d(u(rng), u(rng), u(rng));
+  return {a, b};
+}
+
 TEST(PointToSurfelFactor, ResidualIsSignedPlaneDistanceOfTheInterpolatedPoint) {
   NavState a, b;
   a.q_world_body = lie::exp_quat(Eigen::Vector3d(0.1, 0.2, 0.3));
@@ -133,11 +144,7 @@ TEST(PointToSurfelFactor, JacobiansMatchNumeric) {
   std::uniform_real_distribution<double> u(-1, 1);
   const PoseManifold pm;
   for (int trial = 0; trial < 20; ++trial) {
-    NavState a, b;
-    a.q_world_body = lie::exp_quat(Eigen::Vector3d(u(rng), u(rng), u(rng)));
-    b.q_world_body = a.q_world_body * lie::exp_quat(0.8 * Eigen::Vector3d(u(rng), u(rng), u(rng)));
-    a.p_world_body = Eigen::Vector3d(u(rng), u(rng), u(rng)) * 10;
-    b.p_world_body = a.p_world_body + Eigen::Vector3d(u(rng), u(rng), u(rng));
+    const auto [a, b] = random_state_pair(rng);
     const Eigen::Vector3d f = 20 * Eigen::Vector3d(u(rng), u(rng), u(rng));
     const Eigen::Vector3d n = Eigen::Vector3d(u(rng), u(rng), u(rng)).normalized();
     const double s = 0.5 * (u(rng) + 1);
@@ -153,11 +160,7 @@ TEST(PointToSurfelBatchFactor, JacobiansMatchNumericInsideAndOutsideTheHuberRegi
   std::uniform_real_distribution<double> u(-1, 1);
   const PoseManifold pm;
   for (int trial = 0; trial < 10; ++trial) {
-    NavState a, b;
-    a.q_world_body = lie::exp_quat(Eigen::Vector3d(u(rng), u(rng), u(rng)));
-    b.q_world_body = a.q_world_body * lie::exp_quat(0.8 * Eigen::Vector3d(u(rng), u(rng), u(rng)));
-    a.p_world_body = Eigen::Vector3d(u(rng), u(rng), u(rng)) * 10;
-    b.p_world_body = a.p_world_body + Eigen::Vector3d(u(rng), u(rng), u(rng));
+    const auto [a, b] = random_state_pair(rng);
     std::vector<PointToSurfelBatchFactor::Item> items;
     for (int k = 0; k < 8; ++k) {
       items.push_back({20 * Eigen::Vector3d(u(rng), u(rng), u(rng)), Eigen::Vector3d(u(rng), u(rng), u(rng)).normalized(),
