@@ -1,3 +1,7 @@
 slict_test(test_offline SOURCES test_offline.cpp DEPS slict_offline_lib slict_io)
 target_compile_definitions(test_offline PRIVATE SLICT_SIM_BIN="$<TARGET_FILE:slict_sim>")
 add_dependencies(test_offline slict_sim)
+
+slict_test(test_offline_two_lidars SOURCES test_offline_two_lidars.cpp DEPS slict_offline_lib)
+target_compile_definitions(test_offline_two_lidars PRIVATE SLICT_SIM_BIN="$<TARGET_FILE:slict_sim>")
+add_dependencies(test_offline_two_lidars slict_sim)
