@@ -564,4 +564,31 @@ const std::vector<Keyframe>& Estimator::keyframes() const { return impl_->keyfra
 const EstimatorStatistics& Estimator::statistics() const { return impl_->stats; }
 void Estimator::set_keyframe_sink(KeyframeSink* sink) { impl_->sink = sink; }
 
+Result<CorrectionOutcome> Estimator::apply_keyframe_corrections(const std::vector<KeyframePose>& poses,
+                                                                const CorrectionOptions& options) {
+  // Loop closure (world_correction.hpp): the keyframes move in the map, then the window and the prior
+  // move rigidly with the newest of them.
+  Impl& m = *impl_;
+  CorrectionOutcome out;
+  Pose before, after;
+  SLICT_RETURN_IF_ERROR(move_keyframes(poses, options, m.map, m.keyframes, out, before, after));
+  if (!out.reference_id) return out;
+  const auto t0 = Clock::now();
+  const Pose G = world_shift(before, after, options.shift);
+  out.T_new_old = G;
+  if (m.prior) SLICT_RETURN_IF_ERROR(shift_prior(*m.prior, G));
+  for (auto& s : m.states) {
+    s->x = shifted_state(s->x, G);
+    s->to_blocks_();
+  }
+  for (auto& scan : m.scans) {
+    for (LidarFactorData& f : scan.factors) {
+      f.normal = G.q * f.normal;
+      f.mean = G * f.mean;
+    }
+  }
+  out.shift_seconds = since(t0);
+  return out;
+}
+
 }  // namespace slict::odometry

@@ -14,6 +14,11 @@ if(SLICT_DATA_DIR)
     DEPS slict_loop slict_io slict_loop_test_scene)
 endif()
 
+# Corrections as the odometry takes them: the prior under a change of world, the window shift, keyframe moves.
+slict_test(test_odometry_correction
+  SOURCES test_odometry_correction.cpp
+  DEPS slict_odometry)
+
 slict_test(test_keyframe_store
   SOURCES test_keyframe_store.cpp
   DEPS slict_io)

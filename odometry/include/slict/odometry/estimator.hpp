@@ -15,6 +15,7 @@
 #include "slict/odometry/preintegration.hpp"
 #include "slict/odometry/state.hpp"
 #include "slict/odometry/sync.hpp"
+#include "slict/odometry/world_correction.hpp"
 
 namespace slict::odometry {
 
@@ -87,6 +88,15 @@ class Estimator {
   const std::vector<Keyframe>& keyframes() const;
   const EstimatorStatistics& statistics() const;
   void set_keyframe_sink(KeyframeSink* sink);
+
+  /// Applies loop-closure corrections (world_correction.hpp) between two process() calls, not from a
+  /// KeyframeSink: every listed keyframe whose pose changed moves in the surfel map (subtract at the old
+  /// pose, add at the new one; nothing is rebuilt) and takes its new pose in keyframes(); then the window
+  /// states (poses and velocities) and the marginalisation prior move by the correction of the newest
+  /// moved keyframe (restricted by options.shift). final_states() and latest_states() already given out
+  /// keep the frame they were computed in. Bad ids are errors and change nothing.
+  Result<CorrectionOutcome> apply_keyframe_corrections(const std::vector<KeyframePose>& poses,
+                                                       const CorrectionOptions& options = {});
 
  private:
   struct Impl;
