@@ -196,6 +196,17 @@ void SubmapOptions::describe(FieldVisitor& v) {
           "m; voxel downsampling of each keyframe cloud kept by the loop closer (0: none)");
 }
 
+void ApplyOptions::describe(FieldVisitor& v) {
+  v.field("window_yaw_only", window_yaw_only,
+          "shift the odometry's window by the yaw and translation of the newest keyframe's correction, so gravity "
+          "stays down (false: by the whole correction)");
+  v.field("min_translation", min_translation, Range::non_negative(),
+          "m; a keyframe whose correction is smaller (and smaller than min_rotation_deg) keeps its pose in the "
+          "odometry's map until a later correction moves it");
+  v.field("min_rotation_deg", min_rotation_deg, Range::closed(0.0, 180.0),
+          "deg; see min_translation");
+}
+
 void LoopOptions::describe(FieldVisitor& v) {
   v.field("enabled", enabled, "run loop closure");
   v.group("candidates", candidates, "which keyframes are loop candidates");
@@ -203,6 +214,7 @@ void LoopOptions::describe(FieldVisitor& v) {
   v.group("icp", icp, "point-to-plane ICP");
   v.group("acceptance", acceptance, "when a registration becomes a loop constraint");
   v.group("pose_graph", pose_graph, "the SE(3) pose graph");
+  v.group("apply", apply, "how a correction reaches the odometry's map and window");
 }
 
 Status LoopOptions::validate() const {

@@ -7,6 +7,7 @@ void SystemOptions::describe(FieldVisitor& v) {
   v.group("frontend", frontend, "synchronisation timing, IMU propagation and deskew");
   v.group("map", map, "the multi-scale surfel map (odometry's replica and the global map)");
   v.group("odometry", odometry, "the sliding-window estimator");
+  v.group("loop", loop, "loop closure: candidates, ICP, acceptance, pose graph, applying corrections");
 }
 
 odometry::ImuNoise imu_noise(const ImuOptions& imu) {

@@ -88,6 +88,17 @@ struct SubmapOptions final : Options {
   void describe(FieldVisitor& v) override;
 };
 
+/// How an accepted correction reaches the odometry (its surfel map and window): the tool that runs both
+/// turns this into odometry::CorrectionOptions (odometry/world_correction.hpp).
+struct ApplyOptions final : Options {
+  bool window_yaw_only = true;      // shift the odometry's window by the yaw and translation of the newest
+                                    // keyframe's correction (gravity stays down); false: the whole correction
+  double min_translation = 0.002;   // m; a keyframe corrected by less (and by less than min_rotation_deg)
+  double min_rotation_deg = 0.01;   // deg  is not moved now: a later correction moves it
+
+  void describe(FieldVisitor& v) override;
+};
+
 struct LoopOptions final : Options {
   bool enabled = true;
   CandidateOptions candidates;
@@ -95,6 +106,7 @@ struct LoopOptions final : Options {
   IcpOptions icp;
   AcceptanceOptions acceptance;
   PoseGraphOptions pose_graph;
+  ApplyOptions apply;
 
   void describe(FieldVisitor& v) override;
   /// Checks every field's range (as describe() states it) and every group's validate().

@@ -3,6 +3,7 @@
 // instances of it (config/README.md lists every key).
 #include "slict/interfaces/options.hpp"
 #include "slict/interfaces/sensors.hpp"
+#include "slict/loop/options.hpp"
 #include "slict/mapping/surfel_map_options.hpp"
 #include "slict/odometry/estimator_options.hpp"
 #include "slict/odometry/front_end_options.hpp"
@@ -15,6 +16,7 @@ struct SystemOptions final : Options {
   odometry::FrontEndOptions frontend;
   mapping::SurfelMapOptions map;
   odometry::EstimatorOptions odometry;
+  loop::LoopOptions loop;
 
   void describe(FieldVisitor& v) override;
 };
