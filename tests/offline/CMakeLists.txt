@@ -5,3 +5,8 @@ add_dependencies(test_offline slict_sim)
 slict_test(test_offline_two_lidars SOURCES test_offline_two_lidars.cpp DEPS slict_offline_lib)
 target_compile_definitions(test_offline_two_lidars PRIVATE SLICT_SIM_BIN="$<TARGET_FILE:slict_sim>")
 add_dependencies(test_offline_two_lidars slict_sim)
+
+# Loop closure through the estimator and slict_offline (sequences from slict_sim, as above).
+slict_test(test_loop_offline SOURCES test_loop_offline.cpp DEPS slict_offline_lib slict_io slict_app slict_odometry)
+target_compile_definitions(test_loop_offline PRIVATE SLICT_SIM_BIN="$<TARGET_FILE:slict_sim>")
+add_dependencies(test_loop_offline slict_sim)

@@ -2,10 +2,10 @@
 // simulator's ground truth; and the pipeline's errors on bad input.
 #include <gtest/gtest.h>
 
-#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 
+#include "sim_sequence.hpp"
 #include "slict/interfaces/options_yaml.hpp"
 #include "slict/offline/pipeline.hpp"
 
@@ -14,21 +14,8 @@ namespace {
 
 namespace fs = std::filesystem;
 
-struct Sequence {
-  std::string bag, gt;
-};
-
-/// A sequence made by slict_sim, as a user makes one.
-Sequence simulate(const std::string& scenario_name, double seconds, const std::string& tag,
-                  const std::string& extra_flags = "") {
-  const fs::path dir = fs::path(SLICT_TEST_TMP_DIR) / "offline" / tag;
-  fs::create_directories(dir);
-  Sequence s{(dir / "seq.bag").string(), (dir / "seq.gt.tum").string()};
-  const std::string cmd = std::string(SLICT_SIM_BIN) + " --quiet --scenario " + scenario_name + " --duration " +
-                          std::to_string(seconds) + " --out " + s.bag + " --gt " + s.gt + " " + extra_flags;
-  EXPECT_EQ(std::system(cmd.c_str()), 0) << cmd;
-  return s;
-}
+using test::Sequence;
+using test::simulate;
 
 offline::OfflineRequest request(const Sequence& s, const std::string& tag) {
   offline::OfflineRequest r;

@@ -2,8 +2,10 @@
 
 #include <filesystem>
 #include <fstream>
+#include <optional>
 
 #include "json_writer.hpp"
+#include "loop_stage.hpp"
 #include "slict/eval/evaluation.hpp"
 #include "slict/eval/json_report.hpp"
 #include "slict/eval/plot.hpp"
@@ -56,17 +58,52 @@ struct EvalNumbers {
 
 /// keyframes/ (a store slict_remap reads), and the map: points.ply, surfels.ply (N >= N_min), map.vdb at
 /// depth 2, map.slictmap (the native file, loadable again).
-Status write_map_outputs(const OfflineRequest& req, const odometry::Estimator& estimator, const fs::path& dir) {
+Status write_map_outputs(const OfflineRequest& req, const std::vector<Keyframe>& keyframes,
+                         const mapping::SurfelMap& map, const fs::path& dir) {
   SLICT_ASSIGN_OR_RETURN(auto store, io::KeyframeStoreWriter::open((dir / "keyframes").string()));
-  for (const Keyframe& kf : estimator.keyframes()) SLICT_RETURN_IF_ERROR(store.append(kf));
+  for (const Keyframe& kf : keyframes) SLICT_RETURN_IF_ERROR(store.append(kf));
   if (!req.write_map) return ok_status();
-  const mapping::SurfelMap& map = estimator.map();
   SLICT_RETURN_IF_ERROR(mapping::write_map_points(map, (dir / "map_points.ply").string()));
   mapping::SurfelExportOptions surfels;
   surfels.min_points = map.options().association.min_points;
   SLICT_RETURN_IF_ERROR(mapping::write_surfels(map, (dir / "map_surfels.ply").string(), surfels));
   SLICT_RETURN_IF_ERROR(mapping::write_vdb(map, (dir / "map.vdb").string(), std::min(2, map.options().depth_max)));
   return mapping::save_map(map, (dir / "map.slictmap").string());
+}
+
+/// What the run estimated: the final trajectory and keyframes, loop-corrected when loop closure ran.
+struct Estimates {
+  std::vector<StampedPose> trajectory;
+  std::vector<StampedPose> uncorrected;  // with loop closure only
+  std::vector<Keyframe> keyframes;
+};
+
+Estimates estimates_of(const odometry::Estimator& estimator, const LoopStage* loop) {
+  Estimates e;
+  if (loop == nullptr) {
+    e.trajectory = poses_of(estimator.final_states());
+    e.keyframes = estimator.keyframes();
+    return e;
+  }
+  e.trajectory = loop->corrected_trajectory(estimator.final_states());
+  e.uncorrected = loop->uncorrected_trajectory(estimator.final_states());
+  e.keyframes = loop->corrected_keyframes();
+  return e;
+}
+
+Status write_trajectories(const odometry::Estimator& estimator, const Estimates& e, const fs::path& dir) {
+  SLICT_RETURN_IF_ERROR(io::write_trajectory((dir / "trajectory.tum").string(), e.trajectory, io::TrajectoryFormat::kTum));
+  SLICT_RETURN_IF_ERROR(
+      io::write_trajectory((dir / "trajectory.kitti").string(), e.trajectory, io::TrajectoryFormat::kKitti));
+  SLICT_RETURN_IF_ERROR(io::write_trajectory((dir / "odometry.tum").string(), poses_of(estimator.latest_states()),
+                                             io::TrajectoryFormat::kTum));
+  if (!e.uncorrected.empty()) {
+    SLICT_RETURN_IF_ERROR(io::write_trajectory((dir / "trajectory_uncorrected.tum").string(), e.uncorrected,
+                                               io::TrajectoryFormat::kTum));
+  }
+  std::vector<StampedPose> kf_poses;
+  for (const Keyframe& kf : e.keyframes) kf_poses.push_back(StampedPose{kf.stamp, kf.T_world_body});
+  return io::write_trajectory((dir / "keyframes.tum").string(), kf_poses, io::TrajectoryFormat::kTum);
 }
 
 Result<EvalNumbers> evaluate(const OfflineRequest& req, const std::vector<StampedPose>& est, const fs::path& dir) {
@@ -96,49 +133,23 @@ Result<EvalNumbers> evaluate(const OfflineRequest& req, const std::vector<Stampe
   return out;
 }
 
-}  // namespace
+/// The SE(3) ATE of `trajectory` against the ground truth, or nothing when it cannot be computed.
+std::optional<double> ate_se3(const OfflineRequest& req, const std::vector<StampedPose>& trajectory) {
+  auto format = io::detect_trajectory_format(req.ground_truth);
+  if (!format.ok()) return std::nullopt;
+  auto ref = io::read_trajectory(req.ground_truth, *format);
+  if (!ref.ok()) return std::nullopt;
+  eval::EvalOptions se3;
+  se3.align = eval::AlignMode::kSe3;
+  se3.tolerance = Duration::milliseconds(20);
+  auto ev = eval::evaluate(trajectory, *ref, se3);
+  if (!ev.ok()) return std::nullopt;
+  return ev->ate.translation_m.rmse;
+}
 
-Result<OfflineSummary> write_outputs(const OfflineRequest& req, app::SystemOptions& options,
-                                     const odometry::Estimator& estimator, const RunRecord& record) {
-  const fs::path dir(req.out_dir);
-  const auto final_poses = poses_of(estimator.final_states());
-  SLICT_RETURN_IF_ERROR(io::write_trajectory((dir / "trajectory.tum").string(), final_poses, io::TrajectoryFormat::kTum));
-  SLICT_RETURN_IF_ERROR(
-      io::write_trajectory((dir / "trajectory.kitti").string(), final_poses, io::TrajectoryFormat::kKitti));
-  SLICT_RETURN_IF_ERROR(io::write_trajectory((dir / "odometry.tum").string(), poses_of(estimator.latest_states()),
-                                             io::TrajectoryFormat::kTum));
-  std::vector<StampedPose> kf_poses;
-  for (const Keyframe& kf : estimator.keyframes()) kf_poses.push_back(StampedPose{kf.stamp, kf.T_world_body});
-  SLICT_RETURN_IF_ERROR(io::write_trajectory((dir / "keyframes.tum").string(), kf_poses, io::TrajectoryFormat::kTum));
-  SLICT_RETURN_IF_ERROR(write_text(dir / "config_effective.yaml", options_to_yaml(options)));
-  SLICT_RETURN_IF_ERROR(write_map_outputs(req, estimator, dir));
-
-  OfflineSummary summary;
-  summary.scans = record.reports.size();
-  summary.keyframes = estimator.keyframes().size();
-  summary.data_duration_s = (record.last_time - record.first_time).seconds();
-  summary.processing_s = record.processing_s;
-  summary.real_time_factor = summary.data_duration_s > 0 ? summary.processing_s / summary.data_duration_s : 0.0;
-  summary.processing_cpu_s = record.processing_cpu_s;
-  summary.cpu_real_time_factor = summary.data_duration_s > 0 ? summary.processing_cpu_s / summary.data_duration_s : 0.0;
+std::string report_json(const OfflineRequest& req, const OfflineSummary& summary, const odometry::Estimator& estimator,
+                        const RunRecord& record, const EvalNumbers& ev) {
   const auto& stats = estimator.statistics();
-  summary.degenerate_scans = stats.degenerate_scans;
-
-  EvalNumbers ev;
-  if (!req.ground_truth.empty()) {
-    auto evaluated = evaluate(req, final_poses, dir);
-    if (!evaluated.ok()) {
-      // The run's outputs are still worth having: the evaluation's failure is reported, not fatal.
-      summary.eval_error = evaluated.error().to_string();
-    } else {
-      ev = *evaluated;
-    }
-    summary.evaluated = ev.ok;
-    summary.ate_rmse_m = ev.ate_se3;
-    summary.ate_rmse_sim3_m = ev.ate_sim3;
-    summary.rpe_frame_m = ev.rpe;
-  }
-
   JsonWriter j;
   j.begin_object();
   j.value("input", req.input).value("config", req.config_path);
@@ -165,23 +176,67 @@ Result<OfflineSummary> write_outputs(const OfflineRequest& req, app::SystemOptio
     factor_points += r.factor_points;
     associated += r.associated;
   }
+  const double scans = summary.scans ? static_cast<double>(summary.scans) : 1.0;
   j.begin_object("solve")
-      .value("iterations_per_scan", summary.scans ? static_cast<double>(iterations) / static_cast<double>(summary.scans) : 0.0)
-      .value("factor_points_per_scan",
-             summary.scans ? static_cast<double>(factor_points) / static_cast<double>(summary.scans) : 0.0)
-      .value("associated_window_points_per_scan",
-             summary.scans ? static_cast<double>(associated) / static_cast<double>(summary.scans) : 0.0)
+      .value("iterations_per_scan", static_cast<double>(iterations) / scans)
+      .value("factor_points_per_scan", static_cast<double>(factor_points) / scans)
+      .value("associated_window_points_per_scan", static_cast<double>(associated) / scans)
       .end_object();
   j.value("synchronisation", record.sync.to_string());
   j.value("source", record.source_stats);
+  j.value("loop_closure_enabled", record.loop != nullptr);
+  if (record.loop) record.loop->write_json(j, summary.loop);
   if (!summary.eval_error.empty()) j.value("eval_error", summary.eval_error);
   if (ev.ok) {
     j.raw("eval_se3", ev.json_se3);
     j.raw("eval_sim3", ev.json_sim3);
   }
   j.end_object();
+  return j.str() + "\n";
+}
+
+}  // namespace
+
+Result<OfflineSummary> write_outputs(const OfflineRequest& req, app::SystemOptions& options,
+                                     const odometry::Estimator& estimator, const RunRecord& record) {
+  const fs::path dir(req.out_dir);
+  const Estimates estimates = estimates_of(estimator, record.loop);
+  SLICT_RETURN_IF_ERROR(write_trajectories(estimator, estimates, dir));
+  SLICT_RETURN_IF_ERROR(write_text(dir / "config_effective.yaml", options_to_yaml(options)));
+  SLICT_RETURN_IF_ERROR(write_map_outputs(req, estimates.keyframes, estimator.map(), dir));
+
+  OfflineSummary summary;
+  summary.scans = record.reports.size();
+  summary.keyframes = estimator.keyframes().size();
+  summary.data_duration_s = (record.last_time - record.first_time).seconds();
+  summary.processing_s = record.processing_s;
+  summary.real_time_factor = summary.data_duration_s > 0 ? summary.processing_s / summary.data_duration_s : 0.0;
+  summary.processing_cpu_s = record.processing_cpu_s;
+  summary.cpu_real_time_factor = summary.data_duration_s > 0 ? summary.processing_cpu_s / summary.data_duration_s : 0.0;
+  summary.degenerate_scans = estimator.statistics().degenerate_scans;
+  if (record.loop) summary.loop = record.loop->summary();
+
+  EvalNumbers ev;
+  if (!req.ground_truth.empty()) {
+    auto evaluated = evaluate(req, estimates.trajectory, dir);
+    if (!evaluated.ok()) {
+      // The run's outputs are still worth having: the evaluation's failure is reported, not fatal.
+      summary.eval_error = evaluated.error().to_string();
+    } else {
+      ev = *evaluated;
+    }
+    summary.evaluated = ev.ok;
+    summary.ate_rmse_m = ev.ate_se3;
+    summary.ate_rmse_sim3_m = ev.ate_sim3;
+    summary.rpe_frame_m = ev.rpe;
+    if (record.loop) {
+      const auto uncorrected = ate_se3(req, estimates.uncorrected);
+      summary.loop.evaluated_uncorrected = uncorrected.has_value();
+      summary.loop.ate_uncorrected_m = uncorrected.value_or(0.0);
+    }
+  }
   summary.report_path = (dir / "report.json").string();
-  SLICT_RETURN_IF_ERROR(write_text(summary.report_path, j.str() + "\n"));
+  SLICT_RETURN_IF_ERROR(write_text(summary.report_path, report_json(req, summary, estimator, record, ev)));
   return summary;
 }
 

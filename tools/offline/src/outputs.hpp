@@ -10,6 +10,8 @@
 
 namespace slict::offline {
 
+class LoopStage;
+
 struct RunRecord {
   std::vector<odometry::ScanReport> reports;
   Time first_time, last_time;        // data span processed
@@ -17,11 +19,15 @@ struct RunRecord {
   double processing_cpu_s = 0;       // CPU time of the process over the run (all threads)
   odometry::SyncStatistics sync;
   std::string source_stats;
+  const LoopStage* loop = nullptr;   // when loop closure ran
 };
 
-/// Writes trajectory.tum / trajectory.kitti (final window estimates), odometry.tum (the estimate when each
-/// scan was processed), keyframes/ (a keyframe store), map_points.ply, map_surfels.ply, map.vdb, map.slictmap, report.json and, with ground truth, eval.json and
-/// eval.png / eval.svg.
+/// Writes trajectory.tum / trajectory.kitti (final window estimates; loop-corrected when loop closure ran),
+/// odometry.tum (the estimate when each scan was processed, as a live system would have published it),
+/// keyframes.tum and keyframes/ (a keyframe store; pose-graph poses when loop closure ran), with loop
+/// closure trajectory_uncorrected.tum (the final estimates without the keyframe corrections, in the first
+/// odometry frame), map_points.ply, map_surfels.ply, map.vdb, map.slictmap, report.json and, with ground
+/// truth, eval.json, eval_sim3.json and eval.png / eval.svg (of trajectory.tum).
 Result<OfflineSummary> write_outputs(const OfflineRequest& req, app::SystemOptions& options,
                                      const odometry::Estimator& estimator, const RunRecord& record);
 

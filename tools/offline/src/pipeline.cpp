@@ -6,6 +6,7 @@
 #include <fstream>
 
 #include "json_writer.hpp"
+#include "loop_stage.hpp"
 #include "outputs.hpp"
 #include "progress.hpp"
 #include "slict/io/read_ahead.hpp"
@@ -71,6 +72,11 @@ Result<OfflineSummary> run_offline(const OfflineRequest& req) {
   SLICT_ASSIGN_OR_RETURN(auto estimator, odometry::Estimator::create(options.odometry, options.map,
                                                                      app::imu_noise(options.sensors.imu),
                                                                      options.sensors.imu.gravity));
+  std::unique_ptr<LoopStage> loop;
+  if (options.loop.enabled) {
+    SLICT_ASSIGN_OR_RETURN(loop, LoopStage::create(options.loop));
+    estimator->set_keyframe_sink(loop.get());
+  }
   const size_t total = primary_scan_count(source->info(), options.sensors.primary_lidar);
   ProgressBar bar(req.max_scans ? std::min(total, req.max_scans) : total, req.progress);
   RunRecord record;
@@ -83,6 +89,7 @@ Result<OfflineSummary> run_offline(const OfflineRequest& req) {
       if (record.first_time.ns() == 0) record.first_time = bundle->t_start;
       record.last_time = bundle->t_end;
       SLICT_ASSIGN_OR_RETURN(auto report, estimator->process(*bundle));
+      if (loop) SLICT_RETURN_IF_ERROR(loop->after_process(*estimator));
       record.reports.push_back(report);
       bar.update(record.reports.size(), (record.last_time - record.first_time).seconds());
       if (req.max_scans && record.reports.size() >= req.max_scans) {
@@ -110,11 +117,13 @@ Result<OfflineSummary> run_offline(const OfflineRequest& req) {
     SLICT_RETURN_IF_ERROR(drain());
   }
   estimator->finish();
+  if (loop) loop->after_finish(*estimator);
   bar.finish();
   record.processing_s = std::chrono::duration<double>(Clock::now() - t0).count();
   record.processing_cpu_s = process_cpu_seconds() - cpu0;
   record.sync = sync.statistics();
   record.source_stats = source->stats().to_string(source->info());
+  record.loop = loop.get();
   return write_outputs(req, options, *estimator, record);
 }
 

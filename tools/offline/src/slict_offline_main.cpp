@@ -10,13 +10,27 @@ namespace {
 
 constexpr const char* kUsage =
     "usage: slict_offline --config FILE --input DATASET --out DIR [--gt FILE] [--set key=value ...]\n"
-    "                     [--max-scans N] [--no-map] [--quiet]\n"
+    "                     [--max-scans N] [--no-map] [--no-loop] [--quiet]\n"
     "  DATASET: a ROS 1 bag, a ROS 2 bag (.db3 or MCAP, file or folder), a KITTI raw folder, or slict_sim output.\n"
-    "  --gt FILE: ground truth (TUM) of the body frame: ATE and RPE go to DIR/eval.json with a plot.\n";
+    "  --gt FILE: ground truth (TUM) of the body frame: ATE and RPE go to DIR/eval.json with a plot.\n"
+    "  --no-loop: no loop closure in this run (the same as --set loop.enabled=false).\n";
 
 int fail(const std::string& msg) {
   std::fprintf(stderr, "slict_offline: %s\n", msg.c_str());
   return 1;
+}
+
+void print_loop(const slict::offline::LoopSummary& l) {
+  if (!l.enabled) return;
+  std::printf("loop closure: %zu keyframes searched, loops found at %zu (%zu registrations), %zu accepted, %zu rejected\n",
+              l.searched, l.found, l.registrations, l.accepted, l.rejected);
+  for (const auto& [reason, n] : l.rejection_reasons) std::printf("  rejected %zu x: %s\n", n, reason.c_str());
+  if (l.corrections) {
+    std::printf("corrections: %zu applied, %zu keyframe moves, largest %.3f m / %.3f deg; pose graph %.3f s, map update "
+                "%.3f s, window shift %.4f s, loop search %.3f s in total\n",
+                l.corrections, l.keyframes_moved, l.max_correction_m, l.max_correction_deg, l.pose_graph_s,
+                l.map_update_s, l.window_shift_s, l.search_s);
+  }
 }
 
 }  // namespace
@@ -48,6 +62,8 @@ int main(int argc, char** argv) {
       const long n = std::strtol(value.c_str(), &end, 10);
       if (*end != '\0' || n <= 0) return fail("--max-scans needs a positive integer, got '" + value + "'");
       req.max_scans = static_cast<size_t>(n);
+    } else if (a == "--no-loop") {
+      req.overrides.push_back(*slict::OptionOverride::parse("loop.enabled=false"));
     } else if (a == "--no-map") {
       req.write_map = false;
     } else if (a == "--quiet") {
@@ -68,9 +84,13 @@ int main(int argc, char** argv) {
               s.scans, s.keyframes, s.data_duration_s, s.processing_s, s.real_time_factor, s.processing_cpu_s,
               s.cpu_real_time_factor);
   if (s.degenerate_scans) std::printf("degenerate geometry in %zu scans (the IMU carried those directions)\n", s.degenerate_scans);
+  print_loop(s.loop);
   if (s.evaluated) {
-    std::printf("ATE %.4f m (SE(3) aligned), %.4f m (Sim(3)); per-frame RPE %.4f m\n", s.ate_rmse_m, s.ate_rmse_sim3_m,
-                s.rpe_frame_m);
+    std::printf("ATE %.4f m (SE(3) aligned), %.4f m (Sim(3)); per-frame RPE %.4f m%s\n", s.ate_rmse_m,
+                s.ate_rmse_sim3_m, s.rpe_frame_m, s.loop.enabled ? " (loop-corrected trajectory)" : "");
+    if (s.loop.evaluated_uncorrected) {
+      std::printf("ATE before the keyframe corrections %.4f m (SE(3) aligned)\n", s.loop.ate_uncorrected_m);
+    }
   }
   if (!s.eval_error.empty()) std::printf("evaluation failed: %s\n", s.eval_error.c_str());
   std::printf("report: %s\n", s.report_path.c_str());

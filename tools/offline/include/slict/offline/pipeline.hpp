@@ -1,11 +1,14 @@
 #pragma once
 // The offline pipeline behind slict_offline: a recorded dataset through synchronisation, the odometry
 // and its surfel map, in one process, with the outputs a user expects in the output folder.
+#include <cstdint>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "slict/app/system_options.hpp"
 #include "slict/interfaces/options_yaml.hpp"
+#include "slict/interfaces/pose.hpp"
 #include "slict/interfaces/status.hpp"
 #include "slict/odometry/estimator.hpp"
 
@@ -22,6 +25,36 @@ struct OfflineRequest {
   size_t max_scans = 0;                    // stop after this many scans (0: all)
 };
 
+/// What loop closure did in a run (all zero when it was disabled).
+struct LoopSummary {
+  struct Loop {                            // an accepted loop
+    uint64_t query_id = 0, match_id = 0;   // keyframe ids (the new keyframe, the revisited one)
+    Time query_stamp, match_stamp;
+    Pose T_match_query;                    // the measured relative pose (ICP), body frames
+    double fitness = 0;                    // m
+    double inlier_ratio = 0;
+  };
+  bool enabled = false;
+  size_t keyframes = 0;                    // given to the loop closer
+  size_t searched = 0;                     // keyframes searched for a loop (not in a cooldown)
+  size_t found = 0;                        // keyframes with at least one loop candidate
+  size_t registrations = 0;                // candidates registered by ICP
+  size_t accepted = 0;                     // loops accepted (edges kept in the pose graph)
+  size_t rejected = 0;                     // keyframes with candidates and no accepted loop
+  std::vector<std::pair<std::string, size_t>> rejection_reasons;  // reason (numbers as #), candidates; most first
+  std::vector<Loop> loops;
+  size_t corrections = 0;                  // corrections applied to the odometry
+  size_t keyframes_moved = 0;              // over all corrections
+  double max_correction_m = 0;             // the largest keyframe correction applied
+  double max_correction_deg = 0;
+  double search_s = 0;                     // candidate search, submaps and ICP, in total
+  double pose_graph_s = 0;                 // pose-graph solves, in total
+  double map_update_s = 0;                 // moving keyframes in the odometry's map, in total
+  double window_shift_s = 0;               // moving the window and the prior, in total
+  bool evaluated_uncorrected = false;
+  double ate_uncorrected_m = 0;            // SE(3) ATE of the odometry before the trajectory correction
+};
+
 struct OfflineSummary {
   size_t scans = 0;
   size_t keyframes = 0;
@@ -31,10 +64,11 @@ struct OfflineSummary {
   double processing_cpu_s = 0;             // CPU time of all threads: the load-independent cost
   double cpu_real_time_factor = 0;         // processing_cpu_s / data duration
   bool evaluated = false;
-  double ate_rmse_m = 0;                   // SE(3)-aligned
+  double ate_rmse_m = 0;                   // SE(3)-aligned (of the loop-corrected trajectory when loop closure ran)
   double ate_rmse_sim3_m = 0;
   double rpe_frame_m = 0;                  // per-frame translation RMSE
   size_t degenerate_scans = 0;
+  LoopSummary loop;
   std::string eval_error;                  // why the evaluation failed (the run's other outputs are written)
   std::string report_path;
 };

@@ -1,0 +1,273 @@
+// Loop closure in the odometry and in slict_offline, on sequences made by slict_sim:
+// - a correction applied to the estimator leaves its surfel map equal to a map built at the corrected poses;
+// - after a rigid correction mid-way the estimator goes on estimating the same trajectory in the corrected
+//   frame (the window and the prior moved consistently);
+// - end to end on a short loop that returns to its start: a loop is found and accepted, agrees with the
+//   ground truth, and the corrected trajectory's ATE is not worse than the odometry's without loop closure;
+// - on a corridor and a forest, with the candidate search opened up, no accepted loop disagrees with the
+//   ground truth (no false loop).
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <functional>
+#include <sstream>
+
+#include "sim_sequence.hpp"
+#include "slict/app/system_options.hpp"
+#include "slict/interfaces/lie.hpp"
+#include "slict/interfaces/options_yaml.hpp"
+#include "slict/io/sensor_source.hpp"
+#include "slict/io/trajectory_io.hpp"
+#include "slict/odometry/estimator.hpp"
+#include "slict/odometry/sync.hpp"
+#include "slict/offline/pipeline.hpp"
+
+namespace slict {
+namespace {
+
+namespace fs = std::filesystem;
+using test::Sequence;
+using test::simulate;
+
+constexpr double kDeg = M_PI / 180.0;
+
+app::SystemOptions sim_options() {
+  app::SystemOptions o;
+  const Status s = load_options_from_file(std::string(SLICT_SOURCE_DIR) + "/config/sim.yaml", o);
+  EXPECT_TRUE(s.ok()) << s.error().to_string();
+  return o;
+}
+
+using AfterScan = std::function<void(size_t scan, odometry::Estimator&)>;
+
+/// The bag through the synchroniser into a new estimator, as slict_offline does; `after` runs after
+/// every processed scan.
+std::unique_ptr<odometry::Estimator> run_estimator(const std::string& bag, const AfterScan& after) {
+  const app::SystemOptions o = sim_options();
+  auto source = io::open_sensor_source(bag, o.sensors);
+  auto sync = odometry::Synchronizer::create(o.frontend.sync_options(o.sensors, false));
+  auto estimator = odometry::Estimator::create(o.odometry, o.map, app::imu_noise(o.sensors.imu), o.sensors.imu.gravity);
+  EXPECT_TRUE(source.ok() && sync.ok() && estimator.ok());
+  if (!source.ok() || !sync.ok() || !estimator.ok()) return nullptr;
+  size_t scans = 0;
+  auto drain = [&]() -> Status {
+    while (auto bundle = sync->next_bundle()) {
+      SLICT_RETURN_IF_ERROR((*estimator)->process(*bundle));
+      after(scans++, **estimator);
+    }
+    return ok_status();
+  };
+  const Status read = (*source)->read([&](io::SensorEvent& e) -> Result<bool> {
+    if (e.is_scan()) {
+      SLICT_RETURN_IF_ERROR(sync->add_lidar(static_cast<size_t>(e.scan().lidar_index), e.scan().cloud));
+    } else {
+      sync->add_imu(e.imu());  // the simulator's IMU frame is the body frame
+    }
+    SLICT_RETURN_IF_ERROR(drain());
+    return true;
+  });
+  EXPECT_TRUE(read.ok()) << read.error().to_string();
+  sync->finish();
+  EXPECT_TRUE(drain().ok());
+  return std::move(estimator).value();
+}
+
+double angle_deg(const Eigen::Quaterniond& a, const Eigen::Quaterniond& b) {
+  return lie::log_quat(a.conjugate() * b).norm() / kDeg;
+}
+
+TEST(EstimatorCorrection, MovedMapEqualsAMapBuiltAtTheCorrectedPoses) {
+  const Sequence seq = simulate("urban_loop", 6.0, "correction_map");
+  std::vector<Keyframe> corrected;
+  odometry::CorrectionOutcome outcome;
+  auto estimator = run_estimator(seq.bag, [&](size_t scan, odometry::Estimator& e) {
+    if (scan != 45) return;
+    // Every keyframe gets its own correction (a pose graph moves each one differently).
+    std::vector<odometry::KeyframePose> poses;
+    for (const Keyframe& kf : e.keyframes()) {
+      const double i = static_cast<double>(kf.id);
+      const Pose C(lie::exp_quat(Eigen::Vector3d(0.001 * i, -0.002 * i, 0.01 * i)),
+                   Eigen::Vector3d(0.02 * i, -0.01 * i, 0.004 * i));
+      poses.push_back({kf.id, C * kf.T_world_body});
+    }
+    auto applied = e.apply_keyframe_corrections(poses);
+    ASSERT_TRUE(applied.ok()) << applied.error().to_string();
+    outcome = *applied;
+    corrected = e.keyframes();
+    for (size_t k = 0; k < poses.size(); ++k) {
+      EXPECT_LT((corrected[k].T_world_body.p - poses[k].T_world_body.p).norm(), 1e-12);
+    }
+  });
+  ASSERT_NE(estimator, nullptr);
+  ASSERT_GE(corrected.size(), 4u);
+  EXPECT_EQ(outcome.keyframes_moved + outcome.keyframes_unchanged, corrected.size());
+  EXPECT_GE(outcome.keyframes_moved + 1, corrected.size());  // keyframe 0's correction is the identity
+  // Keyframes made after the correction are in the map too; the reference is the map of every keyframe
+  // inserted afresh at the pose the estimator now has for it.
+  const mapping::SurfelMap& moved = estimator->map();
+  auto fresh = mapping::SurfelMap::create(moved.options());
+  ASSERT_TRUE(fresh.ok());
+  for (const Keyframe& kf : estimator->keyframes()) ASSERT_TRUE(fresh->insert_keyframe(kf).ok());
+  EXPECT_GT(estimator->keyframes().size(), corrected.size());
+  size_t nodes = 0, fresh_nodes = 0;
+  moved.for_each_node([&](const mapping::NodeView&) { ++nodes; });
+  fresh->for_each_node([&](const mapping::NodeView& a) {
+    ++fresh_nodes;
+    const auto b = moved.find_node(a.key);
+    ASSERT_TRUE(b.has_value()) << "depth " << a.key.depth;
+    ASSERT_EQ(a.moments.n, b->moments.n);
+    ASSERT_LT((a.centre - b->centre).norm(), 1e-12);
+    ASSERT_LT((a.moments.s - b->moments.s).norm(), 1e-7 * (1.0 + a.moments.n));
+    ASSERT_LT((a.moments.c - b->moments.c).norm(), 1e-7 * (1.0 + a.moments.c.norm()));
+  });
+  EXPECT_EQ(nodes, fresh_nodes);
+  EXPECT_EQ(moved.stats().points, fresh->stats().points);
+}
+
+TEST(EstimatorCorrection, AfterARigidCorrectionTheEstimatesFollowInTheCorrectedFrame) {
+  const Sequence seq = simulate("urban_loop", 9.0, "correction_shift");
+  constexpr size_t kCorrectAt = 50;
+  std::vector<odometry::NavState> plain, shifted;
+  auto a = run_estimator(seq.bag, [&](size_t scan, odometry::Estimator& e) {
+    if (scan > kCorrectAt) plain.push_back(e.latest_states().back());
+  });
+  // The whole world turned by 2 deg of yaw about a point 30 m away and lifted: every keyframe moves
+  // with it, and so must the window, the velocities and the prior.
+  const Pose G(Eigen::Quaterniond(Eigen::AngleAxisd(2.0 * kDeg, Eigen::Vector3d::UnitZ())), Eigen::Vector3d::Zero());
+  const Pose about = Pose(Eigen::Quaterniond::Identity(), Eigen::Vector3d(30.0, -10.0, 0.0));
+  const Pose world_change = Pose(Eigen::Quaterniond::Identity(), Eigen::Vector3d(0.2, -0.3, 0.1)) * about * G * about.inverse();
+  odometry::CorrectionOutcome outcome;
+  auto b = run_estimator(seq.bag, [&](size_t scan, odometry::Estimator& e) {
+    if (scan == kCorrectAt) {
+      std::vector<odometry::KeyframePose> poses;
+      for (const Keyframe& kf : e.keyframes()) poses.push_back({kf.id, world_change * kf.T_world_body});
+      auto applied = e.apply_keyframe_corrections(poses);
+      ASSERT_TRUE(applied.ok()) << applied.error().to_string();
+      outcome = *applied;
+    }
+    if (scan > kCorrectAt) shifted.push_back(e.latest_states().back());
+  });
+  ASSERT_NE(a, nullptr);
+  ASSERT_NE(b, nullptr);
+  ASSERT_TRUE(outcome.reference_id.has_value());
+  EXPECT_LT((outcome.T_new_old.p - world_change.p).norm(), 1e-9);  // the window took the world's change
+  EXPECT_LT(outcome.T_new_old.q.angularDistance(world_change.q), 1e-12);
+  ASSERT_EQ(plain.size(), shifted.size());
+  ASSERT_GT(plain.size(), 30u);
+  double max_dp = 0, max_dr = 0, max_dv = 0;
+  for (size_t i = 0; i < plain.size(); ++i) {
+    const odometry::NavState expected = odometry::shifted_state(plain[i], world_change);
+    max_dp = std::max(max_dp, (shifted[i].p_world_body - expected.p_world_body).norm());
+    max_dr = std::max(max_dr, angle_deg(shifted[i].q_world_body, expected.q_world_body));
+    max_dv = std::max(max_dv, (shifted[i].v_world - expected.v_world).norm());
+  }
+  // The map's voxel grid does not turn with the world, so the surfels (and the estimates) differ a little:
+  // 1.1 cm, 0.03 deg and 6 mm/s when this was written; without the prior's shift 0.77 m, 1.4 deg, 0.68 m/s.
+  EXPECT_LT(max_dp, 0.03) << "rotation " << max_dr << " deg, velocity " << max_dv << " m/s";
+  EXPECT_LT(max_dr, 0.1);
+  EXPECT_LT(max_dv, 0.03);
+}
+
+// ---------------------------------------------------------------------------------------------------
+// slict_offline with loop closure
+
+/// The ground truth at `t`, interpolated (eq. 7's geodesic) between its two samples around t.
+Pose truth_at(const std::vector<StampedPose>& gt, Time t) {
+  auto after = std::lower_bound(gt.begin(), gt.end(), t, [](const StampedPose& p, Time x) { return p.stamp < x; });
+  if (after == gt.begin()) return gt.front().pose;
+  if (after == gt.end()) return gt.back().pose;
+  const StampedPose& a = *(after - 1);
+  const double s = static_cast<double>((t - a.stamp).ns()) / static_cast<double>((after->stamp - a.stamp).ns());
+  return lie::interpolate(a.pose, after->pose, s);
+}
+
+/// Every accepted loop's measured relative pose against the ground truth's: the largest errors.
+void expect_loops_agree_with_truth(const offline::LoopSummary& loop, const std::string& gt_path, double max_m,
+                                   double max_deg) {
+  auto gt = io::read_trajectory(gt_path, io::TrajectoryFormat::kTum);
+  ASSERT_TRUE(gt.ok()) << gt.error().to_string();
+  for (const auto& l : loop.loops) {
+    const Pose truth = truth_at(*gt, l.match_stamp).inverse() * truth_at(*gt, l.query_stamp);
+    const Pose error = truth.inverse() * l.T_match_query;
+    EXPECT_LT(error.p.norm(), max_m) << "loop " << l.match_id << " -> " << l.query_id;
+    EXPECT_LT(lie::log_quat(error.q).norm() / kDeg, max_deg) << "loop " << l.match_id << " -> " << l.query_id;
+  }
+}
+
+offline::OfflineRequest request(const Sequence& s, const std::string& tag, const std::vector<std::string>& sets) {
+  offline::OfflineRequest r;
+  r.config_path = std::string(SLICT_SOURCE_DIR) + "/config/sim.yaml";
+  r.input = s.bag;
+  r.ground_truth = s.gt;
+  r.out_dir = (fs::path(SLICT_TEST_TMP_DIR) / "offline" / tag).string();
+  r.progress = false;
+  r.write_map = false;
+  for (const std::string& set : sets) r.overrides.push_back(*OptionOverride::parse(set));
+  return r;
+}
+
+/// One block of the urban world, driven around once and a little further: back at its start after ~24 s.
+std::string small_loop_scenario() {
+  const fs::path path = fs::path(SLICT_TEST_TMP_DIR) / "offline" / "small_loop.yaml";
+  fs::create_directories(path.parent_path());
+  std::ofstream(path) << "name: small_loop\n"
+                         "world: {kind: urban, urban: {blocks_x: 1, blocks_y: 1, block_size: 16}}\n"
+                         "trajectory: {platform: car, lane_offset: 2, speed: 9}\n";
+  return path.string();
+}
+
+TEST(LoopOffline, ALoopBackToTheStartIsClosedAndTheAteIsNotWorse) {
+  const Sequence seq = simulate(small_loop_scenario(), 27.0, "small_loop");
+  // The lap takes ~22 s of driving: candidates need 10 s (not the default 30 s) between them.
+  auto with = offline::run_offline(request(seq, "small_loop/with", {"loop.candidates.min_time_separation=10"}));
+  auto without = offline::run_offline(request(seq, "small_loop/without", {"loop.enabled=false"}));
+  ASSERT_TRUE(with.ok()) << with.error().to_string();
+  ASSERT_TRUE(without.ok()) << without.error().to_string();
+  ASSERT_TRUE(with->evaluated && without->evaluated);
+  const offline::LoopSummary& loop = with->loop;
+  EXPECT_TRUE(loop.enabled);
+  EXPECT_FALSE(without->loop.enabled);
+  EXPECT_GE(loop.found, 1u);
+  ASSERT_GE(loop.accepted, 1u);
+  EXPECT_EQ(loop.loops.size(), loop.accepted);
+  EXPECT_GE(loop.corrections, 1u);
+  EXPECT_GT(loop.keyframes_moved, 0u);
+  EXPECT_GT(loop.max_correction_m, 0.0);
+  EXPECT_EQ(loop.keyframes, with->keyframes);
+  expect_loops_agree_with_truth(loop, seq.gt, 0.05, 0.3);
+  EXPECT_LE(with->ate_rmse_m, without->ate_rmse_m);
+  EXPECT_LT(with->ate_rmse_m, 0.05);
+  const fs::path dir = request(seq, "small_loop/with", {}).out_dir;
+  for (const char* f : {"trajectory.tum", "trajectory_uncorrected.tum", "keyframes.tum", "keyframes/index.txt"}) {
+    EXPECT_TRUE(fs::exists(dir / f)) << f;
+  }
+  std::stringstream report;
+  report << std::ifstream(dir / "report.json").rdbuf();
+  EXPECT_NE(report.str().find("\"loop_closure\":{"), std::string::npos);
+  EXPECT_FALSE(fs::exists(fs::path(request(seq, "small_loop/without", {}).out_dir) / "trajectory_uncorrected.tum"));
+}
+
+/// Candidates from 4 m of path and 2 s back: every keyframe is registered against the place it just left.
+const std::vector<std::string> kOpenSearch = {"loop.candidates.min_time_separation=2",
+                                              "loop.candidates.min_path_separation=4"};
+
+TEST(LoopOffline, NoFalseLoopInACorridor) {
+  const Sequence seq = simulate("corridor", 12.0, "loop_corridor");
+  auto run = offline::run_offline(request(seq, "loop_corridor/run", kOpenSearch));
+  ASSERT_TRUE(run.ok()) << run.error().to_string();
+  EXPECT_GT(run->loop.registrations, 5u);  // the acceptance was exercised
+  expect_loops_agree_with_truth(run->loop, seq.gt, 0.1, 0.5);
+}
+
+TEST(LoopOffline, NoFalseLoopInAForest) {
+  const Sequence seq = simulate("forest", 12.0, "loop_forest");
+  auto run = offline::run_offline(request(seq, "loop_forest/run", kOpenSearch));
+  ASSERT_TRUE(run.ok()) << run.error().to_string();
+  EXPECT_GT(run->loop.registrations, 5u);
+  expect_loops_agree_with_truth(run->loop, seq.gt, 0.1, 0.5);
+}
+
+}  // namespace
+}  // namespace slict

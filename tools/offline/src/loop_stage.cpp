@@ -1,0 +1,249 @@
+#include "loop_stage.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <map>
+#include <regex>
+
+#include "slict/interfaces/lie.hpp"
+
+namespace slict::offline {
+namespace {
+
+constexpr double kRadToDeg = 180.0 / 3.14159265358979323846;
+
+double angle_deg(const Eigen::Quaterniond& q) { return lie::log_quat(q).norm() * kRadToDeg; }
+
+/// A rejection reason with its numbers replaced by '#', so that equal causes count together.
+std::string reason_pattern(const std::string& reason) {
+  static const std::regex number(R"(-?\d+(\.\d+)?([eE][-+]?\d+)?)");
+  return std::regex_replace(reason, number, "#");
+}
+
+struct StampedCorrection {
+  Time stamp;
+  Pose C;  // left-multiplied correction
+};
+
+/// The correction at time t: interpolated between the keyframes around t, constant beyond the ends.
+Pose correction_at(const std::vector<StampedCorrection>& corrections, Time t) {
+  if (corrections.empty()) return Pose();
+  auto after = std::upper_bound(corrections.begin(), corrections.end(), t,
+                                [](Time x, const StampedCorrection& c) { return x < c.stamp; });
+  if (after == corrections.begin()) return corrections.front().C;
+  if (after == corrections.end()) return corrections.back().C;
+  const StampedCorrection& a = *(after - 1);
+  const double s = static_cast<double>((t - a.stamp).ns()) / static_cast<double>((after->stamp - a.stamp).ns());
+  return lie::interpolate(a.C, after->C, s);
+}
+
+}  // namespace
+
+Result<std::unique_ptr<LoopStage>> LoopStage::create(const loop::LoopOptions& options) {
+  SLICT_ASSIGN_OR_RETURN(auto closer, loop::LoopCloser::create(options));
+  return std::unique_ptr<LoopStage>(new LoopStage(std::move(closer), options.apply));
+}
+
+LoopStage::LoopStage(loop::LoopCloser closer, const loop::ApplyOptions& apply) : closer_(std::move(closer)) {
+  correction_options_.shift =
+      apply.window_yaw_only ? odometry::WindowShift::kYawTranslation : odometry::WindowShift::kFull;
+  correction_options_.min_translation = apply.min_translation;
+  correction_options_.min_rotation_deg = apply.min_rotation_deg;
+  summary_.enabled = true;
+}
+
+void LoopStage::on_keyframe(const Keyframe& keyframe) {
+  pending_.push_back(Pending{keyframe, frame_to_first_.size() - 1});
+}
+
+void LoopStage::tag_final_states(size_t count) {
+  state_frame_.resize(std::max(count, state_frame_.size()), frame_to_first_.size() - 1);
+}
+
+void LoopStage::after_finish(const odometry::Estimator& estimator) {
+  tag_final_states(estimator.final_states().size());
+  std::map<std::string, size_t> counts;
+  for (const Rejection& r : rejections_) ++counts[reason_pattern(r.reason)];
+  summary_.rejection_reasons.assign(counts.begin(), counts.end());
+  std::stable_sort(summary_.rejection_reasons.begin(), summary_.rejection_reasons.end(),
+                   [](const auto& a, const auto& b) { return a.second > b.second; });
+}
+
+Status LoopStage::after_process(odometry::Estimator& estimator) {
+  tag_final_states(estimator.final_states().size());
+  size_t loops = 0;
+  loop::LoopResult last;
+  while (!pending_.empty()) {
+    Pending p = std::move(pending_.front());
+    pending_.pop_front();
+    // A keyframe made before a shift that happened since is brought into the current frame.
+    const size_t current = frame_to_first_.size() - 1;
+    const Pose T_current_made = frame_to_first_[current].inverse() * frame_to_first_[p.frame];
+    const Pose T_odom_body = T_current_made * p.keyframe.T_world_body;
+    if (p.keyframe.cloud_body == nullptr) {
+      return make_error(ErrorCode::kInvalidArgument, "loop closure: keyframe " + std::to_string(p.keyframe.id) +
+                                                         " has no cloud");
+    }
+    SLICT_ASSIGN_OR_RETURN(auto result,
+                           closer_.add_keyframe(p.keyframe.id, p.keyframe.stamp, T_odom_body, *p.keyframe.cloud_body));
+    made_.push_back(Made{std::move(p.keyframe), p.frame});
+    record(result);
+    if (result.accepted) {
+      ++loops;
+      last = std::move(result);
+    }
+  }
+  if (loops == 0) return ok_status();
+  return apply(estimator, loops, last);
+}
+
+void LoopStage::record(const loop::LoopResult& result) {
+  ++summary_.keyframes;
+  summary_.search_s += result.search_seconds;
+  if (result.searched) ++summary_.searched;
+  if (!result.found) return;
+  ++summary_.found;
+  summary_.pose_graph_s += result.pose_graph.solve_seconds;  // 0 when no solve ran
+  summary_.registrations += result.checks.size();
+  for (const loop::CandidateCheck& c : result.checks) {
+    if (!c.accepted) rejections_.push_back(Rejection{result.keyframe_id, c.candidate.id, c.reason});
+  }
+  if (!result.accepted) {
+    ++summary_.rejected;
+    if (!result.checks.empty() && result.checks.back().accepted) {
+      // Registered and accepted, then found inconsistent with the pose graph.
+      rejections_.push_back(Rejection{result.keyframe_id, result.checks.back().candidate.id, result.reason});
+    }
+    return;
+  }
+  ++summary_.accepted;
+  const loop::CandidateCheck& check = result.checks.back();
+  const loop::PoseGraphEdge& edge = closer_.graph().edges().back();  // the loop edge just kept
+  LoopSummary::Loop l;
+  l.query_id = result.keyframe_id;
+  l.match_id = check.candidate.id;
+  l.query_stamp = closer_.database().entries().back().stamp;
+  l.match_stamp = closer_.database().at(check.candidate.index).stamp;
+  l.T_match_query = edge.T_from_to;
+  l.fitness = check.icp.fitness;
+  l.inlier_ratio = check.icp.inlier_ratio;
+  summary_.loops.push_back(l);
+}
+
+Status LoopStage::apply(odometry::Estimator& estimator, size_t loops, const loop::LoopResult& last) {
+  std::vector<odometry::KeyframePose> poses;
+  for (const auto& [id, pose] : closer_.poses()) poses.push_back(odometry::KeyframePose{id, pose});
+  auto outcome = estimator.apply_keyframe_corrections(poses, correction_options_);
+  if (!outcome.ok()) return outcome.error().wrap("loop closure: applying the correction");
+  if (outcome->reference_id) {
+    closer_.acknowledge_odometry_shift(outcome->T_new_old);
+    frame_to_first_.push_back(frame_to_first_.back() * outcome->T_new_old.inverse());
+  }
+  Applied a;
+  a.keyframe_id = last.keyframe_id;
+  a.loops = loops;
+  a.pose_graph_iterations = last.pose_graph.iterations;
+  a.pose_graph_s = last.pose_graph.solve_seconds;
+  a.outcome = *outcome;
+  applied_.push_back(a);
+  ++summary_.corrections;
+  summary_.keyframes_moved += outcome->keyframes_moved;
+  summary_.max_correction_m = std::max(summary_.max_correction_m, outcome->max_translation);
+  summary_.max_correction_deg = std::max(summary_.max_correction_deg, outcome->max_rotation_deg);
+  summary_.map_update_s += outcome->map_update_seconds;
+  summary_.window_shift_s += outcome->shift_seconds;
+  return ok_status();
+}
+
+std::vector<StampedPose> LoopStage::uncorrected_trajectory(const std::vector<odometry::NavState>& states) const {
+  std::vector<StampedPose> out;
+  out.reserve(states.size());
+  for (size_t i = 0; i < states.size(); ++i) {
+    const size_t frame = i < state_frame_.size() ? state_frame_[i] : frame_to_first_.size() - 1;
+    if (!out.empty() && states[i].stamp <= out.back().stamp) continue;
+    out.push_back(StampedPose{states[i].stamp, frame_to_first_[frame] * states[i].T_world_body()});
+  }
+  return out;
+}
+
+std::vector<StampedPose> LoopStage::corrected_trajectory(const std::vector<odometry::NavState>& states) const {
+  const auto poses = closer_.poses();
+  std::vector<StampedCorrection> corrections;
+  for (size_t k = 0; k < made_.size() && k < poses.size(); ++k) {
+    const Pose T_first_body = frame_to_first_[made_[k].frame] * made_[k].keyframe.T_world_body;
+    corrections.push_back(StampedCorrection{made_[k].keyframe.stamp, poses[k].second * T_first_body.inverse()});
+  }
+  std::vector<StampedPose> out = uncorrected_trajectory(states);
+  for (StampedPose& p : out) p.pose = correction_at(corrections, p.stamp) * p.pose;
+  return out;
+}
+
+std::vector<Keyframe> LoopStage::corrected_keyframes() const {
+  const auto poses = closer_.poses();
+  std::vector<Keyframe> out;
+  for (size_t k = 0; k < made_.size() && k < poses.size(); ++k) {
+    Keyframe kf = made_[k].keyframe;
+    kf.T_world_body = poses[k].second;
+    out.push_back(std::move(kf));
+  }
+  return out;
+}
+
+void LoopStage::write_json(JsonWriter& j, const LoopSummary& s) const {
+  using u64 = unsigned long long;
+  j.begin_object("loop_closure");
+  j.value("keyframes", static_cast<u64>(s.keyframes)).value("searched", static_cast<u64>(s.searched));
+  j.value("found", static_cast<u64>(s.found)).value("registrations", static_cast<u64>(s.registrations));
+  j.value("accepted", static_cast<u64>(s.accepted)).value("rejected", static_cast<u64>(s.rejected));
+  j.begin_object("rejection_reasons");
+  for (const auto& [reason, n] : s.rejection_reasons) j.value(reason, static_cast<u64>(n));
+  j.end_object();
+  j.value("corrections", static_cast<u64>(s.corrections)).value("keyframes_moved", static_cast<u64>(s.keyframes_moved));
+  j.value("max_correction_m", s.max_correction_m).value("max_correction_deg", s.max_correction_deg);
+  j.value("search_s", s.search_s).value("pose_graph_s", s.pose_graph_s);
+  j.value("map_update_s", s.map_update_s).value("window_shift_s", s.window_shift_s);
+  if (s.evaluated_uncorrected) j.value("ate_uncorrected_m", s.ate_uncorrected_m);
+  j.begin_array("loops");
+  for (const LoopSummary::Loop& l : s.loops) {
+    j.begin_object()
+        .value("keyframe", static_cast<u64>(l.query_id))
+        .value("match", static_cast<u64>(l.match_id))
+        .value("stamp_ns", static_cast<long long>(l.query_stamp.ns()))
+        .value("match_stamp_ns", static_cast<long long>(l.match_stamp.ns()))
+        .value("distance_m", l.T_match_query.p.norm())
+        .value("fitness_m", l.fitness)
+        .value("inlier_ratio", l.inlier_ratio)
+        .end_object();
+  }
+  j.end_array();
+  j.begin_array("applied");
+  for (const Applied& a : applied_) {
+    j.begin_object()
+        .value("keyframe", static_cast<u64>(a.keyframe_id))
+        .value("loops", static_cast<u64>(a.loops))
+        .value("pose_graph_iterations", static_cast<long long>(a.pose_graph_iterations))
+        .value("pose_graph_s", a.pose_graph_s)
+        .value("keyframes_moved", static_cast<u64>(a.outcome.keyframes_moved))
+        .value("keyframes_unchanged", static_cast<u64>(a.outcome.keyframes_unchanged))
+        .value("max_correction_m", a.outcome.max_translation)
+        .value("max_correction_deg", a.outcome.max_rotation_deg)
+        .value("reference_keyframe", static_cast<u64>(a.outcome.reference_id.value_or(0)))
+        .value("window_shift_deg", angle_deg(a.outcome.T_new_old.q))
+        .value("map_update_s", a.outcome.map_update_seconds)
+        .value("window_shift_s", a.outcome.shift_seconds)
+        .end_object();
+  }
+  j.end_array();
+  j.begin_array("rejections");
+  for (const Rejection& r : rejections_) {
+    j.begin_object()
+        .value("keyframe", static_cast<u64>(r.keyframe_id))
+        .value("candidate", static_cast<u64>(r.candidate_id))
+        .value("reason", r.reason)
+        .end_object();
+  }
+  j.end_array();
+  j.end_object();
+}
+
+}  // namespace slict::offline
