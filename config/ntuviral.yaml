@@ -26,7 +26,7 @@ sensors:
       time_unit: ns
       time_reference: sweep_start
       missing_time: error
-      spin_direction: cw                  # Ouster spins clockwise seen from above (checked on OS1 data in tests/config)
+      spin_direction: cw                  # OS1s spin clockwise seen from above (measured in tests/config)
       sweep_period: 0.1                   # 1024 x 10 Hz mode (16 x 1024 points per scan, sensors_and_usage.md)
       min_range: 0.5                      # SLICT's ntuviral.yaml min_range
       max_range: 120.0                    # OS1 gen 1 range
