@@ -157,6 +157,25 @@ TEST(RoundTripLayout, UnsignedTimeFieldsRejectNegativeOffsets) {
   EXPECT_FALSE(make_pointcloud2(make_cloud(10, 1), layout).ok());
 }
 
+TEST(RoundTripLayout, EndStampedOusterCountingFromTheSweepStart) {
+  CloudLayout layout;
+  layout.time = CloudTimeConvention::kOusterT;
+  layout.stamp_position = StampPosition::kEnd;
+  layout.relative_to_sweep_start = true;  // NTU VIRAL's driver
+  layout.sweep_period = Duration::milliseconds(100);
+  const PointCloud in = make_cloud(300, 6);
+  const Result<PointCloud2Msg> msg = make_pointcloud2(in, layout);
+  ASSERT_TRUE(msg.ok()) << msg.error().to_string();
+  EXPECT_EQ(msg->header.stamp, in.stamp + Duration::milliseconds(100));
+  LidarOptions o = decode_options(layout);
+  o.time_reference = PointTimeReference::kSweepStart;
+  const Result<DecodedCloud> out = decode_cloud(*msg, o);
+  ASSERT_TRUE(out.ok()) << out.error().to_string();
+  EXPECT_EQ(out->cloud.stamp, in.stamp);
+  ASSERT_EQ(out->cloud.size(), in.size());
+  for (size_t i = 0; i < in.size(); ++i) EXPECT_EQ(out->cloud.points[i].dt_ns, in.points[i].dt_ns) << i;
+}
+
 TEST(RoundTripLayout, FieldNamesFollowTheDrivers) {
   const PointCloud in = make_cloud(4, 1);
   auto names = [&](CloudTimeConvention t) {

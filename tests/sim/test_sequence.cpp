@@ -151,6 +151,7 @@ TEST(SimSequence, EveryPointLayoutDecodesOntoTheTrueSurfaces) {
   };
   for (const Case& c : {Case{PointLayout::kVelodyne, StampPosition::kEnd, "velodyne_end"},
                         Case{PointLayout::kLivox, StampPosition::kStart, "livox"},
+                        Case{PointLayout::kOuster, StampPosition::kEnd, "ouster_end"},  // NTU VIRAL's convention
                         Case{PointLayout::kHesai, StampPosition::kEnd, "hesai_end"},
                         Case{PointLayout::kNoTime, StampPosition::kStart, "no_time"}}) {
     SCOPED_TRACE(c.tag);

@@ -122,9 +122,10 @@ Result<PointCloud2Msg> make_pointcloud2(const PointCloud& cloud, const CloudLayo
   msg.data.assign(size_t{msg.row_step} * msg.height, 0);
   const bool swap = detail::needs_swap(layout.big_endian);
   bool dense = true;
+  const Time time_origin = layout.relative_to_sweep_start ? cloud.stamp : msg.header.stamp;
   for (size_t i = 0; i < n; ++i) {
     const Point& pt = cloud.points[i];
-    SLICT_ASSIGN_OR_RETURN(const double t, time_value(layout.time, cloud.point_time(i), msg.header.stamp, i));
+    SLICT_ASSIGN_OR_RETURN(const double t, time_value(layout.time, cloud.point_time(i), time_origin, i));
     write_point(msg.data.data() + i * msg.point_step, msg, pt, t, swap);
     dense = dense && std::isfinite(pt.x) && std::isfinite(pt.y) && std::isfinite(pt.z);
   }

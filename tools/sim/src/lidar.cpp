@@ -145,14 +145,13 @@ Status SimLidarOptions::validate() const {
     return make_error(ErrorCode::kInvalidArgument, "vertical_fov_min_deg must not exceed vertical_fov_max_deg");
   }
   if (topic.empty()) return make_error(ErrorCode::kInvalidArgument, "topic: must not be empty");
-  const bool unsigned_time = layout == PointLayout::kOuster || layout == PointLayout::kLivox;
-  if (unsigned_time && stamp_position == StampPosition::kEnd) {
-    return make_error(ErrorCode::kInvalidArgument,
-                      "stamp_position: end needs a signed time field (layout velodyne or hesai); ouster and livox "
-                      "times are unsigned offsets from the sweep start");
-  }
   if (beams_per_sweep() > 4000000) return make_error(ErrorCode::kInvalidArgument, "more than 4 million beams per sweep");
   return ok_status();
+}
+
+bool SimLidarOptions::times_from_sweep_start() const {
+  const bool unsigned_time = layout == PointLayout::kOuster || layout == PointLayout::kLivox;
+  return unsigned_time && stamp_position == StampPosition::kEnd;
 }
 
 Duration SimLidarOptions::sweep_period() const { return Duration::seconds(1.0 / rate_hz); }
@@ -169,7 +168,7 @@ LidarOptions SimLidarOptions::calibration() const {
   c.T_body_lidar = T_body_lidar;
   c.time_offset = time_offset;
   c.stamp_position = stamp_position;
-  c.time_reference = PointTimeReference::kRelative;
+  c.time_reference = times_from_sweep_start() ? PointTimeReference::kSweepStart : PointTimeReference::kRelative;
   c.time_field = time_field_of(layout);
   switch (layout) {
     case PointLayout::kOuster:

@@ -112,6 +112,7 @@ io::CloudLayout cloud_layout(const SimLidarOptions& options) {
   layout.intensity_datatype = io::PointFieldMsg::kFloat32;
   layout.ring = true;
   layout.stamp_position = options.stamp_position;
+  layout.relative_to_sweep_start = options.times_from_sweep_start();
   layout.sweep_period = options.sweep_period();
   return layout;
 }

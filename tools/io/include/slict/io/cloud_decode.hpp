@@ -132,8 +132,12 @@ struct CloudLayout {
   /// > 1: an organised cloud of `height` rows; width = ceil(points / height), the last row padded with
   /// NaN points (which decode_cloud drops and counts as dropped_nan).
   uint32_t height = 1;
-  /// kEnd: header.stamp = cloud.stamp + sweep_period and relative times are offsets from that.
+  /// kEnd: header.stamp = cloud.stamp + sweep_period and relative times are offsets from that (unless
+  /// relative_to_sweep_start).
   StampPosition stamp_position = StampPosition::kStart;
+  /// Relative times count from the sweep start (cloud.stamp) even when end-stamped, as NTU VIRAL's Ouster
+  /// driver writes them (decode with time_reference sweep_start).
+  bool relative_to_sweep_start = false;
   Duration sweep_period = Duration::milliseconds(100);
 };
 

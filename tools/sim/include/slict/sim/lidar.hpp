@@ -46,12 +46,15 @@ struct SimLidarOptions final : Options {
   double range_noise = 0.02;         // m, standard deviation along the beam
   double dropout = 0.01;             // probability that a return is lost
   PointLayout layout = PointLayout::kOuster;
-  StampPosition stamp_position = StampPosition::kStart;
+  StampPosition stamp_position = StampPosition::kStart;  // end with ouster/livox: see times_from_sweep_start()
 
   void describe(FieldVisitor& v) override;
   Status validate() const override;
 
   Duration sweep_period() const;
+  /// End-stamped clouds with an unsigned time field (ouster, livox) count their times from the sweep
+  /// start, as NTU VIRAL's Ouster driver does (time_reference sweep_start); the others from the header.
+  bool times_from_sweep_start() const;
   /// Beams per sweep: rings x columns, or point_rate / rate_hz.
   size_t beams_per_sweep() const;
   /// What the odometry's configuration needs to read this lidar's clouds (sensors.hpp).
