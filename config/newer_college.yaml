@@ -52,3 +52,5 @@ map:
   leaf_size: 0.1                          # SLICT's oxford.yaml leaf_size
   association:
     keep: finest                          # one factor per point: the finest passing scale (reference code)
+loop:
+  enabled: true                           # loop closure in slict_offline (--no-loop turns it off for one run)

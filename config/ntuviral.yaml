@@ -77,3 +77,5 @@ map:
   leaf_size: 0.05                         # SLICT's leaf_size (the reference value)
   association:
     keep: finest                          # one factor per point: the finest passing scale (reference code)
+loop:
+  enabled: true                           # loop closure in slict_offline (--no-loop turns it off for one run)
