@@ -12,8 +12,7 @@
 #include <ceres/loss_function.h>
 #include <ceres/problem.h>
 #include <ceres/solver.h>
-#include <Eigen/Eigenvalues>
-
+#include "degeneracy.hpp"
 #include "initialization.hpp"
 #include "point_selection.hpp"
 #include "slict/interfaces/lie.hpp"
@@ -101,6 +100,8 @@ struct Estimator::Impl {
   std::deque<std::shared_ptr<Preintegration>> preints;  // preints[i] between states[i] and states[i+1]
   std::deque<WindowScan> scans;
   std::shared_ptr<Prior> prior;
+  DegeneracyAnalysis degeneracy;  // of the window's lidar factors in the last round (degeneracy.hpp)
+  Eigen::Vector3d accel_bias_hold = Eigen::Vector3d::Zero();  // from the last non-degenerate window
   std::vector<ImuSample> imu;  // merged IMU samples, time-ordered, unique stamps
 
   bool initialized = false;
@@ -138,7 +139,9 @@ struct Estimator::Impl {
   void solve_window(ScanReport& report);
   void associate(ScanReport& report, bool all_scans);
   void add_lidar_factors(ceres::Problem& problem);
-  void analyse_degeneracy(const WindowScan& scan, ScanReport& report);
+  std::vector<LidarConstraint> lidar_constraints();
+  void hold_degenerate_accel_bias(ceres::Problem& problem);
+  void report_degeneracy(ScanReport& report) const;
   void slide(ScanReport& report);
   void make_keyframe_if_needed(const WindowScan& scan, ScanReport& report, bool force);
   Pose pose_at(const WindowScan& scan, const FactorPoint& p);
@@ -254,7 +257,7 @@ Result<ScanReport> Estimator::Impl::process_initialized(const ScanBundle& b) {
     scans.back().points.clear();
   } else {
     solve_window(report);
-    analyse_degeneracy(scans.back(), report);
+    report_degeneracy(report);
   }
   slide(report);
   report.state = states.back()->x;
@@ -324,7 +327,8 @@ void Estimator::Impl::add_lidar_factors(ceres::Problem& problem) {
     }
   }
   for (auto& [id, items] : by_state) {
-    problem.AddResidualBlock(new PointToSurfelBatchFactor(std::move(items), opt.huber / opt.lidar_sigma), nullptr,
+    auto* cost = new PointToSurfelBatchFactor(std::move(items), opt.huber / opt.lidar_sigma);
+    problem.AddResidualBlock(project_positions(cost, degeneracy, state(id).pose, state(id + 1).pose), nullptr,
                              state(id).pose, state(id + 1).pose);
   }
 }
@@ -348,7 +352,10 @@ void Estimator::Impl::solve_window(ScanReport& report) {
       problem.AddResidualBlock(new PriorFactor(prior), nullptr, blocks);
     }
     associate(report, round == 0);
+    degeneracy = analyse_lidar_degeneracy(lidar_constraints(), opt.degeneracy_min_eigenvalue);
+    if (!opt.degeneracy_remap) degeneracy.projector.setIdentity();
     add_lidar_factors(problem);
+    hold_degenerate_accel_bias(problem);
     const Lap lap;
     ceres::Solver::Options so;
     so.linear_solver_type = ceres::SPARSE_NORMAL_CHOLESKY;
@@ -377,23 +384,41 @@ void Estimator::Impl::solve_window(ScanReport& report) {
   }
 }
 
-void Estimator::Impl::analyse_degeneracy(const WindowScan& scan, ScanReport& report) {
-  // Lidar information of the newest scan about a rigid translation of its states: sum of w^2 n n^T.
-  Eigen::Matrix3d H = Eigen::Matrix3d::Zero();
-  size_t n = 0;
-  for (const LidarFactorData& f : scan.factors) {
-    H += f.weight * f.weight * opt.lidar_sigma * opt.lidar_sigma * f.normal * f.normal.transpose();
-    ++n;
+std::vector<LidarConstraint> Estimator::Impl::lidar_constraints() {
+  std::vector<LidarConstraint> out;
+  for (const WindowScan& scan : scans) {
+    for (const LidarFactorData& f : scan.factors) {
+      const FactorPoint& p = scan.points[f.point];
+      out.push_back(LidarConstraint{pose_at(scan, p) * p.f_body, f.normal, f.weight * opt.lidar_sigma});
+    }
   }
-  if (n == 0) {
-    report.degenerate = true;
+  return out;
+}
+
+void Estimator::Impl::hold_degenerate_accel_bias(ceres::Problem& problem) {
+  // degeneracy.hpp, handling (2): the IMU carries the degenerate directions with the bias it had.
+  if (!degeneracy.degenerate()) {
+    accel_bias_hold = states.back()->x.bias_accel;
     return;
   }
-  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(H);
-  // Normalised: the information of an ideal set of n factors spread evenly over three axes is n/3 per axis.
-  report.min_translation_information = es.eigenvalues()[0];
-  report.degenerate_direction = es.eigenvectors().col(0);
-  report.degenerate = es.eigenvalues()[0] < opt.degeneracy_min_eigenvalue * opt.lidar_sigma * opt.lidar_sigma;
+  if (!opt.degeneracy_remap) return;
+  const double span = (states.back()->x.stamp - states.front()->x.stamp).seconds();
+  const double sigma = std::max(noise.accel_bias_random_walk * std::sqrt(span), 1e-6);
+  for (int i = 0; i < degeneracy.degenerate_directions; ++i) {
+    for (auto& s : states) {
+      const Eigen::Vector3d d_body = s->x.q_world_body.conjugate() * degeneracy.direction(i);
+      problem.AddResidualBlock(new AccelBiasHoldFactor(d_body, accel_bias_hold, sigma), nullptr, s->sb);
+    }
+  }
+}
+
+void Estimator::Impl::report_degeneracy(ScanReport& report) const {
+  // The window's last analysis (solve_window): the lidar factors left its degenerate directions to the IMU.
+  report.degenerate = degeneracy.degenerate();
+  report.degenerate_direction = degeneracy.weakest_direction();
+  report.min_translation_information = degeneracy.shares[0];
+  report.translation_information = degeneracy.shares;
+  report.degenerate_directions = degeneracy.degenerate_directions;
 }
 
 std::shared_ptr<PointCloud> Estimator::Impl::deskew_to_end(const WindowScan& scan) {
@@ -490,7 +515,8 @@ void Estimator::Impl::slide(ScanReport& report) {
     }
     for (const LidarFactorData& f : old.factors) {
       const FactorPoint& p = old.points[f.point];
-      owned.push_back(std::make_unique<PointToSurfelFactor>(p.f_body, p.s, f.normal, f.mean, f.weight));
+      owned.emplace_back(project_positions(new PointToSurfelFactor(p.f_body, p.s, f.normal, f.mean, f.weight),
+                                           degeneracy, state(p.state).pose, state(p.state + 1).pose));
       losses.push_back(std::make_unique<ceres::HuberLoss>(opt.huber / opt.lidar_sigma));
       marg.add_factor(owned.back().get(), losses.back().get(), {state(p.state).pose, state(p.state + 1).pose});
     }

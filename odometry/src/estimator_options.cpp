@@ -28,8 +28,12 @@ void EstimatorOptions::describe(FieldVisitor& v) {
   v.field("huber", huber, Range::positive(), "m, Huber threshold of point-to-surfel residuals");
   v.field("marginalize", marginalize, "turn the oldest states into a prior (else drop them)");
   v.field("bias_repropagate", bias_repropagate, Range::positive(), "bias change that triggers re-integration");
-  v.field("degeneracy_min_eigenvalue", degeneracy_min_eigenvalue, Range::non_negative(),
-          "lidar information per factor below which a direction is degenerate");
+  v.field("degeneracy_min_eigenvalue", degeneracy_min_eigenvalue, Range::closed(0, 1),
+          "a translation direction whose share of the window's lidar translation information (normalised "
+          "eigenvalue; 1/3 each when all are alike) is below this is degenerate");
+  v.field("degeneracy_remap", degeneracy_remap,
+          "degenerate directions are left to the IMU (lidar factors projected off them, accelerometer bias held "
+          "along them); else only reported");
   v.field("threads", threads, Range::closed(0, 256), "association threads (0: all cores)");
   v.group("keyframes", keyframes, "keyframe selection");
   v.group("init", init, "initialisation");

@@ -49,9 +49,14 @@ struct ScanReport {
   std::vector<size_t> associations_per_depth;  // last round, index = depth
   int solver_iterations = 0;
   double final_cost = 0;
+  // Degenerate geometry (odometry/src/degeneracy.hpp, EstimatorOptions::degeneracy_min_eigenvalue), from the
+  // last round of the solve: the eigenvalues of the window's lidar information on a rigid translation,
+  // each as its share of the total (1/3 each when every direction is constrained alike).
   bool degenerate = false;
-  Eigen::Vector3d degenerate_direction = Eigen::Vector3d::Zero();  // weakest translation direction
-  double min_translation_information = 0;   // per factor, lidar information along the weakest direction
+  int degenerate_directions = 0;   // translation directions left to the IMU (0 to 3)
+  Eigen::Vector3d degenerate_direction = Eigen::Vector3d::Zero();  // weakest translation direction (world)
+  double min_translation_information = 0;   // share along the weakest direction
+  Eigen::Vector3d translation_information = Eigen::Vector3d::Zero();  // shares, ascending
   bool keyframe = false;           // a keyframe was made (from the scan that left the window)
   bool initialising = false;       // buffered for initialisation; no state yet
 };

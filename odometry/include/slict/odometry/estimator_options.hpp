@@ -35,7 +35,16 @@ struct EstimatorOptions final : Options {
   double huber = 0.3;                // m, robust-loss threshold of the point-to-surfel residual
   bool marginalize = true;           // prior from the oldest states (Schur complement); else drop them
   double bias_repropagate = 0.05;    // re-integrate a preintegration when its bias moved by this (rad/s or m/s^2)
-  double degeneracy_min_eigenvalue = 50.0;  // per-axis lidar information below this (1/m^2 normalised) is degenerate
+  // Degenerate geometry (odometry/src/degeneracy.hpp). The window's lidar information on a rigid
+  // translation (the Schur complement over rotation of sum score^2 J^T J) has three eigenvalues; each is
+  // divided by the trace of the translation block, giving the share of the lidar's translation
+  // information along that direction: 1/3 each in a scene that constrains every direction alike, about
+  // 0.001-0.003 along a featureless corridor, 0.07-0.5 in the simulated streets and forest. A direction
+  // whose share is below degeneracy_min_eigenvalue is degenerate: reported, and with degeneracy_remap the
+  // lidar factors leave it to the IMU (their position Jacobians projected onto the other directions) and
+  // the accelerometer bias along it is held at its last well-observed value.
+  double degeneracy_min_eigenvalue = 0.02;
+  bool degeneracy_remap = true;      // handle degenerate directions (else only report them)
   int threads = 0;                   // association threads (0: all)
   KeyframeOptions keyframes;
   InitOptions init;

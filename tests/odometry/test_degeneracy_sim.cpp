@@ -1,0 +1,91 @@
+// Degenerate geometry end to end: short simulated sequences (made by slict_sim, as a user makes them)
+// through slict_offline's pipeline. In the featureless corridor the lidar cannot see motion along x: the
+// estimator must report it and let the IMU carry that direction, staying near the ground truth; in the
+// urban loop nothing is degenerate.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "slict/offline/pipeline.hpp"
+
+namespace slict {
+namespace {
+
+namespace fs = std::filesystem;
+
+struct SimRun {
+  offline::OfflineSummary summary;
+  std::vector<std::vector<std::string>> scans;  // scans.csv rows (header first)
+};
+
+SimRun simulate_and_run(const std::string& scenario, double seconds, const std::string& tag) {
+  SimRun run;
+  const fs::path dir = fs::path(SLICT_TEST_TMP_DIR) / "degeneracy" / tag;
+  fs::remove_all(dir);  // a keyframe store is never overwritten
+  fs::create_directories(dir);
+  const std::string bag = (dir / "seq.bag").string(), gt = (dir / "seq.gt.tum").string();
+  const std::string cmd = std::string(SLICT_SIM_BIN) + " --quiet --scenario " + scenario + " --duration " +
+                          std::to_string(seconds) + " --out " + bag + " --gt " + gt;
+  EXPECT_EQ(std::system(cmd.c_str()), 0) << cmd;
+  offline::OfflineRequest r;
+  r.config_path = std::string(SLICT_SOURCE_DIR) + "/config/sim.yaml";
+  r.input = bag;
+  r.ground_truth = gt;
+  r.out_dir = (dir / "run").string();
+  r.progress = false;
+  r.write_map = false;
+  auto summary = offline::run_offline(r);
+  EXPECT_TRUE(summary.ok()) << summary.error().to_string();
+  if (!summary.ok()) return run;
+  run.summary = *summary;
+  std::ifstream in(dir / "run" / "scans.csv");
+  for (std::string line; std::getline(in, line);) {
+    std::vector<std::string> fields;
+    std::stringstream ss(line);
+    for (std::string f; std::getline(ss, f, ',');) fields.push_back(f);
+    run.scans.push_back(fields);
+  }
+  return run;
+}
+
+size_t column(const SimRun& run, const std::string& name) {
+  const auto& header = run.scans.front();
+  return static_cast<size_t>(std::find(header.begin(), header.end(), name) - header.begin());
+}
+
+TEST(DegeneracySim, CorridorIsReportedAlongItsAxisAndTheImuCarriesIt) {
+  const SimRun run = simulate_and_run("corridor", 8.0, "corridor8");
+  ASSERT_TRUE(run.summary.evaluated);
+  ASSERT_GT(run.scans.size(), 70u);
+  // Every solved scan: one degenerate direction (or, before the floor is mapped, more), the weakest
+  // along the corridor (x), with a small share of the lidar's translation information.
+  const size_t n_dir = column(run, "degenerate_directions"), dx = column(run, "dx"), share = column(run, "info0");
+  size_t along_x = 0;
+  for (size_t i = 1; i < run.scans.size(); ++i) {
+    EXPECT_GE(std::stoi(run.scans[i][n_dir]), 1) << "scan " << run.scans[i][0];
+    EXPECT_LT(std::stod(run.scans[i][share]), 0.02);
+    if (std::abs(std::stod(run.scans[i][dx])) > 0.99) ++along_x;
+  }
+  EXPECT_GT(static_cast<double>(along_x), 0.9 * static_cast<double>(run.scans.size() - 1));
+  EXPECT_GE(run.summary.degenerate_scans, run.scans.size() - 1);
+  // Measured: 0.09 m with the handling, 0.39 m when the degeneracy is only reported (8 s, 6.8 m walked).
+  EXPECT_LT(run.summary.ate_rmse_m, 0.2);
+}
+
+TEST(DegeneracySim, UrbanLoopIsNotDegenerate) {
+  const SimRun run = simulate_and_run("urban_loop", 8.0, "urban8");
+  ASSERT_TRUE(run.summary.evaluated);
+  ASSERT_GT(run.scans.size(), 70u);
+  EXPECT_EQ(run.summary.degenerate_scans, 0u);
+  // The weakest direction keeps a share well above the threshold (0.02): measured at least 0.11.
+  const size_t share = column(run, "info0");
+  for (size_t i = 1; i < run.scans.size(); ++i) EXPECT_GT(std::stod(run.scans[i][share]), 0.05) << run.scans[i][0];
+  EXPECT_LT(run.summary.ate_rmse_m, 0.05);
+}
+
+}  // namespace
+}  // namespace slict
