@@ -1,5 +1,6 @@
 #include "outputs.hpp"
 
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <optional>
@@ -195,6 +196,33 @@ std::string report_json(const OfflineRequest& req, const OfflineSummary& summary
   return j.str() + "\n";
 }
 
+/// scans.csv: one line per processed scan (state after the solve, solve and degeneracy figures).
+Status write_scan_table(const fs::path& path, const std::vector<odometry::ScanReport>& reports) {
+  std::ofstream out(path, std::ios::binary);
+  out << "index,t,px,py,pz,qx,qy,qz,qw,vx,vy,vz,bgx,bgy,bgz,bax,bay,baz,factor_points,associated,iterations,"
+         "final_cost,degenerate_directions,info0,info1,info2,dx,dy,dz,keyframe\n";
+  char line[1024];
+  for (const odometry::ScanReport& r : reports) {
+    if (r.initialising) continue;
+    const odometry::NavState& x = r.state;
+    const Eigen::Vector3d& d = r.degenerate_direction;
+    const Eigen::Vector3d& info = r.translation_information;
+    std::snprintf(line, sizeof line,
+                  "%llu,%.6f,%.6f,%.6f,%.6f,%.8f,%.8f,%.8f,%.8f,%.6f,%.6f,%.6f,%.3e,%.3e,%.3e,%.3e,%.3e,%.3e,%zu,%zu,%d,"
+                  "%.6g,%d,%.6g,%.6g,%.6g,%.5f,%.5f,%.5f,%d\n",
+                  static_cast<unsigned long long>(r.index), x.stamp.seconds(), x.p_world_body.x(), x.p_world_body.y(),
+                  x.p_world_body.z(), x.q_world_body.x(), x.q_world_body.y(), x.q_world_body.z(), x.q_world_body.w(),
+                  x.v_world.x(), x.v_world.y(), x.v_world.z(), x.bias_gyro.x(), x.bias_gyro.y(), x.bias_gyro.z(),
+                  x.bias_accel.x(), x.bias_accel.y(), x.bias_accel.z(), r.factor_points, r.associated,
+                  r.solver_iterations, r.final_cost, r.degenerate_directions, info[0], info[1], info[2], d.x(), d.y(),
+                  d.z(), r.keyframe ? 1 : 0);
+    out << line;
+  }
+  out.close();
+  if (!out) return make_error(ErrorCode::kIo, "cannot write '" + path.string() + "'");
+  return ok_status();
+}
+
 }  // namespace
 
 Result<OfflineSummary> write_outputs(const OfflineRequest& req, app::SystemOptions& options,
@@ -203,6 +231,7 @@ Result<OfflineSummary> write_outputs(const OfflineRequest& req, app::SystemOptio
   const Estimates estimates = estimates_of(estimator, record.loop);
   SLICT_RETURN_IF_ERROR(write_trajectories(estimator, estimates, dir));
   SLICT_RETURN_IF_ERROR(write_text(dir / "config_effective.yaml", options_to_yaml(options)));
+  SLICT_RETURN_IF_ERROR(write_scan_table(dir / "scans.csv", record.reports));
   SLICT_RETURN_IF_ERROR(write_map_outputs(req, estimates.keyframes, estimator.map(), dir));
 
   OfflineSummary summary;

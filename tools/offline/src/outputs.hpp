@@ -26,8 +26,9 @@ struct RunRecord {
 /// odometry.tum (the estimate when each scan was processed, as a live system would have published it),
 /// keyframes.tum and keyframes/ (a keyframe store; pose-graph poses when loop closure ran), with loop
 /// closure trajectory_uncorrected.tum (the final estimates without the keyframe corrections, in the first
-/// odometry frame), map_points.ply, map_surfels.ply, map.vdb, map.slictmap, report.json and, with ground
-/// truth, eval.json, eval_sim3.json and eval.png / eval.svg (of trajectory.tum).
+/// odometry frame), map_points.ply, map_surfels.ply, map.vdb, map.slictmap, report.json, scans.csv (one line
+/// per scan: state, solve and degeneracy figures) and, with ground truth, eval.json, eval_sim3.json and
+/// eval.png / eval.svg (of trajectory.tum).
 Result<OfflineSummary> write_outputs(const OfflineRequest& req, app::SystemOptions& options,
                                      const odometry::Estimator& estimator, const RunRecord& record);
 
