@@ -1,26 +1,11 @@
-// libFuzzer target: open_db3() on arbitrary bytes (through a memfd path), then read every message.
-#include <sys/mman.h>
-#include <unistd.h>
-
+// libFuzzer target: open_db3() on arbitrary bytes (held in a memfd, opened by path), then read every
+// message and decode the Imu and PointCloud2 bodies.
 #include <cstdint>
-#include <string>
 
+#include "fuzz_input.hpp"
 #include "slict/io/bag_formats.hpp"
-#include "slict/io/ros_msgs.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
-  const int fd = memfd_create("fuzz_db3", MFD_CLOEXEC);
-  if (fd < 0) return 0;
-  if (size == 0 || write(fd, data, size) == static_cast<ssize_t>(size)) {
-    auto reader = slict::io::open_db3("/proc/self/fd/" + std::to_string(fd));
-    if (reader.ok()) {
-      (void)(*reader)->read({}, [](const slict::io::Message& m) {
-        if (slict::io::is_imu_type(m.topic->type)) (void)slict::io::decode_imu(m.data, m.topic->encoding);
-        if (slict::io::is_pointcloud2_type(m.topic->type)) (void)slict::io::decode_pointcloud2(m.data, m.topic->encoding);
-        return slict::ok_status();
-      });
-    }
-  }
-  close(fd);
-  return 0;
+  static slict::fuzz::MemFile file("fuzz_db3");
+  return slict::fuzz::fuzz_bag(file, data, size, [](const std::string& path) { return slict::io::open_db3(path); });
 }
