@@ -1,5 +1,6 @@
-# libFuzzer targets, one per reader: tools/fuzz/fuzz_<reader>.cpp, each linking slict_io.
-# Build with clang: scripts/fuzz.sh configures a separate build folder with -DSLICT_BUILD_FUZZERS=ON.
+# libFuzzer targets, one per reader: tools/fuzz/fuzz_<reader>.cpp, each linking slict_io (fuzz_map_file:
+# slict_mapping_io). Build with clang: scripts/fuzz.sh configures a separate build folder with
+# -DSLICT_BUILD_FUZZERS=ON.
 if(NOT SLICT_BUILD_FUZZERS)
   return()
 endif()
@@ -11,6 +12,9 @@ foreach(_src ${_fuzzers})
   get_filename_component(_name ${_src} NAME_WE)
   add_executable(${_name} ${_src})
   target_link_libraries(${_name} PRIVATE slict_io)
+  if(_name STREQUAL "fuzz_map_file")
+    target_link_libraries(${_name} PRIVATE slict_mapping_io ZLIB::ZLIB)
+  endif()
   target_compile_options(${_name} PRIVATE -fsanitize=fuzzer)
   target_link_options(${_name} PRIVATE -fsanitize=fuzzer)
 endforeach()
