@@ -195,6 +195,73 @@ TEST(PcdPly, PointCloudConversionRoundTrip) {
   EXPECT_EQ(to_point_cloud(no_z, "t").error().code, ErrorCode::kNotFound);
 }
 
+// Inputs seen while writing tools/fuzz/fuzz_pcd_ply.cpp; each once hung or lost data, and the target built
+// before the fix reports each (a timeout or a trap). They are seeds in tools/fuzz/corpus/fuzz_pcd_ply.
+
+/// COUNT multiplies the columns: 64 fields of COUNT 4096 once made 262 144 columns, each checked
+/// against every other for a duplicate name (a hang) and holding a vector (memory out of proportion to
+/// the input). A point holds at most 4096 values.
+TEST(PcdPlyFuzzFindings, TooManyValuesPerPointAreRefused) {
+  std::string fields = "FIELDS", size = "SIZE", type = "TYPE", count = "COUNT";
+  for (int i = 0; i < 64; ++i) {
+    fields += " f" + std::to_string(i);
+    size += " 1";
+    type += " U";
+    count += " 4096";
+  }
+  const std::string pcd = fields + "\n" + size + "\n" + type + "\n" + count + "\nWIDTH 1\nDATA binary\n";
+  const auto t = parse_pcd(pcd, "wide.pcd");
+  ASSERT_FALSE(t.ok());
+  EXPECT_EQ(t.error().code, ErrorCode::kUnsupported);
+  EXPECT_NE(t.error().message.find("262144 values per point"), std::string::npos) << t.error().message;
+  // 4096 values in all is still read.
+  const auto ok = parse_pcd("FIELDS a b\nSIZE 1 1\nTYPE U U\nCOUNT 4000 96\nWIDTH 1\nDATA binary\n" + std::string(4096, '\x05'),
+                            "wide.pcd");
+  ASSERT_TRUE(ok.ok()) << ok.error().to_string();
+  EXPECT_EQ(ok->fields.size(), 4096u);
+  EXPECT_EQ(ok->find("b_95")->values, (std::vector<double>{5}));
+}
+
+/// Many distinct columns are checked for duplicates in n log n, and a duplicate is still named.
+TEST(PcdPlyFuzzFindings, DuplicateNamesAmongManyColumns) {
+  PointTable t;
+  for (int i = 0; i < 20000; ++i) t.add("c" + std::to_string(i), ScalarType::kUInt8);
+  EXPECT_TRUE(t.check().ok());
+  t.add("c123", ScalarType::kUInt8);
+  ASSERT_FALSE(t.check().ok());
+  EXPECT_NE(t.check().error().message.find("'c123' appears twice"), std::string::npos);
+}
+
+/// A binary PLY element without properties holds no bytes: a count of 2^64 - 1 once looped for ever.
+TEST(PcdPlyFuzzFindings, PlyElementsWithoutPropertiesHoldNothing) {
+  const std::string head = "ply\nformat binary_little_endian 1.0\nelement junk 18446744073709551615\n"
+                           "element vertex 2\nproperty uchar x\nend_header\n";
+  const auto t = parse_ply(head + "\x03\x04", "empty.ply");
+  ASSERT_TRUE(t.ok()) << t.error().to_string();
+  EXPECT_EQ(t->find("x")->values, (std::vector<double>{3, 4}));
+  for (const char* format : {"ascii", "binary_little_endian"}) {
+    const auto v = parse_ply(std::string("ply\nformat ") + format + " 1.0\nelement vertex 18446744073709551615\nend_header\n",
+                             "empty.ply");
+    ASSERT_TRUE(v.ok()) << format << ": " << v.error().to_string();
+    EXPECT_TRUE(v->fields.empty());
+  }
+}
+
+/// "_" is PCD's name for padding, which readers drop: the writer refuses a column of that name instead
+/// of writing a file that reads back without it.
+TEST(PcdPlyFuzzFindings, PcdWriterRefusesThePaddingName) {
+  PointTable t;
+  t.fields.push_back({"x", ScalarType::kFloat32, {1}});
+  t.fields.push_back({"_", ScalarType::kUInt8, {2}});
+  for (PcdEncoding e : {PcdEncoding::kAscii, PcdEncoding::kBinary}) {
+    const auto bytes = encode_pcd(t, e);
+    ASSERT_FALSE(bytes.ok());
+    EXPECT_EQ(bytes.error().code, ErrorCode::kInvalidArgument);
+    EXPECT_NE(bytes.error().message.find("'_'"), std::string::npos) << bytes.error().message;
+  }
+  EXPECT_TRUE(encode_ply(t, PlyEncoding::kAscii).ok());  // PLY has no such convention
+}
+
 #ifdef SLICT_HAVE_DATA
 TEST(PcdPlyRealData, RegistrationScanIsTheSameInPcdAndPly) {
   const std::string dir = std::string(SLICT_DATA_DIR) + "/registration/";

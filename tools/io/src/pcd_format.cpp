@@ -48,6 +48,10 @@ Result<ScalarType> pcd_scalar(char type, uint64_t size) {
   return make_error(ErrorCode::kUnsupported, std::string("TYPE ") + type + " with SIZE " + std::to_string(size));
 }
 
+/// Values (columns) one point may hold, all fields' COUNTs together: each becomes a column, so this
+/// bounds the memory a header alone can ask for (descriptors such as FPFH 33, VFH 308 or SHOT 352 fit).
+constexpr uint64_t kMaxValuesPerPoint = 4096;
+
 /// Reads the header up to and including the DATA line.
 Result<PcdHeader> parse_header(std::string_view bytes, const std::string& source) {
   PcdHeader h;
@@ -118,10 +122,17 @@ Result<PcdHeader> parse_header(std::string_view bytes, const std::string& source
         return header_error(source, line_no, "DATA before FIELDS, SIZE and TYPE are all given");
       }
       (void)have_count;
+      uint64_t values = 0;
       for (PcdField& f : h.fields) {
         auto t = pcd_scalar(f.type, f.size);
         if (!t) return header_error(source, line_no, "field " + quote(f.name) + ": " + t.error().message);
         f.scalar = *t;
+        values += f.count;
+      }
+      if (values > kMaxValuesPerPoint) {
+        return make_error(ErrorCode::kUnsupported, source + ": header line " + std::to_string(line_no) + ": the fields hold " +
+                                                       std::to_string(values) + " values per point, more than the " +
+                                                       std::to_string(kMaxValuesPerPoint) + " this reader takes");
       }
       constexpr uint64_t kMaxPoints = uint64_t{1} << 40;
       if (h.width > kMaxPoints || h.height > kMaxPoints || (h.height != 0 && h.width > kMaxPoints / h.height)) {
@@ -265,7 +276,7 @@ Status parse_compressed(std::string_view bytes, const PcdHeader& h, const Layout
   uint32_t packed = 0, unpacked = 0;
   std::memcpy(&packed, bytes.data() + at, 4);
   std::memcpy(&unpacked, bytes.data() + at + 4, 4);
-  const uint64_t need = h.points * l.point_bytes;
+  const uint64_t need = h.points * l.point_bytes;  // no overflow: <= 2^40 points of <= 4096 8-byte values
   if (unpacked != need) {
     return make_error(ErrorCode::kCorrupt, source + ": binary_compressed holds " + std::to_string(unpacked) +
                                                " bytes uncompressed; " + std::to_string(h.points) + " points need " +
@@ -351,6 +362,11 @@ std::pair<char, size_t> pcd_type(ScalarType t) {
 Result<std::string> encode_pcd(const PointTable& table, PcdEncoding encoding) {
   SLICT_RETURN_IF_ERROR(table.check());
   if (table.fields.empty()) return make_error(ErrorCode::kInvalidArgument, "a PCD file needs at least one field");
+  for (const auto& f : table.fields) {
+    if (f.name == "_") {
+      return make_error(ErrorCode::kInvalidArgument, "field '_' is PCD's padding name, which readers drop: rename it");
+    }
+  }
   const size_t n = table.size();
   std::string out = "# .PCD v0.7 - Point Cloud Data file format\nVERSION 0.7\nFIELDS";
   for (const auto& f : table.fields) (out += ' ') += f.name;

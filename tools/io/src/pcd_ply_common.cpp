@@ -72,9 +72,19 @@ Status PointTable::check() const {
                         "field " + quote(f.name) + " has " + std::to_string(f.values.size()) + " values, field " +
                             quote(fields.front().name) + " has " + std::to_string(fields.front().values.size()));
     }
-    for (size_t j = 0; j < i; ++j) {
-      if (fields[j].name == f.name) return make_error(ErrorCode::kInvalidArgument, "field " + quote(f.name) + " appears twice");
-    }
+  }
+  // Duplicates by sorting (a PCD point may hold thousands of columns): the first name seen twice.
+  std::vector<size_t> order(fields.size());
+  for (size_t i = 0; i < order.size(); ++i) order[i] = i;
+  std::sort(order.begin(), order.end(), [&](size_t a, size_t b) {
+    return fields[a].name != fields[b].name ? fields[a].name < fields[b].name : a < b;
+  });
+  size_t first = fields.size();
+  for (size_t k = 1; k < order.size(); ++k) {
+    if (fields[order[k]].name == fields[order[k - 1]].name) first = std::min(first, order[k]);
+  }
+  if (first < fields.size()) {
+    return make_error(ErrorCode::kInvalidArgument, "field " + quote(fields[first].name) + " appears twice");
   }
   return ok_status();
 }

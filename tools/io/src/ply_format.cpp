@@ -136,6 +136,10 @@ class BodyReader {
         }
         if (Status s = table.check(); !s) return make_error(ErrorCode::kCorrupt, source_ + ": " + s.error().message);
       }
+      if (e.properties.empty()) {  // holds no data, whatever its count
+        if (vertex) return ok_status();
+        continue;
+      }
       for (uint64_t i = 0; i < e.count; ++i) {
         SLICT_RETURN_IF_ERROR(h_.format == PlyFormat::kAscii ? ascii_element(e, i, column, table)
                                                              : binary_element(e, i, column, table));
