@@ -7,7 +7,7 @@ if(SLICT_DATA_DIR)
   target_compile_definitions(test_point_files PRIVATE SLICT_HAVE_DATA=1)
 endif()
 
-slict_test(test_map_io SOURCES test_map_io.cpp DEPS slict_mapping_io slict_io OpenVDB::openvdb)
+slict_test(test_map_io SOURCES test_map_io.cpp DEPS slict_mapping_io slict_io OpenVDB::openvdb ZLIB::ZLIB)
 
 if(SLICT_DATA_DIR)
   slict_test(test_mapping_real_data SOURCES test_real_data.cpp DEPS slict_mapping slict_io)

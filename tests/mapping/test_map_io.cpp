@@ -1,11 +1,14 @@
 // The native map file (round trip, damage detection) and the exports (PLY/PCD read back by slict_io's
 // readers; VDB read back by OpenVDB, vdb_print and python3-openvdb).
 #include <openvdb/openvdb.h>
+#include <zlib.h>
 
 #include <algorithm>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
 #include <fstream>
+#include <limits>
 #include <random>
 
 #include <gtest/gtest.h>
@@ -102,6 +105,33 @@ TEST(MapFile, DetectsDamageAndTruncation) {
   write("SLICTMAX" + bytes.substr(8));
   EXPECT_NE(load_map(path).error().message.find("magic"), std::string::npos);
   EXPECT_EQ(load_map(tmp("missing.slictmap")).error().code, ErrorCode::kNotFound);
+}
+
+/// A keyframe whose translation is not finite would place all its points nowhere: the points count
+/// as held by the nodes when the map loads, but removing or moving the keyframe subtracts none of them.
+/// Seen while writing tools/fuzz/fuzz_map_file.cpp; such a file is refused, naming the keyframe.
+TEST(MapFileFuzzFindings, NonFiniteKeyframeTranslationIsRefused) {
+  const SurfelMap map = sample_map();
+  const std::string path = tmp("nan_pose.slictmap");
+  ASSERT_TRUE(save_map(map, path).ok());
+  std::string bytes = slurp(path);
+  uint64_t nodes = 0;
+  std::memcpy(&nodes, bytes.data() + 25, 8);
+  const size_t keyframe = 25 + 8 + nodes * 108 + 8;  // after the header, the nodes and the keyframe count
+  const size_t px = keyframe + 8 + 8 + 4 * 8;         // id, stamp, quaternion
+  const double bad = std::numeric_limits<double>::infinity();
+  std::memcpy(bytes.data() + px, &bad, 8);
+  const auto crc = static_cast<uint32_t>(
+      crc32_z(crc32_z(0, nullptr, 0), reinterpret_cast<const Bytef*>(bytes.data()), bytes.size() - 4));
+  std::memcpy(bytes.data() + bytes.size() - 4, &crc, 4);
+  {
+    std::ofstream out(path, std::ios::binary | std::ios::trunc);
+    out << bytes;
+  }
+  const auto r = load_map(path, map.options().association);
+  ASSERT_FALSE(r.ok());
+  EXPECT_EQ(r.error().code, ErrorCode::kCorrupt);
+  EXPECT_NE(r.error().message.find("translation is not finite"), std::string::npos) << r.error().message;
 }
 
 TEST(MapExport, PointsReadBackInTheMapFrame) {

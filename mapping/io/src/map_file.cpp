@@ -3,6 +3,7 @@
 #include <zlib.h>
 
 #include <bit>
+#include <cmath>
 #include <cstring>
 #include <fstream>
 #include <sstream>
@@ -148,6 +149,9 @@ Result<Pose> get_pose(Reader& r) {
   }
   const Eigen::Quaterniond q(v[3], v[0], v[1], v[2]);
   if (!(std::abs(q.norm() - 1.0) < 1e-6)) return r.corrupt("keyframe rotation is not a unit quaternion");
+  if (!std::isfinite(v[4]) || !std::isfinite(v[5]) || !std::isfinite(v[6])) {
+    return r.corrupt("keyframe translation is not finite");
+  }
   return Pose(q, Eigen::Vector3d(v[4], v[5], v[6]));
 }
 
