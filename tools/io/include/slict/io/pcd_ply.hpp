@@ -43,7 +43,8 @@ struct PointTable {
 enum class PcdEncoding { kAscii, kBinary };
 enum class PlyEncoding { kAscii, kBinaryLittleEndian };
 
-/// Parses file contents; `source` names the data in error messages.
+/// Parses file contents; `source` names the data in error messages. A point may hold at most 4096 values
+/// (all fields' COUNTs together).
 Result<PointTable> parse_pcd(std::string_view bytes, const std::string& source);
 /// Reads the "vertex" element's scalar properties (list properties and other elements are skipped).
 Result<PointTable> parse_ply(std::string_view bytes, const std::string& source);
@@ -53,6 +54,7 @@ Result<PointTable> read_ply(const std::string& path);
 /// By extension: .pcd or .ply (any case).
 Result<PointTable> read_point_table(const std::string& path);
 
+/// A field named "_" is refused: PCD readers drop it as padding.
 Result<std::string> encode_pcd(const PointTable& table, PcdEncoding encoding);
 /// PLY has no 64-bit integers: such columns are an error naming the field.
 Result<std::string> encode_ply(const PointTable& table, PlyEncoding encoding);
