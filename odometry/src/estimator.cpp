@@ -70,6 +70,7 @@ struct LidarFactorData {
   Eigen::Vector3d normal, mean;
   double weight;
   int depth;
+  Eigen::Vector3d point_world;  // the point where it was associated (the degeneracy analysis's lever arm)
 };
 
 struct WindowScan {
@@ -311,7 +312,7 @@ void Estimator::Impl::associate(ScanReport& report, bool all_scans) {
     for (const mapping::SurfelMatch& m : batch.of(i)) {
       WindowScan& scan = scans[owner[i].first];
       const double w = m.score / opt.lidar_sigma;
-      scan.factors.push_back(LidarFactorData{owner[i].second, m.normal, m.mean, w, m.voxel.depth});
+      scan.factors.push_back(LidarFactorData{owner[i].second, m.normal, m.mean, w, m.voxel.depth, world[i]});
       ++report.associations_per_depth[static_cast<size_t>(m.voxel.depth)];
     }
   }
@@ -388,8 +389,7 @@ std::vector<LidarConstraint> Estimator::Impl::lidar_constraints() {
   std::vector<LidarConstraint> out;
   for (const WindowScan& scan : scans) {
     for (const LidarFactorData& f : scan.factors) {
-      const FactorPoint& p = scan.points[f.point];
-      out.push_back(LidarConstraint{pose_at(scan, p) * p.f_body, f.normal, f.weight * opt.lidar_sigma});
+      out.push_back(LidarConstraint{f.point_world, f.normal, f.weight * opt.lidar_sigma});
     }
   }
   return out;

@@ -38,8 +38,9 @@ struct EstimatorOptions final : Options {
   // Degenerate geometry (odometry/src/degeneracy.hpp). The window's lidar information on a rigid
   // translation (the Schur complement over rotation of sum score^2 J^T J) has three eigenvalues; each is
   // divided by the trace of the translation block, giving the share of the lidar's translation
-  // information along that direction: 1/3 each in a scene that constrains every direction alike, about
-  // 0.001-0.003 along a featureless corridor, 0.07-0.5 in the simulated streets and forest. A direction
+  // information along that direction: 1/3 each in a scene that constrains every direction alike,
+  // 0.0002-0.0035 along the simulated featureless corridor, at least 0.096 (urban_loop) and 0.21 (forest)
+  // for the weakest direction of the other simulated scenes (config/README.md). A direction
   // whose share is below degeneracy_min_eigenvalue is degenerate: reported, and with degeneracy_remap the
   // lidar factors leave it to the IMU (their position Jacobians projected onto the other directions) and
   // the accelerometer bias along it is held at its last well-observed value.
