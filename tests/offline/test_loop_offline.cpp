@@ -253,6 +253,17 @@ TEST(LoopOffline, ALoopBackToTheStartIsClosedAndTheAteIsNotWorse) {
 const std::vector<std::string> kOpenSearch = {"loop.candidates.min_time_separation=2",
                                               "loop.candidates.min_path_separation=4"};
 
+TEST(LoopOffline, NoFalseLoopWhereTheGroundIsSparse) {
+  // Pulling away from the start: the only keyframe 4 m back is one 16-ring scan, whose ground rings are
+  // too sparse for normals; ICP against it slid 16 cm in z (translation observability 0.026) and was
+  // accepted before the observability bound was raised to 0.1.
+  const Sequence seq = simulate("urban_loop", 6.0, "loop_street");
+  auto run = offline::run_offline(request(seq, "loop_street/run", kOpenSearch));
+  ASSERT_TRUE(run.ok()) << run.error().to_string();
+  EXPECT_GT(run->loop.registrations, 0u);
+  expect_loops_agree_with_truth(run->loop, seq.gt, 0.05, 0.3);
+}
+
 TEST(LoopOffline, NoFalseLoopInACorridor) {
   const Sequence seq = simulate("corridor", 12.0, "loop_corridor");
   auto run = offline::run_offline(request(seq, "loop_corridor/run", kOpenSearch));

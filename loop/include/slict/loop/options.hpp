@@ -54,7 +54,7 @@ struct AcceptanceOptions final : Options {
   double max_correction_translation_per_m = 0.03;    // m per m travelled between the two keyframes
   double max_correction_rotation_deg = 3.0;          // deg at 0 m travelled
   double max_correction_rotation_deg_per_m = 0.05;   // deg per m travelled
-  double min_translation_observability = 0.02;       // lambda_min / lambda_max of the ICP Hessian's
+  double min_translation_observability = 0.1;        // lambda_min / lambda_max of the ICP Hessian's
                                                      // translation block (0 = degenerate, e.g. a corridor)
 
   void describe(FieldVisitor& v) override;
