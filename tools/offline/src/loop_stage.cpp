@@ -6,6 +6,7 @@
 #include <regex>
 
 #include "slict/interfaces/lie.hpp"
+#include "slict/loop/acceptance.hpp"
 
 namespace slict::offline {
 namespace {
@@ -127,6 +128,7 @@ void LoopStage::record(const loop::LoopResult& result) {
   l.T_match_query = edge.T_from_to;
   l.fitness = check.icp.fitness;
   l.inlier_ratio = check.icp.inlier_ratio;
+  l.translation_observability = loop::translation_observability(check.icp.information);
   summary_.loops.push_back(l);
 }
 
@@ -202,7 +204,6 @@ void LoopStage::write_json(JsonWriter& j, const LoopSummary& s) const {
   j.value("max_correction_m", s.max_correction_m).value("max_correction_deg", s.max_correction_deg);
   j.value("search_s", s.search_s).value("pose_graph_s", s.pose_graph_s);
   j.value("map_update_s", s.map_update_s).value("window_shift_s", s.window_shift_s);
-  if (s.evaluated_uncorrected) j.value("ate_uncorrected_m", s.ate_uncorrected_m);
   j.begin_array("loops");
   for (const LoopSummary::Loop& l : s.loops) {
     j.begin_object()
@@ -210,9 +211,14 @@ void LoopStage::write_json(JsonWriter& j, const LoopSummary& s) const {
         .value("match", static_cast<u64>(l.match_id))
         .value("stamp_ns", static_cast<long long>(l.query_stamp.ns()))
         .value("match_stamp_ns", static_cast<long long>(l.match_stamp.ns()))
-        .value("distance_m", l.T_match_query.p.norm())
-        .value("fitness_m", l.fitness)
+        .value("distance_m", l.T_match_query.p.norm());
+    const Pose& T = l.T_match_query;
+    j.begin_array("T_match_query");  // x y z qx qy qz qw, as a TUM line
+    for (double v : {T.p.x(), T.p.y(), T.p.z(), T.q.x(), T.q.y(), T.q.z(), T.q.w()}) j.value("", v);
+    j.end_array();
+    j.value("fitness_m", l.fitness)
         .value("inlier_ratio", l.inlier_ratio)
+        .value("translation_observability", l.translation_observability)
         .end_object();
   }
   j.end_array();

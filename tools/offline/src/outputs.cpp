@@ -3,7 +3,6 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
-#include <optional>
 
 #include "json_writer.hpp"
 #include "loop_stage.hpp"
@@ -134,20 +133,6 @@ Result<EvalNumbers> evaluate(const OfflineRequest& req, const std::vector<Stampe
   return out;
 }
 
-/// The SE(3) ATE of `trajectory` against the ground truth, or nothing when it cannot be computed.
-std::optional<double> ate_se3(const OfflineRequest& req, const std::vector<StampedPose>& trajectory) {
-  auto format = io::detect_trajectory_format(req.ground_truth);
-  if (!format.ok()) return std::nullopt;
-  auto ref = io::read_trajectory(req.ground_truth, *format);
-  if (!ref.ok()) return std::nullopt;
-  eval::EvalOptions se3;
-  se3.align = eval::AlignMode::kSe3;
-  se3.tolerance = Duration::milliseconds(20);
-  auto ev = eval::evaluate(trajectory, *ref, se3);
-  if (!ev.ok()) return std::nullopt;
-  return ev->ate.translation_m.rmse;
-}
-
 std::string report_json(const OfflineRequest& req, const OfflineSummary& summary, const odometry::Estimator& estimator,
                         const RunRecord& record, const EvalNumbers& ev) {
   const auto& stats = estimator.statistics();
@@ -258,11 +243,6 @@ Result<OfflineSummary> write_outputs(const OfflineRequest& req, app::SystemOptio
     summary.ate_rmse_m = ev.ate_se3;
     summary.ate_rmse_sim3_m = ev.ate_sim3;
     summary.rpe_frame_m = ev.rpe;
-    if (record.loop) {
-      const auto uncorrected = ate_se3(req, estimates.uncorrected);
-      summary.loop.evaluated_uncorrected = uncorrected.has_value();
-      summary.loop.ate_uncorrected_m = uncorrected.value_or(0.0);
-    }
   }
   summary.report_path = (dir / "report.json").string();
   SLICT_RETURN_IF_ERROR(write_text(summary.report_path, report_json(req, summary, estimator, record, ev)));

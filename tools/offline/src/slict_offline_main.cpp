@@ -88,9 +88,6 @@ int main(int argc, char** argv) {
   if (s.evaluated) {
     std::printf("ATE %.4f m (SE(3) aligned), %.4f m (Sim(3)); per-frame RPE %.4f m%s\n", s.ate_rmse_m,
                 s.ate_rmse_sim3_m, s.rpe_frame_m, s.loop.enabled ? " (loop-corrected trajectory)" : "");
-    if (s.loop.evaluated_uncorrected) {
-      std::printf("ATE before the keyframe corrections %.4f m (SE(3) aligned)\n", s.loop.ate_uncorrected_m);
-    }
   }
   if (!s.eval_error.empty()) std::printf("evaluation failed: %s\n", s.eval_error.c_str());
   std::printf("report: %s\n", s.report_path.c_str());

@@ -33,6 +33,7 @@ struct LoopSummary {
     Pose T_match_query;                    // the measured relative pose (ICP), body frames
     double fitness = 0;                    // m
     double inlier_ratio = 0;
+    double translation_observability = 0;  // lambda_min / lambda_max of the ICP translation information
   };
   bool enabled = false;
   size_t keyframes = 0;                    // given to the loop closer
@@ -51,8 +52,6 @@ struct LoopSummary {
   double pose_graph_s = 0;                 // pose-graph solves, in total
   double map_update_s = 0;                 // moving keyframes in the odometry's map, in total
   double window_shift_s = 0;               // moving the window and the prior, in total
-  bool evaluated_uncorrected = false;
-  double ate_uncorrected_m = 0;            // SE(3) ATE of the odometry before the trajectory correction
 };
 
 struct OfflineSummary {
