@@ -40,3 +40,15 @@ map:
     keep: finest                          # one factor per point: the finest passing scale (reference code)
 loop:
   enabled: true                           # loop closure in slict_offline (--no-loop turns it off for one run)
+  candidates:
+    # Besides revisits, each searched keyframe is registered against the keyframes 4 m or more back along
+    # its path: local ICP constraints in the pose graph, which fix the odometry's along-track scale errors
+    # (BENCHMARK.md "Loop closure"). A search every 3 m of path bounds the ICP cost.
+    min_time_separation: 0
+    min_path_separation: 4
+    search_spacing: 3
+  pose_graph:
+    # The IMU-aided odometry's rotation between keyframes is good to ~0.01 deg (gravity fixes the tilt): the
+    # library's looser default lets ICP rotation errors tilt the graph (z errors of several cm).
+    odometry_sigma_rotation_deg: 0.01
+    odometry_sigma_rotation_deg_per_m: 0.005

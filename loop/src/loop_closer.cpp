@@ -46,6 +46,12 @@ Result<LoopResult> LoopCloser::add_keyframe(uint64_t id, Time stamp, const Pose&
     result.reason = "cooldown after an accepted loop";
     return result;
   }
+  const double path = database_.at(query).path_length;
+  if (last_search_path_ >= 0 && path - last_search_path_ < options_.candidates.search_spacing) {
+    result.reason = "within search_spacing of the last search";
+    return result;
+  }
+  last_search_path_ = path;
   result.searched = true;
   const std::vector<LoopCandidate> candidates = database_.candidates(query, options_.candidates);
   if (candidates.empty()) {

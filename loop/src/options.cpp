@@ -94,6 +94,8 @@ void CandidateOptions::describe(FieldVisitor& v) {
           "candidates registered by ICP per keyframe, nearest first");
   v.field("cooldown_keyframes", cooldown_keyframes, Range::closed(0, 100000),
           "keyframes added after an accepted loop before the next search");
+  v.field("search_spacing", search_spacing, Range::non_negative(),
+          "m of path travelled since the last searched keyframe before a keyframe is searched (0: every one)");
 }
 
 Status CandidateOptions::validate() const {

@@ -162,6 +162,20 @@ TEST(LoopCloser, ACloudFromElsewhereIsNotAcceptedAsALoop) {
   std::printf("cloud from elsewhere: %s\n", r->reason.c_str());
 }
 
+TEST(LoopCloser, SearchesAgainOnlyAfterSearchSpacingMetresOfPath) {
+  // Keyframes 1 m apart along the path: with 3.5 m of spacing every fourth keyframe is searched.
+  LoopOptions options;
+  options.candidates.search_spacing = 3.5;
+  auto closer = LoopCloser::create(options);
+  ASSERT_TRUE(closer.ok());
+  for (int i = 0; i < 20; ++i) {
+    const auto k = static_cast<size_t>(i);
+    auto r = closer->add_keyframe(k, stamp(i), truth_pose(i), keyframe_clouds()[k]);
+    ASSERT_TRUE(r.ok());
+    EXPECT_EQ(r->searched, i % 4 == 0) << i << ": " << r->reason;
+  }
+}
+
 TEST(LoopCloser, DisabledDuplicateAndInvalid) {
   LoopOptions options;
   options.enabled = false;

@@ -37,7 +37,8 @@ struct CandidateCheck {
 
 struct LoopResult {
   uint64_t keyframe_id = 0;
-  bool searched = false;          // false when disabled or in the cooldown after a loop
+  bool searched = false;          // false when disabled, in the cooldown after a loop, or within
+                                  // candidates.search_spacing of the last search
   bool found = false;             // at least one candidate was registered
   bool accepted = false;          // a loop edge was added and the graph re-optimised
   std::string reason;             // the outcome in words (the rejection reason of the nearest candidate)
@@ -90,6 +91,7 @@ class LoopCloser {
   Pose T_world_odom_;
   Pose last_T_odom_body_;       // the latest keyframe's odometry pose, in the current odom frame
   size_t cooldown_ = 0;
+  double last_search_path_ = -1;  // path length of the last searched keyframe (< 0: none yet)
   size_t loops_accepted_ = 0;
 };
 

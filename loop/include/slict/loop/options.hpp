@@ -18,6 +18,8 @@ struct CandidateOptions final : Options {
   double min_path_separation = 25.0;                 // m travelled between candidate and new keyframe
   int max_registrations = 2;                         // candidates registered per keyframe (nearest first)
   int cooldown_keyframes = 5;                        // keyframes without a search after an accepted loop
+  double search_spacing = 0.0;                       // m of path from the last searched keyframe before the
+                                                     // next search (0: every keyframe is searched)
 
   void describe(FieldVisitor& v) override;
   Status validate() const override;
