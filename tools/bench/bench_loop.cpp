@@ -3,17 +3,24 @@
 //   100 m circle with drifted odometry edges and a loop edge every 10th keyframe after the first lap.
 // - BM_MapUpdate/N: applying that correction to a surfel map holding N keyframes (2000 points each):
 //   every keyframe moved (subtract at the old pose, add at the new one): the worst case.
+// - BM_LoopCorrection/N: one loop correction as slict_offline applies it, N keyframes: the graph already
+//   solved with the earlier loops, one new keyframe and its loop edge, the solve from the previous
+//   solution, then only the keyframes whose pose changed beyond loop.apply's bounds moved in the map
+//   (counters: solve and map CPU ms, keyframes moved).
 // - BM_IcpTargetBuild / BM_IcpRegister: ICP on the real HDL-32E pair of ../shared/data/registration.
 #include <benchmark/benchmark.h>
 
 #include <cmath>
 #include <cstdio>
+#include <ctime>
 #include <memory>
 #include <random>
 #include <string>
 #include <vector>
 
+#include "slict/interfaces/lie.hpp"
 #include "slict/io/pcd_ply.hpp"
+#include "slict/loop/options.hpp"
 #include "slict/loop/icp.hpp"
 #include "slict/loop/pose_graph.hpp"
 #ifdef SLICT_BENCH_HAS_MAPPING  // defined by tools/bench/CMakeLists.txt when slict_mapping is built
@@ -135,6 +142,81 @@ void BM_MapUpdate(benchmark::State& state) {
   state.counters["points_moved"] = 2000.0 * n;
 }
 BENCHMARK(BM_MapUpdate)->Arg(100)->Arg(1000)->Arg(5000)->Unit(benchmark::kMillisecond)->UseRealTime()->MeasureProcessCPUTime()->Iterations(2);
+
+double cpu_seconds() {
+  timespec ts{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+}
+
+bool changed_beyond(const Pose& a, const Pose& b, const slict::loop::ApplyOptions& apply) {
+  const double deg = slict::lie::log_quat(a.q.conjugate() * b.q).norm() * 180.0 / kPi;
+  return (a.p - b.p).norm() > apply.min_translation || deg > apply.min_rotation_deg;
+}
+
+void BM_LoopCorrection(benchmark::State& state) {
+  const int n = static_cast<int>(state.range(0));
+  // The graph as the loop closer holds it: every earlier loop already solved.
+  PoseGraph graph = make_graph(n);
+  auto first = graph.solve(PoseGraphOptions{});
+  if (!first.ok()) {
+    state.SkipWithError(first.error().message.c_str());
+    return;
+  }
+  for (const auto& [id, pose] : first->poses) (void)graph.set_estimate(id, pose);
+  auto map = slict::mapping::SurfelMap::create(slict::mapping::SurfelMapOptions{});
+  std::mt19937 rng(2);
+  for (const auto& [id, pose] : graph.estimates()) {
+    slict::Keyframe kf{id, slict::Time::from_ns(static_cast<int64_t>(id)), pose, keyframe_cloud(rng)};
+    if (!map.ok() || !map->insert_keyframe(kf).ok()) {
+      state.SkipWithError("map insertion failed");
+      return;
+    }
+  }
+  // The new keyframe: one drifted odometry step past the last, and its loop edge to the previous lap.
+  const auto id = static_cast<uint64_t>(n);
+  Vector6d drift;
+  drift << 0.0, 0.0, 2e-3, 0.01, -0.01, 0.0;
+  const Pose step = slict::loop::oplus(circle_pose(n - 1).inverse() * circle_pose(n), drift);
+  const Pose last = graph.estimates().back().second;
+  (void)graph.add_node(id, last * step);
+  (void)graph.add_odometry_edge(id - 1, id, step, PoseGraph::odometry_information(step, PoseGraphOptions{}));
+  Vector6d info_diag;
+  info_diag << Eigen::Vector3d::Constant(1e4), Eigen::Vector3d::Constant(2.5e3);
+  (void)graph.add_loop_edge(id - kLap, id, circle_pose(n - kLap).inverse() * circle_pose(n), info_diag.asDiagonal());
+  const slict::loop::ApplyOptions apply;
+  double solve_cpu = 0, map_cpu = 0;
+  size_t moved = 0;
+  int iterations = 0;
+  for (auto _ : state) {
+    double t0 = cpu_seconds();
+    auto solved = graph.solve(PoseGraphOptions{});
+    solve_cpu += cpu_seconds() - t0;
+    if (!solved.ok()) {
+      state.SkipWithError(solved.error().message.c_str());
+      return;
+    }
+    iterations = solved->summary.iterations;
+    std::vector<std::pair<uint64_t, Pose>> changes;
+    for (size_t i = 0; i + 1 < solved->poses.size(); ++i) {  // the new keyframe is not in the map yet
+      if (changed_beyond(graph.estimates()[i].second, solved->poses[i].second, apply)) changes.push_back(solved->poses[i]);
+    }
+    t0 = cpu_seconds();
+    for (const auto& [kf, pose] : changes) (void)map->move_keyframe(kf, pose);
+    map_cpu += cpu_seconds() - t0;
+    moved = changes.size();
+    state.PauseTiming();
+    for (const auto& [kf, pose] : changes) (void)map->move_keyframe(kf, graph.estimates()[kf].second);
+    state.ResumeTiming();
+  }
+  const double iters = static_cast<double>(state.iterations());
+  state.counters["keyframes"] = n;
+  state.counters["lm_iterations"] = iterations;
+  state.counters["moved"] = static_cast<double>(moved);
+  state.counters["solve_cpu_ms"] = 1e3 * solve_cpu / iters;
+  state.counters["map_cpu_ms"] = 1e3 * map_cpu / iters;
+}
+BENCHMARK(BM_LoopCorrection)->Arg(100)->Arg(400)->Arg(1000)->Arg(5000)->Unit(benchmark::kMillisecond)->UseRealTime()->MeasureProcessCPUTime()->Iterations(3);
 #endif
 
 /// A cloud of the real pair (empty when the data is absent).
