@@ -220,8 +220,8 @@ std::string small_loop_scenario() {
 
 TEST(LoopOffline, ALoopBackToTheStartIsClosedAndTheAteIsNotWorse) {
   const Sequence seq = simulate(small_loop_scenario(), 27.0, "small_loop");
-  // The lap takes ~22 s of driving: candidates need 10 s (not the default 30 s) between them.
-  auto with = offline::run_offline(request(seq, "small_loop/with", {"loop.candidates.min_time_separation=10"}));
+  // config/sim.yaml as shipped: revisits, and local constraints 4 m back along the path.
+  auto with = offline::run_offline(request(seq, "small_loop/with", {}));
   auto without = offline::run_offline(request(seq, "small_loop/without", {"loop.enabled=false"}));
   ASSERT_TRUE(with.ok()) << with.error().to_string();
   ASSERT_TRUE(without.ok()) << without.error().to_string();
@@ -237,6 +237,10 @@ TEST(LoopOffline, ALoopBackToTheStartIsClosedAndTheAteIsNotWorse) {
   EXPECT_GT(loop.max_correction_m, 0.0);
   EXPECT_EQ(loop.keyframes, with->keyframes);
   expect_loops_agree_with_truth(loop, seq.gt, 0.05, 0.3);
+  // At least one of them closes the lap: back at the start, 20 s after it.
+  size_t revisits = 0;
+  for (const auto& l : loop.loops) revisits += (l.query_stamp - l.match_stamp).seconds() > 20.0 ? 1u : 0u;
+  EXPECT_GE(revisits, 1u);
   EXPECT_LE(with->ate_rmse_m, without->ate_rmse_m);
   EXPECT_LT(with->ate_rmse_m, 0.05);
   const fs::path dir = request(seq, "small_loop/with", {}).out_dir;
@@ -249,9 +253,11 @@ TEST(LoopOffline, ALoopBackToTheStartIsClosedAndTheAteIsNotWorse) {
   EXPECT_FALSE(fs::exists(fs::path(request(seq, "small_loop/without", {}).out_dir) / "trajectory_uncorrected.tum"));
 }
 
-/// Candidates from 4 m of path and 2 s back: every keyframe is registered against the place it just left.
+/// Candidates from 4 m of path and 2 s back, every keyframe searched: each is registered against the place
+/// it just left.
 const std::vector<std::string> kOpenSearch = {"loop.candidates.min_time_separation=2",
-                                              "loop.candidates.min_path_separation=4"};
+                                              "loop.candidates.min_path_separation=4",
+                                              "loop.candidates.search_spacing=0"};
 
 TEST(LoopOffline, NoFalseLoopWhereTheGroundIsSparse) {
   // Pulling away from the start: the only keyframe 4 m back is one 16-ring scan, whose ground rings are
