@@ -607,10 +607,13 @@ Result<CorrectionOutcome> Estimator::apply_keyframe_corrections(const std::vecto
     s->x = shifted_state(s->x, G);
     s->to_blocks_();
   }
+  // The last round's factors move with the world (every solve re-associates, and the degeneracy analysis
+  // is recomputed from them, before either is used again).
   for (auto& scan : m.scans) {
     for (LidarFactorData& f : scan.factors) {
       f.normal = G.q * f.normal;
       f.mean = G * f.mean;
+      f.point_world = G * f.point_world;
     }
   }
   out.shift_seconds = since(t0);
