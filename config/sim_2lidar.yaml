@@ -60,3 +60,10 @@ map:
     keep: finest                          # one factor per point: the finest passing scale (reference code)
 loop:
   enabled: true                           # loop closure in slict_offline (--no-loop turns it off for one run)
+  candidates:                             # as in sim.yaml: revisits and local ICP constraints 4 m back
+    min_time_separation: 0
+    min_path_separation: 4
+    search_spacing: 3
+  pose_graph:                             # as in sim.yaml: the IMU-aided odometry's rotation precision
+    odometry_sigma_rotation_deg: 0.01
+    odometry_sigma_rotation_deg_per_m: 0.005
