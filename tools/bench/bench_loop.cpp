@@ -143,12 +143,6 @@ void BM_MapUpdate(benchmark::State& state) {
 }
 BENCHMARK(BM_MapUpdate)->Arg(100)->Arg(1000)->Arg(5000)->Unit(benchmark::kMillisecond)->UseRealTime()->MeasureProcessCPUTime()->Iterations(2);
 
-double cpu_seconds() {
-  timespec ts{};
-  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
-  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
-}
-
 bool changed_beyond(const Pose& a, const Pose& b, const slict::loop::ApplyOptions& apply) {
   const double deg = slict::lie::log_quat(a.q.conjugate() * b.q).norm() * 180.0 / kPi;
   return (a.p - b.p).norm() > apply.min_translation || deg > apply.min_rotation_deg;
@@ -189,9 +183,9 @@ void BM_LoopCorrection(benchmark::State& state) {
   size_t moved = 0;
   int iterations = 0;
   for (auto _ : state) {
-    double t0 = cpu_seconds();
+    double t0 = slict::process_cpu_seconds();
     auto solved = graph.solve(PoseGraphOptions{});
-    solve_cpu += cpu_seconds() - t0;
+    solve_cpu += slict::process_cpu_seconds() - t0;
     if (!solved.ok()) {
       state.SkipWithError(solved.error().message.c_str());
       return;
@@ -201,9 +195,9 @@ void BM_LoopCorrection(benchmark::State& state) {
     for (size_t i = 0; i + 1 < solved->poses.size(); ++i) {  // the new keyframe is not in the map yet
       if (changed_beyond(graph.estimates()[i].second, solved->poses[i].second, apply)) changes.push_back(solved->poses[i]);
     }
-    t0 = cpu_seconds();
+    t0 = slict::process_cpu_seconds();
     for (const auto& [kf, pose] : changes) (void)map->move_keyframe(kf, pose);
-    map_cpu += cpu_seconds() - t0;
+    map_cpu += slict::process_cpu_seconds() - t0;
     moved = changes.size();
     state.PauseTiming();
     for (const auto& [kf, pose] : changes) (void)map->move_keyframe(kf, graph.estimates()[kf].second);

@@ -1,7 +1,6 @@
 #include "slict/offline/pipeline.hpp"
 
 #include <chrono>
-#include <ctime>
 #include <filesystem>
 #include <fstream>
 
@@ -19,12 +18,6 @@ namespace {
 namespace fs = std::filesystem;
 using Clock = std::chrono::steady_clock;
 
-/// CPU time of every thread of the process (the association and map threads included).
-double process_cpu_seconds() {
-  timespec ts{};
-  if (clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts) != 0) return 0.0;
-  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
-}
 
 /// The IMU measurement in the body frame (rotation only: a lever arm between IMU and body is not modelled,
 /// so the body should be the IMU frame, the default).

@@ -63,4 +63,8 @@ class Time {
   int64_t ns_ = 0;
 };
 
+/// CPU time of every thread of this process so far, in seconds (0 if the clock is unavailable): the
+/// load-independent cost of a stage when differences are taken.
+double process_cpu_seconds();
+
 }  // namespace slict
