@@ -148,31 +148,66 @@ PointToSurfelFactor::PointToSurfelFactor(const Vector3d& f_body, double s, const
                                          const Vector3d& mean, double weight)
     : f_(f_body), n_(normal), mu_(mean), s_(s), w_(weight) {}
 
+namespace {
+
+/// eq. (7) between two pose blocks: the terms shared by every point measured between them.
+class Segment {
+ public:
+  Segment(const double* pose_a, const double* pose_b, bool with_jacobians)
+      : qa_(quat(pose_a).normalized()), pa_(position(pose_a)), pb_(position(pose_b)),
+        phi_(log_quat(qa_.conjugate() * quat(pose_b).normalized())), Ra_(qa_.toRotationMatrix()) {
+    if (with_jacobians) {
+      Jri_neg_ = right_jacobian_inv(-phi_);
+      Jri_pos_ = right_jacobian_inv(phi_);
+    }
+  }
+
+  /// r = w n^T (R_s f + p_s - mu); R_a^T R_s goes to *Rrel for jacobian().
+  double residual(const PointToSurfelBatchFactor::Item& it, Matrix3d* Rrel) const {
+    *Rrel = lie::exp_so3(it.s * phi_);
+    const Vector3d ps = (1.0 - it.s) * pa_ + it.s * pb_;
+    return it.weight * it.normal.dot(Ra_ * *Rrel * it.f_body + ps - it.mean);
+  }
+
+  /// scale * dr/d(pose_a), dr/d(pose_b) as ambient rows [J_local | 0] (either pointer may be null):
+  /// d(R_s f) = -R_s [f]x dtheta_s, dtheta_s = (Exp(-s phi) - s Jr(s phi) Jr^-1(-phi)) dtheta_a
+  ///                                          + s Jr(s phi) Jr^-1(phi) dtheta_b.
+  void jacobian(const PointToSurfelBatchFactor::Item& it, const Matrix3d& Rrel, double scale, double* Ja,
+                double* Jb) const {
+    using Row7 = Eigen::Matrix<double, 1, 7>;
+    const double s = it.s;
+    const Eigen::RowVector3d wn = scale * it.weight * it.normal.transpose();
+    const Eigen::RowVector3d nRf = -wn * Ra_ * Rrel * hat(it.f_body);
+    const Matrix3d Jr_s = right_jacobian(s * phi_);
+    if (Ja != nullptr) {
+      Map<Row7> J(Ja);
+      J.setZero();
+      J.leftCols<3>() = (1.0 - s) * wn;
+      J.block<1, 3>(0, 3) = nRf * (Rrel.transpose() - s * Jr_s * Jri_neg_);
+    }
+    if (Jb != nullptr) {
+      Map<Row7> J(Jb);
+      J.setZero();
+      J.leftCols<3>() = s * wn;
+      J.block<1, 3>(0, 3) = nRf * (s * Jr_s * Jri_pos_);
+    }
+  }
+
+ private:
+  Quaterniond qa_;
+  Vector3d pa_, pb_, phi_;
+  Matrix3d Ra_, Jri_neg_ = Matrix3d::Identity(), Jri_pos_ = Matrix3d::Identity();
+};
+
+}  // namespace
+
 bool PointToSurfelFactor::Evaluate(double const* const* parameters, double* residuals, double** jacobians) const {
-  const Quaterniond qa = quat(parameters[0]).normalized(), qb = quat(parameters[1]).normalized();
-  const Vector3d pa = position(parameters[0]), pb = position(parameters[1]);
-  const Vector3d phi = log_quat(qa.conjugate() * qb);
-  const Quaterniond qs = qa * exp_quat(s_ * phi);
-  const Vector3d ps = (1.0 - s_) * pa + s_ * pb;
-  residuals[0] = w_ * n_.dot(qs * f_ + ps - mu_);
-  if (jacobians == nullptr) return true;
-  // d(R_s f) = -R_s [f]x dtheta_s, with dtheta_s = (Exp(-s phi) - s Jr(s phi) Jl^-1(phi)) dtheta_a
-  //                                              + s Jr(s phi) Jr^-1(phi) dtheta_b.
-  const Eigen::RowVector3d nRf = -w_ * n_.transpose() * qs.toRotationMatrix() * hat(f_);
-  const Matrix3d Jr_s = right_jacobian(s_ * phi);
-  if (jacobians[0]) {
-    Map<Eigen::Matrix<double, 1, 7, Eigen::RowMajor>> J(jacobians[0]);
-    const Matrix3d dtheta_a = lie::exp_so3(-s_ * phi) - s_ * Jr_s * right_jacobian_inv(-phi);
-    J.setZero();
-    J.leftCols<3>() = w_ * (1.0 - s_) * n_.transpose();
-    J.block<1, 3>(0, 3) = nRf * dtheta_a;
-  }
-  if (jacobians[1]) {
-    Map<Eigen::Matrix<double, 1, 7, Eigen::RowMajor>> J(jacobians[1]);
-    J.setZero();
-    J.leftCols<3>() = w_ * s_ * n_.transpose();
-    J.block<1, 3>(0, 3) = nRf * (s_ * Jr_s * right_jacobian_inv(phi));
-  }
+  const bool jac = jacobians != nullptr && (jacobians[0] != nullptr || jacobians[1] != nullptr);
+  const Segment seg(parameters[0], parameters[1], jac);
+  const PointToSurfelBatchFactor::Item it{f_, n_, mu_, s_, w_};
+  Matrix3d Rrel;
+  residuals[0] = seg.residual(it, &Rrel);
+  if (jac) seg.jacobian(it, Rrel, 1.0, jacobians[0], jacobians[1]);
   return true;
 }
 
@@ -183,21 +218,11 @@ PointToSurfelBatchFactor::PointToSurfelBatchFactor(std::vector<Item> items, doub
 }
 
 bool PointToSurfelBatchFactor::Evaluate(double const* const* parameters, double* residuals, double** jacobians) const {
-  const Quaterniond qa = quat(parameters[0]).normalized(), qb = quat(parameters[1]).normalized();
-  const Vector3d pa = position(parameters[0]), pb = position(parameters[1]);
-  const Vector3d phi = log_quat(qa.conjugate() * qb);
-  const Matrix3d Ra = qa.toRotationMatrix();
   const bool jac = jacobians != nullptr && (jacobians[0] != nullptr || jacobians[1] != nullptr);
-  const Matrix3d Jri_neg = jac ? right_jacobian_inv(-phi) : Matrix3d::Identity();
-  const Matrix3d Jri_pos = jac ? right_jacobian_inv(phi) : Matrix3d::Identity();
-  using Row7 = Eigen::Matrix<double, 1, 7>;
+  const Segment seg(parameters[0], parameters[1], jac);
   for (size_t i = 0; i < items_.size(); ++i) {
-    const Item& it = items_[i];
-    const double s = it.s;
-    const Matrix3d Rrel = lie::exp_so3(s * phi);  // R_a^T R_s
-    const Matrix3d Rs = Ra * Rrel;
-    const Vector3d ps = (1.0 - s) * pa + s * pb;
-    const double r = it.weight * it.normal.dot(Rs * it.f_body + ps - it.mean);
+    Matrix3d Rrel;
+    const double r = seg.residual(items_[i], &Rrel);
     // Huber by the square-root reparametrisation (see the header).
     double r_out = r, scale = 1.0;
     const double a = std::abs(r);
@@ -206,22 +231,9 @@ bool PointToSurfelBatchFactor::Evaluate(double const* const* parameters, double*
       scale = huber_ / std::abs(r_out);
     }
     residuals[i] = r_out;
-    if (!jac) continue;
-    // As PointToSurfelFactor: d(R_s f) = -R_s [f]x dtheta_s.
-    const Eigen::RowVector3d nRf = -scale * it.weight * it.normal.transpose() * Rs * hat(it.f_body);
-    const Matrix3d Jr_s = right_jacobian(s * phi);
-    const Eigen::RowVector3d wn = scale * it.weight * it.normal.transpose();
-    if (jacobians[0] != nullptr) {
-      Map<Row7> J(jacobians[0] + 7 * i);
-      J.setZero();
-      J.leftCols<3>() = (1.0 - s) * wn;
-      J.block<1, 3>(0, 3) = nRf * (Rrel.transpose() - s * Jr_s * Jri_neg);
-    }
-    if (jacobians[1] != nullptr) {
-      Map<Row7> J(jacobians[1] + 7 * i);
-      J.setZero();
-      J.leftCols<3>() = s * wn;
-      J.block<1, 3>(0, 3) = nRf * (s * Jr_s * Jri_pos);
+    if (jac) {
+      seg.jacobian(items_[i], Rrel, scale, jacobians[0] ? jacobians[0] + 7 * i : nullptr,
+                   jacobians[1] ? jacobians[1] + 7 * i : nullptr);
     }
   }
   return true;
