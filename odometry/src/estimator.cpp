@@ -121,13 +121,24 @@ struct Estimator::Impl {
       imu.push_back(s);
     }
     // Keep what the window's preintegrations may need again (re-integration keeps its own copy).
-    const Time keep_from = states.empty() ? imu.back().stamp - Duration::seconds(2.0) : states.front()->x.stamp;
+    // Before initialisation: everything since the first buffered scan began (the still span).
+    Time keep_from = imu.back().stamp - Duration::seconds(2.0);
+    if (!states.empty()) {
+      keep_from = states.front()->x.stamp;
+    } else if (!pending.empty()) {
+      keep_from = std::min(keep_from, pending.front().t_start);
+    }
     size_t drop = 0;
     while (drop + 2 < imu.size() && imu[drop + 1].stamp < keep_from) ++drop;
     imu.erase(imu.begin(), imu.begin() + static_cast<std::ptrdiff_t>(drop));
   }
 
-  Result<ScanReport> process(const ScanBundle& b);
+  Result<std::vector<ScanReport>> process(const ScanBundle& b);
+  /// Whether the buffered scans hold enough IMU to initialise (the still span of a static start ended).
+  bool ready_to_initialize() const;
+  /// The first state from the buffered IMU, then every buffered scan processed; at the end of the data
+  /// with whatever the buffer holds.
+  Result<std::vector<ScanReport>> initialize_and_replay(bool end_of_data);
   Result<ScanReport> process_initialized(const ScanBundle& b);
   bool add_states(const ScanBundle& b, ScanReport& report);
   void solve_window(ScanReport& report);
@@ -144,7 +155,7 @@ struct Estimator::Impl {
 
 // ---------------------------------------------------------------------------------------------------
 
-Result<ScanReport> Estimator::Impl::process(const ScanBundle& b) {
+Result<std::vector<ScanReport>> Estimator::Impl::process(const ScanBundle& b) {
   if (!latest_states.empty() && b.t_start < latest_states.back().stamp - Duration::nanoseconds(1)) {
     return make_error(ErrorCode::kInvalidArgument, "estimator: bundle " + std::to_string(b.index) +
                                                        " starts before the previous one ended");
@@ -154,22 +165,42 @@ Result<ScanReport> Estimator::Impl::process(const ScanBundle& b) {
     ScanReport r;
     r.index = b.index;
     r.initialising = !initialized;
-    return r;
+    return std::vector<ScanReport>{r};
   }
   merge_imu(b.imu);
-  if (initialized) return process_initialized(b);
-  pending.push_back(b);
-  if ((imu.back().stamp - pending.front().t_start) < opt.init.duration) {
-    ScanReport r;
-    r.index = b.index;
-    r.initialising = true;
-    return r;
+  if (initialized) {
+    SLICT_ASSIGN_OR_RETURN(ScanReport r, process_initialized(b));
+    return std::vector<ScanReport>{std::move(r)};
   }
+  pending.push_back(b);
+  if (!ready_to_initialize()) return std::vector<ScanReport>{};
+  return initialize_and_replay(false);
+}
+
+bool Estimator::Impl::ready_to_initialize() const {
+  if ((imu.back().stamp - pending.front().t_start) < opt.init.duration) return false;
+  const Time t0 = std::max(pending.front().t_start, imu.front().stamp);
+  if (opt.init.max_still_duration <= opt.init.duration || !is_static_start(imu, t0, opt.init, g_world.norm())) {
+    return true;
+  }
+  // A static start: keep buffering while the IMU stays still, judged per scan interval.
+  const StillSpan span = still_span(imu, t0, pending.front().t_end - pending.front().t_start, opt.init, noise);
+  return span.moved || imu.back().stamp >= t0 + opt.init.max_still_duration;
+}
+
+Result<std::vector<ScanReport>> Estimator::Impl::initialize_and_replay(bool end_of_data) {
   // The first state sits where the IMU starts if the first scan begins earlier (preintegration needs
   // samples at or before each state).
   const Time t0 = std::max(pending.front().t_start, imu.front().stamp);
-  const InitResult init = initialize_from_imu(imu, t0, opt.init, g_world.norm());
+  Time t1 = std::min(t0 + opt.init.duration, imu.back().stamp);
+  if (opt.init.max_still_duration > opt.init.duration && is_static_start(imu, t0, opt.init, g_world.norm())) {
+    const StillSpan span = still_span(imu, t0, pending.front().t_end - pending.front().t_start, opt.init, noise);
+    t1 = std::min(span.end, t0 + opt.init.max_still_duration);
+    if (end_of_data) t1 = std::min(t1, imu.back().stamp);
+  }
+  const InitResult init = initialize_from_imu(imu, t0, t1, opt.init, g_world.norm());
   stats.static_start = init.is_static;
+  stats.init_span_s = (init.span_end - t0).seconds();
   auto slot = std::make_unique<StateSlot>();
   slot->x = init.state;
   slot->to_blocks_();
@@ -187,13 +218,12 @@ Result<ScanReport> Estimator::Impl::process(const ScanBundle& b) {
   initialized = true;
   std::vector<ScanBundle> buffered = std::move(pending);
   pending.clear();
-  ScanReport last;
+  std::vector<ScanReport> reports;
   for (const ScanBundle& p : buffered) {
-    auto r = process_initialized(p);
-    if (!r.ok()) return r;
-    last = *r;
+    SLICT_ASSIGN_OR_RETURN(ScanReport r, process_initialized(p));
+    reports.push_back(std::move(r));
   }
-  return last;
+  return reports;
 }
 
 bool Estimator::Impl::add_states(const ScanBundle& b, ScanReport& report) {
@@ -566,14 +596,19 @@ Result<std::unique_ptr<Estimator>> Estimator::create(const EstimatorOptions& opt
 Estimator::Estimator(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
 Estimator::~Estimator() = default;
 
-Result<ScanReport> Estimator::process(const ScanBundle& bundle) { return impl_->process(bundle); }
+Result<std::vector<ScanReport>> Estimator::process(const ScanBundle& bundle) { return impl_->process(bundle); }
 
-void Estimator::finish() {
+Result<std::vector<ScanReport>> Estimator::finish() {
+  std::vector<ScanReport> reports;
+  if (!impl_->initialized && !impl_->pending.empty() && !impl_->imu.empty()) {
+    SLICT_ASSIGN_OR_RETURN(reports, impl_->initialize_and_replay(true));
+  }
   for (auto& s : impl_->states) impl_->final_states.push_back(s->x);
   impl_->states.clear();
   impl_->preints.clear();
   impl_->scans.clear();
   impl_->prior.reset();
+  return reports;
 }
 
 const std::vector<NavState>& Estimator::final_states() const { return impl_->final_states; }

@@ -10,9 +10,21 @@ void KeyframeOptions::describe(FieldVisitor& v) {
 }
 
 void InitOptions::describe(FieldVisitor& v) {
-  v.field("duration", duration, Range::closed(0.01, 10.0), "s of IMU used to initialise gravity and gyro bias");
+  v.field("duration", duration, Range::closed(0.01, 10.0), "s of IMU that decide a static or moving start");
   v.field("static_gyro_max", static_gyro_max, Range::positive(), "rad/s: beyond this the start is moving");
   v.field("static_accel_max", static_accel_max, Range::positive(), "m/s^2: beyond this the start is moving");
+  v.field("max_still_duration", max_still_duration, Range::closed(0.0, 60.0),
+          "s: a static start averages gravity and gyro bias while the IMU stays still, up to this long");
+  v.field("still_sigmas", still_sigmas, Range::closed(1.0, 1000.0),
+          "a scan interval whose mean IMU reading moves this many noise sigmas ends the still span");
+}
+
+Status InitOptions::validate() const {
+  if (max_still_duration > Duration::seconds(0.0) && max_still_duration < duration) {
+    return make_error(ErrorCode::kInvalidArgument,
+                      "max_still_duration must be 0 or at least duration");
+  }
+  return ok_status();
 }
 
 void EstimatorOptions::describe(FieldVisitor& v) {

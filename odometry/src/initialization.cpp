@@ -1,33 +1,91 @@
 #include "initialization.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 namespace slict::odometry {
+namespace {
 
-InitResult initialize_from_imu(const std::vector<ImuSample>& imu, Time t0, const InitOptions& options, double gravity) {
+struct Moments {
+  size_t n = 0;
+  Eigen::Vector3d gyro = Eigen::Vector3d::Zero();   // means
+  Eigen::Vector3d accel = Eigen::Vector3d::Zero();
+  double gyro_spread = 0;   // largest distance of a sample from the mean
+  double accel_spread = 0;
+};
+
+/// Moments of the samples in [t0, t1] (both included), imu sorted by time.
+Moments moments(const std::vector<ImuSample>& imu, Time t0, Time t1) {
+  Moments m;
+  auto first = std::lower_bound(imu.begin(), imu.end(), t0, [](const ImuSample& s, Time t) { return s.stamp < t; });
+  auto last = std::upper_bound(first, imu.end(), t1, [](Time t, const ImuSample& s) { return t < s.stamp; });
+  m.n = static_cast<size_t>(last - first);
+  if (m.n == 0) return m;
+  const double n = static_cast<double>(m.n);
+  for (auto it = first; it != last; ++it) {
+    m.gyro += it->gyro / n;
+    m.accel += it->accel / n;
+  }
+  for (auto it = first; it != last; ++it) {
+    m.gyro_spread = std::max(m.gyro_spread, (it->gyro - m.gyro).norm());
+    m.accel_spread = std::max(m.accel_spread, (it->accel - m.accel).norm());
+  }
+  return m;
+}
+
+}  // namespace
+
+bool is_static_start(const std::vector<ImuSample>& imu, Time t0, const InitOptions& options, double gravity) {
+  const Moments m = moments(imu, t0, t0 + options.duration);
+  return m.n >= 3 && m.gyro.norm() < options.static_gyro_max && m.gyro_spread < options.static_gyro_max &&
+         std::abs(m.accel.norm() - gravity) < options.static_accel_max && m.accel_spread < options.static_accel_max;
+}
+
+StillSpan still_span(const std::vector<ImuSample>& imu, Time t0, Duration interval, const InitOptions& options,
+                     const ImuNoise& noise) {
+  StillSpan span;
+  span.end = t0 + options.duration;
+  if (imu.empty() || interval <= Duration::nanoseconds(0)) return span;
+  const double T = interval.seconds();
+  const double gyro_tol = options.still_sigmas * noise.gyro_noise / std::sqrt(T);
+  const double accel_tol = options.still_sigmas * noise.accel_noise / std::sqrt(T);
+  Moments so_far = moments(imu, t0, span.end);
+  const Time newest = imu.back().stamp;
+  while (span.end + interval <= newest) {
+    // The interval (end, end + interval]: the sample at `end` belongs to the span already.
+    const Moments block = moments(imu, span.end + Duration::nanoseconds(1), span.end + interval);
+    if (block.n == 0) break;  // an IMU gap: judge no further
+    const bool still = (block.gyro - so_far.gyro).norm() < gyro_tol &&
+                       (block.accel - so_far.accel).norm() < accel_tol &&
+                       block.gyro_spread < options.static_gyro_max && block.accel_spread < options.static_accel_max;
+    if (!still) {
+      span.moved = true;
+      return span;
+    }
+    const double a = static_cast<double>(so_far.n), b = static_cast<double>(block.n);
+    so_far.gyro = (a * so_far.gyro + b * block.gyro) / (a + b);
+    so_far.accel = (a * so_far.accel + b * block.accel) / (a + b);
+    so_far.n += block.n;
+    span.end = span.end + interval;
+  }
+  return span;
+}
+
+InitResult initialize_from_imu(const std::vector<ImuSample>& imu, Time t0, Time t1, const InitOptions& options,
+                               double gravity) {
   InitResult r;
   r.state.stamp = t0;
-  const Time t1 = t0 + options.duration;
-  std::vector<const ImuSample*> used;
-  for (const ImuSample& s : imu) {
-    if (s.stamp >= t0 && s.stamp <= t1) used.push_back(&s);
+  r.span_end = t1;
+  Moments m = moments(imu, t0, t1);
+  if (m.n == 0 && !imu.empty()) {
+    m = moments(imu, imu.front().stamp, imu.front().stamp);
+    r.span_end = imu.front().stamp;
   }
-  if (used.empty() && !imu.empty()) used.push_back(&imu.front());
-  if (used.empty()) return r;
-  const double n = static_cast<double>(used.size());
-  for (const ImuSample* s : used) {
-    r.mean_gyro += s->gyro / n;
-    r.mean_accel += s->accel / n;
-  }
-  double gyro_spread = 0, accel_spread = 0;
-  for (const ImuSample* s : used) {
-    gyro_spread = std::max(gyro_spread, (s->gyro - r.mean_gyro).norm());
-    accel_spread = std::max(accel_spread, (s->accel - r.mean_accel).norm());
-  }
-  r.is_static = used.size() >= 3 && r.mean_gyro.norm() < options.static_gyro_max &&
-                gyro_spread < options.static_gyro_max &&
-                std::abs(r.mean_accel.norm() - gravity) < options.static_accel_max &&
-                accel_spread < options.static_accel_max;
+  if (m.n == 0) return r;
+  r.samples = m.n;
+  r.mean_gyro = m.gyro;
+  r.mean_accel = m.accel;
+  r.is_static = is_static_start(imu, t0, options, gravity);
   // The specific force of a body at rest points up: R_world_body a_body = +z.
   r.state.q_world_body = Eigen::Quaterniond::FromTwoVectors(r.mean_accel.normalized(), Eigen::Vector3d::UnitZ());
   if (r.is_static) r.state.bias_gyro = r.mean_gyro;

@@ -4,6 +4,7 @@
 
 #include "slict/interfaces/types.hpp"
 #include "slict/odometry/estimator_options.hpp"
+#include "slict/odometry/preintegration.hpp"
 #include "slict/odometry/state.hpp"
 
 namespace slict::odometry {
@@ -11,13 +12,33 @@ namespace slict::odometry {
 struct InitResult {
   NavState state;        // at t0: roll and pitch from gravity, yaw 0, p = 0, v = 0
   bool is_static = false;
+  Time span_end;         // the last instant whose samples were averaged
+  size_t samples = 0;    // samples averaged
   Eigen::Vector3d mean_gyro = Eigen::Vector3d::Zero();
   Eigen::Vector3d mean_accel = Eigen::Vector3d::Zero();
 };
 
-/// Uses the samples in [t0, t0 + options.duration]. A static start (small mean and spread of the gyro,
-/// |mean accel| close to g, small accel spread) also gives the gyro bias (the mean rate). A moving start
-/// takes gravity from the mean specific force (good while accelerations average out) and zero biases.
-InitResult initialize_from_imu(const std::vector<ImuSample>& imu, Time t0, const InitOptions& options, double gravity);
+/// Whether the samples in [t0, t0 + options.duration] are a static start: small mean and spread of the
+/// rate, |mean specific force| close to g, small spread of the specific force.
+bool is_static_start(const std::vector<ImuSample>& imu, Time t0, const InitOptions& options, double gravity);
+
+/// Where a static start's still span ends, judged in consecutive intervals of `interval` from
+/// t0 + options.duration on: an interval whose mean rate or mean specific force differs from the mean of
+/// the span so far by more than options.still_sigmas standard deviations of an interval mean (from the
+/// noise densities: sigma / sqrt(interval length)), or whose samples spread beyond static_gyro_max /
+/// static_accel_max about their mean, ends it at its own start. `moved` says whether such an interval was
+/// seen; else the span reaches the last complete interval before the newest sample.
+struct StillSpan {
+  Time end;
+  bool moved = false;
+};
+StillSpan still_span(const std::vector<ImuSample>& imu, Time t0, Duration interval, const InitOptions& options,
+                     const ImuNoise& noise);
+
+/// Averages the samples in [t0, t1]. A static start (is_static_start over the first options.duration)
+/// also gives the gyro bias (the mean rate). A moving start takes gravity from the mean specific force
+/// (good while accelerations average out) and zero biases.
+InitResult initialize_from_imu(const std::vector<ImuSample>& imu, Time t0, Time t1, const InitOptions& options,
+                               double gravity);
 
 }  // namespace slict::odometry

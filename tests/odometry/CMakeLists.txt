@@ -8,3 +8,6 @@ target_include_directories(test_degeneracy PRIVATE ${CMAKE_SOURCE_DIR}/odometry/
 slict_test(test_degeneracy_sim SOURCES test_degeneracy_sim.cpp DEPS slict_offline_lib slict_io)
 target_compile_definitions(test_degeneracy_sim PRIVATE SLICT_SIM_BIN="$<TARGET_FILE:slict_sim>")
 add_dependencies(test_degeneracy_sim slict_sim)
+# Initialisation from the IMU: the still span and the accuracy of gravity and gyro bias (private header).
+slict_test(test_initialization SOURCES test_initialization.cpp DEPS slict_odometry)
+target_include_directories(test_initialization PRIVATE ${CMAKE_SOURCE_DIR}/odometry/src)

@@ -64,14 +64,16 @@ TEST(DegeneracySim, CorridorIsReportedAlongItsAxisAndTheImuCarriesIt) {
   // Every solved scan: one degenerate direction (or, before the floor is mapped, more), the weakest
   // along the corridor (x), with a small share of the lidar's translation information.
   const size_t n_dir = column(run, "degenerate_directions"), dx = column(run, "dx"), share = column(run, "info0");
+  // Row 1 is scan 0: it starts the map, so nothing is associated and nothing analysed.
+  EXPECT_EQ(run.scans[1][column(run, "associated")], "0");
   size_t along_x = 0;
-  for (size_t i = 1; i < run.scans.size(); ++i) {
+  for (size_t i = 2; i < run.scans.size(); ++i) {
     EXPECT_GE(std::stoi(run.scans[i][n_dir]), 1) << "scan " << run.scans[i][0];
     EXPECT_LT(std::stod(run.scans[i][share]), 0.02);
     if (std::abs(std::stod(run.scans[i][dx])) > 0.99) ++along_x;
   }
-  EXPECT_GT(static_cast<double>(along_x), 0.9 * static_cast<double>(run.scans.size() - 1));
-  EXPECT_GE(run.summary.degenerate_scans, run.scans.size() - 1);
+  EXPECT_GT(static_cast<double>(along_x), 0.9 * static_cast<double>(run.scans.size() - 2));
+  EXPECT_GE(run.summary.degenerate_scans, run.scans.size() - 2);
   // Measured: 0.09 m with the handling, 0.39 m when the degeneracy is only reported (8 s, 6.8 m walked).
   EXPECT_LT(run.summary.ate_rmse_m, 0.2);
 }
@@ -83,7 +85,8 @@ TEST(DegeneracySim, UrbanLoopIsNotDegenerate) {
   EXPECT_EQ(run.summary.degenerate_scans, 0u);
   // The weakest direction keeps a share well above the threshold (0.02): measured at least 0.11.
   const size_t share = column(run, "info0");
-  for (size_t i = 1; i < run.scans.size(); ++i) EXPECT_GT(std::stod(run.scans[i][share]), 0.05) << run.scans[i][0];
+  EXPECT_EQ(run.scans[1][column(run, "associated")], "0");  // scan 0 starts the map
+  for (size_t i = 2; i < run.scans.size(); ++i) EXPECT_GT(std::stod(run.scans[i][share]), 0.05) << run.scans[i][0];
   EXPECT_LT(run.summary.ate_rmse_m, 0.05);
 }
 

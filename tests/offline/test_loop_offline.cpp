@@ -54,8 +54,8 @@ std::unique_ptr<odometry::Estimator> run_estimator(const std::string& bag, const
   size_t scans = 0;
   auto drain = [&]() -> Status {
     while (auto bundle = sync->next_bundle()) {
-      SLICT_RETURN_IF_ERROR((*estimator)->process(*bundle));
-      after(scans++, **estimator);
+      SLICT_ASSIGN_OR_RETURN(auto reports, (*estimator)->process(*bundle));
+      if (!reports.empty()) after(scans++, **estimator);
     }
     return ok_status();
   };

@@ -4,6 +4,7 @@
 
 #include <filesystem>
 #include <fstream>
+#include <sstream>
 
 #include "sim_sequence.hpp"
 #include "slict/interfaces/options_yaml.hpp"
@@ -56,6 +57,57 @@ TEST(Offline, MovingStartWithATenHertzImu) {
   ASSERT_TRUE(summary->evaluated);
   EXPECT_LT(summary->ate_rmse_m, 0.05);
   EXPECT_LT(summary->rpe_frame_m, 0.02);
+}
+
+/// A number written as "key": value in a report.json.
+double json_number(const fs::path& file, const std::string& key) {
+  std::ifstream in(file);
+  std::stringstream buffer;
+  buffer << in.rdbuf();
+  const std::string text = buffer.str();
+  const size_t at = text.find("\"" + key + "\":");
+  EXPECT_NE(at, std::string::npos) << key << " in " << file;
+  return at == std::string::npos ? -1.0 : std::strtod(text.c_str() + at + key.size() + 3, nullptr);
+}
+
+size_t line_count(const fs::path& file) {
+  std::ifstream in(file);
+  size_t n = 0;
+  for (std::string line; std::getline(in, line);) n += line.empty() ? 0u : 1u;
+  return n;
+}
+
+TEST(Offline, AStaticStartAveragesItsWholeStillSpan) {
+  // The simulator holds still for 2 s: the initialisation averages until the interval in which the car
+  // pulls away (the first 0.1 s scan starts at 0.1 s), and every buffered scan is reported.
+  const Sequence seq = simulate("urban_loop", 4.0, "still4");
+  offline::OfflineRequest r = request(seq, "still4");
+  r.write_map = false;
+  auto summary = offline::run_offline(r);
+  ASSERT_TRUE(summary.ok()) << summary.error().to_string();
+  EXPECT_EQ(summary->scans, 40u);
+  const double span = json_number(fs::path(r.out_dir) / "report.json", "init_span_s");
+  EXPECT_GE(span, 1.75);
+  EXPECT_LE(span, 1.9 + 1e-6);
+  EXPECT_EQ(line_count(fs::path(r.out_dir) / "scans.csv"), 40u + 1u);  // header
+  ASSERT_TRUE(summary->evaluated);
+  EXPECT_LT(summary->ate_rmse_m, 0.02);
+}
+
+TEST(Offline, DataThatEndsWhileStillIsProcessedAtTheEnd) {
+  // 1.5 s, all of it still: the estimator is still averaging when the data end; finish() initialises
+  // from what there is and processes every buffered scan (nothing is dropped).
+  const Sequence seq = simulate("urban_loop", 1.5, "still1");
+  offline::OfflineRequest r = request(seq, "still1");
+  r.write_map = false;
+  auto summary = offline::run_offline(r);
+  ASSERT_TRUE(summary.ok()) << summary.error().to_string();
+  EXPECT_EQ(summary->scans, 15u);
+  EXPECT_EQ(line_count(fs::path(r.out_dir) / "odometry.tum"), 15u);
+  EXPECT_EQ(line_count(fs::path(r.out_dir) / "scans.csv"), 15u + 1u);
+  EXPECT_GT(json_number(fs::path(r.out_dir) / "report.json", "init_span_s"), 1.2);
+  ASSERT_TRUE(summary->evaluated);
+  EXPECT_LT(summary->ate_rmse_m, 0.01);
 }
 
 TEST(Offline, ARunIntoTheFolderOfAnEarlierRunReplacesItsOutputs) {

@@ -147,6 +147,7 @@ std::string report_json(const OfflineRequest& req, const OfflineSummary& summary
   j.value("processing_cpu_s", summary.processing_cpu_s);
   j.value("cpu_real_time_factor", summary.cpu_real_time_factor);
   j.value("static_start", stats.static_start);
+  j.value("init_span_s", stats.init_span_s);
   j.value("degenerate_scans", static_cast<unsigned long long>(stats.degenerate_scans));
   j.value("imu_gap_scans", static_cast<unsigned long long>(stats.imu_gap_scans));
   j.value("skipped_scans", static_cast<unsigned long long>(stats.skipped_scans));

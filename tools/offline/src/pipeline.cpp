@@ -76,16 +76,18 @@ Result<OfflineSummary> run_offline(const OfflineRequest& req) {
   const auto t0 = Clock::now();
   const double cpu0 = process_cpu_seconds();
   bool stop = false;
+  size_t bundles = 0;  // scans handed to the estimator (some wait in its initialisation buffer)
   Status process_error;
   auto drain = [&]() -> Status {
     while (auto bundle = sync.next_bundle()) {
       if (record.first_time.ns() == 0) record.first_time = bundle->t_start;
       record.last_time = bundle->t_end;
-      SLICT_ASSIGN_OR_RETURN(auto report, estimator->process(*bundle));
-      if (loop) SLICT_RETURN_IF_ERROR(loop->after_process(*estimator));
-      record.reports.push_back(report);
-      bar.update(record.reports.size(), (record.last_time - record.first_time).seconds());
-      if (req.max_scans && record.reports.size() >= req.max_scans) {
+      SLICT_ASSIGN_OR_RETURN(auto reports, estimator->process(*bundle));
+      if (loop && !reports.empty()) SLICT_RETURN_IF_ERROR(loop->after_process(*estimator));
+      for (auto& r : reports) record.reports.push_back(std::move(r));
+      ++bundles;
+      bar.update(bundles, (record.last_time - record.first_time).seconds());
+      if (req.max_scans && bundles >= req.max_scans) {
         stop = true;
         break;
       }
@@ -109,7 +111,9 @@ Result<OfflineSummary> run_offline(const OfflineRequest& req) {
     sync.finish();
     SLICT_RETURN_IF_ERROR(drain());
   }
-  estimator->finish();
+  // Scans still waiting for initialisation when the data ended come out of finish().
+  SLICT_ASSIGN_OR_RETURN(auto last_reports, estimator->finish());
+  for (auto& r : last_reports) record.reports.push_back(std::move(r));
   if (loop) loop->after_finish(*estimator);
   bar.finish();
   record.processing_s = std::chrono::duration<double>(Clock::now() - t0).count();

@@ -68,6 +68,7 @@ struct EstimatorStatistics {
   uint64_t imu_gap_scans = 0;
   uint64_t skipped_scans = 0;      // scans without usable IMU
   bool static_start = false;
+  double init_span_s = 0;          // s of IMU averaged by the initialisation (the still span if static)
   StageTimes total_times;
   StageTimes total_cpu_times;
   std::vector<uint64_t> associations_per_depth;
@@ -80,10 +81,14 @@ class Estimator {
                                                    const ImuNoise& noise, double gravity);
   ~Estimator();
 
-  /// Processes one bundle. Errors only for misuse (bundles out of order); bad data is reported.
-  Result<ScanReport> process(const ScanBundle& bundle);
-  /// End of data: every state still in the window is final.
-  void finish();
+  /// Processes one bundle and returns the reports of the scans it completed, in order: none while the
+  /// scan is buffered for initialisation (a static start averages its whole still span), then those of
+  /// every buffered scan, and one per scan after that. Errors only for misuse (bundles out of order);
+  /// bad data is reported.
+  Result<std::vector<ScanReport>> process(const ScanBundle& bundle);
+  /// End of data: scans still buffered for initialisation are processed from the IMU there is (their
+  /// reports are returned), and every state still in the window is final.
+  Result<std::vector<ScanReport>> finish();
 
   /// States that left the window (final estimates), oldest first, and then those of finish().
   const std::vector<NavState>& final_states() const;

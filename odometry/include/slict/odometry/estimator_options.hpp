@@ -16,10 +16,20 @@ struct KeyframeOptions final : Options {
 };
 
 struct InitOptions final : Options {
-  Duration duration = Duration::milliseconds(300);  // IMU span used to initialise
+  Duration duration = Duration::milliseconds(300);  // IMU span that decides a static or moving start
   double static_gyro_max = 0.05;     // rad/s: larger mean or spread means a moving start
   double static_accel_max = 0.3;     // m/s^2: | |mean a| - g | and the spread of a
+  // A static start keeps averaging while the IMU stays still, up to this long (the still span; 0 or
+  // `duration`: only `duration`). Gravity's direction and the gyro bias come from the whole still span:
+  // their errors fall as 1/sqrt(span), and along a direction the lidar cannot see (a featureless
+  // corridor) the tilt error integrates twice into position.
+  Duration max_still_duration = Duration::seconds(5.0);
+  // The still span ends at the first scan interval whose mean rate or specific force differs from the
+  // mean so far by more than this many standard deviations of that interval's mean (from the IMU noise
+  // densities), or whose samples spread beyond static_gyro_max / static_accel_max.
+  double still_sigmas = 6.0;
   void describe(FieldVisitor& v) override;
+  Status validate() const override;
 };
 
 struct EstimatorOptions final : Options {

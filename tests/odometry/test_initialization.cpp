@@ -1,0 +1,160 @@
+// Initialisation from the IMU (odometry/src/initialization.hpp): a static start's still span ends where
+// the body starts to move, and gravity and the gyro bias from that span are as accurate as the noise
+// densities allow (against the analytic standard deviation of a mean of white noise).
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <functional>
+#include <random>
+
+#include "initialization.hpp"
+
+namespace slict::odometry {
+namespace {
+
+using Eigen::Vector3d;
+
+constexpr double kG = 9.81;
+const Time kT0 = Time::from_sec_nsec(1700000000, 0);
+
+/// Samples at `rate` Hz for `seconds`: the body is tilted by `tilt` (world from body), its gyro has bias
+/// `bias_gyro`, and from `onset` s on it accelerates along body x by `accel(t - onset)` m/s^2. White noise
+/// of the given densities (per sample: density * sqrt(rate)).
+std::vector<ImuSample> imu_run(double rate, double seconds, const Eigen::Quaterniond& tilt, const Vector3d& bias_gyro,
+                               double onset, const std::function<double(double)>& accel, const ImuNoise& noise,
+                               uint32_t seed) {
+  std::mt19937 rng(seed);
+  std::normal_distribution<double> n01;
+  const double sg = noise.gyro_noise * std::sqrt(rate), sa = noise.accel_noise * std::sqrt(rate);
+  const Vector3d up_body = tilt.conjugate() * Vector3d(0, 0, kG);
+  std::vector<ImuSample> out;
+  const auto count = static_cast<int>(seconds * rate);
+  for (int i = 0; i <= count; ++i) {
+    const double t = i / rate;
+    ImuSample s;
+    s.stamp = kT0 + Duration::seconds(t);
+    s.gyro = bias_gyro + sg * Vector3d(n01(rng), n01(rng), n01(rng));
+    s.accel = up_body + sa * Vector3d(n01(rng), n01(rng), n01(rng));
+    if (t >= onset) s.accel.x() += accel(t - onset);
+    out.push_back(s);
+  }
+  return out;
+}
+
+double tilt_error_rad(const Eigen::Quaterniond& estimate, const Eigen::Quaterniond& truth) {
+  // Angle between the estimated and the true direction of gravity in the body frame.
+  const Vector3d a = estimate.conjugate() * Vector3d::UnitZ(), b = truth.conjugate() * Vector3d::UnitZ();
+  return std::acos(std::clamp(a.dot(b), -1.0, 1.0));
+}
+
+const Eigen::Quaterniond kTilt(Eigen::AngleAxisd(0.04, Vector3d::UnitX()) * Eigen::AngleAxisd(-0.03, Vector3d::UnitY()));
+const Vector3d kBiasGyro(0.002, -0.001, 0.0005);
+
+TEST(Initialization, StillSpanEndsWhereTheBodyStartsToMove) {
+  const ImuNoise noise;  // 1.7e-4 rad/s/sqrt(Hz), 2e-3 m/s^2/sqrt(Hz)
+  InitOptions opt;
+  const Duration interval = Duration::milliseconds(100);
+  for (const double step : {0.5, 0.1, 0.05}) {
+    const auto imu = imu_run(200, 4.0, kTilt, kBiasGyro, 2.0, [&](double) { return step; }, noise, 7);
+    ASSERT_TRUE(is_static_start(imu, kT0, opt, kG));
+    const StillSpan span = still_span(imu, kT0, interval, opt, noise);
+    EXPECT_TRUE(span.moved) << step;
+    // The interval holding the onset ends the span at its start: the span ends within one interval
+    // before the onset, never after it.
+    EXPECT_LE((span.end - kT0).seconds(), 2.0 + 1e-9) << step;
+    EXPECT_GE((span.end - kT0).seconds(), 2.0 - interval.seconds() - 1e-9) << step;
+  }
+}
+
+TEST(Initialization, StillSpanWithoutMotionReachesTheNewestCompleteInterval) {
+  const ImuNoise noise;
+  InitOptions opt;
+  const auto imu = imu_run(200, 3.05, kTilt, kBiasGyro, 1e9, [](double) { return 0.0; }, noise, 3);
+  const StillSpan span = still_span(imu, kT0, Duration::milliseconds(100), opt, noise);
+  EXPECT_FALSE(span.moved);
+  EXPECT_NEAR((span.end - kT0).seconds(), 3.0, 1e-9);
+}
+
+TEST(Initialization, StillSpanStopsAtAnImuGap) {
+  const ImuNoise noise;
+  InitOptions opt;
+  auto imu = imu_run(200, 3.0, kTilt, kBiasGyro, 1e9, [](double) { return 0.0; }, noise, 5);
+  // No samples in (1.0, 1.35] s: the interval (1.0, 1.1] is empty.
+  std::erase_if(imu, [](const ImuSample& s) {
+    const double t = (s.stamp - kT0).seconds();
+    return t > 1.0 + 1e-9 && t < 1.35;
+  });
+  const StillSpan span = still_span(imu, kT0, Duration::milliseconds(100), opt, noise);
+  EXPECT_FALSE(span.moved);
+  EXPECT_NEAR((span.end - kT0).seconds(), 1.0, 1e-9);
+}
+
+TEST(Initialization, AGentleOnsetLeavesLittleTilt) {
+  // The acceleration grows as a ramp (0.2 m/s^3): the span must end before the mean it averages is
+  // pulled by more than the still test's tolerance.
+  const ImuNoise noise;
+  InitOptions opt;
+  const auto imu = imu_run(200, 4.0, kTilt, kBiasGyro, 2.0, [](double t) { return 0.2 * t; }, noise, 11);
+  const StillSpan span = still_span(imu, kT0, Duration::milliseconds(100), opt, noise);
+  ASSERT_TRUE(span.moved);
+  const InitResult r = initialize_from_imu(imu, kT0, span.end, opt, kG);
+  // The tolerance of one interval mean, 6 sigma = 0.038 m/s^2, is 0.22 deg of tilt; the ramp's share in
+  // a 2 s mean is a fraction of it.
+  EXPECT_LT(tilt_error_rad(r.state.q_world_body, kTilt), 0.05 * M_PI / 180.0);
+}
+
+TEST(Initialization, GravityAndGyroBiasFromTheStillSpanAreAsGoodAsTheNoiseAllows) {
+  const ImuNoise noise;
+  InitOptions opt;
+  // Over many seeds the errors of a T-second average follow sigma / sqrt(T): check the rms against the
+  // analytic value for the 0.3 s window and the 1.9 s still span.
+  for (const double span_s : {0.3, 1.9}) {
+    double tilt2 = 0, bias2 = 0;
+    const int runs = 40;
+    for (int k = 0; k < runs; ++k) {
+      const auto imu = imu_run(200, 2.0, kTilt, kBiasGyro, 1e9, [](double) { return 0.0; }, noise,
+                               static_cast<uint32_t>(100 + k));
+      const InitResult r = initialize_from_imu(imu, kT0, kT0 + Duration::seconds(span_s), opt, kG);
+      ASSERT_TRUE(r.is_static);
+      EXPECT_EQ(r.samples, static_cast<size_t>(span_s * 200) + 1);
+      tilt2 += std::pow(tilt_error_rad(r.state.q_world_body, kTilt), 2);
+      bias2 += (r.state.bias_gyro - kBiasGyro).squaredNorm();
+    }
+    const double T = span_s + 1.0 / 200;
+    // Tilt: two horizontal components of the mean specific force, each sigma_a / sqrt(T), over g.
+    const double tilt_rms = noise.accel_noise / std::sqrt(T) * std::sqrt(2.0) / kG;
+    const double bias_rms = noise.gyro_noise / std::sqrt(T) * std::sqrt(3.0);
+    EXPECT_NEAR(std::sqrt(tilt2 / runs), tilt_rms, 0.3 * tilt_rms) << span_s;
+    EXPECT_NEAR(std::sqrt(bias2 / runs), bias_rms, 0.3 * bias_rms) << span_s;
+  }
+}
+
+TEST(Initialization, AMovingStartIsNotStatic) {
+  const ImuNoise noise;
+  InitOptions opt;
+  // Walking: the specific force swings by 1 m/s^2 at 2 Hz.
+  auto imu = imu_run(200, 1.0, kTilt, kBiasGyro, 0.0, [](double t) { return std::sin(4 * M_PI * t); }, noise, 2);
+  EXPECT_FALSE(is_static_start(imu, kT0, opt, kG));
+  for (auto& s : imu) {  // no swing, turning at 0.3 rad/s
+    s.accel.x() -= std::sin(4 * M_PI * (s.stamp - kT0).seconds());
+    s.gyro.z() += 0.3;
+  }
+  EXPECT_FALSE(is_static_start(imu, kT0, opt, kG));
+  const InitResult r = initialize_from_imu(imu, kT0, kT0 + opt.duration, opt, kG);
+  EXPECT_FALSE(r.is_static);
+  EXPECT_EQ(r.state.bias_gyro, Vector3d::Zero());
+}
+
+TEST(Initialization, StillSpanOptionsAreChecked) {
+  InitOptions opt;
+  EXPECT_TRUE(opt.validate().ok());
+  opt.max_still_duration = Duration::milliseconds(100);  // shorter than duration (0.3 s)
+  const Status s = opt.validate();
+  ASSERT_FALSE(s.ok());
+  EXPECT_NE(s.error().message.find("max_still_duration"), std::string::npos);
+  opt.max_still_duration = Duration::seconds(0.0);  // off
+  EXPECT_TRUE(opt.validate().ok());
+}
+
+}  // namespace
+}  // namespace slict::odometry
