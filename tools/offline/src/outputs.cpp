@@ -229,6 +229,9 @@ Result<OfflineSummary> write_outputs(const OfflineRequest& req, app::SystemOptio
   summary.processing_cpu_s = record.processing_cpu_s;
   summary.cpu_real_time_factor = summary.data_duration_s > 0 ? summary.processing_cpu_s / summary.data_duration_s : 0.0;
   summary.degenerate_scans = estimator.statistics().degenerate_scans;
+  summary.degeneracy_handled = options.odometry.degeneracy_remap;
+  summary.static_start = estimator.statistics().static_start;
+  summary.init_span_s = estimator.statistics().init_span_s;
   if (record.loop) summary.loop = record.loop->summary();
 
   EvalNumbers ev;

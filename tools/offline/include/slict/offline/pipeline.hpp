@@ -67,6 +67,9 @@ struct OfflineSummary {
   double ate_rmse_sim3_m = 0;
   double rpe_frame_m = 0;                  // per-frame translation RMSE
   size_t degenerate_scans = 0;
+  bool degeneracy_handled = false;         // odometry.degeneracy_remap: the IMU carried those directions
+  double init_span_s = 0;                  // IMU averaged by the initialisation
+  bool static_start = false;
   LoopSummary loop;
   std::string eval_error;                  // why the evaluation failed (the run's other outputs are written)
   std::string report_path;
