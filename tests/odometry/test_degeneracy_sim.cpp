@@ -74,8 +74,9 @@ TEST(DegeneracySim, CorridorIsReportedAlongItsAxisAndTheImuCarriesIt) {
   }
   EXPECT_GT(static_cast<double>(along_x), 0.9 * static_cast<double>(run.scans.size() - 2));
   EXPECT_GE(run.summary.degenerate_scans, run.scans.size() - 2);
-  // Measured: 0.09 m with the handling, 0.39 m when the degeneracy is only reported (8 s, 6.8 m walked).
-  EXPECT_LT(run.summary.ate_rmse_m, 0.2);
+  // Measured (8 s, 6.8 m walked): 0.022 m with the handling and gravity from the whole 2 s still span;
+  // 0.09 m with the handling and a 0.3 s initialisation, 0.39 m when the degeneracy is only reported.
+  EXPECT_LT(run.summary.ate_rmse_m, 0.05);
 }
 
 TEST(DegeneracySim, UrbanLoopIsNotDegenerate) {
