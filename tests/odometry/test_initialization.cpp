@@ -50,6 +50,16 @@ double tilt_error_rad(const Eigen::Quaterniond& estimate, const Eigen::Quaternio
 const Eigen::Quaterniond kTilt(Eigen::AngleAxisd(0.04, Vector3d::UnitX()) * Eigen::AngleAxisd(-0.03, Vector3d::UnitY()));
 const Vector3d kBiasGyro(0.002, -0.001, 0.0005);
 
+/// A body at rest (tilted, biased gyro) for `seconds`, with the default noise.
+std::vector<ImuSample> at_rest(double seconds, uint32_t seed) {
+  return imu_run(200, seconds, kTilt, kBiasGyro, 1e9, [](double) { return 0.0; }, ImuNoise{}, seed);
+}
+
+/// The still span of `imu` judged in 0.1 s intervals with the default options and noise.
+StillSpan span_of(const std::vector<ImuSample>& imu) {
+  return still_span(imu, kT0, Duration::milliseconds(100), InitOptions{}, ImuNoise{});
+}
+
 TEST(Initialization, StillSpanEndsWhereTheBodyStartsToMove) {
   const ImuNoise noise;  // 1.7e-4 rad/s/sqrt(Hz), 2e-3 m/s^2/sqrt(Hz)
   InitOptions opt;
@@ -67,24 +77,19 @@ TEST(Initialization, StillSpanEndsWhereTheBodyStartsToMove) {
 }
 
 TEST(Initialization, StillSpanWithoutMotionReachesTheNewestCompleteInterval) {
-  const ImuNoise noise;
-  InitOptions opt;
-  const auto imu = imu_run(200, 3.05, kTilt, kBiasGyro, 1e9, [](double) { return 0.0; }, noise, 3);
-  const StillSpan span = still_span(imu, kT0, Duration::milliseconds(100), opt, noise);
+  const StillSpan span = span_of(at_rest(3.05, 3));
   EXPECT_FALSE(span.moved);
   EXPECT_NEAR((span.end - kT0).seconds(), 3.0, 1e-9);
 }
 
 TEST(Initialization, StillSpanStopsAtAnImuGap) {
-  const ImuNoise noise;
-  InitOptions opt;
-  auto imu = imu_run(200, 3.0, kTilt, kBiasGyro, 1e9, [](double) { return 0.0; }, noise, 5);
+  auto imu = at_rest(3.0, 5);
   // No samples in (1.0, 1.35] s: the interval (1.0, 1.1] is empty.
   std::erase_if(imu, [](const ImuSample& s) {
     const double t = (s.stamp - kT0).seconds();
     return t > 1.0 + 1e-9 && t < 1.35;
   });
-  const StillSpan span = still_span(imu, kT0, Duration::milliseconds(100), opt, noise);
+  const StillSpan span = span_of(imu);
   EXPECT_FALSE(span.moved);
   EXPECT_NEAR((span.end - kT0).seconds(), 1.0, 1e-9);
 }
@@ -95,7 +100,7 @@ TEST(Initialization, AGentleOnsetLeavesLittleTilt) {
   const ImuNoise noise;
   InitOptions opt;
   const auto imu = imu_run(200, 4.0, kTilt, kBiasGyro, 2.0, [](double t) { return 0.2 * t; }, noise, 11);
-  const StillSpan span = still_span(imu, kT0, Duration::milliseconds(100), opt, noise);
+  const StillSpan span = span_of(imu);
   ASSERT_TRUE(span.moved);
   const InitResult r = initialize_from_imu(imu, kT0, span.end, opt, kG);
   // The tolerance of one interval mean, 6 sigma = 0.038 m/s^2, is 0.22 deg of tilt; the ramp's share in
@@ -112,8 +117,7 @@ TEST(Initialization, GravityAndGyroBiasFromTheStillSpanAreAsGoodAsTheNoiseAllows
     double tilt2 = 0, bias2 = 0;
     const int runs = 40;
     for (int k = 0; k < runs; ++k) {
-      const auto imu = imu_run(200, 2.0, kTilt, kBiasGyro, 1e9, [](double) { return 0.0; }, noise,
-                               static_cast<uint32_t>(100 + k));
+      const auto imu = at_rest(2.0, static_cast<uint32_t>(100 + k));
       const InitResult r = initialize_from_imu(imu, kT0, kT0 + Duration::seconds(span_s), opt, kG);
       ASSERT_TRUE(r.is_static);
       EXPECT_EQ(r.samples, static_cast<size_t>(span_s * 200) + 1);

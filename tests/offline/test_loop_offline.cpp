@@ -54,8 +54,9 @@ std::unique_ptr<odometry::Estimator> run_estimator(const std::string& bag, const
   size_t scans = 0;
   auto drain = [&]() -> Status {
     while (auto bundle = sync->next_bundle()) {
+      // One call per scan the estimator completed (the scans buffered for initialisation complete together).
       SLICT_ASSIGN_OR_RETURN(auto reports, (*estimator)->process(*bundle));
-      if (!reports.empty()) after(scans++, **estimator);
+      for (size_t k = 0; k < reports.size(); ++k) after(scans++, **estimator);
     }
     return ok_status();
   };
