@@ -426,7 +426,29 @@ Result<OptionOverride> OptionOverride::parse(const std::string& text) {
   if (eq == std::string::npos || eq == 0) {
     return make_error(ErrorCode::kInvalidArgument, "--set expects key=value (e.g. sensors.imu.rate_hz=400), got '" + text + "'");
   }
-  return OptionOverride{text.substr(0, eq), text.substr(eq + 1)};
+  // A list element may be named as in the key reference, lidars[0].topic, or as lidars.0.topic.
+  const std::string key = text.substr(0, eq);
+  std::string path;
+  for (size_t i = 0; i < key.size(); ++i) {
+    if (key[i] == ']') {
+      return make_error(ErrorCode::kInvalidArgument, "--set " + key + ": ']' without '['");
+    }
+    if (key[i] != '[') {
+      path += key[i];
+      continue;
+    }
+    const size_t close = key.find(']', i);
+    const std::string index = close == std::string::npos ? "" : key.substr(i + 1, close - i - 1);
+    const bool digits = !index.empty() && index.find_first_not_of("0123456789") == std::string::npos;
+    const bool then_dot = close != std::string::npos && (close + 1 == key.size() || key[close + 1] == '.');
+    if (!digits || !then_dot) {
+      return make_error(ErrorCode::kInvalidArgument,
+                        "--set " + key + ": a list element is written name[index] with a number for index");
+    }
+    path += "." + index;
+    i = close;
+  }
+  return OptionOverride{path, text.substr(eq + 1)};
 }
 
 Status load_options_from_string(const std::string& yaml, Options& options, const std::string& source,

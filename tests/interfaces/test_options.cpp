@@ -113,6 +113,17 @@ TEST(Options, OverridesApplyBeforeChecks) {
             std::string::npos);
   EXPECT_FALSE(OptionOverride::parse("no_equals").ok());
   EXPECT_FALSE(OptionOverride::parse("=3").ok());
+  // List elements as the key reference writes them.
+  Outer r;
+  ASSERT_EQ(load_error("items: [{name: a}, {name: b}]\n", r, {*OptionOverride::parse("items[1].name=z")}), "");
+  EXPECT_EQ(r.items[0].name, "a");
+  EXPECT_EQ(r.items[1].name, "z");
+  EXPECT_EQ(OptionOverride::parse("items[1].name=z")->path, "items.1.name");
+  for (const char* bad : {"items[x].name=z", "items[1.name=z", "items1].name=z", "items[].name=z", "items[1]name=z"}) {
+    const auto parsed = OptionOverride::parse(bad);
+    ASSERT_FALSE(parsed.ok()) << bad;
+    EXPECT_NE(parsed.error().message.find("--set"), std::string::npos) << bad;
+  }
 }
 
 TEST(Options, WriteThenReadIsIdentity) {

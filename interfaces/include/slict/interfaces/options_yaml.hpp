@@ -12,7 +12,8 @@ namespace slict {
 struct OptionOverride {
   std::string path;
   std::string value;
-  /// Parses "a.b.c=value"; errors name the text when there is no '=' or the key is empty.
+  /// Parses "a.b.c=value"; a list element is "a.b[2].c" or "a.b.2.c". Errors name the text when there is
+  /// no '=', the key is empty or an index is not a number.
   static Result<OptionOverride> parse(const std::string& text);
 };
 
