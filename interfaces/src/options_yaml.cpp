@@ -428,25 +428,30 @@ Result<OptionOverride> OptionOverride::parse(const std::string& text) {
   }
   // A list element may be named as in the key reference, lidars[0].topic, or as lidars.0.topic.
   const std::string key = text.substr(0, eq);
+  auto bad = [&](const std::string& why) {
+    return make_error(ErrorCode::kInvalidArgument, "--set " + key + ": " + why);
+  };
   std::string path;
   for (size_t i = 0; i < key.size(); ++i) {
-    if (key[i] == ']') {
-      return make_error(ErrorCode::kInvalidArgument, "--set " + key + ": ']' without '['");
-    }
+    if (key[i] == ']') return bad("']' without '['");
     if (key[i] != '[') {
       path += key[i];
       continue;
     }
+    if (path.empty() || path.back() == '.') return bad("'[' must follow a name (name[index])");
     const size_t close = key.find(']', i);
     const std::string index = close == std::string::npos ? "" : key.substr(i + 1, close - i - 1);
-    const bool digits = !index.empty() && index.find_first_not_of("0123456789") == std::string::npos;
-    const bool then_dot = close != std::string::npos && (close + 1 == key.size() || key[close + 1] == '.');
-    if (!digits || !then_dot) {
-      return make_error(ErrorCode::kInvalidArgument,
-                        "--set " + key + ": a list element is written name[index] with a number for index");
+    if (index.empty() || index.find_first_not_of("0123456789") != std::string::npos) {
+      return bad("a list element is written name[index] with a number for index");
+    }
+    if (close + 1 < key.size() && key[close + 1] != '.' && key[close + 1] != '[') {
+      return bad("name[index] must be followed by '.', '[' or the end");
     }
     path += "." + index;
     i = close;
+  }
+  if (path.front() == '.' || path.back() == '.' || path.find("..") != std::string::npos) {
+    return bad("empty name between dots");
   }
   return OptionOverride{path, text.substr(eq + 1)};
 }

@@ -156,9 +156,18 @@ struct Estimator::Impl {
 // ---------------------------------------------------------------------------------------------------
 
 Result<std::vector<ScanReport>> Estimator::Impl::process(const ScanBundle& b) {
-  if (!latest_states.empty() && b.t_start < latest_states.back().stamp - Duration::nanoseconds(1)) {
+  const Time previous_end = !latest_states.empty() ? latest_states.back().stamp
+                            : !pending.empty()      ? pending.back().t_end
+                                                    : Time();
+  if ((!latest_states.empty() || !pending.empty()) && b.t_start < previous_end - Duration::nanoseconds(1)) {
     return make_error(ErrorCode::kInvalidArgument, "estimator: bundle " + std::to_string(b.index) +
                                                        " starts before the previous one ended");
+  }
+  if (b.imu.empty() && !initialized && !pending.empty()) {
+    // Waits with the buffered scans, so that the reports stay in order (it is skipped at the replay).
+    pending.push_back(b);
+    if (!ready_to_initialize()) return std::vector<ScanReport>{};
+    return initialize_and_replay(false);
   }
   if (b.imu.empty()) {
     ++stats.skipped_scans;
@@ -184,8 +193,10 @@ bool Estimator::Impl::ready_to_initialize() const {
     return true;
   }
   // A static start: keep buffering while the IMU stays still, judged per scan interval.
-  const StillSpan span = still_span(imu, t0, pending.front().t_end - pending.front().t_start, opt.init, noise);
-  return span.moved || imu.back().stamp >= t0 + opt.init.max_still_duration;
+  // Bounded by the lidar's clock too: an IMU that stops publishing does not keep the scans buffered.
+  const Time cap = t0 + opt.init.max_still_duration;
+  if (imu.back().stamp >= cap || pending.back().t_end >= cap) return true;
+  return still_span(imu, t0, pending.front().t_end - pending.front().t_start, opt.init, noise).final();
 }
 
 Result<std::vector<ScanReport>> Estimator::Impl::initialize_and_replay(bool end_of_data) {
@@ -199,6 +210,7 @@ Result<std::vector<ScanReport>> Estimator::Impl::initialize_and_replay(bool end_
     if (end_of_data) t1 = std::min(t1, imu.back().stamp);
   }
   const InitResult init = initialize_from_imu(imu, t0, t1, opt.init, g_world.norm());
+  stats.initialized = true;
   stats.static_start = init.is_static;
   stats.init_span_s = (init.span_end - t0).seconds();
   auto slot = std::make_unique<StateSlot>();

@@ -10,10 +10,10 @@ void KeyframeOptions::describe(FieldVisitor& v) {
 }
 
 void InitOptions::describe(FieldVisitor& v) {
-  v.field("duration", duration, Range::closed(0.01, 10.0), "s of IMU that decide a static or moving start");
+  v.field("duration", duration, Range::closed(0.01, 10.0), "s of IMU that decide a static or moving start (a moving start averages them)");
   v.field("static_gyro_max", static_gyro_max, Range::positive(), "rad/s: beyond this the start is moving");
   v.field("static_accel_max", static_accel_max, Range::positive(), "m/s^2: beyond this the start is moving");
-  v.field("max_still_duration", max_still_duration, Range::closed(0.0, 60.0),
+  v.field("max_still_duration", max_still_duration, Range::closed(0.0, 10.0),
           "s: a static start averages gravity and gyro bias while the IMU stays still, up to this long");
   v.field("still_sigmas", still_sigmas, Range::closed(1.0, 1000.0),
           "a scan interval whose mean IMU reading moves this many noise sigmas ends the still span");

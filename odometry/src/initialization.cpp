@@ -46,15 +46,23 @@ StillSpan still_span(const std::vector<ImuSample>& imu, Time t0, Duration interv
   StillSpan span;
   span.end = t0 + options.duration;
   if (imu.empty() || interval <= Duration::nanoseconds(0)) return span;
-  const double T = interval.seconds();
-  const double gyro_tol = options.still_sigmas * noise.gyro_noise / std::sqrt(T);
-  const double accel_tol = options.still_sigmas * noise.accel_noise / std::sqrt(T);
   Moments so_far = moments(imu, t0, span.end);
   const Time newest = imu.back().stamp;
-  while (span.end + interval <= newest) {
-    // The interval (end, end + interval]: the sample at `end` belongs to the span already.
-    const Moments block = moments(imu, span.end + Duration::nanoseconds(1), span.end + interval);
-    if (block.n == 0) break;  // an IMU gap: judge no further
+  Duration stretch = interval;  // grows over intervals without a sample (a slow or jittery IMU)
+  while (span.end + stretch <= newest) {
+    // The stretch (end, end + stretch]: the sample at `end` belongs to the span already.
+    const Moments block = moments(imu, span.end + Duration::nanoseconds(1), span.end + stretch);
+    if (block.n == 0) {
+      if (stretch >= interval * kStillGapIntervals) {
+        span.stopped = true;  // an IMU gap: judge no further
+        return span;
+      }
+      stretch = stretch + interval;
+      continue;
+    }
+    const double T = stretch.seconds();
+    const double gyro_tol = options.still_sigmas * noise.gyro_noise / std::sqrt(T);
+    const double accel_tol = options.still_sigmas * noise.accel_noise / std::sqrt(T);
     const bool still = (block.gyro - so_far.gyro).norm() < gyro_tol &&
                        (block.accel - so_far.accel).norm() < accel_tol &&
                        block.gyro_spread < options.static_gyro_max && block.accel_spread < options.static_accel_max;
@@ -62,11 +70,12 @@ StillSpan still_span(const std::vector<ImuSample>& imu, Time t0, Duration interv
       span.moved = true;
       return span;
     }
-    const double a = static_cast<double>(so_far.n), b = static_cast<double>(block.n);
-    so_far.gyro = (a * so_far.gyro + b * block.gyro) / (a + b);
-    so_far.accel = (a * so_far.accel + b * block.accel) / (a + b);
+    const double na = static_cast<double>(so_far.n), nb = static_cast<double>(block.n);
+    so_far.gyro = (na * so_far.gyro + nb * block.gyro) / (na + nb);
+    so_far.accel = (na * so_far.accel + nb * block.accel) / (na + nb);
     so_far.n += block.n;
-    span.end = span.end + interval;
+    span.end = span.end + stretch;
+    stretch = interval;
   }
   return span;
 }

@@ -26,11 +26,16 @@ bool is_static_start(const std::vector<ImuSample>& imu, Time t0, const InitOptio
 /// t0 + options.duration on: an interval whose mean rate or mean specific force differs from the mean of
 /// the span so far by more than options.still_sigmas standard deviations of an interval mean (from the
 /// noise densities: sigma / sqrt(interval length)), or whose samples spread beyond static_gyro_max /
-/// static_accel_max about their mean, ends it at its own start. `moved` says whether such an interval was
-/// seen; else the span reaches the last complete interval before the newest sample.
+/// static_accel_max about their mean, ends it at its own start (`moved`). An interval without a sample
+/// (an IMU as slow as the intervals, or jittery) is judged together with the next ones; kStillGapIntervals
+/// empty intervals in a row are an IMU gap, which ends the span there (`stopped`). Otherwise the span
+/// reaches the last complete interval before the newest sample and may still grow.
+constexpr int kStillGapIntervals = 5;
 struct StillSpan {
   Time end;
-  bool moved = false;
+  bool moved = false;    // the body moved: the span is final
+  bool stopped = false;  // an IMU gap: the span is final
+  bool final() const { return moved || stopped; }
 };
 StillSpan still_span(const std::vector<ImuSample>& imu, Time t0, Duration interval, const InitOptions& options,
                      const ImuNoise& noise);

@@ -119,7 +119,9 @@ TEST(Options, OverridesApplyBeforeChecks) {
   EXPECT_EQ(r.items[0].name, "a");
   EXPECT_EQ(r.items[1].name, "z");
   EXPECT_EQ(OptionOverride::parse("items[1].name=z")->path, "items.1.name");
-  for (const char* bad : {"items[x].name=z", "items[1.name=z", "items1].name=z", "items[].name=z", "items[1]name=z"}) {
+  EXPECT_EQ(OptionOverride::parse("a[0][1].b=z")->path, "a.0.1.b");
+  for (const char* bad : {"items[x].name=z", "items[1.name=z", "items1].name=z", "items[].name=z", "items[1]name=z",
+                          "[0].a=1", "a.[0]=1", "a[0].=1", ".a=1", "a..b=1", "a.=1"}) {
     const auto parsed = OptionOverride::parse(bad);
     ASSERT_FALSE(parsed.ok()) << bad;
     EXPECT_NE(parsed.error().message.find("--set"), std::string::npos) << bad;

@@ -11,3 +11,5 @@ add_dependencies(test_degeneracy_sim slict_sim)
 # Initialisation from the IMU: the still span and the accuracy of gravity and gyro bias (private header).
 slict_test(test_initialization SOURCES test_initialization.cpp DEPS slict_odometry)
 target_include_directories(test_initialization PRIVATE ${CMAKE_SOURCE_DIR}/odometry/src)
+# The estimator's initialisation buffer on synthetic scans of a room.
+slict_test(test_estimator_init SOURCES test_estimator_init.cpp DEPS slict_odometry)

@@ -82,16 +82,42 @@ TEST(Initialization, StillSpanWithoutMotionReachesTheNewestCompleteInterval) {
   EXPECT_NEAR((span.end - kT0).seconds(), 3.0, 1e-9);
 }
 
-TEST(Initialization, StillSpanStopsAtAnImuGap) {
-  auto imu = at_rest(3.0, 5);
-  // No samples in (1.0, 1.35] s: the interval (1.0, 1.1] is empty.
-  std::erase_if(imu, [](const ImuSample& s) {
+TEST(Initialization, StillSpanStopsAtAnImuGapAndBridgesShortHoles) {
+  // No samples in (1.0, 1.8) s: more than kStillGapIntervals empty intervals, a gap that ends the span.
+  auto gap = at_rest(3.0, 5);
+  std::erase_if(gap, [](const ImuSample& s) {
     const double t = (s.stamp - kT0).seconds();
-    return t > 1.0 + 1e-9 && t < 1.35;
+    return t > 1.0 + 1e-9 && t < 1.8;
   });
-  const StillSpan span = span_of(imu);
-  EXPECT_FALSE(span.moved);
-  EXPECT_NEAR((span.end - kT0).seconds(), 1.0, 1e-9);
+  const StillSpan stopped = span_of(gap);
+  EXPECT_FALSE(stopped.moved);
+  EXPECT_TRUE(stopped.stopped);
+  EXPECT_NEAR((stopped.end - kT0).seconds(), 1.0, 1e-9);
+  // A 0.25 s hole is judged with the samples after it, and the span goes on.
+  auto hole = at_rest(3.0, 5);
+  std::erase_if(hole, [](const ImuSample& s) {
+    const double t = (s.stamp - kT0).seconds();
+    return t > 1.0 + 1e-9 && t < 1.25;
+  });
+  const StillSpan bridged = span_of(hole);
+  EXPECT_FALSE(bridged.final());
+  EXPECT_NEAR((bridged.end - kT0).seconds(), 3.0, 1e-9);
+}
+
+TEST(Initialization, AJitteryTenHertzImuAtRestKeepsItsStillSpan) {
+  // One sample per 0.1 s interval, stamps jittered by up to 0.5 ms and offset from the intervals: some
+  // intervals hold none and the next two; the span must still reach the newest samples.
+  const ImuNoise noise;
+  std::mt19937 rng(9);
+  std::uniform_real_distribution<double> jitter(-5e-4, 5e-4);
+  auto imu = imu_run(10, 4.0, kTilt, kBiasGyro, 1e9, [](double) { return 0.0; }, noise, 21);
+  for (auto& s : imu) s.stamp = s.stamp + Duration::seconds(0.0495 + jitter(rng));
+  const Time t0 = imu.front().stamp;
+  InitOptions opt;
+  opt.duration = Duration::milliseconds(500);
+  const StillSpan span = still_span(imu, t0, Duration::milliseconds(100), opt, noise);
+  EXPECT_FALSE(span.final());
+  EXPECT_GT((span.end - t0).seconds(), 3.7);
 }
 
 TEST(Initialization, AGentleOnsetLeavesLittleTilt) {

@@ -106,6 +106,9 @@ TEST(Offline, DataThatEndsWhileStillIsProcessedAtTheEnd) {
   EXPECT_EQ(line_count(fs::path(r.out_dir) / "odometry.tum"), 15u);
   EXPECT_EQ(line_count(fs::path(r.out_dir) / "scans.csv"), 15u + 1u);
   EXPECT_GT(json_number(fs::path(r.out_dir) / "report.json", "init_span_s"), 1.2);
+  // Their keyframes reach the loop stage (sim.yaml runs it) and the keyframe outputs.
+  EXPECT_GE(summary->keyframes, 1u);
+  EXPECT_EQ(line_count(fs::path(r.out_dir) / "keyframes.tum"), summary->keyframes);
   ASSERT_TRUE(summary->evaluated);
   EXPECT_LT(summary->ate_rmse_m, 0.01);
 }

@@ -230,6 +230,7 @@ Result<OfflineSummary> write_outputs(const OfflineRequest& req, app::SystemOptio
   summary.cpu_real_time_factor = summary.data_duration_s > 0 ? summary.processing_cpu_s / summary.data_duration_s : 0.0;
   summary.degenerate_scans = estimator.statistics().degenerate_scans;
   summary.degeneracy_handled = options.odometry.degeneracy_remap;
+  summary.initialized = estimator.statistics().initialized;
   summary.static_start = estimator.statistics().static_start;
   summary.init_span_s = estimator.statistics().init_span_s;
   if (record.loop) summary.loop = record.loop->summary();

@@ -113,6 +113,8 @@ Result<OfflineSummary> run_offline(const OfflineRequest& req) {
   }
   // Scans still waiting for initialisation when the data ended come out of finish().
   SLICT_ASSIGN_OR_RETURN(auto last_reports, estimator->finish());
+  // Their keyframes go to the loop stage like any others (its corrections then only move keyframes).
+  if (loop && !last_reports.empty()) SLICT_RETURN_IF_ERROR(loop->after_process(*estimator));
   for (auto& r : last_reports) record.reports.push_back(std::move(r));
   if (loop) loop->after_finish(*estimator);
   bar.finish();

@@ -83,7 +83,11 @@ int main(int argc, char** argv) {
   std::printf("scans %zu, keyframes %zu, data %.1f s, processing %.1f s, real-time factor %.3f (CPU %.1f s, %.3f)\n",
               s.scans, s.keyframes, s.data_duration_s, s.processing_s, s.real_time_factor, s.processing_cpu_s,
               s.cpu_real_time_factor);
-  std::printf("%s start, initialised from %.2f s of IMU\n", s.static_start ? "static" : "moving", s.init_span_s);
+  if (s.initialized) {
+    std::printf("%s start, initialised from %.2f s of IMU\n", s.static_start ? "static" : "moving", s.init_span_s);
+  } else {
+    std::printf("not initialised: no scan had IMU data\n");
+  }
   if (s.degenerate_scans) {
     std::printf("degenerate geometry in %zu scans (%s)\n", s.degenerate_scans,
                 s.degeneracy_handled ? "the IMU carried those directions" : "reported only: odometry.degeneracy_remap is off");

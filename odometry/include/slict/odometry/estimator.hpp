@@ -67,6 +67,7 @@ struct EstimatorStatistics {
   uint64_t degenerate_scans = 0;
   uint64_t imu_gap_scans = 0;
   uint64_t skipped_scans = 0;      // scans without usable IMU
+  bool initialized = false;        // a first state exists (there was IMU data)
   bool static_start = false;
   double init_span_s = 0;          // s of IMU averaged by the initialisation (the still span if static)
   StageTimes total_times;

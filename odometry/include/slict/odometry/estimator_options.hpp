@@ -22,7 +22,8 @@ struct InitOptions final : Options {
   // A static start keeps averaging while the IMU stays still, up to this long (the still span; 0 or
   // `duration`: only `duration`). Gravity's direction and the gyro bias come from the whole still span:
   // their errors fall as 1/sqrt(span), and along a direction the lidar cannot see (a featureless
-  // corridor) the tilt error integrates twice into position.
+  // corridor) the tilt error integrates twice into position. The scans of the span wait in memory (at
+  // most 10 s: bounded by the IMU's and the lidar's clocks).
   Duration max_still_duration = Duration::seconds(5.0);
   // The still span ends at the first scan interval whose mean rate or specific force differs from the
   // mean so far by more than this many standard deviations of that interval's mean (from the IMU noise

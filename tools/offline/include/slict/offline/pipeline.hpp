@@ -68,6 +68,7 @@ struct OfflineSummary {
   double rpe_frame_m = 0;                  // per-frame translation RMSE
   size_t degenerate_scans = 0;
   bool degeneracy_handled = false;         // odometry.degeneracy_remap: the IMU carried those directions
+  bool initialized = false;                // the odometry had IMU data to start from
   double init_span_s = 0;                  // IMU averaged by the initialisation
   bool static_start = false;
   LoopSummary loop;

@@ -1,0 +1,111 @@
+// The estimator's initialisation buffer (odometry/src/estimator.cpp): scans wait while a static start's
+// IMU stays still, and never longer than init.max_still_duration by the lidar's clock, even when the IMU
+// stops; every buffered scan is reported once, in order.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "slict/mapping/surfel_map.hpp"
+#include "slict/odometry/estimator.hpp"
+
+namespace slict::odometry {
+namespace {
+
+const Time kT0 = Time::from_sec_nsec(1700000000, 0);
+
+/// A 0.1 s sweep of a 10 x 8 x 4 m room seen from its middle, body at rest.
+PointCloud room_sweep(Time start) {
+  PointCloud c;
+  c.stamp = start;
+  const int n = 4000;
+  for (int i = 0; i < n; ++i) {
+    const double az = 2 * M_PI * i / n, el = -0.4 + 0.8 * ((i * 7) % 16) / 15.0;
+    const Eigen::Vector3d d(std::cos(el) * std::cos(az), std::cos(el) * std::sin(az), std::sin(el));
+    // Distance to the walls x = +-5, y = +-4, floor z = -1.5, ceiling z = 2.5.
+    double t = 1e9;
+    for (int k = 0; k < 3; ++k) {
+      const double lo = k == 0 ? -5 : k == 1 ? -4 : -1.5, hi = k == 0 ? 5 : k == 1 ? 4 : 2.5;
+      if (d[k] > 1e-9) t = std::min(t, hi / d[k]);
+      if (d[k] < -1e-9) t = std::min(t, lo / d[k]);
+    }
+    Point p;
+    p.x = static_cast<float>(t * d.x());
+    p.y = static_cast<float>(t * d.y());
+    p.z = static_cast<float>(t * d.z());
+    p.dt_ns = static_cast<int32_t>(1e8 * i / n);
+    c.points.push_back(p);
+  }
+  return c;
+}
+
+ScanBundle bundle(uint64_t k, double imu_until_s) {
+  ScanBundle b;
+  b.index = k;
+  b.t_start = kT0 + Duration::milliseconds(static_cast<int64_t>(100 * k));
+  b.t_end = b.t_start + Duration::milliseconds(100);
+  b.points_body = room_sweep(b.t_start);
+  for (int j = 0; j <= 20; ++j) {
+    const Time t = b.t_start + Duration::milliseconds(5 * j);
+    if ((t - kT0).seconds() > imu_until_s + 1e-9) break;
+    ImuSample s;
+    s.stamp = t;
+    s.accel = Eigen::Vector3d(0, 0, 9.81);
+    b.imu.push_back(s);
+  }
+  return b;
+}
+
+std::unique_ptr<Estimator> make_estimator() {
+  EstimatorOptions o;
+  mapping::SurfelMapOptions m;
+  auto e = Estimator::create(o, m, ImuNoise{}, 9.81);
+  EXPECT_TRUE(e.ok());
+  return e.ok() ? std::move(e).value() : nullptr;
+}
+
+TEST(EstimatorInit, AnImuThatStopsDuringTheStillSpanDoesNotKeepTheScansBuffered) {
+  // 1 s of IMU at rest, then none: the scans are let go once the lidar's clock passes max_still_duration.
+  auto e = make_estimator();
+  ASSERT_NE(e, nullptr);
+  const EstimatorOptions defaults;
+  const size_t bundles = 80;
+  size_t reports = 0, first_report_at = 0;
+  for (uint64_t k = 0; k < bundles; ++k) {
+    auto r = e->process(bundle(k, 1.0));
+    ASSERT_TRUE(r.ok()) << r.error().to_string();
+    for (const ScanReport& s : *r) EXPECT_EQ(s.index, reports++);
+    if (reports > 0 && first_report_at == 0) first_report_at = k;
+  }
+  auto rest = e->finish();
+  ASSERT_TRUE(rest.ok());
+  for (const ScanReport& s : *rest) EXPECT_EQ(s.index, reports++);
+  EXPECT_EQ(reports, bundles);
+  ASSERT_GT(first_report_at, 0u);
+  EXPECT_LE(static_cast<double>(first_report_at) * 0.1, defaults.init.max_still_duration.seconds() + 0.1 + 1e-9);
+  EXPECT_TRUE(e->statistics().initialized);
+  EXPECT_TRUE(e->statistics().static_start);
+}
+
+TEST(EstimatorInit, AStillStartInitialisesAfterTheLongestSpanAndReportsEveryScanInOrder) {
+  auto e = make_estimator();
+  ASSERT_NE(e, nullptr);
+  size_t reports = 0;
+  for (uint64_t k = 0; k < 70; ++k) {
+    auto r = e->process(bundle(k, 1e9));
+    ASSERT_TRUE(r.ok());
+    if (k < 49) {
+      EXPECT_TRUE(r->empty()) << k;  // still: waiting for the 5 s span
+    }
+    for (const ScanReport& s : *r) EXPECT_EQ(s.index, reports++);
+  }
+  EXPECT_EQ(reports, 70u);
+  EXPECT_NEAR(e->statistics().init_span_s, 5.0, 0.1);
+  // An out-of-order bundle is an error, also while the scans are buffered.
+  auto f = make_estimator();
+  ASSERT_TRUE(f->process(bundle(0, 1e9)).ok());
+  ASSERT_TRUE(f->process(bundle(1, 1e9)).ok());
+  EXPECT_FALSE(f->process(bundle(0, 1e9)).ok());
+}
+
+}  // namespace
+}  // namespace slict::odometry
