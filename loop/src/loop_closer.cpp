@@ -14,6 +14,20 @@ bool pose_changed(const Pose& a, const Pose& b) {
   return (a.p - b.p).norm() > 1e-9 || a.q.angularDistance(b.q) > 1e-9;
 }
 
+/// The candidates to register, in the given (nearest-first) order: each at least `spacing` m of path from
+/// every one taken before it, at most `max` of them.
+std::vector<LoopCandidate> spaced(const std::vector<LoopCandidate>& nearest_first, double spacing, size_t max) {
+  std::vector<LoopCandidate> out;
+  for (const LoopCandidate& c : nearest_first) {
+    if (out.size() == max) break;
+    const bool near_taken = std::any_of(out.begin(), out.end(), [&](const LoopCandidate& o) {
+      return std::abs(o.path_separation - c.path_separation) < spacing;
+    });
+    if (!near_taken) out.push_back(c);
+  }
+  return out;
+}
+
 double seconds_since(std::chrono::steady_clock::time_point start) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 }
@@ -59,17 +73,19 @@ Result<LoopResult> LoopCloser::add_keyframe(uint64_t id, Time stamp, const Pose&
     return result;
   }
   result.found = true;
-  const size_t n = std::min(candidates.size(), static_cast<size_t>(options_.candidates.max_registrations));
-  for (size_t k = 0; k < n; ++k) {
-    result.checks.push_back(check_candidate(candidates[k], query));
-    if (result.checks.back().accepted) break;
+  const std::vector<LoopCandidate> chosen = spaced(candidates, options_.candidates.candidate_spacing,
+                                                   static_cast<size_t>(options_.candidates.max_registrations));
+  size_t accepted = 0;
+  for (const LoopCandidate& candidate : chosen) {
+    result.checks.push_back(check_candidate(candidate, query));
+    if (result.checks.back().accepted && ++accepted == static_cast<size_t>(options_.candidates.max_loops)) break;
   }
   result.search_seconds = seconds_since(start);
-  if (!result.checks.back().accepted) {
+  if (accepted == 0) {
     result.reason = "rejected: " + result.checks.front().reason;
     return result;
   }
-  SLICT_RETURN_IF_ERROR(close_loop(result.checks.back(), query, result));
+  SLICT_RETURN_IF_ERROR(close_loops(result));
   return result;
 }
 
@@ -124,45 +140,103 @@ CandidateCheck LoopCloser::check_candidate(const LoopCandidate& candidate, size_
   return check;
 }
 
-Status LoopCloser::close_loop(const CandidateCheck& check, size_t query_index, LoopResult& result) {
-  const KeyframeEntry& candidate = database_.at(check.candidate.index);
-  const uint64_t query_id = database_.at(query_index).id;
-  const Pose T_candidate_query = candidate.T_world_body.inverse() * check.icp.T_target_source;
-  const Matrix6d information =
-      PoseGraph::clamp_information(check.icp.information, options_.pose_graph.loop_sigma_floor);
-  SLICT_RETURN_IF_ERROR(graph_.add_loop_edge(candidate.id, query_id, T_candidate_query, information));
+Result<PoseGraphResult> LoopCloser::solve_with(LoopResult& result, const std::vector<bool>& skip) {
+  size_t added = 0;
+  for (size_t k = 0; k < result.checks.size(); ++k) {
+    CandidateCheck& check = result.checks[k];
+    if (!check.accepted || skip[k]) continue;
+    const Matrix6d information = PoseGraph::loop_information(check.icp.information, options_.pose_graph);
+    const Status s = graph_.add_loop_edge(check.candidate.id, result.keyframe_id, check.T_candidate_query, information);
+    if (!s.ok()) {
+      for (; added > 0; --added) graph_.pop_edge();
+      return s.error();
+    }
+    ++added;
+  }
   auto solved = graph_.solve(options_.pose_graph);
   if (!solved.ok()) {
-    graph_.pop_edge();
-    return solved.error();
+    for (; added > 0; --added) graph_.pop_edge();
   }
-  result.pose_graph = solved->summary;
-  result.loop_edges = solved->loops;
-  const LoopEdgeReport& added = solved->loops.back();
-  if (added.outlier) {
-    graph_.pop_edge();
-    char buf[160];
-    std::snprintf(buf, sizeof(buf), "rejected: inconsistent with the pose graph (chi2 %.2f > %.2f)", added.chi2,
-                  options_.pose_graph.outlier_chi2);
-    result.reason = buf;
-    result.loop_edges.pop_back();
-    return ok_status();
+  return solved;
+}
+
+Status LoopCloser::close_loops(LoopResult& result) {
+  // Every measured relative pose from the poses the submaps were built with (before any solve).
+  for (CandidateCheck& check : result.checks) {
+    if (check.accepted) {
+      check.T_candidate_query = database_.at(check.candidate.index).T_world_body.inverse() * check.icp.T_target_source;
+    }
   }
+  const size_t edges_before = graph_.edges().size();
+  std::vector<bool> skip(result.checks.size(), false);
+  SLICT_ASSIGN_OR_RETURN(PoseGraphResult solved, solve_with(result, skip));
+  // A loop edge inconsistent with the graph (chi2 above outlier_chi2 after the solve) is dropped and the rest
+  // solved again; when that still leaves an outlier, none of this keyframe's edges are kept.
+  auto outliers = [&](const PoseGraphResult& r) {
+    std::vector<bool> out(result.checks.size(), false);
+    size_t edge = 0;
+    const size_t first_new = r.loops.size() - (graph_.edges().size() - edges_before);
+    for (size_t k = 0; k < result.checks.size(); ++k) {
+      if (!result.checks[k].accepted || skip[k]) continue;
+      const LoopEdgeReport& report = r.loops[first_new + edge++];
+      out[k] = report.outlier;
+      if (report.outlier) {
+        char buf[160];
+        std::snprintf(buf, sizeof(buf), "inconsistent with the pose graph (chi2 %.2f > %.2f)", report.chi2,
+                      options_.pose_graph.outlier_chi2);
+        result.checks[k].reason = buf;
+      }
+    }
+    return out;
+  };
+  auto pop_new = [&]() {
+    while (graph_.edges().size() > edges_before) graph_.pop_edge();
+  };
+  std::vector<bool> bad = outliers(solved);
+  result.pose_graph = solved.summary;
+  if (std::find(bad.begin(), bad.end(), true) != bad.end()) {
+    pop_new();
+    for (size_t k = 0; k < skip.size(); ++k) skip[k] = skip[k] || bad[k] || !result.checks[k].accepted;
+    if (std::find(skip.begin(), skip.end(), false) == skip.end()) {
+      result.reason = "rejected: " + result.checks[static_cast<size_t>(std::find(bad.begin(), bad.end(), true) -
+                                                                      bad.begin())].reason;
+      return ok_status();
+    }
+    SLICT_ASSIGN_OR_RETURN(solved, solve_with(result, skip));
+    bad = outliers(solved);
+    result.pose_graph.solve_seconds += solved.summary.solve_seconds;
+    if (std::find(bad.begin(), bad.end(), true) != bad.end()) {
+      pop_new();
+      result.reason = "rejected: " + result.checks[static_cast<size_t>(std::find(bad.begin(), bad.end(), true) -
+                                                                      bad.begin())].reason;
+      return ok_status();
+    }
+  }
+  const double solve_seconds = result.pose_graph.solve_seconds;
+  result.pose_graph = solved.summary;
+  result.pose_graph.solve_seconds = solve_seconds;  // of every solve this keyframe needed
+  result.loop_edges = solved.loops;
   const auto& before = graph_.estimates();
   for (size_t i = 0; i < before.size(); ++i) {
-    const Pose& after = solved->poses[i].second;
+    const Pose& after = solved.poses[i].second;
     if (pose_changed(before[i].second, after)) {
       result.corrections.keyframes.push_back({before[i].first, before[i].second, after});
     }
   }
-  for (const auto& [id, pose] : solved->poses) SLICT_RETURN_IF_ERROR(graph_.set_estimate(id, pose));
-  SLICT_RETURN_IF_ERROR(database_.update_poses(solved->poses));
-  T_world_odom_ = solved->poses.back().second * last_T_odom_body_.inverse();
+  for (const auto& [id, pose] : solved.poses) SLICT_RETURN_IF_ERROR(graph_.set_estimate(id, pose));
+  SLICT_RETURN_IF_ERROR(database_.update_poses(solved.poses));
+  T_world_odom_ = solved.poses.back().second * last_T_odom_body_.inverse();
   result.corrections.T_world_odom = T_world_odom_;
   result.accepted = true;
-  result.matched_id = candidate.id;
   result.reason = "accepted";
-  ++loops_accepted_;
+  for (size_t k = 0; k < result.checks.size(); ++k) {
+    CandidateCheck& check = result.checks[k];
+    check.in_graph = check.accepted && !skip[k];
+    if (!check.in_graph) continue;
+    check.reason.clear();
+    if (!result.matched_id) result.matched_id = check.candidate.id;
+    ++loops_accepted_;
+  }
   cooldown_ = static_cast<size_t>(options_.candidates.cooldown_keyframes);
   return ok_status();
 }

@@ -96,6 +96,12 @@ void CandidateOptions::describe(FieldVisitor& v) {
           "keyframes added after an accepted loop before the next search");
   v.field("search_spacing", search_spacing, Range::non_negative(),
           "m of path travelled since the last searched keyframe before a keyframe is searched (0: every one)");
+  v.field("candidate_spacing", candidate_spacing, Range::non_negative(),
+          "m of path between any two candidates registered for one keyframe, taken nearest first (0: the nearest "
+          "ones): spreads one keyframe's registrations over several path separations");
+  v.field("max_loops", max_loops, Range::closed(1, 100),
+          "accepted registrations of one keyframe that become loop edges (solved together); registration stops "
+          "when this many are accepted");
 }
 
 Status CandidateOptions::validate() const {
@@ -173,7 +179,12 @@ void PoseGraphOptions::describe(FieldVisitor& v) {
   v.field("odometry_sigma_rotation_deg_per_m", odometry_sigma_rotation_deg_per_m, Range::non_negative(),
           "deg added per m of the edge's length");
   v.field("loop_sigma_floor", loop_sigma_floor, Range::positive(),
-          "m and rad; eigenvalues of a loop edge's information are clamped to 1 / floor^2");
+          "m and rad; eigenvalues of a loop edge's information are clamped to 1 / floor^2 (see "
+          "loop_rotation_sigma_floor_deg)");
+  v.field("loop_rotation_sigma_floor_deg", loop_rotation_sigma_floor_deg, Range::closed(0.0, 180.0),
+          "deg; the rotation's floor when it differs from the translation's: the information is clamped in units "
+          "where both floors are 1, so a loop edge can be as precise in rotation as ICP is (0: loop_sigma_floor "
+          "in rad)");
   v.choice_enum("loop_kernel", loop_kernel, {"none", "huber", "cauchy", "geman_mcclure"},
                 "robust loss on loop edges");
   v.field("loop_kernel_scale", loop_kernel_scale, Range::positive(),

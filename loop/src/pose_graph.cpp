@@ -185,6 +185,20 @@ Matrix6d PoseGraph::clamp_information(const Matrix6d& information, double sigma_
   return eig.eigenvectors() * d.asDiagonal() * eig.eigenvectors().transpose();
 }
 
+Matrix6d PoseGraph::clamp_information(const Matrix6d& information, double rotation_floor, double translation_floor) {
+  Vector6d scale;
+  scale << Eigen::Vector3d::Constant(rotation_floor), Eigen::Vector3d::Constant(translation_floor);
+  const Matrix6d unit = scale.asDiagonal() * information * scale.asDiagonal();
+  const Matrix6d clamped = clamp_information(unit, 1.0);
+  const Vector6d inverse = scale.cwiseInverse();
+  return inverse.asDiagonal() * clamped * inverse.asDiagonal();
+}
+
+Matrix6d PoseGraph::loop_information(const Matrix6d& icp_information, const PoseGraphOptions& options) {
+  if (options.loop_rotation_sigma_floor_deg <= 0) return clamp_information(icp_information, options.loop_sigma_floor);
+  return clamp_information(icp_information, options.loop_rotation_sigma_floor_deg * kDegToRad, options.loop_sigma_floor);
+}
+
 Result<PoseGraphResult> PoseGraph::solve(const PoseGraphOptions& options) const {
   SLICT_RETURN_IF_ERROR(options.validate());
   NodeBlocks blocks;

@@ -176,6 +176,52 @@ TEST(LoopCloser, SearchesAgainOnlyAfterSearchSpacingMetresOfPath) {
   }
 }
 
+TEST(LoopCloser, KeepsSeveralLoopsPerKeyframeSpreadAlongThePath) {
+  // Local constraints at several path separations: candidates 4 m or more back, each registered one at
+  // least 5 m of path from the others, up to two edges kept per keyframe. Every kept edge is the true
+  // relative pose, and the graph holds exactly the kept edges.
+  const std::vector<Pose> odom = drifted_odometry();
+  LoopOptions options;
+  options.candidates.min_time_separation = Duration::seconds(0);
+  options.candidates.min_path_separation = 4;
+  options.candidates.max_distance = 12;
+  options.candidates.k_nearest = 20;
+  options.candidates.candidate_spacing = 5;
+  options.candidates.max_registrations = 3;
+  options.candidates.max_loops = 2;
+  options.candidates.cooldown_keyframes = 0;
+  auto closer = LoopCloser::create(options);
+  ASSERT_TRUE(closer.ok());
+  size_t with_two = 0, kept = 0;
+  for (int i = 0; i < 30; ++i) {
+    const auto k = static_cast<size_t>(i);
+    auto r = closer->add_keyframe(k, stamp(i), odom[k], keyframe_clouds()[k]);
+    ASSERT_TRUE(r.ok()) << r.error().message;
+    ASSERT_LE(r->checks.size(), 3u);
+    std::vector<double> separations;
+    for (const CandidateCheck& c : r->checks) {
+      EXPECT_GE(c.candidate.path_separation, 4.0 - 1e-9);
+      for (double s : separations) EXPECT_GE(std::abs(s - c.candidate.path_separation), 5.0 - 1e-9) << i;
+      separations.push_back(c.candidate.path_separation);
+      if (!c.in_graph) continue;
+      EXPECT_TRUE(c.accepted);
+      ++kept;
+      const Pose truth = truth_pose(static_cast<int>(c.candidate.id)).inverse() * truth_pose(i);
+      EXPECT_LT(test::translation_error(c.T_candidate_query, truth), 0.05) << i << " matched " << c.candidate.id;
+      EXPECT_LT(test::rotation_error_deg(c.T_candidate_query, truth), 0.5) << i << " matched " << c.candidate.id;
+    }
+    const auto in_graph = std::count_if(r->checks.begin(), r->checks.end(), [](const CandidateCheck& c) { return c.in_graph; });
+    EXPECT_LE(in_graph, 2);
+    EXPECT_EQ(r->accepted, in_graph > 0) << i;
+    with_two += in_graph == 2 ? 1u : 0u;
+  }
+  size_t loop_edges = 0;
+  for (const PoseGraphEdge& e : closer->graph().edges()) loop_edges += e.loop ? 1u : 0u;
+  EXPECT_EQ(loop_edges, kept);
+  EXPECT_EQ(closer->loops_accepted(), kept);
+  EXPECT_GE(with_two, 5u);
+}
+
 TEST(LoopCloser, DisabledDuplicateAndInvalid) {
   LoopOptions options;
   options.enabled = false;

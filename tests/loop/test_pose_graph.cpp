@@ -189,6 +189,23 @@ TEST(PoseGraph, InformationHelpers) {
   const Matrix6d c = PoseGraph::clamp_information(big, 0.01);
   EXPECT_NEAR(c(0, 0), 1e4, 1e-6);
   EXPECT_NEAR(c(5, 5), 0.0, 1e-9);
+  // Separate floors: 0.001 rad for rotation, 0.01 m for translation. A diagonal information is clamped per
+  // axis; the same floors in both give the single-floor clamp.
+  Matrix6d diag = Matrix6d::Zero();
+  diag.diagonal() << 1e8, 1e5, 1e8, 1e8, 50.0, 1e8;
+  const Matrix6d two = PoseGraph::clamp_information(diag, 0.001, 0.01);
+  const Vector6d expected = (Vector6d() << 1e6, 1e5, 1e6, 1e4, 50.0, 1e4).finished();
+  for (int i = 0; i < 6; ++i) EXPECT_NEAR(two(i, i), expected(i), 1e-6 * expected(i)) << i;
+  EXPECT_LT((two - two.diagonal().asDiagonal().toDenseMatrix()).norm(), 1e-6);
+  Matrix6d coupled = big;
+  coupled(0, 3) = coupled(3, 0) = 5e7;
+  EXPECT_LT((PoseGraph::clamp_information(coupled, 0.01, 0.01) - PoseGraph::clamp_information(coupled, 0.01)).norm(), 1e-6);
+  // loop_information: rotation_sigma_floor_deg 0 is the single floor.
+  PoseGraphOptions single;
+  EXPECT_LT((PoseGraph::loop_information(coupled, single) - PoseGraph::clamp_information(coupled, single.loop_sigma_floor)).norm(), 1e-9);
+  single.loop_rotation_sigma_floor_deg = 0.001 / kDeg;
+  single.loop_sigma_floor = 0.01;
+  EXPECT_LT((PoseGraph::loop_information(diag, single) - two).norm(), 1e-6);
 }
 
 TEST(PoseGraph, BadInputIsAnError) {

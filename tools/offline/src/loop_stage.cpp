@@ -106,30 +106,25 @@ void LoopStage::record(const loop::LoopResult& result) {
   ++summary_.found;
   summary_.pose_graph_s += result.pose_graph.solve_seconds;  // 0 when no solve ran
   summary_.registrations += result.checks.size();
+  if (!result.accepted) ++summary_.rejected;
   for (const loop::CandidateCheck& c : result.checks) {
-    if (!c.accepted) rejections_.push_back(Rejection{result.keyframe_id, c.candidate.id, c.reason});
-  }
-  if (!result.accepted) {
-    ++summary_.rejected;
-    if (!result.checks.empty() && result.checks.back().accepted) {
-      // Registered and accepted, then found inconsistent with the pose graph.
-      rejections_.push_back(Rejection{result.keyframe_id, result.checks.back().candidate.id, result.reason});
+    // A registration that failed the checks, or passed them and was found inconsistent with the pose graph.
+    if (!c.in_graph) {
+      rejections_.push_back(Rejection{result.keyframe_id, c.candidate.id, c.reason});
+      continue;
     }
-    return;
+    ++summary_.accepted;
+    LoopSummary::Loop l;
+    l.query_id = result.keyframe_id;
+    l.match_id = c.candidate.id;
+    l.query_stamp = closer_.database().entries().back().stamp;
+    l.match_stamp = closer_.database().at(c.candidate.index).stamp;
+    l.T_match_query = c.T_candidate_query;
+    l.fitness = c.icp.fitness;
+    l.inlier_ratio = c.icp.inlier_ratio;
+    l.translation_observability = loop::translation_observability(c.icp.information);
+    summary_.loops.push_back(l);
   }
-  ++summary_.accepted;
-  const loop::CandidateCheck& check = result.checks.back();
-  const loop::PoseGraphEdge& edge = closer_.graph().edges().back();  // the loop edge just kept
-  LoopSummary::Loop l;
-  l.query_id = result.keyframe_id;
-  l.match_id = check.candidate.id;
-  l.query_stamp = closer_.database().entries().back().stamp;
-  l.match_stamp = closer_.database().at(check.candidate.index).stamp;
-  l.T_match_query = edge.T_from_to;
-  l.fitness = check.icp.fitness;
-  l.inlier_ratio = check.icp.inlier_ratio;
-  l.translation_observability = loop::translation_observability(check.icp.information);
-  summary_.loops.push_back(l);
 }
 
 Status LoopStage::apply(odometry::Estimator& estimator, size_t loops, const loop::LoopResult& last) {

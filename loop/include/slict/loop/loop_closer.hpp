@@ -31,8 +31,10 @@ namespace slict::loop {
 struct CandidateCheck {
   LoopCandidate candidate;
   IcpResult icp;
-  bool accepted = false;
-  std::string reason;  // why it was rejected; empty when accepted
+  bool accepted = false;   // passed the acceptance checks
+  bool in_graph = false;   // kept as a loop edge (accepted and consistent with the pose graph)
+  std::string reason;      // why it was rejected; empty when accepted and kept
+  Pose T_candidate_query;  // the measured relative pose of the edge (when in_graph)
 };
 
 struct LoopResult {
@@ -82,7 +84,9 @@ class LoopCloser {
   explicit LoopCloser(const LoopOptions& options) : options_(options) {}
   Status insert(uint64_t id, Time stamp, const Pose& T_odom_body, Points points_body);
   CandidateCheck check_candidate(const LoopCandidate& candidate, size_t query_index) const;
-  Status close_loop(const CandidateCheck& check, size_t query_index, LoopResult& result);
+  Status close_loops(LoopResult& result);
+  /// Adds a loop edge for every accepted check not in `skip`, solves, and returns the solve.
+  Result<PoseGraphResult> solve_with(LoopResult& result, const std::vector<bool>& skip);
 
   LoopOptions options_;
   KeyframeDatabase database_;

@@ -20,6 +20,9 @@ struct CandidateOptions final : Options {
   int cooldown_keyframes = 5;                        // keyframes without a search after an accepted loop
   double search_spacing = 0.0;                       // m of path from the last searched keyframe before the
                                                      // next search (0: every keyframe is searched)
+  double candidate_spacing = 0.0;                    // m of path between any two candidates registered for one
+                                                     // keyframe (0: the nearest ones)
+  int max_loops = 1;                                 // accepted registrations of one keyframe kept as loop edges
 
   void describe(FieldVisitor& v) override;
   Status validate() const override;
@@ -70,6 +73,7 @@ struct PoseGraphOptions final : Options {
   double odometry_sigma_rotation_deg = 0.1;          // deg per edge
   double odometry_sigma_rotation_deg_per_m = 0.05;   // deg per m of the edge's length
   double loop_sigma_floor = 0.03;                    // m (and rad): loop information clamped to 1/floor^2
+  double loop_rotation_sigma_floor_deg = 0.0;        // deg: the rotation's own floor (0: loop_sigma_floor in rad)
   RobustKernel loop_kernel = RobustKernel::kCauchy;
   double loop_kernel_scale = 3.0;                    // in whitened units (sqrt of chi^2)
   double outlier_chi2 = 16.8;                        // loop edge chi^2 after the solve above this: outlier

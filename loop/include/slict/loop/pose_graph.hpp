@@ -78,6 +78,12 @@ class PoseGraph {
   static Matrix6d odometry_information(const Pose& T_from_to, const PoseGraphOptions& options);
   /// Symmetrises `information` and clamps its eigenvalues to [0, 1 / sigma_floor^2].
   static Matrix6d clamp_information(const Matrix6d& information, double sigma_floor);
+  /// The same with separate floors for rotation (rad) and translation (m): the eigenvalues are clamped to
+  /// [0, 1] in the units where both floors are 1 (S Omega S with S = diag(floor_rot I, floor_trans I)).
+  static Matrix6d clamp_information(const Matrix6d& information, double rotation_floor, double translation_floor);
+  /// A loop edge's information from ICP's, clamped by options.loop_sigma_floor and
+  /// options.loop_rotation_sigma_floor_deg.
+  static Matrix6d loop_information(const Matrix6d& icp_information, const PoseGraphOptions& options);
 
  private:
   Status add_edge(PoseGraphEdge edge);
