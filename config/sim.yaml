@@ -34,6 +34,12 @@ sensors:
     gravity: 9.80665
   primary_lidar: 0
   stamp_source: header
+odometry:
+  keyframes:
+    # A keyframe at least every second of driving. Keyframes are made by distance to the nearest ones, so a
+    # revisit made none and the loop closer, which searches keyframes, saw the first revisit only at the
+    # 10 s bound: the odometry had by then locked onto the old map and the lap's drift stayed in the graph.
+    max_interval: 1
 map:
   leaf_size: 0.1
   association:
@@ -43,12 +49,22 @@ loop:
   candidates:
     # Besides revisits, each searched keyframe is registered against the keyframes 4 m or more back along
     # its path: local ICP constraints in the pose graph, which fix the odometry's along-track scale errors
-    # (BENCHMARK.md "Loop closure"). A search every 3 m of path bounds the ICP cost.
+    # (BENCHMARK.md "Loop closure"). A search every 3 m of path bounds the ICP cost. Up to three candidates
+    # within 25 m, 12 m of path apart, are registered and up to two kept: a revisit is no longer crowded out
+    # by the nearer local candidate.
     min_time_separation: 0
     min_path_separation: 4
     search_spacing: 3
+    max_distance: 25
+    k_nearest: 60
+    candidate_spacing: 12
+    max_registrations: 3
+    max_loops: 2
   pose_graph:
     # The IMU-aided odometry's rotation between keyframes is good to ~0.01 deg (gravity fixes the tilt): the
     # library's looser default lets ICP rotation errors tilt the graph (z errors of several cm).
     odometry_sigma_rotation_deg: 0.01
     odometry_sigma_rotation_deg_per_m: 0.005
+    # Loop rotations as precise as ICP's (0.015 deg; the translation keeps the 3 cm floor): a revisit then
+    # measures the pitch the odometry drifted by on the way, which its translation alone cannot undo.
+    loop_rotation_sigma_floor_deg: 0.015

@@ -2,13 +2,14 @@
 // - a correction applied to the estimator leaves its surfel map equal to a map built at the corrected poses;
 // - after a rigid correction mid-way the estimator goes on estimating the same trajectory in the corrected
 //   frame (the window and the prior moved consistently);
-// - end to end on a short loop that returns to its start: a loop is found and accepted, agrees with the
-//   ground truth, and the corrected trajectory's ATE is not worse than the odometry's without loop closure;
+// - end to end on a short loop driven twice: loops are found and accepted, agree with the ground truth, and
+//   the corrected trajectory's ATE is at most half of the odometry's without loop closure (issue 6);
 // - on a corridor and a forest, with the candidate search opened up, no accepted loop disagrees with the
 //   ground truth (no false loop).
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <functional>
@@ -209,21 +210,23 @@ offline::OfflineRequest request(const Sequence& s, const std::string& tag, const
   return r;
 }
 
-/// One block of the urban world, driven around once and a little further: back at its start after ~24 s.
-std::string small_loop_scenario() {
-  const fs::path path = fs::path(SLICT_TEST_TMP_DIR) / "offline" / "small_loop.yaml";
+/// One 30 m block of the urban world driven around at 10 m/s: a lap of ~176 m takes ~18 s, so 40 s (2 s
+/// still) is two laps and a little more, the later laps over the first lap's map.
+std::string block_loop_scenario() {
+  const fs::path path = fs::path(SLICT_TEST_TMP_DIR) / "offline" / "block_loop.yaml";
   fs::create_directories(path.parent_path());
-  std::ofstream(path) << "name: small_loop\n"
-                         "world: {kind: urban, urban: {blocks_x: 1, blocks_y: 1, block_size: 16}}\n"
-                         "trajectory: {platform: car, lane_offset: 2, speed: 9}\n";
+  std::ofstream(path) << "name: block_loop\n"
+                         "world: {kind: urban, urban: {blocks_x: 1, blocks_y: 1, block_size: 30}}\n"
+                         "trajectory: {platform: car, lane_offset: 2, speed: 10}\n";
   return path.string();
 }
 
-TEST(LoopOffline, ALoopBackToTheStartIsClosedAndTheAteIsNotWorse) {
-  const Sequence seq = simulate(small_loop_scenario(), 27.0, "small_loop");
-  // config/sim.yaml as shipped: revisits, and local constraints 4 m back along the path.
-  auto with = offline::run_offline(request(seq, "small_loop/with", {}));
-  auto without = offline::run_offline(request(seq, "small_loop/without", {"loop.enabled=false"}));
+TEST(LoopOffline, ALoopDrivenTwiceIsClosedAndTheAteIsAtMostHalfOfTheOdometrys) {
+  const Sequence seq = simulate(block_loop_scenario(), 40.0, "block_loop");
+  // config/sim.yaml as shipped (revisits and local constraints), against the same run without loop closure:
+  // the issue's property, ATE with loop closure at most half of the ATE without.
+  auto with = offline::run_offline(request(seq, "block_loop/with", {}));
+  auto without = offline::run_offline(request(seq, "block_loop/without", {"loop.enabled=false"}));
   ASSERT_TRUE(with.ok()) << with.error().to_string();
   ASSERT_TRUE(without.ok()) << without.error().to_string();
   ASSERT_TRUE(with->evaluated && without->evaluated);
@@ -238,20 +241,22 @@ TEST(LoopOffline, ALoopBackToTheStartIsClosedAndTheAteIsNotWorse) {
   EXPECT_GT(loop.max_correction_m, 0.0);
   EXPECT_EQ(loop.keyframes, with->keyframes);
   expect_loops_agree_with_truth(loop, seq.gt, 0.05, 0.3);
-  // At least one of them closes the lap: back at the start, 20 s after it.
+  // Revisits: the second lap registered against the first (a lap takes ~18 s; local constraints are < 2 s apart).
   size_t revisits = 0;
-  for (const auto& l : loop.loops) revisits += (l.query_stamp - l.match_stamp).seconds() > 20.0 ? 1u : 0u;
-  EXPECT_GE(revisits, 1u);
-  EXPECT_LE(with->ate_rmse_m, without->ate_rmse_m);
+  for (const auto& l : loop.loops) revisits += (l.query_stamp - l.match_stamp).seconds() > 10.0 ? 1u : 0u;
+  EXPECT_GE(revisits, 2u);
+  std::printf("block loop, 40 s: ATE %.4f m with loop closure, %.4f m without (ratio %.2f); %zu loops, %zu revisits\n",
+              with->ate_rmse_m, without->ate_rmse_m, with->ate_rmse_m / without->ate_rmse_m, loop.accepted, revisits);
+  EXPECT_LE(with->ate_rmse_m, 0.5 * without->ate_rmse_m);
   EXPECT_LT(with->ate_rmse_m, 0.05);
-  const fs::path dir = request(seq, "small_loop/with", {}).out_dir;
+  const fs::path dir = request(seq, "block_loop/with", {}).out_dir;
   for (const char* f : {"trajectory.tum", "trajectory_uncorrected.tum", "keyframes.tum", "keyframes/index.txt"}) {
     EXPECT_TRUE(fs::exists(dir / f)) << f;
   }
   std::stringstream report;
   report << std::ifstream(dir / "report.json").rdbuf();
   EXPECT_NE(report.str().find("\"loop_closure\":{"), std::string::npos);
-  EXPECT_FALSE(fs::exists(fs::path(request(seq, "small_loop/without", {}).out_dir) / "trajectory_uncorrected.tum"));
+  EXPECT_FALSE(fs::exists(fs::path(request(seq, "block_loop/without", {}).out_dir) / "trajectory_uncorrected.tum"));
 }
 
 /// Candidates from 4 m of path and 2 s back, every keyframe searched: each is registered against the place
