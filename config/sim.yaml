@@ -65,6 +65,7 @@ loop:
     # library's looser default lets ICP rotation errors tilt the graph (z errors of several cm).
     odometry_sigma_rotation_deg: 0.01
     odometry_sigma_rotation_deg_per_m: 0.005
-    # Loop rotations as precise as ICP's (0.015 deg; the translation keeps the 3 cm floor): a revisit then
-    # measures the pitch the odometry drifted by on the way, which its translation alone cannot undo.
-    loop_rotation_sigma_floor_deg: 0.015
+    # Loop rotations clamped at 0.03 deg instead of with the translation (1.7 deg): a revisit then measures
+    # the pitch the odometry drifted by on the way, which the loop's translation alone cannot undo
+    # (BENCHMARK.md "Loop closure": 0 and 0.015 deg measured too).
+    loop_rotation_sigma_floor_deg: 0.03
