@@ -7,6 +7,7 @@
 #include <cmath>
 #include <deque>
 #include <map>
+#include <optional>
 
 #include <ceres/loss_function.h>
 #include <ceres/problem.h>
@@ -134,11 +135,12 @@ struct Estimator::Impl {
   }
 
   Result<std::vector<ScanReport>> process(const ScanBundle& b);
-  /// Whether the buffered scans hold enough IMU to initialise (the still span of a static start ended).
-  bool ready_to_initialize() const;
-  /// The first state from the buffered IMU, then every buffered scan processed; at the end of the data
-  /// with whatever the buffer holds.
-  Result<std::vector<ScanReport>> initialize_and_replay(bool end_of_data);
+  /// The end of the IMU span the initialisation averages once the buffered scans hold enough of it (a
+  /// static start's still span ended, or the wait's bound passed), else nothing; at the end of the data,
+  /// the span there is.
+  std::optional<Time> init_span_end(bool end_of_data) const;
+  /// The first state from the IMU in [first buffered scan, span_end], then every buffered scan processed.
+  Result<std::vector<ScanReport>> initialize_and_replay(Time span_end);
   Result<ScanReport> process_initialized(const ScanBundle& b);
   bool add_states(const ScanBundle& b, ScanReport& report);
   void solve_window(ScanReport& report);
@@ -156,59 +158,52 @@ struct Estimator::Impl {
 // ---------------------------------------------------------------------------------------------------
 
 Result<std::vector<ScanReport>> Estimator::Impl::process(const ScanBundle& b) {
-  const Time previous_end = !latest_states.empty() ? latest_states.back().stamp
-                            : !pending.empty()      ? pending.back().t_end
-                                                    : Time();
-  if ((!latest_states.empty() || !pending.empty()) && b.t_start < previous_end - Duration::nanoseconds(1)) {
+  const Time* previous_end = !latest_states.empty() ? &latest_states.back().stamp
+                             : !pending.empty()     ? &pending.back().t_end
+                                                    : nullptr;
+  if (previous_end != nullptr && b.t_start < *previous_end - Duration::nanoseconds(1)) {
     return make_error(ErrorCode::kInvalidArgument, "estimator: bundle " + std::to_string(b.index) +
                                                        " starts before the previous one ended");
   }
-  if (b.imu.empty() && !initialized && !pending.empty()) {
-    // Waits with the buffered scans, so that the reports stay in order (it is skipped at the replay).
-    pending.push_back(b);
-    if (!ready_to_initialize()) return std::vector<ScanReport>{};
-    return initialize_and_replay(false);
-  }
-  if (b.imu.empty()) {
+  if (b.imu.empty() && (initialized || pending.empty())) {
     ++stats.skipped_scans;
     ScanReport r;
     r.index = b.index;
     r.initialising = !initialized;
     return std::vector<ScanReport>{r};
   }
-  merge_imu(b.imu);
+  // A bundle without IMU while scans wait for initialisation waits with them, so that the reports stay
+  // in order (it is skipped at the replay).
+  if (!b.imu.empty()) merge_imu(b.imu);
   if (initialized) {
     SLICT_ASSIGN_OR_RETURN(ScanReport r, process_initialized(b));
     return std::vector<ScanReport>{std::move(r)};
   }
   pending.push_back(b);
-  if (!ready_to_initialize()) return std::vector<ScanReport>{};
-  return initialize_and_replay(false);
+  const std::optional<Time> span_end = init_span_end(false);
+  if (!span_end) return std::vector<ScanReport>{};
+  return initialize_and_replay(*span_end);
 }
 
-bool Estimator::Impl::ready_to_initialize() const {
-  if ((imu.back().stamp - pending.front().t_start) < opt.init.duration) return false;
-  const Time t0 = std::max(pending.front().t_start, imu.front().stamp);
-  if (opt.init.max_still_duration <= opt.init.duration || !is_static_start(imu, t0, opt.init, g_world.norm())) {
-    return true;
-  }
-  // A static start: keep buffering while the IMU stays still, judged per scan interval.
-  // Bounded by the lidar's clock too: an IMU that stops publishing does not keep the scans buffered.
-  const Time cap = t0 + opt.init.max_still_duration;
-  if (imu.back().stamp >= cap || pending.back().t_end >= cap) return true;
-  return still_span(imu, t0, pending.front().t_end - pending.front().t_start, opt.init, noise).final();
-}
-
-Result<std::vector<ScanReport>> Estimator::Impl::initialize_and_replay(bool end_of_data) {
+std::optional<Time> Estimator::Impl::init_span_end(bool end_of_data) const {
+  if (!end_of_data && (imu.back().stamp - pending.front().t_start) < opt.init.duration) return std::nullopt;
   // The first state sits where the IMU starts if the first scan begins earlier (preintegration needs
   // samples at or before each state).
   const Time t0 = std::max(pending.front().t_start, imu.front().stamp);
-  Time t1 = std::min(t0 + opt.init.duration, imu.back().stamp);
-  if (opt.init.max_still_duration > opt.init.duration && is_static_start(imu, t0, opt.init, g_world.norm())) {
-    const StillSpan span = still_span(imu, t0, pending.front().t_end - pending.front().t_start, opt.init, noise);
-    t1 = std::min(span.end, t0 + opt.init.max_still_duration);
-    if (end_of_data) t1 = std::min(t1, imu.back().stamp);
+  const Time newest = imu.back().stamp;
+  if (opt.init.max_still_duration <= opt.init.duration || !is_static_start(imu, t0, opt.init, g_world.norm())) {
+    return std::min(t0 + opt.init.duration, newest);
   }
+  // A static start: keep buffering while the IMU stays still, judged per scan interval, bounded by the
+  // IMU's and the lidar's clocks (an IMU that stops publishing does not keep the scans buffered).
+  const Time cap = t0 + opt.init.max_still_duration;
+  const StillSpan span = still_span(imu, t0, pending.front().t_end - pending.front().t_start, opt.init, noise);
+  if (!end_of_data && !span.final() && newest < cap && pending.back().t_end < cap) return std::nullopt;
+  return std::min({span.end, cap, newest});
+}
+
+Result<std::vector<ScanReport>> Estimator::Impl::initialize_and_replay(Time t1) {
+  const Time t0 = std::max(pending.front().t_start, imu.front().stamp);
   const InitResult init = initialize_from_imu(imu, t0, t1, opt.init, g_world.norm());
   stats.initialized = true;
   stats.static_start = init.is_static;
@@ -613,7 +608,7 @@ Result<std::vector<ScanReport>> Estimator::process(const ScanBundle& bundle) { r
 Result<std::vector<ScanReport>> Estimator::finish() {
   std::vector<ScanReport> reports;
   if (!impl_->initialized && !impl_->pending.empty() && !impl_->imu.empty()) {
-    SLICT_ASSIGN_OR_RETURN(reports, impl_->initialize_and_replay(true));
+    SLICT_ASSIGN_OR_RETURN(reports, impl_->initialize_and_replay(*impl_->init_span_end(true)));
   }
   for (auto& s : impl_->states) impl_->final_states.push_back(s->x);
   impl_->states.clear();
