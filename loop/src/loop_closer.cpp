@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <optional>
 
 #include "slict/loop/acceptance.hpp"
 
@@ -144,7 +145,7 @@ Result<PoseGraphResult> LoopCloser::solve_with(LoopResult& result, const std::ve
   size_t added = 0;
   for (size_t k = 0; k < result.checks.size(); ++k) {
     CandidateCheck& check = result.checks[k];
-    if (!check.accepted || skip[k]) continue;
+    if (skip[k]) continue;  // not accepted, or dropped as an outlier
     const Matrix6d information = PoseGraph::loop_information(check.icp.information, options_.pose_graph);
     const Status s = graph_.add_loop_edge(check.candidate.id, result.keyframe_id, check.T_candidate_query, information);
     if (!s.ok()) {
@@ -169,52 +170,44 @@ Status LoopCloser::close_loops(LoopResult& result) {
   }
   const size_t edges_before = graph_.edges().size();
   std::vector<bool> skip(result.checks.size(), false);
-  SLICT_ASSIGN_OR_RETURN(PoseGraphResult solved, solve_with(result, skip));
-  // A loop edge inconsistent with the graph (chi2 above outlier_chi2 after the solve) is dropped and the rest
-  // solved again; when that still leaves an outlier, none of this keyframe's edges are kept.
-  auto outliers = [&](const PoseGraphResult& r) {
-    std::vector<bool> out(result.checks.size(), false);
-    size_t edge = 0;
-    const size_t first_new = r.loops.size() - (graph_.edges().size() - edges_before);
+  for (size_t k = 0; k < skip.size(); ++k) skip[k] = !result.checks[k].accepted;
+  // Marks in `bad` (and gives a reason) every loop edge of this keyframe that is inconsistent with the
+  // graph (chi2 above outlier_chi2 after the solve); returns the first of them.
+  auto first_outlier = [&](const PoseGraphResult& r, std::vector<bool>& bad) -> std::optional<size_t> {
+    std::optional<size_t> first;
+    size_t edge = r.loops.size() - (graph_.edges().size() - edges_before);
     for (size_t k = 0; k < result.checks.size(); ++k) {
-      if (!result.checks[k].accepted || skip[k]) continue;
-      const LoopEdgeReport& report = r.loops[first_new + edge++];
-      out[k] = report.outlier;
-      if (report.outlier) {
-        char buf[160];
-        std::snprintf(buf, sizeof(buf), "inconsistent with the pose graph (chi2 %.2f > %.2f)", report.chi2,
-                      options_.pose_graph.outlier_chi2);
-        result.checks[k].reason = buf;
-      }
+      if (skip[k]) continue;
+      const LoopEdgeReport& report = r.loops[edge++];
+      if (!report.outlier) continue;
+      bad[k] = true;
+      if (!first) first = k;
+      char buf[160];
+      std::snprintf(buf, sizeof(buf), "inconsistent with the pose graph (chi2 %.2f > %.2f)", report.chi2,
+                    options_.pose_graph.outlier_chi2);
+      result.checks[k].reason = buf;
     }
-    return out;
+    return first;
   };
-  auto pop_new = [&]() {
-    while (graph_.edges().size() > edges_before) graph_.pop_edge();
-  };
-  std::vector<bool> bad = outliers(solved);
-  result.pose_graph = solved.summary;
-  if (std::find(bad.begin(), bad.end(), true) != bad.end()) {
-    pop_new();
-    for (size_t k = 0; k < skip.size(); ++k) skip[k] = skip[k] || bad[k] || !result.checks[k].accepted;
-    if (std::find(skip.begin(), skip.end(), false) == skip.end()) {
-      result.reason = "rejected: " + result.checks[static_cast<size_t>(std::find(bad.begin(), bad.end(), true) -
-                                                                      bad.begin())].reason;
-      return ok_status();
-    }
+  // An outlier is dropped and the rest solved again; when that still leaves one, none of this keyframe's
+  // edges are kept.
+  PoseGraphResult solved;
+  double solve_seconds = 0;
+  for (int round = 0;; ++round) {
     SLICT_ASSIGN_OR_RETURN(solved, solve_with(result, skip));
-    bad = outliers(solved);
-    result.pose_graph.solve_seconds += solved.summary.solve_seconds;
-    if (std::find(bad.begin(), bad.end(), true) != bad.end()) {
-      pop_new();
-      result.reason = "rejected: " + result.checks[static_cast<size_t>(std::find(bad.begin(), bad.end(), true) -
-                                                                      bad.begin())].reason;
+    solve_seconds += solved.summary.solve_seconds;
+    result.pose_graph = solved.summary;
+    result.pose_graph.solve_seconds = solve_seconds;  // of every solve this keyframe needed
+    std::vector<bool> bad(skip.size(), false);
+    const std::optional<size_t> outlier = first_outlier(solved, bad);
+    if (!outlier) break;
+    while (graph_.edges().size() > edges_before) graph_.pop_edge();
+    for (size_t k = 0; k < skip.size(); ++k) skip[k] = skip[k] || bad[k];
+    if (round == 1 || std::find(skip.begin(), skip.end(), false) == skip.end()) {
+      result.reason = "rejected: " + result.checks[*outlier].reason;
       return ok_status();
     }
   }
-  const double solve_seconds = result.pose_graph.solve_seconds;
-  result.pose_graph = solved.summary;
-  result.pose_graph.solve_seconds = solve_seconds;  // of every solve this keyframe needed
   result.loop_edges = solved.loops;
   const auto& before = graph_.estimates();
   for (size_t i = 0; i < before.size(); ++i) {

@@ -85,7 +85,7 @@ class LoopCloser {
   Status insert(uint64_t id, Time stamp, const Pose& T_odom_body, Points points_body);
   CandidateCheck check_candidate(const LoopCandidate& candidate, size_t query_index) const;
   Status close_loops(LoopResult& result);
-  /// Adds a loop edge for every accepted check not in `skip`, solves, and returns the solve.
+  /// Adds a loop edge for every check not in `skip` (the rejected and the dropped ones), solves, and returns the solve.
   Result<PoseGraphResult> solve_with(LoopResult& result, const std::vector<bool>& skip);
 
   LoopOptions options_;
