@@ -4,6 +4,7 @@ slict_library(slict_interfaces
     src/time.cpp
     src/status.cpp
     src/pose.cpp
+    src/correction.cpp
     src/lie.cpp
     src/options.cpp
     src/options_yaml.cpp

@@ -87,7 +87,7 @@ TEST(EstimatorCorrection, MovedMapEqualsAMapBuiltAtTheCorrectedPoses) {
   auto estimator = run_estimator(seq.bag, [&](size_t scan, odometry::Estimator& e) {
     if (scan != 45) return;
     // Every keyframe gets its own correction (a pose graph moves each one differently).
-    std::vector<odometry::KeyframePose> poses;
+    std::vector<KeyframePose> poses;
     for (const Keyframe& kf : e.keyframes()) {
       const double i = static_cast<double>(kf.id);
       const Pose C(lie::exp_quat(Eigen::Vector3d(0.001 * i, -0.002 * i, 0.01 * i)),
@@ -143,7 +143,7 @@ TEST(EstimatorCorrection, AfterARigidCorrectionTheEstimatesFollowInTheCorrectedF
   odometry::CorrectionOutcome outcome;
   auto b = run_estimator(seq.bag, [&](size_t scan, odometry::Estimator& e) {
     if (scan == kCorrectAt) {
-      std::vector<odometry::KeyframePose> poses;
+      std::vector<KeyframePose> poses;
       for (const Keyframe& kf : e.keyframes()) poses.push_back({kf.id, world_change * kf.T_world_body});
       auto applied = e.apply_keyframe_corrections(poses);
       ASSERT_TRUE(applied.ok()) << applied.error().to_string();

@@ -8,6 +8,7 @@
 
 #include <Eigen/Core>
 
+#include "slict/interfaces/correction.hpp"
 #include "slict/interfaces/pose.hpp"
 #include "slict/interfaces/time.hpp"
 
@@ -56,12 +57,17 @@ struct ImuSample {
   Eigen::Vector3d accel = Eigen::Vector3d::Zero();
 };
 
-/// A keyframe: the state the odometry chose to keep, with its deskewed cloud in the body frame.
+/// A keyframe: the state the odometry chose to keep, with its deskewed cloud in the body frame. As the odometry
+/// emits it (odometry::KeyframeSink, tagged by odometry::OdometryEpochs), T_world_body is its pose in the odometry
+/// frame `frame.epoch` at the time it was made (correction.hpp); elsewhere (a store, a corrected list) the
+/// owner says which world it is in.
 struct Keyframe {
   uint64_t id = 0;
   Time stamp;
   Pose T_world_body;
   std::shared_ptr<const PointCloud> cloud_body;  // deskewed to `stamp`, body frame
+  uint32_t robot_id = 0;
+  OdometryFrame frame{};
 };
 
 /// A surfel summary of a voxel: first and second moments plus the derived plane.

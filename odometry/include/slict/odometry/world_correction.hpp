@@ -1,9 +1,9 @@
 #pragma once
-// Loop-closure corrections as the odometry takes them (the odometry does not depend on loop/; a loop
-// closer's output is converted to these types by whoever runs both). A correction gives keyframes new
-// world poses. The estimator moves those keyframes in its surfel map (subtract at the old pose, add at
-// the new one) and moves its window by one rigid change of world G = T_new_old, the correction of the
-// newest corrected keyframe, so that the next scans associate with the corrected map.
+// Loop-closure corrections as the estimator takes them: keyframes with new world poses (slict::KeyframePose,
+// interfaces/correction.hpp; OdometryEpochs in odometry_epochs.hpp resolves a slict::Correction into them).
+// The estimator moves those keyframes in its surfel map (subtract at the old pose, add at the new one) and
+// moves its window by one rigid change of world G = T_new_old, the correction of the newest corrected
+// keyframe, so that the next scans associate with the corrected map.
 //
 // Under G = (R_g, t_g) a state becomes (G T_world_body, R_g v_world, the same biases). The
 // marginalisation prior r = r0 + J dx, dx = x [-] x0 per block (factors.hpp's PoseManifold: position
@@ -22,6 +22,7 @@
 #include <optional>
 #include <vector>
 
+#include "slict/interfaces/correction.hpp"
 #include "slict/interfaces/pose.hpp"
 #include "slict/interfaces/status.hpp"
 #include "slict/interfaces/types.hpp"
@@ -30,12 +31,6 @@
 #include "slict/odometry/state.hpp"
 
 namespace slict::odometry {
-
-/// A keyframe's corrected pose (keyframe ids as the estimator gave them, Keyframe::id).
-struct KeyframePose {
-  uint64_t id = 0;
-  Pose T_world_body;
-};
 
 enum class WindowShift {
   kYawTranslation,  // rotation about world z (the twist of the correction) and translation: keeps gravity
