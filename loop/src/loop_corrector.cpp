@@ -1,0 +1,46 @@
+#include "slict/loop/loop_corrector.hpp"
+
+#include <string>
+#include <utility>
+
+namespace slict::loop {
+
+Result<LoopCorrector> LoopCorrector::create(const LoopOptions& options, uint32_t robot_id) {
+  SLICT_ASSIGN_OR_RETURN(auto closer, LoopCloser::create(options));
+  return LoopCorrector(std::move(closer), robot_id);
+}
+
+Result<LoopUpdate> LoopCorrector::add_keyframe(const Keyframe& keyframe) {
+  const std::string what = "loop closure: keyframe " + std::to_string(keyframe.id);
+  if (keyframe.robot_id != robot_id_) {
+    return make_error(ErrorCode::kInvalidArgument, what + " is of robot " + std::to_string(keyframe.robot_id) +
+                                                       ", this loop closer's is " + std::to_string(robot_id_));
+  }
+  if (keyframe.cloud_body == nullptr) return make_error(ErrorCode::kInvalidArgument, what + " has no cloud");
+  const Status frame_ok = validate(keyframe.frame);
+  if (!frame_ok.ok()) return frame_ok.error().wrap(what);
+  const Pose T_first_body = to_first_frame(keyframe.frame, keyframe.T_world_body);
+  SLICT_ASSIGN_OR_RETURN(LoopResult result,
+                         closer_.add_keyframe(keyframe.id, keyframe.stamp, T_first_body, *keyframe.cloud_body));
+  if (keyframe.frame.epoch >= newest_.epoch) newest_ = keyframe.frame;
+  LoopUpdate update;
+  if (result.accepted) {
+    ++sequence_;
+    update.correction = make_correction();
+  }
+  update.result = std::move(result);
+  return update;
+}
+
+Correction LoopCorrector::make_correction() const {
+  Correction c;
+  c.robot_id = robot_id_;
+  c.sequence = sequence_;
+  c.epoch = newest_.epoch;
+  c.T_first_epoch = newest_.T_first_epoch;
+  c.T_world_epoch = closer_.T_world_odom() * newest_.T_first_epoch;
+  for (const auto& [id, pose] : closer_.poses()) c.poses.push_back(KeyframePose{id, pose});
+  return c;
+}
+
+}  // namespace slict::loop
