@@ -11,10 +11,6 @@
 namespace slict::loop {
 namespace {
 
-bool pose_changed(const Pose& a, const Pose& b) {
-  return (a.p - b.p).norm() > 1e-9 || a.q.angularDistance(b.q) > 1e-9;
-}
-
 /// The candidates to register, in the given (nearest-first) order: each at least `spacing` m of path from
 /// every one taken before it, at most `max` of them.
 std::vector<LoopCandidate> spaced(const std::vector<LoopCandidate>& nearest_first, double spacing, size_t max) {
@@ -209,17 +205,9 @@ Status LoopCloser::close_loops(LoopResult& result) {
     }
   }
   result.loop_edges = solved.loops;
-  const auto& before = graph_.estimates();
-  for (size_t i = 0; i < before.size(); ++i) {
-    const Pose& after = solved.poses[i].second;
-    if (pose_changed(before[i].second, after)) {
-      result.corrections.keyframes.push_back({before[i].first, before[i].second, after});
-    }
-  }
   for (const auto& [id, pose] : solved.poses) SLICT_RETURN_IF_ERROR(graph_.set_estimate(id, pose));
   SLICT_RETURN_IF_ERROR(database_.update_poses(solved.poses));
   T_world_odom_ = solved.poses.back().second * last_T_odom_body_.inverse();
-  result.corrections.T_world_odom = T_world_odom_;
   result.accepted = true;
   result.reason = "accepted";
   for (size_t k = 0; k < result.checks.size(); ++k) {
@@ -232,11 +220,6 @@ Status LoopCloser::close_loops(LoopResult& result) {
   }
   cooldown_ = static_cast<size_t>(options_.candidates.cooldown_keyframes);
   return ok_status();
-}
-
-void LoopCloser::acknowledge_odometry_shift(const Pose& T_world_odom_applied) {
-  T_world_odom_ = T_world_odom_ * T_world_odom_applied.inverse();
-  last_T_odom_body_ = T_world_odom_applied * last_T_odom_body_;
 }
 
 std::vector<std::pair<uint64_t, Pose>> LoopCloser::poses() const { return graph_.estimates(); }

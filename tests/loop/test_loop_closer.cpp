@@ -1,15 +1,19 @@
 // The loop closer end to end on a simulated drive: 1.5 laps of a 40 m loop in the courtyard, keyframe
 // clouds ray-cast at the true poses, odometry with injected drift. The revisit is found, registered and
-// accepted; the corrected trajectory is much closer to the truth; the odometry shift is consistent; a
+// accepted; the corrected trajectory is much closer to the truth; an odometry that shifts its frame with
+// each Correction gets the same poses (LoopCorrector); a
 // keyframe whose cloud is from elsewhere is not accepted as a loop.
 #include <gtest/gtest.h>
 
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <memory>
+#include <string>
 
 #include "sim_scene.hpp"
 #include "slict/loop/loop_closer.hpp"
+#include "slict/loop/loop_corrector.hpp"
 
 namespace slict::loop {
 namespace {
@@ -93,11 +97,10 @@ TEST(LoopCloser, ClosesTheSimulatedLoopAndReducesTheError) {
     const Pose truth = truth_pose(static_cast<int>(edge.from)).inverse() * truth_pose(static_cast<int>(edge.to));
     EXPECT_LT(test::translation_error(edge.T_from_to, truth), 0.05) << i << " matched " << edge.from;
     EXPECT_LT(test::rotation_error_deg(edge.T_from_to, truth), 0.5) << i << " matched " << edge.from;
-    EXPECT_FALSE(r->corrections.empty());
     // T_world_odom maps the latest odometry pose onto its corrected pose.
     const Pose corrected_latest = closer->poses().back().second;
-    EXPECT_LT(((r->corrections.T_world_odom * odom[static_cast<size_t>(i)]).p - corrected_latest.p).norm(), 1e-9);
-    EXPECT_EQ(r->corrections.keyframes.back().id, static_cast<uint64_t>(i));
+    EXPECT_EQ(closer->poses().back().first, static_cast<uint64_t>(i));
+    EXPECT_LT(((closer->T_world_odom() * odom[static_cast<size_t>(i)]).p - corrected_latest.p).norm(), 1e-9);
   }
   std::vector<std::pair<uint64_t, Pose>> drifted;
   for (int i = 0; i < kKeyframes; ++i) drifted.emplace_back(static_cast<uint64_t>(i), odom[static_cast<size_t>(i)]);
@@ -112,32 +115,69 @@ TEST(LoopCloser, ClosesTheSimulatedLoopAndReducesTheError) {
   EXPECT_LT(after, 0.25 * before);
 }
 
-TEST(LoopCloser, ShiftingTheOdometryGivesTheSameCorrectedPoses) {
+TEST(LoopCorrector, AnOdometryThatShiftsItsFrameGetsTheSameCorrectedPoses) {
+  // The lock-step use, the way slict_offline runs it: a keyframe goes in tagged with the odometry frame it
+  // was made in; every Correction moves the odometry (here by the whole correction of its newest keyframe,
+  // a new epoch). The closer, working in frame 0, must end with the poses of a closer fed the unshifted
+  // odometry, and each Correction must say where the odometry's frame went.
   const std::vector<Pose> odom = drifted_odometry();
   auto plain = LoopCloser::create(LoopOptions{});
-  auto shifted = LoopCloser::create(LoopOptions{});
-  ASSERT_TRUE(plain.ok() && shifted.ok());
-  Pose T_shift;  // what the shifted odometry has applied so far
+  auto corrector = LoopCorrector::create(LoopOptions{}, 3);
+  ASSERT_TRUE(plain.ok() && corrector.ok());
+  OdometryFrame frame;  // the shifting odometry's frame now: T_first_epoch = T_shift^-1
+  Pose T_shift;         // what the shifting odometry has applied so far: its poses are T_shift * odom
+  uint64_t sequence = 0;
   for (int i = 0; i < kKeyframes; ++i) {
     const auto k = static_cast<size_t>(i);
-    auto a = plain->add_keyframe(k, stamp(i), odom[k], keyframe_clouds()[k]);
-    auto b = shifted->add_keyframe(k, stamp(i), T_shift * odom[k], keyframe_clouds()[k]);
-    ASSERT_TRUE(a.ok() && b.ok());
-    EXPECT_EQ(a->accepted, b->accepted) << i;
-    if (b->accepted) {
-      // The odometry applies the correction to its states and acknowledges it.
-      T_shift = b->corrections.T_world_odom * T_shift;
-      shifted->acknowledge_odometry_shift(b->corrections.T_world_odom);
-      EXPECT_LT(shifted->T_world_odom().p.norm(), 1e-9);
+    auto cloud = std::make_shared<PointCloud>();
+    for (const Eigen::Vector3d& p : keyframe_clouds()[k]) {
+      cloud->points.push_back(Point{static_cast<float>(p.x()), static_cast<float>(p.y()), static_cast<float>(p.z())});
     }
+    Keyframe kf{k, stamp(i), T_shift * odom[k], cloud, 3, frame};
+    auto a = plain->add_keyframe(k, stamp(i), odom[k], *cloud);
+    auto b = corrector->add_keyframe(kf);
+    ASSERT_TRUE(a.ok() && b.ok()) << (b.ok() ? "" : b.error().message);
+    EXPECT_EQ(a->accepted, b->result.accepted) << i;
+    ASSERT_EQ(b->correction.has_value(), b->result.accepted) << i;
+    if (!b->correction) continue;
+    const Correction& c = *b->correction;
+    EXPECT_TRUE(validate(c).ok());
+    EXPECT_EQ(c.robot_id, 3u);
+    EXPECT_GT(c.sequence, sequence);
+    sequence = c.sequence;
+    EXPECT_EQ(c.epoch, frame.epoch);
+    ASSERT_EQ(c.poses.size(), k + 1);
+    // The newest keyframe's frame pose, moved by T_world_epoch, is its corrected pose.
+    EXPECT_LT(((c.T_world_epoch * kf.T_world_body).p - c.poses.back().T_world_body.p).norm(), 1e-9);
+    // The odometry takes the correction as a shift G = T_world_epoch: its frame becomes the world.
+    T_shift = c.T_world_epoch * T_shift;
+    frame.epoch += 1;
+    frame.T_first_epoch = frame.T_first_epoch * c.T_world_epoch.inverse();
   }
   ASSERT_GE(plain->loops_accepted(), 1u);
+  EXPECT_GE(frame.epoch, 1u);
   const auto pa = plain->poses();
-  const auto pb = shifted->poses();
+  const auto pb = corrector->closer().poses();
+  ASSERT_EQ(pa.size(), pb.size());
   for (size_t i = 0; i < pa.size(); ++i) {
-    EXPECT_LT((pa[i].second.p - pb[i].second.p).norm(), 1e-4) << i;
-    EXPECT_LT(pa[i].second.q.angularDistance(pb[i].second.q), 1e-5) << i;
+    EXPECT_LT((pa[i].second.p - pb[i].second.p).norm(), 1e-6) << i;
+    EXPECT_LT(pa[i].second.q.angularDistance(pb[i].second.q), 1e-7) << i;
   }
+}
+
+TEST(LoopCorrector, RefusesKeyframesOfAnotherRobotOrWithoutACloud) {
+  auto corrector = LoopCorrector::create(LoopOptions{}, 1);
+  ASSERT_TRUE(corrector.ok());
+  Keyframe kf;
+  kf.robot_id = 1;
+  auto no_cloud = corrector->add_keyframe(kf);
+  ASSERT_FALSE(no_cloud.ok());
+  EXPECT_NE(no_cloud.error().message.find("no cloud"), std::string::npos) << no_cloud.error().message;
+  kf.cloud_body = std::make_shared<PointCloud>();
+  kf.robot_id = 2;
+  auto other = corrector->add_keyframe(kf);
+  ASSERT_FALSE(other.ok());
+  EXPECT_NE(other.error().message.find("robot 2"), std::string::npos) << other.error().message;
 }
 
 TEST(LoopCloser, ACloudFromElsewhereIsNotAcceptedAsALoop) {

@@ -1,5 +1,5 @@
 // slict_remap's library: a store written at drifted poses and re-mapped with the true ones gives the map
-// a store written at the true poses gives (moves through MapCorrectionSink = fresh inserts); outputs and
+// a store written at the true poses gives (keyframe moves = fresh inserts); outputs and
 // errors.
 #include <gtest/gtest.h>
 

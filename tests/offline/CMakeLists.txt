@@ -7,6 +7,6 @@ target_compile_definitions(test_offline_two_lidars PRIVATE SLICT_SIM_BIN="$<TARG
 add_dependencies(test_offline_two_lidars slict_sim)
 
 # Loop closure through the estimator and slict_offline (sequences from slict_sim, as above).
-slict_test(test_loop_offline SOURCES test_loop_offline.cpp DEPS slict_offline_lib slict_io slict_app slict_odometry)
+slict_test(test_loop_offline SOURCES test_loop_offline.cpp DEPS slict_offline_lib slict_io slict_app slict_odometry slict_eval_lib)
 target_compile_definitions(test_loop_offline PRIVATE SLICT_SIM_BIN="$<TARGET_FILE:slict_sim>")
 add_dependencies(test_loop_offline slict_sim)

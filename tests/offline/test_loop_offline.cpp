@@ -5,7 +5,9 @@
 // - end to end on a short loop driven twice: loops are found and accepted, agree with the ground truth, and
 //   the corrected trajectory's ATE is at most half of the odometry's without loop closure (issue 6);
 // - on a corridor and a forest, with the candidate search opened up, no accepted loop disagrees with the
-//   ground truth (no false loop).
+//   ground truth (no false loop);
+// - corrections delivered late (after more keyframes were made) give nearly what lock step gives, and a map
+//   server hearing keyframes and corrections in any order ends with the odometry's world poses.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -13,15 +15,22 @@
 #include <filesystem>
 #include <fstream>
 #include <functional>
+#include <deque>
+#include <optional>
+#include <random>
 #include <sstream>
+#include <variant>
 
 #include "sim_sequence.hpp"
 #include "slict/app/system_options.hpp"
+#include "slict/eval/evaluation.hpp"
 #include "slict/interfaces/lie.hpp"
 #include "slict/interfaces/options_yaml.hpp"
 #include "slict/io/sensor_source.hpp"
 #include "slict/io/trajectory_io.hpp"
+#include "slict/loop/loop_corrector.hpp"
 #include "slict/odometry/estimator.hpp"
+#include "slict/odometry/odometry_epochs.hpp"
 #include "slict/odometry/sync.hpp"
 #include "slict/offline/pipeline.hpp"
 
@@ -44,14 +53,16 @@ app::SystemOptions sim_options() {
 using AfterScan = std::function<void(size_t scan, odometry::Estimator&)>;
 
 /// The bag through the synchroniser into a new estimator, as slict_offline does; `after` runs after
-/// every processed scan.
-std::unique_ptr<odometry::Estimator> run_estimator(const std::string& bag, const AfterScan& after) {
+/// every processed scan. Keyframes go to `sink` when there is one.
+std::unique_ptr<odometry::Estimator> run_estimator(const std::string& bag, const AfterScan& after,
+                                                   odometry::KeyframeSink* sink = nullptr) {
   const app::SystemOptions o = sim_options();
   auto source = io::open_sensor_source(bag, o.sensors);
   auto sync = odometry::Synchronizer::create(o.frontend.sync_options(o.sensors, false));
   auto estimator = odometry::Estimator::create(o.odometry, o.map, app::imu_noise(o.sensors.imu), o.sensors.imu.gravity);
   EXPECT_TRUE(source.ok() && sync.ok() && estimator.ok());
   if (!source.ok() || !sync.ok() || !estimator.ok()) return nullptr;
+  (*estimator)->set_keyframe_sink(sink);
   size_t scans = 0;
   auto drain = [&]() -> Status {
     while (auto bundle = sync->next_bundle()) {
@@ -290,6 +301,144 @@ TEST(LoopOffline, NoFalseLoopInAForest) {
   ASSERT_TRUE(run.ok()) << run.error().to_string();
   EXPECT_GT(run->loop.registrations, 5u);
   expect_loops_agree_with_truth(run->loop, seq.gt, 0.1, 0.5);
+}
+
+// ---------------------------------------------------------------------------------------------------
+// Corrections delivered late, as over DDS
+
+/// What a map server hears: keyframes as the odometry emits them, corrections as the loop closer makes them.
+using Event = std::variant<Keyframe, Correction>;
+
+struct AsyncRun {
+  std::vector<StampedPose> trajectory;  // corrected
+  std::vector<Keyframe> keyframes;      // corrected
+  std::vector<Event> events;
+  size_t corrections_made = 0, corrections_applied = 0;
+  CorrectionTracker odometry_view;      // the odometry's tracker at the end
+};
+
+class KeyframeQueue final : public odometry::KeyframeSink {
+ public:
+  void on_keyframe(const Keyframe& keyframe) override { queue.push_back(keyframe); }
+  std::deque<Keyframe> queue;
+};
+
+/// The odometry, the loop closer and the map server's input in one process, the loop closer's corrections
+/// reaching the odometry only after `delay` more keyframes were made (0: lock step, as slict_offline runs).
+/// Of the corrections due at once only the newest is applied (it carries every pose).
+AsyncRun run_delayed(const Sequence& seq, size_t delay) {
+  const app::SystemOptions o = sim_options();
+  odometry::CorrectionOptions apply;
+  apply.shift = o.loop.apply.window_yaw_only ? odometry::WindowShift::kYawTranslation : odometry::WindowShift::kFull;
+  apply.min_translation = o.loop.apply.min_translation;
+  apply.min_rotation_deg = o.loop.apply.min_rotation_deg;
+  odometry::OdometryEpochs epochs(0, apply);
+  KeyframeQueue made;
+  epochs.set_downstream(&made);
+  auto corrector = loop::LoopCorrector::create(o.loop);
+  EXPECT_TRUE(corrector.ok());
+  AsyncRun run;
+  std::deque<std::pair<size_t, Correction>> in_flight;  // (due after this many keyframes, correction)
+  size_t keyframes = 0;
+  auto step = [&](odometry::Estimator& e, bool flush) {
+    for (; !made.queue.empty(); made.queue.pop_front()) {
+      run.events.emplace_back(made.queue.front());
+      auto update = corrector->add_keyframe(made.queue.front());
+      ASSERT_TRUE(update.ok()) << update.error().to_string();
+      ++keyframes;
+      if (!update->correction) continue;
+      ++run.corrections_made;
+      run.events.emplace_back(*update->correction);
+      in_flight.emplace_back(keyframes + delay, *update->correction);
+    }
+    std::optional<Correction> due;
+    for (; !in_flight.empty() && (flush || in_flight.front().first <= keyframes); in_flight.pop_front()) {
+      due = in_flight.front().second;
+    }
+    if (!due) return;
+    auto applied = epochs.apply(*due, e);
+    ASSERT_TRUE(applied.ok()) << applied.error().to_string();
+    if (*applied) ++run.corrections_applied;
+  };
+  auto estimator = run_estimator(seq.bag, [&](size_t, odometry::Estimator& e) { step(e, false); }, &epochs);
+  EXPECT_NE(estimator, nullptr);
+  if (estimator == nullptr) return run;
+  EXPECT_TRUE(estimator->finish().ok());
+  step(*estimator, true);
+  run.trajectory = epochs.corrected_trajectory(estimator->final_states());
+  run.keyframes = epochs.corrected_keyframes(estimator->keyframes());
+  run.odometry_view = epochs.tracker();
+  return run;
+}
+
+double ate_m(const std::vector<StampedPose>& est, const std::string& gt_path) {
+  auto gt = io::read_trajectory(gt_path, io::TrajectoryFormat::kTum);
+  EXPECT_TRUE(gt.ok());
+  eval::EvalOptions se3;
+  se3.align = eval::AlignMode::kSe3;
+  se3.tolerance = Duration::milliseconds(20);
+  auto ev = eval::evaluate(est, *gt, se3);
+  EXPECT_TRUE(ev.ok()) << ev.error().to_string();
+  return ev.ok() ? ev->ate.translation_m.rmse : 1e9;
+}
+
+/// A receiver fed `events` in that order.
+CorrectionTracker replay(const std::vector<Event>& events) {
+  CorrectionTracker t;
+  for (const Event& e : events) {
+    if (const Keyframe* k = std::get_if<Keyframe>(&e)) {
+      EXPECT_TRUE(t.add_keyframe(k->id, k->frame, k->T_world_body).ok());
+    } else {
+      EXPECT_TRUE(t.accept(std::get<Correction>(e)).ok());
+    }
+  }
+  return t;
+}
+
+TEST(LoopAsync, ALateCorrectionGivesNearlyTheLockStepResultAndAnyOrderTheSameMap) {
+  const Sequence seq = simulate(block_loop_scenario(), 40.0, "block_loop_async");
+  constexpr size_t kDelay = 3;  // keyframes (about 3 s at 10 m/s)
+  const AsyncRun lock = run_delayed(seq, 0);
+  const AsyncRun late = run_delayed(seq, kDelay);
+  ASSERT_GE(lock.corrections_applied, 1u);
+  ASSERT_GE(late.corrections_applied, 1u);
+  // The same drive: the same keyframes, at nearly the same world poses.
+  ASSERT_EQ(lock.keyframes.size(), late.keyframes.size());
+  double max_dp = 0, max_dr = 0;
+  for (size_t k = 0; k < lock.keyframes.size(); ++k) {
+    ASSERT_EQ(lock.keyframes[k].id, late.keyframes[k].id);
+    max_dp = std::max(max_dp, (lock.keyframes[k].T_world_body.p - late.keyframes[k].T_world_body.p).norm());
+    max_dr = std::max(max_dr, angle_deg(lock.keyframes[k].T_world_body.q, late.keyframes[k].T_world_body.q));
+  }
+  const double ate_lock = ate_m(lock.trajectory, seq.gt), ate_late = ate_m(late.trajectory, seq.gt);
+  std::printf("late corrections (%zu keyframes): %zu of %zu applied (lock step %zu of %zu); keyframes differ by up to "
+              "%.4f m, %.4f deg; ATE %.4f m late, %.4f m lock step\n",
+              kDelay, late.corrections_applied, late.corrections_made, lock.corrections_applied, lock.corrections_made,
+              max_dp, max_dr, ate_late, ate_lock);
+  // The approximation (odometry_epochs.hpp): the keyframes made while a correction was on its way move
+  // rigidly with their frame, and the odometry ran those seconds in the uncorrected map.
+  EXPECT_LT(max_dp, 0.05);
+  EXPECT_LT(max_dr, 0.3);
+  EXPECT_LT(ate_late, 0.05);
+  EXPECT_LT(ate_late, ate_lock + 0.01);
+
+  // The map server: keyframes and corrections in order, and shuffled, end with the odometry's world poses.
+  const CorrectionTracker in_order = replay(late.events);
+  std::mt19937 rng(11);
+  for (int round = 0; round < 3; ++round) {
+    std::vector<Event> shuffled = late.events;
+    std::shuffle(shuffled.begin(), shuffled.end(), rng);
+    const CorrectionTracker any_order = replay(shuffled);
+    for (const Keyframe& kf : late.keyframes) {
+      const auto a = in_order.world_pose(kf.id), b = any_order.world_pose(kf.id), c = late.odometry_view.world_pose(kf.id);
+      ASSERT_TRUE(a && b && c) << kf.id;
+      EXPECT_EQ(a->p, b->p) << kf.id;
+      EXPECT_EQ(a->q.coeffs(), b->q.coeffs()) << kf.id;
+      EXPECT_EQ(a->p, c->p) << kf.id;
+      EXPECT_EQ(a->q.coeffs(), c->q.coeffs()) << kf.id;
+      EXPECT_EQ(a->p, kf.T_world_body.p) << kf.id;
+    }
+  }
 }
 
 }  // namespace

@@ -1,5 +1,5 @@
 # slict_offline: the whole pipeline on a recorded dataset (library for the tests, thin main).
-add_library(slict_offline_lib STATIC src/pipeline.cpp src/outputs.cpp src/loop_stage.cpp)
+add_library(slict_offline_lib STATIC src/pipeline.cpp src/outputs.cpp src/loop_report.cpp)
 target_include_directories(slict_offline_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(slict_offline_lib PUBLIC slict_app slict_odometry slict_loop PRIVATE slict_io slict_eval_lib slict_mapping_io)
 slict_set_warnings(slict_offline_lib)

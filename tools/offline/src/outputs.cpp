@@ -5,7 +5,7 @@
 #include <fstream>
 
 #include "json_writer.hpp"
-#include "loop_stage.hpp"
+#include "loop_report.hpp"
 #include "slict/eval/evaluation.hpp"
 #include "slict/eval/json_report.hpp"
 #include "slict/eval/plot.hpp"
@@ -20,6 +20,7 @@ namespace {
 
 namespace fs = std::filesystem;
 
+/// The estimates when each scan was processed (stamps strictly increasing).
 std::vector<StampedPose> poses_of(const std::vector<odometry::NavState>& states) {
   std::vector<StampedPose> out;
   out.reserve(states.size());
@@ -78,16 +79,13 @@ struct Estimates {
   std::vector<Keyframe> keyframes;
 };
 
-Estimates estimates_of(const odometry::Estimator& estimator, const LoopStage* loop) {
+/// The library's answer (OdometryEpochs): the same for every user of the odometry.
+Estimates estimates_of(const odometry::Estimator& estimator, const RunRecord& record) {
+  const odometry::OdometryEpochs& epochs = *record.epochs;
   Estimates e;
-  if (loop == nullptr) {
-    e.trajectory = poses_of(estimator.final_states());
-    e.keyframes = estimator.keyframes();
-    return e;
-  }
-  e.trajectory = loop->corrected_trajectory(estimator.final_states());
-  e.uncorrected = loop->uncorrected_trajectory(estimator.final_states());
-  e.keyframes = loop->corrected_keyframes();
+  e.trajectory = epochs.corrected_trajectory(estimator.final_states());
+  if (record.loop != nullptr) e.uncorrected = epochs.uncorrected_trajectory(estimator.final_states());
+  e.keyframes = epochs.corrected_keyframes(estimator.keyframes());
   return e;
 }
 
@@ -214,7 +212,7 @@ Status write_scan_table(const fs::path& path, const std::vector<odometry::ScanRe
 Result<OfflineSummary> write_outputs(const OfflineRequest& req, app::SystemOptions& options,
                                      const odometry::Estimator& estimator, const RunRecord& record) {
   const fs::path dir(req.out_dir);
-  const Estimates estimates = estimates_of(estimator, record.loop);
+  const Estimates estimates = estimates_of(estimator, record);
   SLICT_RETURN_IF_ERROR(write_trajectories(estimator, estimates, dir));
   SLICT_RETURN_IF_ERROR(write_text(dir / "config_effective.yaml", options_to_yaml(options)));
   SLICT_RETURN_IF_ERROR(write_scan_table(dir / "scans.csv", record.reports));

@@ -5,12 +5,13 @@
 
 #include "slict/app/system_options.hpp"
 #include "slict/odometry/estimator.hpp"
+#include "slict/odometry/odometry_epochs.hpp"
 #include "slict/odometry/sync.hpp"
 #include "slict/offline/pipeline.hpp"
 
 namespace slict::offline {
 
-class LoopStage;
+class LoopReport;
 
 struct RunRecord {
   std::vector<odometry::ScanReport> reports;
@@ -19,7 +20,8 @@ struct RunRecord {
   double processing_cpu_s = 0;       // CPU time of the process over the run (all threads)
   odometry::SyncStatistics sync;
   std::string source_stats;
-  const LoopStage* loop = nullptr;   // when loop closure ran
+  const odometry::OdometryEpochs* epochs = nullptr;  // the estimator's frames and corrections
+  const LoopReport* loop = nullptr;  // when loop closure ran
 };
 
 /// Writes trajectory.tum / trajectory.kitti (final window estimates; loop-corrected when loop closure ran),

@@ -1,15 +1,19 @@
 #include "slict/offline/pipeline.hpp"
 
 #include <chrono>
+#include <deque>
 #include <filesystem>
 #include <fstream>
+#include <optional>
 
 #include "json_writer.hpp"
-#include "loop_stage.hpp"
+#include "loop_report.hpp"
 #include "outputs.hpp"
 #include "progress.hpp"
 #include "slict/io/read_ahead.hpp"
 #include "slict/io/sensor_source.hpp"
+#include "slict/loop/loop_corrector.hpp"
+#include "slict/odometry/odometry_epochs.hpp"
 #include "slict/odometry/sync.hpp"
 
 namespace slict::offline {
@@ -17,7 +21,6 @@ namespace {
 
 namespace fs = std::filesystem;
 using Clock = std::chrono::steady_clock;
-
 
 /// The IMU measurement in the body frame (rotation only: a lever arm between IMU and body is not modelled,
 /// so the body should be the IMU frame, the default).
@@ -50,6 +53,52 @@ Status clear_previous_keyframes(const fs::path& dir) {
   return ok_status();
 }
 
+odometry::CorrectionOptions correction_options(const loop::ApplyOptions& apply) {
+  odometry::CorrectionOptions o;
+  o.shift = apply.window_yaw_only ? odometry::WindowShift::kYawTranslation : odometry::WindowShift::kFull;
+  o.min_translation = apply.min_translation;
+  o.min_rotation_deg = apply.min_rotation_deg;
+  return o;
+}
+
+/// Loop closure in lock step with the odometry: the keyframes made inside Estimator::process() wait here;
+/// after it returns they go to the loop closer, and its newest correction goes straight back to the odometry.
+class LoopClosure final : public odometry::KeyframeSink {
+ public:
+  explicit LoopClosure(loop::LoopCorrector corrector) : corrector_(std::move(corrector)) {}
+
+  void on_keyframe(const Keyframe& keyframe) override { pending_.push_back(keyframe); }
+
+  /// After every Estimator::process() and after finish().
+  Status after_process(odometry::OdometryEpochs& epochs, odometry::Estimator& estimator) {
+    size_t loops = 0;
+    loop::LoopResult last;
+    std::optional<Correction> correction;
+    while (!pending_.empty()) {
+      const Keyframe keyframe = std::move(pending_.front());
+      pending_.pop_front();
+      SLICT_ASSIGN_OR_RETURN(loop::LoopUpdate update, corrector_.add_keyframe(keyframe));
+      report_.record(update.result, corrector_.closer());
+      if (!update.correction) continue;
+      ++loops;
+      last = std::move(update.result);
+      correction = std::move(update.correction);  // carries every pose: the newest supersedes the others
+    }
+    if (!correction) return ok_status();
+    auto applied = epochs.apply(*correction, estimator);
+    if (!applied.ok()) return applied.error().wrap("loop closure: applying the correction");
+    if (*applied) report_.record_applied(last, loops, **applied);
+    return ok_status();
+  }
+
+  LoopReport& report() { return report_; }
+
+ private:
+  loop::LoopCorrector corrector_;
+  std::deque<Keyframe> pending_;
+  LoopReport report_;
+};
+
 }  // namespace
 
 Result<OfflineSummary> run_offline(const OfflineRequest& req) {
@@ -65,10 +114,14 @@ Result<OfflineSummary> run_offline(const OfflineRequest& req) {
   SLICT_ASSIGN_OR_RETURN(auto estimator, odometry::Estimator::create(options.odometry, options.map,
                                                                      app::imu_noise(options.sensors.imu),
                                                                      options.sensors.imu.gravity));
-  std::unique_ptr<LoopStage> loop;
+  // Keyframes: estimator -> epochs (tagged with their odometry frame) -> loop closure.
+  odometry::OdometryEpochs epochs(0, correction_options(options.loop.apply));
+  estimator->set_keyframe_sink(&epochs);
+  std::unique_ptr<LoopClosure> loop;
   if (options.loop.enabled) {
-    SLICT_ASSIGN_OR_RETURN(loop, LoopStage::create(options.loop));
-    estimator->set_keyframe_sink(loop.get());
+    SLICT_ASSIGN_OR_RETURN(auto corrector, loop::LoopCorrector::create(options.loop));
+    loop = std::make_unique<LoopClosure>(std::move(corrector));
+    epochs.set_downstream(loop.get());
   }
   const size_t total = primary_scan_count(source->info(), options.sensors.primary_lidar);
   ProgressBar bar(req.max_scans ? std::min(total, req.max_scans) : total, req.progress);
@@ -83,7 +136,7 @@ Result<OfflineSummary> run_offline(const OfflineRequest& req) {
       if (record.first_time.ns() == 0) record.first_time = bundle->t_start;
       record.last_time = bundle->t_end;
       SLICT_ASSIGN_OR_RETURN(auto reports, estimator->process(*bundle));
-      if (loop && !reports.empty()) SLICT_RETURN_IF_ERROR(loop->after_process(*estimator));
+      if (loop && !reports.empty()) SLICT_RETURN_IF_ERROR(loop->after_process(epochs, *estimator));
       for (auto& r : reports) record.reports.push_back(std::move(r));
       ++bundles;
       bar.update(bundles, (record.last_time - record.first_time).seconds());
@@ -113,16 +166,18 @@ Result<OfflineSummary> run_offline(const OfflineRequest& req) {
   }
   // Scans still waiting for initialisation when the data ended come out of finish().
   SLICT_ASSIGN_OR_RETURN(auto last_reports, estimator->finish());
-  // Their keyframes go to the loop stage like any others (its corrections then only move keyframes).
-  if (loop && !last_reports.empty()) SLICT_RETURN_IF_ERROR(loop->after_process(*estimator));
+  // Their keyframes go to the loop closer like any others (its corrections then only move keyframes).
+  if (loop && !last_reports.empty()) SLICT_RETURN_IF_ERROR(loop->after_process(epochs, *estimator));
   for (auto& r : last_reports) record.reports.push_back(std::move(r));
-  if (loop) loop->after_finish(*estimator);
+  SLICT_RETURN_IF_ERROR(epochs.status());
+  if (loop) loop->report().finish();
   bar.finish();
   record.processing_s = std::chrono::duration<double>(Clock::now() - t0).count();
   record.processing_cpu_s = process_cpu_seconds() - cpu0;
   record.sync = sync.statistics();
   record.source_stats = source->stats().to_string(source->info());
-  record.loop = loop.get();
+  record.epochs = &epochs;
+  record.loop = loop ? &loop->report() : nullptr;
   return write_outputs(req, options, *estimator, record);
 }
 

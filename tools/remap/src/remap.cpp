@@ -6,15 +6,15 @@
 #include <fstream>
 #include <map>
 #include <memory>
+#include <string>
 #include <vector>
 
 #include "slict/io/keyframe_store.hpp"
 #include "slict/io/trajectory_io.hpp"
-#include "slict/loop/correction.hpp"
+#include "slict/interfaces/correction.hpp"
 #include "slict/mapping/map_export.hpp"
 #include "slict/mapping/map_file.hpp"
 #include "slict/mapping/surfel_map.hpp"
-#include "slict/remap/map_correction_sink.hpp"
 
 namespace slict::remap {
 namespace {
@@ -83,7 +83,7 @@ Result<RemapSummary> remap(const RemapRequest& request) {
   SLICT_ASSIGN_OR_RETURN(const std::vector<Pose> poses, match_poses(index.entries, request.poses));
   SLICT_ASSIGN_OR_RETURN(mapping::SurfelMap map, mapping::SurfelMap::create(request.map));
   RemapSummary summary;
-  loop::Corrections corrections;
+  std::vector<KeyframePose> moves;  // keyframes whose new pose differs from the stored one
   std::vector<StampedPose> used;
   for (size_t i = 0; i < index.entries.size(); ++i) {
     const io::KeyframeStoreEntry& e = index.entries[i];
@@ -91,11 +91,14 @@ Result<RemapSummary> remap(const RemapRequest& request) {
     Keyframe kf{e.id, e.stamp, e.T_world_body, std::make_shared<const PointCloud>(std::move(cloud))};
     const Status inserted = map.insert_keyframe(kf);
     if (!inserted.ok()) return inserted.error().wrap("keyframe " + std::to_string(e.id));
-    if (differs(e.T_world_body, poses[i])) corrections.keyframes.push_back({e.id, e.T_world_body, poses[i]});
+    if (differs(e.T_world_body, poses[i])) moves.push_back({e.id, poses[i]});
     used.push_back({e.stamp, poses[i]});
   }
-  MapCorrectionSink sink(map);
-  SLICT_RETURN_IF_ERROR(sink.apply(corrections));
+  // Subtract at the stored pose, add at the new one (SurfelMap::move_keyframe, eq. 4-5), as a loop correction would.
+  for (const KeyframePose& m : moves) {
+    const Status s = map.move_keyframe(m.id, m.T_world_body);
+    if (!s.ok()) return s.error().wrap("moving keyframe " + std::to_string(m.id));
+  }
   std::error_code ec;
   fs::create_directories(request.out, ec);
   if (ec) return make_error(ErrorCode::kIo, request.out + ": cannot create: " + ec.message());
@@ -103,7 +106,7 @@ Result<RemapSummary> remap(const RemapRequest& request) {
   SLICT_RETURN_IF_ERROR(io::write_trajectory((out / "poses.tum").string(), used, io::TrajectoryFormat::kTum));
   SLICT_RETURN_IF_ERROR(write_exports(map, request, summary));
   summary.keyframes = index.entries.size();
-  summary.moved = corrections.keyframes.size();
+  summary.moved = moves.size();
   return summary;
 }
 

@@ -1,13 +1,14 @@
 #pragma once
 // The loop closer (METHOD.md step 9): for each new keyframe, find candidates among its K nearest
 // keyframes, register it by ICP against a submap around the best ones, accept or reject the loop, and
-// when accepted optimise the pose graph and return the corrections to apply.
+// when accepted optimise the pose graph.
 //
-// Frames. The caller gives keyframe poses in the odometry's frame `odom`. The closer keeps corrected poses
-// in `world`, with T_world_odom (identity until the first correction) linking the two: a new keyframe
-// starts at T_world_odom * T_odom_body, and its odometry edge is the relative pose of consecutive
-// odometry poses. When the caller shifts its odometry by Corrections::T_world_odom (so the odometry now
-// reports world poses), it calls acknowledge_odometry_shift() with the same transform.
+// Frames. The caller gives keyframe poses in one odometry frame `odom` (LoopCorrector: the odometry's frame 0).
+// The closer keeps corrected poses in `world`, with T_world_odom (identity until the first accepted loop)
+// linking the two: a new keyframe starts at T_world_odom * T_odom_body, its odometry edge is the relative pose
+// of consecutive odometry poses, and after a solve T_world_odom maps the newest keyframe's odometry pose onto
+// its corrected pose. What an accepted loop changes reaches the odometry and the map as a slict::Correction
+// (loop_corrector.hpp).
 #include <cstddef>
 #include <cstdint>
 #include <optional>
@@ -19,7 +20,6 @@
 #include "slict/interfaces/time.hpp"
 #include "slict/interfaces/types.hpp"
 #include "slict/loop/cloud_ops.hpp"
-#include "slict/loop/correction.hpp"
 #include "slict/loop/icp.hpp"
 #include "slict/loop/keyframe_database.hpp"
 #include "slict/loop/options.hpp"
@@ -48,7 +48,6 @@ struct LoopResult {
   std::optional<uint64_t> matched_id;  // the candidate of the accepted loop
   PoseGraphSummary pose_graph;         // of the solve, when one ran
   std::vector<LoopEdgeReport> loop_edges;  // every loop edge after that solve
-  Corrections corrections;             // empty unless accepted
   double search_seconds = 0;           // candidate search, submaps and ICP
 };
 
@@ -60,10 +59,6 @@ class LoopCloser {
   /// Adds a keyframe (cloud in the body frame, deskewed) and runs the loop search on it.
   Result<LoopResult> add_keyframe(uint64_t id, Time stamp, const Pose& T_odom_body, const PointCloud& cloud_body);
   Result<LoopResult> add_keyframe(uint64_t id, Time stamp, const Pose& T_odom_body, const Points& points_body);
-
-  /// The odometry has left-multiplied its states by T_world_odom_applied (normally
-  /// Corrections::T_world_odom): from now on its poses are T_world_odom_applied * (old poses).
-  void acknowledge_odometry_shift(const Pose& T_world_odom_applied);
 
   const LoopOptions& options() const { return options_; }
   const KeyframeDatabase& database() const { return database_; }
@@ -93,7 +88,7 @@ class LoopCloser {
   PoseGraph graph_;
   std::vector<Points> clouds_;  // body frame, by database index
   Pose T_world_odom_;
-  Pose last_T_odom_body_;       // the latest keyframe's odometry pose, in the current odom frame
+  Pose last_T_odom_body_;       // the latest keyframe's odometry pose
   size_t cooldown_ = 0;
   double last_search_path_ = -1;  // path length of the last searched keyframe (< 0: none yet)
   size_t loops_accepted_ = 0;

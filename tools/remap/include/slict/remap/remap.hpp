@@ -24,8 +24,8 @@ struct RemapSummary {
   size_t surfels = 0;     // nodes with N >= the association's min_points (the rows of surfels.ply)
 };
 
-/// Inserts every stored keyframe at its stored pose, moves those whose new pose differs (through
-/// MapCorrectionSink, as a loop correction would), and writes to `out`:
+/// Inserts every stored keyframe at its stored pose, moves those whose new pose differs (SurfelMap::move_keyframe,
+/// as a loop correction would), and writes to `out`:
 ///   poses.tum      the keyframe poses used (TUM, T_world_body)
 ///   points.ply     the map's points (slict/mapping/map_export.hpp: write_map_points)
 ///   surfels.ply    every node with N >= min_points (write_surfels)

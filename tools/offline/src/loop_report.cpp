@@ -1,0 +1,140 @@
+#include "loop_report.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <map>
+#include <regex>
+
+#include "slict/interfaces/lie.hpp"
+#include "slict/loop/acceptance.hpp"
+
+namespace slict::offline {
+namespace {
+
+constexpr double kRadToDeg = 180.0 / 3.14159265358979323846;
+
+double angle_deg(const Eigen::Quaterniond& q) { return lie::log_quat(q).norm() * kRadToDeg; }
+
+/// A rejection reason with its numbers replaced by '#', so that equal causes count together.
+std::string reason_pattern(const std::string& reason) {
+  static const std::regex number(R"(-?\d+(\.\d+)?([eE][-+]?\d+)?)");
+  return std::regex_replace(reason, number, "#");
+}
+
+}  // namespace
+
+void LoopReport::finish() {
+  std::map<std::string, size_t> counts;
+  for (const Rejection& r : rejections_) ++counts[reason_pattern(r.reason)];
+  summary_.rejection_reasons.assign(counts.begin(), counts.end());
+  std::stable_sort(summary_.rejection_reasons.begin(), summary_.rejection_reasons.end(),
+                   [](const auto& a, const auto& b) { return a.second > b.second; });
+}
+
+void LoopReport::record(const loop::LoopResult& result, const loop::LoopCloser& closer) {
+  ++summary_.keyframes;
+  summary_.search_s += result.search_seconds;
+  if (result.searched) ++summary_.searched;
+  if (!result.found) return;
+  ++summary_.found;
+  summary_.pose_graph_s += result.pose_graph.solve_seconds;  // 0 when no solve ran
+  summary_.registrations += result.checks.size();
+  if (!result.accepted) ++summary_.rejected;
+  for (const loop::CandidateCheck& c : result.checks) {
+    // A registration that failed the checks, or passed them and was found inconsistent with the pose graph.
+    if (!c.in_graph) {
+      rejections_.push_back(Rejection{result.keyframe_id, c.candidate.id, c.reason});
+      continue;
+    }
+    ++summary_.accepted;
+    LoopSummary::Loop l;
+    l.query_id = result.keyframe_id;
+    l.match_id = c.candidate.id;
+    l.query_stamp = closer.database().entries().back().stamp;
+    l.match_stamp = closer.database().at(c.candidate.index).stamp;
+    l.T_match_query = c.T_candidate_query;
+    l.fitness = c.icp.fitness;
+    l.inlier_ratio = c.icp.inlier_ratio;
+    l.translation_observability = loop::translation_observability(c.icp.information);
+    summary_.loops.push_back(l);
+  }
+}
+
+void LoopReport::record_applied(const loop::LoopResult& last, size_t loops, const odometry::CorrectionOutcome& outcome) {
+  Applied a;
+  a.keyframe_id = last.keyframe_id;
+  a.loops = loops;
+  a.pose_graph_iterations = last.pose_graph.iterations;
+  a.pose_graph_s = last.pose_graph.solve_seconds;
+  a.outcome = outcome;
+  applied_.push_back(a);
+  ++summary_.corrections;
+  summary_.keyframes_moved += outcome.keyframes_moved;
+  summary_.max_correction_m = std::max(summary_.max_correction_m, outcome.max_translation);
+  summary_.max_correction_deg = std::max(summary_.max_correction_deg, outcome.max_rotation_deg);
+  summary_.map_update_s += outcome.map_update_seconds;
+  summary_.window_shift_s += outcome.shift_seconds;
+}
+
+void LoopReport::write_json(JsonWriter& j, const LoopSummary& s) const {
+  using u64 = unsigned long long;
+  j.begin_object("loop_closure");
+  j.value("keyframes", static_cast<u64>(s.keyframes)).value("searched", static_cast<u64>(s.searched));
+  j.value("found", static_cast<u64>(s.found)).value("registrations", static_cast<u64>(s.registrations));
+  j.value("accepted", static_cast<u64>(s.accepted)).value("rejected", static_cast<u64>(s.rejected));
+  j.begin_object("rejection_reasons");
+  for (const auto& [reason, n] : s.rejection_reasons) j.value(reason, static_cast<u64>(n));
+  j.end_object();
+  j.value("corrections", static_cast<u64>(s.corrections)).value("keyframes_moved", static_cast<u64>(s.keyframes_moved));
+  j.value("max_correction_m", s.max_correction_m).value("max_correction_deg", s.max_correction_deg);
+  j.value("search_s", s.search_s).value("pose_graph_s", s.pose_graph_s);
+  j.value("map_update_s", s.map_update_s).value("window_shift_s", s.window_shift_s);
+  j.begin_array("loops");
+  for (const LoopSummary::Loop& l : s.loops) {
+    j.begin_object()
+        .value("keyframe", static_cast<u64>(l.query_id))
+        .value("match", static_cast<u64>(l.match_id))
+        .value("stamp_ns", static_cast<long long>(l.query_stamp.ns()))
+        .value("match_stamp_ns", static_cast<long long>(l.match_stamp.ns()))
+        .value("distance_m", l.T_match_query.p.norm());
+    const Pose& T = l.T_match_query;
+    j.begin_array("T_match_query");  // x y z qx qy qz qw, as a TUM line
+    for (double v : {T.p.x(), T.p.y(), T.p.z(), T.q.x(), T.q.y(), T.q.z(), T.q.w()}) j.value("", v);
+    j.end_array();
+    j.value("fitness_m", l.fitness)
+        .value("inlier_ratio", l.inlier_ratio)
+        .value("translation_observability", l.translation_observability)
+        .end_object();
+  }
+  j.end_array();
+  j.begin_array("applied");
+  for (const Applied& a : applied_) {
+    j.begin_object()
+        .value("keyframe", static_cast<u64>(a.keyframe_id))
+        .value("loops", static_cast<u64>(a.loops))
+        .value("pose_graph_iterations", static_cast<long long>(a.pose_graph_iterations))
+        .value("pose_graph_s", a.pose_graph_s)
+        .value("keyframes_moved", static_cast<u64>(a.outcome.keyframes_moved))
+        .value("keyframes_unchanged", static_cast<u64>(a.outcome.keyframes_unchanged))
+        .value("max_correction_m", a.outcome.max_translation)
+        .value("max_correction_deg", a.outcome.max_rotation_deg)
+        .value("reference_keyframe", static_cast<u64>(a.outcome.reference_id.value_or(0)))
+        .value("window_shift_deg", angle_deg(a.outcome.T_new_old.q))
+        .value("map_update_s", a.outcome.map_update_seconds)
+        .value("window_shift_s", a.outcome.shift_seconds)
+        .end_object();
+  }
+  j.end_array();
+  j.begin_array("rejections");
+  for (const Rejection& r : rejections_) {
+    j.begin_object()
+        .value("keyframe", static_cast<u64>(r.keyframe_id))
+        .value("candidate", static_cast<u64>(r.candidate_id))
+        .value("reason", r.reason)
+        .end_object();
+  }
+  j.end_array();
+  j.end_object();
+}
+
+}  // namespace slict::offline
