@@ -1,5 +1,5 @@
 # Exported package: after `cmake --install`, other projects can `find_package(slict)` and link
-# slict::interfaces, slict::mapping, slict::odometry, slict::loop, slict::io.
+# slict::interfaces, slict::msgs, slict::mapping, slict::odometry, slict::loop, slict::io.
 include(CMakePackageConfigHelpers)
 get_property(_slict_targets GLOBAL PROPERTY SLICT_EXPORTED_TARGETS)
 install(TARGETS ${_slict_targets} EXPORT slictTargets

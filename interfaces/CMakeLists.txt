@@ -11,3 +11,5 @@ slict_library(slict_interfaces
   PUBLIC_DEPS Eigen3::Eigen
   PRIVATE_DEPS yaml-cpp)
 set_target_properties(slict_interfaces PROPERTIES EXPORT_NAME interfaces)
+
+add_subdirectory(msgs)

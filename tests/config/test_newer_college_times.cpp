@@ -17,7 +17,7 @@
 
 #include "slict/app/system_options.hpp"
 #include "slict/interfaces/options_yaml.hpp"
-#include "slict/io/cloud_decode.hpp"
+#include "slict/msgs/cloud_decode.hpp"
 
 namespace slict {
 namespace {
@@ -71,13 +71,13 @@ double percentile(std::vector<double> v, double q) {
 }
 
 /// |azimuth-derived time - recorded time| of every point, in ms, for `direction`.
-std::vector<double> azimuth_time_errors_ms(const io::PointCloud2Msg& msg, LidarOptions options, SpinDirection direction,
+std::vector<double> azimuth_time_errors_ms(const msgs::PointCloud2Msg& msg, LidarOptions options, SpinDirection direction,
                                            const Sweep& sweep) {
   options.time_field = "none";
   options.missing_time = MissingPointTime::kAzimuth;
   options.spin_direction = direction;
   options.min_range = 0.0;  // keep every point so that point i is point i
-  const Result<io::DecodedCloud> d = io::decode_cloud(msg, options);
+  const Result<msgs::DecodedCloud> d = msgs::decode_cloud(msg, options);
   EXPECT_TRUE(d.ok()) << d.error().to_string();
   std::vector<double> err;
   if (!d.ok() || d->cloud.size() != sweep.true_ns.size()) return err;
@@ -93,13 +93,13 @@ TEST(NewerCollegeTimes, ShippedConventionsFitRealOusterSweeps) {
     SCOPED_TRACE("sweep " + std::to_string(k));
     const Sweep sweep = load_sweep(k);
     ASSERT_GT(sweep.cloud.size(), 20000u);
-    io::CloudLayout layout;  // the os1 driver's t: uint32 ns after the (start) header stamp
-    layout.time = io::CloudTimeConvention::kOusterT;
+    msgs::CloudLayout layout;  // the os1 driver's t: uint32 ns after the (start) header stamp
+    layout.time = msgs::CloudTimeConvention::kOusterT;
     layout.ring = false;
-    auto msg = io::make_pointcloud2(sweep.cloud, layout);
+    auto msg = msgs::make_pointcloud2(sweep.cloud, layout);
     ASSERT_TRUE(msg.ok()) << msg.error().to_string();
 
-    const Result<io::DecodedCloud> d = io::decode_cloud(*msg, lidar);
+    const Result<msgs::DecodedCloud> d = msgs::decode_cloud(*msg, lidar);
     ASSERT_TRUE(d.ok()) << d.error().to_string();
     EXPECT_EQ(d->stats.time_convention, "uint32 ns relative");
     EXPECT_EQ(d->cloud.stamp, sweep.cloud.stamp + lidar.time_offset);

@@ -1,6 +1,7 @@
-# Dataset layer: PointCloud2/Imu decoding conventions, KITTI raw, the sensor source, slict_data.
-slict_test(test_io_cloud_decode
-  SOURCES test_cloud_decode.cpp test_cloud_roundtrip.cpp test_azimuth.cpp
+# Dataset layer: clouds through make_pointcloud2, both bag wire formats and decode_cloud, KITTI raw, the
+# sensor source, slict_data. The decoding conventions themselves are tested in tests/msgs.
+slict_test(test_io_cloud_roundtrip
+  SOURCES test_cloud_roundtrip.cpp
   DEPS slict_io)
 slict_test(test_io_kitti
   SOURCES test_kitti_synthetic.cpp test_sensor_source.cpp test_read_ahead.cpp

@@ -5,13 +5,13 @@
 #include <random>
 #include <tuple>
 
-#include "slict/io/cloud_decode.hpp"
-#include "slict/io/ros_msgs.hpp"
+#include "slict/io/msg_encoding.hpp"
+#include "slict/msgs/cloud_decode.hpp"
 
 namespace slict::io {
 namespace {
 
-using F = PointFieldMsg;
+using F = msgs::PointFieldMsg;
 
 /// A spinning-lidar-like cloud: 16 rings, times 0..99.9 ms, integer intensities (exact in any type).
 PointCloud make_cloud(size_t n, uint64_t seed) {
@@ -34,28 +34,28 @@ PointCloud make_cloud(size_t n, uint64_t seed) {
   return c;
 }
 
-LidarOptions decode_options(const CloudLayout& layout) {
+LidarOptions decode_options(const msgs::CloudLayout& layout) {
   LidarOptions o;
   o.min_range = 0.0;
   o.max_range = 1000.0;
   o.stamp_position = layout.stamp_position;
   o.sweep_period = layout.sweep_period;
-  if (layout.time == CloudTimeConvention::kNone) o.missing_time = MissingPointTime::kInstantaneous;
+  if (layout.time == msgs::CloudTimeConvention::kNone) o.missing_time = MissingPointTime::kInstantaneous;
   return o;
 }
 
 /// Largest time error the field's type allows (float32 seconds below 0.2 s: < 8 ns; float64 Unix
 /// seconds: 2.4e-7 s resolution).
-int32_t time_tolerance_ns(CloudTimeConvention t) {
+int32_t time_tolerance_ns(msgs::CloudTimeConvention t) {
   switch (t) {
-    case CloudTimeConvention::kVelodyneTime: return 8;
-    case CloudTimeConvention::kHesaiTimestamp: return 240;
+    case msgs::CloudTimeConvention::kVelodyneTime: return 8;
+    case msgs::CloudTimeConvention::kHesaiTimestamp: return 240;
     default: return 0;
   }
 }
 
-void expect_round_trip(const PointCloud& in, const CloudLayout& layout, const PointCloud2Msg& msg) {
-  const Result<DecodedCloud> out = decode_cloud(msg, decode_options(layout));
+void expect_round_trip(const PointCloud& in, const msgs::CloudLayout& layout, const msgs::PointCloud2Msg& msg) {
+  const Result<msgs::DecodedCloud> out = msgs::decode_cloud(msg, decode_options(layout));
   ASSERT_TRUE(out.ok()) << out.error().to_string();
   const PointCloud& c = out->cloud;
   EXPECT_EQ(c.stamp, in.stamp);
@@ -75,7 +75,7 @@ void expect_round_trip(const PointCloud& in, const CloudLayout& layout, const Po
     if (layout.ring) {
       ASSERT_EQ(a.ring, b.ring) << i;
     }
-    if (layout.time == CloudTimeConvention::kNone) {
+    if (layout.time == msgs::CloudTimeConvention::kNone) {
       const int32_t instant = layout.stamp_position == StampPosition::kEnd ? static_cast<int32_t>(layout.sweep_period.ns()) : 0;
       ASSERT_EQ(b.dt_ns, instant) << i;
     } else {
@@ -84,24 +84,24 @@ void expect_round_trip(const PointCloud& in, const CloudLayout& layout, const Po
   }
 }
 
-class RoundTrip : public ::testing::TestWithParam<std::tuple<CloudTimeConvention, bool, bool, uint8_t>> {};
+class RoundTrip : public ::testing::TestWithParam<std::tuple<msgs::CloudTimeConvention, bool, bool, uint8_t>> {};
 
 TEST_P(RoundTrip, DecodeGivesBackTheCloud) {
   const auto [time, xyz64, big, intensity] = GetParam();
-  CloudLayout layout;
+  msgs::CloudLayout layout;
   layout.time = time;
   layout.xyz_float64 = xyz64;
   layout.big_endian = big;
   layout.intensity_datatype = intensity;
   const PointCloud in = make_cloud(500, 7);
-  const Result<PointCloud2Msg> msg = make_pointcloud2(in, layout);
+  const Result<msgs::PointCloud2Msg> msg = msgs::make_pointcloud2(in, layout);
   ASSERT_TRUE(msg.ok()) << msg.error().to_string();
   EXPECT_EQ(msg->is_bigendian, big);
   EXPECT_EQ(msg->data.size(), size_t{msg->row_step} * msg->height);
   expect_round_trip(in, layout, *msg);
   // Through both wire formats as well.
   for (Encoding e : {Encoding::kRos1, Encoding::kCdr}) {
-    const Result<PointCloud2Msg> wire = decode_pointcloud2(encode_pointcloud2(*msg, e), e);
+    const Result<msgs::PointCloud2Msg> wire = decode_pointcloud2(encode_pointcloud2(*msg, e), e);
     ASSERT_TRUE(wire.ok()) << wire.error().to_string();
     expect_round_trip(in, layout, *wire);
   }
@@ -109,24 +109,24 @@ TEST_P(RoundTrip, DecodeGivesBackTheCloud) {
 
 INSTANTIATE_TEST_SUITE_P(
     Layouts, RoundTrip,
-    ::testing::Combine(::testing::Values(CloudTimeConvention::kOusterT, CloudTimeConvention::kVelodyneTime,
-                                         CloudTimeConvention::kLivoxOffsetTime, CloudTimeConvention::kHesaiTimestamp,
-                                         CloudTimeConvention::kNone),
+    ::testing::Combine(::testing::Values(msgs::CloudTimeConvention::kOusterT, msgs::CloudTimeConvention::kVelodyneTime,
+                                         msgs::CloudTimeConvention::kLivoxOffsetTime, msgs::CloudTimeConvention::kHesaiTimestamp,
+                                         msgs::CloudTimeConvention::kNone),
                        ::testing::Bool(), ::testing::Bool(),
                        ::testing::Values(uint8_t{F::kFloat32}, uint8_t{F::kUint8}, uint8_t{F::kUint16},
                                          uint8_t{F::kFloat64}, uint8_t{0})));
 
 TEST(RoundTripLayout, OrganisedCloudsArePaddedWithNanPoints) {
-  CloudLayout layout;
+  msgs::CloudLayout layout;
   layout.height = 16;
   layout.padding = 12;
   const PointCloud in = make_cloud(250, 3);  // 16 rows x 16 columns = 256: 6 padding points
-  const Result<PointCloud2Msg> msg = make_pointcloud2(in, layout);
+  const Result<msgs::PointCloud2Msg> msg = msgs::make_pointcloud2(in, layout);
   ASSERT_TRUE(msg.ok());
   EXPECT_EQ(msg->height, 16u);
   EXPECT_EQ(msg->width, 16u);
   EXPECT_FALSE(msg->is_dense);
-  const Result<DecodedCloud> out = decode_cloud(*msg, decode_options(layout));
+  const Result<msgs::DecodedCloud> out = msgs::decode_cloud(*msg, decode_options(layout));
   ASSERT_TRUE(out.ok());
   EXPECT_EQ(out->stats.input_points, 256u);
   EXPECT_EQ(out->stats.dropped_nan, 6u);
@@ -134,42 +134,42 @@ TEST(RoundTripLayout, OrganisedCloudsArePaddedWithNanPoints) {
 }
 
 TEST(RoundTripLayout, EndStampedFloatTimes) {
-  CloudLayout layout;
-  layout.time = CloudTimeConvention::kVelodyneTime;
+  msgs::CloudLayout layout;
+  layout.time = msgs::CloudTimeConvention::kVelodyneTime;
   layout.stamp_position = StampPosition::kEnd;
   layout.sweep_period = Duration::milliseconds(100);
   const PointCloud in = make_cloud(300, 5);
-  const Result<PointCloud2Msg> msg = make_pointcloud2(in, layout);
+  const Result<msgs::PointCloud2Msg> msg = msgs::make_pointcloud2(in, layout);
   ASSERT_TRUE(msg.ok());
   EXPECT_EQ(msg->header.stamp, in.stamp + Duration::milliseconds(100));
   expect_round_trip(in, layout, *msg);
 }
 
 TEST(RoundTripLayout, UnsignedTimeFieldsRejectNegativeOffsets) {
-  CloudLayout layout;
-  layout.time = CloudTimeConvention::kOusterT;
+  msgs::CloudLayout layout;
+  layout.time = msgs::CloudTimeConvention::kOusterT;
   layout.stamp_position = StampPosition::kEnd;  // every offset from the header would be negative
-  const Result<PointCloud2Msg> msg = make_pointcloud2(make_cloud(10, 1), layout);
+  const Result<msgs::PointCloud2Msg> msg = msgs::make_pointcloud2(make_cloud(10, 1), layout);
   ASSERT_FALSE(msg.ok());
   EXPECT_NE(msg.error().message.find("point 0"), std::string::npos) << msg.error().message;
   layout.intensity_datatype = 42;
   layout.stamp_position = StampPosition::kStart;
-  EXPECT_FALSE(make_pointcloud2(make_cloud(10, 1), layout).ok());
+  EXPECT_FALSE(msgs::make_pointcloud2(make_cloud(10, 1), layout).ok());
 }
 
 TEST(RoundTripLayout, EndStampedOusterCountingFromTheSweepStart) {
-  CloudLayout layout;
-  layout.time = CloudTimeConvention::kOusterT;
+  msgs::CloudLayout layout;
+  layout.time = msgs::CloudTimeConvention::kOusterT;
   layout.stamp_position = StampPosition::kEnd;
   layout.relative_to_sweep_start = true;  // NTU VIRAL's driver
   layout.sweep_period = Duration::milliseconds(100);
   const PointCloud in = make_cloud(300, 6);
-  const Result<PointCloud2Msg> msg = make_pointcloud2(in, layout);
+  const Result<msgs::PointCloud2Msg> msg = msgs::make_pointcloud2(in, layout);
   ASSERT_TRUE(msg.ok()) << msg.error().to_string();
   EXPECT_EQ(msg->header.stamp, in.stamp + Duration::milliseconds(100));
   LidarOptions o = decode_options(layout);
   o.time_reference = PointTimeReference::kSweepStart;
-  const Result<DecodedCloud> out = decode_cloud(*msg, o);
+  const Result<msgs::DecodedCloud> out = msgs::decode_cloud(*msg, o);
   ASSERT_TRUE(out.ok()) << out.error().to_string();
   EXPECT_EQ(out->cloud.stamp, in.stamp);
   ASSERT_EQ(out->cloud.size(), in.size());
@@ -178,24 +178,24 @@ TEST(RoundTripLayout, EndStampedOusterCountingFromTheSweepStart) {
 
 TEST(RoundTripLayout, FieldNamesFollowTheDrivers) {
   const PointCloud in = make_cloud(4, 1);
-  auto names = [&](CloudTimeConvention t) {
-    CloudLayout layout;
+  auto names = [&](msgs::CloudTimeConvention t) {
+    msgs::CloudLayout layout;
     layout.time = t;
     layout.intensity_datatype = F::kUint8;
-    const Result<PointCloud2Msg> msg = make_pointcloud2(in, layout);
+    const Result<msgs::PointCloud2Msg> msg = msgs::make_pointcloud2(in, layout);
     EXPECT_TRUE(msg.ok());
     std::string s;
     if (!msg.ok()) return s;
-    for (const PointFieldMsg& f : msg->fields) s += f.name + ":" + datatype_name(f.datatype) + " ";
+    for (const msgs::PointFieldMsg& f : msg->fields) s += f.name + ":" + msgs::datatype_name(f.datatype) + " ";
     return s;
   };
-  EXPECT_EQ(names(CloudTimeConvention::kOusterT), "x:float32 y:float32 z:float32 intensity:uint8 ring:uint16 t:uint32 ");
-  EXPECT_EQ(names(CloudTimeConvention::kVelodyneTime), "x:float32 y:float32 z:float32 intensity:uint8 ring:uint16 time:float32 ");
-  EXPECT_EQ(names(CloudTimeConvention::kLivoxOffsetTime),
+  EXPECT_EQ(names(msgs::CloudTimeConvention::kOusterT), "x:float32 y:float32 z:float32 intensity:uint8 ring:uint16 t:uint32 ");
+  EXPECT_EQ(names(msgs::CloudTimeConvention::kVelodyneTime), "x:float32 y:float32 z:float32 intensity:uint8 ring:uint16 time:float32 ");
+  EXPECT_EQ(names(msgs::CloudTimeConvention::kLivoxOffsetTime),
             "x:float32 y:float32 z:float32 intensity:uint8 ring:uint16 offset_time:uint32 ");
-  EXPECT_EQ(names(CloudTimeConvention::kHesaiTimestamp),
+  EXPECT_EQ(names(msgs::CloudTimeConvention::kHesaiTimestamp),
             "x:float32 y:float32 z:float32 intensity:uint8 ring:uint16 timestamp:float64 ");
-  EXPECT_EQ(names(CloudTimeConvention::kNone), "x:float32 y:float32 z:float32 intensity:uint8 ring:uint16 ");
+  EXPECT_EQ(names(msgs::CloudTimeConvention::kNone), "x:float32 y:float32 z:float32 intensity:uint8 ring:uint16 ");
 }
 
 TEST(RoundTripLayout, ImuMessage) {
@@ -203,10 +203,10 @@ TEST(RoundTripLayout, ImuMessage) {
   s.stamp = Time::from_sec_nsec(12, 345);
   s.gyro = Eigen::Vector3d(0.1, -0.2, 0.3);
   s.accel = Eigen::Vector3d(0.0, 0.2, 9.81);
-  const ImuMsg msg = make_imu_msg(s, "imu_link");
+  const msgs::ImuMsg msg = msgs::make_imu_msg(s, "imu_link");
   EXPECT_EQ(msg.header.frame_id, "imu_link");
   EXPECT_EQ(msg.orientation_covariance[0], -1.0);
-  const Result<ImuSample> back = decode_imu_sample(msg, ImuOptions());
+  const Result<ImuSample> back = msgs::decode_imu_sample(msg, ImuOptions());
   ASSERT_TRUE(back.ok());
   EXPECT_EQ(back->stamp, s.stamp);
   EXPECT_EQ(back->gyro, s.gyro);

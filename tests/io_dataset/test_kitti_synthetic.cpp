@@ -83,7 +83,7 @@ TEST(KittiSynthetic, ScansHaveRingsAndMidSweepTimes) {
     EXPECT_EQ(scan->file_points, 2 * n);
     ASSERT_EQ(c.size(), 2 * n);
     EXPECT_EQ(scan->stats.rings, 2u);
-    EXPECT_EQ(scan->stats.time_source, PointTimeSource::kAzimuth);
+    EXPECT_EQ(scan->stats.time_source, msgs::PointTimeSource::kAzimuth);
     EXPECT_EQ(c.frame_id, "velo");
     // Default: ccw, the timestamp is the forward-facing instant in the middle of a 0.1 s sweep.
     const Time stamp = ds->scan_times()[k];
@@ -122,7 +122,7 @@ TEST(KittiSynthetic, ScanOptions) {
   s = ds->read_scan(0, o);
   EXPECT_EQ(s->cloud.stamp, kFirst + Duration::milliseconds(7));
   for (const Point& p : s->cloud.points) EXPECT_EQ(p.dt_ns, 0);
-  EXPECT_EQ(s->stats.time_source, PointTimeSource::kInstantaneous);
+  EXPECT_EQ(s->stats.time_source, msgs::PointTimeSource::kInstantaneous);
   o.min_range = 11.0;
   s = ds->read_scan(0, o);
   EXPECT_EQ(s->stats.dropped_range, 2 * n);

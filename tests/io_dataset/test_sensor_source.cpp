@@ -6,9 +6,9 @@
 
 #include "kitti_fixture.hpp"
 #include "slict/io/bag_formats.hpp"
-#include "slict/io/cloud_decode.hpp"
-#include "slict/io/ros_msgs.hpp"
+#include "slict/io/msg_encoding.hpp"
 #include "slict/io/sensor_source.hpp"
+#include "slict/msgs/cloud_decode.hpp"
 
 namespace slict::io {
 namespace {
@@ -54,14 +54,14 @@ std::string write_bag(const std::string& name, const BagSpec& spec, bool mcap = 
   const Encoding enc = mcap ? Encoding::kCdr : Encoding::kRos1;
   Result<std::unique_ptr<BagWriter>> w = mcap ? create_mcap(path, Compression::kNone) : create_rosbag1(path, Compression::kNone);
   EXPECT_TRUE(w.ok()) << w.error().to_string();
-  const std::string pc_type = mcap ? kPointCloud2Ros2 : kPointCloud2Ros1;
-  const std::string imu_type = mcap ? kImuRos2 : kImuRos1;
+  const std::string pc_type = mcap ? msgs::kPointCloud2Ros2 : msgs::kPointCloud2Ros1;
+  const std::string imu_type = mcap ? msgs::kImuRos2 : msgs::kImuRos1;
   const int lidar = *(*w)->add_topic("/os_cloud", pc_type, mcap ? pointcloud2_definition_ros2() : pointcloud2_definition_ros1());
   const int imu = *(*w)->add_topic("/imu", imu_type, mcap ? imu_definition_ros2() : imu_definition_ros1());
   const int other = *(*w)->add_topic("/camera/imu", imu_type, mcap ? imu_definition_ros2() : imu_definition_ros1());
   for (int k = 0; k < 10; ++k) {
     const Time start = kT0 + Duration::milliseconds(100 * k);
-    const Result<PointCloud2Msg> msg = make_pointcloud2(sweep(start, 40), CloudLayout());
+    const Result<msgs::PointCloud2Msg> msg = msgs::make_pointcloud2(sweep(start, 40), msgs::CloudLayout());
     EXPECT_TRUE(msg.ok());
     std::vector<uint8_t> bytes = encode_pointcloud2(*msg, enc);
     if (spec.corrupt_cloud && k == 4) bytes.assign(7, 0xAB);
@@ -71,7 +71,7 @@ std::string write_bag(const std::string& name, const BagSpec& spec, bool mcap = 
     int j = i;
     if (spec.swapped_imu && (i == 30 || i == 31)) j = i == 30 ? 31 : 30;
     const Time t = kT0 + Duration::milliseconds(10 * j);
-    const std::vector<uint8_t> bytes = encode_imu(make_imu_msg(imu_at(t), "imu"), enc);
+    const std::vector<uint8_t> bytes = encode_imu(msgs::make_imu_msg(imu_at(t), "imu"), enc);
     const Time log = kT0 + Duration::milliseconds(10 * i + 1);
     EXPECT_TRUE((*w)->write(imu, log, bytes).ok());
     if (spec.duplicate_imu && i == 50) {
@@ -81,7 +81,7 @@ std::string write_bag(const std::string& name, const BagSpec& spec, bool mcap = 
   }
   if (spec.late_imu) {
     const Time t = kT0 + Duration::milliseconds(105);
-    EXPECT_TRUE((*w)->write(imu, t + Duration::seconds(0.8), encode_imu(make_imu_msg(imu_at(t), "imu"), enc)).ok());
+    EXPECT_TRUE((*w)->write(imu, t + Duration::seconds(0.8), encode_imu(msgs::make_imu_msg(imu_at(t), "imu"), enc)).ok());
   }
   EXPECT_TRUE((*w)->close().ok());
   return path;

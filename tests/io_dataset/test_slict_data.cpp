@@ -9,8 +9,8 @@
 #include "data_commands.hpp"
 #include "kitti_fixture.hpp"
 #include "slict/io/bag_formats.hpp"
-#include "slict/io/cloud_decode.hpp"
-#include "slict/io/ros_msgs.hpp"
+#include "slict/io/msg_encoding.hpp"
+#include "slict/msgs/cloud_decode.hpp"
 
 namespace slict::data {
 namespace {
@@ -44,12 +44,12 @@ std::string write_bag() {
   const std::string path = (fs::path(SLICT_TEST_TMP_DIR) / "slict_data_cli.bag").string();
   auto w = io::create_rosbag1(path, io::Compression::kLz4);
   EXPECT_TRUE(w.ok());
-  const int pc = *(*w)->add_topic("/velodyne_points", io::kPointCloud2Ros1, io::pointcloud2_definition_ros1());
-  const int imu = *(*w)->add_topic("/imu/data", io::kImuRos1, io::imu_definition_ros1());
+  const int pc = *(*w)->add_topic("/velodyne_points", msgs::kPointCloud2Ros1, io::pointcloud2_definition_ros1());
+  const int imu = *(*w)->add_topic("/imu/data", msgs::kImuRos1, io::imu_definition_ros1());
   const int other = *(*w)->add_topic("/gps/fix_raw", "std_msgs/String", "string data\n");
   const Time t0 = Time::from_sec_nsec(1600000000, 0);
-  io::CloudLayout layout;
-  layout.time = io::CloudTimeConvention::kVelodyneTime;
+  msgs::CloudLayout layout;
+  layout.time = msgs::CloudTimeConvention::kVelodyneTime;
   for (int k = 0; k < 3; ++k) {
     PointCloud c;
     c.stamp = t0 + Duration::milliseconds(100 * k);
@@ -62,14 +62,14 @@ std::string write_bag() {
       p.dt_ns = 25000000 * i;
       c.points.push_back(p);
     }
-    EXPECT_TRUE((*w)->write(pc, c.stamp + Duration::milliseconds(110), io::encode_pointcloud2(*io::make_pointcloud2(c, layout), io::Encoding::kRos1)).ok());
+    EXPECT_TRUE((*w)->write(pc, c.stamp + Duration::milliseconds(110), io::encode_pointcloud2(*msgs::make_pointcloud2(c, layout), io::Encoding::kRos1)).ok());
   }
   for (int i = 0; i < 5; ++i) {
     ImuSample s;
     s.stamp = t0 + Duration::milliseconds(50 * i);
     s.accel = Eigen::Vector3d(0.25, 0, 9.75);
     s.gyro = Eigen::Vector3d(0, 0, 0.5);
-    EXPECT_TRUE((*w)->write(imu, s.stamp, io::encode_imu(io::make_imu_msg(s, "imu_link"), io::Encoding::kRos1)).ok());
+    EXPECT_TRUE((*w)->write(imu, s.stamp, io::encode_imu(msgs::make_imu_msg(s, "imu_link"), io::Encoding::kRos1)).ok());
   }
   const std::vector<uint8_t> text = {3, 0, 0, 0, 'a', 'b', 'c'};
   EXPECT_TRUE((*w)->write(other, t0, text).ok());

@@ -1,8 +1,9 @@
-# ROS 2 bags (.db3, MCAP), CDR and open_bag. The cross-checks against independent npm tools (@mcap/core,
-# @foxglove/rosmsg2-serialization) are registered only when node and npm exist: the build then installs
-# tests/fixtures/npm (package.json + package-lock.json, exact versions) with `npm ci` into <build>/npm.
+# ROS 2 bags (.db3, MCAP) and open_bag; plain CDR itself is tested in tests/msgs. The cross-checks against
+# independent npm tools (@mcap/core, @foxglove/rosmsg2-serialization) are registered only when node and npm
+# exist: the build then installs tests/fixtures/npm (package.json + package-lock.json, exact versions) with
+# `npm ci` into <build>/npm.
 slict_test(test_io_ros2
-  SOURCES test_ros2_cdr.cpp test_mcap.cpp test_db3.cpp test_bag_open.cpp
+  SOURCES test_mcap.cpp test_db3.cpp test_bag_open.cpp
   DEPS slict_io SQLite::SQLite3)
 
 find_program(SLICT_NODE_EXECUTABLE node)

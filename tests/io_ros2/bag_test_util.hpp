@@ -12,7 +12,8 @@
 #include "fixture_values.hpp"
 #include "slict/io/bag_formats.hpp"
 #include "slict/io/message_reader.hpp"
-#include "slict/io/ros_msgs.hpp"
+#include "slict/io/msg_encoding.hpp"
+#include "slict/msgs/ros_msgs.hpp"
 
 namespace slict::io::test {
 
@@ -54,8 +55,8 @@ inline std::vector<uint8_t> fixture_body(const FixtureMessage& m) {
 inline Status write_fixture_mcap(const std::string& path, Compression compression, size_t chunk_size,
                                  const std::vector<FixtureMessage>& order) {
   SLICT_ASSIGN_OR_RETURN(auto writer, create_mcap(path, compression, chunk_size));
-  SLICT_ASSIGN_OR_RETURN(int imu, writer->add_topic("/imu", kImuRos2, imu_definition_ros2()));
-  SLICT_ASSIGN_OR_RETURN(int points, writer->add_topic("/points", kPointCloud2Ros2, pointcloud2_definition_ros2()));
+  SLICT_ASSIGN_OR_RETURN(int imu, writer->add_topic("/imu", msgs::kImuRos2, imu_definition_ros2()));
+  SLICT_ASSIGN_OR_RETURN(int points, writer->add_topic("/points", msgs::kPointCloud2Ros2, pointcloud2_definition_ros2()));
   for (const FixtureMessage& m : order) {
     SLICT_RETURN_IF_ERROR(writer->write(m.topic == "/imu" ? imu : points, m.log_time, fixture_body(m)));
   }
@@ -77,7 +78,7 @@ inline testing::AssertionResult holds_fixture(MessageReader& reader, const std::
   if (reader.topics().size() != 2 || imu == nullptr || points == nullptr) {
     return testing::AssertionFailure() << "topics: " << reader.topics().size();
   }
-  if (imu->type != kImuRos2 || points->type != kPointCloud2Ros2 || imu->encoding != Encoding::kCdr ||
+  if (imu->type != msgs::kImuRos2 || points->type != msgs::kPointCloud2Ros2 || imu->encoding != Encoding::kCdr ||
       points->encoding != Encoding::kCdr) {
     return testing::AssertionFailure() << "types " << imu->type << ", " << points->type;
   }
@@ -104,10 +105,10 @@ inline testing::AssertionResult holds_fixture(MessageReader& reader, const std::
                                                 want.log_time.to_string());
     }
     if (want.topic == "/imu") {
-      SLICT_ASSIGN_OR_RETURN(ImuMsg imu_msg, decode_imu(msg.data, Encoding::kCdr));
+      SLICT_ASSIGN_OR_RETURN(msgs::ImuMsg imu_msg, decode_imu(msg.data, Encoding::kCdr));
       if (!same_imu(imu_msg, imu_message(want.index))) return make_error(ErrorCode::kFailed, where + ": imu values");
     } else {
-      SLICT_ASSIGN_OR_RETURN(PointCloud2Msg cloud, decode_pointcloud2(msg.data, Encoding::kCdr));
+      SLICT_ASSIGN_OR_RETURN(msgs::PointCloud2Msg cloud, decode_pointcloud2(msg.data, Encoding::kCdr));
       if (!same_cloud(cloud, cloud_message(want.index))) return make_error(ErrorCode::kFailed, where + ": cloud values");
     }
     return ok_status();

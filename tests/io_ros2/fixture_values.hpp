@@ -7,7 +7,7 @@
 #include <vector>
 
 #include "slict/interfaces/time.hpp"
-#include "slict/io/ros_msgs.hpp"
+#include "slict/msgs/ros_msgs.hpp"
 
 namespace slict::io::test {
 
@@ -19,9 +19,9 @@ inline constexpr uint32_t kPointStep = 18;
 inline Time imu_log_time(int i) { return Time::from_ns(kBaseNs + int64_t{i} * 5000000); }
 inline Time cloud_log_time(int j) { return Time::from_ns(kBaseNs + int64_t{j} * 50000000 + 2500000); }
 
-inline ImuMsg imu_message(int i) {
+inline msgs::ImuMsg imu_message(int i) {
   const double di = static_cast<double>(i);
-  ImuMsg m;
+  msgs::ImuMsg m;
   m.header.stamp = imu_log_time(i) - Duration::nanoseconds(1000);
   m.header.frame_id = "imu_link";
   m.orientation[0] = 0.125;
@@ -45,17 +45,17 @@ inline ImuMsg imu_message(int i) {
 
 inline uint32_t cloud_width(int j) { return static_cast<uint32_t>(16 + j); }
 
-inline PointCloud2Msg cloud_message(int j) {
-  PointCloud2Msg m;
+inline msgs::PointCloud2Msg cloud_message(int j) {
+  msgs::PointCloud2Msg m;
   m.header.stamp = cloud_log_time(j) - Duration::nanoseconds(7);
   m.header.frame_id = "velodyne";
   m.height = 1;
   m.width = cloud_width(j);
-  m.fields = {{"x", 0, PointFieldMsg::kFloat32, 1},
-              {"y", 4, PointFieldMsg::kFloat32, 1},
-              {"z", 8, PointFieldMsg::kFloat32, 1},
-              {"intensity", 12, PointFieldMsg::kFloat32, 1},
-              {"ring", 16, PointFieldMsg::kUint16, 1}};
+  m.fields = {{"x", 0, msgs::PointFieldMsg::kFloat32, 1},
+              {"y", 4, msgs::PointFieldMsg::kFloat32, 1},
+              {"z", 8, msgs::PointFieldMsg::kFloat32, 1},
+              {"intensity", 12, msgs::PointFieldMsg::kFloat32, 1},
+              {"ring", 16, msgs::PointFieldMsg::kUint16, 1}};
   m.is_bigendian = false;
   m.point_step = kPointStep;
   m.row_step = m.width * kPointStep;
@@ -96,11 +96,11 @@ inline std::vector<FixtureMessage> all_messages() {
   return out;
 }
 
-inline bool same_header(const HeaderMsg& a, const HeaderMsg& b) {
+inline bool same_header(const msgs::HeaderMsg& a, const msgs::HeaderMsg& b) {
   return a.stamp == b.stamp && a.frame_id == b.frame_id;
 }
 
-inline bool same_imu(const ImuMsg& a, const ImuMsg& b) {
+inline bool same_imu(const msgs::ImuMsg& a, const msgs::ImuMsg& b) {
   auto eq = [](const double* x, const double* y, int n) { return std::memcmp(x, y, sizeof(double) * static_cast<size_t>(n)) == 0; };
   return same_header(a.header, b.header) && eq(a.orientation, b.orientation, 4) &&
          eq(a.orientation_covariance, b.orientation_covariance, 9) && eq(a.angular_velocity, b.angular_velocity, 3) &&
@@ -109,11 +109,11 @@ inline bool same_imu(const ImuMsg& a, const ImuMsg& b) {
          eq(a.linear_acceleration_covariance, b.linear_acceleration_covariance, 9);
 }
 
-inline bool same_cloud(const PointCloud2Msg& a, const PointCloud2Msg& b) {
+inline bool same_cloud(const msgs::PointCloud2Msg& a, const msgs::PointCloud2Msg& b) {
   if (a.fields.size() != b.fields.size()) return false;
   for (size_t f = 0; f < a.fields.size(); ++f) {
-    const PointFieldMsg& x = a.fields[f];
-    const PointFieldMsg& y = b.fields[f];
+    const msgs::PointFieldMsg& x = a.fields[f];
+    const msgs::PointFieldMsg& y = b.fields[f];
     if (x.name != y.name || x.offset != y.offset || x.datatype != y.datatype || x.count != y.count) return false;
   }
   return same_header(a.header, b.header) && a.height == b.height && a.width == b.width &&

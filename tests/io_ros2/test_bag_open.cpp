@@ -16,7 +16,7 @@ TEST(OpenBag, DispatchesByContentNotByName) {
   {
     auto writer = create_rosbag1(dir + "/ros1_named.mcap", Compression::kNone);
     ASSERT_TRUE(writer.ok()) << writer.error().to_string();
-    const int topic = *(*writer)->add_topic("/imu", kImuRos1, imu_definition_ros1());
+    const int topic = *(*writer)->add_topic("/imu", msgs::kImuRos1, imu_definition_ros1());
     ASSERT_TRUE((*writer)->write(topic, imu_log_time(0), encode_imu(imu_message(0), Encoding::kRos1)).ok());
     ASSERT_TRUE((*writer)->close().ok());
   }

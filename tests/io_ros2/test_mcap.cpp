@@ -85,7 +85,7 @@ TEST(Mcap, TiesInLogTimeKeepFileOrder) {
   const std::string path = scratch_dir("ties") + "/t.mcap";
   auto writer = create_mcap(path, Compression::kLz4, 64);
   ASSERT_TRUE(writer.ok());
-  const int topic = *(*writer)->add_topic("/imu", kImuRos2, imu_definition_ros2());
+  const int topic = *(*writer)->add_topic("/imu", msgs::kImuRos2, imu_definition_ros2());
   for (int i = 0; i < 50; ++i) {
     const uint8_t body[5] = {0, 1, 0, 0, static_cast<uint8_t>(i)};
     ASSERT_TRUE((*writer)->write(topic, Time::from_ns(1000 + (i / 10)), body).ok());
@@ -107,7 +107,7 @@ TEST(Mcap, EmptyBagHasTopicsAndNoMessages) {
   const std::string path = scratch_dir("empty") + "/e.mcap";
   auto writer = create_mcap(path, Compression::kZstd);
   ASSERT_TRUE(writer.ok());
-  ASSERT_TRUE((*writer)->add_topic("/imu", kImuRos2, imu_definition_ros2()).ok());
+  ASSERT_TRUE((*writer)->add_topic("/imu", msgs::kImuRos2, imu_definition_ros2()).ok());
   ASSERT_TRUE((*writer)->close().ok());
   auto reader = open_mcap(path);
   ASSERT_TRUE(reader.ok()) << reader.error().to_string();
@@ -124,7 +124,7 @@ TEST(Mcap, WriterRejectsWhatMcapCannotHold) {
   EXPECT_FALSE(create_mcap(dir + "/missing/x.mcap", Compression::kNone).ok());
   auto writer = create_mcap(dir + "/w.mcap", Compression::kNone);
   ASSERT_TRUE(writer.ok());
-  const int topic = *(*writer)->add_topic("/imu", kImuRos2, imu_definition_ros2());
+  const int topic = *(*writer)->add_topic("/imu", msgs::kImuRos2, imu_definition_ros2());
   const uint8_t body[4] = {0, 1, 0, 0};
   EXPECT_EQ((*writer)->write(topic + 1, Time::from_ns(1), body).error().code, ErrorCode::kInvalidArgument);
   EXPECT_EQ((*writer)->write(topic, Time::from_ns(-1), body).error().code, ErrorCode::kInvalidArgument);

@@ -68,10 +68,10 @@ TEST(Npm, CheckerFailsOnAWrongValue) {
   const std::string path = scratch_dir("npm_check_negative") + "/out.mcap";
   auto writer = create_mcap(path, Compression::kZstd, 4096);
   ASSERT_TRUE(writer.ok());
-  const int imu = *(*writer)->add_topic("/imu", kImuRos2, imu_definition_ros2());
-  const int points = *(*writer)->add_topic("/points", kPointCloud2Ros2, pointcloud2_definition_ros2());
+  const int imu = *(*writer)->add_topic("/imu", msgs::kImuRos2, imu_definition_ros2());
+  const int points = *(*writer)->add_topic("/points", msgs::kPointCloud2Ros2, pointcloud2_definition_ros2());
   for (const FixtureMessage& m : all_messages()) {
-    PointCloud2Msg cloud = cloud_message(m.index);
+    msgs::PointCloud2Msg cloud = cloud_message(m.index);
     if (m.topic == "/points" && m.index == 7) cloud.data[5] ^= 1;
     const auto body = m.topic == "/imu" ? encode_imu(imu_message(m.index), Encoding::kCdr)
                                         : encode_pointcloud2(cloud, Encoding::kCdr);

@@ -8,7 +8,7 @@
 #include <vector>
 
 #include "slict/interfaces/time.hpp"
-#include "slict/io/ros_msgs.hpp"
+#include "slict/msgs/ros_msgs.hpp"
 
 // Python negates the integer index before converting it (-0 is 0), except where it writes -float(i):
 // the C++ formulas keep the same signs of zero so the bytes agree.
@@ -28,9 +28,9 @@ inline Time imu_log_time(int i) { return imu_stamp(i) + Duration::nanoseconds(kI
 inline Time cloud_stamp(int j) { return Time::from_ns(kBaseNs + j * kCloudPeriodNs); }
 inline Time cloud_log_time(int j) { return cloud_stamp(j) + Duration::nanoseconds(kCloudLogDelayNs); }
 
-inline ImuMsg make_imu(int i) {
+inline msgs::ImuMsg make_imu(int i) {
   const double d = static_cast<double>(i);
-  ImuMsg m;
+  msgs::ImuMsg m;
   m.header.seq = static_cast<uint32_t>(i);
   m.header.stamp = imu_stamp(i);
   m.header.frame_id = "imu_link";
@@ -63,16 +63,16 @@ inline void put_point(std::vector<uint8_t>& data, int j, int p) {
   data.insert(data.end(), bytes, bytes + kPointStep);
 }
 
-inline PointCloud2Msg make_cloud(int j) {
-  PointCloud2Msg m;
+inline msgs::PointCloud2Msg make_cloud(int j) {
+  msgs::PointCloud2Msg m;
   m.header.seq = static_cast<uint32_t>(j);
   m.header.stamp = cloud_stamp(j);
   m.header.frame_id = "velodyne";
   m.height = 1;
   m.width = static_cast<uint32_t>(64 + j);
-  m.fields = {{"x", 0, PointFieldMsg::kFloat32, 1},         {"y", 4, PointFieldMsg::kFloat32, 1},
-              {"z", 8, PointFieldMsg::kFloat32, 1},         {"intensity", 12, PointFieldMsg::kFloat32, 1},
-              {"ring", 16, PointFieldMsg::kUint16, 1},      {"t", 20, PointFieldMsg::kFloat32, 1}};
+  m.fields = {{"x", 0, msgs::PointFieldMsg::kFloat32, 1},         {"y", 4, msgs::PointFieldMsg::kFloat32, 1},
+              {"z", 8, msgs::PointFieldMsg::kFloat32, 1},         {"intensity", 12, msgs::PointFieldMsg::kFloat32, 1},
+              {"ring", 16, msgs::PointFieldMsg::kUint16, 1},      {"t", 20, msgs::PointFieldMsg::kFloat32, 1}};
   m.is_bigendian = false;
   m.point_step = kPointStep;
   m.row_step = kPointStep * m.width;

@@ -16,7 +16,8 @@
 #include "fixture_values.hpp"
 #include "slict/io/bag_formats.hpp"
 #include "slict/io/message_reader.hpp"
-#include "slict/io/ros_msgs.hpp"
+#include "slict/io/msg_encoding.hpp"
+#include "slict/msgs/ros_msgs.hpp"
 
 namespace slict::io::test {
 
@@ -56,8 +57,8 @@ inline int run_fixture(const std::string& args) {
 inline void write_fixture_bag(const std::string& path, Compression compression, size_t chunk_size = 8192) {
   auto writer = create_rosbag1(path, compression, chunk_size);
   ASSERT_TRUE(writer.ok()) << writer.error().to_string();
-  auto imu = (*writer)->add_topic("/imu", kImuRos1, imu_definition_ros1());
-  auto points = (*writer)->add_topic("/points", kPointCloud2Ros1, pointcloud2_definition_ros1());
+  auto imu = (*writer)->add_topic("/imu", msgs::kImuRos1, imu_definition_ros1());
+  auto points = (*writer)->add_topic("/points", msgs::kPointCloud2Ros1, pointcloud2_definition_ros1());
   ASSERT_TRUE(imu.ok() && points.ok());
   for (int i = 0; i < fixture::kNumImu; ++i) {
     const auto body = encode_imu(fixture::make_imu(i), Encoding::kRos1);
@@ -94,7 +95,7 @@ inline const TopicInfo* find_topic(const MessageReader& reader, const std::strin
   return nullptr;
 }
 
-inline void expect_imu_equal(const ImuMsg& a, const ImuMsg& b) {
+inline void expect_imu_equal(const msgs::ImuMsg& a, const msgs::ImuMsg& b) {
   EXPECT_EQ(a.header.seq, b.header.seq);
   EXPECT_EQ(a.header.stamp, b.header.stamp);
   EXPECT_EQ(a.header.frame_id, b.header.frame_id);
@@ -110,7 +111,7 @@ inline void expect_imu_equal(const ImuMsg& a, const ImuMsg& b) {
   }
 }
 
-inline void expect_cloud_equal(const PointCloud2Msg& a, const PointCloud2Msg& b) {
+inline void expect_cloud_equal(const msgs::PointCloud2Msg& a, const msgs::PointCloud2Msg& b) {
   EXPECT_EQ(a.header.seq, b.header.seq);
   EXPECT_EQ(a.header.stamp, b.header.stamp);
   EXPECT_EQ(a.header.frame_id, b.header.frame_id);
@@ -138,8 +139,8 @@ inline void expect_fixture_bag(MessageReader& reader) {
   const TopicInfo* points = find_topic(reader, "/points");
   ASSERT_NE(imu, nullptr);
   ASSERT_NE(points, nullptr);
-  EXPECT_EQ(imu->type, kImuRos1);
-  EXPECT_EQ(points->type, kPointCloud2Ros1);
+  EXPECT_EQ(imu->type, msgs::kImuRos1);
+  EXPECT_EQ(points->type, msgs::kPointCloud2Ros1);
   EXPECT_EQ(imu->definition, imu_definition_ros1());
   EXPECT_EQ(points->definition, pointcloud2_definition_ros1());
   EXPECT_EQ(imu->encoding, Encoding::kRos1);

@@ -4,13 +4,14 @@
 
 #include "fixture_values.hpp"
 #include "rosbag1_test_support.hpp"
-#include "slict/io/ros_msgs.hpp"
+#include "slict/io/msg_encoding.hpp"
+#include "slict/msgs/ros_msgs.hpp"
 
 namespace slict::io {
 namespace {
 
 TEST(Ros1Msgs, ImuRoundTripAndSize) {
-  const ImuMsg msg = fixture::make_imu(7);
+  const msgs::ImuMsg msg = fixture::make_imu(7);
   const auto bytes = encode_imu(msg, Encoding::kRos1);
   // seq, sec, nsec, frame_id length + "imu_link", then 4 + 9 + 3 + 9 + 3 + 9 float64.
   EXPECT_EQ(bytes.size(), 16u + 8u + 37u * 8u);
@@ -20,10 +21,10 @@ TEST(Ros1Msgs, ImuRoundTripAndSize) {
 }
 
 TEST(Ros1Msgs, PointCloud2RoundTripAndLayout) {
-  const PointCloud2Msg msg = fixture::make_cloud(3);
+  const msgs::PointCloud2Msg msg = fixture::make_cloud(3);
   const auto bytes = encode_pointcloud2(msg, Encoding::kRos1);
   size_t fields = 0;
-  for (const PointFieldMsg& f : msg.fields) fields += 13 + f.name.size();
+  for (const msgs::PointFieldMsg& f : msg.fields) fields += 13 + f.name.size();
   EXPECT_EQ(bytes.size(), 16u + 8u + 8u + 4u + fields + 1u + 8u + 4u + msg.data.size() + 1u);
   // The stamp sits after seq as (uint32 sec, uint32 nsec).
   uint32_t sec = 0;
@@ -60,7 +61,7 @@ TEST(Ros1Msgs, TrailingBytesAreAnError) {
 }
 
 TEST(Ros1Msgs, HostileLengthsAreRejectedWithoutAllocating) {
-  PointCloud2Msg msg = fixture::make_cloud(0);
+  msgs::PointCloud2Msg msg = fixture::make_cloud(0);
   auto bytes = encode_pointcloud2(msg, Encoding::kRos1);
   // The fields count sits after header (16 + 8 bytes of "velodyne") and height, width.
   const size_t fields_at = 16 + msg.header.frame_id.size() + 8;
@@ -79,12 +80,12 @@ TEST(Ros1Msgs, HostileLengthsAreRejectedWithoutAllocating) {
 }
 
 TEST(Ros1Msgs, TypeNamesAndDefinitions) {
-  EXPECT_TRUE(is_pointcloud2_type("sensor_msgs/PointCloud2"));
-  EXPECT_TRUE(is_pointcloud2_type("sensor_msgs/msg/PointCloud2"));
-  EXPECT_FALSE(is_pointcloud2_type("sensor_msgs/PointCloud"));
-  EXPECT_TRUE(is_imu_type("sensor_msgs/Imu"));
-  EXPECT_TRUE(is_imu_type("sensor_msgs/msg/Imu"));
-  EXPECT_FALSE(is_imu_type("sensor_msgs/msg/ImuX"));
+  EXPECT_TRUE(msgs::is_pointcloud2_type("sensor_msgs/PointCloud2"));
+  EXPECT_TRUE(msgs::is_pointcloud2_type("sensor_msgs/msg/PointCloud2"));
+  EXPECT_FALSE(msgs::is_pointcloud2_type("sensor_msgs/PointCloud"));
+  EXPECT_TRUE(msgs::is_imu_type("sensor_msgs/Imu"));
+  EXPECT_TRUE(msgs::is_imu_type("sensor_msgs/msg/Imu"));
+  EXPECT_FALSE(msgs::is_imu_type("sensor_msgs/msg/ImuX"));
   // ROS 1 full texts carry their dependencies after 80 '=' as gendeps writes them.
   const std::string rule = std::string(80, '=') + "\nMSG: ";
   EXPECT_NE(pointcloud2_definition_ros1().find(rule + "std_msgs/Header\n"), std::string::npos);

@@ -20,8 +20,8 @@ std::map<MessageKey, std::vector<uint8_t>> write_small_bag(const std::string& pa
   std::map<MessageKey, std::vector<uint8_t>> bodies;
   auto writer = create_rosbag1(path, compression, 2048);
   EXPECT_TRUE(writer.ok());
-  const int imu = *(*writer)->add_topic("/imu", kImuRos1, imu_definition_ros1());
-  const int points = *(*writer)->add_topic("/points", kPointCloud2Ros1, pointcloud2_definition_ros1());
+  const int imu = *(*writer)->add_topic("/imu", msgs::kImuRos1, imu_definition_ros1());
+  const int points = *(*writer)->add_topic("/points", msgs::kPointCloud2Ros1, pointcloud2_definition_ros1());
   for (int i = 0; i < 40; ++i) {
     auto body = encode_imu(fixture::make_imu(i), Encoding::kRos1);
     EXPECT_TRUE((*writer)->write(imu, fixture::imu_log_time(i), body).ok());
@@ -68,8 +68,8 @@ Outcome open_and_read(const std::string& path, const std::map<MessageKey, std::v
   for (const TopicInfo& t : (*reader)->topics()) out.counted += t.message_count;
   Status status = (*reader)->read({}, [&](const Message& m) {
     ++out.delivered;
-    if (is_imu_type(m.topic->type)) (void)decode_imu(m.data, m.topic->encoding);
-    if (is_pointcloud2_type(m.topic->type)) (void)decode_pointcloud2(m.data, m.topic->encoding);
+    if (msgs::is_imu_type(m.topic->type)) (void)decode_imu(m.data, m.topic->encoding);
+    if (msgs::is_pointcloud2_type(m.topic->type)) (void)decode_pointcloud2(m.data, m.topic->encoding);
     if (bodies != nullptr) {
       const auto it = bodies->find({m.topic->name, m.log_time.ns()});
       EXPECT_TRUE(it != bodies->end() && std::equal(it->second.begin(), it->second.end(), m.data.begin(), m.data.end()))

@@ -89,7 +89,7 @@ TEST(Rosbag1, EmptyBag) {
   {
     auto writer = create_rosbag1(path, Compression::kBz2);
     ASSERT_TRUE(writer.ok());
-    ASSERT_TRUE((*writer)->add_topic("/imu", kImuRos1, "").ok());
+    ASSERT_TRUE((*writer)->add_topic("/imu", msgs::kImuRos1, "").ok());
   }  // closed by the destructor
   auto reader = open_rosbag1(path);
   ASSERT_TRUE(reader.ok()) << reader.error().to_string();
@@ -108,11 +108,11 @@ TEST(Rosbag1, WriterRejectsBadCalls) {
   EXPECT_FALSE(create_rosbag1("/nonexistent_dir/x.bag", Compression::kNone).ok());
   auto writer = create_rosbag1(path, Compression::kNone);
   ASSERT_TRUE(writer.ok());
-  auto imu = (*writer)->add_topic("/imu", kImuRos2, "");  // ROS 2 name stored as the ROS 1 one
+  auto imu = (*writer)->add_topic("/imu", msgs::kImuRos2, "");  // ROS 2 name stored as the ROS 1 one
   ASSERT_TRUE(imu.ok());
-  EXPECT_EQ(*(*writer)->add_topic("/imu", kImuRos1, ""), *imu);
-  EXPECT_FALSE((*writer)->add_topic("/imu", kPointCloud2Ros1, "").ok());
-  EXPECT_FALSE((*writer)->add_topic("", kImuRos1, "").ok());
+  EXPECT_EQ(*(*writer)->add_topic("/imu", msgs::kImuRos1, ""), *imu);
+  EXPECT_FALSE((*writer)->add_topic("/imu", msgs::kPointCloud2Ros1, "").ok());
+  EXPECT_FALSE((*writer)->add_topic("", msgs::kImuRos1, "").ok());
   const uint8_t body[1] = {0};
   EXPECT_FALSE((*writer)->write(*imu + 1, Time::from_ns(1), body).ok());
   EXPECT_FALSE((*writer)->write(-1, Time::from_ns(1), body).ok());
@@ -124,7 +124,7 @@ TEST(Rosbag1, WriterRejectsBadCalls) {
   EXPECT_FALSE((*writer)->write(*imu, Time::from_ns(1), body).ok());
   auto reader = open_rosbag1(path);
   ASSERT_TRUE(reader.ok()) << reader.error().to_string();
-  EXPECT_EQ((*reader)->topics()[0].type, kImuRos1);
+  EXPECT_EQ((*reader)->topics()[0].type, msgs::kImuRos1);
   EXPECT_EQ((*reader)->end_time(), Time::from_sec_nsec(0xffffffffLL, 999999999));
 }
 

@@ -14,10 +14,10 @@
 #include "sim_test_util.hpp"
 #include "slict/interfaces/lie.hpp"
 #include "slict/interfaces/options_yaml.hpp"
-#include "slict/io/cloud_decode.hpp"
 #include "slict/io/message_reader.hpp"
-#include "slict/io/ros_msgs.hpp"
+#include "slict/io/msg_encoding.hpp"
 #include "slict/io/trajectory_io.hpp"
+#include "slict/msgs/cloud_decode.hpp"
 #include "slict/sim/sequence.hpp"
 
 namespace slict::sim {
@@ -98,9 +98,9 @@ void check_readback(const Written& w) {
   size_t checked = 0, far = 0, imu_seen = 0, kept = 0, in = 0;
   double worst = 0;
   const Status rs = (*reader)->read({}, [&](const io::Message& m) -> Status {
-    if (io::is_imu_type(m.topic->type)) {
-      SLICT_ASSIGN_OR_RETURN(const io::ImuMsg msg, io::decode_imu(m.data, m.topic->encoding));
-      SLICT_ASSIGN_OR_RETURN(const ImuSample s, io::decode_imu_sample(msg, calib.imu));
+    if (msgs::is_imu_type(m.topic->type)) {
+      SLICT_ASSIGN_OR_RETURN(const msgs::ImuMsg msg, io::decode_imu(m.data, m.topic->encoding));
+      SLICT_ASSIGN_OR_RETURN(const ImuSample s, msgs::decode_imu_sample(msg, calib.imu));
       const ImuRecord& r = imu[imu_seen++];
       EXPECT_EQ(s.stamp, r.t_true);
       EXPECT_EQ(s.gyro, r.measured.gyro);
@@ -108,8 +108,8 @@ void check_readback(const Written& w) {
       return ok_status();
     }
     const size_t id = m.topic->name == "/lidar0/points" ? 0 : 1;
-    SLICT_ASSIGN_OR_RETURN(const io::PointCloud2Msg msg, io::decode_pointcloud2(m.data, m.topic->encoding));
-    SLICT_ASSIGN_OR_RETURN(const io::DecodedCloud cloud, io::decode_cloud(msg, calib.lidars[id], static_cast<uint8_t>(id)));
+    SLICT_ASSIGN_OR_RETURN(const msgs::PointCloud2Msg msg, io::decode_pointcloud2(m.data, m.topic->encoding));
+    SLICT_ASSIGN_OR_RETURN(const msgs::DecodedCloud cloud, msgs::decode_cloud(msg, calib.lidars[id], static_cast<uint8_t>(id)));
     in += cloud.stats.input_points;
     kept += cloud.stats.kept;
     for (size_t i = 0; i < cloud.cloud.size(); i += 5) {

@@ -10,14 +10,14 @@
 #include <numbers>
 #include <random>
 
-#include "slict/io/cloud_decode.hpp"
 #include "slict/io/kitti_raw.hpp"
+#include "slict/msgs/cloud_decode.hpp"
 
 namespace {
 
 using namespace slict;  // NOLINT(google-build-using-namespace): a benchmark file, no header
-using io::CloudLayout;
-using io::CloudTimeConvention;
+using msgs::CloudLayout;
+using msgs::CloudTimeConvention;
 
 /// An OS1-128-like sweep: 128 rings x 1024 columns, ranges 1-60 m, 5 % no-return (zero) points.
 PointCloud ouster_sweep() {
@@ -46,19 +46,19 @@ PointCloud ouster_sweep() {
   return c;
 }
 
-io::PointCloud2Msg message(CloudTimeConvention time, bool big_endian, bool organised) {
+msgs::PointCloud2Msg message(CloudTimeConvention time, bool big_endian, bool organised) {
   CloudLayout layout;
   layout.time = time;
   layout.big_endian = big_endian;
   layout.height = organised ? 128 : 1;
   layout.padding = 20;  // the Ouster driver's 48-byte point_step
-  return io::make_pointcloud2(ouster_sweep(), layout).value();
+  return msgs::make_pointcloud2(ouster_sweep(), layout).value();
 }
 
-void run_decode(benchmark::State& state, const io::PointCloud2Msg& msg, const LidarOptions& options) {
+void run_decode(benchmark::State& state, const msgs::PointCloud2Msg& msg, const LidarOptions& options) {
   size_t kept = 0;
   for (auto _ : state) {
-    auto d = io::decode_cloud(msg, options);
+    auto d = msgs::decode_cloud(msg, options);
     if (!d.ok()) {
       state.SkipWithError(d.error().to_string().c_str());
       return;
@@ -104,7 +104,7 @@ void BM_MakePointCloud2Ouster128(benchmark::State& state) {
   CloudLayout layout;
   layout.height = 128;
   for (auto _ : state) {
-    auto m = io::make_pointcloud2(cloud, layout);
+    auto m = msgs::make_pointcloud2(cloud, layout);
     benchmark::DoNotOptimize(m->data.data());
   }
   state.SetItemsProcessed(state.iterations() * static_cast<int64_t>(cloud.size()));

@@ -12,12 +12,16 @@
 #include <string>
 
 #include "slict/io/bag_formats.hpp"
-#include "slict/io/ros_msgs.hpp"
+#include "slict/io/msg_encoding.hpp"
+#include "slict/msgs/ros_msgs.hpp"
 
 namespace {
 
 using slict::Time;
 using namespace slict::io;
+using slict::msgs::kPointCloud2Ros2;
+using slict::msgs::PointCloud2Msg;
+using slict::msgs::PointFieldMsg;
 
 constexpr int kClouds = 100;
 constexpr uint32_t kPoints = 65536;

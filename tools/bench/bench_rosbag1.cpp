@@ -11,7 +11,8 @@
 #include <string>
 
 #include "slict/io/bag_formats.hpp"
-#include "slict/io/ros_msgs.hpp"
+#include "slict/io/msg_encoding.hpp"
+#include "slict/msgs/ros_msgs.hpp"
 
 namespace {
 
@@ -22,15 +23,15 @@ constexpr uint32_t kPointStep = 32;               // x y z intensity t ring + pa
 constexpr int kClouds = 96;                       // 96 x 2 MiB = ~200 MB
 
 /// A cloud with plausible, partly compressible content: float coordinates on rings, small ints.
-slict::io::PointCloud2Msg make_cloud(int index, std::mt19937& rng) {
-  slict::io::PointCloud2Msg m;
+slict::msgs::PointCloud2Msg make_cloud(int index, std::mt19937& rng) {
+  slict::msgs::PointCloud2Msg m;
   m.header.seq = static_cast<uint32_t>(index);
   m.header.stamp = slict::Time::from_sec_nsec(1700000000 + index / 10, (index % 10) * 100000000);
   m.header.frame_id = "velodyne";
   m.width = kPointsPerCloud;
-  m.fields = {{"x", 0, slict::io::PointFieldMsg::kFloat32, 1},  {"y", 4, slict::io::PointFieldMsg::kFloat32, 1},
-              {"z", 8, slict::io::PointFieldMsg::kFloat32, 1},  {"intensity", 16, slict::io::PointFieldMsg::kFloat32, 1},
-              {"t", 20, slict::io::PointFieldMsg::kFloat32, 1}, {"ring", 24, slict::io::PointFieldMsg::kUint16, 1}};
+  m.fields = {{"x", 0, slict::msgs::PointFieldMsg::kFloat32, 1},  {"y", 4, slict::msgs::PointFieldMsg::kFloat32, 1},
+              {"z", 8, slict::msgs::PointFieldMsg::kFloat32, 1},  {"intensity", 16, slict::msgs::PointFieldMsg::kFloat32, 1},
+              {"t", 20, slict::msgs::PointFieldMsg::kFloat32, 1}, {"ring", 24, slict::msgs::PointFieldMsg::kUint16, 1}};
   m.point_step = kPointStep;
   m.row_step = kPointStep * m.width;
   m.data.assign(static_cast<size_t>(m.row_step), 0);
@@ -55,7 +56,7 @@ std::string write_bench_bag(Compression compression) {
   const std::string path = std::string("/tmp/slict_bench_rosbag1_") + name + ".bag";
   auto writer = slict::io::create_rosbag1(path, compression);
   if (!writer.ok()) return "";
-  const int topic = *(*writer)->add_topic("/points", slict::io::kPointCloud2Ros1, "");
+  const int topic = *(*writer)->add_topic("/points", slict::msgs::kPointCloud2Ros1, "");
   std::mt19937 rng(7);
   for (int k = 0; k < kClouds; ++k) {
     const auto body = slict::io::encode_pointcloud2(make_cloud(k, rng), slict::io::Encoding::kRos1);

@@ -5,10 +5,10 @@
 
 #include "data_commands.hpp"
 #include "json_writer.hpp"
-#include "slict/io/cloud_decode.hpp"
 #include "slict/io/kitti_raw.hpp"
 #include "slict/io/message_reader.hpp"
-#include "slict/io/ros_msgs.hpp"
+#include "slict/io/msg_encoding.hpp"
+#include "slict/msgs/cloud_decode.hpp"
 
 namespace slict::data {
 namespace {
@@ -18,7 +18,7 @@ void json_stamp(JsonWriter& j, std::string_view key, Time t) {
   j.field(std::string(key) + "_ns", t.ns());
 }
 
-void json_header(JsonWriter& j, const io::HeaderMsg& h) {
+void json_header(JsonWriter& j, const msgs::HeaderMsg& h) {
   j.key("header").begin_object().field("seq", static_cast<uint64_t>(h.seq));
   json_stamp(j, "stamp", h.stamp);
   j.field("frame_id", h.frame_id).end_object();
@@ -34,7 +34,7 @@ void json_point(JsonWriter& j, const Point& p) {
   j.field("dt_ns", static_cast<int64_t>(p.dt_ns)).end_object();
 }
 
-void json_stats(JsonWriter& j, const io::CloudDecodeStats& s) {
+void json_stats(JsonWriter& j, const msgs::CloudDecodeStats& s) {
   j.key("decode").begin_object().field("input_points", s.input_points).field("kept", s.kept);
   j.field("dropped_nan", s.dropped_nan).field("dropped_zero", s.dropped_zero).field("dropped_range", s.dropped_range);
   j.field("bad_ring", s.bad_ring).field("time_field", s.time_field).field("time_convention", s.time_convention);
@@ -59,43 +59,43 @@ double as_double(const uint8_t* bytes) {
 }
 
 /// The first element of field `f` of the point at `base`, or NaN when it does not fit the data.
-double raw_value(const io::PointCloud2Msg& m, size_t base, const io::PointFieldMsg& f) {
-  const uint32_t size = io::datatype_size(f.datatype);
+double raw_value(const msgs::PointCloud2Msg& m, size_t base, const msgs::PointFieldMsg& f) {
+  const uint32_t size = msgs::datatype_size(f.datatype);
   if (size == 0 || base + f.offset + size > m.data.size()) return std::numeric_limits<double>::quiet_NaN();
   uint8_t b[8] = {};
   for (uint32_t k = 0; k < size; ++k) b[k] = m.data[base + f.offset + (m.is_bigendian ? size - 1 - k : k)];
   switch (f.datatype) {  // the host is little-endian (x86-64, aarch64)
-    case io::PointFieldMsg::kInt8: return as_double<int8_t>(b);
-    case io::PointFieldMsg::kUint8: return as_double<uint8_t>(b);
-    case io::PointFieldMsg::kInt16: return as_double<int16_t>(b);
-    case io::PointFieldMsg::kUint16: return as_double<uint16_t>(b);
-    case io::PointFieldMsg::kInt32: return as_double<int32_t>(b);
-    case io::PointFieldMsg::kUint32: return as_double<uint32_t>(b);
-    case io::PointFieldMsg::kFloat32: return as_double<float>(b);
+    case msgs::PointFieldMsg::kInt8: return as_double<int8_t>(b);
+    case msgs::PointFieldMsg::kUint8: return as_double<uint8_t>(b);
+    case msgs::PointFieldMsg::kInt16: return as_double<int16_t>(b);
+    case msgs::PointFieldMsg::kUint16: return as_double<uint16_t>(b);
+    case msgs::PointFieldMsg::kInt32: return as_double<int32_t>(b);
+    case msgs::PointFieldMsg::kUint32: return as_double<uint32_t>(b);
+    case msgs::PointFieldMsg::kFloat32: return as_double<float>(b);
     default: return as_double<double>(b);
   }
 }
 
 /// The first `n` points as every field's first element, by name (null when a field does not fit).
-void json_raw_points(JsonWriter& j, const io::PointCloud2Msg& m, uint64_t n) {
+void json_raw_points(JsonWriter& j, const msgs::PointCloud2Msg& m, uint64_t n) {
   j.key("points").begin_array();
   uint64_t done = 0;
   for (uint32_t r = 0; r < m.height && done < n; ++r) {
     for (uint32_t c = 0; c < m.width && done < n; ++c, ++done) {
       const size_t base = size_t{r} * m.row_step + size_t{c} * m.point_step;
       j.begin_object();
-      for (const io::PointFieldMsg& f : m.fields) j.field(f.name, raw_value(m, base, f));
+      for (const msgs::PointFieldMsg& f : m.fields) j.field(f.name, raw_value(m, base, f));
       j.end_object();
     }
   }
   j.end_array();
 }
 
-void json_cloud(JsonWriter& j, const io::PointCloud2Msg& m, const DumpArgs& args) {
+void json_cloud(JsonWriter& j, const msgs::PointCloud2Msg& m, const DumpArgs& args) {
   json_header(j, m.header);
   j.field("height", m.height).field("width", m.width).key("fields").begin_array();
-  for (const io::PointFieldMsg& f : m.fields) {
-    j.begin_object().field("name", f.name).field("offset", f.offset).field("datatype", io::datatype_name(f.datatype));
+  for (const msgs::PointFieldMsg& f : m.fields) {
+    j.begin_object().field("name", f.name).field("offset", f.offset).field("datatype", msgs::datatype_name(f.datatype));
     j.field("count", f.count).end_object();
   }
   j.end_array().field("is_bigendian", m.is_bigendian).field("point_step", m.point_step).field("row_step", m.row_step);
@@ -104,7 +104,7 @@ void json_cloud(JsonWriter& j, const io::PointCloud2Msg& m, const DumpArgs& args
     json_raw_points(j, m, args.points);
     return;
   }
-  const Result<io::DecodedCloud> d = io::decode_cloud(m, dump_lidar_options());
+  const Result<msgs::DecodedCloud> d = msgs::decode_cloud(m, dump_lidar_options());
   if (!d.ok()) {
     j.field("decode_error", d.error().to_string());
     return;
@@ -116,7 +116,7 @@ void json_cloud(JsonWriter& j, const io::PointCloud2Msg& m, const DumpArgs& args
   j.end_array();
 }
 
-void json_imu(JsonWriter& j, const io::ImuMsg& m) {
+void json_imu(JsonWriter& j, const msgs::ImuMsg& m) {
   json_header(j, m.header);
   j.numbers("orientation", m.orientation, 4).numbers("orientation_covariance", m.orientation_covariance, 9);
   j.numbers("angular_velocity", m.angular_velocity, 3);
@@ -129,11 +129,11 @@ Status dump_message(const io::Message& msg, const DumpArgs& args, std::ostream& 
   JsonWriter j;
   j.begin_object().field("topic", msg.topic->name);
   json_stamp(j, "log_time", msg.log_time);
-  if (io::is_pointcloud2_type(msg.topic->type)) {
-    SLICT_ASSIGN_OR_RETURN(const io::PointCloud2Msg m, io::decode_pointcloud2(msg.data, msg.topic->encoding));
+  if (msgs::is_pointcloud2_type(msg.topic->type)) {
+    SLICT_ASSIGN_OR_RETURN(const msgs::PointCloud2Msg m, io::decode_pointcloud2(msg.data, msg.topic->encoding));
     json_cloud(j, m, args);
-  } else if (io::is_imu_type(msg.topic->type)) {
-    SLICT_ASSIGN_OR_RETURN(const io::ImuMsg m, io::decode_imu(msg.data, msg.topic->encoding));
+  } else if (msgs::is_imu_type(msg.topic->type)) {
+    SLICT_ASSIGN_OR_RETURN(const msgs::ImuMsg m, io::decode_imu(msg.data, msg.topic->encoding));
     json_imu(j, m);
   } else {
     j.field("type", msg.topic->type).field("bytes", static_cast<uint64_t>(msg.data.size()));

@@ -7,14 +7,14 @@
 #include "json_writer.hpp"
 #include "slict/io/kitti_raw.hpp"
 #include "slict/io/message_reader.hpp"
-#include "slict/io/ros_msgs.hpp"
+#include "slict/msgs/ros_msgs.hpp"
 
 namespace slict::data {
 namespace {
 
 const char* topic_kind(const std::string& type) {
-  if (io::is_pointcloud2_type(type)) return "pointcloud2";
-  if (io::is_imu_type(type)) return "imu";
+  if (msgs::is_pointcloud2_type(type)) return "pointcloud2";
+  if (msgs::is_imu_type(type)) return "imu";
   return "other";
 }
 

@@ -1,6 +1,6 @@
-# libFuzzer targets, one per reader: tools/fuzz/fuzz_<reader>.cpp, each linking slict_io (fuzz_map_file:
-# slict_mapping_io). Build with clang: scripts/fuzz.sh configures a separate build folder with
-# -DSLICT_BUILD_FUZZERS=ON.
+# libFuzzer targets, one per reader: tools/fuzz/fuzz_<reader>.cpp, each linking slict_io (which brings
+# slict_msgs; fuzz_map_file: slict_mapping_io). Build with clang: scripts/fuzz.sh configures a separate
+# build folder with -DSLICT_BUILD_FUZZERS=ON.
 if(NOT SLICT_BUILD_FUZZERS)
   return()
 endif()

@@ -5,23 +5,23 @@
 #include <cstring>
 #include <span>
 
-#include "slict/io/ros_msgs.hpp"
+#include "slict/msgs/cdr.hpp"
+#include "slict/msgs/ros_msgs.hpp"
 
 namespace {
 
 // A stamp with nanosec >= 1e9 decodes to a time whose seconds may pass int32 (the encoder saturates
 // those); every other stamp must survive exactly.
-bool same(const slict::io::HeaderMsg& a, const slict::io::HeaderMsg& b) {
+bool same(const slict::msgs::HeaderMsg& a, const slict::msgs::HeaderMsg& b) {
   const int64_t sec = b.stamp.sec_part();
   const bool representable = sec >= INT32_MIN && sec <= INT32_MAX;
   return (!representable || a.stamp == b.stamp) && a.frame_id == b.frame_id;
 }
 
 void check_cloud(std::span<const uint8_t> body) {
-  using slict::io::Encoding;
-  auto msg = slict::io::decode_pointcloud2(body, Encoding::kCdr);
+  auto msg = slict::msgs::decode_pointcloud2_cdr(body);
   if (!msg.ok()) return;
-  auto again = slict::io::decode_pointcloud2(slict::io::encode_pointcloud2(*msg, Encoding::kCdr), Encoding::kCdr);
+  auto again = slict::msgs::decode_pointcloud2_cdr(slict::msgs::encode_pointcloud2_cdr(*msg));
   if (!again.ok() || !same(again->header, msg->header) || again->data != msg->data ||
       again->fields.size() != msg->fields.size() || again->width != msg->width || again->height != msg->height ||
       again->point_step != msg->point_step || again->row_step != msg->row_step ||
@@ -36,10 +36,9 @@ void check_cloud(std::span<const uint8_t> body) {
 }
 
 void check_imu(std::span<const uint8_t> body) {
-  using slict::io::Encoding;
-  auto msg = slict::io::decode_imu(body, Encoding::kCdr);
+  auto msg = slict::msgs::decode_imu_cdr(body);
   if (!msg.ok()) return;
-  auto again = slict::io::decode_imu(slict::io::encode_imu(*msg, Encoding::kCdr), Encoding::kCdr);
+  auto again = slict::msgs::decode_imu_cdr(slict::msgs::encode_imu_cdr(*msg));
   // Compared as bytes: NaN payloads must survive too.
   if (!again.ok() || !same(again->header, msg->header) ||
       std::memcmp(again->orientation, msg->orientation, sizeof(msg->orientation)) != 0 ||

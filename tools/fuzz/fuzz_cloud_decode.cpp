@@ -9,12 +9,12 @@
 #include <span>
 #include <string>
 
-#include "slict/io/cloud_decode.hpp"
+#include "slict/msgs/cloud_decode.hpp"
 
 namespace {
 
 using slict::LidarOptions;
-using slict::io::PointCloud2Msg;
+using slict::msgs::PointCloud2Msg;
 
 /// Reads bytes off the front of the input; zeros once it runs out.
 class Bytes {
@@ -43,7 +43,7 @@ PointCloud2Msg make_message(Bytes& in) {
   const uint8_t flags = in.u8();
   m.is_bigendian = (flags & 1) != 0;
   for (uint8_t i = 0; i < nfields; ++i) {
-    slict::io::PointFieldMsg f;
+    slict::msgs::PointFieldMsg f;
     f.name = kNames[in.u8() % (sizeof(kNames) / sizeof(kNames[0]))];
     f.datatype = in.u8() % 10;
     f.offset = in.u8();
@@ -78,8 +78,8 @@ LidarOptions make_options(Bytes& in) {
   return o;
 }
 
-void check(const slict::io::DecodedCloud& d, const LidarOptions& o) {
-  const slict::io::CloudDecodeStats& s = d.stats;
+void check(const slict::msgs::DecodedCloud& d, const LidarOptions& o) {
+  const slict::msgs::CloudDecodeStats& s = d.stats;
   if (s.kept + s.dropped_nan + s.dropped_zero + s.dropped_range != s.input_points) __builtin_trap();
   if (s.kept != d.cloud.size()) __builtin_trap();
   for (const slict::Point& p : d.cloud.points) {
@@ -92,21 +92,21 @@ void check(const slict::io::DecodedCloud& d, const LidarOptions& o) {
   }
 }
 
-void round_trip(const slict::io::DecodedCloud& d, uint8_t choice) {
-  slict::io::CloudLayout layout;
-  layout.time = static_cast<slict::io::CloudTimeConvention>(choice % 5);
+void round_trip(const slict::msgs::DecodedCloud& d, uint8_t choice) {
+  slict::msgs::CloudLayout layout;
+  layout.time = static_cast<slict::msgs::CloudTimeConvention>(choice % 5);
   layout.big_endian = (choice & 8) != 0;
   layout.xyz_float64 = (choice & 16) != 0;
-  const auto msg = slict::io::make_pointcloud2(d.cloud, layout);
+  const auto msg = slict::msgs::make_pointcloud2(d.cloud, layout);
   if (!msg.ok()) return;  // e.g. negative offsets in an unsigned time field
   LidarOptions o;
   o.min_range = 0;
   o.max_range = 1e30;
   o.missing_time = slict::MissingPointTime::kInstantaneous;
-  const auto again = slict::io::decode_cloud(*msg, o);
+  const auto again = slict::msgs::decode_cloud(*msg, o);
   if (!again.ok()) {
     // Absolute float64 times far from the stamp may not fit; anything else must decode.
-    if (layout.time != slict::io::CloudTimeConvention::kHesaiTimestamp) __builtin_trap();
+    if (layout.time != slict::msgs::CloudTimeConvention::kHesaiTimestamp) __builtin_trap();
     return;
   }
   if (again->cloud.size() != d.cloud.size()) __builtin_trap();
@@ -119,7 +119,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   const LidarOptions options = make_options(in);
   const uint8_t layout_choice = in.u8();
   const PointCloud2Msg msg = make_message(in);
-  const auto decoded = slict::io::decode_cloud(msg, options);
+  const auto decoded = slict::msgs::decode_cloud(msg, options);
   if (!decoded.ok()) return 0;
   check(*decoded, options);
   round_trip(*decoded, layout_choice);

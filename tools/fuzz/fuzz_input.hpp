@@ -10,7 +10,8 @@
 #include <string>
 
 #include "slict/io/message_reader.hpp"
-#include "slict/io/ros_msgs.hpp"
+#include "slict/io/msg_encoding.hpp"
+#include "slict/msgs/ros_msgs.hpp"
 
 namespace slict::fuzz {
 
@@ -42,8 +43,8 @@ class MemFile {
 /// with the topic's encoding.
 inline Status read_and_decode(io::MessageReader& reader) {
   return reader.read({}, [](const io::Message& m) {
-    if (io::is_imu_type(m.topic->type)) (void)io::decode_imu(m.data, m.topic->encoding);
-    if (io::is_pointcloud2_type(m.topic->type)) (void)io::decode_pointcloud2(m.data, m.topic->encoding);
+    if (msgs::is_imu_type(m.topic->type)) (void)io::decode_imu(m.data, m.topic->encoding);
+    if (msgs::is_pointcloud2_type(m.topic->type)) (void)io::decode_pointcloud2(m.data, m.topic->encoding);
     return ok_status();
   });
 }

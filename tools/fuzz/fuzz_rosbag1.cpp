@@ -7,7 +7,7 @@
 #include "fuzz_input.hpp"
 #include "slict/io/bag_formats.hpp"
 #include "slict/io/message_reader.hpp"
-#include "slict/io/ros_msgs.hpp"
+#include "slict/io/msg_encoding.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   static slict::fuzz::MemFile file("fuzz_rosbag1");

@@ -5,8 +5,8 @@
 #include <fstream>
 #include <numbers>
 
-#include "cloud_fields.hpp"
 #include "slict/io/kitti_raw.hpp"
+#include "slict/msgs/cloud_fields.hpp"
 
 namespace slict::io {
 namespace {
@@ -87,15 +87,15 @@ Result<std::vector<Point>> read_kitti_bin(const std::string& path) {
   std::vector<uint8_t> bytes(static_cast<size_t>(size));
   in.seekg(0);
   if (!in.read(reinterpret_cast<char*>(bytes.data()), size)) return make_error(ErrorCode::kIo, path + ": read failed");
-  const bool swap = detail::needs_swap(false);
+  const bool swap = msgs::detail::needs_swap(false);
   std::vector<Point> points(bytes.size() / 16);
   for (size_t i = 0; i < points.size(); ++i) {
     const uint8_t* b = bytes.data() + 16 * i;
     Point& p = points[i];
-    p.x = detail::load<float>(b, swap);
-    p.y = detail::load<float>(b + 4, swap);
-    p.z = detail::load<float>(b + 8, swap);
-    p.intensity = detail::load<float>(b + 12, swap);
+    p.x = msgs::detail::load<float>(b, swap);
+    p.y = msgs::detail::load<float>(b + 4, swap);
+    p.z = msgs::detail::load<float>(b + 8, swap);
+    p.intensity = msgs::detail::load<float>(b + 12, swap);
   }
   assign_kitti_rings(points);
   return points;
@@ -109,7 +109,7 @@ Result<KittiScan> KittiRawDataset::read_scan(size_t index, const KittiScanOption
   SLICT_ASSIGN_OR_RETURN(std::vector<Point> raw, read_kitti_bin(scan_path(index)));
   KittiScan scan;
   scan.file_points = raw.size();
-  CloudDecodeStats& s = scan.stats;
+  msgs::CloudDecodeStats& s = scan.stats;
   s.input_points = raw.size();
   s.intensity_field = "reflectance";
   s.ring_field = "run order";
@@ -117,11 +117,11 @@ Result<KittiScan> KittiRawDataset::read_scan(size_t index, const KittiScanOption
   std::vector<Point>& kept = scan.cloud.points;
   kept.reserve(raw.size());
   for (const Point& p : raw) {
-    switch (detail::classify_point(double{p.x}, double{p.y}, double{p.z}, min2, max2)) {
-      case detail::Verdict::kNan: ++s.dropped_nan; continue;
-      case detail::Verdict::kZero: ++s.dropped_zero; continue;
-      case detail::Verdict::kRange: ++s.dropped_range; continue;
-      case detail::Verdict::kKeep: kept.push_back(p);
+    switch (msgs::detail::classify_point(double{p.x}, double{p.y}, double{p.z}, min2, max2)) {
+      case msgs::detail::Verdict::kNan: ++s.dropped_nan; continue;
+      case msgs::detail::Verdict::kZero: ++s.dropped_zero; continue;
+      case msgs::detail::Verdict::kRange: ++s.dropped_range; continue;
+      case msgs::detail::Verdict::kKeep: kept.push_back(p);
     }
   }
   s.kept = kept.size();
@@ -129,15 +129,15 @@ Result<KittiScan> KittiRawDataset::read_scan(size_t index, const KittiScanOption
   const Time stamp = scan_times_[index] + options.time_offset;
   if (options.azimuth_times) {
     const SweepGeometry g = sweep_geometry(options);
-    assign_azimuth_times(kept, AzimuthTiming{options.direction, options.sweep_period, false, g.cut_azimuth});
+    msgs::assign_azimuth_times(kept, msgs::AzimuthTiming{options.direction, options.sweep_period, false, g.cut_azimuth});
     scan.cloud.stamp = stamp - g.stamp_after_start;
-    s.time_source = PointTimeSource::kAzimuth;
+    s.time_source = msgs::PointTimeSource::kAzimuth;
   } else {
     scan.cloud.stamp = stamp;
-    s.time_source = PointTimeSource::kInstantaneous;
+    s.time_source = msgs::PointTimeSource::kInstantaneous;
   }
   s.time_convention = options.to_string();
-  detail::finish_point_stats(kept, s);
+  msgs::detail::finish_point_stats(kept, s);
   return scan;
 }
 

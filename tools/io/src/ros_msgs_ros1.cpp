@@ -5,11 +5,17 @@
 #include <string>
 #include <vector>
 
-#include "ros_msgs_detail.hpp"
+#include "ros1_msgs.hpp"
 #include "rosbag1_bytes.hpp"
-#include "slict/io/ros_msgs.hpp"
+#include "slict/msgs/ros_msgs.hpp"
 
 namespace slict::io::detail {
+
+using msgs::HeaderMsg;
+using msgs::ImuMsg;
+using msgs::PointCloud2Msg;
+using msgs::PointFieldMsg;
+
 namespace {
 
 using ros1_detail::ByteCursor;
@@ -113,7 +119,7 @@ Status read_point_field(FieldReader& in, PointFieldMsg& f) {
 }  // namespace
 
 Result<PointCloud2Msg> decode_pointcloud2_ros1(std::span<const uint8_t> data) {
-  FieldReader in(data, kPointCloud2Ros1);
+  FieldReader in(data, msgs::kPointCloud2Ros1);
   PointCloud2Msg msg;
   SLICT_RETURN_IF_ERROR(in.header(msg.header));
   SLICT_RETURN_IF_ERROR(in.scalar(msg.height, "height"));
@@ -135,7 +141,7 @@ Result<PointCloud2Msg> decode_pointcloud2_ros1(std::span<const uint8_t> data) {
 }
 
 Result<ImuMsg> decode_imu_ros1(std::span<const uint8_t> data) {
-  FieldReader in(data, kImuRos1);
+  FieldReader in(data, msgs::kImuRos1);
   ImuMsg msg;
   SLICT_RETURN_IF_ERROR(in.header(msg.header));
   SLICT_RETURN_IF_ERROR(in.doubles(msg.orientation, 4, "orientation"));

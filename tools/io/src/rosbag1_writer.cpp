@@ -13,7 +13,8 @@
 #include "rosbag1_bytes.hpp"
 #include "rosbag1_format.hpp"
 #include "slict/io/bag_formats.hpp"
-#include "slict/io/ros_msgs.hpp"
+#include "slict/io/msg_encoding.hpp"
+#include "slict/msgs/ros_msgs.hpp"
 
 namespace slict::io {
 namespace {
@@ -121,10 +122,10 @@ Result<int> Rosbag1Writer::add_topic(const std::string& name, const std::string&
   const std::string ros1_type = ros1_type_name(type);
   std::string text = definition;
   std::string md5 = "*";
-  if (is_pointcloud2_type(type)) {
+  if (msgs::is_pointcloud2_type(type)) {
     md5 = kPointCloud2Md5;
     if (text.empty()) text = pointcloud2_definition_ros1();
-  } else if (is_imu_type(type)) {
+  } else if (msgs::is_imu_type(type)) {
     md5 = kImuMd5;
     if (text.empty()) text = imu_definition_ros1();
   }

@@ -65,7 +65,7 @@ std::string SourceStats::to_string(const SourceInfo& info) const {
            " delivered, " + std::to_string(s.out_of_order) + " out of order, " + std::to_string(s.duplicates) +
            " duplicates, " + std::to_string(s.dropped_late) + " late, " + std::to_string(s.bad_messages) + " bad";
     if (info.streams[i].kind == StreamKind::kLidar) {
-      const CloudDecodeStats& p = s.points;
+      const msgs::CloudDecodeStats& p = s.points;
       out += "; points " + std::to_string(p.input_points) + " in, " + std::to_string(p.kept) + " kept, " +
              std::to_string(p.dropped_nan) + " nan, " + std::to_string(p.dropped_zero) + " zero, " +
              std::to_string(p.dropped_range) + " out of range";

@@ -2,7 +2,8 @@
 #include <map>
 
 #include "sensor_source_detail.hpp"
-#include "slict/io/ros_msgs.hpp"
+#include "slict/io/msg_encoding.hpp"
+#include "slict/msgs/ros_msgs.hpp"
 
 namespace slict::io::detail {
 namespace {
@@ -67,7 +68,7 @@ Status BagSensorSource::add_stream(const std::string& topic, StreamKind kind, in
     return make_error(ErrorCode::kNotFound, std::string(what) + " topic " + topic + " is not in the bag; topics:" +
                                                 (list.empty() ? " none" : list));
   }
-  const bool type_ok = kind == StreamKind::kLidar ? is_pointcloud2_type(found->type) : is_imu_type(found->type);
+  const bool type_ok = kind == StreamKind::kLidar ? msgs::is_pointcloud2_type(found->type) : msgs::is_imu_type(found->type);
   if (!type_ok) {
     return make_error(ErrorCode::kUnsupported, std::string(what) + " topic " + found->name + " has type " + found->type +
                                                    ", not " + (kind == StreamKind::kLidar ? "PointCloud2" : "Imu"));
@@ -107,17 +108,17 @@ Result<SensorEvent> BagSensorSource::decode(const Message& m, const Route& route
   const bool receive = options_.stamp_source == StampSource::kReceive;
   SensorEvent event;
   if (route.lidar_index < 0) {
-    SLICT_ASSIGN_OR_RETURN(ImuMsg msg, decode_imu(m.data, m.topic->encoding));
+    SLICT_ASSIGN_OR_RETURN(msgs::ImuMsg msg, decode_imu(m.data, m.topic->encoding));
     if (receive) msg.header.stamp = m.log_time;
-    SLICT_ASSIGN_OR_RETURN(ImuSample sample, decode_imu_sample(msg, options_.imu));
+    SLICT_ASSIGN_OR_RETURN(ImuSample sample, msgs::decode_imu_sample(msg, options_.imu));
     event.stamp = sample.stamp;
     event.data = std::move(sample);
     return event;
   }
-  SLICT_ASSIGN_OR_RETURN(PointCloud2Msg msg, decode_pointcloud2(m.data, m.topic->encoding));
+  SLICT_ASSIGN_OR_RETURN(msgs::PointCloud2Msg msg, decode_pointcloud2(m.data, m.topic->encoding));
   if (receive) msg.header.stamp = m.log_time;
   const auto index = static_cast<size_t>(route.lidar_index);
-  SLICT_ASSIGN_OR_RETURN(DecodedCloud decoded, decode_cloud(msg, options_.lidars[index], static_cast<uint8_t>(index)));
+  SLICT_ASSIGN_OR_RETURN(msgs::DecodedCloud decoded, msgs::decode_cloud(msg, options_.lidars[index], static_cast<uint8_t>(index)));
   LidarScan scan{route.lidar_index, std::move(decoded.cloud), std::move(decoded.stats)};
   event.stamp = scan_delivery_time(scan);
   event.data = std::move(scan);

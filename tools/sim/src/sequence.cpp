@@ -7,8 +7,9 @@
 #include <fstream>
 
 #include "slict/interfaces/options_yaml.hpp"
-#include "slict/io/ros_msgs.hpp"
+#include "slict/io/msg_encoding.hpp"
 #include "slict/io/trajectory_io.hpp"
+#include "slict/msgs/ros_msgs.hpp"
 
 namespace slict::sim {
 namespace {
@@ -35,19 +36,19 @@ Result<Topics> add_topics(io::BagWriter& w, const ScenarioOptions& s, BagFormat 
   const bool ros1 = f == BagFormat::kRosbag1;
   Topics t;
   for (const SimLidarOptions& l : s.sensors.lidars) {
-    SLICT_ASSIGN_OR_RETURN(const int id, w.add_topic(l.topic, ros1 ? io::kPointCloud2Ros1 : io::kPointCloud2Ros2,
+    SLICT_ASSIGN_OR_RETURN(const int id, w.add_topic(l.topic, ros1 ? msgs::kPointCloud2Ros1 : msgs::kPointCloud2Ros2,
                                                      ros1 ? io::pointcloud2_definition_ros1()
                                                           : io::pointcloud2_definition_ros2()));
     t.lidars.push_back(id);
   }
-  SLICT_ASSIGN_OR_RETURN(t.imu, w.add_topic(s.sensors.imu.topic, ros1 ? io::kImuRos1 : io::kImuRos2,
+  SLICT_ASSIGN_OR_RETURN(t.imu, w.add_topic(s.sensors.imu.topic, ros1 ? msgs::kImuRos1 : msgs::kImuRos2,
                                             ros1 ? io::imu_definition_ros1() : io::imu_definition_ros2()));
   return t;
 }
 
 /// The Imu message of one sample, with the white-noise variances of the discrete samples on the diagonals.
-io::ImuMsg imu_message(const ImuRecord& r, const SimImuOptions& o, uint32_t seq) {
-  io::ImuMsg msg = io::make_imu_msg(r.measured, o.frame_id);
+msgs::ImuMsg imu_message(const ImuRecord& r, const SimImuOptions& o, uint32_t seq) {
+  msgs::ImuMsg msg = msgs::make_imu_msg(r.measured, o.frame_id);
   msg.header.seq = seq;
   const double var_gyro = o.gyro_noise * o.gyro_noise * o.rate_hz;
   const double var_accel = o.accel_noise * o.accel_noise * o.rate_hz;
@@ -100,16 +101,16 @@ Status write_side_files(const Simulation& sim, const SequenceOutput& out, const 
 
 }  // namespace
 
-io::CloudLayout cloud_layout(const SimLidarOptions& options) {
-  io::CloudLayout layout;
+msgs::CloudLayout cloud_layout(const SimLidarOptions& options) {
+  msgs::CloudLayout layout;
   switch (options.layout) {
-    case PointLayout::kOuster: layout.time = io::CloudTimeConvention::kOusterT; break;
-    case PointLayout::kVelodyne: layout.time = io::CloudTimeConvention::kVelodyneTime; break;
-    case PointLayout::kLivox: layout.time = io::CloudTimeConvention::kLivoxOffsetTime; break;
-    case PointLayout::kHesai: layout.time = io::CloudTimeConvention::kHesaiTimestamp; break;
-    case PointLayout::kNoTime: layout.time = io::CloudTimeConvention::kNone; break;
+    case PointLayout::kOuster: layout.time = msgs::CloudTimeConvention::kOusterT; break;
+    case PointLayout::kVelodyne: layout.time = msgs::CloudTimeConvention::kVelodyneTime; break;
+    case PointLayout::kLivox: layout.time = msgs::CloudTimeConvention::kLivoxOffsetTime; break;
+    case PointLayout::kHesai: layout.time = msgs::CloudTimeConvention::kHesaiTimestamp; break;
+    case PointLayout::kNoTime: layout.time = msgs::CloudTimeConvention::kNone; break;
   }
-  layout.intensity_datatype = io::PointFieldMsg::kFloat32;
+  layout.intensity_datatype = msgs::PointFieldMsg::kFloat32;
   layout.ring = true;
   layout.stamp_position = options.stamp_position;
   layout.relative_to_sweep_start = options.times_from_sweep_start();
@@ -159,7 +160,7 @@ Result<SequenceStats> write_sequence(const Simulation& sim, const SequenceOutput
     const SimSweep sweep = sim.sweep(c.lidar, c.index);
     simulate += seconds_since(t_sim);
     const SimLidarOptions& lidar = s.sensors.lidars[c.lidar];
-    auto msg = io::make_pointcloud2(sweep.cloud, cloud_layout(lidar));
+    auto msg = msgs::make_pointcloud2(sweep.cloud, cloud_layout(lidar));
     if (!msg.ok()) return msg.error().wrap(lidar.topic + " sweep " + std::to_string(c.index));
     msg->header.seq = static_cast<uint32_t>(c.index);
     SLICT_RETURN_IF_ERROR(writer->write(topics.lidars[c.lidar], c.log_time, io::encode_pointcloud2(*msg, enc)));

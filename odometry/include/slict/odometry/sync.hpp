@@ -66,7 +66,7 @@ struct SyncOptions final : Options {
 };
 
 /// Sync options from the sensor configuration: extrinsics, sweep periods, the primary lidar, the IMU's
-/// max_gap. Clouds from io::decode_cloud() are already in the body clock (it adds LidarOptions::
+/// max_gap. Clouds from msgs::decode_cloud() are already in the body clock (it adds LidarOptions::
 /// time_offset), so pass apply_time_offsets = false for them; true for clouds still in the lidar clock.
 SyncOptions sync_options_from_sensors(const SensorOptions& sensors, bool apply_time_offsets);
 

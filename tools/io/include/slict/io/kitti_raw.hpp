@@ -33,7 +33,7 @@
 #include "slict/interfaces/sensors.hpp"
 #include "slict/interfaces/status.hpp"
 #include "slict/interfaces/types.hpp"
-#include "slict/io/cloud_decode.hpp"
+#include "slict/msgs/cloud_decode.hpp"
 
 namespace slict::io {
 
@@ -83,7 +83,7 @@ const std::array<const char*, OxtsRecord::kCount>& oxts_field_names();
 
 struct KittiScan {
   PointCloud cloud;              // velodyne frame, frame_id "velo"
-  CloudDecodeStats stats;
+  msgs::CloudDecodeStats stats;
   uint64_t file_points = 0;      // file size / 16
 };
 

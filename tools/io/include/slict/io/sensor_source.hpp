@@ -32,8 +32,8 @@
 #include "slict/interfaces/sensors.hpp"
 #include "slict/interfaces/status.hpp"
 #include "slict/interfaces/types.hpp"
-#include "slict/io/cloud_decode.hpp"
 #include "slict/io/kitti_raw.hpp"
+#include "slict/msgs/cloud_decode.hpp"
 
 namespace slict::io {
 
@@ -50,7 +50,7 @@ struct SourceOptions {
 struct LidarScan {
   int lidar_index = 0;
   PointCloud cloud;              // lidar frame; stamp = sweep start (body clock)
-  CloudDecodeStats stats;
+  msgs::CloudDecodeStats stats;
 };
 
 struct SensorEvent {
@@ -96,7 +96,7 @@ struct StreamStats {
   uint64_t duplicates = 0;       // stamp equal to the previous one of this stream (dropped)
   uint64_t dropped_late = 0;     // later than the reorder window allows (dropped)
   uint64_t bad_messages = 0;     // undecodable, skipped (skip_bad_messages)
-  CloudDecodeStats points;       // lidar streams: summed counts
+  msgs::CloudDecodeStats points;  // lidar streams: summed counts
 };
 
 struct SourceStats {

@@ -17,7 +17,7 @@
 namespace slict::sim {
 
 enum class LidarModel { kSpinning = 0, kRosette = 1 };
-/// The PointCloud2 field layout, as the drivers write it (io::CloudTimeConvention).
+/// The PointCloud2 field layout, as the drivers write it (msgs::CloudTimeConvention).
 enum class PointLayout { kOuster = 0, kVelodyne = 1, kLivox = 2, kHesai = 3, kNoTime = 4 };
 
 struct SimLidarOptions final : Options {

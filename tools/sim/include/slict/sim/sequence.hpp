@@ -9,7 +9,7 @@
 
 #include "slict/interfaces/status.hpp"
 #include "slict/io/bag_formats.hpp"
-#include "slict/io/cloud_decode.hpp"
+#include "slict/msgs/cloud_decode.hpp"
 #include "slict/sim/scenario.hpp"
 
 namespace slict::sim {
@@ -41,7 +41,7 @@ struct SequenceStats {
 };
 
 /// The PointCloud2 layout lidar `options` writes (make_pointcloud2 of cloud_decode.hpp).
-io::CloudLayout cloud_layout(const SimLidarOptions& options);
+msgs::CloudLayout cloud_layout(const SimLidarOptions& options);
 
 Result<SequenceStats> write_sequence(const Simulation& sim, const SequenceOutput& output);
 

@@ -1,16 +1,14 @@
 #pragma once
-// The ROS message types slict reads and writes, as plain structs, with their ROS 1 and CDR
-// (ROS 2) serialisations. Decoders check every length against the buffer and fail on short data.
+// The ROS message types slict reads and writes, as plain structs, and their type names. The wire
+// formats: CDR (ROS 2, DDS) in cdr.hpp beside this file; ROS 1 and the bag definition texts in
+// tools/io (slict/io/msg_encoding.hpp).
 #include <cstdint>
-#include <span>
 #include <string>
 #include <vector>
 
-#include "slict/interfaces/status.hpp"
 #include "slict/interfaces/time.hpp"
-#include "slict/io/message_reader.hpp"
 
-namespace slict::io {
+namespace slict::msgs {
 
 struct HeaderMsg {
   uint32_t seq = 0;  // ROS 1 only
@@ -57,18 +55,4 @@ inline constexpr const char* kImuRos2 = "sensor_msgs/msg/Imu";
 bool is_pointcloud2_type(const std::string& type);
 bool is_imu_type(const std::string& type);
 
-Result<PointCloud2Msg> decode_pointcloud2(std::span<const uint8_t> data, Encoding encoding);
-Result<ImuMsg> decode_imu(std::span<const uint8_t> data, Encoding encoding);
-std::vector<uint8_t> encode_pointcloud2(const PointCloud2Msg& msg, Encoding encoding);
-std::vector<uint8_t> encode_imu(const ImuMsg& msg, Encoding encoding);
-
-/// Full message definition texts, as rosbag and MCAP (ros2msg) store them.
-const std::string& pointcloud2_definition_ros1();
-const std::string& imu_definition_ros1();
-const std::string& pointcloud2_definition_ros2();
-const std::string& imu_definition_ros2();
-/// MD5 sums ROS 1 connection headers carry.
-inline constexpr const char* kPointCloud2Md5 = "1158d486dd51d683ce2f1be655c3c181";
-inline constexpr const char* kImuMd5 = "6a62c6daae103f4ff57a132d6f95cec2";
-
-}  // namespace slict::io
+}  // namespace slict::msgs

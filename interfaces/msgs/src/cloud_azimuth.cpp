@@ -5,9 +5,9 @@
 #include <numbers>
 #include <vector>
 
-#include "slict/io/cloud_decode.hpp"
+#include "slict/msgs/cloud_decode.hpp"
 
-namespace slict::io {
+namespace slict::msgs {
 namespace {
 
 constexpr double kTwoPi = 2.0 * std::numbers::pi;
@@ -94,4 +94,4 @@ void assign_azimuth_times(std::span<Point> points, const AzimuthTiming& timing) 
   }
 }
 
-}  // namespace slict::io
+}  // namespace slict::msgs

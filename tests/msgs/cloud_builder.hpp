@@ -6,9 +6,9 @@
 #include <string>
 #include <vector>
 
-#include "slict/io/ros_msgs.hpp"
+#include "slict/msgs/ros_msgs.hpp"
 
-namespace slict::io::testing {
+namespace slict::msgs::testing {
 
 class CloudBuilder {
  public:
@@ -89,4 +89,4 @@ inline CloudBuilder xyz_builder() {
   return b;
 }
 
-}  // namespace slict::io::testing
+}  // namespace slict::msgs::testing

@@ -3,10 +3,10 @@
 #include <cmath>
 #include <limits>
 
-#include "cloud_fields.hpp"
-#include "slict/io/cloud_decode.hpp"
+#include "slict/msgs/cloud_decode.hpp"
+#include "slict/msgs/cloud_fields.hpp"
 
-namespace slict::io {
+namespace slict::msgs {
 namespace {
 
 using detail::write_value;
@@ -151,4 +151,4 @@ ImuMsg make_imu_msg(const ImuSample& sample, const std::string& frame_id) {
   return msg;
 }
 
-}  // namespace slict::io
+}  // namespace slict::msgs

@@ -3,7 +3,7 @@
 
 #include <string>
 
-namespace slict::io::cdr {
+namespace slict::msgs::cdr {
 
 Result<Reader> Reader::open(std::span<const uint8_t> body, const char* what) {
   if (body.size() < kHeaderSize) {
@@ -90,4 +90,4 @@ void Writer::write_bytes(std::span<const uint8_t> bytes) {
   out_.insert(out_.end(), bytes.begin(), bytes.end());
 }
 
-}  // namespace slict::io::cdr
+}  // namespace slict::msgs::cdr

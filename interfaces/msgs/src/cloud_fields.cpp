@@ -4,10 +4,10 @@
 #include <cstdio>
 #include <limits>
 
-#include "cloud_fields.hpp"
-#include "slict/io/cloud_decode.hpp"
+#include "slict/msgs/cloud_decode.hpp"
+#include "slict/msgs/cloud_fields.hpp"
 
-namespace slict::io {
+namespace slict::msgs {
 namespace detail {
 namespace {
 
@@ -148,4 +148,4 @@ std::string CloudDecodeStats::to_string() const {
   return buf;
 }
 
-}  // namespace slict::io
+}  // namespace slict::msgs

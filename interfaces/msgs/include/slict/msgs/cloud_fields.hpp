@@ -1,5 +1,7 @@
 #pragma once
-// Internal: typed reads and writes of PointCloud2 field values in either byte order.
+// Building blocks of decode_cloud() and make_pointcloud2(), for other point readers that must keep their
+// rules (tools/io's KITTI scans): typed reads and writes of PointCloud2 field values in either byte
+// order, and the drop rule of decode_cloud. Namespace detail: not an API for components.
 #include <bit>
 #include <cmath>
 #include <cstdint>
@@ -10,10 +12,10 @@
 #include <vector>
 
 #include "slict/interfaces/types.hpp"
-#include "slict/io/cloud_decode.hpp"
-#include "slict/io/ros_msgs.hpp"
+#include "slict/msgs/cloud_decode.hpp"
+#include "slict/msgs/ros_msgs.hpp"
 
-namespace slict::io::detail {
+namespace slict::msgs::detail {
 
 inline bool is_integer_type(uint8_t t) { return t >= PointFieldMsg::kInt8 && t <= PointFieldMsg::kUint32; }
 inline bool is_float_type(uint8_t t) { return t == PointFieldMsg::kFloat32 || t == PointFieldMsg::kFloat64; }
@@ -99,4 +101,4 @@ void write_value(uint8_t* p, uint8_t type, double v, bool swap);
 /// The first field named `name`, or nullptr.
 const PointFieldMsg* find_field(const std::vector<PointFieldMsg>& fields, const std::string& name);
 
-}  // namespace slict::io::detail
+}  // namespace slict::msgs::detail

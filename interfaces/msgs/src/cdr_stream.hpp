@@ -1,5 +1,5 @@
 #pragma once
-// Private to slict_io: plain CDR (XCDR1) as ROS 2 (rmw_cyclonedds, rosbag2) writes it. A body starts with a
+// Private to slict_msgs: plain CDR (XCDR1) as ROS 2 (rmw_cyclonedds, rosbag2) writes it. A body starts with a
 // 4-byte encapsulation header {0x00, kind, options[2]}: kind 0x00 = CDR_BE, 0x01 = CDR_LE. Primitives are
 // aligned to their size (8 at most) relative to the first byte after that header; strings are a uint32
 // length that counts the terminating NUL, then the bytes and the NUL; sequences are a uint32 count.
@@ -13,7 +13,7 @@
 
 #include "slict/interfaces/status.hpp"
 
-namespace slict::io::cdr {
+namespace slict::msgs::cdr {
 
 inline constexpr size_t kHeaderSize = 4;
 
@@ -98,4 +98,4 @@ class Writer {
   std::vector<uint8_t> out_;
 };
 
-}  // namespace slict::io::cdr
+}  // namespace slict::msgs::cdr

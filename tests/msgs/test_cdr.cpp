@@ -5,10 +5,17 @@
 #include <bit>
 
 #include "fixture_values.hpp"
-#include "slict/io/ros_msgs.hpp"
+#include "slict/msgs/cdr.hpp"
 
-namespace slict::io::test {
+namespace slict::msgs {
 namespace {
+
+using io::test::cloud_message;
+using io::test::imu_message;
+using io::test::kCloudCount;
+using io::test::kImuCount;
+using io::test::same_cloud;
+using io::test::same_imu;
 
 TEST(Cdr, PointCloud2BytesFollowTheXcdr1Layout) {
   PointCloud2Msg m;
@@ -35,8 +42,8 @@ TEST(Cdr, PointCloud2BytesFollowTheXcdr1Layout) {
       4, 0, 0, 0, 8, 0, 0, 0,                    // point_step, row_step
       8, 0, 0, 0, 1, 2, 3, 4, 5, 6, 7, 8,        // data
       1};                                        // is_dense
-  EXPECT_EQ(encode_pointcloud2(m, Encoding::kCdr), expected);
-  auto back = decode_pointcloud2(expected, Encoding::kCdr);
+  EXPECT_EQ(encode_pointcloud2_cdr(m), expected);
+  auto back = decode_pointcloud2_cdr(expected);
   ASSERT_TRUE(back.ok()) << back.error().to_string();
   EXPECT_TRUE(same_cloud(*back, m));
 }
@@ -44,12 +51,12 @@ TEST(Cdr, PointCloud2BytesFollowTheXcdr1Layout) {
 TEST(Cdr, ImuDoublesAlignToEightAfterTheHeader) {
   ImuMsg m = imu_message(3);
   m.header.frame_id = "a";  // 4 + 4 + 4 + 2 = 14 bytes, so 2 bytes of padding before the first double
-  const std::vector<uint8_t> bytes = encode_imu(m, Encoding::kCdr);
+  const std::vector<uint8_t> bytes = encode_imu_cdr(m);
   ASSERT_EQ(bytes.size(), 4u + 16u + 37u * 8u);
   double x = 0;
   std::memcpy(&x, bytes.data() + 4 + 16, sizeof(x));
   EXPECT_EQ(x, m.orientation[0]);
-  auto back = decode_imu(bytes, Encoding::kCdr);
+  auto back = decode_imu_cdr(bytes);
   ASSERT_TRUE(back.ok());
   EXPECT_TRUE(same_imu(*back, m));
 }
@@ -69,20 +76,20 @@ std::vector<uint8_t> imu_to_big_endian(std::vector<uint8_t> le, size_t frame_id_
 
 TEST(Cdr, ReadsBigEndianBodies) {
   const ImuMsg m = imu_message(11);
-  const auto be = imu_to_big_endian(encode_imu(m, Encoding::kCdr), m.header.frame_id.size());
-  auto back = decode_imu(be, Encoding::kCdr);
+  const auto be = imu_to_big_endian(encode_imu_cdr(m), m.header.frame_id.size());
+  auto back = decode_imu_cdr(be);
   ASSERT_TRUE(back.ok()) << back.error().to_string();
   EXPECT_TRUE(same_imu(*back, m));
 }
 
 TEST(Cdr, RoundTripsTheFixtureMessages) {
   for (int j = 0; j < kCloudCount; ++j) {
-    auto back = decode_pointcloud2(encode_pointcloud2(cloud_message(j), Encoding::kCdr), Encoding::kCdr);
+    auto back = decode_pointcloud2_cdr(encode_pointcloud2_cdr(cloud_message(j)));
     ASSERT_TRUE(back.ok());
     EXPECT_TRUE(same_cloud(*back, cloud_message(j)));
   }
   for (int i = 0; i < kImuCount; i += 17) {
-    auto back = decode_imu(encode_imu(imu_message(i), Encoding::kCdr), Encoding::kCdr);
+    auto back = decode_imu_cdr(encode_imu_cdr(imu_message(i)));
     ASSERT_TRUE(back.ok());
     EXPECT_TRUE(same_imu(*back, imu_message(i)));
   }
@@ -91,50 +98,50 @@ TEST(Cdr, RoundTripsTheFixtureMessages) {
 TEST(Cdr, NegativeStampsRoundTrip) {
   ImuMsg m = imu_message(0);
   m.header.stamp = Time::from_ns(-1500000000);  // sec -2, nanosec 500000000
-  auto back = decode_imu(encode_imu(m, Encoding::kCdr), Encoding::kCdr);
+  auto back = decode_imu_cdr(encode_imu_cdr(m));
   ASSERT_TRUE(back.ok());
   EXPECT_EQ(back->header.stamp, m.header.stamp);
 }
 
 TEST(Cdr, EveryTruncationIsAnError) {
-  const auto cloud = encode_pointcloud2(cloud_message(2), Encoding::kCdr);
+  const auto cloud = encode_pointcloud2_cdr(cloud_message(2));
   for (size_t n = 0; n < cloud.size(); ++n) {
-    auto r = decode_pointcloud2(std::span(cloud).first(n), Encoding::kCdr);
+    auto r = decode_pointcloud2_cdr(std::span(cloud).first(n));
     ASSERT_FALSE(r.ok()) << n;
     EXPECT_TRUE(r.error().code == ErrorCode::kTruncated) << n << ": " << r.error().to_string();
   }
-  const auto imu = encode_imu(imu_message(2), Encoding::kCdr);
-  for (size_t n = 0; n < imu.size(); ++n) ASSERT_FALSE(decode_imu(std::span(imu).first(n), Encoding::kCdr).ok()) << n;
+  const auto imu = encode_imu_cdr(imu_message(2));
+  for (size_t n = 0; n < imu.size(); ++n) ASSERT_FALSE(decode_imu_cdr(std::span(imu).first(n)).ok()) << n;
 }
 
 TEST(Cdr, RejectsOtherEncapsulations) {
-  auto body = encode_imu(imu_message(0), Encoding::kCdr);
+  auto body = encode_imu_cdr(imu_message(0));
   for (const uint8_t kind : {uint8_t{0x02}, uint8_t{0x03}, uint8_t{0x07}, uint8_t{0x09}}) {
     body[1] = kind;
-    auto r = decode_imu(body, Encoding::kCdr);
+    auto r = decode_imu_cdr(body);
     ASSERT_FALSE(r.ok());
     EXPECT_EQ(r.error().code, ErrorCode::kUnsupported);
   }
   body[0] = 0x01;
   body[1] = 0x01;
-  EXPECT_FALSE(decode_imu(body, Encoding::kCdr).ok());
+  EXPECT_FALSE(decode_imu_cdr(body).ok());
 }
 
 TEST(Cdr, HugeCountsAndMissingNulAreErrors) {
-  auto body = encode_pointcloud2(cloud_message(0), Encoding::kCdr);
+  auto body = encode_pointcloud2_cdr(cloud_message(0));
   // frame_id "velodyne": length 9 at byte 12, the NUL at byte 24.
   auto no_nul = body;
   no_nul[24] = 'x';
-  auto r = decode_pointcloud2(no_nul, Encoding::kCdr);
+  auto r = decode_pointcloud2_cdr(no_nul);
   ASSERT_FALSE(r.ok());
   EXPECT_EQ(r.error().code, ErrorCode::kCorrupt);
   // fields count (right after height and width, at byte 36) set to 2^32-1.
   auto huge = body;
   std::fill(huge.begin() + 36, huge.begin() + 40, uint8_t{0xff});
-  r = decode_pointcloud2(huge, Encoding::kCdr);
+  r = decode_pointcloud2_cdr(huge);
   ASSERT_FALSE(r.ok());
   EXPECT_EQ(r.error().code, ErrorCode::kTruncated);
 }
 
 }  // namespace
-}  // namespace slict::io::test
+}  // namespace slict::msgs

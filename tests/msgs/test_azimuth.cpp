@@ -5,9 +5,9 @@
 #include <numbers>
 #include <vector>
 
-#include "slict/io/cloud_decode.hpp"
+#include "slict/msgs/cloud_decode.hpp"
 
-namespace slict::io {
+namespace slict::msgs {
 namespace {
 
 constexpr double kPi = std::numbers::pi;
@@ -92,4 +92,4 @@ TEST(AzimuthTimes, ClockwiseFiringOrder) {
 }
 
 }  // namespace
-}  // namespace slict::io
+}  // namespace slict::msgs

@@ -5,9 +5,9 @@
 #include <limits>
 
 #include "cloud_builder.hpp"
-#include "slict/io/cloud_decode.hpp"
+#include "slict/msgs/cloud_decode.hpp"
 
-namespace slict::io {
+namespace slict::msgs {
 namespace {
 
 using testing::CloudBuilder;
@@ -532,4 +532,4 @@ TEST(CloudDecode, DescribeFields) {
 }
 
 }  // namespace
-}  // namespace slict::io
+}  // namespace slict::msgs

@@ -1,5 +1,5 @@
 // PointCloud2 -> PointCloud with explicit conventions (cloud_decode.hpp documents every rule).
-#include "slict/io/cloud_decode.hpp"
+#include "slict/msgs/cloud_decode.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -8,9 +8,9 @@
 #include <optional>
 #include <vector>
 
-#include "cloud_fields.hpp"
+#include "slict/msgs/cloud_fields.hpp"
 
-namespace slict::io {
+namespace slict::msgs {
 namespace {
 
 using detail::FieldAccess;
@@ -368,4 +368,4 @@ Result<ImuSample> decode_imu_sample(const ImuMsg& msg, const ImuOptions& options
   return s;
 }
 
-}  // namespace slict::io
+}  // namespace slict::msgs

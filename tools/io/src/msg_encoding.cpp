@@ -1,28 +1,30 @@
-// Type names, message definition texts and the encoding dispatch of ros_msgs.hpp.
+// The encoding dispatch and the message definition texts of msg_encoding.hpp.
+#include "slict/io/msg_encoding.hpp"
+
 #include <string>
 
-#include "ros_msgs_detail.hpp"
-#include "slict/io/ros_msgs.hpp"
+#include "ros1_msgs.hpp"
+#include "slict/msgs/cdr.hpp"
 
 namespace slict::io {
 
-bool is_pointcloud2_type(const std::string& type) { return type == kPointCloud2Ros1 || type == kPointCloud2Ros2; }
-bool is_imu_type(const std::string& type) { return type == kImuRos1 || type == kImuRos2; }
+using msgs::ImuMsg;
+using msgs::PointCloud2Msg;
 
 Result<PointCloud2Msg> decode_pointcloud2(std::span<const uint8_t> data, Encoding encoding) {
-  return encoding == Encoding::kRos1 ? detail::decode_pointcloud2_ros1(data) : detail::decode_pointcloud2_cdr(data);
+  return encoding == Encoding::kRos1 ? detail::decode_pointcloud2_ros1(data) : msgs::decode_pointcloud2_cdr(data);
 }
 
 Result<ImuMsg> decode_imu(std::span<const uint8_t> data, Encoding encoding) {
-  return encoding == Encoding::kRos1 ? detail::decode_imu_ros1(data) : detail::decode_imu_cdr(data);
+  return encoding == Encoding::kRos1 ? detail::decode_imu_ros1(data) : msgs::decode_imu_cdr(data);
 }
 
 std::vector<uint8_t> encode_pointcloud2(const PointCloud2Msg& msg, Encoding encoding) {
-  return encoding == Encoding::kRos1 ? detail::encode_pointcloud2_ros1(msg) : detail::encode_pointcloud2_cdr(msg);
+  return encoding == Encoding::kRos1 ? detail::encode_pointcloud2_ros1(msg) : msgs::encode_pointcloud2_cdr(msg);
 }
 
 std::vector<uint8_t> encode_imu(const ImuMsg& msg, Encoding encoding) {
-  return encoding == Encoding::kRos1 ? detail::encode_imu_ros1(msg) : detail::encode_imu_cdr(msg);
+  return encoding == Encoding::kRos1 ? detail::encode_imu_ros1(msg) : msgs::encode_imu_cdr(msg);
 }
 
 // gendeps --cat output of sensor_msgs/PointCloud2 (the connection header's message_definition).

@@ -41,9 +41,9 @@
 #include "slict/interfaces/sensors.hpp"
 #include "slict/interfaces/status.hpp"
 #include "slict/interfaces/types.hpp"
-#include "slict/io/ros_msgs.hpp"
+#include "slict/msgs/ros_msgs.hpp"
 
-namespace slict::io {
+namespace slict::msgs {
 
 /// Where the per-point times of a decoded cloud came from.
 enum class PointTimeSource { kField = 0, kAzimuth = 1, kInstantaneous = 2 };
@@ -150,4 +150,4 @@ Result<PointCloud2Msg> make_pointcloud2(const PointCloud& cloud, const CloudLayo
 /// orientation identity with covariance[0] = -1 ("no orientation", REP 145), other covariances 0.
 ImuMsg make_imu_msg(const ImuSample& sample, const std::string& frame_id);
 
-}  // namespace slict::io
+}  // namespace slict::msgs

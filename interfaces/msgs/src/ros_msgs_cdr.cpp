@@ -1,13 +1,13 @@
 // sensor_msgs/msg/PointCloud2 and sensor_msgs/msg/Imu in plain CDR (XCDR1), field by field in the order
-// of their ROS 2 .msg definitions (ros_msgs_common.cpp holds the texts).
+// of their ROS 2 .msg definitions (tools/io's msg_encoding.cpp holds the texts bags store).
 #include <cstdint>
 #include <limits>
 #include <string>
 
 #include "cdr_stream.hpp"
-#include "ros_msgs_detail.hpp"
+#include "slict/msgs/cdr.hpp"
 
-namespace slict::io::detail {
+namespace slict::msgs {
 namespace {
 
 // builtin_interfaces/Time: int32 sec, uint32 nanosec.
@@ -112,4 +112,4 @@ std::vector<uint8_t> encode_imu_cdr(const ImuMsg& msg) {
   return std::move(out).finish();
 }
 
-}  // namespace slict::io::detail
+}  // namespace slict::msgs
