@@ -392,7 +392,8 @@ void Estimator::Impl::solve_window(ScanReport& report) {
     so.linear_solver_type = ceres::SPARSE_NORMAL_CHOLESKY;
     so.sparse_linear_algebra_library_type = ceres::SUITE_SPARSE;
     so.max_num_iterations = opt.max_solver_iterations;
-    so.max_solver_time_in_seconds = opt.max_solve_time.seconds();
+    // Without the real-time cap the iterations alone bound the solve (Ceres' own time limit, 1e9 s, stays).
+    if (opt.max_solve_time > Duration()) so.max_solver_time_in_seconds = opt.max_solve_time.seconds();
     so.num_threads = 1;
     so.minimizer_progress_to_stdout = false;
     so.logging_type = ceres::SILENT;

@@ -35,7 +35,9 @@ void EstimatorOptions::describe(FieldVisitor& v) {
   v.field("min_point_range", min_point_range, Range::non_negative(), "m, closer points make no factors");
   v.field("outer_iterations", outer_iterations, Range::closed(1, 10), "association + solve rounds per scan");
   v.field("max_solver_iterations", max_solver_iterations, Range::closed(1, 100), "solver iterations per round");
-  v.field("max_solve_time", max_solve_time, Range::closed(0.001, 10.0), "s, wall-clock cap of one solve");
+  v.field("max_solve_time", max_solve_time, Range::closed(0.0, 10.0),
+          "real-time option: s, wall-clock cap of each round's solve; the result then depends on the machine's "
+          "load (0: off, the solve is bounded by the iterations only)");
   v.field("lidar_sigma", lidar_sigma, Range::positive(), "m, point-to-surfel standard deviation");
   v.field("huber", huber, Range::positive(), "m, Huber threshold of point-to-surfel residuals");
   v.field("marginalize", marginalize, "turn the oldest states into a prior (else drop them)");
@@ -53,6 +55,9 @@ void EstimatorOptions::describe(FieldVisitor& v) {
 
 Status EstimatorOptions::validate() const {
   if (scans_in_window < 1) return make_error(ErrorCode::kInvalidArgument, "scans_in_window must be at least 1");
+  if (max_solve_time > Duration() && max_solve_time < Duration::milliseconds(1)) {
+    return make_error(ErrorCode::kInvalidArgument, "max_solve_time must be 0 (off) or at least 0.001 s");
+  }
   return ok_status();
 }
 

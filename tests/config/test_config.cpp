@@ -59,6 +59,19 @@ TEST(Config, EveryShippedFileLoadsAndRoundTrips) {
   }
 }
 
+TEST(Config, NoShippedFileCapsTheSolveByWallClock) {
+  // odometry.max_solve_time is the real-time option: with it on, a loaded machine gives another trajectory.
+  EXPECT_EQ(app::SystemOptions{}.odometry.max_solve_time, Duration());
+  for (const auto& file : config_files()) {
+    if (file.parent_path().filename() != "config") continue;
+    SCOPED_TRACE(file.string());
+    app::SystemOptions o;
+    const Status s = load_options_from_file(file.string(), o);
+    ASSERT_TRUE(s.ok()) << s.error().to_string();
+    EXPECT_EQ(o.odometry.max_solve_time, Duration());
+  }
+}
+
 TEST(Config, KittiExtrinsicIsTheInverseOfThePublishedCalibration) {
   app::SystemOptions o;
   const Status s = load_options_from_file(std::string(SLICT_SOURCE_DIR) + "/config/kitti.yaml", o);

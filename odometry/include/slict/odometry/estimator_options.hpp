@@ -40,8 +40,11 @@ struct EstimatorOptions final : Options {
   double downsample_voxel = 0.6;     // m, body-frame voxel grid that picks the factor points
   double min_point_range = 1.0;      // m, closer points are not used for factors
   int outer_iterations = 3;          // association + solve rounds per scan (METHOD.md step 7)
-  int max_solver_iterations = 6;     // per round
-  Duration max_solve_time = Duration::milliseconds(40);  // per round (wall clock)
+  int max_solver_iterations = 6;     // per round: with outer_iterations, the bound on the solve
+  // Real-time option: a wall-clock cap on each round's solve, for a live system that must keep up.
+  // 0 (the default, and every shipped configuration): off, so the result depends only on the data and
+  // the configuration. When set, a loaded machine stops solves earlier and gives another trajectory.
+  Duration max_solve_time;           // s per round; 0: off
   double lidar_sigma = 0.05;         // m, point-to-surfel standard deviation
   double huber = 0.3;                // m, robust-loss threshold of the point-to-surfel residual
   bool marginalize = true;           // prior from the oldest states (Schur complement); else drop them
