@@ -13,6 +13,7 @@
 #include <Eigen/Eigenvalues>
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_reduce.h>
+#include <tbb/partitioner.h>
 
 #include "slict/interfaces/lie.hpp"
 #include "slict/loop/icp.hpp"
@@ -36,12 +37,15 @@ struct NormalEquations {
   }
 };
 
+/// The sums are bitwise reproducible: the source is cut into the same chunks and the partial sums joined
+/// in the same tree on every run, whatever the scheduling and the number of threads
+/// (parallel_deterministic_reduce with a simple_partitioner), so a loaded machine gives the same ICP result.
 NormalEquations accumulate(const Points& source, const IcpTarget& target, const Pose& T, double max_distance,
                            RobustKernel kernel, double kernel_scale) {
   const Eigen::Matrix3d R = T.R();
   const Points& q_pts = target.points();
   const Points& normals = target.normals();
-  return tbb::parallel_reduce(
+  return tbb::parallel_deterministic_reduce(
       tbb::blocked_range<size_t>(0, source.size(), 512), NormalEquations{},
       [&](const tbb::blocked_range<size_t>& range, NormalEquations acc) {
         for (size_t i = range.begin(); i != range.end(); ++i) {
@@ -65,7 +69,8 @@ NormalEquations accumulate(const Points& source, const IcpTarget& target, const 
       [](NormalEquations a, const NormalEquations& b) {
         a.add(b);
         return a;
-      });
+      },
+      tbb::simple_partitioner());
 }
 
 /// Runs one stage of the schedule; returns false (with a message) when the system cannot be solved.

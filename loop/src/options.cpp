@@ -193,7 +193,9 @@ void PoseGraphOptions::describe(FieldVisitor& v) {
           "a loop edge whose chi^2 after the solve exceeds this is reported as an outlier");
   v.field("max_iterations", max_iterations, Range::closed(1, 10000), "Levenberg-Marquardt iterations, at most");
   v.field("function_tolerance", function_tolerance, Range::positive(), "relative cost decrease that ends the solve");
-  v.field("num_threads", num_threads, Range::closed(1, 256), "threads of the Ceres solver");
+  v.field("num_threads", num_threads, Range::closed(1, 256),
+          "threads of the Ceres solver; above 1 Ceres sums the cost and gradient per thread in scheduling order, "
+          "so runs can differ in the last bits (1: reproducible)");
 }
 
 Status PoseGraphOptions::validate() const {

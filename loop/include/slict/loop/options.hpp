@@ -79,7 +79,7 @@ struct PoseGraphOptions final : Options {
   double outlier_chi2 = 16.8;                        // loop edge chi^2 after the solve above this: outlier
   int max_iterations = 100;
   double function_tolerance = 1e-10;
-  int num_threads = 1;
+  int num_threads = 1;                               // 1: bitwise reproducible (options.cpp)
 
   void describe(FieldVisitor& v) override;
   Status validate() const override;
