@@ -10,3 +10,8 @@ add_dependencies(test_offline_two_lidars slict_sim)
 slict_test(test_loop_offline SOURCES test_loop_offline.cpp DEPS slict_offline_lib slict_io slict_app slict_odometry)
 target_compile_definitions(test_loop_offline PRIVATE SLICT_SIM_BIN="$<TARGET_FILE:slict_sim>")
 add_dependencies(test_loop_offline slict_sim)
+
+# The same bag twice, idle and with a core kept busy: byte-identical trajectories.
+slict_test(test_offline_repeatable SOURCES test_offline_repeatable.cpp DEPS slict_offline_lib)
+target_compile_definitions(test_offline_repeatable PRIVATE SLICT_SIM_BIN="$<TARGET_FILE:slict_sim>")
+add_dependencies(test_offline_repeatable slict_sim)
