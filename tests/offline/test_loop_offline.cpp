@@ -402,16 +402,27 @@ TEST(LoopAsync, ALateCorrectionGivesNearlyTheLockStepResultAndAnyOrderTheSameMap
   const AsyncRun late = run_delayed(seq, kDelay);
   ASSERT_GE(lock.corrections_applied, 1u);
   ASSERT_GE(late.corrections_applied, 1u);
-  // The same drive: the same keyframes, at nearly the same world poses.
-  ASSERT_EQ(lock.keyframes.size(), late.keyframes.size());
+  // The same drive at nearly the same corrected poses: the final states compared at equal stamps (the
+  // keyframes are not compared one by one: the estimator makes them by distance to the nearest ones in its
+  // map, which moved at other times, so the two runs make a few different ones).
   double max_dp = 0, max_dr = 0;
-  for (size_t k = 0; k < lock.keyframes.size(); ++k) {
-    ASSERT_EQ(lock.keyframes[k].id, late.keyframes[k].id);
-    max_dp = std::max(max_dp, (lock.keyframes[k].T_world_body.p - late.keyframes[k].T_world_body.p).norm());
-    max_dr = std::max(max_dr, angle_deg(lock.keyframes[k].T_world_body.q, late.keyframes[k].T_world_body.q));
+  size_t compared = 0;
+  for (size_t i = 0, j = 0; i < lock.trajectory.size() && j < late.trajectory.size();) {
+    if (lock.trajectory[i].stamp < late.trajectory[j].stamp) {
+      ++i;
+    } else if (late.trajectory[j].stamp < lock.trajectory[i].stamp) {
+      ++j;
+    } else {
+      const Pose& a = lock.trajectory[i++].pose;
+      const Pose& b = late.trajectory[j++].pose;
+      max_dp = std::max(max_dp, (a.p - b.p).norm());
+      max_dr = std::max(max_dr, angle_deg(a.q, b.q));
+      ++compared;
+    }
   }
+  EXPECT_GT(compared, lock.trajectory.size() * 9 / 10);
   const double ate_lock = ate_m(lock.trajectory, seq.gt), ate_late = ate_m(late.trajectory, seq.gt);
-  std::printf("late corrections (%zu keyframes): %zu of %zu applied (lock step %zu of %zu); keyframes differ by up to "
+  std::printf("late corrections (%zu keyframes): %zu of %zu applied (lock step %zu of %zu); trajectories differ by up to "
               "%.4f m, %.4f deg; ATE %.4f m late, %.4f m lock step\n",
               kDelay, late.corrections_applied, late.corrections_made, lock.corrections_applied, lock.corrections_made,
               max_dp, max_dr, ate_late, ate_lock);
