@@ -19,7 +19,9 @@ Result<LoopUpdate> LoopCorrector::add_keyframe(const Keyframe& keyframe) {
   if (keyframe.cloud_body == nullptr) return make_error(ErrorCode::kInvalidArgument, what + " has no cloud");
   const Status frame_ok = validate(keyframe.frame);
   if (!frame_ok.ok()) return frame_ok.error().wrap(what);
-  const Pose T_first_body = to_first_frame(keyframe.frame, keyframe.T_world_body);
+  // Always composed (T_first_0 is the identity): the closer sees what the lock-step closer saw before the
+  // first shift, bit for bit (Pose's product renormalises the quaternion).
+  const Pose T_first_body = keyframe.frame.T_first_epoch * keyframe.T_world_body;
   SLICT_ASSIGN_OR_RETURN(LoopResult result,
                          closer_.add_keyframe(keyframe.id, keyframe.stamp, T_first_body, *keyframe.cloud_body));
   if (keyframe.frame.epoch >= newest_.epoch) newest_ = keyframe.frame;
