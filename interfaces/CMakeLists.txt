@@ -13,4 +13,8 @@ slict_library(slict_interfaces
   PRIVATE_DEPS yaml-cpp)
 set_target_properties(slict_interfaces PROPERTIES EXPORT_NAME interfaces)
 
+# slict_msgs: the ROS message structs, their CDR and the PointCloud2/Imu decoding (interfaces/msgs).
 add_subdirectory(msgs)
+# The ROS 2-layout IDL (slict_idl), and the DDS transport over Cyclone's C API (slict_dds).
+add_subdirectory(idl ${CMAKE_CURRENT_BINARY_DIR}/slict_idl)
+add_subdirectory(dds)

@@ -1,0 +1,129 @@
+#pragma once
+// Typed writers and readers of slict_idl types on one participant. A Writer serialises on write(); a
+// Reader hands out samples while they are loaned from Cyclone (copy what you keep). Both are movable and
+// delete their DDS entities when destroyed.
+#include <cstdint>
+#include <string>
+#include <utility>
+
+#include <dds/dds.h>
+
+#include "slict/dds/participant.hpp"
+#include "slict/dds/qos.hpp"
+#include "slict/dds/types.hpp"
+#include "slict/interfaces/status.hpp"
+#include "slict/interfaces/time.hpp"
+
+namespace slict::dds {
+
+namespace detail {
+
+/// A DDS entity deleted on destruction (the topic belongs to the participant and lives with it).
+class Entity {
+ public:
+  Entity() = default;
+  explicit Entity(dds_entity_t e) : e_(e) {}
+  Entity(Entity&& o) noexcept : e_(std::exchange(o.e_, 0)) {}
+  Entity& operator=(Entity&& o) noexcept {
+    if (this != &o) {
+      reset();
+      e_ = std::exchange(o.e_, 0);
+    }
+    return *this;
+  }
+  ~Entity() { reset(); }
+  dds_entity_t get() const { return e_; }
+  void reset() {
+    if (e_ > 0) dds_delete(e_);
+    e_ = 0;
+  }
+
+ private:
+  dds_entity_t e_ = 0;
+};
+
+Result<dds_entity_t> create_topic(const Participant& p, const dds_topic_descriptor_t* desc,
+                                  const std::string& dds_topic);
+Result<Entity> create_writer(const Participant& p, const dds_topic_descriptor_t* desc, const std::string& dds_topic,
+                             QosProfile profile);
+Result<Entity> create_reader(const Participant& p, const dds_topic_descriptor_t* desc, const std::string& dds_topic,
+                             QosProfile profile);
+Status write_sample(dds_entity_t writer, const void* sample, const std::string& topic);
+uint32_t publication_matched(dds_entity_t writer);
+uint32_t subscription_matched(dds_entity_t reader);
+/// Waits (polling every 10 ms, at most `timeout`) until `matched()` >= n.
+bool wait_matched(dds_entity_t entity, bool writer, uint32_t n, Duration timeout);
+
+}  // namespace detail
+
+template <class T>
+class Writer {
+ public:
+  Writer() = default;
+  /// `dds_topic` is the DDS topic name (ros_topic("/slict/keyframes") for ROS 2 names).
+  static Result<Writer> create(const Participant& p, const std::string& dds_topic, QosProfile profile) {
+    SLICT_ASSIGN_OR_RETURN(auto w, detail::create_writer(p, TypeSupport<T>::descriptor(), dds_topic, profile));
+    Writer out;
+    out.writer_ = std::move(w);
+    out.topic_ = dds_topic;
+    return out;
+  }
+  /// Serialises and sends. A reliable writer that finds no room within the profile's blocking time returns
+  /// an error (nothing was sent; the caller may retry).
+  Status write(const T& sample) const { return detail::write_sample(writer_.get(), &sample, topic_); }
+  uint32_t matched() const { return detail::publication_matched(writer_.get()); }
+  bool wait_for_readers(uint32_t n, Duration timeout) const {
+    return detail::wait_matched(writer_.get(), true, n, timeout);
+  }
+  dds_entity_t handle() const { return writer_.get(); }
+  const std::string& topic() const { return topic_; }
+
+ private:
+  detail::Entity writer_;
+  std::string topic_;
+};
+
+template <class T>
+class Reader {
+ public:
+  Reader() = default;
+  static Result<Reader> create(const Participant& p, const std::string& dds_topic, QosProfile profile) {
+    SLICT_ASSIGN_OR_RETURN(auto r, detail::create_reader(p, TypeSupport<T>::descriptor(), dds_topic, profile));
+    Reader out;
+    out.reader_ = std::move(r);
+    out.topic_ = dds_topic;
+    return out;
+  }
+  /// Takes every sample available now, in arrival order, and calls f(const T&) on each valid one while it is
+  /// loaned. Returns how many were taken.
+  template <class F>
+  size_t take(F&& f) const {
+    constexpr int kBatch = 16;
+    size_t taken = 0;
+    for (;;) {
+      void* samples[kBatch] = {};
+      dds_sample_info_t infos[kBatch];
+      const dds_return_t n = dds_take(reader_.get(), samples, infos, kBatch, kBatch);
+      if (n <= 0) break;
+      for (int i = 0; i < n; ++i) {
+        if (infos[i].valid_data) f(*static_cast<const T*>(samples[i]));
+      }
+      dds_return_loan(reader_.get(), samples, n);
+      taken += static_cast<size_t>(n);
+      if (n < kBatch) break;
+    }
+    return taken;
+  }
+  uint32_t matched() const { return detail::subscription_matched(reader_.get()); }
+  bool wait_for_writers(uint32_t n, Duration timeout) const {
+    return detail::wait_matched(reader_.get(), false, n, timeout);
+  }
+  dds_entity_t handle() const { return reader_.get(); }
+  const std::string& topic() const { return topic_; }
+
+ private:
+  detail::Entity reader_;
+  std::string topic_;
+};
+
+}  // namespace slict::dds
