@@ -20,3 +20,4 @@ set_target_properties(slict_mapping PROPERTIES EXPORT_NAME mapping)
 target_compile_options(slict_mapping PRIVATE -ffp-contract=off)
 
 add_subdirectory(io)
+add_subdirectory(node)

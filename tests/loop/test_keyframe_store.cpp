@@ -5,9 +5,9 @@
 #include <filesystem>
 #include <fstream>
 
-#include "slict/io/keyframe_store.hpp"
+#include "slict/mapping/keyframe_store.hpp"
 
-namespace slict::io {
+namespace slict::mapping {
 namespace {
 
 namespace fs = std::filesystem;
@@ -148,4 +148,4 @@ TEST(KeyframeStore, TruncationIsDetectedAndTolerated) {
 }
 
 }  // namespace
-}  // namespace slict::io
+}  // namespace slict::mapping

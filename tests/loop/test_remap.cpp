@@ -7,7 +7,7 @@
 #include <fstream>
 
 #include "sim_scene.hpp"
-#include "slict/io/keyframe_store.hpp"
+#include "slict/mapping/keyframe_store.hpp"
 #include "slict/io/trajectory_io.hpp"
 #include "slict/mapping/map_file.hpp"
 #include "slict/remap/remap.hpp"
@@ -37,7 +37,7 @@ std::shared_ptr<const PointCloud> cloud_at(int i) {
 std::string write_store(const std::string& name, Pose (*pose)(int)) {
   const std::string dir = std::string(SLICT_TEST_TMP_DIR) + "/remap_" + name;
   fs::remove_all(dir);
-  auto writer = io::KeyframeStoreWriter::open(dir);
+  auto writer = mapping::KeyframeStoreWriter::open(dir);
   EXPECT_TRUE(writer.ok());
   for (int i = 0; i < 4; ++i) {
     Keyframe kf{static_cast<uint64_t>(10 + i), Time::from_ns(int64_t{500000000} * i + 7), pose(i), cloud_at(i)};

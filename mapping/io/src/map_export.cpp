@@ -1,8 +1,11 @@
 #include "slict/mapping/map_export.hpp"
 
+#include <algorithm>
+#include <filesystem>
 #include <limits>
 
 #include "slict/io/pcd_ply.hpp"
+#include "slict/mapping/map_file.hpp"
 
 namespace slict::mapping {
 
@@ -69,6 +72,62 @@ Status write_surfels(const SurfelMap& map, const std::string& path, const Surfel
     for (size_t i = 0; i < 12; ++i) t.fields[i].values.push_back(row[i]);
   });
   return io::write_point_table(path, t);
+}
+
+}  // namespace slict::mapping
+
+namespace slict::mapping {
+
+Result<MapExportSet> parse_map_export_set(const std::string& formats) {
+  if (formats.empty()) return MapExportSet{};
+  MapExportSet set{false, false, false, false};
+  size_t start = 0;
+  while (start <= formats.size()) {
+    const size_t comma = std::min(formats.find(',', start), formats.size());
+    const std::string name = formats.substr(start, comma - start);
+    if (name == "ply_points") {
+      set.points = true;
+    } else if (name == "ply_surfels") {
+      set.surfels = true;
+    } else if (name == "vdb") {
+      set.vdb = true;
+    } else if (name == "native") {
+      set.native = true;
+    } else {
+      return make_error(ErrorCode::kInvalidArgument, "unknown map export format '" + name +
+                                                         "' (known: vdb, ply_points, ply_surfels, native)");
+    }
+    start = comma + 1;
+  }
+  return set;
+}
+
+Result<std::vector<std::string>> write_map_exports(const SurfelMap& map, const std::string& dir,
+                                                   const MapExportSet& set) {
+  std::error_code ec;
+  std::filesystem::create_directories(dir, ec);
+  if (ec) return make_error(ErrorCode::kIo, "cannot create export folder '" + dir + "': " + ec.message());
+  const std::filesystem::path d(dir);
+  std::vector<std::string> written;
+  if (set.points) {
+    written.push_back((d / "map_points.ply").string());
+    SLICT_RETURN_IF_ERROR(write_map_points(map, written.back()));
+  }
+  if (set.surfels) {
+    SurfelExportOptions surfels;
+    surfels.min_points = map.options().association.min_points;
+    written.push_back((d / "map_surfels.ply").string());
+    SLICT_RETURN_IF_ERROR(write_surfels(map, written.back(), surfels));
+  }
+  if (set.vdb) {
+    written.push_back((d / "map.vdb").string());
+    SLICT_RETURN_IF_ERROR(write_vdb(map, written.back(), std::min(2, map.options().depth_max)));
+  }
+  if (set.native) {
+    written.push_back((d / "map.slictmap").string());
+    SLICT_RETURN_IF_ERROR(save_map(map, written.back()));
+  }
+  return written;
 }
 
 }  // namespace slict::mapping

@@ -10,7 +10,7 @@
 #include "slict/eval/json_report.hpp"
 #include "slict/eval/plot.hpp"
 #include "slict/interfaces/options_yaml.hpp"
-#include "slict/io/keyframe_store.hpp"
+#include "slict/mapping/keyframe_store.hpp"
 #include "slict/io/trajectory_io.hpp"
 #include "slict/mapping/map_export.hpp"
 #include "slict/mapping/map_file.hpp"
@@ -61,7 +61,7 @@ struct EvalNumbers {
 /// depth 2, map.slictmap (the native file, loadable again).
 Status write_map_outputs(const OfflineRequest& req, const std::vector<Keyframe>& keyframes,
                          const mapping::SurfelMap& map, const fs::path& dir) {
-  SLICT_ASSIGN_OR_RETURN(auto store, io::KeyframeStoreWriter::open((dir / "keyframes").string()));
+  SLICT_ASSIGN_OR_RETURN(auto store, mapping::KeyframeStoreWriter::open((dir / "keyframes").string()));
   for (const Keyframe& kf : keyframes) SLICT_RETURN_IF_ERROR(store.append(kf));
   if (!req.write_map) return ok_status();
   SLICT_RETURN_IF_ERROR(mapping::write_map_points(map, (dir / "map_points.ply").string()));

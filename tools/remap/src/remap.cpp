@@ -9,7 +9,7 @@
 #include <string>
 #include <vector>
 
-#include "slict/io/keyframe_store.hpp"
+#include "slict/mapping/keyframe_store.hpp"
 #include "slict/io/trajectory_io.hpp"
 #include "slict/interfaces/correction.hpp"
 #include "slict/mapping/map_export.hpp"
@@ -22,7 +22,7 @@ namespace {
 namespace fs = std::filesystem;
 
 /// New pose per stored keyframe: TUM poses by exact stamp, KITTI poses by order.
-Result<std::vector<Pose>> match_poses(const std::vector<io::KeyframeStoreEntry>& entries, const std::string& path) {
+Result<std::vector<Pose>> match_poses(const std::vector<mapping::KeyframeStoreEntry>& entries, const std::string& path) {
   SLICT_ASSIGN_OR_RETURN(const io::TrajectoryFormat format, io::detect_trajectory_format(path));
   SLICT_ASSIGN_OR_RETURN(const std::vector<StampedPose> poses, io::read_trajectory(path, format));
   std::vector<Pose> out;
@@ -36,7 +36,7 @@ Result<std::vector<Pose>> match_poses(const std::vector<io::KeyframeStoreEntry>&
   }
   std::map<int64_t, Pose> by_stamp;
   for (const StampedPose& p : poses) by_stamp[p.stamp.ns()] = p.pose;
-  for (const io::KeyframeStoreEntry& e : entries) {
+  for (const mapping::KeyframeStoreEntry& e : entries) {
     const auto it = by_stamp.find(e.stamp.ns());
     if (it == by_stamp.end()) {
       return make_error(ErrorCode::kNotFound, path + ": no pose at the stamp " + e.stamp.to_string() + " of keyframe " +
@@ -74,7 +74,7 @@ bool differs(const Pose& a, const Pose& b) { return (a.p - b.p).norm() > 1e-9 ||
 }  // namespace
 
 Result<RemapSummary> remap(const RemapRequest& request) {
-  SLICT_ASSIGN_OR_RETURN(const io::KeyframeStoreIndex index, io::read_keyframe_store_index(request.keyframes));
+  SLICT_ASSIGN_OR_RETURN(const mapping::KeyframeStoreIndex index, mapping::read_keyframe_store_index(request.keyframes));
   if (!index.missing_clouds.empty()) {
     return make_error(ErrorCode::kNotFound, request.keyframes + ": keyframe " + std::to_string(index.missing_clouds[0]) +
                                                 " has no cloud file (" + std::to_string(index.missing_clouds.size()) +
@@ -86,8 +86,8 @@ Result<RemapSummary> remap(const RemapRequest& request) {
   std::vector<KeyframePose> moves;  // keyframes whose new pose differs from the stored one
   std::vector<StampedPose> used;
   for (size_t i = 0; i < index.entries.size(); ++i) {
-    const io::KeyframeStoreEntry& e = index.entries[i];
-    SLICT_ASSIGN_OR_RETURN(PointCloud cloud, io::read_keyframe_cloud(request.keyframes, e.id));
+    const mapping::KeyframeStoreEntry& e = index.entries[i];
+    SLICT_ASSIGN_OR_RETURN(PointCloud cloud, mapping::read_keyframe_cloud(request.keyframes, e.id));
     Keyframe kf{e.id, e.stamp, e.T_world_body, std::make_shared<const PointCloud>(std::move(cloud))};
     const Status inserted = map.insert_keyframe(kf);
     if (!inserted.ok()) return inserted.error().wrap("keyframe " + std::to_string(e.id));

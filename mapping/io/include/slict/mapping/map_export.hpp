@@ -2,6 +2,7 @@
 // Exports of a surfel map (slict_mapping_io): its points and its surfels as PLY or PCD (by the file's
 // extension, binary), and an OpenVDB file of one depth.
 #include <string>
+#include <vector>
 
 #include "slict/interfaces/status.hpp"
 #include "slict/mapping/surfel_map.hpp"
@@ -34,5 +35,22 @@ Status write_surfels(const SurfelMap& map, const std::string& path, const Surfel
 /// Only float and Vec3s grids are used, the types python3-openvdb reads.
 /// File metadata: slict_leaf_size, slict_depth. Readable by vdb_print and python3-openvdb (pyopenvdb).
 Status write_vdb(const SurfelMap& map, const std::string& path, int depth);
+
+}  // namespace slict::mapping
+
+namespace slict::mapping {
+
+/// The exports slict_offline and the map server write into a folder.
+struct MapExportSet {
+  bool points = true;    // map_points.ply
+  bool surfels = true;   // map_surfels.ply (N >= the map's association min_points)
+  bool vdb = true;       // map.vdb at depth min(2, depth_max)
+  bool native = true;    // map.slictmap (map_file.hpp; loadable again)
+};
+/// Parses "vdb,ply_points,ply_surfels,native" (any subset; empty: all); an unknown name is an error naming it.
+Result<MapExportSet> parse_map_export_set(const std::string& formats);
+/// Writes the chosen exports into `dir` (created when missing); returns the paths written.
+Result<std::vector<std::string>> write_map_exports(const SurfelMap& map, const std::string& dir,
+                                                   const MapExportSet& set = {});
 
 }  // namespace slict::mapping

@@ -10,7 +10,7 @@
 namespace slict::remap {
 
 struct RemapRequest {
-  std::string keyframes;  // the keyframe store (slict/io/keyframe_store.hpp)
+  std::string keyframes;  // the keyframe store (slict/mapping/keyframe_store.hpp)
   std::string poses;      // TUM (matched to keyframes by stamp) or KITTI (one pose per keyframe, in order)
   std::string out;        // output folder, created when absent
   mapping::SurfelMapOptions map;
