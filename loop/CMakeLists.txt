@@ -6,3 +6,4 @@ slict_library(slict_loop
   PUBLIC_DEPS slict_interfaces Eigen3::Eigen
   PRIVATE_DEPS Ceres::ceres nanoflann::nanoflann TBB::tbb)
 set_target_properties(slict_loop PROPERTIES EXPORT_NAME loop)
+add_subdirectory(node)

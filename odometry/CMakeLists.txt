@@ -7,3 +7,4 @@ slict_library(slict_odometry
   PUBLIC_DEPS slict_interfaces slict_mapping Ceres::ceres TBB::tbb
   PRIVATE_DEPS tsl::robin_map)
 set_target_properties(slict_odometry PROPERTIES EXPORT_NAME odometry)
+add_subdirectory(node)

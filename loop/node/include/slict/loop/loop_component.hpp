@@ -1,0 +1,63 @@
+#pragma once
+// The loop server as a DDS component (ARCHITECTURE.md): subscribes <ns>/keyframes of every robot, runs each
+// robot's loop closer (loop::LoopCorrector, as slict_offline does) on every keyframe as it arrives, and
+// publishes each accepted loop's Correction on <ns>/corrections (reliable, transient local).
+//
+// Correction ids. A correction's id is the closer's sequence number plus a base taken from the wall clock
+// when the component starts (milliseconds << 20), so the corrections of a restarted loop server supersede
+// those of the one before it. The pose graph is not persistent: a restarted server starts from the
+// keyframes it receives from then on.
+#include <cstdint>
+#include <map>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "slict/dds/executor.hpp"
+#include "slict/dds/participant.hpp"
+#include "slict/interfaces/correction.hpp"
+#include "slict/interfaces/status.hpp"
+#include "slict/loop/loop_corrector.hpp"
+#include "slict/loop/options.hpp"
+
+namespace slict::loop {
+
+struct LoopComponentOptions {
+  LoopOptions loop;
+  std::string ns = "/slict";
+  /// Robots whose keyframes are used; empty: every robot.
+  std::vector<uint32_t> robots;
+  /// The base of correction ids (0: from the wall clock at start, see the header comment).
+  uint64_t correction_id_base = 0;
+};
+
+struct LoopComponentStats {
+  uint64_t keyframes = 0;          // received and used
+  uint64_t bad_keyframes = 0;      // failed to decode, or refused by the loop closer
+  uint64_t duplicate_keyframes = 0;  // an id already received from that robot
+  uint64_t other_robots = 0;       // keyframes of robots not in LoopComponentOptions::robots
+  uint64_t searched = 0, loops = 0, corrections = 0;
+  double search_s = 0;
+  std::string last_error;
+};
+
+class LoopComponent {
+ public:
+  static Result<std::unique_ptr<LoopComponent>> create(std::shared_ptr<dds::Participant> participant,
+                                                       dds::Executor& executor, LoopComponentOptions options);
+  ~LoopComponent();
+
+  LoopComponentStats stats() const;
+  /// Per robot: every keyframe's pose-graph pose (in insertion order). Call after the executor stopped.
+  std::map<uint32_t, std::vector<std::pair<uint64_t, Pose>>> poses() const;
+  /// Per robot: the loop edges of the pose graph (query, match, relative pose), after the executor stopped.
+  const std::map<uint32_t, LoopCorrector>& correctors() const;
+  std::string summary() const;
+
+ private:
+  struct Impl;
+  explicit LoopComponent(std::unique_ptr<Impl> impl);
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace slict::loop

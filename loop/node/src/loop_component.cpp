@@ -1,0 +1,140 @@
+#include "slict/loop/loop_component.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <mutex>
+#include <set>
+#include <sstream>
+
+#include "slict/dds/convert.hpp"
+#include "slict/dds/endpoint.hpp"
+#include "slict/dds/keyframe_codec.hpp"
+
+namespace slict::loop {
+
+struct LoopComponent::Impl {
+  LoopComponentOptions options;
+  std::shared_ptr<dds::Participant> participant;
+  dds::Reader<dds::KeyframeDds> keyframes;
+  dds::Writer<dds::CorrectionDds> corrections;
+  std::map<uint32_t, LoopCorrector> correctors;
+  std::map<uint32_t, std::set<uint64_t>> seen;
+  uint64_t id_base = 0;
+  mutable std::mutex mutex;
+  LoopComponentStats stats;
+
+  void note(uint64_t LoopComponentStats::*field, const std::string& error) {
+    std::lock_guard<std::mutex> lock(mutex);
+    ++(stats.*field);
+    if (!error.empty()) stats.last_error = error;
+  }
+
+  bool wanted(uint32_t robot) const {
+    return options.robots.empty() || std::find(options.robots.begin(), options.robots.end(), robot) != options.robots.end();
+  }
+
+  void on_keyframe(const dds::KeyframeDds& m) {
+    if (!wanted(m.robot_id)) {
+      note(&LoopComponentStats::other_robots, "");
+      return;
+    }
+    if (!seen[m.robot_id].insert(m.keyframe_id).second) {
+      note(&LoopComponentStats::duplicate_keyframes, "keyframe " + std::to_string(m.keyframe_id) + " of robot " +
+                                                          std::to_string(m.robot_id) + " received twice");
+      return;
+    }
+    auto decoded = dds::from_dds(m);
+    if (!decoded.ok()) {
+      note(&LoopComponentStats::bad_keyframes, decoded.error().message);
+      return;
+    }
+    auto it = correctors.find(m.robot_id);
+    if (it == correctors.end()) {
+      auto created = LoopCorrector::create(options.loop, m.robot_id);
+      if (!created.ok()) {
+        note(&LoopComponentStats::bad_keyframes, created.error().message);
+        return;
+      }
+      it = correctors.emplace(m.robot_id, std::move(*created)).first;
+    }
+    auto update = it->second.add_keyframe(decoded->keyframe);
+    if (!update.ok()) {
+      note(&LoopComponentStats::bad_keyframes, update.error().message);
+      return;
+    }
+    {
+      std::lock_guard<std::mutex> lock(mutex);
+      ++stats.keyframes;
+      if (update->result.searched) ++stats.searched;
+      stats.search_s += update->result.search_seconds;
+    }
+    if (!update->correction) return;
+    Correction c = *update->correction;
+    c.sequence += id_base;
+    const dds::CorrectionView view(c, decoded->keyframe.stamp, "map");
+    const Status s = corrections.write(view.msg);
+    std::lock_guard<std::mutex> lock(mutex);
+    ++stats.loops;
+    if (s.ok()) {
+      ++stats.corrections;
+    } else {
+      stats.last_error = s.error().message;
+    }
+  }
+};
+
+LoopComponent::LoopComponent(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
+LoopComponent::~LoopComponent() = default;
+
+Result<std::unique_ptr<LoopComponent>> LoopComponent::create(std::shared_ptr<dds::Participant> participant,
+                                                             dds::Executor& executor, LoopComponentOptions options) {
+  if (!participant) return make_error(ErrorCode::kInvalidArgument, "loop component: no participant");
+  SLICT_RETURN_IF_ERROR(options.loop.validate());
+  auto impl = std::make_unique<Impl>();
+  impl->options = std::move(options);
+  impl->participant = participant;
+  impl->id_base = impl->options.correction_id_base;
+  if (impl->id_base == 0) {
+    const auto ms = std::chrono::duration_cast<std::chrono::milliseconds>(
+                        std::chrono::system_clock::now().time_since_epoch())
+                        .count();
+    impl->id_base = static_cast<uint64_t>(ms) << 20;
+  }
+  const std::string ns = impl->options.ns;
+  SLICT_ASSIGN_OR_RETURN(impl->keyframes, dds::Reader<dds::KeyframeDds>::create(
+                                              *participant, dds::ros_topic(ns + "/keyframes"), dds::QosProfile::kKeyframes));
+  SLICT_ASSIGN_OR_RETURN(impl->corrections,
+                         dds::Writer<dds::CorrectionDds>::create(*participant, dds::ros_topic(ns + "/corrections"),
+                                                                 dds::QosProfile::kCorrections));
+  Impl* self = impl.get();
+  SLICT_RETURN_IF_ERROR(executor.add_reader(impl->keyframes.handle(), [self] {
+    self->keyframes.take([self](const dds::KeyframeDds& m) { self->on_keyframe(m); });
+  }));
+  return std::unique_ptr<LoopComponent>(new LoopComponent(std::move(impl)));
+}
+
+LoopComponentStats LoopComponent::stats() const {
+  std::lock_guard<std::mutex> lock(impl_->mutex);
+  return impl_->stats;
+}
+
+std::map<uint32_t, std::vector<std::pair<uint64_t, Pose>>> LoopComponent::poses() const {
+  std::map<uint32_t, std::vector<std::pair<uint64_t, Pose>>> out;
+  for (const auto& [robot, c] : impl_->correctors) out[robot] = c.closer().poses();
+  return out;
+}
+
+const std::map<uint32_t, LoopCorrector>& LoopComponent::correctors() const { return impl_->correctors; }
+
+std::string LoopComponent::summary() const {
+  const LoopComponentStats s = stats();
+  std::ostringstream o;
+  o << "loop server: " << s.keyframes << " keyframes from " << impl_->correctors.size() << " robot(s), " << s.searched
+    << " searched, " << s.loops << " loops, " << s.corrections << " corrections published; " << s.bad_keyframes
+    << " bad, " << s.duplicate_keyframes << " duplicate, " << s.other_robots << " of other robots; search "
+    << s.search_s << " s";
+  if (!s.last_error.empty()) o << "; last problem: " << s.last_error;
+  return o.str();
+}
+
+}  // namespace slict::loop

@@ -1,0 +1,74 @@
+#pragma once
+// The map server as a DDS component (ARCHITECTURE.md): the authoritative global multi-scale surfel map.
+// - Subscribes <ns>/keyframes (one or several odometry processes; robots not in `robots` are counted and
+//   ignored) and inserts each keyframe at its world pose: its odometry pose moved by the latest correction
+//   of its robot (CorrectionTracker), so a keyframe heard of after its correction lands where the correction
+//   put it. Each keyframe is appended to the keyframe store when one is configured.
+// - Subscribes <ns>/corrections: applies the newest of each robot by moving every keyframe whose world pose
+//   changed (subtract at the old pose, add at the new one; never a rebuild), all or nothing.
+// - Publishes <ns>/map (transient local) every `snapshot_period` when the map changed: a PointCloud2 of the
+//   surfels with N >= the association's min_points, fields x y z (mean), normal_x normal_y normal_z,
+//   planarity (float32), count (uint32), depth (uint8); frame "map".
+// - Services (ROS 2 layout): <ns>/get_map_stats and <ns>/export_map (OpenVDB, PLY points and surfels, the
+//   native map file, into a folder on the server's machine).
+// In the map, keyframe k of robot r has the id (r << 40) | k (map_key()).
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "slict/dds/executor.hpp"
+#include "slict/dds/participant.hpp"
+#include "slict/interfaces/status.hpp"
+#include "slict/interfaces/types.hpp"
+#include "slict/mapping/surfel_map.hpp"
+#include "slict/mapping/surfel_map_options.hpp"
+
+namespace slict::mapping {
+
+struct MapServerOptions {
+  SurfelMapOptions map;
+  std::string ns = "/slict";
+  std::vector<uint32_t> robots{0};
+  Duration snapshot_period = Duration::seconds(5);  // 0: no snapshots
+  std::string store_dir;  // keyframe store of robot 0 (robot r: store_dir + "_robot<r>"); empty: none
+  /// A keyframe whose world pose changes by less than both is not moved (as the odometry's CorrectionOptions).
+  double min_translation = 0;    // m
+  double min_rotation_deg = 0;   // deg
+};
+
+struct MapServerStats {
+  uint64_t keyframes = 0;            // inserted
+  uint64_t bad_keyframes = 0;        // failed to decode or to insert
+  uint64_t duplicate_keyframes = 0;  // an id already in the map
+  uint64_t unknown_robot = 0;        // keyframes or corrections of robots not configured
+  uint64_t corrections_applied = 0, corrections_stale = 0, corrections_bad = 0;
+  uint64_t keyframes_moved = 0;      // over all corrections
+  uint64_t snapshots = 0, requests = 0;
+  uint64_t stored = 0;               // appended to the keyframe store
+  std::string last_error;
+};
+
+/// The map's id of keyframe `id` of robot `robot`; ids of 2^40 or more do not fit (an error upstream).
+inline uint64_t map_key(uint32_t robot, uint64_t id) { return (uint64_t{robot} << 40) | id; }
+
+class MapServerComponent {
+ public:
+  static Result<std::unique_ptr<MapServerComponent>> create(std::shared_ptr<dds::Participant> participant,
+                                                            dds::Executor& executor, MapServerOptions options);
+  ~MapServerComponent();
+
+  MapServerStats stats() const;
+  std::string summary() const;
+  /// The map and the keyframes of `robot` with their current world poses, in id order (after the executor
+  /// stopped, or from the executor thread).
+  const SurfelMap& map() const;
+  std::vector<Keyframe> keyframes(uint32_t robot) const;
+
+ private:
+  struct Impl;
+  explicit MapServerComponent(std::unique_ptr<Impl> impl);
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace slict::mapping

@@ -1,0 +1,361 @@
+#include "slict/mapping/map_server_component.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <map>
+#include <mutex>
+#include <optional>
+#include <sstream>
+
+#include "slict/dds/convert.hpp"
+#include "slict/dds/endpoint.hpp"
+#include "slict/dds/keyframe_codec.hpp"
+#include "slict/dds/service.hpp"
+#include "slict/interfaces/correction.hpp"
+#include "slict/interfaces/lie.hpp"
+#include "slict/mapping/keyframe_store.hpp"
+#include "slict/mapping/map_export.hpp"
+
+namespace slict::mapping {
+namespace {
+
+constexpr double kRadToDeg = 180.0 / 3.14159265358979323846;
+constexpr uint64_t kMaxKeyframeId = uint64_t{1} << 40;
+
+using StatsServer = dds::ServiceServer<dds::GetMapStatsRequestDds, dds::GetMapStatsResponseDds>;
+using ExportServer = dds::ServiceServer<dds::ExportMapRequestDds, dds::ExportMapResponseDds>;
+
+/// The surfel snapshot's layout: x y z normal_x normal_y normal_z planarity (float32), count (uint32), depth (uint8).
+msgs::PointCloud2Msg surfel_cloud(const SurfelMap& map, Time stamp) {
+  using F = msgs::PointFieldMsg;
+  msgs::PointCloud2Msg m;
+  m.header.stamp = stamp;
+  m.header.frame_id = "map";
+  m.fields = {F{"x", 0, F::kFloat32, 1},        F{"y", 4, F::kFloat32, 1},        F{"z", 8, F::kFloat32, 1},
+              F{"normal_x", 12, F::kFloat32, 1}, F{"normal_y", 16, F::kFloat32, 1}, F{"normal_z", 20, F::kFloat32, 1},
+              F{"planarity", 24, F::kFloat32, 1}, F{"count", 28, F::kUint32, 1},    F{"depth", 32, F::kUint8, 1}};
+  m.point_step = 36;
+  m.height = 1;
+  m.is_dense = true;
+  const auto min_points = static_cast<uint32_t>(std::max(1, map.options().association.min_points));
+  map.for_each_node([&](const NodeView& node) {
+    const Surfel s = node.surfel();
+    if (s.count < min_points) return;
+    const float v[7] = {static_cast<float>(s.mean.x()),   static_cast<float>(s.mean.y()),
+                        static_cast<float>(s.mean.z()),   static_cast<float>(s.normal.x()),
+                        static_cast<float>(s.normal.y()), static_cast<float>(s.normal.z()),
+                        static_cast<float>(s.planarity)};
+    const size_t at = m.data.size();
+    m.data.resize(at + m.point_step, 0);
+    std::memcpy(&m.data[at], v, sizeof(v));
+    std::memcpy(&m.data[at + 28], &s.count, 4);
+    m.data[at + 32] = static_cast<uint8_t>(s.depth);
+  });
+  m.width = static_cast<uint32_t>(m.data.size() / m.point_step);
+  m.row_step = m.point_step * m.width;
+  return m;
+}
+
+}  // namespace
+
+struct MapServerComponent::Impl {
+  MapServerOptions options;
+  std::shared_ptr<dds::Participant> participant;
+  std::optional<SurfelMap> map;
+  std::map<uint32_t, CorrectionTracker> trackers;
+  std::map<uint32_t, std::map<uint64_t, Pose>> in_map;  // robot -> keyframe id -> pose it has in the map
+  std::map<uint32_t, KeyframeStoreWriter> stores;  // per robot
+  dds::Reader<dds::KeyframeDds> keyframes;
+  dds::Reader<dds::CorrectionDds> corrections;
+  dds::Writer<dds::PointCloud2Dds> snapshot;
+  std::unique_ptr<StatsServer> stats_server;
+  std::unique_ptr<ExportServer> export_server;
+  bool changed = false;
+  Time newest_stamp;
+  mutable std::mutex mutex;
+  MapServerStats stats;
+
+  void note(uint64_t MapServerStats::*field, const std::string& error = "") {
+    std::lock_guard<std::mutex> lock(mutex);
+    ++(stats.*field);
+    if (!error.empty()) stats.last_error = error;
+  }
+
+  CorrectionTracker* tracker(uint32_t robot) {
+    if (std::find(options.robots.begin(), options.robots.end(), robot) == options.robots.end()) return nullptr;
+    return &trackers.try_emplace(robot, robot).first->second;
+  }
+
+  void on_keyframe(const dds::KeyframeDds& m) {
+    CorrectionTracker* t = tracker(m.robot_id);
+    if (t == nullptr) {
+      note(&MapServerStats::unknown_robot, "keyframe " + std::to_string(m.keyframe_id) + " of unknown robot " +
+                                               std::to_string(m.robot_id));
+      return;
+    }
+    if (m.keyframe_id >= kMaxKeyframeId) {
+      note(&MapServerStats::bad_keyframes, "keyframe id " + std::to_string(m.keyframe_id) + " >= 2^40");
+      return;
+    }
+    if (in_map[m.robot_id].count(m.keyframe_id) != 0) {
+      note(&MapServerStats::duplicate_keyframes, "keyframe " + std::to_string(m.keyframe_id) + " of robot " +
+                                                     std::to_string(m.robot_id) + " received twice");
+      return;
+    }
+    auto decoded = dds::from_dds(m);
+    if (!decoded.ok()) {
+      note(&MapServerStats::bad_keyframes, decoded.error().message);
+      return;
+    }
+    Keyframe kf = std::move(decoded->keyframe);
+    const Status added = t->add_keyframe(kf.id, kf.frame, kf.T_world_body);
+    if (!added.ok()) {
+      note(&MapServerStats::bad_keyframes, added.error().message);
+      return;
+    }
+    const Pose T_world_body = *t->world_pose(kf.id);
+    Keyframe placed = kf;
+    placed.id = map_key(kf.robot_id, kf.id);
+    placed.T_world_body = T_world_body;
+    const Status inserted = map->insert_keyframe(placed);
+    if (!inserted.ok()) {
+      note(&MapServerStats::bad_keyframes, inserted.error().message);
+      return;
+    }
+    in_map[kf.robot_id][kf.id] = T_world_body;
+    newest_stamp = std::max(newest_stamp, kf.stamp);
+    changed = true;
+    note(&MapServerStats::keyframes);
+    if (!options.store_dir.empty()) {
+      Keyframe stored = kf;  // the store keeps each keyframe's id and its world pose at arrival
+      stored.T_world_body = T_world_body;
+      const Status s = append_to_store(kf.robot_id, stored);
+      if (s.ok()) {
+        note(&MapServerStats::stored);
+      } else {
+        std::lock_guard<std::mutex> lock(mutex);
+        stats.last_error = "keyframe store: " + s.error().message;
+      }
+    }
+  }
+
+  /// Robot 0's store is store_dir itself, robot r's store_dir + "_robot<r>".
+  Status append_to_store(uint32_t robot, const Keyframe& kf) {
+    auto it = stores.find(robot);
+    if (it == stores.end()) {
+      const std::string dir = robot == 0 ? options.store_dir : options.store_dir + "_robot" + std::to_string(robot);
+      SLICT_ASSIGN_OR_RETURN(auto store, KeyframeStoreWriter::open(dir));
+      it = stores.emplace(robot, std::move(store)).first;
+    }
+    return it->second.append(kf);
+  }
+
+  bool moves(const Pose& a, const Pose& b) const {
+    const double dt = (a.p - b.p).norm();
+    const double dr = lie::log_quat(a.q.conjugate() * b.q).norm() * kRadToDeg;
+    if (dt == 0 && dr == 0) return false;
+    return dt >= options.min_translation || dr >= options.min_rotation_deg;
+  }
+
+  void on_correction(const dds::CorrectionDds& m) {
+    auto c = dds::from_dds(m);
+    if (!c.ok()) {
+      note(&MapServerStats::corrections_bad, "correction: " + c.error().message);
+      return;
+    }
+    CorrectionTracker* t = tracker(c->robot_id);
+    if (t == nullptr) {
+      note(&MapServerStats::unknown_robot, "correction for unknown robot " + std::to_string(c->robot_id));
+      return;
+    }
+    // All or nothing: the tracker adopts the correction only if every keyframe moves.
+    CorrectionTracker before = *t;
+    auto accepted = t->accept(*c);
+    if (!accepted.ok()) {
+      note(&MapServerStats::corrections_bad, "correction " + std::to_string(c->sequence) + ": " +
+                                                  accepted.error().message);
+      return;
+    }
+    if (!*accepted) {
+      note(&MapServerStats::corrections_stale);
+      return;
+    }
+    auto& poses = in_map[c->robot_id];
+    std::vector<std::pair<uint64_t, Pose>> moved;  // id, old pose
+    for (auto& [id, pose] : poses) {
+      const Pose target = *t->world_pose(id);
+      if (!moves(pose, target)) continue;
+      const Status s = map->move_keyframe(map_key(c->robot_id, id), target);
+      if (!s.ok()) {
+        for (auto it = moved.rbegin(); it != moved.rend(); ++it) {
+          (void)map->move_keyframe(map_key(c->robot_id, it->first), it->second);
+          poses[it->first] = it->second;
+        }
+        *t = std::move(before);
+        note(&MapServerStats::corrections_bad, "correction " + std::to_string(c->sequence) + ": " + s.error().message);
+        return;
+      }
+      moved.emplace_back(id, pose);
+      pose = target;
+    }
+    changed = changed || !moved.empty();
+    std::lock_guard<std::mutex> lock(mutex);
+    ++stats.corrections_applied;
+    stats.keyframes_moved += moved.size();
+  }
+
+  void publish_snapshot() {
+    if (!changed) return;
+    changed = false;
+    const msgs::PointCloud2Msg cloud = surfel_cloud(*map, newest_stamp);
+    const dds::PointCloud2View view(cloud);
+    const Status s = snapshot.write(view.msg());
+    if (s.ok()) {
+      note(&MapServerStats::snapshots);
+    } else {
+      changed = true;
+      std::lock_guard<std::mutex> lock(mutex);
+      stats.last_error = "map snapshot: " + s.error().message;
+    }
+  }
+
+  void answer_stats(const dds::GetMapStatsRequestDds& req, const std::function<void(dds::GetMapStatsResponseDds&)>& reply) {
+    note(&MapServerStats::requests);
+    dds::GetMapStatsResponseDds r{};
+    std::string message;
+    std::vector<uint64_t> nodes;
+    const MapStats ms = map->stats();
+    r.success = true;
+    if (req.robot_id == 0xFFFFFFFFu) {
+      r.keyframes = ms.keyframes;
+    } else if (in_map.count(req.robot_id) != 0) {
+      r.keyframes = in_map[req.robot_id].size();
+    } else {
+      r.success = false;
+      message = "robot " + std::to_string(req.robot_id) + " has no keyframes here";
+    }
+    r.points = ms.points;
+    r.robots = static_cast<uint32_t>(in_map.size());
+    {
+      std::lock_guard<std::mutex> lock(mutex);
+      r.corrections_applied = stats.corrections_applied;
+    }
+    for (const LevelStats& l : ms.levels) {
+      if (nodes.size() <= static_cast<size_t>(l.depth)) nodes.resize(static_cast<size_t>(l.depth) + 1, 0);
+      nodes[static_cast<size_t>(l.depth)] = l.nodes;
+    }
+    r.memory_bytes = ms.node_bytes + ms.keyframe_bytes;
+    r.message = const_cast<char*>(message.c_str());
+    r.nodes_per_depth._length = r.nodes_per_depth._maximum = static_cast<uint32_t>(nodes.size());
+    r.nodes_per_depth._buffer = nodes.data();
+    r.nodes_per_depth._release = false;
+    reply(r);
+  }
+
+  void answer_export(const dds::ExportMapRequestDds& req, const std::function<void(dds::ExportMapResponseDds&)>& reply) {
+    note(&MapServerStats::requests);
+    dds::ExportMapResponseDds r{};
+    std::string message;
+    std::vector<std::string> files;
+    const std::string dir = req.directory ? req.directory : "";
+    auto set = parse_map_export_set(req.formats ? req.formats : "");
+    if (dir.empty()) {
+      message = "export_map: no directory given";
+    } else if (!set.ok()) {
+      message = "export_map: " + set.error().message;
+    } else {
+      auto written = write_map_exports(*map, dir, *set);
+      if (written.ok()) {
+        files = std::move(*written);
+        r.success = true;
+      } else {
+        message = "export_map: " + written.error().message;
+      }
+    }
+    std::vector<char*> names;
+    for (const std::string& f : files) names.push_back(const_cast<char*>(f.c_str()));
+    r.message = const_cast<char*>(message.c_str());
+    r.files._length = r.files._maximum = static_cast<uint32_t>(names.size());
+    r.files._buffer = names.data();
+    r.files._release = false;
+    reply(r);
+  }
+};
+
+MapServerComponent::MapServerComponent(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
+MapServerComponent::~MapServerComponent() = default;
+
+Result<std::unique_ptr<MapServerComponent>> MapServerComponent::create(std::shared_ptr<dds::Participant> participant,
+                                                                       dds::Executor& executor,
+                                                                       MapServerOptions options) {
+  if (!participant) return make_error(ErrorCode::kInvalidArgument, "map server: no participant");
+  if (options.robots.empty()) return make_error(ErrorCode::kInvalidArgument, "map server: no robots configured");
+  auto impl = std::make_unique<Impl>();
+  Impl& m = *impl;
+  m.options = std::move(options);
+  m.participant = participant;
+  SLICT_ASSIGN_OR_RETURN(auto map, SurfelMap::create(m.options.map));
+  m.map.emplace(std::move(map));
+  const dds::Participant& p = *participant;
+  const std::string ns = m.options.ns;
+  SLICT_ASSIGN_OR_RETURN(m.keyframes, dds::Reader<dds::KeyframeDds>::create(p, dds::ros_topic(ns + "/keyframes"),
+                                                                            dds::QosProfile::kKeyframes));
+  SLICT_ASSIGN_OR_RETURN(m.corrections, dds::Reader<dds::CorrectionDds>::create(p, dds::ros_topic(ns + "/corrections"),
+                                                                                dds::QosProfile::kCorrections));
+  SLICT_ASSIGN_OR_RETURN(m.snapshot, dds::Writer<dds::PointCloud2Dds>::create(p, dds::ros_topic(ns + "/map"),
+                                                                              dds::QosProfile::kMapSnapshot));
+  Impl* self = impl.get();
+  SLICT_RETURN_IF_ERROR(executor.add_reader(m.keyframes.handle(), [self] {
+    self->keyframes.take([self](const dds::KeyframeDds& k) { self->on_keyframe(k); });
+  }));
+  SLICT_RETURN_IF_ERROR(executor.add_reader(m.corrections.handle(), [self] {
+    self->corrections.take([self](const dds::CorrectionDds& c) { self->on_correction(c); });
+  }));
+  SLICT_ASSIGN_OR_RETURN(m.stats_server,
+                         StatsServer::create(p, executor, ns + "/get_map_stats",
+                                             [self](const auto& req, const auto& reply) { self->answer_stats(req, reply); }));
+  SLICT_ASSIGN_OR_RETURN(m.export_server,
+                         ExportServer::create(p, executor, ns + "/export_map",
+                                              [self](const auto& req, const auto& reply) { self->answer_export(req, reply); }));
+  if (m.options.snapshot_period.ns() > 0) {
+    executor.add_timer(m.options.snapshot_period, [self] { self->publish_snapshot(); });
+  }
+  return std::unique_ptr<MapServerComponent>(new MapServerComponent(std::move(impl)));
+}
+
+MapServerStats MapServerComponent::stats() const {
+  std::lock_guard<std::mutex> lock(impl_->mutex);
+  return impl_->stats;
+}
+
+const SurfelMap& MapServerComponent::map() const { return *impl_->map; }
+
+std::vector<Keyframe> MapServerComponent::keyframes(uint32_t robot) const {
+  std::vector<Keyframe> out;
+  auto it = impl_->in_map.find(robot);
+  if (it == impl_->in_map.end()) return out;
+  for (const auto& [id, pose] : it->second) {
+    const Keyframe* kf = impl_->map->find_keyframe(map_key(robot, id));
+    if (kf == nullptr) continue;
+    Keyframe k = *kf;
+    k.id = id;
+    k.T_world_body = pose;
+    out.push_back(std::move(k));
+  }
+  return out;
+}
+
+std::string MapServerComponent::summary() const {
+  const MapServerStats s = stats();
+  std::ostringstream o;
+  o << "map server: " << s.keyframes << " keyframes from " << impl_->in_map.size() << " robot(s), "
+    << s.corrections_applied << " corrections applied (" << s.keyframes_moved << " keyframe moves, "
+    << s.corrections_stale << " stale, " << s.corrections_bad << " bad), " << s.stored << " stored, " << s.snapshots
+    << " snapshots, " << s.requests << " requests; " << s.bad_keyframes << " bad keyframes, " << s.duplicate_keyframes
+    << " duplicates, " << s.unknown_robot << " of unknown robots";
+  if (!s.last_error.empty()) o << "; last problem: " << s.last_error;
+  return o.str();
+}
+
+}  // namespace slict::mapping

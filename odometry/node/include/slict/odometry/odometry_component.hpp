@@ -1,0 +1,86 @@
+#pragma once
+// The odometry as a DDS component (ARCHITECTURE.md): subscribes the configured lidar topics (PointCloud2) and
+// the IMU topic, runs the synchroniser and the estimator message by message (the same library calls as
+// slict_offline), and publishes
+//   <ns>/odometry   nav_msgs/Odometry of every scan's newest state (the estimator's latest estimate, as
+//                   slict_offline's odometry.tum), in the current odometry frame
+//   /tf             odom -> body of the same state
+//   <ns>/path       nav_msgs/Path of those states, every `path_period` scans
+//   <ns>/keyframes  slict_msgs/Keyframe of every keyframe, tagged with the robot id and its odometry frame
+// and applies the corrections on <ns>/corrections of its robot whenever they arrive (between two scans).
+// Constructed from a participant, an executor and options: no main, no globals; several can share a process.
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "slict/dds/executor.hpp"
+#include "slict/dds/keyframe_codec.hpp"
+#include "slict/dds/participant.hpp"
+#include "slict/dds/qos.hpp"
+#include "slict/interfaces/sensors.hpp"
+#include "slict/interfaces/status.hpp"
+#include "slict/mapping/surfel_map_options.hpp"
+#include "slict/odometry/estimator.hpp"
+#include "slict/odometry/estimator_options.hpp"
+#include "slict/odometry/preintegration.hpp"
+#include "slict/odometry/sync.hpp"
+#include "slict/odometry/world_correction.hpp"
+
+namespace slict::odometry {
+
+struct OdometryComponentOptions {
+  SensorOptions sensors;
+  SyncOptions sync;                 // FrontEndOptions::sync_options(sensors, false), as slict_offline
+  EstimatorOptions estimator;
+  mapping::SurfelMapOptions map;
+  ImuNoise imu_noise;
+  double gravity = 9.80665;
+  CorrectionOptions correction;     // how a correction moves the window (loop.apply)
+  uint32_t robot_id = 0;
+  std::string ns = "/slict";        // topic namespace of the outputs and corrections
+  std::string odom_frame = "odom";
+  std::string body_frame = "body";
+  /// kSensorData for live drivers (best effort); kPlayback to receive every sample of slict_play.
+  dds::QosProfile sensor_qos = dds::QosProfile::kSensorData;
+  dds::KeyframeCloudEncoding keyframe_encoding = dds::KeyframeCloudEncoding::kPlain;
+  size_t path_period = 10;          // scans between two path messages (0: none)
+};
+
+/// What the component counted; every bad input is in here, never a crash.
+struct OdometryComponentStats {
+  uint64_t clouds = 0, imu = 0;              // samples received
+  uint64_t bad_clouds = 0, bad_imu = 0;      // failed to decode (layout, NaN IMU values, ...)
+  uint64_t out_of_order_clouds = 0, out_of_order_imu = 0;  // stamp not after the previous one of the stream (dropped)
+  uint64_t scans = 0;                        // scans the estimator completed
+  uint64_t keyframes = 0;                    // keyframes made (queued for publishing)
+  uint64_t keyframes_published = 0;
+  uint64_t publish_retries = 0;
+  uint64_t corrections_applied = 0, corrections_stale = 0, corrections_other_robot = 0, corrections_bad = 0;
+  uint64_t degenerate_scans = 0;
+  std::string last_error;                    // the latest bad sample or failure, in words
+};
+
+class OdometryComponent {
+ public:
+  static Result<std::unique_ptr<OdometryComponent>> create(std::shared_ptr<dds::Participant> participant,
+                                                           dds::Executor& executor, OdometryComponentOptions options);
+  ~OdometryComponent();
+
+  /// End of data (after the executor stopped): scans still buffered are processed, the last keyframes
+  /// published (waiting at most `flush` for slow subscribers). Idempotent.
+  Status finish(Duration flush = Duration::seconds(2));
+
+  OdometryComponentStats stats() const;
+  /// The latest estimate of each scan (what <ns>/odometry published), and the estimator (after finish()).
+  const std::vector<NavState>& latest_states() const;
+  const Estimator& estimator() const;
+  /// "odometry: 600 scans, 60 keyframes (60 published), 1 correction applied; bad: 0 clouds, 0 imu; ..."
+  std::string summary() const;
+
+ private:
+  struct Impl;
+  explicit OdometryComponent(std::unique_ptr<Impl> impl);
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace slict::odometry

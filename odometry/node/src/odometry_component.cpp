@@ -1,0 +1,278 @@
+#include "slict/odometry/odometry_component.hpp"
+
+#include <mutex>
+#include <optional>
+#include <sstream>
+
+#include "slict/dds/convert.hpp"
+#include "slict/dds/endpoint.hpp"
+#include "slict/dds/publish_queue.hpp"
+#include "slict/msgs/cloud_decode.hpp"
+#include "slict/odometry/odometry_epochs.hpp"
+
+namespace slict::odometry {
+namespace {
+
+/// The IMU measurement in the body frame (rotation only, as slict_offline: the body should be the IMU frame).
+ImuSample imu_in_body(const ImuSample& s, const Pose& T_body_imu) {
+  ImuSample b = s;
+  b.gyro = T_body_imu.q * s.gyro;
+  b.accel = T_body_imu.q * s.accel;
+  return b;
+}
+
+/// Collects the tagged keyframes OdometryEpochs forwards while Estimator::process() runs.
+class KeyframeCollector final : public KeyframeSink {
+ public:
+  void on_keyframe(const Keyframe& keyframe) override { pending.push_back(keyframe); }
+  std::vector<Keyframe> pending;
+};
+
+}  // namespace
+
+struct OdometryComponent::Impl {
+  OdometryComponentOptions options;
+  std::shared_ptr<dds::Participant> participant;
+  std::optional<Synchronizer> sync;
+  std::unique_ptr<Estimator> estimator;
+  OdometryEpochs epochs;
+  KeyframeCollector collector;
+
+  std::vector<dds::Reader<dds::PointCloud2Dds>> lidars;
+  dds::Reader<dds::ImuDds> imu;
+  dds::Reader<dds::CorrectionDds> corrections;
+  dds::Writer<dds::OdometryDds> odometry_writer;
+  dds::Writer<dds::TFMessageDds> tf_writer;
+  dds::Writer<dds::PathDds> path_writer;
+  std::shared_ptr<dds::Writer<dds::KeyframeDds>> keyframe_writer;
+  std::unique_ptr<dds::PublishQueue> keyframe_queue;
+
+  std::vector<std::optional<Time>> last_cloud;
+  std::optional<Time> last_imu;
+  Eigen::Vector3d last_gyro_body = Eigen::Vector3d::Zero();
+  bool finished = false;
+
+  mutable std::mutex mutex;  // stats (read from other threads)
+  OdometryComponentStats stats;
+
+  explicit Impl(OdometryComponentOptions o)
+      : options(std::move(o)), epochs(options.robot_id, options.correction) {}
+
+  std::string topic(const std::string& name) const { return dds::ros_topic(options.ns + "/" + name); }
+
+  void count(uint64_t OdometryComponentStats::*field, const std::string& error = "") {
+    std::lock_guard<std::mutex> lock(mutex);
+    ++(stats.*field);
+    if (!error.empty()) stats.last_error = error;
+  }
+
+  void on_cloud(size_t index, const dds::PointCloud2Dds& m) {
+    count(&OdometryComponentStats::clouds);
+    const LidarOptions& lo = options.sensors.lidars[index];
+    auto decoded = msgs::decode_cloud(dds::from_dds(m), lo, static_cast<uint8_t>(index));
+    if (!decoded.ok()) {
+      count(&OdometryComponentStats::bad_clouds, lo.topic + ": " + decoded.error().message);
+      return;
+    }
+    const Time stamp = decoded->cloud.stamp;
+    if (last_cloud[index] && stamp <= *last_cloud[index]) {
+      count(&OdometryComponentStats::out_of_order_clouds,
+            lo.topic + ": cloud stamped " + stamp.to_string() + " is not after " + last_cloud[index]->to_string());
+      return;
+    }
+    last_cloud[index] = stamp;
+    const Status s = sync->add_lidar(index, decoded->cloud);
+    if (!s.ok()) count(&OdometryComponentStats::bad_clouds, lo.topic + ": " + s.error().message);
+    drain();
+  }
+
+  void on_imu(const dds::ImuDds& m) {
+    count(&OdometryComponentStats::imu);
+    auto sample = msgs::decode_imu_sample(dds::from_dds(m), options.sensors.imu);
+    if (!sample.ok()) {
+      count(&OdometryComponentStats::bad_imu, options.sensors.imu.topic + ": " + sample.error().message);
+      return;
+    }
+    if (last_imu && sample->stamp <= *last_imu) {
+      count(&OdometryComponentStats::out_of_order_imu, options.sensors.imu.topic + ": sample stamped " +
+                                                            sample->stamp.to_string() + " is not after " +
+                                                            last_imu->to_string());
+      return;
+    }
+    last_imu = sample->stamp;
+    const ImuSample body = imu_in_body(*sample, options.sensors.imu.T_body_imu);
+    last_gyro_body = body.gyro;
+    sync->add_imu(body);
+    drain();
+  }
+
+  void on_correction(const dds::CorrectionDds& m) {
+    auto c = dds::from_dds(m);
+    if (!c.ok()) {
+      count(&OdometryComponentStats::corrections_bad, "correction: " + c.error().message);
+      return;
+    }
+    if (c->robot_id != options.robot_id) {
+      count(&OdometryComponentStats::corrections_other_robot);
+      return;
+    }
+    auto applied = epochs.apply(*c, *estimator);
+    if (!applied.ok()) {
+      count(&OdometryComponentStats::corrections_bad, "correction " + std::to_string(c->sequence) + ": " +
+                                                           applied.error().message);
+      return;
+    }
+    if (!applied->has_value()) {
+      count(&OdometryComponentStats::corrections_stale);
+      return;
+    }
+    count(&OdometryComponentStats::corrections_applied);
+    publish_path();
+  }
+
+  void drain() {
+    while (auto bundle = sync->next_bundle()) {
+      auto reports = estimator->process(*bundle);
+      if (!reports.ok()) {
+        std::lock_guard<std::mutex> lock(mutex);
+        stats.last_error = "odometry: " + reports.error().message;
+        continue;
+      }
+      publish(*reports);
+    }
+  }
+
+  void publish(const std::vector<ScanReport>& reports) {
+    for (const ScanReport& r : reports) {
+      const Pose T = r.state.T_world_body();
+      const dds::OdometryView odom(r.state.stamp, T, r.state.v_world, last_gyro_body - r.state.bias_gyro,
+                                   options.odom_frame, options.body_frame);
+      (void)odometry_writer.write(odom.msg);  // keep-last: a slow reader gets the newest
+      const dds::TransformView tf(r.state.stamp, T, options.odom_frame, options.body_frame);
+      (void)tf_writer.write(tf.msg);
+      std::lock_guard<std::mutex> lock(mutex);
+      ++stats.scans;
+      if (r.degenerate) ++stats.degenerate_scans;
+    }
+    if (collector.pending.empty()) return;
+    for (const Keyframe& kf : collector.pending) queue_keyframe(kf);
+    collector.pending.clear();
+    publish_path();
+  }
+
+  void queue_keyframe(const Keyframe& kf) {
+    auto view = dds::KeyframeView::create(kf, options.odom_frame, options.keyframe_encoding);
+    if (!view.ok()) {
+      count(&OdometryComponentStats::keyframes, "keyframe: " + view.error().message);
+      return;
+    }
+    count(&OdometryComponentStats::keyframes);
+    std::shared_ptr<dds::KeyframeView> shared(std::move(*view));
+    auto writer = keyframe_writer;
+    keyframe_queue->push([writer, shared]() { return writer->write(shared->msg); });
+  }
+
+  void publish_path() {
+    if (options.path_period == 0) return;
+    std::vector<StampedPose> poses;
+    for (const Keyframe& kf : epochs.corrected_keyframes(estimator->keyframes())) {
+      poses.push_back(StampedPose{kf.stamp, kf.T_world_body});
+    }
+    const dds::PathView path(poses, "map");
+    (void)path_writer.write(path.msg);
+  }
+};
+
+OdometryComponent::OdometryComponent(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
+OdometryComponent::~OdometryComponent() {
+  if (impl_ && impl_->keyframe_queue) impl_->keyframe_queue->stop(Duration());
+}
+
+Result<std::unique_ptr<OdometryComponent>> OdometryComponent::create(std::shared_ptr<dds::Participant> participant,
+                                                                     dds::Executor& executor,
+                                                                     OdometryComponentOptions options) {
+  if (!participant) return make_error(ErrorCode::kInvalidArgument, "odometry component: no participant");
+  SLICT_RETURN_IF_ERROR(options.sensors.validate());
+  auto impl = std::make_unique<Impl>(std::move(options));
+  Impl& m = *impl;
+  m.participant = participant;
+  const OdometryComponentOptions& o = m.options;
+  SLICT_ASSIGN_OR_RETURN(auto sync, Synchronizer::create(o.sync));
+  m.sync.emplace(std::move(sync));
+  SLICT_ASSIGN_OR_RETURN(m.estimator, Estimator::create(o.estimator, o.map, o.imu_noise, o.gravity));
+  m.epochs.set_downstream(&m.collector);
+  m.estimator->set_keyframe_sink(&m.epochs);
+  const dds::Participant& p = *participant;
+  m.last_cloud.assign(o.sensors.lidars.size(), std::nullopt);
+  for (const LidarOptions& lo : o.sensors.lidars) {
+    SLICT_ASSIGN_OR_RETURN(auto r, dds::Reader<dds::PointCloud2Dds>::create(p, dds::ros_topic(lo.topic), o.sensor_qos));
+    m.lidars.push_back(std::move(r));
+  }
+  SLICT_ASSIGN_OR_RETURN(m.imu, dds::Reader<dds::ImuDds>::create(p, dds::ros_topic(o.sensors.imu.topic), o.sensor_qos));
+  SLICT_ASSIGN_OR_RETURN(m.corrections, dds::Reader<dds::CorrectionDds>::create(p, m.topic("corrections"),
+                                                                                 dds::QosProfile::kCorrections));
+  SLICT_ASSIGN_OR_RETURN(m.odometry_writer,
+                         dds::Writer<dds::OdometryDds>::create(p, m.topic("odometry"), dds::QosProfile::kOdometry));
+  SLICT_ASSIGN_OR_RETURN(m.tf_writer, dds::Writer<dds::TFMessageDds>::create(p, "rt/tf", dds::QosProfile::kOdometry));
+  SLICT_ASSIGN_OR_RETURN(m.path_writer, dds::Writer<dds::PathDds>::create(p, m.topic("path"), dds::QosProfile::kOdometry));
+  SLICT_ASSIGN_OR_RETURN(auto kw, dds::Writer<dds::KeyframeDds>::create(p, m.topic("keyframes"),
+                                                                        dds::QosProfile::kKeyframes));
+  m.keyframe_writer = std::make_shared<dds::Writer<dds::KeyframeDds>>(std::move(kw));
+  m.keyframe_queue = std::make_unique<dds::PublishQueue>("keyframes");
+  Impl* self = impl.get();
+  for (size_t i = 0; i < m.lidars.size(); ++i) {
+    SLICT_RETURN_IF_ERROR(executor.add_reader(m.lidars[i].handle(), [self, i] {
+      self->lidars[i].take([self, i](const dds::PointCloud2Dds& msg) { self->on_cloud(i, msg); });
+    }));
+  }
+  SLICT_RETURN_IF_ERROR(executor.add_reader(m.imu.handle(), [self] {
+    self->imu.take([self](const dds::ImuDds& msg) { self->on_imu(msg); });
+  }));
+  SLICT_RETURN_IF_ERROR(executor.add_reader(m.corrections.handle(), [self] {
+    self->corrections.take([self](const dds::CorrectionDds& msg) { self->on_correction(msg); });
+  }));
+  return std::unique_ptr<OdometryComponent>(new OdometryComponent(std::move(impl)));
+}
+
+Status OdometryComponent::finish(Duration flush) {
+  Impl& m = *impl_;
+  if (m.finished) return ok_status();
+  m.finished = true;
+  m.sync->finish();
+  m.drain();
+  SLICT_ASSIGN_OR_RETURN(auto reports, m.estimator->finish());
+  m.publish(reports);
+  m.keyframe_queue->stop(flush);
+  return ok_status();
+}
+
+OdometryComponentStats OdometryComponent::stats() const {
+  OdometryComponentStats s;
+  {
+    std::lock_guard<std::mutex> lock(impl_->mutex);
+    s = impl_->stats;
+  }
+  const auto q = impl_->keyframe_queue->stats();
+  s.keyframes_published = q.written;
+  s.publish_retries = q.retries;
+  return s;
+}
+
+const std::vector<NavState>& OdometryComponent::latest_states() const { return impl_->estimator->latest_states(); }
+const Estimator& OdometryComponent::estimator() const { return *impl_->estimator; }
+
+std::string OdometryComponent::summary() const {
+  const OdometryComponentStats s = stats();
+  std::ostringstream o;
+  o << "odometry (robot " << impl_->options.robot_id << "): " << s.scans << " scans, " << s.keyframes
+    << " keyframes (" << s.keyframes_published << " published, " << s.publish_retries << " write retries), "
+    << s.corrections_applied << " corrections applied (" << s.corrections_stale << " stale, "
+    << s.corrections_other_robot << " for other robots, " << s.corrections_bad << " bad); received " << s.clouds
+    << " clouds, " << s.imu << " imu; bad " << s.bad_clouds << " clouds, " << s.bad_imu << " imu; out of order "
+    << s.out_of_order_clouds << " clouds, " << s.out_of_order_imu << " imu; " << s.degenerate_scans
+    << " degenerate scans";
+  if (!s.last_error.empty()) o << "; last problem: " << s.last_error;
+  return o.str();
+}
+
+}  // namespace slict::odometry
