@@ -8,7 +8,7 @@ PACKAGES=(
   libeigen3-dev libceres-dev libsuitesparse-dev libcgal-dev
   libopenvdb-dev libopenvdb-tools python3-openvdb libboost-iostreams-dev
   cyclonedds-dev cyclonedds-tools
-  libyaml-cpp-dev libspdlog-dev libfmt-dev libtbb-dev libnanoflann-dev robin-map-dev
+  libyaml-cpp-dev libspdlog-dev libfmt-dev libtbb-dev libnanoflann-dev robin-map-dev libcli11-dev nlohmann-json3-dev
   liblz4-dev libbz2-dev libzstd-dev libsqlite3-dev sqlite3
   libgtest-dev libgmock-dev libbenchmark-dev
   clang libclang-rt-14-dev

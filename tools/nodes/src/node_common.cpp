@@ -1,0 +1,280 @@
+#include "node_common.hpp"
+
+#include <csignal>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+
+#include <nlohmann/json.hpp>
+
+#include "slict/interfaces/options_yaml.hpp"
+#include "slict/io/trajectory_io.hpp"
+#include "slict/mapping/map_export.hpp"
+
+namespace slict::nodes {
+
+namespace fs = std::filesystem;
+
+void add_common_options(CLI::App& app, NodeArgs& a, bool robot, bool robots) {
+  app.add_option("--config", a.config, "slict configuration (YAML; config/README.md lists every key)")->required();
+  app.add_option("--set", a.sets, "override one key: --set odometry.max_iterations=8 (repeatable)");
+  app.add_option("--domain", a.domain, "DDS domain id")->check(CLI::Range(0, 232));
+  app.add_option("--dds-config", a.dds_config,
+                 "Cyclone DDS XML (default: the built-in loopback configuration, as config/dds/loopback.xml)")
+      ->check(CLI::ExistingFile);
+  app.add_option("--out", a.out, "write what this process holds into DIR when it stops");
+  if (robot) app.add_option("--robot-id", a.robot_id, "robot id of this odometry's keyframes");
+  if (robots) app.add_option("--robots", a.robots, "robot ids to serve (others are counted and ignored)")->delimiter(',');
+  app.set_version_flag("--version", "slict 0.1.0");
+}
+
+std::optional<int> parse(CLI::App& app, int argc, char** argv) {
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e);
+  }
+  return std::nullopt;
+}
+
+void block_stop_signals() {
+  sigset_t set;
+  sigemptyset(&set);
+  sigaddset(&set, SIGINT);
+  sigaddset(&set, SIGTERM);
+  pthread_sigmask(SIG_BLOCK, &set, nullptr);
+}
+
+std::string wait_for_stop_signal() {
+  sigset_t set;
+  sigemptyset(&set);
+  sigaddset(&set, SIGINT);
+  sigaddset(&set, SIGTERM);
+  int sig = 0;
+  sigwait(&set, &sig);
+  return sig == SIGINT ? "SIGINT" : "SIGTERM";
+}
+
+Result<app::SystemOptions> load_system_options(const NodeArgs& args) {
+  std::vector<OptionOverride> overrides;
+  for (const std::string& s : args.sets) {
+    SLICT_ASSIGN_OR_RETURN(auto o, OptionOverride::parse(s));
+    overrides.push_back(o);
+  }
+  app::SystemOptions options;
+  SLICT_RETURN_IF_ERROR(load_options_from_file(args.config, options, overrides));
+  return options;
+}
+
+Result<std::shared_ptr<dds::Participant>> make_participant(const NodeArgs& args, const std::string& name) {
+  dds::ParticipantOptions p;
+  p.domain = args.domain;
+  p.config_file = args.dds_config;
+  p.name = name;
+  return dds::Participant::create(p);
+}
+
+Result<odometry::OdometryComponentOptions> odometry_options(const app::SystemOptions& o, const NodeArgs& args) {
+  odometry::OdometryComponentOptions c;
+  c.sensors = o.sensors;
+  c.sync = o.frontend.sync_options(o.sensors, false);
+  c.estimator = o.odometry;
+  c.map = o.map;
+  c.imu_noise = app::imu_noise(o.sensors.imu);
+  c.gravity = o.sensors.imu.gravity;
+  c.correction.shift = o.loop.apply.window_yaw_only ? odometry::WindowShift::kYawTranslation
+                                                    : odometry::WindowShift::kFull;
+  c.correction.min_translation = o.loop.apply.min_translation;
+  c.correction.min_rotation_deg = o.loop.apply.min_rotation_deg;
+  c.robot_id = args.robot_id;
+  if (args.sensor_qos == "sensor_data") {
+    c.sensor_qos = dds::QosProfile::kSensorData;
+  } else if (args.sensor_qos == "playback") {
+    c.sensor_qos = dds::QosProfile::kPlayback;
+  } else {
+    return make_error(ErrorCode::kInvalidArgument,
+                      "--sensor-qos " + args.sensor_qos + ": expected sensor_data (live drivers) or playback (slict_play)");
+  }
+  c.keyframe_encoding =
+      args.compress_keyframes ? dds::KeyframeCloudEncoding::kQuantizedZstd : dds::KeyframeCloudEncoding::kPlain;
+  return c;
+}
+
+mapping::MapServerOptions map_server_options(const app::SystemOptions& o, const NodeArgs& args) {
+  mapping::MapServerOptions m;
+  m.map = o.map;
+  m.robots = args.robots;
+  m.snapshot_period = Duration::seconds(args.snapshot_period);
+  if (!args.out.empty()) m.store_dir = (fs::path(args.out) / "keyframes").string();
+  m.min_translation = o.loop.apply.min_translation;
+  m.min_rotation_deg = o.loop.apply.min_rotation_deg;
+  return m;
+}
+
+loop::LoopComponentOptions loop_options(const app::SystemOptions& o, const NodeArgs& args) {
+  loop::LoopComponentOptions l;
+  l.loop = o.loop;
+  l.robots = args.robots;
+  return l;
+}
+
+namespace {
+
+Status make_dir(const std::string& dir) {
+  std::error_code ec;
+  fs::create_directories(dir, ec);
+  if (ec) return make_error(ErrorCode::kIo, "cannot create output folder '" + dir + "': " + ec.message());
+  return ok_status();
+}
+
+std::vector<StampedPose> keyframe_poses(const std::vector<Keyframe>& keyframes) {
+  std::vector<StampedPose> out;
+  for (const Keyframe& k : keyframes) out.push_back(StampedPose{k.stamp, k.T_world_body});
+  return out;
+}
+
+}  // namespace
+
+Status write_odometry_outputs(const odometry::OdometryComponent& c, const std::string& dir) {
+  SLICT_RETURN_IF_ERROR(make_dir(dir));
+  std::vector<StampedPose> poses;
+  for (const auto& s : c.latest_states()) poses.push_back(StampedPose{s.stamp, s.T_world_body()});
+  return io::write_trajectory((fs::path(dir) / "odometry.tum").string(), poses, io::TrajectoryFormat::kTum);
+}
+
+Status write_map_server_outputs(const mapping::MapServerComponent& c, const std::vector<uint32_t>& robots,
+                                const std::string& dir) {
+  SLICT_RETURN_IF_ERROR(make_dir(dir));
+  for (uint32_t r : robots) {
+    const std::string name = r == 0 ? "keyframes.tum" : "keyframes_robot" + std::to_string(r) + ".tum";
+    SLICT_RETURN_IF_ERROR(io::write_trajectory((fs::path(dir) / name).string(), keyframe_poses(c.keyframes(r)),
+                                               io::TrajectoryFormat::kTum));
+  }
+  SLICT_ASSIGN_OR_RETURN(auto written, mapping::write_map_exports(c.map(), dir));
+  (void)written;
+  return ok_status();
+}
+
+Status write_loop_outputs(const loop::LoopComponent& c, const std::string& dir) {
+  SLICT_RETURN_IF_ERROR(make_dir(dir));
+  nlohmann::json report;
+  const loop::LoopComponentStats s = c.stats();
+  report["keyframes"] = s.keyframes;
+  report["searched"] = s.searched;
+  report["loops"] = s.loops;
+  report["corrections"] = s.corrections;
+  report["bad_keyframes"] = s.bad_keyframes;
+  report["duplicate_keyframes"] = s.duplicate_keyframes;
+  report["other_robots"] = s.other_robots;
+  report["search_s"] = s.search_s;
+  report["last_error"] = s.last_error;
+  nlohmann::json robots = nlohmann::json::array();
+  for (const auto& [robot, corrector] : c.correctors()) {
+    const auto& closer = corrector.closer();
+    std::vector<StampedPose> poses;
+    const auto graph = closer.poses();
+    for (size_t i = 0; i < graph.size(); ++i) poses.push_back(StampedPose{closer.database().at(i).stamp, graph[i].second});
+    const std::string name = robot == 0 ? "pose_graph.tum" : "pose_graph_robot" + std::to_string(robot) + ".tum";
+    SLICT_RETURN_IF_ERROR(io::write_trajectory((fs::path(dir) / name).string(), poses, io::TrajectoryFormat::kTum));
+    robots.push_back({{"robot", robot}, {"keyframes", graph.size()}, {"loops", closer.loops_accepted()},
+                      {"pose_graph", name}});
+  }
+  report["robots"] = robots;
+  std::ofstream out(fs::path(dir) / "loop_report.json");
+  out << report.dump(2) << "\n";
+  if (!out) return make_error(ErrorCode::kIo, "cannot write " + (fs::path(dir) / "loop_report.json").string());
+  return ok_status();
+}
+
+}  // namespace slict::nodes
+
+namespace slict::nodes {
+
+Result<ComponentChoice> parse_components(const std::string& list) {
+  ComponentChoice c;
+  size_t start = 0;
+  while (start <= list.size()) {
+    const size_t comma = std::min(list.find(',', start), list.size());
+    const std::string name = list.substr(start, comma - start);
+    if (name == "odometry") {
+      c.odometry = true;
+    } else if (name == "map_server") {
+      c.map_server = true;
+    } else if (name == "loop_server") {
+      c.loop_server = true;
+    } else {
+      return make_error(ErrorCode::kInvalidArgument,
+                        "unknown component '" + name + "' (known: odometry, map_server, loop_server)");
+    }
+    start = comma + 1;
+  }
+  return c;
+}
+
+namespace {
+
+int fail(const std::string& program, const std::string& message) {
+  std::fprintf(stderr, "%s: %s\n", program.c_str(), message.c_str());
+  return 1;
+}
+
+}  // namespace
+
+int run_components(const std::string& program, const NodeArgs& args, const ComponentChoice& choice) {
+  auto options = load_system_options(args);
+  if (!options.ok()) return fail(program, options.error().message);
+  auto participant = make_participant(args, program);
+  if (!participant.ok()) return fail(program, participant.error().message);
+  std::vector<std::unique_ptr<dds::Executor>> executors;
+  auto executor = [&]() -> Result<dds::Executor*> {
+    SLICT_ASSIGN_OR_RETURN(auto e, dds::Executor::create(*participant));
+    executors.push_back(std::move(e));
+    return executors.back().get();
+  };
+  std::unique_ptr<odometry::OdometryComponent> odom;
+  std::unique_ptr<mapping::MapServerComponent> map;
+  std::unique_ptr<loop::LoopComponent> loop;
+  Status built = [&]() -> Status {
+    if (choice.map_server) {
+      SLICT_ASSIGN_OR_RETURN(auto* e, executor());
+      SLICT_ASSIGN_OR_RETURN(map, mapping::MapServerComponent::create(*participant, *e, map_server_options(*options, args)));
+    }
+    if (choice.loop_server) {
+      SLICT_ASSIGN_OR_RETURN(auto* e, executor());
+      SLICT_ASSIGN_OR_RETURN(loop, loop::LoopComponent::create(*participant, *e, loop_options(*options, args)));
+    }
+    if (choice.odometry) {
+      SLICT_ASSIGN_OR_RETURN(auto* e, executor());
+      SLICT_ASSIGN_OR_RETURN(auto o, odometry_options(*options, args));
+      SLICT_ASSIGN_OR_RETURN(odom, odometry::OdometryComponent::create(*participant, *e, std::move(o)));
+    }
+    for (auto& e : executors) SLICT_RETURN_IF_ERROR(e->start());
+    return ok_status();
+  }();
+  if (!built.ok()) return fail(program, built.error().message);
+  std::printf("%s: running on DDS domain %u (%s); stop with SIGINT or SIGTERM\n", program.c_str(), args.domain,
+              args.dds_config.empty() ? "loopback" : args.dds_config.c_str());
+  std::fflush(stdout);
+  const std::string signal = wait_for_stop_signal();
+  for (auto& e : executors) e->stop();
+  int rc = 0;
+  if (odom) {
+    const Status s = odom->finish(Duration::milliseconds(1000));
+    if (!s.ok()) rc = fail(program, s.error().message);
+  }
+  if (!args.out.empty()) {
+    Status s = ok_status();
+    if (odom && s.ok()) s = write_odometry_outputs(*odom, args.out);
+    if (map && s.ok()) s = write_map_server_outputs(*map, args.robots, args.out);
+    if (loop && s.ok()) s = write_loop_outputs(*loop, args.out);
+    if (!s.ok()) rc = fail(program, "writing " + args.out + ": " + s.error().message);
+  }
+  std::printf("%s: stopped by %s\n", program.c_str(), signal.c_str());
+  if (odom) std::printf("%s\n", odom->summary().c_str());
+  if (map) std::printf("%s\n", map->summary().c_str());
+  if (loop) std::printf("%s\n", loop->summary().c_str());
+  std::fflush(stdout);
+  return rc;
+}
+
+}  // namespace slict::nodes

@@ -1,0 +1,13 @@
+// slict_loop_server: the loop server: keyframes in, loop closure and pose graph, corrections out (a slict component in its own process).
+#include "node_common.hpp"
+
+int main(int argc, char** argv) {
+  slict::nodes::block_stop_signals();
+  CLI::App app{"slict_loop_server: the loop server: keyframes in, loop closure and pose graph, corrections out"};
+  slict::nodes::NodeArgs args;
+  slict::nodes::add_common_options(app, args, false, true);
+  if (auto rc = slict::nodes::parse(app, argc, argv)) return *rc;
+  slict::nodes::ComponentChoice choice;
+  choice.loop_server = true;
+  return slict::nodes::run_components("slict_loop_server", args, choice);
+}

@@ -1,0 +1,15 @@
+// slict_map_server: the map server: keyframes and corrections in, the global surfel map, its store, snapshots, exports and map services (a slict component in its own process).
+#include "node_common.hpp"
+
+int main(int argc, char** argv) {
+  slict::nodes::block_stop_signals();
+  CLI::App app{"slict_map_server: the map server: keyframes and corrections in, the global surfel map, its store, snapshots, exports and map services"};
+  slict::nodes::NodeArgs args;
+  slict::nodes::add_common_options(app, args, false, true);
+  app.add_option("--snapshot-period", args.snapshot_period, "s between map snapshots on /slict/map (0: none)")
+      ->check(CLI::Range(0.0, 3600.0));
+  if (auto rc = slict::nodes::parse(app, argc, argv)) return *rc;
+  slict::nodes::ComponentChoice choice;
+  choice.map_server = true;
+  return slict::nodes::run_components("slict_map_server", args, choice);
+}

@@ -1,0 +1,243 @@
+// slict_play: publishes a recorded dataset on DDS, as a ROS 2 `ros2 bag play` would: every PointCloud2 and Imu
+// topic of a ROS 1 bag, a ROS 2 bag (.db3 or MCAP) or slict_sim output under its own name (rt/<topic>), with
+// the messages' own header stamps and fields (nothing is decoded into points on the way); a KITTI raw folder
+// through the dataset reader, on the topics its configuration names. Paced by the recording's clock times
+// --rate (0: as fast as reliable delivery allows).
+#include <chrono>
+#include <cstdio>
+#include <map>
+#include <memory>
+#include <string>
+#include <thread>
+
+#include <CLI/CLI.hpp>
+
+#include "slict/app/system_options.hpp"
+#include "slict/dds/convert.hpp"
+#include "slict/dds/endpoint.hpp"
+#include "slict/interfaces/options_yaml.hpp"
+#include "slict/io/message_reader.hpp"
+#include "slict/io/msg_encoding.hpp"
+#include "slict/io/sensor_source.hpp"
+#include "slict/msgs/cloud_decode.hpp"
+
+namespace {
+
+using namespace slict;
+using Clock = std::chrono::steady_clock;
+
+struct PlayArgs {
+  std::string dataset, config, dds_config, qos = "playback";
+  uint32_t domain = 0;
+  double rate = 1.0;
+  uint32_t wait_for = 0;
+  double wait_timeout = 30.0;
+  bool quiet = false;
+};
+
+int fail(const std::string& m) {
+  std::fprintf(stderr, "slict_play: %s\n", m.c_str());
+  return 1;
+}
+
+/// Sleeps until the recording's time `t` is due at `rate` (t0: the first message's time, at `start`).
+void pace(Time t, Time t0, Clock::time_point start, double rate) {
+  if (rate <= 0) return;
+  const auto due = start + std::chrono::nanoseconds(static_cast<int64_t>(static_cast<double>((t - t0).ns()) / rate));
+  std::this_thread::sleep_until(due);
+}
+
+class Publishers {
+ public:
+  Publishers(const dds::Participant& p, dds::QosProfile qos) : p_(p), qos_(qos) {}
+  Status cloud(const std::string& topic, const msgs::PointCloud2Msg& m) {
+    SLICT_ASSIGN_OR_RETURN(auto* w, get(clouds_, topic));
+    const dds::PointCloud2View view(m);
+    return write(*w, view.msg());
+  }
+  Status imu(const std::string& topic, const msgs::ImuMsg& m) {
+    SLICT_ASSIGN_OR_RETURN(auto* w, get(imus_, topic));
+    const dds::ImuDds msg = dds::to_dds(m);
+    return write(*w, msg);
+  }
+  /// Creates the writers up front (so subscribers can match before the first message).
+  Status declare(const std::string& topic, bool is_cloud) {
+    if (is_cloud) return get(clouds_, topic).ok() ? ok_status() : get(clouds_, topic).error();
+    return get(imus_, topic).ok() ? ok_status() : get(imus_, topic).error();
+  }
+  bool wait_for_readers(uint32_t n, Duration timeout) const {
+    const auto deadline = Clock::now() + std::chrono::nanoseconds(timeout.ns());
+    for (const auto& [t, w] : clouds_) {
+      if (!w.wait_for_readers(n, remaining(deadline))) return false;
+    }
+    for (const auto& [t, w] : imus_) {
+      if (!w.wait_for_readers(n, remaining(deadline))) return false;
+    }
+    return true;
+  }
+  /// Waits (bounded) until every reliable reader acknowledged everything written.
+  void wait_for_acks(Duration timeout) const {
+    for (const auto& [t, w] : clouds_) dds_wait_for_acks(w.handle(), timeout.ns());
+    for (const auto& [t, w] : imus_) dds_wait_for_acks(w.handle(), timeout.ns());
+  }
+  uint64_t retries = 0;
+
+ private:
+  static Duration remaining(Clock::time_point deadline) {
+    return Duration::nanoseconds(
+        std::max<int64_t>(std::chrono::duration_cast<std::chrono::nanoseconds>(deadline - Clock::now()).count(), 0));
+  }
+  template <class T>
+  Result<dds::Writer<T>*> get(std::map<std::string, dds::Writer<T>>& m, const std::string& topic) {
+    auto it = m.find(topic);
+    if (it == m.end()) {
+      SLICT_ASSIGN_OR_RETURN(auto w, dds::Writer<T>::create(p_, dds::ros_topic(topic), qos_));
+      it = m.emplace(topic, std::move(w)).first;
+    }
+    return &it->second;
+  }
+  /// A reliable write that found no room is retried (the reader is slow, not gone): no sample is dropped.
+  template <class T>
+  Status write(const dds::Writer<T>& w, const T& msg) {
+    for (int attempt = 0;; ++attempt) {
+      const Status s = w.write(msg);
+      if (s.ok() || qos_ == dds::QosProfile::kSensorData || attempt >= 30) return s;
+      ++retries;
+    }
+  }
+  const dds::Participant& p_;
+  dds::QosProfile qos_;
+  std::map<std::string, dds::Writer<dds::PointCloud2Dds>> clouds_;
+  std::map<std::string, dds::Writer<dds::ImuDds>> imus_;
+};
+
+struct Progress {
+  bool quiet = false;
+  uint64_t messages = 0, total = 0;
+  Clock::time_point last = Clock::now();
+  void tick(double data_s) {
+    ++messages;
+    if (quiet || Clock::now() - last < std::chrono::seconds(1)) return;
+    last = Clock::now();
+    std::fprintf(stderr, "slict_play: %llu/%llu messages, %.1f s of data\n", static_cast<unsigned long long>(messages),
+                 static_cast<unsigned long long>(total), data_s);
+  }
+};
+
+Status play_bag(io::MessageReader& reader, Publishers& pub, const PlayArgs& a, Progress& progress) {
+  std::vector<std::string> topics;
+  for (const io::TopicInfo& t : reader.topics()) {
+    const bool cloud = msgs::is_pointcloud2_type(t.type), imu = msgs::is_imu_type(t.type);
+    if (!cloud && !imu) continue;
+    topics.push_back(t.name);
+    progress.total += t.message_count;
+    SLICT_RETURN_IF_ERROR(pub.declare(t.name, cloud));
+  }
+  if (topics.empty()) return make_error(ErrorCode::kNotFound, "the dataset has no PointCloud2 or Imu topic");
+  if (a.wait_for > 0 && !pub.wait_for_readers(a.wait_for, Duration::seconds(a.wait_timeout))) {
+    return make_error(ErrorCode::kFailed, "fewer than " + std::to_string(a.wait_for) + " subscribers on every topic after " +
+                                              std::to_string(a.wait_timeout) + " s");
+  }
+  const auto start = Clock::now();
+  std::optional<Time> t0;
+  return reader.read(topics, [&](const io::Message& m) -> Status {
+    if (!t0) t0 = m.log_time;
+    pace(m.log_time, *t0, start, a.rate);
+    if (msgs::is_pointcloud2_type(m.topic->type)) {
+      SLICT_ASSIGN_OR_RETURN(auto msg, io::decode_pointcloud2(m.data, m.topic->encoding));
+      SLICT_RETURN_IF_ERROR(pub.cloud(m.topic->name, msg));
+    } else {
+      SLICT_ASSIGN_OR_RETURN(auto msg, io::decode_imu(m.data, m.topic->encoding));
+      SLICT_RETURN_IF_ERROR(pub.imu(m.topic->name, msg));
+    }
+    progress.tick((m.log_time - *t0).seconds());
+    return ok_status();
+  });
+}
+
+/// A dataset without bag messages (KITTI raw): the reader's decoded scans and IMU samples, re-encoded.
+Status play_source(const std::string& path, Publishers& pub, const PlayArgs& a, Progress& progress) {
+  app::SystemOptions options;
+  if (a.config.empty()) {
+    return make_error(ErrorCode::kInvalidArgument, path + " is not a bag: give --config to name its sensors (config/kitti.yaml)");
+  }
+  SLICT_RETURN_IF_ERROR(load_options_from_file(a.config, options));
+  SLICT_ASSIGN_OR_RETURN(auto source, io::open_sensor_source(path, options.sensors));
+  for (const auto& l : options.sensors.lidars) SLICT_RETURN_IF_ERROR(pub.declare(l.topic, true));
+  SLICT_RETURN_IF_ERROR(pub.declare(options.sensors.imu.topic, false));
+  for (const auto& s : source->info().streams) progress.total += s.message_count;
+  if (a.wait_for > 0 && !pub.wait_for_readers(a.wait_for, Duration::seconds(a.wait_timeout))) {
+    return make_error(ErrorCode::kFailed, "fewer than " + std::to_string(a.wait_for) + " subscribers after " +
+                                              std::to_string(a.wait_timeout) + " s");
+  }
+  const auto start = Clock::now();
+  std::optional<Time> t0;
+  return source->read([&](io::SensorEvent& e) -> Result<bool> {
+    if (!t0) t0 = e.stamp;
+    pace(e.stamp, *t0, start, a.rate);
+    if (e.is_scan()) {
+      const auto& lidar = options.sensors.lidars[static_cast<size_t>(e.scan().lidar_index)];
+      msgs::CloudLayout layout;
+      layout.time = msgs::CloudTimeConvention::kOusterT;
+      PointCloud cloud = e.scan().cloud;
+      cloud.stamp = cloud.stamp - lidar.time_offset;  // back to the lidar's clock: the subscriber adds it again
+      layout.stamp_position = StampPosition::kStart;
+      SLICT_ASSIGN_OR_RETURN(auto msg, msgs::make_pointcloud2(cloud, layout));
+      SLICT_RETURN_IF_ERROR(pub.cloud(lidar.topic, msg));
+    } else {
+      ImuSample s = e.imu();
+      s.stamp = s.stamp - options.sensors.imu.time_offset;
+      SLICT_RETURN_IF_ERROR(pub.imu(options.sensors.imu.topic, msgs::make_imu_msg(s, "imu")));
+    }
+    progress.tick((e.stamp - *t0).seconds());
+    return true;
+  });
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"slict_play: publishes a recorded dataset's lidar and IMU messages on DDS"};
+  PlayArgs a;
+  app.add_option("DATASET", a.dataset, "ROS 1 bag, ROS 2 bag (.db3 / MCAP, file or folder), slict_sim output, KITTI raw")
+      ->required();
+  app.add_option("--rate", a.rate, "play at this multiple of the recording's clock (0: as fast as delivery allows)")
+      ->check(CLI::Range(0.0, 1000.0));
+  app.add_option("--wait-for-subscribers", a.wait_for, "wait until every topic has N subscribers before playing");
+  app.add_option("--wait-timeout", a.wait_timeout, "s to wait for the subscribers (then fail)")->check(CLI::Range(0.0, 3600.0));
+  app.add_option("--qos", a.qos, "playback (reliable, nothing dropped) or sensor_data (best effort, as live drivers)")
+      ->check(CLI::IsMember({"playback", "sensor_data"}));
+  app.add_option("--config", a.config, "configuration naming the sensor topics (KITTI raw folders only)");
+  app.add_option("--domain", a.domain, "DDS domain id")->check(CLI::Range(0, 232));
+  app.add_option("--dds-config", a.dds_config, "Cyclone DDS XML (default: built-in loopback)")->check(CLI::ExistingFile);
+  app.add_flag("--quiet", a.quiet, "no progress lines");
+  app.set_version_flag("--version", "slict 0.1.0");
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e);
+  }
+  dds::ParticipantOptions po;
+  po.domain = a.domain;
+  po.config_file = a.dds_config;
+  po.name = "slict_play";
+  auto participant = dds::Participant::create(po);
+  if (!participant.ok()) return fail(participant.error().message);
+  Publishers pub(**participant, a.qos == "playback" ? dds::QosProfile::kPlayback : dds::QosProfile::kSensorData);
+  Progress progress;
+  progress.quiet = a.quiet;
+  const auto t_start = Clock::now();
+  Status played = ok_status();
+  auto reader = io::open_bag(a.dataset);
+  if (reader.ok()) {
+    played = play_bag(**reader, pub, a, progress);
+  } else {
+    played = play_source(a.dataset, pub, a, progress);
+  }
+  if (!played.ok()) return fail(played.error().message);
+  pub.wait_for_acks(Duration::seconds(10));
+  const double wall = std::chrono::duration<double>(Clock::now() - t_start).count();
+  std::printf("slict_play: %llu messages published in %.2f s (%llu write retries)\n",
+              static_cast<unsigned long long>(progress.messages), wall, static_cast<unsigned long long>(pub.retries));
+  return 0;
+}
