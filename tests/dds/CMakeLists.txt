@@ -1,0 +1,26 @@
+# DDS tests, loopback only, each test on its own domain id: the transport (test_dds_transport) and the
+# component executables in separate processes (test_dds_nodes).
+slict_test(test_dds_transport SOURCES test_transport.cpp DEPS slict_dds LABELS dds)
+
+slict_test(test_dds_nodes SOURCES test_nodes.cpp DEPS slict_dds slict_io slict_eval_lib LABELS dds)
+target_compile_definitions(test_dds_nodes PRIVATE
+  SLICT_SIM_BIN="$<TARGET_FILE:slict_sim>"
+  SLICT_OFFLINE_BIN="$<TARGET_FILE:slict_offline>"
+  SLICT_PLAY_BIN="$<TARGET_FILE:slict_play>"
+  SLICT_ODOMETRY_BIN="$<TARGET_FILE:slict_odometry_bin>"
+  SLICT_MAP_SERVER_BIN="$<TARGET_FILE:slict_map_server>"
+  SLICT_LOOP_SERVER_BIN="$<TARGET_FILE:slict_loop_server>"
+  SLICT_CONTAINER_BIN="$<TARGET_FILE:slict_container>")
+add_dependencies(test_dds_nodes slict_sim slict_offline slict_play slict_odometry_bin slict_map_server slict_loop_server
+  slict_container)
+
+slict_test(test_dds_netns SOURCES test_netns.cpp DEPS slict_dds slict_io slict_eval_lib LABELS dds)
+target_compile_definitions(test_dds_netns PRIVATE
+  SLICT_SIM_BIN="$<TARGET_FILE:slict_sim>"
+  SLICT_OFFLINE_BIN="$<TARGET_FILE:slict_offline>"
+  SLICT_PLAY_BIN="$<TARGET_FILE:slict_play>"
+  SLICT_ODOMETRY_BIN="$<TARGET_FILE:slict_odometry_bin>"
+  SLICT_MAP_SERVER_BIN="$<TARGET_FILE:slict_map_server>"
+  SLICT_LOOP_SERVER_BIN="$<TARGET_FILE:slict_loop_server>"
+  SLICT_CONTAINER_BIN="$<TARGET_FILE:slict_container>")
+add_dependencies(test_dds_netns slict_sim slict_offline slict_play slict_odometry_bin slict_map_server slict_loop_server)

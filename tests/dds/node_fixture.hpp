@@ -1,0 +1,195 @@
+#pragma once
+// What the multi-process DDS tests share: the executables under test, simulated sequences, slict_offline
+// as the reference, a listener for the components' outputs, and the summary lines the executables print.
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <chrono>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <mutex>
+#include <regex>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "process.hpp"
+#include "slict/dds/convert.hpp"
+#include "slict/dds/endpoint.hpp"
+#include "slict/dds/executor.hpp"
+#include "slict/dds/keyframe_codec.hpp"
+#include "slict/eval/evaluation.hpp"
+#include "slict/io/trajectory_io.hpp"
+
+namespace slict::test {
+
+namespace fs = std::filesystem;
+using namespace std::chrono_literals;
+
+inline std::string config_path(const std::string& name) { return std::string(SLICT_SOURCE_DIR) + "/config/" + name; }
+inline fs::path tmp_dir(const std::string& tag) {
+  const fs::path d = fs::path(SLICT_TEST_TMP_DIR) / "dds" / tag;
+  fs::remove_all(d);
+  fs::create_directories(d);
+  return d;
+}
+
+struct Sequence {
+  std::string bag, gt;
+};
+
+inline Sequence simulate(const std::string& scenario, double seconds, const fs::path& dir, const std::string& extra = "") {
+  Sequence s{(dir / "seq.bag").string(), (dir / "seq.gt.tum").string()};
+  const std::string cmd = std::string(SLICT_SIM_BIN) + " --quiet --scenario " + scenario + " --duration " +
+                          std::to_string(seconds) + " --out " + s.bag + " --gt " + s.gt + " " + extra;
+  EXPECT_EQ(std::system(cmd.c_str()), 0) << cmd;
+  return s;
+}
+
+/// One 30 m block driven around twice at 10 m/s (the loop-closure scenario of tests/offline).
+inline std::string block_loop_scenario(const fs::path& dir) {
+  const fs::path path = dir / "block_loop.yaml";
+  std::ofstream(path) << "name: block_loop\n"
+                         "world: {kind: urban, urban: {blocks_x: 1, blocks_y: 1, block_size: 30}}\n"
+                         "trajectory: {platform: car, lane_offset: 2, speed: 10}\n";
+  return path.string();
+}
+
+inline void run_offline(const Sequence& s, const fs::path& out, const std::vector<std::string>& extra) {
+  std::string cmd = std::string(SLICT_OFFLINE_BIN) + " --quiet --config " + config_path("sim.yaml") + " --input " +
+                    s.bag + " --out " + out.string() + " --no-map";
+  for (const std::string& e : extra) cmd += " " + e;
+  ASSERT_EQ(std::system(cmd.c_str()), 0) << cmd;
+}
+
+inline std::vector<StampedPose> read_tum(const fs::path& p) {
+  auto t = io::read_trajectory(p.string(), io::TrajectoryFormat::kTum);
+  EXPECT_TRUE(t.ok()) << (t.ok() ? "" : t.error().to_string());
+  return t.ok() ? *t : std::vector<StampedPose>{};
+}
+
+inline double ate(const std::vector<StampedPose>& est, const std::string& gt) {
+  auto e = eval::evaluate(est, read_tum(gt), eval::EvalOptions{});
+  EXPECT_TRUE(e.ok()) << (e.ok() ? "" : e.error().to_string());
+  return e.ok() ? e->ate.translation_m.rmse : 1e9;
+}
+
+/// The first number after `key` in the line starting with `prefix`, e.g. ("map server:", "corrections applied").
+inline long summary_number(const std::string& log, const std::string& prefix, const std::string& before_key) {
+  std::istringstream in(log);
+  std::string line;
+  while (std::getline(in, line)) {
+    if (line.rfind(prefix, 0) != 0) continue;
+    const std::regex re("(\\d+) " + before_key);
+    std::smatch m;
+    if (std::regex_search(line, m, re)) return std::stol(m[1]);
+  }
+  return -1;
+}
+
+/// Subscribes to the components' outputs on a domain and counts / keeps them (on its own executor thread).
+class Listener {
+ public:
+  explicit Listener(uint32_t domain) {
+    dds::ParticipantOptions o;
+    o.domain = domain;
+    o.name = "test_listener";
+    auto p = dds::Participant::create(o);
+    EXPECT_TRUE(p.ok());
+    participant_ = *p;
+    auto e = dds::Executor::create(participant_);
+    EXPECT_TRUE(e.ok());
+    executor_ = std::move(*e);
+    auto odom = dds::Reader<dds::OdometryDds>::create(*participant_, "rt/slict/odometry", dds::QosProfile::kKeyframes);
+    auto kf = dds::Reader<dds::KeyframeDds>::create(*participant_, "rt/slict/keyframes", dds::QosProfile::kKeyframes);
+    EXPECT_TRUE(odom.ok() && kf.ok());
+    odometry_ = std::move(*odom);
+    keyframes_ = std::move(*kf);
+    EXPECT_TRUE(executor_->add_reader(odometry_.handle(), [this] {
+      odometry_.take([this](const dds::OdometryDds& m) {
+        auto pose = dds::odometry_pose(m);
+        std::lock_guard<std::mutex> lock(mutex_);
+        if (pose.ok()) poses_.push_back(*pose);
+      });
+    }).ok());
+    EXPECT_TRUE(executor_->add_reader(keyframes_.handle(), [this] {
+      keyframes_.take([this](const dds::KeyframeDds&) { ++keyframe_count_; });
+    }).ok());
+    EXPECT_TRUE(executor_->start().ok());
+  }
+  ~Listener() { executor_->stop(); }
+  std::vector<StampedPose> poses() const {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return poses_;
+  }
+  size_t odometry_count() const {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return poses_.size();
+  }
+  size_t keyframe_count() const { return keyframe_count_; }
+  /// Waits (bounded) until `pred()` holds; false on timeout.
+  template <class F>
+  static bool wait_until(F&& pred, std::chrono::milliseconds timeout) {
+    const auto deadline = std::chrono::steady_clock::now() + timeout;
+    while (!pred()) {
+      if (std::chrono::steady_clock::now() >= deadline) return false;
+      std::this_thread::sleep_for(50ms);
+    }
+    return true;
+  }
+  /// Waits until the odometry count stops growing for `quiet` (bounded by `timeout`).
+  void wait_settled(std::chrono::milliseconds quiet, std::chrono::milliseconds timeout) const {
+    const auto deadline = std::chrono::steady_clock::now() + timeout;
+    size_t last = odometry_count() + keyframe_count();
+    auto since = std::chrono::steady_clock::now();
+    while (std::chrono::steady_clock::now() < deadline) {
+      std::this_thread::sleep_for(100ms);
+      const size_t now = odometry_count() + keyframe_count();
+      if (now != last) {
+        last = now;
+        since = std::chrono::steady_clock::now();
+      } else if (std::chrono::steady_clock::now() - since >= quiet) {
+        return;
+      }
+    }
+  }
+  const dds::Participant& participant() const { return *participant_; }
+
+ private:
+  std::shared_ptr<dds::Participant> participant_;
+  std::unique_ptr<dds::Executor> executor_;
+  dds::Reader<dds::OdometryDds> odometry_;
+  dds::Reader<dds::KeyframeDds> keyframes_;
+  mutable std::mutex mutex_;
+  std::vector<StampedPose> poses_;
+  std::atomic<size_t> keyframe_count_{0};
+};
+
+/// argv of a component executable on `domain` with config/sim.yaml.
+inline std::vector<std::string> node_argv(const char* bin, uint32_t domain, const fs::path& out,
+                                          const std::vector<std::string>& extra = {}) {
+  std::vector<std::string> a{bin, "--config", config_path("sim.yaml"), "--domain", std::to_string(domain)};
+  if (!out.empty()) {
+    a.push_back("--out");
+    a.push_back(out.string());
+  }
+  a.insert(a.end(), extra.begin(), extra.end());
+  return a;
+}
+
+/// SIGINT, then the exit within `bound`; returns the log.
+inline std::string stop(Child& c, std::chrono::milliseconds bound = 2500ms) {
+  const auto t0 = std::chrono::steady_clock::now();
+  c.signal(SIGINT);
+  const auto rc = c.wait(bound + 5000ms);
+  const auto took = std::chrono::steady_clock::now() - t0;
+  EXPECT_TRUE(rc.has_value()) << c.log_path() << " did not stop";
+  if (rc) {
+    EXPECT_EQ(*rc, 0) << c.log();
+  }
+  EXPECT_LT(took, bound) << c.log_path() << " took " << std::chrono::duration<double>(took).count() << " s to stop";
+  return c.log();
+}
+
+}  // namespace slict::test
