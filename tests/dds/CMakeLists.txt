@@ -1,9 +1,15 @@
 # DDS tests, loopback only, each test on its own domain id: the transport (test_dds_transport) and the
-# component executables in separate processes (test_dds_nodes).
+# component executables in separate processes (test_dds_nodes, test_dds_netns). The ids are a base plus each
+# test's offset (domains.hpp); the base, one of 10, 60, 110, 160, comes from the build folder so that two
+# checkouts testing at once on one machine stay apart.
+string(MD5 _slict_build_hash "${CMAKE_BINARY_DIR}")
+string(SUBSTRING "${_slict_build_hash}" 0 2 _slict_build_hash)
+math(EXPR SLICT_TEST_DOMAIN_BASE "10 + (0x${_slict_build_hash} % 4) * 50")
 slict_test(test_dds_transport SOURCES test_transport.cpp DEPS slict_dds LABELS dds)
+target_compile_definitions(test_dds_transport PRIVATE SLICT_TEST_DOMAIN_BASE=${SLICT_TEST_DOMAIN_BASE})
 
 slict_test(test_dds_nodes SOURCES test_nodes.cpp DEPS slict_dds slict_io slict_eval_lib LABELS dds)
-target_compile_definitions(test_dds_nodes PRIVATE
+target_compile_definitions(test_dds_nodes PRIVATE SLICT_TEST_DOMAIN_BASE=${SLICT_TEST_DOMAIN_BASE}
   SLICT_SIM_BIN="$<TARGET_FILE:slict_sim>"
   SLICT_OFFLINE_BIN="$<TARGET_FILE:slict_offline>"
   SLICT_PLAY_BIN="$<TARGET_FILE:slict_play>"
@@ -15,7 +21,7 @@ add_dependencies(test_dds_nodes slict_sim slict_offline slict_play slict_odometr
   slict_container)
 
 slict_test(test_dds_netns SOURCES test_netns.cpp DEPS slict_dds slict_io slict_eval_lib LABELS dds)
-target_compile_definitions(test_dds_netns PRIVATE
+target_compile_definitions(test_dds_netns PRIVATE SLICT_TEST_DOMAIN_BASE=${SLICT_TEST_DOMAIN_BASE}
   SLICT_SIM_BIN="$<TARGET_FILE:slict_sim>"
   SLICT_OFFLINE_BIN="$<TARGET_FILE:slict_offline>"
   SLICT_PLAY_BIN="$<TARGET_FILE:slict_play>"

@@ -14,6 +14,7 @@
 #include <thread>
 #include <vector>
 
+#include "domains.hpp"
 #include "process.hpp"
 #include "slict/dds/convert.hpp"
 #include "slict/dds/endpoint.hpp"

@@ -78,7 +78,7 @@ size_t index_lines(const fs::path& index) {
 TEST(DdsNetns, OdometryAndServersOnTwoHostsGiveTheLoopbackResult) {
   NetnsPair net;
   if (!net.ok()) GTEST_SKIP() << "several-machines test skipped: " << net.why();
-  constexpr uint32_t kDomain = 176;
+  constexpr uint32_t kDomain = slict::test::test_domain(26);
   const fs::path dir = tmp_dir("netns");
   const Sequence seq = simulate("urban_loop", 20.0, dir);
   run_offline(seq, dir / "offline", {"--no-loop"});

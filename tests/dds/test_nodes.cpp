@@ -12,7 +12,7 @@ std::vector<std::string> play_argv(const Sequence& s, uint32_t domain, double ra
 }
 
 TEST(DdsNodes, TheOdometryProcessPublishesSlictOfflinesPosesPoseForPose) {
-  constexpr uint32_t kDomain = 171;
+  constexpr uint32_t kDomain = slict::test::test_domain(21);
   const fs::path dir = tmp_dir("odometry_only");
   const Sequence seq = simulate("urban_loop", 20.0, dir);
   run_offline(seq, dir / "offline", {"--no-loop"});
@@ -24,9 +24,13 @@ TEST(DdsNodes, TheOdometryProcessPublishesSlictOfflinesPosesPoseForPose) {
                  (dir / "odometry.log").string());
   Child play(play_argv(seq, kDomain, 2.0), (dir / "play.log").string());
   ASSERT_EQ(play.wait(120s).value_or(-1), 0) << play.log();
-  ASSERT_TRUE(Listener::wait_until([&] { return listener.odometry_count() >= reference.size(); }, 60s))
+  // The last scan may wait in the odometry for data that would come after it: stopping it processes what is
+  // left, as slict_offline does at the end of the bag.
+  ASSERT_TRUE(Listener::wait_until([&] { return listener.odometry_count() + 2 >= reference.size(); }, 60s))
       << listener.odometry_count() << " of " << reference.size() << " poses\n" << odometry.log();
+  listener.wait_settled(1s, 10s);
   const std::string log = stop(odometry);
+  Listener::wait_until([&] { return listener.odometry_count() >= reference.size(); }, 2s);
   EXPECT_NE(log.find("odometry (robot 0):"), std::string::npos) << log;
 
   const auto received = listener.poses();
@@ -108,7 +112,7 @@ double DdsLoop::offline_ate_ = 0;
 
 TEST_F(DdsLoop, ThreeProcessesCorrectTheMapLikeSlictOffline) {
   const fs::path dir = tmp_dir("loop_three");
-  const ThreeProcessRun r = run_three(*seq_, dir, 172, false);
+  const ThreeProcessRun r = run_three(*seq_, dir, slict::test::test_domain(22), false);
   EXPECT_GE(r.odometry_corrections, 1);
   EXPECT_GE(r.map_corrections, 1);
   EXPECT_EQ(r.map_keyframes, r.odometry_keyframes);
@@ -117,7 +121,7 @@ TEST_F(DdsLoop, ThreeProcessesCorrectTheMapLikeSlictOffline) {
 
 TEST_F(DdsLoop, TheContainerGivesTheSame) {
   const fs::path dir = tmp_dir("loop_container");
-  const ThreeProcessRun r = run_three(*seq_, dir, 173, true);
+  const ThreeProcessRun r = run_three(*seq_, dir, slict::test::test_domain(23), true);
   EXPECT_GE(r.odometry_corrections, 1);
   EXPECT_GE(r.map_corrections, 1);
   EXPECT_EQ(r.map_keyframes, r.odometry_keyframes);
@@ -125,7 +129,7 @@ TEST_F(DdsLoop, TheContainerGivesTheSame) {
 }
 
 TEST_F(DdsLoop, AKilledLoopServerCostsNoKeyframeAndARestartedOneResumes) {
-  constexpr uint32_t kDomain = 174;
+  constexpr uint32_t kDomain = slict::test::test_domain(24);
   const fs::path dir = tmp_dir("loop_kill");
   Listener listener(kDomain);
   Child map(node_argv(SLICT_MAP_SERVER_BIN, kDomain, dir / "map"), (dir / "map.log").string());
@@ -162,7 +166,7 @@ TEST_F(DdsLoop, AKilledLoopServerCostsNoKeyframeAndARestartedOneResumes) {
 }
 
 TEST(DdsNodes, BadSamplesOnTheWireAreCountedAndReported) {
-  constexpr uint32_t kDomain = 175;
+  constexpr uint32_t kDomain = slict::test::test_domain(25);
   const fs::path dir = tmp_dir("bad_samples");
   Listener listener(kDomain);
   Child odometry(node_argv(SLICT_ODOMETRY_BIN, kDomain, dir / "odometry", {"--sensor-qos", "playback"}),

@@ -17,6 +17,7 @@
 #include "slict/dds/keyframe_codec.hpp"
 #include "slict/dds/publish_queue.hpp"
 #include "slict/dds/service.hpp"
+#include "domains.hpp"
 
 namespace slict::dds {
 namespace {
@@ -77,7 +78,7 @@ TEST(DdsParticipant, BadOptionsNameTheProblem) {
   auto p = Participant::create(o);
   ASSERT_FALSE(p.ok());
   EXPECT_NE(p.error().message.find("233"), std::string::npos);
-  o.domain = 151;
+  o.domain = slict::test::test_domain(1);
   o.config_file = "/nonexistent/cyclone.xml";
   p = Participant::create(o);
   ASSERT_FALSE(p.ok());
@@ -85,7 +86,7 @@ TEST(DdsParticipant, BadOptionsNameTheProblem) {
 }
 
 TEST(DdsEndpoints, APointCloud2ArrivesByteForByte) {
-  auto p = participant(152);
+  auto p = participant(slict::test::test_domain(2));
   auto w = Writer<PointCloud2Dds>::create(*p, ros_topic("/lidar/points"), QosProfile::kPlayback);
   auto r = Reader<PointCloud2Dds>::create(*p, ros_topic("/lidar/points"), QosProfile::kPlayback);
   ASSERT_TRUE(w.ok() && r.ok());
@@ -242,7 +243,7 @@ TEST(DdsConvert, CorrectionsRoundTripAndBadOnesAreRefused) {
 }
 
 TEST(DdsExecutor, HandlersAndTimersRunOnItsThreadAndStopPromptly) {
-  auto p = participant(153);
+  auto p = participant(slict::test::test_domain(3));
   auto e = Executor::create(p);
   ASSERT_TRUE(e.ok());
   auto w = Writer<ImuDds>::create(*p, ros_topic("/imu"), QosProfile::kPlayback);
@@ -273,7 +274,7 @@ TEST(DdsExecutor, HandlersAndTimersRunOnItsThreadAndStopPromptly) {
 }
 
 TEST(DdsService, RepliesReachOnlyTheClientThatAsked) {
-  auto p = participant(154);
+  auto p = participant(slict::test::test_domain(4));
   auto e = Executor::create(p);
   ASSERT_TRUE(e.ok());
   using Server = ServiceServer<GetMapStatsRequestDds, GetMapStatsResponseDds>;

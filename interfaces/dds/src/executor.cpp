@@ -90,7 +90,7 @@ Duration Executor::due_timers(int64_t now_ns) {
 void Executor::spin_once(Duration timeout) {
   std::vector<dds_attach_t> xs(attached_.size() + 1);
   const dds_return_t n = dds_waitset_wait(waitset_, xs.data(), xs.size(), timeout.ns());
-  for (dds_return_t i = 0; i < n; ++i) {
+  for (dds_return_t i = 0; i < n && !stop_; ++i) {
     const dds_attach_t x = xs[static_cast<size_t>(i)];
     if (x == kWake) {
       bool triggered = false;

@@ -108,7 +108,7 @@ Result<std::unique_ptr<LoopComponent>> LoopComponent::create(std::shared_ptr<dds
                                                                  dds::QosProfile::kCorrections));
   Impl* self = impl.get();
   SLICT_RETURN_IF_ERROR(executor.add_reader(impl->keyframes.handle(), [self] {
-    self->keyframes.take([self](const dds::KeyframeDds& m) { self->on_keyframe(m); });
+    self->keyframes.take([self](const dds::KeyframeDds& m) { self->on_keyframe(m); }, 1);
   }));
   return std::unique_ptr<LoopComponent>(new LoopComponent(std::move(impl)));
 }

@@ -307,10 +307,10 @@ Result<std::unique_ptr<MapServerComponent>> MapServerComponent::create(std::shar
                                                                               dds::QosProfile::kMapSnapshot));
   Impl* self = impl.get();
   SLICT_RETURN_IF_ERROR(executor.add_reader(m.keyframes.handle(), [self] {
-    self->keyframes.take([self](const dds::KeyframeDds& k) { self->on_keyframe(k); });
+    self->keyframes.take([self](const dds::KeyframeDds& k) { self->on_keyframe(k); }, 1);
   }));
   SLICT_RETURN_IF_ERROR(executor.add_reader(m.corrections.handle(), [self] {
-    self->corrections.take([self](const dds::CorrectionDds& c) { self->on_correction(c); });
+    self->corrections.take([self](const dds::CorrectionDds& c) { self->on_correction(c); }, 1);
   }));
   SLICT_ASSIGN_OR_RETURN(m.stats_server,
                          StatsServer::create(p, executor, ns + "/get_map_stats",

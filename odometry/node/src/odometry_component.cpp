@@ -9,6 +9,7 @@
 #include "slict/dds/publish_queue.hpp"
 #include "slict/msgs/cloud_decode.hpp"
 #include "slict/odometry/odometry_epochs.hpp"
+#include "sensor_merge.hpp"
 
 namespace slict::odometry {
 namespace {
@@ -47,8 +48,7 @@ struct OdometryComponent::Impl {
   std::shared_ptr<dds::Writer<dds::KeyframeDds>> keyframe_writer;
   std::unique_ptr<dds::PublishQueue> keyframe_queue;
 
-  std::vector<std::optional<Time>> last_cloud;
-  std::optional<Time> last_imu;
+  std::unique_ptr<detail::SensorMerge> merge;
   Eigen::Vector3d last_gyro_body = Eigen::Vector3d::Zero();
   bool finished = false;
 
@@ -63,7 +63,10 @@ struct OdometryComponent::Impl {
   void count(uint64_t OdometryComponentStats::*field, const std::string& error = "") {
     std::lock_guard<std::mutex> lock(mutex);
     ++(stats.*field);
-    if (!error.empty()) stats.last_error = error;
+    if (!error.empty()) {
+      if (stats.first_error.empty()) stats.first_error = error;
+      stats.last_error = error;
+    }
   }
 
   void on_cloud(size_t index, const dds::PointCloud2Dds& m) {
@@ -75,15 +78,12 @@ struct OdometryComponent::Impl {
       return;
     }
     const Time stamp = decoded->cloud.stamp;
-    if (last_cloud[index] && stamp <= *last_cloud[index]) {
-      count(&OdometryComponentStats::out_of_order_clouds,
-            lo.topic + ": cloud stamped " + stamp.to_string() + " is not after " + last_cloud[index]->to_string());
-      return;
-    }
-    last_cloud[index] = stamp;
-    const Status s = sync->add_lidar(index, decoded->cloud);
-    if (!s.ok()) count(&OdometryComponentStats::bad_clouds, lo.topic + ": " + s.error().message);
-    drain();
+    detail::SensorEvent e;
+    e.delivery = stamp + (decoded->cloud.empty() ? Duration() : decoded->stats.time_max);
+    e.priority = 1 + static_cast<int>(index);
+    e.lidar = index;
+    e.data = std::move(decoded->cloud);
+    admit(std::move(e), stamp, lo.topic, &OdometryComponentStats::out_of_order_clouds);
   }
 
   void on_imu(const dds::ImuDds& m) {
@@ -93,16 +93,46 @@ struct OdometryComponent::Impl {
       count(&OdometryComponentStats::bad_imu, options.sensors.imu.topic + ": " + sample.error().message);
       return;
     }
-    if (last_imu && sample->stamp <= *last_imu) {
-      count(&OdometryComponentStats::out_of_order_imu, options.sensors.imu.topic + ": sample stamped " +
-                                                            sample->stamp.to_string() + " is not after " +
-                                                            last_imu->to_string());
-      return;
+    detail::SensorEvent e;
+    e.delivery = sample->stamp;
+    e.priority = 0;
+    e.data = imu_in_body(*sample, options.sensors.imu.T_body_imu);
+    admit(std::move(e), sample->stamp, options.sensors.imu.topic, &OdometryComponentStats::out_of_order_imu);
+  }
+
+  /// Into the merge (SensorMerge: delivery order across streams), then whatever may go on to the synchroniser.
+  void admit(detail::SensorEvent e, Time stamp, const std::string& topic, uint64_t OdometryComponentStats::*out_of_order) {
+    switch (merge->add(e, stamp)) {
+      case detail::SensorMerge::Admit::kQueued:
+        break;
+      case detail::SensorMerge::Admit::kDuplicate:
+        count(out_of_order, topic + ": a second sample stamped " + stamp.to_string() + " (dropped)");
+        return;
+      case detail::SensorMerge::Admit::kOutOfOrder:
+        count(out_of_order, topic + ": sample stamped " + stamp.to_string() + " arrived after a later one (reordered)");
+        break;
+      case detail::SensorMerge::Admit::kLate:
+        count(out_of_order, topic + ": sample stamped " + stamp.to_string() +
+                                " arrived after later data of another stream went on (passed on late)");
+        feed(e);
+        return;
     }
-    last_imu = sample->stamp;
-    const ImuSample body = imu_in_body(*sample, options.sensors.imu.T_body_imu);
-    last_gyro_body = body.gyro;
-    sync->add_imu(body);
+    release(false);
+  }
+
+  void release(bool flush) {
+    merge->release([this](detail::SensorEvent& ev) { feed(ev); }, flush);
+  }
+
+  void feed(detail::SensorEvent& e) {
+    if (auto* cloud = std::get_if<PointCloud>(&e.data)) {
+      const Status s = sync->add_lidar(e.lidar, *cloud);
+      if (!s.ok()) count(&OdometryComponentStats::bad_clouds, options.sensors.lidars[e.lidar].topic + ": " + s.error().message);
+    } else {
+      const ImuSample& body = std::get<ImuSample>(e.data);
+      last_gyro_body = body.gyro;
+      sync->add_imu(body);
+    }
     drain();
   }
 
@@ -203,7 +233,7 @@ Result<std::unique_ptr<OdometryComponent>> OdometryComponent::create(std::shared
   m.epochs.set_downstream(&m.collector);
   m.estimator->set_keyframe_sink(&m.epochs);
   const dds::Participant& p = *participant;
-  m.last_cloud.assign(o.sensors.lidars.size(), std::nullopt);
+  m.merge = std::make_unique<detail::SensorMerge>(o.sensors.lidars.size(), o.reorder_window);
   for (const LidarOptions& lo : o.sensors.lidars) {
     SLICT_ASSIGN_OR_RETURN(auto r, dds::Reader<dds::PointCloud2Dds>::create(p, dds::ros_topic(lo.topic), o.sensor_qos));
     m.lidars.push_back(std::move(r));
@@ -222,14 +252,14 @@ Result<std::unique_ptr<OdometryComponent>> OdometryComponent::create(std::shared
   Impl* self = impl.get();
   for (size_t i = 0; i < m.lidars.size(); ++i) {
     SLICT_RETURN_IF_ERROR(executor.add_reader(m.lidars[i].handle(), [self, i] {
-      self->lidars[i].take([self, i](const dds::PointCloud2Dds& msg) { self->on_cloud(i, msg); });
+      self->lidars[i].take([self, i](const dds::PointCloud2Dds& msg) { self->on_cloud(i, msg); }, 4);
     }));
   }
   SLICT_RETURN_IF_ERROR(executor.add_reader(m.imu.handle(), [self] {
-    self->imu.take([self](const dds::ImuDds& msg) { self->on_imu(msg); });
+    self->imu.take([self](const dds::ImuDds& msg) { self->on_imu(msg); }, 64);
   }));
   SLICT_RETURN_IF_ERROR(executor.add_reader(m.corrections.handle(), [self] {
-    self->corrections.take([self](const dds::CorrectionDds& msg) { self->on_correction(msg); });
+    self->corrections.take([self](const dds::CorrectionDds& msg) { self->on_correction(msg); }, 1);
   }));
   return std::unique_ptr<OdometryComponent>(new OdometryComponent(std::move(impl)));
 }
@@ -238,11 +268,15 @@ Status OdometryComponent::finish(Duration flush) {
   Impl& m = *impl_;
   if (m.finished) return ok_status();
   m.finished = true;
+  m.release(true);
   m.sync->finish();
   m.drain();
   SLICT_ASSIGN_OR_RETURN(auto reports, m.estimator->finish());
   m.publish(reports);
   m.keyframe_queue->stop(flush);
+  // What finish() published reaches the subscribers before the process may go (bounded).
+  dds_wait_for_acks(m.odometry_writer.handle(), DDS_MSECS(300));
+  dds_wait_for_acks(m.path_writer.handle(), DDS_MSECS(100));
   return ok_status();
 }
 
@@ -271,7 +305,8 @@ std::string OdometryComponent::summary() const {
     << " clouds, " << s.imu << " imu; bad " << s.bad_clouds << " clouds, " << s.bad_imu << " imu; out of order "
     << s.out_of_order_clouds << " clouds, " << s.out_of_order_imu << " imu; " << s.degenerate_scans
     << " degenerate scans";
-  if (!s.last_error.empty()) o << "; last problem: " << s.last_error;
+  if (!s.first_error.empty()) o << "; first problem: " << s.first_error;
+  if (!s.last_error.empty() && s.last_error != s.first_error) o << "; last problem: " << s.last_error;
   return o.str();
 }
 

@@ -2,6 +2,7 @@
 // Typed writers and readers of slict_idl types on one participant. A Writer serialises on write(); a
 // Reader hands out samples while they are loaned from Cyclone (copy what you keep). Both are movable and
 // delete their DDS entities when destroyed.
+#include <algorithm>
 #include <cstdint>
 #include <string>
 #include <utility>
@@ -94,23 +95,25 @@ class Reader {
     out.topic_ = dds_topic;
     return out;
   }
-  /// Takes every sample available now, in arrival order, and calls f(const T&) on each valid one while it is
-  /// loaned. Returns how many were taken.
+  /// Takes the samples available now (at most `max`), in arrival order, and calls f(const T&) on each valid
+  /// one while it is loaned. Returns how many were taken. A handler that takes a few at a time lets its
+  /// executor stop promptly however long the backlog (the rest trigger the handler again).
   template <class F>
-  size_t take(F&& f) const {
-    constexpr int kBatch = 16;
+  size_t take(F&& f, size_t max = SIZE_MAX) const {
+    constexpr size_t kBatch = 16;
     size_t taken = 0;
-    for (;;) {
+    while (taken < max) {
       void* samples[kBatch] = {};
       dds_sample_info_t infos[kBatch];
-      const dds_return_t n = dds_take(reader_.get(), samples, infos, kBatch, kBatch);
+      const size_t want = std::min(kBatch, max - taken);
+      const dds_return_t n = dds_take(reader_.get(), samples, infos, want, static_cast<uint32_t>(want));
       if (n <= 0) break;
       for (int i = 0; i < n; ++i) {
         if (infos[i].valid_data) f(*static_cast<const T*>(samples[i]));
       }
       dds_return_loan(reader_.get(), samples, n);
       taken += static_cast<size_t>(n);
-      if (n < kBatch) break;
+      if (static_cast<size_t>(n) < want) break;
     }
     return taken;
   }

@@ -43,21 +43,26 @@ struct OdometryComponentOptions {
   /// kSensorData for live drivers (best effort); kPlayback to receive every sample of slict_play.
   dds::QosProfile sensor_qos = dds::QosProfile::kSensorData;
   dds::KeyframeCloudEncoding keyframe_encoding = dds::KeyframeCloudEncoding::kPlain;
-  size_t path_period = 10;          // scans between two path messages (0: none)
+  /// Sensor messages are held until every stream has caught up with them (then the order is slict_offline's:
+  /// by delivery time), or until the newest is this far past them in data time (a stream that stopped, or a
+  /// lidar whose large messages lag the IMU's in transport).
+  Duration reorder_window = Duration::seconds(2);
+  size_t path_period = 10;          // 0: no path messages
 };
 
 /// What the component counted; every bad input is in here, never a crash.
 struct OdometryComponentStats {
   uint64_t clouds = 0, imu = 0;              // samples received
   uint64_t bad_clouds = 0, bad_imu = 0;      // failed to decode (layout, NaN IMU values, ...)
-  uint64_t out_of_order_clouds = 0, out_of_order_imu = 0;  // stamp not after the previous one of the stream (dropped)
+  uint64_t out_of_order_clouds = 0, out_of_order_imu = 0;  // duplicates (dropped), earlier stamps than the
+                                                           // stream's previous one (reordered), late (passed on)
   uint64_t scans = 0;                        // scans the estimator completed
   uint64_t keyframes = 0;                    // keyframes made (queued for publishing)
   uint64_t keyframes_published = 0;
   uint64_t publish_retries = 0;
   uint64_t corrections_applied = 0, corrections_stale = 0, corrections_other_robot = 0, corrections_bad = 0;
   uint64_t degenerate_scans = 0;
-  std::string last_error;                    // the latest bad sample or failure, in words
+  std::string first_error, last_error;       // the first and the latest bad sample or failure, in words
 };
 
 class OdometryComponent {
