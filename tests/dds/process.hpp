@@ -26,6 +26,8 @@ class Child {
     pid_ = fork();
     if (pid_ == 0) {
       prctl(PR_SET_PDEATHSIG, SIGKILL);
+      ::signal(SIGINT, SIG_DFL);  // the test may run with SIGINT ignored (started in the background)
+      ::signal(SIGTERM, SIG_DFL);
       if (getppid() != parent) _exit(127);
       const int fd = open(log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
       if (fd >= 0) {

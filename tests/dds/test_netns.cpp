@@ -100,10 +100,12 @@ TEST(DdsNetns, OdometryAndServersOnTwoHostsGiveTheLoopbackResult) {
   ASSERT_EQ(play.wait(180s).value_or(-1), 0) << play.log();
   const auto reference = read_tum(dir / "offline" / "keyframes.tum");
   const fs::path index = dir / "map" / "keyframes" / "index.txt";
-  EXPECT_TRUE(Listener::wait_until([&] { return index_lines(index) >= reference.size(); }, 60s))
+  // The last keyframe comes when the odometry stops (its last scans wait for data after them).
+  EXPECT_TRUE(Listener::wait_until([&] { return index_lines(index) + 1 >= reference.size(); }, 60s))
       << index_lines(index) << " of " << reference.size() << " keyframes reached the map server\n" << map.log();
-  std::this_thread::sleep_for(2s);
+  std::this_thread::sleep_for(1s);
   const std::string odom_log = stop(odometry);
+  EXPECT_TRUE(Listener::wait_until([&] { return index_lines(index) >= reference.size(); }, 10s)) << map.log();
   const std::string map_log = stop(map);
   const std::string loop_log = stop(loop);
   EXPECT_EQ(summary_number(loop_log, "loop server:", "keyframes"), static_cast<long>(reference.size())) << loop_log;

@@ -104,7 +104,7 @@ Result<std::unique_ptr<LoopComponent>> LoopComponent::create(std::shared_ptr<dds
   SLICT_ASSIGN_OR_RETURN(impl->keyframes, dds::Reader<dds::KeyframeDds>::create(
                                               *participant, dds::ros_topic(ns + "/keyframes"), dds::QosProfile::kKeyframes));
   SLICT_ASSIGN_OR_RETURN(impl->corrections,
-                         dds::Writer<dds::CorrectionDds>::create(*participant, dds::ros_topic(ns + "/corrections"),
+                         dds::Writer<dds::CorrectionDds>::create(*participant, dds::ros_topic(ns + "/corrected_poses"),
                                                                  dds::QosProfile::kCorrections));
   Impl* self = impl.get();
   SLICT_RETURN_IF_ERROR(executor.add_reader(impl->keyframes.handle(), [self] {

@@ -301,7 +301,7 @@ Result<std::unique_ptr<MapServerComponent>> MapServerComponent::create(std::shar
   const std::string ns = m.options.ns;
   SLICT_ASSIGN_OR_RETURN(m.keyframes, dds::Reader<dds::KeyframeDds>::create(p, dds::ros_topic(ns + "/keyframes"),
                                                                             dds::QosProfile::kKeyframes));
-  SLICT_ASSIGN_OR_RETURN(m.corrections, dds::Reader<dds::CorrectionDds>::create(p, dds::ros_topic(ns + "/corrections"),
+  SLICT_ASSIGN_OR_RETURN(m.corrections, dds::Reader<dds::CorrectionDds>::create(p, dds::ros_topic(ns + "/corrected_poses"),
                                                                                 dds::QosProfile::kCorrections));
   SLICT_ASSIGN_OR_RETURN(m.snapshot, dds::Writer<dds::PointCloud2Dds>::create(p, dds::ros_topic(ns + "/map"),
                                                                               dds::QosProfile::kMapSnapshot));

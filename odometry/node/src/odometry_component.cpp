@@ -239,7 +239,7 @@ Result<std::unique_ptr<OdometryComponent>> OdometryComponent::create(std::shared
     m.lidars.push_back(std::move(r));
   }
   SLICT_ASSIGN_OR_RETURN(m.imu, dds::Reader<dds::ImuDds>::create(p, dds::ros_topic(o.sensors.imu.topic), o.sensor_qos));
-  SLICT_ASSIGN_OR_RETURN(m.corrections, dds::Reader<dds::CorrectionDds>::create(p, m.topic("corrections"),
+  SLICT_ASSIGN_OR_RETURN(m.corrections, dds::Reader<dds::CorrectionDds>::create(p, m.topic("corrected_poses"),
                                                                                  dds::QosProfile::kCorrections));
   SLICT_ASSIGN_OR_RETURN(m.odometry_writer,
                          dds::Writer<dds::OdometryDds>::create(p, m.topic("odometry"), dds::QosProfile::kOdometry));

@@ -38,6 +38,10 @@ std::optional<int> parse(CLI::App& app, int argc, char** argv) {
 }
 
 void block_stop_signals() {
+  // A process started in the background by a shell without job control inherits SIGINT ignored, and an
+  // ignored signal is discarded even when blocked and waited for: take them back to the default first.
+  std::signal(SIGINT, SIG_DFL);
+  std::signal(SIGTERM, SIG_DFL);
   sigset_t set;
   sigemptyset(&set);
   sigaddset(&set, SIGINT);

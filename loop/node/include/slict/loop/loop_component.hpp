@@ -1,7 +1,7 @@
 #pragma once
 // The loop server as a DDS component (ARCHITECTURE.md): subscribes <ns>/keyframes of every robot, runs each
 // robot's loop closer (loop::LoopCorrector, as slict_offline does) on every keyframe as it arrives, and
-// publishes each accepted loop's Correction on <ns>/corrections (reliable, transient local).
+// publishes each accepted loop's Correction on <ns>/corrected_poses (reliable, transient local).
 //
 // Correction ids. A correction's id is the closer's sequence number plus a base taken from the wall clock
 // when the component starts (milliseconds << 20), so the corrections of a restarted loop server supersede

@@ -4,7 +4,7 @@
 //   ignored) and inserts each keyframe at its world pose: its odometry pose moved by the latest correction
 //   of its robot (CorrectionTracker), so a keyframe heard of after its correction lands where the correction
 //   put it. Each keyframe is appended to the keyframe store when one is configured.
-// - Subscribes <ns>/corrections: applies the newest of each robot by moving every keyframe whose world pose
+// - Subscribes <ns>/corrected_poses: applies the newest of each robot by moving every keyframe whose world pose
 //   changed (subtract at the old pose, add at the new one; never a rebuild), all or nothing.
 // - Publishes <ns>/map (transient local) every `snapshot_period` when the map changed: a PointCloud2 of the
 //   surfels with N >= the association's min_points, fields x y z (mean), normal_x normal_y normal_z,

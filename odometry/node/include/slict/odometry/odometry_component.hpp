@@ -7,7 +7,7 @@
 //   /tf             odom -> body of the same state
 //   <ns>/path       nav_msgs/Path of those states, every `path_period` scans
 //   <ns>/keyframes  slict_msgs/Keyframe of every keyframe, tagged with the robot id and its odometry frame
-// and applies the corrections on <ns>/corrections of its robot whenever they arrive (between two scans).
+// and applies the corrections on <ns>/corrected_poses of its robot whenever they arrive (between two scans).
 // Constructed from a participant, an executor and options: no main, no globals; several can share a process.
 #include <memory>
 #include <string>
