@@ -1,4 +1,5 @@
-# slict_interfaces: core types, Lie-group helpers, typed options (+ their YAML front-end).
+# slict_interfaces: core types, Lie-group helpers, typed options (+ their YAML front-end), the TUM/KITTI
+# trajectory text of StampedPose.
 slict_library(slict_interfaces
   SOURCES
     src/time.cpp
@@ -9,6 +10,7 @@ slict_library(slict_interfaces
     src/options.cpp
     src/options_yaml.cpp
     src/sensors.cpp
+    src/trajectory_io.cpp
   PUBLIC_DEPS Eigen3::Eigen
   PRIVATE_DEPS yaml-cpp)
 set_target_properties(slict_interfaces PROPERTIES EXPORT_NAME interfaces)

@@ -2,7 +2,7 @@
 # component executables in separate processes (test_dds_nodes).
 slict_test(test_dds_transport SOURCES test_transport.cpp DEPS slict_dds LABELS dds)
 
-slict_test(test_dds_nodes SOURCES test_nodes.cpp DEPS slict_dds slict_io slict_eval_lib LABELS dds)
+slict_test(test_dds_nodes SOURCES test_nodes.cpp DEPS slict_dds slict_eval_lib LABELS dds)
 target_compile_definitions(test_dds_nodes PRIVATE
   SLICT_SIM_BIN="$<TARGET_FILE:slict_sim>"
   SLICT_OFFLINE_BIN="$<TARGET_FILE:slict_offline>"
@@ -14,7 +14,7 @@ target_compile_definitions(test_dds_nodes PRIVATE
 add_dependencies(test_dds_nodes slict_sim slict_offline slict_play slict_odometry_bin slict_map_server slict_loop_server
   slict_container)
 
-slict_test(test_dds_netns SOURCES test_netns.cpp DEPS slict_dds slict_io slict_eval_lib LABELS dds)
+slict_test(test_dds_netns SOURCES test_netns.cpp DEPS slict_dds slict_eval_lib LABELS dds)
 target_compile_definitions(test_dds_netns PRIVATE
   SLICT_SIM_BIN="$<TARGET_FILE:slict_sim>"
   SLICT_OFFLINE_BIN="$<TARGET_FILE:slict_offline>"

@@ -20,7 +20,7 @@
 #include "slict/dds/executor.hpp"
 #include "slict/dds/keyframe_codec.hpp"
 #include "slict/eval/evaluation.hpp"
-#include "slict/io/trajectory_io.hpp"
+#include "slict/interfaces/trajectory_io.hpp"
 
 namespace slict::test {
 
@@ -64,7 +64,7 @@ inline void run_offline(const Sequence& s, const fs::path& out, const std::vecto
 }
 
 inline std::vector<StampedPose> read_tum(const fs::path& p) {
-  auto t = io::read_trajectory(p.string(), io::TrajectoryFormat::kTum);
+  auto t = read_trajectory(p.string(), TrajectoryFormat::kTum);
   EXPECT_TRUE(t.ok()) << (t.ok() ? "" : t.error().to_string());
   return t.ok() ? *t : std::vector<StampedPose>{};
 }

@@ -1,12 +1,11 @@
 slict_test(slict_eval_tests
   SOURCES
-    trajectory_io_test.cpp
     association_test.cpp
     alignment_test.cpp
     metrics_test.cpp
     evaluation_test.cpp
     plot_test.cpp
-  DEPS slict_eval_lib slict_io ZLIB::ZLIB)
+  DEPS slict_eval_lib ZLIB::ZLIB)
 
 # Python's own PNG/SVG/JSON parsers on the files the slict_eval executable writes.
 find_package(Python3 COMPONENTS Interpreter)
@@ -17,5 +16,5 @@ if(Python3_Interpreter_FOUND)
 endif()
 
 if(SLICT_DATA_DIR)
-  slict_test(slict_eval_real_data_tests SOURCES real_data_test.cpp DEPS slict_eval_lib slict_io)
+  slict_test(slict_eval_real_data_tests SOURCES real_data_test.cpp DEPS slict_eval_lib)
 endif()

@@ -7,7 +7,7 @@
 #include "slict/eval/cli.hpp"
 #include "slict/eval/evaluation.hpp"
 #include "slict/eval/json_report.hpp"
-#include "slict/io/trajectory_io.hpp"
+#include "slict/interfaces/trajectory_io.hpp"
 #include "test_util.hpp"
 
 namespace slict::eval {
@@ -126,7 +126,7 @@ TEST(Evaluate, JsonHasTheSchemaAndTheNumbers) {
 
 std::string write_tum(const std::string& name, const std::vector<StampedPose>& poses) {
   const std::string path = test::tmp_path(name);
-  EXPECT_TRUE(io::write_trajectory(path, poses, io::TrajectoryFormat::kTum).ok());
+  EXPECT_TRUE(write_trajectory(path, poses, TrajectoryFormat::kTum).ok());
   return path;
 }
 
@@ -155,9 +155,9 @@ TEST(Cli, EndToEndWithKittiEstimateAndTimes) {
   const std::string ref_path = write_tum("cli_ref.tum", ref);
   const auto est = transformed(ref, kOffset, 1.0);
   const std::string est_path = test::tmp_path("cli_est.kitti");
-  ASSERT_TRUE(io::write_trajectory(est_path, est, io::TrajectoryFormat::kKitti).ok());
+  ASSERT_TRUE(write_trajectory(est_path, est, TrajectoryFormat::kKitti).ok());
   std::ofstream times(test::tmp_path("cli_times.txt"));
-  for (const auto& sp : est) times << io::format_time_seconds(sp.stamp) << "\n";
+  for (const auto& sp : est) times << format_time_seconds(sp.stamp) << "\n";
   times.close();
   const std::string json_path = test::tmp_path("cli.json");
   const auto args = parse_cli({"--est", est_path, "--ref", ref_path, "--kitti-times-est", test::tmp_path("cli_times.txt"),

@@ -3,7 +3,7 @@
 #include <gtest/gtest.h>
 
 #include "slict/eval/evaluation.hpp"
-#include "slict/io/trajectory_io.hpp"
+#include "slict/interfaces/trajectory_io.hpp"
 
 namespace slict::eval {
 namespace {
@@ -11,7 +11,7 @@ namespace {
 const std::string kGt = std::string(SLICT_DATA_DIR) + "/kitti_0005_head.gt.tum";
 
 std::vector<StampedPose> load_gt() {
-  auto r = io::read_trajectory(kGt, io::TrajectoryFormat::kTum);
+  auto r = read_trajectory(kGt, TrajectoryFormat::kTum);
   EXPECT_TRUE(r.ok()) << r.error().message;
   return r.ok() ? *r : std::vector<StampedPose>{};
 }
@@ -22,7 +22,7 @@ TEST(RealData, KittiGroundTruthReadsExactly) {
   EXPECT_EQ(gt.front().stamp.ns(), 1317042272349659964);  // README: frame 0 is 1317042272.349659964
   EXPECT_EQ(gt[1].stamp.ns(), 1317042272459792166);
   EXPECT_LT(gt.front().pose.p.norm(), 1e-12);
-  const auto text = io::format_trajectory(gt, io::TrajectoryFormat::kTum);
+  const auto text = format_trajectory(gt, TrajectoryFormat::kTum);
   EXPECT_EQ(text->substr(0, 21), "1317042272.349659964 ");
 }
 

@@ -10,9 +10,9 @@
 #include <vector>
 
 #include "data_commands.hpp"
+#include "slict/interfaces/trajectory_io.hpp"
 #include "slict/io/kitti_raw.hpp"
 #include "slict/io/sensor_source.hpp"
-#include "slict/io/trajectory_io.hpp"
 
 namespace slict::io {
 namespace {

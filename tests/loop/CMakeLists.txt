@@ -26,5 +26,5 @@ slict_test(test_keyframe_store
 if(TARGET slict_remap_lib)
   slict_test(test_remap
     SOURCES test_remap.cpp
-    DEPS slict_remap_lib slict_mapping_io slict_io slict_loop_test_scene)
+    DEPS slict_remap_lib slict_mapping_io slict_loop_test_scene)
 endif()

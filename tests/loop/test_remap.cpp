@@ -7,8 +7,8 @@
 #include <fstream>
 
 #include "sim_scene.hpp"
+#include "slict/interfaces/trajectory_io.hpp"
 #include "slict/mapping/keyframe_store.hpp"
-#include "slict/io/trajectory_io.hpp"
 #include "slict/mapping/map_file.hpp"
 #include "slict/remap/remap.hpp"
 
@@ -50,7 +50,7 @@ std::string write_truth_poses(const std::string& name, int count) {
   const std::string path = std::string(SLICT_TEST_TMP_DIR) + "/remap_" + name + ".tum";
   std::vector<StampedPose> poses;
   for (int i = 0; i < count; ++i) poses.push_back({Time::from_ns(int64_t{500000000} * i + 7), truth(i)});
-  EXPECT_TRUE(io::write_trajectory(path, poses, io::TrajectoryFormat::kTum).ok());
+  EXPECT_TRUE(write_trajectory(path, poses, TrajectoryFormat::kTum).ok());
   return path;
 }
 
@@ -81,7 +81,7 @@ TEST(Remap, MovingStoredKeyframesEqualsInsertingThemAtTheNewPoses) {
   EXPECT_EQ(loaded->stats().points, a->points);
   ASSERT_NE(loaded->find_keyframe(13), nullptr);
   EXPECT_LT((loaded->find_keyframe(13)->T_world_body.p - truth(3).p).norm(), 1e-9);
-  auto used = io::read_trajectory(out_moved + "/poses.tum", io::TrajectoryFormat::kTum);
+  auto used = read_trajectory(out_moved + "/poses.tum", TrajectoryFormat::kTum);
   ASSERT_TRUE(used.ok());
   ASSERT_EQ(used->size(), 4u);
   EXPECT_LT(((*used)[3].pose.p - truth(3).p).norm(), 1e-9);

@@ -7,10 +7,10 @@
 #include <gtest/gtest.h>
 
 #include "map_test_util.hpp"
+#include "slict/interfaces/trajectory_io.hpp"
 #include "slict/io/balm_poses.hpp"
 #include "slict/io/kitti_raw.hpp"
 #include "slict/io/pcd_ply.hpp"
-#include "slict/io/trajectory_io.hpp"
 #include "slict/mapping/surfel_map.hpp"
 
 namespace slict::mapping {
@@ -75,7 +75,7 @@ TEST(RealData, BalmKeyframes) {
 TEST(RealData, KittiFramesWithGroundTruth) {
   auto ds = io::KittiRawDataset::open(std::string(SLICT_UNPACKED_DATA_DIR) + "/kitti_0005_head");
   ASSERT_TRUE(ds.ok()) << ds.error().to_string();
-  auto gt = io::read_trajectory(std::string(SLICT_DATA_DIR) + "/kitti_0005_head.gt_velo.kitti", io::TrajectoryFormat::kKitti);
+  auto gt = read_trajectory(std::string(SLICT_DATA_DIR) + "/kitti_0005_head.gt_velo.kitti", TrajectoryFormat::kKitti);
   ASSERT_TRUE(gt.ok()) << gt.error().to_string();
   SurfelMap map = std::move(SurfelMap::create(SurfelMapOptions{})).value();
   io::KittiScanOptions so;

@@ -26,8 +26,8 @@
 #include "slict/eval/evaluation.hpp"
 #include "slict/interfaces/lie.hpp"
 #include "slict/interfaces/options_yaml.hpp"
+#include "slict/interfaces/trajectory_io.hpp"
 #include "slict/io/sensor_source.hpp"
-#include "slict/io/trajectory_io.hpp"
 #include "slict/loop/loop_corrector.hpp"
 #include "slict/odometry/estimator.hpp"
 #include "slict/odometry/odometry_epochs.hpp"
@@ -199,7 +199,7 @@ Pose truth_at(const std::vector<StampedPose>& gt, Time t) {
 /// Every accepted loop's measured relative pose against the ground truth's: the largest errors.
 void expect_loops_agree_with_truth(const offline::LoopSummary& loop, const std::string& gt_path, double max_m,
                                    double max_deg) {
-  auto gt = io::read_trajectory(gt_path, io::TrajectoryFormat::kTum);
+  auto gt = read_trajectory(gt_path, TrajectoryFormat::kTum);
   ASSERT_TRUE(gt.ok()) << gt.error().to_string();
   for (const auto& l : loop.loops) {
     const Pose truth = truth_at(*gt, l.match_stamp).inverse() * truth_at(*gt, l.query_stamp);
@@ -372,7 +372,7 @@ AsyncRun run_delayed(const Sequence& seq, size_t delay) {
 }
 
 double ate_m(const std::vector<StampedPose>& est, const std::string& gt_path) {
-  auto gt = io::read_trajectory(gt_path, io::TrajectoryFormat::kTum);
+  auto gt = read_trajectory(gt_path, TrajectoryFormat::kTum);
   EXPECT_TRUE(gt.ok());
   eval::EvalOptions se3;
   se3.align = eval::AlignMode::kSe3;

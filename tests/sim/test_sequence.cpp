@@ -14,9 +14,9 @@
 #include "sim_test_util.hpp"
 #include "slict/interfaces/lie.hpp"
 #include "slict/interfaces/options_yaml.hpp"
+#include "slict/interfaces/trajectory_io.hpp"
 #include "slict/io/message_reader.hpp"
 #include "slict/io/msg_encoding.hpp"
-#include "slict/io/trajectory_io.hpp"
 #include "slict/msgs/cloud_decode.hpp"
 #include "slict/sim/sequence.hpp"
 
@@ -81,7 +81,7 @@ void check_readback(const Written& w) {
   ASSERT_TRUE(load_options_from_file(w.out.scenario_path, again).ok());
   auto sim = Simulation::create(again);  // the world rebuilt from the file alone
   ASSERT_TRUE(sim.ok());
-  auto gt = io::read_trajectory(w.out.ground_truth_path, io::TrajectoryFormat::kTum);
+  auto gt = read_trajectory(w.out.ground_truth_path, TrajectoryFormat::kTum);
   ASSERT_TRUE(gt.ok());
   ASSERT_EQ(gt->size(), w.stats.imu_samples);
   const auto imu = (*sim)->imu();

@@ -28,10 +28,10 @@
 #include <string>
 #include <vector>
 
+#include "slict/interfaces/trajectory_io.hpp"
 #include "slict/io/balm_poses.hpp"
 #include "slict/io/kitti_raw.hpp"
 #include "slict/io/pcd_ply.hpp"
-#include "slict/io/trajectory_io.hpp"
 #include "slict/mapping/surfel_map.hpp"
 
 namespace {
@@ -84,7 +84,7 @@ std::optional<DataSet> load_kitti() {
   const std::string root = data_dir("SLICT_UNPACKED_DATA_DIR") + "/kitti_0005_head";
   const std::string gt = data_dir("SLICT_DATA_DIR") + "/kitti_0005_head.gt_velo.kitti";
   auto ds = slict::io::KittiRawDataset::open(root);
-  auto poses = slict::io::read_trajectory(gt, slict::io::TrajectoryFormat::kKitti);
+  auto poses = slict::read_trajectory(gt, slict::TrajectoryFormat::kKitti);
   if (!ds || !poses || poses->size() < ds->scan_count()) return std::nullopt;
   DataSet d{"kitti", {}, 38, 0};
   slict::io::KittiScanOptions so;

@@ -6,13 +6,7 @@
 #include <sstream>
 #include <unordered_set>
 
-#include "slict/io/trajectory_io.hpp"
-
-namespace slict::mapping {
-using io::format_trajectory;
-using io::parse_trajectory;
-using io::TrajectoryFormat;
-}  // namespace slict::mapping
+#include "slict/interfaces/trajectory_io.hpp"
 
 namespace slict::mapping {
 namespace {

@@ -10,7 +10,7 @@
 #include "slict/eval/evaluation.hpp"
 #include "slict/eval/json_report.hpp"
 #include "slict/eval/plot.hpp"
-#include "slict/io/trajectory_io.hpp"
+#include "slict/interfaces/trajectory_io.hpp"
 
 namespace slict::eval {
 namespace {
@@ -110,23 +110,23 @@ struct LoadedTrajectory {
 };
 
 Result<LoadedTrajectory> load(const std::string& path, const std::string& format_name, const std::string& times_path) {
-  io::TrajectoryFormat format = io::TrajectoryFormat::kTum;
+  TrajectoryFormat format = TrajectoryFormat::kTum;
   if (format_name == "auto") {
-    SLICT_ASSIGN_OR_RETURN(format, io::detect_trajectory_format(path));
+    SLICT_ASSIGN_OR_RETURN(format, detect_trajectory_format(path));
   } else {
-    SLICT_ASSIGN_OR_RETURN(format, io::parse_trajectory_format(format_name));
+    SLICT_ASSIGN_OR_RETURN(format, parse_trajectory_format(format_name));
   }
   LoadedTrajectory out;
-  out.format = format == io::TrajectoryFormat::kTum ? "tum" : "kitti";
+  out.format = format == TrajectoryFormat::kTum ? "tum" : "kitti";
   std::vector<Time> times;
-  if (format == io::TrajectoryFormat::kKitti) {
+  if (format == TrajectoryFormat::kKitti) {
     out.has_times = !times_path.empty();
     if (out.has_times) {
-      SLICT_ASSIGN_OR_RETURN(times, io::read_time_list(times_path));
+      SLICT_ASSIGN_OR_RETURN(times, read_time_list(times_path));
     }
   }
-  const bool use_times = format == io::TrajectoryFormat::kKitti && out.has_times;
-  SLICT_ASSIGN_OR_RETURN(out.poses, io::read_trajectory(path, format, use_times ? &times : nullptr));
+  const bool use_times = format == TrajectoryFormat::kKitti && out.has_times;
+  SLICT_ASSIGN_OR_RETURN(out.poses, read_trajectory(path, format, use_times ? &times : nullptr));
   return out;
 }
 

@@ -3,7 +3,7 @@
 #include <algorithm>
 #include <string>
 
-#include "slict/io/trajectory_io.hpp"
+#include "slict/interfaces/trajectory_io.hpp"
 
 namespace slict::eval {
 namespace {
@@ -12,7 +12,7 @@ std::string time_range(const std::vector<StampedPose>& poses) {
   const auto [lo, hi] = std::minmax_element(poses.begin(), poses.end(), [](const StampedPose& a, const StampedPose& b) {
     return a.stamp < b.stamp;
   });
-  return "[" + io::format_time_seconds(lo->stamp) + ", " + io::format_time_seconds(hi->stamp) + "] s";
+  return "[" + format_time_seconds(lo->stamp) + ", " + format_time_seconds(hi->stamp) + "] s";
 }
 
 Status check_inputs(const std::vector<StampedPose>& est, const std::vector<StampedPose>& ref,

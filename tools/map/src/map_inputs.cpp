@@ -4,10 +4,10 @@
 #include <fstream>
 
 #include "map_tool.hpp"
+#include "slict/interfaces/trajectory_io.hpp"
 #include "slict/io/balm_poses.hpp"
 #include "slict/io/kitti_raw.hpp"
 #include "slict/io/pcd_ply.hpp"
-#include "slict/io/trajectory_io.hpp"
 
 namespace slict::map_tool {
 
@@ -16,8 +16,8 @@ Result<std::vector<Pose>> read_poses(const std::string& path) {
   if (path.size() >= 4 && path.substr(path.size() - 4) == ".csv") {
     SLICT_ASSIGN_OR_RETURN(stamped, io::read_balm_poses(path));
   } else {
-    SLICT_ASSIGN_OR_RETURN(const io::TrajectoryFormat format, io::detect_trajectory_format(path));
-    SLICT_ASSIGN_OR_RETURN(stamped, io::read_trajectory(path, format));
+    SLICT_ASSIGN_OR_RETURN(const TrajectoryFormat format, detect_trajectory_format(path));
+    SLICT_ASSIGN_OR_RETURN(stamped, read_trajectory(path, format));
   }
   std::vector<Pose> poses;
   for (const auto& s : stamped) poses.push_back(s.pose);

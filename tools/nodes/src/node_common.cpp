@@ -8,7 +8,7 @@
 #include <nlohmann/json.hpp>
 
 #include "slict/interfaces/options_yaml.hpp"
-#include "slict/io/trajectory_io.hpp"
+#include "slict/interfaces/trajectory_io.hpp"
 #include "slict/mapping/map_export.hpp"
 
 namespace slict::nodes {
@@ -139,7 +139,7 @@ Status write_odometry_outputs(const odometry::OdometryComponent& c, const std::s
   SLICT_RETURN_IF_ERROR(make_dir(dir));
   std::vector<StampedPose> poses;
   for (const auto& s : c.latest_states()) poses.push_back(StampedPose{s.stamp, s.T_world_body()});
-  return io::write_trajectory((fs::path(dir) / "odometry.tum").string(), poses, io::TrajectoryFormat::kTum);
+  return write_trajectory((fs::path(dir) / "odometry.tum").string(), poses, TrajectoryFormat::kTum);
 }
 
 Status write_map_server_outputs(const mapping::MapServerComponent& c, const std::vector<uint32_t>& robots,
@@ -147,8 +147,8 @@ Status write_map_server_outputs(const mapping::MapServerComponent& c, const std:
   SLICT_RETURN_IF_ERROR(make_dir(dir));
   for (uint32_t r : robots) {
     const std::string name = r == 0 ? "keyframes.tum" : "keyframes_robot" + std::to_string(r) + ".tum";
-    SLICT_RETURN_IF_ERROR(io::write_trajectory((fs::path(dir) / name).string(), keyframe_poses(c.keyframes(r)),
-                                               io::TrajectoryFormat::kTum));
+    SLICT_RETURN_IF_ERROR(write_trajectory((fs::path(dir) / name).string(), keyframe_poses(c.keyframes(r)),
+                                               TrajectoryFormat::kTum));
   }
   SLICT_ASSIGN_OR_RETURN(auto written, mapping::write_map_exports(c.map(), dir));
   (void)written;
@@ -175,7 +175,7 @@ Status write_loop_outputs(const loop::LoopComponent& c, const std::string& dir) 
     const auto graph = closer.poses();
     for (size_t i = 0; i < graph.size(); ++i) poses.push_back(StampedPose{closer.database().at(i).stamp, graph[i].second});
     const std::string name = robot == 0 ? "pose_graph.tum" : "pose_graph_robot" + std::to_string(robot) + ".tum";
-    SLICT_RETURN_IF_ERROR(io::write_trajectory((fs::path(dir) / name).string(), poses, io::TrajectoryFormat::kTum));
+    SLICT_RETURN_IF_ERROR(write_trajectory((fs::path(dir) / name).string(), poses, TrajectoryFormat::kTum));
     robots.push_back({{"robot", robot}, {"keyframes", graph.size()}, {"loops", closer.loops_accepted()},
                       {"pose_graph", name}});
   }

@@ -10,8 +10,8 @@
 #include "slict/eval/json_report.hpp"
 #include "slict/eval/plot.hpp"
 #include "slict/interfaces/options_yaml.hpp"
+#include "slict/interfaces/trajectory_io.hpp"
 #include "slict/mapping/keyframe_store.hpp"
-#include "slict/io/trajectory_io.hpp"
 #include "slict/mapping/map_export.hpp"
 #include "slict/mapping/map_file.hpp"
 
@@ -90,24 +90,24 @@ Estimates estimates_of(const odometry::Estimator& estimator, const RunRecord& re
 }
 
 Status write_trajectories(const odometry::Estimator& estimator, const Estimates& e, const fs::path& dir) {
-  SLICT_RETURN_IF_ERROR(io::write_trajectory((dir / "trajectory.tum").string(), e.trajectory, io::TrajectoryFormat::kTum));
+  SLICT_RETURN_IF_ERROR(write_trajectory((dir / "trajectory.tum").string(), e.trajectory, TrajectoryFormat::kTum));
   SLICT_RETURN_IF_ERROR(
-      io::write_trajectory((dir / "trajectory.kitti").string(), e.trajectory, io::TrajectoryFormat::kKitti));
-  SLICT_RETURN_IF_ERROR(io::write_trajectory((dir / "odometry.tum").string(), poses_of(estimator.latest_states()),
-                                             io::TrajectoryFormat::kTum));
+      write_trajectory((dir / "trajectory.kitti").string(), e.trajectory, TrajectoryFormat::kKitti));
+  SLICT_RETURN_IF_ERROR(write_trajectory((dir / "odometry.tum").string(), poses_of(estimator.latest_states()),
+                                             TrajectoryFormat::kTum));
   if (!e.uncorrected.empty()) {
-    SLICT_RETURN_IF_ERROR(io::write_trajectory((dir / "trajectory_uncorrected.tum").string(), e.uncorrected,
-                                               io::TrajectoryFormat::kTum));
+    SLICT_RETURN_IF_ERROR(write_trajectory((dir / "trajectory_uncorrected.tum").string(), e.uncorrected,
+                                               TrajectoryFormat::kTum));
   }
   std::vector<StampedPose> kf_poses;
   for (const Keyframe& kf : e.keyframes) kf_poses.push_back(StampedPose{kf.stamp, kf.T_world_body});
-  return io::write_trajectory((dir / "keyframes.tum").string(), kf_poses, io::TrajectoryFormat::kTum);
+  return write_trajectory((dir / "keyframes.tum").string(), kf_poses, TrajectoryFormat::kTum);
 }
 
 Result<EvalNumbers> evaluate(const OfflineRequest& req, const std::vector<StampedPose>& est, const fs::path& dir) {
   EvalNumbers out;
-  SLICT_ASSIGN_OR_RETURN(auto format, io::detect_trajectory_format(req.ground_truth));
-  SLICT_ASSIGN_OR_RETURN(auto ref, io::read_trajectory(req.ground_truth, format));
+  SLICT_ASSIGN_OR_RETURN(auto format, detect_trajectory_format(req.ground_truth));
+  SLICT_ASSIGN_OR_RETURN(auto ref, read_trajectory(req.ground_truth, format));
   eval::EvalOptions se3;
   se3.align = eval::AlignMode::kSe3;
   se3.tolerance = Duration::milliseconds(20);
@@ -116,7 +116,7 @@ Result<EvalNumbers> evaluate(const OfflineRequest& req, const std::vector<Stampe
   sim3.align = eval::AlignMode::kSim3;
   SLICT_ASSIGN_OR_RETURN(auto ev_sim3, eval::evaluate(est, ref, sim3));
   const eval::InputInfo est_info{(dir / "trajectory.tum").string(), "tum"};
-  const eval::InputInfo ref_info{req.ground_truth, io::TrajectoryFormat::kTum == format ? "tum" : "kitti"};
+  const eval::InputInfo ref_info{req.ground_truth, TrajectoryFormat::kTum == format ? "tum" : "kitti"};
   out.json_se3 = eval::to_json(ev, est_info, ref_info);
   out.json_sim3 = eval::to_json(ev_sim3, est_info, ref_info);
   SLICT_RETURN_IF_ERROR(write_text(dir / "eval.json", out.json_se3));

@@ -9,9 +9,9 @@
 #include <string>
 #include <vector>
 
-#include "slict/mapping/keyframe_store.hpp"
-#include "slict/io/trajectory_io.hpp"
 #include "slict/interfaces/correction.hpp"
+#include "slict/interfaces/trajectory_io.hpp"
+#include "slict/mapping/keyframe_store.hpp"
 #include "slict/mapping/map_export.hpp"
 #include "slict/mapping/map_file.hpp"
 #include "slict/mapping/surfel_map.hpp"
@@ -23,10 +23,10 @@ namespace fs = std::filesystem;
 
 /// New pose per stored keyframe: TUM poses by exact stamp, KITTI poses by order.
 Result<std::vector<Pose>> match_poses(const std::vector<mapping::KeyframeStoreEntry>& entries, const std::string& path) {
-  SLICT_ASSIGN_OR_RETURN(const io::TrajectoryFormat format, io::detect_trajectory_format(path));
-  SLICT_ASSIGN_OR_RETURN(const std::vector<StampedPose> poses, io::read_trajectory(path, format));
+  SLICT_ASSIGN_OR_RETURN(const TrajectoryFormat format, detect_trajectory_format(path));
+  SLICT_ASSIGN_OR_RETURN(const std::vector<StampedPose> poses, read_trajectory(path, format));
   std::vector<Pose> out;
-  if (format == io::TrajectoryFormat::kKitti) {
+  if (format == TrajectoryFormat::kKitti) {
     if (poses.size() != entries.size()) {
       return make_error(ErrorCode::kInvalidArgument, path + ": " + std::to_string(poses.size()) + " KITTI poses for " +
                                                          std::to_string(entries.size()) + " keyframes");
@@ -103,7 +103,7 @@ Result<RemapSummary> remap(const RemapRequest& request) {
   fs::create_directories(request.out, ec);
   if (ec) return make_error(ErrorCode::kIo, request.out + ": cannot create: " + ec.message());
   const fs::path out(request.out);
-  SLICT_RETURN_IF_ERROR(io::write_trajectory((out / "poses.tum").string(), used, io::TrajectoryFormat::kTum));
+  SLICT_RETURN_IF_ERROR(write_trajectory((out / "poses.tum").string(), used, TrajectoryFormat::kTum));
   SLICT_RETURN_IF_ERROR(write_exports(map, request, summary));
   summary.keyframes = index.entries.size();
   summary.moved = moves.size();

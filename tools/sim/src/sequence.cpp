@@ -7,8 +7,8 @@
 #include <fstream>
 
 #include "slict/interfaces/options_yaml.hpp"
+#include "slict/interfaces/trajectory_io.hpp"
 #include "slict/io/msg_encoding.hpp"
-#include "slict/io/trajectory_io.hpp"
 #include "slict/msgs/ros_msgs.hpp"
 
 namespace slict::sim {
@@ -82,7 +82,7 @@ std::vector<SweepCursor> sweep_order(const Simulation& sim, Duration delay) {
 
 Status write_side_files(const Simulation& sim, const SequenceOutput& out, const std::vector<ImuRecord>& imu) {
   if (!out.ground_truth_path.empty()) {
-    SLICT_RETURN_IF_ERROR(io::write_trajectory(out.ground_truth_path, sim.ground_truth(imu), io::TrajectoryFormat::kTum));
+    SLICT_RETURN_IF_ERROR(write_trajectory(out.ground_truth_path, sim.ground_truth(imu), TrajectoryFormat::kTum));
   }
   if (!out.calibration_path.empty()) {
     SensorOptions calib = calibration_of(sim.scenario());

@@ -1,5 +1,5 @@
 // TUM and KITTI trajectory files (see trajectory_io.hpp for the rules).
-#include "slict/io/trajectory_io.hpp"
+#include "slict/interfaces/trajectory_io.hpp"
 
 #include <Eigen/SVD>
 #include <array>
@@ -11,7 +11,7 @@
 #include <sstream>
 #include <system_error>
 
-namespace slict::io {
+namespace slict {
 namespace {
 
 constexpr int64_t kNsPerSecond = 1000000000;
@@ -361,4 +361,4 @@ Result<std::vector<Time>> read_time_list(const std::string& path) {
   return times;
 }
 
-}  // namespace slict::io
+}  // namespace slict

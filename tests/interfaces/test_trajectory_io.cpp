@@ -3,10 +3,10 @@
 
 #include <gtest/gtest.h>
 
-#include "slict/io/trajectory_io.hpp"
-#include "test_util.hpp"
+#include "slict/interfaces/trajectory_io.hpp"
+#include "../eval/test_util.hpp"  // curve(), tmp_path()
 
-namespace slict::io {
+namespace slict {
 namespace {
 
 using eval::test::curve;
@@ -143,4 +143,4 @@ TEST(TrajectoryIo, TimeListAcceptsScientificNotation) {
 }
 
 }  // namespace
-}  // namespace slict::io
+}  // namespace slict

@@ -15,7 +15,7 @@
 #include "slict/interfaces/status.hpp"
 #include "slict/interfaces/types.hpp"
 
-namespace slict::io {
+namespace slict {
 
 enum class TrajectoryFormat { kTum, kKitti };
 
@@ -45,4 +45,4 @@ Result<Time> parse_time_seconds(std::string_view text);
 /// "1317042272.349659964", "-0.500000000": integer seconds and nine decimals, exact.
 std::string format_time_seconds(Time t);
 
-}  // namespace slict::io
+}  // namespace slict
