@@ -11,7 +11,7 @@ slict_test(test_loop
 if(SLICT_DATA_DIR)
   slict_test(test_loop_real_data
     SOURCES test_icp_real.cpp
-    DEPS slict_loop slict_io slict_loop_test_scene)
+    DEPS slict_loop slict_mapping_io slict_loop_test_scene)
 endif()
 
 # Corrections as the odometry takes them: the prior under a change of world, the window shift, keyframe moves.

@@ -1,5 +1,5 @@
 #pragma once
-// The reference 4x4 matrices of ../shared/data/registration (the clouds are read by slict/io/pcd_ply.hpp).
+// The reference 4x4 matrices of ../shared/data/registration (the clouds are read by slict/mapping/pcd_ply.hpp).
 #include <fstream>
 #include <string>
 

@@ -7,9 +7,9 @@
 #include <string>
 
 #include "registration_data.hpp"
-#include "slict/io/pcd_ply.hpp"
 #include "sim_scene.hpp"
 #include "slict/loop/icp.hpp"
+#include "slict/mapping/pcd_ply.hpp"
 
 namespace slict::loop {
 namespace {
@@ -17,7 +17,7 @@ namespace {
 const std::string kDir = std::string(SLICT_DATA_DIR) + "/registration/";
 
 Result<Points> read_points(const std::string& path) {
-  SLICT_ASSIGN_OR_RETURN(const PointCloud cloud, io::read_point_cloud(path));
+  SLICT_ASSIGN_OR_RETURN(const PointCloud cloud, mapping::read_point_cloud(path));
   return to_points(cloud);
 }
 

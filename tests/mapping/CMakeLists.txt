@@ -2,15 +2,15 @@ slict_test(test_mapping
   SOURCES test_surfel_math.cpp test_surfel_map.cpp test_association.cpp test_snapshot.cpp
   DEPS slict_mapping)
 
-slict_test(test_point_files SOURCES test_pcd_ply.cpp test_balm_poses.cpp DEPS slict_io)
+slict_test(test_point_files SOURCES test_pcd_ply.cpp DEPS slict_mapping_io)
 if(SLICT_DATA_DIR)
   target_compile_definitions(test_point_files PRIVATE SLICT_HAVE_DATA=1)
 endif()
 
-slict_test(test_map_io SOURCES test_map_io.cpp DEPS slict_mapping_io slict_io OpenVDB::openvdb ZLIB::ZLIB)
+slict_test(test_map_io SOURCES test_map_io.cpp DEPS slict_mapping_io OpenVDB::openvdb ZLIB::ZLIB)
 
 if(SLICT_DATA_DIR)
-  slict_test(test_mapping_real_data SOURCES test_real_data.cpp DEPS slict_mapping slict_io)
+  slict_test(test_mapping_real_data SOURCES test_real_data.cpp DEPS slict_mapping slict_mapping_io slict_io)
 endif()
 
 if(SLICT_DATA_DIR AND TARGET slict_map)

@@ -14,9 +14,9 @@
 #include <gtest/gtest.h>
 
 #include "map_test_util.hpp"
-#include "slict/io/pcd_ply.hpp"
 #include "slict/mapping/map_export.hpp"
 #include "slict/mapping/map_file.hpp"
+#include "slict/mapping/pcd_ply.hpp"
 
 namespace slict::mapping {
 namespace {
@@ -139,7 +139,7 @@ TEST(MapExport, PointsReadBackInTheMapFrame) {
   for (const char* ext : {".ply", ".pcd"}) {
     const std::string path = tmp(std::string("points") + ext);
     ASSERT_TRUE(write_map_points(map, path).ok());
-    auto t = io::read_point_table(path);
+    auto t = read_point_table(path);
     ASSERT_TRUE(t.ok()) << t.error().to_string();
     const size_t per_keyframe = map.find_keyframe(0)->cloud_body->size();
     ASSERT_EQ(t->size(), 3 * per_keyframe);
@@ -160,7 +160,7 @@ TEST(MapExport, SurfelsReadBackAsTheNodes) {
   o.double_coordinates = true;
   const std::string path = tmp("surfels.ply");
   ASSERT_TRUE(write_surfels(map, path, o).ok());
-  auto t = io::read_ply(path);
+  auto t = read_ply(path);
   ASSERT_TRUE(t.ok()) << t.error().to_string();
   size_t expected = 0;
   map.for_each_node([&](const NodeView& v) {

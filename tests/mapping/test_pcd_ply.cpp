@@ -7,9 +7,9 @@
 
 #include <gtest/gtest.h>
 
-#include "slict/io/pcd_ply.hpp"
+#include "slict/mapping/pcd_ply.hpp"
 
-namespace slict::io {
+namespace slict::mapping {
 namespace {
 
 PointTable sample_table() {
@@ -289,4 +289,4 @@ TEST(PcdPlyRealData, BalmKeyframeHasItsEightFields) {
 #endif
 
 }  // namespace
-}  // namespace slict::io
+}  // namespace slict::mapping

@@ -10,7 +10,7 @@
 #include "slict/interfaces/trajectory_io.hpp"
 #include "slict/io/balm_poses.hpp"
 #include "slict/io/kitti_raw.hpp"
-#include "slict/io/pcd_ply.hpp"
+#include "slict/mapping/pcd_ply.hpp"
 #include "slict/mapping/surfel_map.hpp"
 
 namespace slict::mapping {
@@ -58,7 +58,7 @@ TEST(RealData, BalmKeyframes) {
   ASSERT_TRUE(poses.ok()) << poses.error().to_string();
   SurfelMap map = std::move(SurfelMap::create(SurfelMapOptions{})).value();
   for (size_t k = 0; k < poses->size(); ++k) {
-    auto cloud = io::read_point_cloud(root + "/full" + std::to_string(k) + ".pcd");
+    auto cloud = read_point_cloud(root + "/full" + std::to_string(k) + ".pcd");
     ASSERT_TRUE(cloud.ok()) << cloud.error().to_string();
     ASSERT_TRUE(map.insert_keyframe(test::keyframe(k, (*poses)[k].pose, std::make_shared<PointCloud>(std::move(*cloud)))).ok());
   }

@@ -19,10 +19,10 @@
 #include <vector>
 
 #include "slict/interfaces/lie.hpp"
-#include "slict/io/pcd_ply.hpp"
-#include "slict/loop/options.hpp"
 #include "slict/loop/icp.hpp"
+#include "slict/loop/options.hpp"
 #include "slict/loop/pose_graph.hpp"
+#include "slict/mapping/pcd_ply.hpp"
 #ifdef SLICT_BENCH_HAS_MAPPING  // defined by tools/bench/CMakeLists.txt when slict_mapping is built
 #include "slict/mapping/surfel_map.hpp"
 #endif
@@ -215,7 +215,7 @@ BENCHMARK(BM_LoopCorrection)->Arg(100)->Arg(400)->Arg(1000)->Arg(5000)->Unit(ben
 
 /// A cloud of the real pair (empty when the data is absent).
 slict::loop::Points read_ply(const std::string& path) {
-  auto cloud = slict::io::read_point_cloud(path);
+  auto cloud = slict::mapping::read_point_cloud(path);
   return cloud.ok() ? slict::loop::to_points(*cloud) : slict::loop::Points{};
 }
 

@@ -31,7 +31,7 @@
 #include "slict/interfaces/trajectory_io.hpp"
 #include "slict/io/balm_poses.hpp"
 #include "slict/io/kitti_raw.hpp"
-#include "slict/io/pcd_ply.hpp"
+#include "slict/mapping/pcd_ply.hpp"
 #include "slict/mapping/surfel_map.hpp"
 
 namespace {
@@ -104,7 +104,7 @@ std::optional<DataSet> load_balm() {
   if (!poses) return std::nullopt;
   DataSet d{"balm", {}, 8, 0};
   for (size_t k = 0; k < poses->size(); ++k) {
-    auto c = slict::io::read_point_cloud(root + "/full" + std::to_string(k) + ".pcd");
+    auto c = slict::mapping::read_point_cloud(root + "/full" + std::to_string(k) + ".pcd");
     if (!c) return std::nullopt;
     d.points += c->size();
     d.scans.push_back({(*poses)[k].pose, std::make_shared<PointCloud>(std::move(*c))});

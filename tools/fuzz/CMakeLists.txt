@@ -1,5 +1,5 @@
 # libFuzzer targets, one per reader: tools/fuzz/fuzz_<reader>.cpp, each linking slict_io (which brings
-# slict_msgs; fuzz_map_file: slict_mapping_io). Build with clang: scripts/fuzz.sh configures a separate
+# slict_msgs; fuzz_map_file and fuzz_pcd_ply: slict_mapping_io). Build with clang: scripts/fuzz.sh configures a separate
 # build folder with -DSLICT_BUILD_FUZZERS=ON.
 if(NOT SLICT_BUILD_FUZZERS)
   return()
@@ -14,6 +14,8 @@ foreach(_src ${_fuzzers})
   target_link_libraries(${_name} PRIVATE slict_io)
   if(_name STREQUAL "fuzz_map_file")
     target_link_libraries(${_name} PRIVATE slict_mapping_io ZLIB::ZLIB)
+  elseif(_name STREQUAL "fuzz_pcd_ply")
+    target_link_libraries(${_name} PRIVATE slict_mapping_io)
   endif()
   target_compile_options(${_name} PRIVATE -fsanitize=fuzzer)
   target_link_options(${_name} PRIVATE -fsanitize=fuzzer)

@@ -10,12 +10,12 @@
 #include <string>
 #include <string_view>
 
-#include "slict/io/pcd_ply.hpp"
+#include "slict/mapping/pcd_ply.hpp"
 
 namespace {
 
-using slict::io::PointTable;
-using slict::io::ScalarType;
+using slict::mapping::PointTable;
+using slict::mapping::ScalarType;
 
 bool is_64bit_int(ScalarType t) { return t == ScalarType::kInt64 || t == ScalarType::kUInt64; }
 
@@ -56,23 +56,23 @@ enum class Writer { kPcdAscii, kPcdBinary, kPlyAscii, kPlyBinary };
 
 void round_trip(const PointTable& t, Writer w) {
   const bool pcd = w == Writer::kPcdAscii || w == Writer::kPcdBinary;
-  const auto bytes = pcd ? slict::io::encode_pcd(t, w == Writer::kPcdAscii ? slict::io::PcdEncoding::kAscii
-                                                                         : slict::io::PcdEncoding::kBinary)
-                         : slict::io::encode_ply(t, w == Writer::kPlyAscii ? slict::io::PlyEncoding::kAscii
-                                                                         : slict::io::PlyEncoding::kBinaryLittleEndian);
+  const auto bytes = pcd ? slict::mapping::encode_pcd(t, w == Writer::kPcdAscii ? slict::mapping::PcdEncoding::kAscii
+                                                                         : slict::mapping::PcdEncoding::kBinary)
+                         : slict::mapping::encode_ply(t, w == Writer::kPlyAscii ? slict::mapping::PlyEncoding::kAscii
+                                                                         : slict::mapping::PlyEncoding::kBinaryLittleEndian);
   if (!bytes.ok()) {
     const bool explained = has_64bit_int(t) || (pcd && (t.fields.empty() || has_padding_name(t)));
     if (!explained) __builtin_trap();
     return;
   }
-  const auto again = pcd ? slict::io::parse_pcd(*bytes, "again") : slict::io::parse_ply(*bytes, "again");
+  const auto again = pcd ? slict::mapping::parse_pcd(*bytes, "again") : slict::mapping::parse_ply(*bytes, "again");
   if (!again.ok() || !same_table(t, *again)) __builtin_trap();
 }
 
 void check(const slict::Result<PointTable>& t) {
   if (!t.ok()) return;
   if (!t->check().ok()) __builtin_trap();
-  const auto cloud = slict::io::to_point_cloud(*t, "fuzz");
+  const auto cloud = slict::mapping::to_point_cloud(*t, "fuzz");
   if (cloud.ok() && cloud->size() != t->size()) __builtin_trap();
   for (Writer w : {Writer::kPcdAscii, Writer::kPcdBinary, Writer::kPlyAscii, Writer::kPlyBinary}) round_trip(*t, w);
 }
@@ -81,7 +81,7 @@ void check(const slict::Result<PointTable>& t) {
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   const std::string_view bytes(reinterpret_cast<const char*>(data), size);
-  check(slict::io::parse_pcd(bytes, "fuzz.pcd"));
-  check(slict::io::parse_ply(bytes, "fuzz.ply"));
+  check(slict::mapping::parse_pcd(bytes, "fuzz.pcd"));
+  check(slict::mapping::parse_ply(bytes, "fuzz.ply"));
   return 0;
 }

@@ -4,16 +4,12 @@
 #include <filesystem>
 #include <limits>
 
-#include "slict/io/pcd_ply.hpp"
 #include "slict/mapping/map_file.hpp"
+#include "slict/mapping/pcd_ply.hpp"
 
 namespace slict::mapping {
 
 namespace {
-
-using io::PointField;
-using io::PointTable;
-using io::ScalarType;
 
 PointField& column(PointTable& t, const char* name, ScalarType type, size_t reserve) {
   t.fields.push_back({name, type, {}});
@@ -51,7 +47,7 @@ Status write_map_points(const SurfelMap& map, const std::string& path, const Poi
       if (keyframe) keyframe->values.push_back(static_cast<double>(id));
     }
   }
-  return io::write_point_table(path, t);
+  return write_point_table(path, t);
 }
 
 Status write_surfels(const SurfelMap& map, const std::string& path, const SurfelExportOptions& options) {
@@ -71,7 +67,7 @@ Status write_surfels(const SurfelMap& map, const std::string& path, const Surfel
                             s.eigenvalues[1],  s.eigenvalues[2],  double(s.depth),  double(s.count)};
     for (size_t i = 0; i < 12; ++i) t.fields[i].values.push_back(row[i]);
   });
-  return io::write_point_table(path, t);
+  return write_point_table(path, t);
 }
 
 }  // namespace slict::mapping

@@ -7,7 +7,7 @@
 #include "slict/interfaces/trajectory_io.hpp"
 #include "slict/io/balm_poses.hpp"
 #include "slict/io/kitti_raw.hpp"
-#include "slict/io/pcd_ply.hpp"
+#include "slict/mapping/pcd_ply.hpp"
 
 namespace slict::map_tool {
 
@@ -75,7 +75,7 @@ Result<std::vector<PosedScan>> load_folder(const Request& r, const std::vector<P
   }
   std::vector<PosedScan> scans;
   for (size_t i = r.first; i < range_end(r, poses.size()); ++i) {
-    SLICT_ASSIGN_OR_RETURN(PointCloud cloud, io::read_point_cloud(files[i]));
+    SLICT_ASSIGN_OR_RETURN(PointCloud cloud, mapping::read_point_cloud(files[i]));
     scans.push_back({files[i], poses[i], std::make_shared<PointCloud>(std::move(cloud))});
   }
   return scans;

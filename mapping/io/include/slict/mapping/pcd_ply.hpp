@@ -11,7 +11,7 @@
 #include "slict/interfaces/status.hpp"
 #include "slict/interfaces/types.hpp"
 
-namespace slict::io {
+namespace slict::mapping {
 
 enum class ScalarType : uint8_t { kInt8, kUInt8, kInt16, kUInt16, kInt32, kUInt32, kInt64, kUInt64, kFloat32, kFloat64 };
 
@@ -72,4 +72,4 @@ Result<PointCloud> read_point_cloud(const std::string& path);
 /// x y z intensity as float32, plus ring (uint16; 65535 = none) when any point has one.
 PointTable to_point_table(const PointCloud& cloud);
 
-}  // namespace slict::io
+}  // namespace slict::mapping

@@ -1,5 +1,5 @@
 #pragma once
-// Shared pieces of the PCD and PLY readers and writers (internal to slict_io).
+// Shared pieces of the PCD and PLY readers and writers (internal to slict_mapping_io).
 #include <cstdint>
 #include <cstring>
 #include <string>
@@ -7,9 +7,9 @@
 #include <vector>
 
 #include "slict/interfaces/status.hpp"
-#include "slict/io/pcd_ply.hpp"
+#include "slict/mapping/pcd_ply.hpp"
 
-namespace slict::io::point_file {
+namespace slict::mapping::point_file {
 
 Result<std::string> read_file(const std::string& path);
 Status write_file(const std::string& path, const std::string& bytes);
@@ -36,4 +36,4 @@ std::string quote(std::string_view text);
 /// "name: row i: value v is not representable as <type>"
 Error unrepresentable(const PointField& f, size_t row);
 
-}  // namespace slict::io::point_file
+}  // namespace slict::mapping::point_file

@@ -8,7 +8,7 @@
 
 #include "pcd_ply_detail.hpp"
 
-namespace slict::io {
+namespace slict::mapping {
 
 size_t scalar_size(ScalarType t) {
   switch (t) {
@@ -334,4 +334,4 @@ PointTable to_point_table(const PointCloud& cloud) {
   return t;
 }
 
-}  // namespace slict::io
+}  // namespace slict::mapping

@@ -5,7 +5,7 @@
 
 #include "pcd_ply_detail.hpp"
 
-namespace slict::io {
+namespace slict::mapping {
 
 namespace {
 
@@ -288,4 +288,4 @@ Status write_ply(const std::string& path, const PointTable& table, PlyEncoding e
   return point_file::write_file(path, *bytes);
 }
 
-}  // namespace slict::io
+}  // namespace slict::mapping

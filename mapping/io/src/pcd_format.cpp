@@ -6,7 +6,7 @@
 
 #include "pcd_ply_detail.hpp"
 
-namespace slict::io {
+namespace slict::mapping {
 
 namespace {
 
@@ -400,4 +400,4 @@ Status write_pcd(const std::string& path, const PointTable& table, PcdEncoding e
   return point_file::write_file(path, *bytes);
 }
 
-}  // namespace slict::io
+}  // namespace slict::mapping
