@@ -13,7 +13,6 @@
 #include "slict/interfaces/trajectory_io.hpp"
 #include "slict/mapping/keyframe_store.hpp"
 #include "slict/mapping/map_export.hpp"
-#include "slict/mapping/map_file.hpp"
 
 namespace slict::offline {
 namespace {
@@ -57,19 +56,15 @@ struct EvalNumbers {
   std::string json_se3, json_sim3;
 };
 
-/// keyframes/ (a store slict_remap reads), and the map: points.ply, surfels.ply (N >= N_min), map.vdb at
-/// depth 2, map.slictmap (the native file, loadable again).
+/// keyframes/ (a store slict_remap reads), and the map: every export of mapping::write_map_exports
+/// (map_points.ply, map_surfels.ply, map.vdb, map.slictmap).
 Status write_map_outputs(const OfflineRequest& req, const std::vector<Keyframe>& keyframes,
                          const mapping::SurfelMap& map, const fs::path& dir) {
   SLICT_ASSIGN_OR_RETURN(auto store, mapping::KeyframeStoreWriter::open((dir / "keyframes").string()));
   for (const Keyframe& kf : keyframes) SLICT_RETURN_IF_ERROR(store.append(kf));
   if (!req.write_map) return ok_status();
-  SLICT_RETURN_IF_ERROR(mapping::write_map_points(map, (dir / "map_points.ply").string()));
-  mapping::SurfelExportOptions surfels;
-  surfels.min_points = map.options().association.min_points;
-  SLICT_RETURN_IF_ERROR(mapping::write_surfels(map, (dir / "map_surfels.ply").string(), surfels));
-  SLICT_RETURN_IF_ERROR(mapping::write_vdb(map, (dir / "map.vdb").string(), std::min(2, map.options().depth_max)));
-  return mapping::save_map(map, (dir / "map.slictmap").string());
+  SLICT_RETURN_IF_ERROR(mapping::write_map_exports(map, dir.string()));
+  return ok_status();
 }
 
 /// What the run estimated: the final trajectory and keyframes, loop-corrected when loop closure ran.
