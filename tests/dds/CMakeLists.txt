@@ -1,5 +1,5 @@
 # DDS tests, loopback only, each test on its own domain id: the transport (test_dds_transport) and the
-# component executables in separate processes (test_dds_nodes).
+# component executables in separate processes (test_dds_nodes), slict_record (test_dds_record).
 slict_test(test_dds_transport SOURCES test_transport.cpp DEPS slict_dds LABELS dds)
 
 slict_test(test_dds_nodes SOURCES test_nodes.cpp DEPS slict_dds slict_io slict_eval_lib LABELS dds)
@@ -24,3 +24,19 @@ target_compile_definitions(test_dds_netns PRIVATE
   SLICT_LOOP_SERVER_BIN="$<TARGET_FILE:slict_loop_server>"
   SLICT_CONTAINER_BIN="$<TARGET_FILE:slict_container>")
 add_dependencies(test_dds_netns slict_sim slict_offline slict_play slict_odometry_bin slict_map_server slict_loop_server)
+
+# slict_record as a child process; the MCAP it writes is read back by slict_io and, when node and npm exist,
+# by @mcap/core and @foxglove/rosmsg2-serialization from the pinned tests/fixtures/npm (installed by
+# tests/io_ros2's slict_test_npm target).
+slict_test(test_dds_record SOURCES test_record.cpp DEPS slict_dds slict_io slict_record_lib LABELS dds)
+target_compile_definitions(test_dds_record PRIVATE SLICT_RECORD_BIN="$<TARGET_FILE:slict_record>")
+add_dependencies(test_dds_record slict_record)
+find_program(SLICT_NODE_EXECUTABLE node)
+find_program(SLICT_NPM_EXECUTABLE npm)
+if(SLICT_NODE_EXECUTABLE AND SLICT_NPM_EXECUTABLE AND (NOT SLICT_TEST_DIRS OR "io_ros2" IN_LIST SLICT_TEST_DIRS))
+  target_compile_definitions(test_dds_record PRIVATE
+    SLICT_NODE_EXECUTABLE="${SLICT_NODE_EXECUTABLE}"
+    SLICT_NODE_PATH="${CMAKE_BINARY_DIR}/npm/node_modules"
+    SLICT_RECORD_SCRIPTS="${CMAKE_CURRENT_SOURCE_DIR}")
+  add_dependencies(test_dds_record slict_test_npm)
+endif()
