@@ -99,34 +99,27 @@ bool read_odometry(std::span<const uint8_t> d, OdometryPose& out) {
   if (d.size() < 4 || d[0] != 0x00 || d[1] != 0x01) return false;  // CDR_LE
   size_t pos = 4;
   const auto align = [&](size_t a) { pos = 4 + (pos - 4 + a - 1) / a * a; };
-  const auto u32 = [&](uint32_t& v) {
-    align(4);
-    if (pos + 4 > d.size()) return false;
-    std::memcpy(&v, d.data() + pos, 4);
-    pos += 4;
+  const auto get = [&]<class T>(T& v) {  // a primitive, aligned to its size
+    align(sizeof(T));
+    if (pos + sizeof(T) > d.size()) return false;
+    std::memcpy(&v, d.data() + pos, sizeof(T));
+    pos += sizeof(T);
     return true;
   };
   const auto str = [&](std::string& s) {
     uint32_t n = 0;
-    if (!u32(n) || n == 0 || pos + n > d.size()) return false;
+    if (!get(n) || n == 0 || pos + n > d.size()) return false;
     s.assign(reinterpret_cast<const char*>(d.data() + pos), n - 1);
     pos += n;
     return true;
   };
-  const auto f64 = [&](double& v) {
-    align(8);
-    if (pos + 8 > d.size()) return false;
-    std::memcpy(&v, d.data() + pos, 8);
-    pos += 8;
-    return true;
-  };
   uint32_t sec = 0, nsec = 0;
-  if (!u32(sec) || !u32(nsec) || !str(out.frame) || !str(out.child)) return false;
+  if (!get(sec) || !get(nsec) || !str(out.frame) || !str(out.child)) return false;
   for (double& v : out.p) {
-    if (!f64(v)) return false;
+    if (!get(v)) return false;
   }
   for (double& v : out.q) {
-    if (!f64(v)) return false;
+    if (!get(v)) return false;
   }
   return true;
 }
