@@ -1,7 +1,7 @@
 # DDS tests, loopback only, each test on its own domain id: the transport (test_dds_transport) and the
-# component executables in separate processes (test_dds_nodes, test_dds_netns). The ids are a base plus each
-# test's offset (domains.hpp); the base, one of 10, 60, 110, 160, comes from the build folder so that two
-# checkouts testing at once on one machine stay apart.
+# component executables in separate processes (test_dds_nodes, test_dds_netns), slict_record (test_dds_record).
+# The ids are a base plus each test's offset (domains.hpp); the base, one of 10, 60, 110, 160, comes from the
+# build folder so that two checkouts testing at once on one machine stay apart.
 string(MD5 _slict_build_hash "${CMAKE_BINARY_DIR}")
 string(SUBSTRING "${_slict_build_hash}" 0 2 _slict_build_hash)
 math(EXPR SLICT_TEST_DOMAIN_BASE "10 + (0x${_slict_build_hash} % 4) * 50")
@@ -30,3 +30,20 @@ target_compile_definitions(test_dds_netns PRIVATE SLICT_TEST_DOMAIN_BASE=${SLICT
   SLICT_LOOP_SERVER_BIN="$<TARGET_FILE:slict_loop_server>"
   SLICT_CONTAINER_BIN="$<TARGET_FILE:slict_container>")
 add_dependencies(test_dds_netns slict_sim slict_offline slict_play slict_odometry_bin slict_map_server slict_loop_server)
+
+# slict_record as a child process; the MCAP it writes is read back by slict_io and, when node and npm exist,
+# by @mcap/core and @foxglove/rosmsg2-serialization from the pinned tests/fixtures/npm (installed by
+# tests/io_ros2's slict_test_npm target).
+slict_test(test_dds_record SOURCES test_record.cpp DEPS slict_dds slict_io slict_record_lib LABELS dds)
+target_compile_definitions(test_dds_record PRIVATE SLICT_TEST_DOMAIN_BASE=${SLICT_TEST_DOMAIN_BASE}
+  SLICT_RECORD_BIN="$<TARGET_FILE:slict_record>")
+add_dependencies(test_dds_record slict_record)
+find_program(SLICT_NODE_EXECUTABLE node)
+find_program(SLICT_NPM_EXECUTABLE npm)
+if(SLICT_NODE_EXECUTABLE AND SLICT_NPM_EXECUTABLE AND (NOT SLICT_TEST_DIRS OR "io_ros2" IN_LIST SLICT_TEST_DIRS))
+  target_compile_definitions(test_dds_record PRIVATE
+    SLICT_NODE_EXECUTABLE="${SLICT_NODE_EXECUTABLE}"
+    SLICT_NODE_PATH="${CMAKE_BINARY_DIR}/npm/node_modules"
+    SLICT_RECORD_SCRIPTS="${CMAKE_CURRENT_SOURCE_DIR}")
+  add_dependencies(test_dds_record slict_test_npm)
+endif()
