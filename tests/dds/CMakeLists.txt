@@ -8,28 +8,22 @@ math(EXPR SLICT_TEST_DOMAIN_BASE "10 + (0x${_slict_build_hash} % 4) * 50")
 slict_test(test_dds_transport SOURCES test_transport.cpp DEPS slict_dds LABELS dds)
 target_compile_definitions(test_dds_transport PRIVATE SLICT_TEST_DOMAIN_BASE=${SLICT_TEST_DOMAIN_BASE})
 
-slict_test(test_dds_nodes SOURCES test_nodes.cpp DEPS slict_dds slict_eval_lib LABELS dds)
-target_compile_definitions(test_dds_nodes PRIVATE SLICT_TEST_DOMAIN_BASE=${SLICT_TEST_DOMAIN_BASE}
-  SLICT_SIM_BIN="$<TARGET_FILE:slict_sim>"
-  SLICT_OFFLINE_BIN="$<TARGET_FILE:slict_offline>"
-  SLICT_PLAY_BIN="$<TARGET_FILE:slict_play>"
-  SLICT_ODOMETRY_BIN="$<TARGET_FILE:slict_odometry_bin>"
-  SLICT_MAP_SERVER_BIN="$<TARGET_FILE:slict_map_server>"
-  SLICT_LOOP_SERVER_BIN="$<TARGET_FILE:slict_loop_server>"
-  SLICT_CONTAINER_BIN="$<TARGET_FILE:slict_container>")
-add_dependencies(test_dds_nodes slict_sim slict_offline slict_play slict_odometry_bin slict_map_server slict_loop_server
-  slict_container)
-
-slict_test(test_dds_netns SOURCES test_netns.cpp DEPS slict_dds slict_eval_lib LABELS dds)
-target_compile_definitions(test_dds_netns PRIVATE SLICT_TEST_DOMAIN_BASE=${SLICT_TEST_DOMAIN_BASE}
-  SLICT_SIM_BIN="$<TARGET_FILE:slict_sim>"
-  SLICT_OFFLINE_BIN="$<TARGET_FILE:slict_offline>"
-  SLICT_PLAY_BIN="$<TARGET_FILE:slict_play>"
-  SLICT_ODOMETRY_BIN="$<TARGET_FILE:slict_odometry_bin>"
-  SLICT_MAP_SERVER_BIN="$<TARGET_FILE:slict_map_server>"
-  SLICT_LOOP_SERVER_BIN="$<TARGET_FILE:slict_loop_server>"
-  SLICT_CONTAINER_BIN="$<TARGET_FILE:slict_container>")
-add_dependencies(test_dds_netns slict_sim slict_offline slict_play slict_odometry_bin slict_map_server slict_loop_server)
+# The multi-process tests: the executables they start, by path.
+function(slict_dds_process_test name source)
+  slict_test(${name} SOURCES ${source} DEPS slict_dds slict_eval_lib LABELS dds)
+  target_compile_definitions(${name} PRIVATE SLICT_TEST_DOMAIN_BASE=${SLICT_TEST_DOMAIN_BASE}
+    SLICT_SIM_BIN="$<TARGET_FILE:slict_sim>"
+    SLICT_OFFLINE_BIN="$<TARGET_FILE:slict_offline>"
+    SLICT_PLAY_BIN="$<TARGET_FILE:slict_play>"
+    SLICT_ODOMETRY_BIN="$<TARGET_FILE:slict_odometry_bin>"
+    SLICT_MAP_SERVER_BIN="$<TARGET_FILE:slict_map_server>"
+    SLICT_LOOP_SERVER_BIN="$<TARGET_FILE:slict_loop_server>"
+    SLICT_CONTAINER_BIN="$<TARGET_FILE:slict_container>")
+  add_dependencies(${name} slict_sim slict_offline slict_play slict_odometry_bin slict_map_server slict_loop_server
+    slict_container)
+endfunction()
+slict_dds_process_test(test_dds_nodes test_nodes.cpp)
+slict_dds_process_test(test_dds_netns test_netns.cpp)
 
 # slict_record as a child process; the MCAP it writes is read back by slict_io and, when node and npm exist,
 # by @mcap/core and @foxglove/rosmsg2-serialization from the pinned tests/fixtures/npm (installed by

@@ -20,6 +20,7 @@
 #include "slict/dds/endpoint.hpp"
 #include "slict/dds/executor.hpp"
 #include "slict/dds/keyframe_codec.hpp"
+#include "slict/dds/service.hpp"
 #include "slict/eval/evaluation.hpp"
 #include "slict/interfaces/trajectory_io.hpp"
 
@@ -156,6 +157,37 @@ class Listener {
     }
   }
   const dds::Participant& participant() const { return *participant_; }
+
+  /// Waits (bounded) until the map server holds every keyframe this listener saw and its corrections have
+  /// stopped changing for `quiet`: the loop server and the map server have caught up with the odometry.
+  void wait_map_server_caught_up(std::chrono::milliseconds quiet, std::chrono::milliseconds timeout) const {
+    using Client = dds::ServiceClient<dds::GetMapStatsRequestDds, dds::GetMapStatsResponseDds>;
+    auto client = Client::create(*participant_, "/slict/get_map_stats");
+    EXPECT_TRUE(client.ok());
+    if (!client.ok() || !(*client)->wait_for_service(Duration::seconds(10))) return;
+    const auto deadline = std::chrono::steady_clock::now() + timeout;
+    long last = -1;
+    auto since = std::chrono::steady_clock::now();
+    while (std::chrono::steady_clock::now() < deadline) {
+      dds::GetMapStatsRequestDds req{};
+      req.robot_id = 0xFFFFFFFFu;
+      uint64_t keyframes = 0, corrections = 0;
+      const Status s = (*client)->call(req, [&](const dds::GetMapStatsResponseDds& r) {
+        keyframes = r.keyframes;
+        corrections = r.corrections_applied;
+      }, Duration::seconds(5));
+      if (s.ok() && keyframes >= keyframe_count()) {
+        if (static_cast<long>(corrections) != last) {
+          last = static_cast<long>(corrections);
+          since = std::chrono::steady_clock::now();
+        } else if (std::chrono::steady_clock::now() - since >= quiet) {
+          return;
+        }
+      }
+      std::this_thread::sleep_for(500ms);
+    }
+    ADD_FAILURE() << "the map server did not catch up within the bound";
+  }
 
  private:
   std::shared_ptr<dds::Participant> participant_;

@@ -101,7 +101,18 @@ TEST(DdsNetns, OdometryAndServersOnTwoHostsGiveTheLoopbackResult) {
   const auto reference = read_tum(dir / "offline" / "keyframes.tum");
   const fs::path index = dir / "map" / "keyframes" / "index.txt";
   // The last keyframe comes when the odometry stops (its last scans wait for data after them).
-  EXPECT_TRUE(Listener::wait_until([&] { return index_lines(index) + 1 >= reference.size(); }, 60s))
+  // On a loaded machine the odometry lags the player: wait while keyframes keep coming (bounded).
+  size_t seen = 0;
+  auto last_change = std::chrono::steady_clock::now();
+  EXPECT_TRUE(Listener::wait_until([&] {
+    const size_t n = index_lines(index);
+    if (n != seen) {
+      seen = n;
+      last_change = std::chrono::steady_clock::now();
+    }
+    return n + 1 >= reference.size() || std::chrono::steady_clock::now() - last_change > 20s;
+  }, 300s)) << "the map server did not get the keyframes in time";
+  EXPECT_GE(index_lines(index) + 1, reference.size())
       << index_lines(index) << " of " << reference.size() << " keyframes reached the map server\n" << map.log();
   std::this_thread::sleep_for(1s);
   const std::string odom_log = stop(odometry);

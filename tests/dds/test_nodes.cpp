@@ -1,6 +1,8 @@
 // The component executables as separate processes over DDS on loopback, against slict_offline on the same
 // bag and configuration. Each test has its own domain id, starts and stops its own processes (bounded
 // waits; the Child destructor kills what is left).
+#include <unistd.h>
+
 #include "node_fixture.hpp"
 
 namespace slict::test {
@@ -26,7 +28,7 @@ TEST(DdsNodes, TheOdometryProcessPublishesSlictOfflinesPosesPoseForPose) {
   ASSERT_EQ(play.wait(120s).value_or(-1), 0) << play.log();
   // The last scan may wait in the odometry for data that would come after it: stopping it processes what is
   // left, as slict_offline does at the end of the bag.
-  ASSERT_TRUE(Listener::wait_until([&] { return listener.odometry_count() + 2 >= reference.size(); }, 60s))
+  ASSERT_TRUE(Listener::wait_until([&] { return listener.odometry_count() + 2 >= reference.size(); }, 240s))
       << listener.odometry_count() << " of " << reference.size() << " poses\n" << odometry.log();
   listener.wait_settled(1s, 10s);
   const std::string log = stop(odometry);
@@ -74,9 +76,14 @@ ThreeProcessRun run_three(const Sequence& seq, const fs::path& dir, uint32_t dom
   EXPECT_TRUE(probe->wait_for_readers(3, Duration::seconds(30)));
   Child play(play_argv(seq, domain, 1.5), (dir / "play.log").string());
   EXPECT_EQ(play.wait(180s).value_or(-1), 0) << play.log();
-  listener.wait_settled(4s, 60s);
-  std::string logs;
-  for (Child& c : nodes) logs += stop(c);
+  listener.wait_settled(6s, 240s);
+  listener.wait_map_server_caught_up(5s, 180s);
+  // The odometry first: its last keyframes come when it stops; then the servers, once they have them.
+  std::string logs = stop(nodes.back());
+  if (!container) {
+    listener.wait_map_server_caught_up(3s, 60s);
+    for (size_t i = 0; i + 1 < nodes.size(); ++i) logs += stop(nodes[i]);
+  }
   out.odometry_corrections = summary_number(logs, "odometry (robot 0):", "corrections applied");
   out.odometry_keyframes = summary_number(logs, "odometry (robot 0):", "keyframes");
   out.map_corrections = summary_number(logs, "map server:", "corrections applied");
@@ -92,7 +99,8 @@ ThreeProcessRun run_three(const Sequence& seq, const fs::path& dir, uint32_t dom
 class DdsLoop : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
-    dir_ = new fs::path(tmp_dir("loop"));
+    // ctest runs each test of this suite in its own process, maybe two at once: each has its own folder.
+    dir_ = new fs::path(tmp_dir("loop_" + std::to_string(getpid())));
     seq_ = new Sequence(simulate(block_loop_scenario(*dir_), 40.0, *dir_));
     run_offline(*seq_, *dir_ / "offline", {});
     offline_ate_ = ate(read_tum(*dir_ / "offline" / "keyframes.tum"), seq_->gt);
@@ -110,22 +118,21 @@ fs::path* DdsLoop::dir_ = nullptr;
 Sequence* DdsLoop::seq_ = nullptr;
 double DdsLoop::offline_ate_ = 0;
 
-TEST_F(DdsLoop, ThreeProcessesCorrectTheMapLikeSlictOffline) {
-  const fs::path dir = tmp_dir("loop_three");
-  const ThreeProcessRun r = run_three(*seq_, dir, slict::test::test_domain(22), false);
+/// The bar: corrections reached the odometry and the map server, no keyframe was lost, and the map
+/// server's final keyframe poses have an ATE at most 1.2 x slict_offline's on the same bag and configuration.
+void expect_like_offline(const ThreeProcessRun& r, double offline_ate) {
   EXPECT_GE(r.odometry_corrections, 1);
   EXPECT_GE(r.map_corrections, 1);
   EXPECT_EQ(r.map_keyframes, r.odometry_keyframes);
-  EXPECT_LE(r.ate, 1.2 * offline_ate_) << "offline " << offline_ate_;
+  EXPECT_LE(r.ate, 1.2 * offline_ate) << "offline " << offline_ate;
+}
+
+TEST_F(DdsLoop, ThreeProcessesCorrectTheMapLikeSlictOffline) {
+  expect_like_offline(run_three(*seq_, tmp_dir("loop_three"), slict::test::test_domain(22), false), offline_ate_);
 }
 
 TEST_F(DdsLoop, TheContainerGivesTheSame) {
-  const fs::path dir = tmp_dir("loop_container");
-  const ThreeProcessRun r = run_three(*seq_, dir, slict::test::test_domain(23), true);
-  EXPECT_GE(r.odometry_corrections, 1);
-  EXPECT_GE(r.map_corrections, 1);
-  EXPECT_EQ(r.map_keyframes, r.odometry_keyframes);
-  EXPECT_LE(r.ate, 1.2 * offline_ate_) << "offline " << offline_ate_;
+  expect_like_offline(run_three(*seq_, tmp_dir("loop_container"), slict::test::test_domain(23), true), offline_ate_);
 }
 
 TEST_F(DdsLoop, AKilledLoopServerCostsNoKeyframeAndARestartedOneResumes) {
@@ -148,8 +155,10 @@ TEST_F(DdsLoop, AKilledLoopServerCostsNoKeyframeAndARestartedOneResumes) {
   std::this_thread::sleep_for(3s);
   Child restarted(node_argv(SLICT_LOOP_SERVER_BIN, kDomain, dir / "loop2"), (dir / "loop2.log").string());
   EXPECT_EQ(play.wait(180s).value_or(-1), 0) << play.log();
-  listener.wait_settled(4s, 60s);
+  listener.wait_settled(6s, 240s);
+  listener.wait_map_server_caught_up(5s, 180s);
   const std::string odom_log = stop(odometry);
+  listener.wait_map_server_caught_up(3s, 60s);
   const std::string map_log = stop(map);
   const std::string loop_log = stop(restarted);
   const long made = summary_number(odom_log, "odometry (robot 0):", "keyframes");

@@ -22,30 +22,32 @@ Result<dds_entity_t> create_topic(const Participant& p, const dds_topic_descript
   return topic;
 }
 
-Result<Entity> create_writer(const Participant& p, const dds_topic_descriptor_t* desc, const std::string& dds_topic,
-                             QosProfile profile) {
+namespace {
+
+Result<Entity> create_endpoint(const Participant& p, const dds_topic_descriptor_t* desc, const std::string& dds_topic,
+                               QosProfile profile, bool writer) {
   SLICT_ASSIGN_OR_RETURN(const dds_entity_t topic, create_topic(p, desc, dds_topic));
   dds_qos_t* qos = make_qos(profile);
-  const dds_entity_t w = dds_create_writer(p.handle(), topic, qos, nullptr);
+  const dds_entity_t e = writer ? dds_create_writer(p.handle(), topic, qos, nullptr)
+                                : dds_create_reader(p.handle(), topic, qos, nullptr);
   dds_delete_qos(qos);
-  if (w < 0) {
-    return make_error(ErrorCode::kIo, "cannot create a DDS writer on '" + dds_topic + "' (" + to_string(profile) +
-                                          "): " + retcode_string(w));
+  if (e < 0) {
+    return make_error(ErrorCode::kIo, std::string("cannot create a DDS ") + (writer ? "writer" : "reader") + " on '" +
+                                          dds_topic + "' (" + to_string(profile) + "): " + retcode_string(e));
   }
-  return Entity(w);
+  return Entity(e);
+}
+
+}  // namespace
+
+Result<Entity> create_writer(const Participant& p, const dds_topic_descriptor_t* desc, const std::string& dds_topic,
+                             QosProfile profile) {
+  return create_endpoint(p, desc, dds_topic, profile, true);
 }
 
 Result<Entity> create_reader(const Participant& p, const dds_topic_descriptor_t* desc, const std::string& dds_topic,
                              QosProfile profile) {
-  SLICT_ASSIGN_OR_RETURN(const dds_entity_t topic, create_topic(p, desc, dds_topic));
-  dds_qos_t* qos = make_qos(profile);
-  const dds_entity_t r = dds_create_reader(p.handle(), topic, qos, nullptr);
-  dds_delete_qos(qos);
-  if (r < 0) {
-    return make_error(ErrorCode::kIo, "cannot create a DDS reader on '" + dds_topic + "' (" + to_string(profile) +
-                                          "): " + retcode_string(r));
-  }
-  return Entity(r);
+  return create_endpoint(p, desc, dds_topic, profile, false);
 }
 
 Status write_sample(dds_entity_t writer, const void* sample, const std::string& topic) {
