@@ -49,6 +49,7 @@ struct OdometryComponent::Impl {
   std::unique_ptr<dds::PublishQueue> keyframe_queue;
 
   std::unique_ptr<detail::SensorMerge> merge;
+  dds::Executor* executor = nullptr;
   Eigen::Vector3d last_gyro_body = Eigen::Vector3d::Zero();
   bool finished = false;
 
@@ -117,11 +118,20 @@ struct OdometryComponent::Impl {
         feed(e);
         return;
     }
-    release(false);
   }
 
-  void release(bool flush) {
-    merge->release([this](detail::SensorEvent& ev) { feed(ev); }, flush);
+  /// One turn of the sensor handler: everything the sensor readers hold now goes into the merge (so that the
+  /// merge's window sees transport lag only, never a backlog left in a reader), then a bounded number of events
+  /// go on to the synchroniser; if more may go, the next turn is posted, and the executor can stop in between.
+  void sensor_turn() {
+    for (size_t i = 0; i < lidars.size(); ++i) lidars[i].take([this, i](const dds::PointCloud2Dds& msg) { on_cloud(i, msg); });
+    imu.take([this](const dds::ImuDds& msg) { on_imu(msg); });
+    if (release(false, kEventsPerTurn)) executor->post([this] { sensor_turn(); });
+  }
+  static constexpr size_t kEventsPerTurn = 400;
+
+  bool release(bool flush, size_t max = SIZE_MAX) {
+    return merge->release([this](detail::SensorEvent& ev) { feed(ev); }, flush, max);
   }
 
   void feed(detail::SensorEvent& e) {
@@ -250,14 +260,11 @@ Result<std::unique_ptr<OdometryComponent>> OdometryComponent::create(std::shared
   m.keyframe_writer = std::make_shared<dds::Writer<dds::KeyframeDds>>(std::move(kw));
   m.keyframe_queue = std::make_unique<dds::PublishQueue>("keyframes");
   Impl* self = impl.get();
+  m.executor = &executor;
   for (size_t i = 0; i < m.lidars.size(); ++i) {
-    SLICT_RETURN_IF_ERROR(executor.add_reader(m.lidars[i].handle(), [self, i] {
-      self->lidars[i].take([self, i](const dds::PointCloud2Dds& msg) { self->on_cloud(i, msg); }, 4);
-    }));
+    SLICT_RETURN_IF_ERROR(executor.add_reader(m.lidars[i].handle(), [self] { self->sensor_turn(); }));
   }
-  SLICT_RETURN_IF_ERROR(executor.add_reader(m.imu.handle(), [self] {
-    self->imu.take([self](const dds::ImuDds& msg) { self->on_imu(msg); }, 64);
-  }));
+  SLICT_RETURN_IF_ERROR(executor.add_reader(m.imu.handle(), [self] { self->sensor_turn(); }));
   SLICT_RETURN_IF_ERROR(executor.add_reader(m.corrections.handle(), [self] {
     self->corrections.take([self](const dds::CorrectionDds& msg) { self->on_correction(msg); }, 1);
   }));

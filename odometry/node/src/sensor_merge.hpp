@@ -10,6 +10,7 @@
 // it). All three are counted by the caller.
 #include <cstddef>
 #include <cstdint>
+#include <cstdlib>
 #include <functional>
 #include <optional>
 #include <set>
@@ -58,14 +59,17 @@ class SensorMerge {
     return verdict;
   }
 
-  /// Calls `f` on every event that may go now, in order (all of them when `flush`).
-  void release(const std::function<void(SensorEvent&)>& f, bool flush = false) {
-    while (!pending_.empty()) {
-      if (!flush && !ready(pending_.begin()->delivery)) return;
+  /// Calls `f` on the events that may go now, in order (all of them when `flush`), at most `max`; true when
+  /// more may go.
+  bool release(const std::function<void(SensorEvent&)>& f, bool flush = false, size_t max = SIZE_MAX) {
+    for (size_t n = 0; !pending_.empty(); ++n) {
+      if (!flush && !ready(pending_.begin()->delivery)) return false;
+      if (n == max) return true;
       auto node = pending_.extract(pending_.begin());
       released_ = node.value().delivery;
       f(node.value());
     }
+    return false;
   }
   size_t pending() const { return pending_.size(); }
 

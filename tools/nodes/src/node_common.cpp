@@ -154,7 +154,13 @@ Status write_map_server_outputs(const mapping::MapServerComponent& c, const std:
     SLICT_RETURN_IF_ERROR(write_trajectory((fs::path(dir) / name).string(), keyframe_poses(c.keyframes(r)),
                                                TrajectoryFormat::kTum));
   }
-  SLICT_ASSIGN_OR_RETURN(auto written, mapping::write_map_exports(c.map(), dir));
+  // The stop writes what is small (surfels, OpenVDB); the points and the native map file hold every keyframe's
+  // cloud again (hundreds of MB after minutes), which the keyframe store already has on disk: slict_remap, or
+  // the export_map service with "ply_points,native", writes them.
+  mapping::MapExportSet set;
+  set.points = false;
+  set.native = false;
+  SLICT_ASSIGN_OR_RETURN(auto written, mapping::write_map_exports(c.map(), dir, set));
   (void)written;
   return ok_status();
 }
