@@ -12,7 +12,7 @@ PACKAGES=(
   liblz4-dev libbz2-dev libzstd-dev libsqlite3-dev sqlite3
   libgtest-dev libgmock-dev libbenchmark-dev
   clang libclang-rt-14-dev
-  python3 python3-rosbag python3-sensor-msgs python3-numpy
+  python3 python3-rosbag python3-sensor-msgs python3-numpy iproute2
   nodejs npm
 )
 
