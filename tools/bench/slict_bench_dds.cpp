@@ -3,14 +3,19 @@
 //   slict: the writer encodes a Keyframe (KeyframeView, the plain layout) and writes it; the reader takes it
 //          and decodes it back into a Keyframe (dds::from_dds: checks, PointCloud2 decoding, a PointCloud).
 //   raw:   the writer writes a prebuilt PointCloud2 of the same bytes; the reader takes it (a loan, untouched).
-// Latency: one sample every --period ms, send to receive (steady clock, shared by both processes): p50, p99.
+// Latency: one sample every --period ms, send (before encoding) to receive (after decoding), steady clock shared
+//          by both processes: p50, p99. The writer waits for the reader's acknowledgement of each sample before
+//          the next, so a sample never queues behind the previous one.
 // Throughput: --burst samples written back to back, first write to last receive.
+// Encode / decode: median time of the slict path's KeyframeView::create and dds::from_dds per sample.
 #include <sys/wait.h>
 #include <unistd.h>
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
+#include <optional>
 #include <random>
 #include <string>
 #include <thread>
@@ -41,6 +46,19 @@ Keyframe make_keyframe(size_t points) {
   return kf;
 }
 
+[[noreturn]] void fail(const std::string& what) {
+  std::fprintf(stderr, "slict_bench_dds: %s\n", what.c_str());
+  std::exit(1);
+}
+
+/// The q-quantile of `v` (nearest rank); 0 when empty.
+int64_t quantile(std::vector<int64_t> v, double q) {
+  if (v.empty()) return 0;
+  std::sort(v.begin(), v.end());
+  const auto rank = static_cast<size_t>(std::ceil(q * static_cast<double>(v.size())));
+  return v[std::clamp<size_t>(rank, 1, v.size()) - 1];
+}
+
 std::shared_ptr<dds::Participant> participant(uint32_t domain, const char* name) {
   dds::ParticipantOptions o;
   o.domain = domain;
@@ -53,17 +71,19 @@ std::shared_ptr<dds::Participant> participant(uint32_t domain, const char* name)
   return *p;
 }
 
-/// The reader process: takes `expected` samples, writes each receive latency (ns) into `fd`.
+constexpr size_t kRecord = 3;  // per sample: sent, received (ns, steady clock), decode time (ns)
+
+/// The reader process: takes `expected` samples, writes a record of each into `fd`.
 int reader(uint32_t domain, bool slict_path, size_t expected, int fd) {
   auto p = participant(domain, "bench_reader");
   const char* topic = slict_path ? "rt/bench/keyframes" : "rt/bench/raw";
-  std::vector<int64_t> lat;  // pairs: sent, received (ns, steady clock)
+  std::vector<int64_t> lat;  // records of kRecord
   auto wait_take = [&](auto& r, auto&& on) {
     const dds_entity_t ws = dds_create_waitset(p->handle());
     const dds_entity_t rc = dds_create_readcondition(r.handle(), DDS_ANY_STATE);
     dds_waitset_attach(ws, rc, 0);
     const auto deadline = Clock::now() + std::chrono::seconds(120);
-    while (lat.size() < 2 * expected && Clock::now() < deadline) {
+    while (lat.size() < kRecord * expected && Clock::now() < deadline) {
       dds_waitset_wait(ws, nullptr, 0, DDS_MSECS(100));
       r.take(on);
     }
@@ -72,24 +92,25 @@ int reader(uint32_t domain, bool slict_path, size_t expected, int fd) {
     auto r = dds::Reader<dds::KeyframeDds>::create(*p, topic, dds::QosProfile::kKeyframes);
     if (!r.ok()) return 1;
     wait_take(*r, [&](const dds::KeyframeDds& m) {
+      const int64_t t0 = now_ns();
       auto k = dds::from_dds(m);
       const int64_t t = now_ns();
-      if (k.ok()) lat.insert(lat.end(), {static_cast<int64_t>(m.keyframe_id), t});
+      if (k.ok()) lat.insert(lat.end(), {static_cast<int64_t>(m.keyframe_id), t, t - t0});
     });
   } else {
     auto r = dds::Reader<dds::PointCloud2Dds>::create(*p, topic, dds::QosProfile::kKeyframes);
     if (!r.ok()) return 1;
     wait_take(*r, [&](const dds::PointCloud2Dds& m) {
-      lat.insert(lat.end(), {int64_t{m.header.stamp.sec} * 1000000000 + m.header.stamp.nanosec, now_ns()});
+      lat.insert(lat.end(), {int64_t{m.header.stamp.sec} * 1000000000 + m.header.stamp.nanosec, now_ns(), 0});
     });
   }
   const ssize_t n = write(fd, lat.data(), lat.size() * sizeof(int64_t));
   (void)n;
-  return lat.size() == 2 * expected ? 0 : 2;
+  return lat.size() == kRecord * expected ? 0 : 2;
 }
 
 struct BenchResult {
-  double p50_ms = 0, p99_ms = 0, burst_s = 0, mb_per_s = 0;
+  double p50_ms = 0, p99_ms = 0, burst_s = 0, mb_per_s = 0, encode_ms = 0, decode_ms = 0;
 };
 
 BenchResult run(uint32_t domain, bool slict_path, size_t points, size_t count, double period_ms, size_t burst) {
@@ -106,17 +127,35 @@ BenchResult run(uint32_t domain, bool slict_path, size_t points, size_t count, d
   auto plain = dds::KeyframeView::create(kf, "odom");
   msgs::PointCloud2Msg raw_msg = (*plain)->cloud;
   const char* topic = slict_path ? "rt/bench/keyframes" : "rt/bench/raw";
-  auto kw = dds::Writer<dds::KeyframeDds>::create(*p, topic, dds::QosProfile::kKeyframes);
-  auto rw = dds::Writer<dds::PointCloud2Dds>::create(*p, topic, dds::QosProfile::kKeyframes);
-  const bool matched = slict_path ? kw->wait_for_readers(1, Duration::seconds(30)) : rw->wait_for_readers(1, Duration::seconds(30));
-  if (!matched) std::exit(1);
+  // One writer, of the path's type (a second type on the same topic name would be a different topic).
+  std::optional<dds::Writer<dds::KeyframeDds>> kw;
+  std::optional<dds::Writer<dds::PointCloud2Dds>> rw;
+  dds_entity_t handle = 0;
+  bool matched = false;
+  if (slict_path) {
+    auto w = dds::Writer<dds::KeyframeDds>::create(*p, topic, dds::QosProfile::kKeyframes);
+    if (!w.ok()) fail(w.error().message);
+    kw.emplace(std::move(*w));
+    handle = kw->handle();
+    matched = kw->wait_for_readers(1, Duration::seconds(30));
+  } else {
+    auto w = dds::Writer<dds::PointCloud2Dds>::create(*p, topic, dds::QosProfile::kKeyframes);
+    if (!w.ok()) fail(w.error().message);
+    rw.emplace(std::move(*w));
+    handle = rw->handle();
+    matched = rw->wait_for_readers(1, Duration::seconds(30));
+  }
+  if (!matched) fail("no reader matched within 30 s");
   std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  std::vector<int64_t> encode_ns;
   auto send = [&]() {
     const int64_t t = now_ns();
     if (slict_path) {
       Keyframe k = kf;
       k.id = static_cast<uint64_t>(t);  // the send time travels in the id
       auto view = dds::KeyframeView::create(k, "odom");
+      if (!view.ok()) fail(view.error().message);
+      encode_ns.push_back(now_ns() - t);
       while (!kw->write((*view)->msg).ok()) {
       }
     } else {
@@ -128,34 +167,38 @@ BenchResult run(uint32_t domain, bool slict_path, size_t points, size_t count, d
   };
   for (size_t i = 0; i < count; ++i) {
     send();
+    if (dds_wait_for_acks(handle, DDS_SECS(30)) != DDS_RETCODE_OK) fail("a latency sample was not acknowledged within 30 s");
     std::this_thread::sleep_for(std::chrono::microseconds(static_cast<int64_t>(period_ms * 1000)));
   }
   for (size_t i = 0; i < burst; ++i) send();
-  std::vector<int64_t> pairs(2 * (count + burst));
+  std::vector<int64_t> records(kRecord * (count + burst));
   size_t got = 0;
-  const size_t want = pairs.size() * sizeof(int64_t);
+  const size_t want = records.size() * sizeof(int64_t);
   while (got < want) {
-    const ssize_t n = read(fds[0], reinterpret_cast<char*>(pairs.data()) + got, want - got);
+    const ssize_t n = read(fds[0], reinterpret_cast<char*>(records.data()) + got, want - got);
     if (n <= 0) break;
     got += static_cast<size_t>(n);
   }
   int status = 0;
   waitpid(child, &status, 0);
   if (got != want) {
-    std::fprintf(stderr, "slict_bench_dds: the reader got %zu of %zu samples\n", got / 16, count + burst);
+    std::fprintf(stderr, "slict_bench_dds: the reader got %zu of %zu samples\n", got / (kRecord * sizeof(int64_t)),
+                 count + burst);
     std::exit(1);
   }
   BenchResult r;
-  std::vector<int64_t> single;
-  for (size_t i = 0; i < count; ++i) single.push_back(pairs[2 * i + 1] - pairs[2 * i]);
-  std::sort(single.begin(), single.end());
-  r.p50_ms = static_cast<double>(single[count / 2]) / 1e6;
-  r.p99_ms = static_cast<double>(single[std::min(count - 1, count * 99 / 100)]) / 1e6;
+  std::vector<int64_t> single, decode_ns;
+  for (size_t i = 0; i < count; ++i) single.push_back(records[kRecord * i + 1] - records[kRecord * i]);
+  for (size_t i = 0; i < count + burst; ++i) decode_ns.push_back(records[kRecord * i + 2]);
+  r.p50_ms = static_cast<double>(quantile(single, 0.5)) / 1e6;
+  r.p99_ms = static_cast<double>(quantile(single, 0.99)) / 1e6;
+  r.encode_ms = static_cast<double>(quantile(encode_ns, 0.5)) / 1e6;
+  r.decode_ms = static_cast<double>(quantile(decode_ns, 0.5)) / 1e6;
   if (burst > 0) {
-    int64_t first_sent = pairs[2 * count], last_received = 0;
+    int64_t first_sent = records[kRecord * count], last_received = 0;
     for (size_t i = count; i < count + burst; ++i) {
-      first_sent = std::min(first_sent, pairs[2 * i]);
-      last_received = std::max(last_received, pairs[2 * i + 1]);
+      first_sent = std::min(first_sent, records[kRecord * i]);
+      last_received = std::max(last_received, records[kRecord * i + 1]);
     }
     r.burst_s = static_cast<double>(last_received - first_sent) / 1e9;
     r.mb_per_s = static_cast<double>(burst * points * 24) / 1e6 / r.burst_s;
@@ -177,14 +220,14 @@ int main(int argc, char** argv) {
   app.add_option("--burst", burst, "samples of the throughput burst");
   app.add_option("--domain", domain, "DDS domain id")->check(CLI::Range(0, 232));
   CLI11_PARSE(app, argc, argv);
-  std::printf("| payload | path | latency p50 (ms) | latency p99 (ms) | burst of %zu (s) | throughput (MB/s) |\n", burst);
-  std::printf("|---|---|---:|---:|---:|---:|\n");
+  std::printf("| payload | path | latency p50 (ms) | latency p99 (ms) | burst of %zu (s) | throughput (MB/s) | encode p50 (ms) | decode p50 (ms) |\n", burst);
+  std::printf("|---|---|---:|---:|---:|---:|---:|---:|\n");
   for (double mb : sizes) {
     const size_t points = static_cast<size_t>(mb * 1e6 / 24);
     for (bool slict_path : {false, true}) {
       const BenchResult r = run(domain, slict_path, points, count, period_ms, burst);
-      std::printf("| %.0f MB | %s | %.2f | %.2f | %.3f | %.0f |\n", mb, slict_path ? "slict" : "raw", r.p50_ms, r.p99_ms,
-                  r.burst_s, r.mb_per_s);
+      std::printf("| %.0f MB | %s | %.2f | %.2f | %.3f | %.0f | %.2f | %.2f |\n", mb, slict_path ? "slict" : "raw", r.p50_ms,
+                  r.p99_ms, r.burst_s, r.mb_per_s, r.encode_ms, r.decode_ms);
       std::fflush(stdout);
     }
   }

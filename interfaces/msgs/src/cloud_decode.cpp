@@ -184,20 +184,10 @@ struct TimeConverter {
   TimePlan plan;
   Time header;          // lidar clock
   Time start;           // sweep start, lidar clock
+  int64_t limit;        // the largest |integer value| whose ns fit int64: INT64_MAX / plan.unit_ns
 
   std::optional<int64_t> dt_ns(const uint8_t* point) const {
-    if (detail::is_integer_type(plan.field.type)) {
-      const int64_t v = plan.field.read_int64(point);
-      const int64_t limit = std::numeric_limits<int64_t>::max() / plan.unit_ns;
-      if (v > limit || v < -limit) return std::nullopt;
-      const int64_t ns = v * plan.unit_ns;
-      const int64_t base = plan.absolute ? 0 : plan.from_sweep_start ? start.ns() : header.ns();
-      int64_t offset = 0, dt = 0;
-      if (__builtin_sub_overflow(base, start.ns(), &offset) || __builtin_add_overflow(offset, ns, &dt)) {
-        return std::nullopt;
-      }
-      return dt;
-    }
+    if (detail::is_integer_type(plan.field.type)) return from_integer(plan.field.read_int64(point));
     const double v = plan.field.read_double(point);
     if (!std::isfinite(v)) return std::nullopt;
     if (plan.absolute) {
@@ -210,6 +200,18 @@ struct TimeConverter {
     const double ns = v * static_cast<double>(plan.unit_ns);
     if (!(std::fabs(ns) < 9e18)) return std::nullopt;
     return std::llround(ns) + (plan.from_sweep_start ? 0 : header.ns() - start.ns());
+  }
+
+  /// dt_ns() of an integer field's value `v`.
+  std::optional<int64_t> from_integer(int64_t v) const {
+    if (v > limit || v < -limit) return std::nullopt;
+    const int64_t ns = v * plan.unit_ns;
+    const int64_t base = plan.absolute ? 0 : plan.from_sweep_start ? start.ns() : header.ns();
+    int64_t offset = 0, dt = 0;
+    if (__builtin_sub_overflow(base, start.ns(), &offset) || __builtin_add_overflow(offset, ns, &dt)) {
+      return std::nullopt;
+    }
+    return dt;
   }
 };
 
@@ -235,6 +237,16 @@ Result<Fields> access_fields(const PointCloud2Msg& msg) {
   SLICT_ASSIGN_OR_RETURN(f.intensity, access_first(msg, {"intensity", "reflectivity", "signal"}));
   SLICT_ASSIGN_OR_RETURN(f.ring, access_first(msg, {"ring", "channel", "line"}));
   return f;
+}
+
+/// The common layout read with direct loads (read_points<true>): native byte order, float32 coordinates and
+/// intensity, uint16 ring, int32 time. The values are the same as through FieldAccess: a float32 read as
+/// double and back is itself, and every uint16 is a valid ring (65535 is Point::kNoRing).
+bool typed_layout(const Fields& f, const TimePlan& plan) {
+  const auto is = [](const FieldAccess& a, uint8_t type) { return a.type == type && !a.swap; };
+  return is(f.x, PointFieldMsg::kFloat32) && is(f.y, PointFieldMsg::kFloat32) && is(f.z, PointFieldMsg::kFloat32) &&
+         (!f.intensity || is(*f.intensity, PointFieldMsg::kFloat32)) && (!f.ring || is(*f.ring, PointFieldMsg::kUint16)) &&
+         (plan.source != PointTimeSource::kField || is(plan.field, PointFieldMsg::kInt32));
 }
 
 Status check_options(const LidarOptions& options) {
@@ -266,26 +278,44 @@ Error time_error(const TimePlan& plan, uint64_t index, const std::string& what) 
 }
 
 /// Reads every point, filters, and fills cloud points with dt from the time field (when there is one).
+/// kTyped: the layout is typed_layout().
+template <bool kTyped>
 Status read_points(const PointCloud2Msg& msg, const Fields& f, const TimePlan& plan, const TimeConverter& conv,
                    const LidarOptions& options, uint8_t lidar_id, DecodedCloud& out) {
-  CloudDecodeStats& s = out.stats;
   std::vector<Point>& points = out.cloud.points;
-  points.reserve(s.input_points);
+  points.reserve(out.stats.input_points);
+  // Loop invariants and counters in locals: the stores into `points` cannot alias them.
   const double min2 = options.min_range * options.min_range;
   const double max2 = options.max_range * options.max_range;
+  const uint32_t ox = f.x.offset, oy = f.y.offset, oz = f.z.offset;
+  const uint32_t oi = f.intensity ? f.intensity->offset : 0, oring = f.ring ? f.ring->offset : 0;
+  const bool has_intensity = f.intensity.has_value(), has_ring = f.ring.has_value();
+  const bool timed = plan.source == PointTimeSource::kField;
+  const uint32_t ot = plan.field.offset;
+  const TimeConverter tc = conv;
+  const uint32_t height = msg.height, width = msg.width, step = msg.point_step, row_step = msg.row_step;
+  const uint8_t* data = msg.data.data();
+  uint64_t dropped_nan = 0, dropped_zero = 0, dropped_range = 0, bad_ring = 0;
   uint64_t index = 0;
-  for (uint32_t r = 0; r < msg.height; ++r) {
-    const uint8_t* row = msg.data.data() + uint64_t{r} * msg.row_step;
-    for (uint32_t c = 0; c < msg.width; ++c, ++index) {
-      const uint8_t* p = row + uint64_t{c} * msg.point_step;
+  for (uint32_t r = 0; r < height; ++r) {
+    const uint8_t* row = data + uint64_t{r} * row_step;
+    for (uint32_t c = 0; c < width; ++c, ++index) {
+      const uint8_t* p = row + uint64_t{c} * step;
       // Classified as the float32 coordinates the point keeps (float64 values may round to 0 or inf).
-      const auto x = static_cast<float>(f.x.read_double(p));
-      const auto y = static_cast<float>(f.y.read_double(p));
-      const auto z = static_cast<float>(f.z.read_double(p));
+      float x = 0, y = 0, z = 0;
+      if constexpr (kTyped) {
+        x = detail::load<float>(p + ox, false);
+        y = detail::load<float>(p + oy, false);
+        z = detail::load<float>(p + oz, false);
+      } else {
+        x = static_cast<float>(f.x.read_double(p));
+        y = static_cast<float>(f.y.read_double(p));
+        z = static_cast<float>(f.z.read_double(p));
+      }
       switch (detail::classify_point(double{x}, double{y}, double{z}, min2, max2)) {
-        case detail::Verdict::kNan: ++s.dropped_nan; continue;
-        case detail::Verdict::kZero: ++s.dropped_zero; continue;
-        case detail::Verdict::kRange: ++s.dropped_range; continue;
+        case detail::Verdict::kNan: ++dropped_nan; continue;
+        case detail::Verdict::kZero: ++dropped_zero; continue;
+        case detail::Verdict::kRange: ++dropped_range; continue;
         case detail::Verdict::kKeep: break;
       }
       Point pt;
@@ -293,14 +323,20 @@ Status read_points(const PointCloud2Msg& msg, const Fields& f, const TimePlan& p
       pt.y = y;
       pt.z = z;
       pt.lidar_id = lidar_id;
-      if (f.intensity) pt.intensity = static_cast<float>(f.intensity->read_double(p));
-      if (f.ring) {
-        bool bad = false;
-        pt.ring = ring_value(f.ring->read_double(p), bad);
-        if (bad) ++s.bad_ring;
+      if constexpr (kTyped) {
+        if (has_intensity) pt.intensity = detail::load<float>(p + oi, false);
+        if (has_ring) pt.ring = detail::load<uint16_t>(p + oring, false);
+      } else {
+        if (has_intensity) pt.intensity = static_cast<float>(f.intensity->read_double(p));
+        if (has_ring) {
+          bool bad = false;
+          pt.ring = ring_value(f.ring->read_double(p), bad);
+          if (bad) ++bad_ring;
+        }
       }
-      if (plan.source == PointTimeSource::kField) {
-        const std::optional<int64_t> dt = conv.dt_ns(p);
+      if (timed) {
+        const std::optional<int64_t> dt =
+            kTyped ? tc.from_integer(detail::load<int32_t>(p + ot, false)) : tc.dt_ns(p);
         if (!dt) return time_error(plan, index, "is not a finite time");
         if (*dt < std::numeric_limits<int32_t>::min() || *dt > std::numeric_limits<int32_t>::max()) {
           char buf[64];
@@ -313,6 +349,11 @@ Status read_points(const PointCloud2Msg& msg, const Fields& f, const TimePlan& p
       points.push_back(pt);
     }
   }
+  CloudDecodeStats& s = out.stats;
+  s.dropped_nan = dropped_nan;
+  s.dropped_zero = dropped_zero;
+  s.dropped_range = dropped_range;
+  s.bad_ring = bad_ring;
   s.kept = points.size();
   return ok_status();
 }
@@ -339,8 +380,9 @@ Result<DecodedCloud> decode_cloud(const PointCloud2Msg& msg, const LidarOptions&
   out.stats.intensity_field = fields.intensity ? fields.intensity->name : "";
   out.stats.ring_field = fields.ring ? fields.ring->name : "";
 
-  const TimeConverter conv{plan, msg.header.stamp, start_lidar};
-  SLICT_RETURN_IF_ERROR(read_points(msg, fields, plan, conv, options, lidar_id, out));
+  const TimeConverter conv{plan, msg.header.stamp, start_lidar, std::numeric_limits<int64_t>::max() / plan.unit_ns};
+  SLICT_RETURN_IF_ERROR(typed_layout(fields, plan) ? read_points<true>(msg, fields, plan, conv, options, lidar_id, out)
+                                                    : read_points<false>(msg, fields, plan, conv, options, lidar_id, out));
   if (plan.source == PointTimeSource::kAzimuth) {
     assign_azimuth_times(out.cloud.points, AzimuthTiming{options.spin_direction, options.sweep_period, true, 0.0});
   } else if (plan.source == PointTimeSource::kInstantaneous) {

@@ -38,15 +38,15 @@ void write_value(uint8_t* p, uint8_t type, double v, bool swap) {
 void finish_point_stats(const std::vector<Point>& points, CloudDecodeStats& stats) {
   if (points.empty()) return;
   int32_t lo = points.front().dt_ns, hi = lo;
-  std::vector<bool> seen;
+  std::vector<uint8_t> seen;
   uint32_t rings = 0;
   for (const Point& p : points) {
     lo = std::min(lo, p.dt_ns);
     hi = std::max(hi, p.dt_ns);
     if (p.ring == Point::kNoRing) continue;
-    if (seen.empty()) seen.assign(65535, false);
-    if (!seen[p.ring]) {
-      seen[p.ring] = true;
+    if (seen.empty()) seen.assign(65535, 0);
+    if (seen[p.ring] == 0) {
+      seen[p.ring] = 1;
       ++rings;
     }
   }
