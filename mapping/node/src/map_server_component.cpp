@@ -108,6 +108,7 @@ struct MapServerComponent::Impl {
       note(&MapServerStats::bad_keyframes, decoded.error().message);
       return;
     }
+    const size_t wire_bytes = decoded->wire_bytes;
     Keyframe kf = std::move(decoded->keyframe);
     const Status added = t->add_keyframe(kf.id, kf.frame, kf.T_world_body);
     if (!added.ok()) {
@@ -127,6 +128,10 @@ struct MapServerComponent::Impl {
     newest_stamp = std::max(newest_stamp, kf.stamp);
     changed = true;
     note(&MapServerStats::keyframes);
+    {
+      std::lock_guard<std::mutex> lock(mutex);
+      stats.cloud_bytes += wire_bytes;
+    }
     if (!options.store_dir.empty()) {
       Keyframe stored = kf;  // the store keeps each keyframe's id and its world pose at arrival
       stored.T_world_body = T_world_body;
@@ -353,7 +358,7 @@ std::string MapServerComponent::summary() const {
     << s.corrections_applied << " corrections applied (" << s.keyframes_moved << " keyframe moves, "
     << s.corrections_stale << " stale, " << s.corrections_bad << " bad), " << s.stored << " stored, " << s.snapshots
     << " snapshots, " << s.requests << " requests; " << s.bad_keyframes << " bad keyframes, " << s.duplicate_keyframes
-    << " duplicates, " << s.unknown_robot << " of unknown robots";
+    << " duplicates, " << s.unknown_robot << " of unknown robots; keyframe clouds " << s.cloud_bytes << " B as received";
   if (!s.last_error.empty()) o << "; last problem: " << s.last_error;
   return o.str();
 }

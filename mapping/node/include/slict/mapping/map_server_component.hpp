@@ -46,6 +46,7 @@ struct MapServerStats {
   uint64_t keyframes_moved = 0;      // over all corrections
   uint64_t snapshots = 0, requests = 0;
   uint64_t stored = 0;               // appended to the keyframe store
+  uint64_t cloud_bytes = 0;          // cloud data of the inserted keyframes as received (compressed or not)
   std::string last_error;
 };
 
