@@ -203,7 +203,7 @@ struct OdometryComponent::Impl {
   void queue_keyframe(const Keyframe& kf) {
     auto view = dds::KeyframeView::create(kf, options.odom_frame, options.keyframe_encoding);
     if (!view.ok()) {
-      count(&OdometryComponentStats::keyframes, "keyframe: " + view.error().message);
+      count(&OdometryComponentStats::unpublishable_keyframes, "keyframe: " + view.error().message);
       return;
     }
     count(&OdometryComponentStats::keyframes);
@@ -213,7 +213,7 @@ struct OdometryComponent::Impl {
   }
 
   void publish_path() {
-    if (options.path_period == 0) return;
+    if (!options.publish_path) return;
     std::vector<StampedPose> poses;
     for (const Keyframe& kf : epochs.corrected_keyframes(estimator->keyframes())) {
       poses.push_back(StampedPose{kf.stamp, kf.T_world_body});
@@ -306,7 +306,8 @@ std::string OdometryComponent::summary() const {
   const OdometryComponentStats s = stats();
   std::ostringstream o;
   o << "odometry (robot " << impl_->options.robot_id << "): " << s.scans << " scans, " << s.keyframes
-    << " keyframes (" << s.keyframes_published << " published, " << s.publish_retries << " write retries), "
+    << " keyframes (" << s.keyframes_published << " published, " << s.unpublishable_keyframes << " not encodable, "
+    << s.publish_retries << " write retries), "
     << s.corrections_applied << " corrections applied (" << s.corrections_stale << " stale, "
     << s.corrections_other_robot << " for other robots, " << s.corrections_bad << " bad); received " << s.clouds
     << " clouds, " << s.imu << " imu; bad " << s.bad_clouds << " clouds, " << s.bad_imu << " imu; out of order "

@@ -62,8 +62,14 @@ class Publishers {
   }
   /// Creates the writers up front (so subscribers can match before the first message).
   Status declare(const std::string& topic, bool is_cloud) {
-    if (is_cloud) return get(clouds_, topic).ok() ? ok_status() : get(clouds_, topic).error();
-    return get(imus_, topic).ok() ? ok_status() : get(imus_, topic).error();
+    if (is_cloud) {
+      SLICT_ASSIGN_OR_RETURN(auto* w, get(clouds_, topic));
+      (void)w;
+    } else {
+      SLICT_ASSIGN_OR_RETURN(auto* w, get(imus_, topic));
+      (void)w;
+    }
+    return ok_status();
   }
   bool wait_for_readers(uint32_t n, Duration timeout) const {
     const auto deadline = Clock::now() + std::chrono::nanoseconds(timeout.ns());

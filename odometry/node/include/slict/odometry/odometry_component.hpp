@@ -5,7 +5,8 @@
 //   <ns>/odometry   nav_msgs/Odometry of every scan's newest state (the estimator's latest estimate, as
 //                   slict_offline's odometry.tum), in the current odometry frame
 //   /tf             odom -> body of the same state
-//   <ns>/path       nav_msgs/Path of those states, every `path_period` scans
+//   <ns>/path       nav_msgs/Path of the keyframes' corrected poses (frame "map"), at every new keyframe and
+//                   correction
 //   <ns>/keyframes  slict_msgs/Keyframe of every keyframe, tagged with the robot id and its odometry frame
 // and applies the corrections on <ns>/corrected_poses of its robot whenever they arrive (between two scans).
 // Constructed from a participant, an executor and options: no main, no globals; several can share a process.
@@ -47,7 +48,7 @@ struct OdometryComponentOptions {
   /// by delivery time), or until the newest is this far past them in data time (a stream that stopped, or a
   /// lidar whose large messages lag the IMU's in transport).
   Duration reorder_window = Duration::seconds(2);
-  size_t path_period = 10;          // 0: no path messages
+  bool publish_path = true;
 };
 
 /// What the component counted; every bad input is in here, never a crash.
@@ -58,6 +59,7 @@ struct OdometryComponentStats {
                                                            // stream's previous one (reordered), late (passed on)
   uint64_t scans = 0;                        // scans the estimator completed
   uint64_t keyframes = 0;                    // keyframes made (queued for publishing)
+  uint64_t unpublishable_keyframes = 0;      // made but not encodable (no cloud, a point time beyond int32 ns)
   uint64_t keyframes_published = 0;
   uint64_t publish_retries = 0;
   uint64_t corrections_applied = 0, corrections_stale = 0, corrections_other_robot = 0, corrections_bad = 0;
