@@ -8,6 +8,7 @@
 //          the next, so a sample never queues behind the previous one.
 // Throughput: --burst samples written back to back, first write to last receive.
 // Encode / decode: median time of the slict path's KeyframeView::create and dds::from_dds per sample.
+#include <malloc.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -219,7 +220,16 @@ int main(int argc, char** argv) {
   app.add_option("--period", period_ms, "ms between latency samples");
   app.add_option("--burst", burst, "samples of the throughput burst");
   app.add_option("--domain", domain, "DDS domain id")->check(CLI::Range(0, 232));
+  std::string allocator = "nodes";
+  app.add_option("--allocator", allocator,
+                 "nodes: keep freed buffers for reuse as the component executables do (both paths); glibc: its defaults")
+      ->check(CLI::IsMember({"nodes", "glibc"}));
   CLI11_PARSE(app, argc, argv);
+  if (allocator == "nodes") {  // tools/nodes keep_freed_memory()
+    mallopt(M_MMAP_THRESHOLD, 64 << 20);
+    mallopt(M_TRIM_THRESHOLD, 256 << 20);
+  }
+  std::printf("allocator: %s\n", allocator.c_str());
   std::printf("| payload | path | latency p50 (ms) | latency p99 (ms) | burst of %zu (s) | throughput (MB/s) | encode p50 (ms) | decode p50 (ms) |\n", burst);
   std::printf("|---|---|---:|---:|---:|---:|---:|---:|\n");
   for (double mb : sizes) {

@@ -49,6 +49,18 @@ Result<Pose> from_dds(const geometry_msgs_msg_dds__Pose_& pose, const char* what
 }
 
 msgs::PointCloud2Msg from_dds(const PointCloud2Dds& m) {
+  msgs::PointCloud2Msg out = layout_of(m);
+  const std::span<const uint8_t> bytes = cloud_bytes(m);
+  out.data.assign(bytes.begin(), bytes.end());
+  return out;
+}
+
+std::span<const uint8_t> cloud_bytes(const PointCloud2Dds& m) {
+  if (m.data._length == 0 || m.data._buffer == nullptr) return {};
+  return {m.data._buffer, m.data._length};
+}
+
+msgs::PointCloud2Msg layout_of(const PointCloud2Dds& m) {
   msgs::PointCloud2Msg out;
   out.header.stamp = from_dds(m.header.stamp);
   out.header.frame_id = m.header.frame_id ? m.header.frame_id : "";
@@ -62,7 +74,6 @@ msgs::PointCloud2Msg from_dds(const PointCloud2Dds& m) {
   out.is_bigendian = m.is_bigendian;
   out.point_step = m.point_step;
   out.row_step = m.row_step;
-  if (m.data._length > 0 && m.data._buffer != nullptr) out.data.assign(m.data._buffer, m.data._buffer + m.data._length);
   out.is_dense = m.is_dense;
   return out;
 }

@@ -176,8 +176,10 @@ Result<DecodedKeyframe> from_dds(const KeyframeDds& m) {
   kf.frame.epoch = m.frame.epoch;
   SLICT_ASSIGN_OR_RETURN(kf.frame.T_first_epoch, from_dds(m.frame.t_first_epoch, what.c_str()));
   SLICT_ASSIGN_OR_RETURN(kf.T_world_body, from_dds(m.pose, what.c_str()));
-  msgs::PointCloud2Msg cloud = from_dds(m.cloud);
-  out.wire_bytes = cloud.data.size();
+  const msgs::PointCloud2Msg cloud = layout_of(m.cloud);
+  std::span<const uint8_t> bytes = cloud_bytes(m.cloud);  // decoded where the sample holds them
+  std::vector<uint8_t> dequantized;
+  out.wire_bytes = bytes.size();
   if (m.cloud_encoding == static_cast<uint8_t>(KeyframeCloudEncoding::kQuantizedZstd)) {
     const uint64_t points = uint64_t{cloud.width} * cloud.height;
     if (cloud.point_step != kStep || points > (uint64_t{1} << 26)) {
@@ -185,12 +187,13 @@ Result<DecodedKeyframe> from_dds(const KeyframeDds& m) {
                                                  std::to_string(cloud.point_step) + " and " + std::to_string(points) +
                                                  " points (expected point_step 24, at most 2^26 points)");
     }
-    SLICT_ASSIGN_OR_RETURN(cloud.data, dequantize(cloud.data.data(), cloud.data.size(), static_cast<uint32_t>(points)));
+    SLICT_ASSIGN_OR_RETURN(dequantized, dequantize(bytes.data(), bytes.size(), static_cast<uint32_t>(points)));
+    bytes = dequantized;
   } else if (m.cloud_encoding != static_cast<uint8_t>(KeyframeCloudEncoding::kPlain)) {
     return make_error(ErrorCode::kUnsupported,
                       what + ": unknown cloud_encoding " + std::to_string(int{m.cloud_encoding}) + " (0 plain, 1 compressed)");
   }
-  auto decoded = msgs::decode_cloud(cloud, keyframe_decode_options());
+  auto decoded = msgs::decode_cloud(cloud, bytes, keyframe_decode_options());
   if (!decoded.ok()) return decoded.error().wrap(what);
   out.stats = decoded->stats;
   decoded->cloud.frame_id = "body";

@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <limits>
 #include <optional>
+#include <span>
 #include <vector>
 
 #include "slict/msgs/cloud_fields.hpp"
@@ -55,7 +56,7 @@ Result<FieldAccess> access_coordinate(const PointCloud2Msg& msg, const char* nam
   return *f;
 }
 
-Status check_sizes(const PointCloud2Msg& msg) {
+Status check_sizes(const PointCloud2Msg& msg, std::span<const uint8_t> bytes) {
   if (msg.point_step == 0) return layout_error(msg, "has point_step 0");
   const uint64_t row_bytes = uint64_t{msg.width} * msg.point_step;
   if (msg.row_step < row_bytes) {
@@ -63,8 +64,8 @@ Status check_sizes(const PointCloud2Msg& msg) {
                                  std::to_string(msg.width) + " x point_step " + std::to_string(msg.point_step));
   }
   const uint64_t expected = uint64_t{msg.row_step} * msg.height;
-  if (msg.data.size() != expected) {
-    return layout_error(msg, "data has " + std::to_string(msg.data.size()) + " bytes, but height " +
+  if (bytes.size() != expected) {
+    return layout_error(msg, "data has " + std::to_string(bytes.size()) + " bytes, but height " +
                                  std::to_string(msg.height) + " x row_step " + std::to_string(msg.row_step) + " = " +
                                  std::to_string(expected));
   }
@@ -115,10 +116,10 @@ Result<int64_t> resolve_unit(const PointCloud2Msg& msg, const FieldAccess& f, Po
 }
 
 /// The largest |value| of the time field, in seconds.
-double max_abs_seconds(const PointCloud2Msg& msg, const FieldAccess& f, int64_t unit_ns) {
+double max_abs_seconds(const PointCloud2Msg& msg, std::span<const uint8_t> bytes, const FieldAccess& f, int64_t unit_ns) {
   double max_abs = 0;
   for (uint32_t r = 0; r < msg.height; ++r) {
-    const uint8_t* row = msg.data.data() + uint64_t{r} * msg.row_step;
+    const uint8_t* row = bytes.data() + uint64_t{r} * msg.row_step;
     for (uint32_t c = 0; c < msg.width; ++c) {
       const double v = std::fabs(f.read_double(row + uint64_t{c} * msg.point_step));
       if (std::isfinite(v)) max_abs = std::max(max_abs, v);
@@ -127,7 +128,7 @@ double max_abs_seconds(const PointCloud2Msg& msg, const FieldAccess& f, int64_t 
   return max_abs * static_cast<double>(unit_ns) * 1e-9;
 }
 
-Result<TimePlan> plan_times(const PointCloud2Msg& msg, const LidarOptions& options) {
+Result<TimePlan> plan_times(const PointCloud2Msg& msg, std::span<const uint8_t> bytes, const LidarOptions& options) {
   TimePlan plan;
   std::optional<FieldAccess> field;
   if (options.time_field == "auto") {
@@ -153,7 +154,7 @@ Result<TimePlan> plan_times(const PointCloud2Msg& msg, const LidarOptions& optio
     case PointTimeReference::kAbsolute: plan.absolute = true; break;
     case PointTimeReference::kSweepStart: plan.from_sweep_start = true; break;
     case PointTimeReference::kAuto:
-      plan.absolute = max_abs_seconds(msg, plan.field, plan.unit_ns) > kAbsoluteThresholdSeconds;
+      plan.absolute = max_abs_seconds(msg, bytes, plan.field, plan.unit_ns) > kAbsoluteThresholdSeconds;
       break;
   }
   if (plan.absolute && plan.field.type == PointFieldMsg::kFloat32) {
@@ -280,7 +281,7 @@ Error time_error(const TimePlan& plan, uint64_t index, const std::string& what) 
 /// Reads every point, filters, and fills cloud points with dt from the time field (when there is one).
 /// kTyped: the layout is typed_layout().
 template <bool kTyped>
-Status read_points(const PointCloud2Msg& msg, const Fields& f, const TimePlan& plan, const TimeConverter& conv,
+Status read_points(const PointCloud2Msg& msg, std::span<const uint8_t> bytes, const Fields& f, const TimePlan& plan, const TimeConverter& conv,
                    const LidarOptions& options, uint8_t lidar_id, DecodedCloud& out) {
   std::vector<Point>& points = out.cloud.points;
   points.reserve(out.stats.input_points);
@@ -294,7 +295,7 @@ Status read_points(const PointCloud2Msg& msg, const Fields& f, const TimePlan& p
   const uint32_t ot = plan.field.offset;
   const TimeConverter tc = conv;
   const uint32_t height = msg.height, width = msg.width, step = msg.point_step, row_step = msg.row_step;
-  const uint8_t* data = msg.data.data();
+  const uint8_t* data = bytes.data();
   uint64_t dropped_nan = 0, dropped_zero = 0, dropped_range = 0, bad_ring = 0;
   uint64_t index = 0;
   for (uint32_t r = 0; r < height; ++r) {
@@ -361,6 +362,11 @@ Status read_points(const PointCloud2Msg& msg, const Fields& f, const TimePlan& p
 }  // namespace
 
 Result<DecodedCloud> decode_cloud(const PointCloud2Msg& msg, const LidarOptions& options, uint8_t lidar_id) {
+  return decode_cloud(msg, msg.data, options, lidar_id);
+}
+
+Result<DecodedCloud> decode_cloud(const PointCloud2Msg& msg, std::span<const uint8_t> bytes, const LidarOptions& options,
+                                  uint8_t lidar_id) {
   SLICT_RETURN_IF_ERROR(check_options(options));
   SLICT_RETURN_IF_ERROR(check_stamp(msg.header.stamp));
   DecodedCloud out;
@@ -369,11 +375,11 @@ Result<DecodedCloud> decode_cloud(const PointCloud2Msg& msg, const LidarOptions&
   const Time start_lidar = msg.header.stamp - to_start;
   out.cloud.stamp = start_lidar + options.time_offset;
   out.stats.input_points = uint64_t{msg.width} * msg.height;
-  if (msg.fields.empty() && out.stats.input_points == 0 && msg.data.empty()) return out;
+  if (msg.fields.empty() && out.stats.input_points == 0 && bytes.empty()) return out;
 
-  SLICT_RETURN_IF_ERROR(check_sizes(msg));
+  SLICT_RETURN_IF_ERROR(check_sizes(msg, bytes));
   SLICT_ASSIGN_OR_RETURN(const Fields fields, access_fields(msg));
-  SLICT_ASSIGN_OR_RETURN(const TimePlan plan, plan_times(msg, options));
+  SLICT_ASSIGN_OR_RETURN(const TimePlan plan, plan_times(msg, bytes, options));
   out.stats.time_source = plan.source;
   out.stats.time_field = plan.source == PointTimeSource::kField ? plan.field.name : "";
   out.stats.time_convention = convention_text(plan, options);
@@ -381,8 +387,8 @@ Result<DecodedCloud> decode_cloud(const PointCloud2Msg& msg, const LidarOptions&
   out.stats.ring_field = fields.ring ? fields.ring->name : "";
 
   const TimeConverter conv{plan, msg.header.stamp, start_lidar, std::numeric_limits<int64_t>::max() / plan.unit_ns};
-  SLICT_RETURN_IF_ERROR(typed_layout(fields, plan) ? read_points<true>(msg, fields, plan, conv, options, lidar_id, out)
-                                                    : read_points<false>(msg, fields, plan, conv, options, lidar_id, out));
+  SLICT_RETURN_IF_ERROR(typed_layout(fields, plan) ? read_points<true>(msg, bytes, fields, plan, conv, options, lidar_id, out)
+                                                    : read_points<false>(msg, bytes, fields, plan, conv, options, lidar_id, out));
   if (plan.source == PointTimeSource::kAzimuth) {
     assign_azimuth_times(out.cloud.points, AzimuthTiming{options.spin_direction, options.sweep_period, true, 0.0});
   } else if (plan.source == PointTimeSource::kInstantaneous) {

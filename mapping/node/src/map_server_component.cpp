@@ -329,6 +329,13 @@ Result<std::unique_ptr<MapServerComponent>> MapServerComponent::create(std::shar
   return std::unique_ptr<MapServerComponent>(new MapServerComponent(std::move(impl)));
 }
 
+void MapServerComponent::finish() {
+  Impl& m = *impl_;
+  // Keyframes first: a correction naming one of them then finds it.
+  m.keyframes.take([&m](const dds::KeyframeDds& k) { m.on_keyframe(k); });
+  m.corrections.take([&m](const dds::CorrectionDds& c) { m.on_correction(c); });
+}
+
 MapServerStats MapServerComponent::stats() const {
   std::lock_guard<std::mutex> lock(impl_->mutex);
   return impl_->stats;

@@ -73,7 +73,7 @@ struct OdometryComponent::Impl {
   void on_cloud(size_t index, const dds::PointCloud2Dds& m) {
     count(&OdometryComponentStats::clouds);
     const LidarOptions& lo = options.sensors.lidars[index];
-    auto decoded = msgs::decode_cloud(dds::from_dds(m), lo, static_cast<uint8_t>(index));
+    auto decoded = msgs::decode_cloud(dds::layout_of(m), dds::cloud_bytes(m), lo, static_cast<uint8_t>(index));
     if (!decoded.ok()) {
       count(&OdometryComponentStats::bad_clouds, lo.topic + ": " + decoded.error().message);
       return;
@@ -124,11 +124,15 @@ struct OdometryComponent::Impl {
   /// merge's window sees transport lag only, never a backlog left in a reader), then a bounded number of events
   /// go on to the synchroniser; if more may go, the next turn is posted, and the executor can stop in between.
   void sensor_turn() {
-    for (size_t i = 0; i < lidars.size(); ++i) lidars[i].take([this, i](const dds::PointCloud2Dds& msg) { on_cloud(i, msg); });
-    imu.take([this](const dds::ImuDds& msg) { on_imu(msg); });
+    take_all();
     if (release(false, kEventsPerTurn)) executor->post([this] { sensor_turn(); });
   }
   static constexpr size_t kEventsPerTurn = 400;
+
+  void take_all() {
+    for (size_t i = 0; i < lidars.size(); ++i) lidars[i].take([this, i](const dds::PointCloud2Dds& msg) { on_cloud(i, msg); });
+    imu.take([this](const dds::ImuDds& msg) { on_imu(msg); });
+  }
 
   bool release(bool flush, size_t max = SIZE_MAX) {
     return merge->release([this](detail::SensorEvent& ev) { feed(ev); }, flush, max);
@@ -275,6 +279,8 @@ Status OdometryComponent::finish(Duration flush) {
   Impl& m = *impl_;
   if (m.finished) return ok_status();
   m.finished = true;
+  // What the readers still hold was delivered before the stop: it goes through the pipeline like the rest.
+  m.take_all();
   m.release(true);
   m.sync->finish();
   m.drain();

@@ -1,5 +1,7 @@
 #include "node_common.hpp"
 
+#include <malloc.h>
+
 #include <csignal>
 #include <cstdio>
 #include <filesystem>
@@ -230,7 +232,17 @@ int fail(const std::string& program, const std::string& message) {
 
 }  // namespace
 
+void keep_freed_memory() {
+  // Clouds and keyframes are multi-MB buffers made and freed at 10 Hz. glibc serves such sizes with mmap
+  // and gives them back to the kernel on free, so every message would page-fault its buffers in afresh
+  // (about as long as decoding them, BENCHMARK.md "Keyframe delivery"). Serve them from the heap and keep
+  // up to 256 MB of freed memory for reuse instead.
+  mallopt(M_MMAP_THRESHOLD, 64 << 20);
+  mallopt(M_TRIM_THRESHOLD, 256 << 20);
+}
+
 int run_components(const std::string& program, const NodeArgs& args, const ComponentChoice& choice) {
+  keep_freed_memory();
   auto options = load_system_options(args);
   if (!options.ok()) return fail(program, options.error().message);
   auto participant = make_participant(args, program);
@@ -272,6 +284,7 @@ int run_components(const std::string& program, const NodeArgs& args, const Compo
     const Status s = odom->finish(Duration::milliseconds(1000));
     if (!s.ok()) rc = fail(program, s.error().message);
   }
+  if (map) map->finish();  // after the odometry's: in a container its last keyframes are in the reader by now
   if (!args.out.empty()) {
     Status s = ok_status();
     if (odom && s.ok()) s = write_odometry_outputs(*odom, args.out);

@@ -37,6 +37,9 @@ void add_common_options(CLI::App& app, NodeArgs& args, bool robot, bool robots);
 void block_stop_signals();
 /// Waits for SIGINT or SIGTERM (blocked by block_stop_signals); returns the signal's name.
 std::string wait_for_stop_signal();
+/// Lets glibc keep freed multi-MB buffers (clouds, keyframes) for reuse instead of returning them to the kernel
+/// on every free (run_components does it for every component executable).
+void keep_freed_memory();
 
 Result<app::SystemOptions> load_system_options(const NodeArgs& args);
 Result<std::shared_ptr<dds::Participant>> make_participant(const NodeArgs& args, const std::string& name);

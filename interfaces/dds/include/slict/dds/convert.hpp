@@ -4,6 +4,7 @@
 //
 // Outgoing messages are built as "views": the C struct points into storage the view owns (strings, point
 // data), so a view must outlive the write() of its msg().
+#include <span>
 #include <string>
 #include <vector>
 
@@ -25,6 +26,10 @@ Result<Pose> from_dds(const geometry_msgs_msg_dds__Pose_& pose, const char* what
 
 /// PointCloud2 -> slict_msgs' plain message (the data is copied), for msgs::decode_cloud.
 msgs::PointCloud2Msg from_dds(const PointCloud2Dds& msg);
+/// Everything of a PointCloud2 but its data, which stays where it is: decode_cloud(layout_of(m),
+/// cloud_bytes(m), ...) decodes from the sample's own buffer (it must outlive the call: a loaned sample).
+msgs::PointCloud2Msg layout_of(const PointCloud2Dds& msg);
+std::span<const uint8_t> cloud_bytes(const PointCloud2Dds& msg);
 /// Imu -> plain message.
 msgs::ImuMsg from_dds(const ImuDds& msg);
 

@@ -80,6 +80,10 @@ struct DecodedCloud {
 
 /// PointCloud2 -> PointCloud under `options` (see the file comment). `lidar_id` goes into every point.
 Result<DecodedCloud> decode_cloud(const PointCloud2Msg& msg, const LidarOptions& options, uint8_t lidar_id = 0);
+/// The same with the point bytes apart from the message (whose own `data` is not read): a cloud decoded
+/// where it lies, in a transport's buffer, without a copy.
+Result<DecodedCloud> decode_cloud(const PointCloud2Msg& msg, std::span<const uint8_t> bytes, const LidarOptions& options,
+                                  uint8_t lidar_id = 0);
 
 /// Imu -> ImuSample: stamp = header.stamp + time_offset, gyro = angular_velocity (rad/s), accel =
 /// linear_acceleration (times options.gravity when accel_in_g). A NaN or infinite value is an error

@@ -59,6 +59,10 @@ class MapServerComponent {
                                                             dds::Executor& executor, MapServerOptions options);
   ~MapServerComponent();
 
+  /// After the executor stopped: the keyframes and corrections the readers still hold (delivered before the
+  /// stop) are inserted and applied, so a stop loses nothing that arrived. Idempotent.
+  void finish();
+
   MapServerStats stats() const;
   std::string summary() const;
   /// The map and the keyframes of `robot` with their current world poses, in id order (after the executor
