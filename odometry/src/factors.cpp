@@ -150,7 +150,39 @@ PointToSurfelFactor::PointToSurfelFactor(const Vector3d& f_body, double s, const
 
 namespace {
 
-/// eq. (7) between two pose blocks: the terms shared by every point measured between them.
+/// Rodrigues' coefficients of psi = s phi, theta = |psi|: Exp(psi) = I + A [psi]x + B [psi]x^2 and
+/// Jr(psi) = I - B [psi]x + C [psi]x^2, with A = sin(t)/t, B = (1 - cos t)/t^2, C = (t - sin t)/t^3.
+struct Rodrigues {
+  Vector3d psi;
+  double A = 1, B = 0.5, C = 1.0 / 6.0;
+
+  explicit Rodrigues(const Vector3d& v) : psi(v) {
+    const double t2 = v.squaredNorm();
+    if (t2 < kSeriesAngle2) {
+      // Series to t^8: the first omitted terms are below 3e-18 for t < 0.1 (the angle a continuous-time
+      // segment turns through is a few hundredths of a radian).
+      A = 1.0 - t2 / 6.0 * (1.0 - t2 / 20.0 * (1.0 - t2 / 42.0 * (1.0 - t2 / 72.0)));
+      B = 0.5 * (1.0 - t2 / 12.0 * (1.0 - t2 / 30.0 * (1.0 - t2 / 56.0 * (1.0 - t2 / 90.0))));
+      C = (1.0 - t2 / 20.0 * (1.0 - t2 / 42.0 * (1.0 - t2 / 72.0 * (1.0 - t2 / 110.0)))) / 6.0;
+    } else {
+      const double t = std::sqrt(t2), st = std::sin(t), ct = std::cos(t);
+      A = st / t;
+      B = (1.0 - ct) / t2;
+      C = (t - st) / (t2 * t);
+    }
+  }
+  /// Exp(+-psi) x.
+  Vector3d rotate(const Vector3d& x) const { return x + A * psi.cross(x) + B * psi.cross(psi.cross(x)); }
+  Vector3d rotate_back(const Vector3d& x) const { return x - A * psi.cross(x) + B * psi.cross(psi.cross(x)); }
+  /// Jr(psi)^T x = Jr(-psi) x.
+  Vector3d jr_transpose(const Vector3d& x) const { return x + B * psi.cross(x) + C * psi.cross(psi.cross(x)); }
+
+  static constexpr double kSeriesAngle2 = 0.1 * 0.1;
+};
+
+/// eq. (7) between two pose blocks: the terms shared by every point measured between them. Per point it
+/// works on vectors only (Rodrigues' formula for R_a^T R_s = Exp(s phi) applied to a vector): no rotation
+/// matrix or Jacobian matrix is formed per point.
 class Segment {
  public:
   Segment(const double* pose_a, const double* pose_b, bool with_jacobians)
@@ -162,34 +194,36 @@ class Segment {
     }
   }
 
-  /// r = w n^T (R_s f + p_s - mu); R_a^T R_s goes to *Rrel for jacobian().
-  double residual(const PointToSurfelBatchFactor::Item& it, Matrix3d* Rrel) const {
-    *Rrel = lie::exp_so3(it.s * phi_);
+  /// r = w n^T (R_s f + p_s - mu), R_s = R_a Exp(s phi); the coefficients go to *rel for jacobian().
+  double residual(const PointToSurfelBatchFactor::Item& it, Rodrigues* rel) const {
+    *rel = Rodrigues(it.s * phi_);
     const Vector3d ps = (1.0 - it.s) * pa_ + it.s * pb_;
-    return it.weight * it.normal.dot(Ra_ * *Rrel * it.f_body + ps - it.mean);
+    return it.weight * it.normal.dot(Ra_ * rel->rotate(it.f_body) + ps - it.mean);
   }
 
   /// scale * dr/d(pose_a), dr/d(pose_b) as ambient rows [J_local | 0] (either pointer may be null):
   /// d(R_s f) = -R_s [f]x dtheta_s, dtheta_s = (Exp(-s phi) - s Jr(s phi) Jr^-1(-phi)) dtheta_a
   ///                                          + s Jr(s phi) Jr^-1(phi) dtheta_b.
-  void jacobian(const PointToSurfelBatchFactor::Item& it, const Matrix3d& Rrel, double scale, double* Ja,
+  /// With g = Exp(-s phi) R_a^T (scale w n) the row -g^T [f]x is h^T, h = f x g; then
+  /// h^T Exp(-s phi) = (Exp(s phi) h)^T and h^T Jr(s phi) = (Jr(s phi)^T h)^T.
+  void jacobian(const PointToSurfelBatchFactor::Item& it, const Rodrigues& rel, double scale, double* Ja,
                 double* Jb) const {
     using Row7 = Eigen::Matrix<double, 1, 7>;
     const double s = it.s;
-    const Eigen::RowVector3d wn = scale * it.weight * it.normal.transpose();
-    const Eigen::RowVector3d nRf = -wn * Ra_ * Rrel * hat(it.f_body);
-    const Matrix3d Jr_s = right_jacobian(s * phi_);
+    const Vector3d wn = scale * it.weight * it.normal;
+    const Vector3d h = it.f_body.cross(rel.rotate_back(Ra_.transpose() * wn));
+    const Eigen::RowVector3d hJr = rel.jr_transpose(h).transpose();
     if (Ja != nullptr) {
       Map<Row7> J(Ja);
       J.setZero();
-      J.leftCols<3>() = (1.0 - s) * wn;
-      J.block<1, 3>(0, 3) = nRf * (Rrel.transpose() - s * Jr_s * Jri_neg_);
+      J.leftCols<3>() = (1.0 - s) * wn.transpose();
+      J.block<1, 3>(0, 3) = rel.rotate(h).transpose() - s * (hJr * Jri_neg_);
     }
     if (Jb != nullptr) {
       Map<Row7> J(Jb);
       J.setZero();
-      J.leftCols<3>() = s * wn;
-      J.block<1, 3>(0, 3) = nRf * (s * Jr_s * Jri_pos_);
+      J.leftCols<3>() = s * wn.transpose();
+      J.block<1, 3>(0, 3) = s * (hJr * Jri_pos_);
     }
   }
 
@@ -205,9 +239,9 @@ bool PointToSurfelFactor::Evaluate(double const* const* parameters, double* resi
   const bool jac = jacobians != nullptr && (jacobians[0] != nullptr || jacobians[1] != nullptr);
   const Segment seg(parameters[0], parameters[1], jac);
   const PointToSurfelBatchFactor::Item it{f_, n_, mu_, s_, w_};
-  Matrix3d Rrel;
-  residuals[0] = seg.residual(it, &Rrel);
-  if (jac) seg.jacobian(it, Rrel, 1.0, jacobians[0], jacobians[1]);
+  Rodrigues rel(Vector3d::Zero());
+  residuals[0] = seg.residual(it, &rel);
+  if (jac) seg.jacobian(it, rel, 1.0, jacobians[0], jacobians[1]);
   return true;
 }
 
@@ -221,8 +255,8 @@ bool PointToSurfelBatchFactor::Evaluate(double const* const* parameters, double*
   const bool jac = jacobians != nullptr && (jacobians[0] != nullptr || jacobians[1] != nullptr);
   const Segment seg(parameters[0], parameters[1], jac);
   for (size_t i = 0; i < items_.size(); ++i) {
-    Matrix3d Rrel;
-    const double r = seg.residual(items_[i], &Rrel);
+    Rodrigues rel(Vector3d::Zero());
+    const double r = seg.residual(items_[i], &rel);
     // Huber by the square-root reparametrisation (see the header).
     double r_out = r, scale = 1.0;
     const double a = std::abs(r);
@@ -232,7 +266,7 @@ bool PointToSurfelBatchFactor::Evaluate(double const* const* parameters, double*
     }
     residuals[i] = r_out;
     if (jac) {
-      seg.jacobian(items_[i], Rrel, scale, jacobians[0] ? jacobians[0] + 7 * i : nullptr,
+      seg.jacobian(items_[i], rel, scale, jacobians[0] ? jacobians[0] + 7 * i : nullptr,
                    jacobians[1] ? jacobians[1] + 7 * i : nullptr);
     }
   }

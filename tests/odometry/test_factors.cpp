@@ -112,31 +112,38 @@ TEST(ImuFactor, ResidualVanishesAtTruthAndJacobiansMatchNumeric) {
 }
 
 /// Two states up to 0.8 rad and 1.7 m apart, the first anywhere within 10 m of the origin.
-std::pair<NavState, NavState> random_state_pair(std::mt19937& rng) {
+/// Two states whose relative rotation is up to `turn` * sqrt(3) rad.
+std::pair<NavState, NavState> random_state_pair(std::mt19937& rng, double turn = 0.8) {
   std::uniform_real_distribution<double> u(-1, 1);
   NavState a, b;
   a.q_world_body = lie::exp_quat(Eigen::Vector3d(u(rng), u(rng), u(rng)));
-  b.q_world_body = a.q_world_body * lie::exp_quat(0.8 * Eigen::Vector3d(u(rng), u(rng), u(rng)));
+  b.q_world_body = a.q_world_body * lie::exp_quat(turn * Eigen::Vector3d(u(rng), u(rng), u(rng)));
   a.p_world_body = Eigen::Vector3d(u(rng), u(rng), u(rng)) * 10;
   b.p_world_body = a.p_world_body + Eigen::Vector3d(u(rng), u(rng), u(rng));
   return {a, b};
 }
 
 TEST(PointToSurfelFactor, ResidualIsSignedPlaneDistanceOfTheInterpolatedPoint) {
-  NavState a, b;
-  a.q_world_body = lie::exp_quat(Eigen::Vector3d(0.1, 0.2, 0.3));
-  a.p_world_body = Eigen::Vector3d(1, 0, 0);
-  b.q_world_body = lie::exp_quat(Eigen::Vector3d(-0.2, 0.4, 0.9));
-  b.p_world_body = Eigen::Vector3d(2, 1, 0.5);
-  const Eigen::Vector3d f(4, -1, 2), n = Eigen::Vector3d(1, 2, 2).normalized(), mu(3, 0, 1);
-  const double s = 0.3;
-  const PointToSurfelFactor factor(f, s, n, mu, 2.0);
-  const auto pa = pose_block(a), pb = pose_block(b);
-  const double* params[] = {pa.data(), pb.data()};
-  double r = 0;
-  ASSERT_TRUE(factor.Evaluate(params, &r, nullptr));
-  const Pose Ts = lie::interpolate(a.T_world_body(), b.T_world_body(), s);
-  EXPECT_NEAR(r, 2.0 * n.dot(Ts * f - mu), 1e-12);
+  // Relative rotations from tiny to large, so both the series and the closed form of the per-point
+  // rotation are checked against lie::interpolate's quaternion path; s at the ends and inside.
+  const Eigen::Vector3d axis = Eigen::Vector3d(-0.3, 0.2, 0.9).normalized();
+  for (const double angle : {0.0, 1e-7, 1e-3, 0.05, 0.099, 0.101, 0.3, 0.9, 2.5}) {
+    for (const double s : {0.0, 0.3, 0.77, 1.0}) {
+      NavState a, b;
+      a.q_world_body = lie::exp_quat(Eigen::Vector3d(0.1, 0.2, 0.3));
+      a.p_world_body = Eigen::Vector3d(1, 0, 0);
+      b.q_world_body = a.q_world_body * lie::exp_quat(angle * axis);
+      b.p_world_body = Eigen::Vector3d(2, 1, 0.5);
+      const Eigen::Vector3d f(4, -1, 2), n = Eigen::Vector3d(1, 2, 2).normalized(), mu(3, 0, 1);
+      const PointToSurfelFactor factor(f, s, n, mu, 2.0);
+      const auto pa = pose_block(a), pb = pose_block(b);
+      const double* params[] = {pa.data(), pb.data()};
+      double r = 0;
+      ASSERT_TRUE(factor.Evaluate(params, &r, nullptr));
+      const Pose Ts = lie::interpolate(a.T_world_body(), b.T_world_body(), s);
+      EXPECT_NEAR(r, 2.0 * n.dot(Ts * f - mu), 1e-13) << "angle " << angle << ", s " << s;
+    }
+  }
 }
 
 TEST(PointToSurfelFactor, JacobiansMatchNumeric) {
@@ -144,7 +151,7 @@ TEST(PointToSurfelFactor, JacobiansMatchNumeric) {
   std::uniform_real_distribution<double> u(-1, 1);
   const PoseManifold pm;
   for (int trial = 0; trial < 20; ++trial) {
-    const auto [a, b] = random_state_pair(rng);
+    const auto [a, b] = random_state_pair(rng, trial % 2 == 0 ? 0.8 : 0.03);  // per-point angle above and below 0.1
     const Eigen::Vector3d f = 20 * Eigen::Vector3d(u(rng), u(rng), u(rng));
     const Eigen::Vector3d n = Eigen::Vector3d(u(rng), u(rng), u(rng)).normalized();
     const double s = 0.5 * (u(rng) + 1);
@@ -160,7 +167,7 @@ TEST(PointToSurfelBatchFactor, JacobiansMatchNumericInsideAndOutsideTheHuberRegi
   std::uniform_real_distribution<double> u(-1, 1);
   const PoseManifold pm;
   for (int trial = 0; trial < 10; ++trial) {
-    const auto [a, b] = random_state_pair(rng);
+    const auto [a, b] = random_state_pair(rng, trial % 2 == 0 ? 0.8 : 0.03);
     std::vector<PointToSurfelBatchFactor::Item> items;
     for (int k = 0; k < 8; ++k) {
       items.push_back({20 * Eigen::Vector3d(u(rng), u(rng), u(rng)), Eigen::Vector3d(u(rng), u(rng), u(rng)).normalized(),
