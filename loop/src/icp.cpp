@@ -12,6 +12,7 @@
 #include <Eigen/Cholesky>
 #include <Eigen/Eigenvalues>
 #include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
 #include <tbb/parallel_reduce.h>
 #include <tbb/partitioner.h>
 
@@ -44,15 +45,23 @@ NormalEquations accumulate(const Points& source, const IcpTarget& target, const 
                            RobustKernel kernel, double kernel_scale) {
   const Eigen::Matrix3d R = T.R();
   const Points& q_pts = target.points();
-  const Points& normals = target.normals();
+  // The correspondences first, then the normals they need (computed once per target), then the sums.
+  std::vector<size_t> match(source.size(), SIZE_MAX);
+  tbb::parallel_for(tbb::blocked_range<size_t>(0, source.size(), 512), [&](const tbb::blocked_range<size_t>& range) {
+    for (size_t i = range.begin(); i != range.end(); ++i) {
+      size_t j = 0;
+      if (target.nearest(R * source[i] + T.p, max_distance, j)) match[i] = j;
+    }
+  });
+  target.prepare_normals(match);
   return tbb::parallel_deterministic_reduce(
       tbb::blocked_range<size_t>(0, source.size(), 512), NormalEquations{},
       [&](const tbb::blocked_range<size_t>& range, NormalEquations acc) {
         for (size_t i = range.begin(); i != range.end(); ++i) {
           const Eigen::Vector3d& p = source[i];
-          size_t j = 0;
-          if (!target.nearest(R * p + T.p, max_distance, j)) continue;
-          const Eigen::Vector3d& n = normals[j];
+          const size_t j = match[i];
+          if (j == SIZE_MAX) continue;
+          const Eigen::Vector3d& n = target.normal(j);
           if (n.squaredNorm() == 0) continue;
           const double r = n.dot(R * p + T.p - q_pts[j]);
           const Eigen::Vector3d a = R.transpose() * n;
@@ -132,10 +141,8 @@ Result<IcpResult> register_point_to_plane(const Points& source_points, const Icp
   IcpResult result;
   result.T_target_source = T_target_source_guess;
   result.source_points = source.size();
-  if (target.planar_count() < static_cast<size_t>(options.min_correspondences)) {
-    result.message = "the target has " + std::to_string(target.planar_count()) + " points with a usable normal";
-    return result;
-  }
+  // (A target with fewer usable normals than min_correspondences fails in the first stage, naming the
+  // correspondences it found; counting the normals up front would compute all of them.)
   bool stage_converged = false;
   for (double distance : options.correspondence_distances) {
     if (!run_stage(source, target, distance, options, result, stage_converged)) return result;

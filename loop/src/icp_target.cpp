@@ -1,6 +1,7 @@
 // IcpTarget: a k-d tree over the target points and a normal per point from the PCA of its k nearest
 // neighbours (the eigenvector of the smallest eigenvalue of their covariance).
 #include <algorithm>
+#include <cstdint>
 #include <vector>
 
 #include <Eigen/Eigenvalues>
@@ -11,14 +12,6 @@
 #include "slict/loop/icp.hpp"
 
 namespace slict::loop {
-
-struct IcpTarget::Impl {
-  explicit Impl(Points pts) : points(std::move(pts)), tree(points) {}
-  Points points;  // declared before tree: the tree reads it
-  detail::PointKdTree tree;
-  Points normals;
-  size_t planar = 0;
-};
 
 namespace {
 
@@ -49,6 +42,25 @@ Eigen::Vector3d pca_normal(const detail::PointKdTree& tree, const Points& points
 
 }  // namespace
 
+struct IcpTarget::Impl {
+  Impl(Points pts, const IcpOptions& o)
+      : points(std::move(pts)), tree(points), options(o), normals(points.size(), Eigen::Vector3d::Zero()),
+        computed(points.size(), 0) {}
+  Points points;  // declared before tree: the tree reads it
+  detail::PointKdTree tree;
+  IcpOptions options;
+  Points normals;
+  std::vector<uint8_t> computed;  // 1 where normals[i] holds the PCA normal
+
+  void compute(const std::vector<size_t>& todo) {
+    const auto k = static_cast<size_t>(options.normal_neighbours);
+    tbb::parallel_for(tbb::blocked_range<size_t>(0, todo.size(), 256), [&](const tbb::blocked_range<size_t>& r) {
+      for (size_t i = r.begin(); i != r.end(); ++i) normals[todo[i]] = pca_normal(tree, points, points[todo[i]], k, options);
+    });
+    for (size_t j : todo) computed[j] = 1;
+  }
+};
+
 Result<IcpTarget> IcpTarget::build(Points points, const IcpOptions& options) {
   SLICT_RETURN_IF_ERROR(options.validate());
   const auto k = static_cast<size_t>(options.normal_neighbours);
@@ -57,17 +69,7 @@ Result<IcpTarget> IcpTarget::build(Points points, const IcpOptions& options) {
                                                        " points, fewer than normal_neighbours (" +
                                                        std::to_string(k) + ")");
   }
-  auto impl = std::make_unique<Impl>(std::move(points));
-  impl->normals.assign(impl->points.size(), Eigen::Vector3d::Zero());
-  const Impl& in = *impl;
-  Points& normals = impl->normals;
-  tbb::parallel_for(tbb::blocked_range<size_t>(0, in.points.size(), 256), [&](const tbb::blocked_range<size_t>& r) {
-    for (size_t i = r.begin(); i != r.end(); ++i) {
-      normals[i] = pca_normal(in.tree, in.points, in.points[i], k, options);
-    }
-  });
-  impl->planar = static_cast<size_t>(
-      std::count_if(normals.begin(), normals.end(), [](const Eigen::Vector3d& n) { return n.squaredNorm() > 0; }));
+  auto impl = std::make_unique<Impl>(std::move(points), options);
   return IcpTarget(std::move(impl));
 }
 
@@ -78,8 +80,30 @@ IcpTarget::~IcpTarget() = default;
 
 size_t IcpTarget::size() const { return impl_->points.size(); }
 const Points& IcpTarget::points() const { return impl_->points; }
-const Points& IcpTarget::normals() const { return impl_->normals; }
-size_t IcpTarget::planar_count() const { return impl_->planar; }
+const Points& IcpTarget::normals() const {
+  std::vector<size_t> all(impl_->points.size());
+  for (size_t i = 0; i < all.size(); ++i) all[i] = i;
+  prepare_normals(all);
+  return impl_->normals;
+}
+
+size_t IcpTarget::planar_count() const {
+  const Points& n = normals();
+  return static_cast<size_t>(std::count_if(n.begin(), n.end(), [](const Eigen::Vector3d& v) { return v.squaredNorm() > 0; }));
+}
+
+void IcpTarget::prepare_normals(const std::vector<size_t>& indices) const {
+  std::vector<size_t> todo;
+  for (size_t j : indices) {
+    if (j < impl_->computed.size() && impl_->computed[j] == 0) {
+      impl_->computed[j] = 2;  // queued (duplicates in `indices` are taken once)
+      todo.push_back(j);
+    }
+  }
+  impl_->compute(todo);
+}
+
+const Eigen::Vector3d& IcpTarget::normal(size_t j) const { return impl_->normals[j]; }
 
 bool IcpTarget::nearest(const Eigen::Vector3d& p_target, double max_distance, size_t& index) const {
   double d2 = 0;

@@ -71,6 +71,28 @@ TEST(Icp, RecoversAKnownTransformWithinOneCentimetreAndATenthOfADegree) {
   EXPECT_GT(Eigen::SelfAdjointEigenSolver<Matrix6d>(info).eigenvalues()[0], 0.0);
 }
 
+TEST(Icp, NormalsComputedOnDemandGiveTheResultOfAllNormalsUpFront) {
+  const Pair pair = courtyard_pair();
+  const IcpOptions options;
+  const IcpTarget lazy = build_target(pair.target, options);
+  const IcpTarget eager = build_target(pair.target, options);
+  const size_t planar = eager.planar_count();  // computes every normal of `eager`
+  const Pose guess = pair.T_target_source * test::yaw_pose(3 * kDeg, {0.3, -0.25, 0.1});
+  auto a = register_point_to_plane(pair.source, lazy, guess, options);
+  auto b = register_point_to_plane(pair.source, eager, guess, options);
+  ASSERT_TRUE(a.ok() && b.ok());
+  EXPECT_EQ(a->iterations, b->iterations);
+  EXPECT_EQ(a->inliers, b->inliers);
+  EXPECT_EQ((a->T_target_source.p - b->T_target_source.p).norm(), 0.0);
+  EXPECT_EQ(a->T_target_source.q.coeffs(), b->T_target_source.q.coeffs());
+  EXPECT_EQ(a->information, b->information);
+  // Every normal the lazy target computed is the eager one, and afterwards the two agree everywhere.
+  EXPECT_EQ(lazy.planar_count(), planar);
+  const Points& ln = lazy.normals();
+  const Points& en = eager.normals();
+  for (size_t j = 0; j < lazy.size(); ++j) ASSERT_EQ(ln[j], en[j]) << j;
+}
+
 TEST(Icp, ConvergenceBasin) {
   // Stated basin: initial guesses up to 2 m off in any horizontal direction combined with up to 20 deg
   // of yaw converge to the truth (< 1 cm, < 0.1 deg) with the default schedule (2 m -> 0.25 m). (A finer

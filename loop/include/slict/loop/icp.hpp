@@ -9,6 +9,7 @@
 #include <cstddef>
 #include <memory>
 #include <string>
+#include <vector>
 
 #include <Eigen/Core>
 
@@ -24,10 +25,15 @@ using Vector6d = Eigen::Matrix<double, 6, 1>;
 
 /// A registration target: points, a k-d tree over them and a unit normal per point (zero where the
 /// neighbourhood is not planar enough: such points take no part in point-to-plane residuals).
+///
+/// Normals are computed when first needed (prepare_normals, TBB-parallel) and kept: a registration
+/// matches a few thousand source points against a submap of tens of thousands, so most target points
+/// never need one. A normal depends only on its point's neighbourhood in the target, so the results are
+/// those of computing every normal up front. The cache makes a target unfit for concurrent use.
 class IcpTarget {
  public:
-  /// Builds the tree and the normals (k = options.normal_neighbours, TBB-parallel). Fails on fewer
-  /// points than the PCA needs.
+  /// Builds the tree (normals come lazily, k = options.normal_neighbours). Fails on fewer points than
+  /// the PCA needs.
   static Result<IcpTarget> build(Points points, const IcpOptions& options);
 
   IcpTarget(IcpTarget&&) noexcept;
@@ -36,9 +42,14 @@ class IcpTarget {
 
   size_t size() const;
   const Points& points() const;
+  /// Every normal (all computed first).
   const Points& normals() const;
-  /// Points with a usable normal.
+  /// Points with a usable normal (all normals computed first).
   size_t planar_count() const;
+  /// Computes the normals of the given target indices not computed yet (SIZE_MAX entries are skipped).
+  void prepare_normals(const std::vector<size_t>& indices) const;
+  /// The normal of target point j; prepare_normals() must have covered j.
+  const Eigen::Vector3d& normal(size_t j) const;
   /// Index of the nearest target point within max_distance (m), or false.
   bool nearest(const Eigen::Vector3d& p_target, double max_distance, size_t& index) const;
 
