@@ -13,13 +13,9 @@ void FrontEndOptions::describe(FieldVisitor& v) {
           "seconds; a message this far ahead of every stream is early (dropped unless the next one confirms it)");
   v.field("buffer_duration", buffer_duration, Range::closed(1e-2, 3600.0),
           "seconds of data kept per stream before unused data is dropped");
-  v.group("propagation", propagation, "IMU propagation between states");
-  v.group("deskew", deskew, "motion compensation of the scans (eq. 6)");
 }
 
 Status FrontEndOptions::validate() const {
-  SLICT_RETURN_IF_ERROR(propagation.validate());
-  SLICT_RETURN_IF_ERROR(deskew.validate());
   SyncOptions sync;
   sync.max_latency = max_latency;
   sync.scan_gap_tolerance = scan_gap_tolerance;

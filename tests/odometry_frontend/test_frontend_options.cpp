@@ -67,11 +67,13 @@ TEST(FrontEndOptions, BadValuesNameTheKey) {
 TEST(FrontEndOptions, CombineWithTheSensors) {
   FrontEndOptions fe;
   const Status s = load_options_from_string(
-      "max_latency: 0.3\nscan_gap_tolerance: 0.001\npropagation: {scheme: euler}\ndeskew: {parallel_min_points: 100}\n",
-      fe, "test");
+      "max_latency: 0.3\nscan_gap_tolerance: 0.001\n", fe, "test");
   ASSERT_TRUE(s.ok()) << s.error().to_string();
-  EXPECT_EQ(fe.propagation.scheme, IntegrationScheme::kEuler);
-  EXPECT_EQ(fe.deskew.parallel_min_points, 100);
+  // The estimator neither propagates nor deskews with the stand-alone functions' options: they are no
+  // keys of the front end (a configuration naming them is told so).
+  const Status dead = load_options_from_string("propagation: {scheme: euler}\n", fe, "test");
+  ASSERT_FALSE(dead.ok());
+  EXPECT_NE(dead.error().message.find("propagation"), std::string::npos) << dead.error().message;
   SensorOptions sensors;
   sensors.lidars[0].sweep_period = Duration::milliseconds(50);
   sensors.lidars[0].time_offset = Duration::milliseconds(2);
