@@ -19,6 +19,16 @@ function(slict_test name)
 endfunction()
 
 file(MAKE_DIRECTORY ${CMAKE_BINARY_DIR}/test_tmp)
+
+# DDS tests (tests/dds, tests/interop) each use their own domain id: a base plus the test's offset
+# (tests/dds/domains.hpp). The base, one of 10, 60, 110, 160, comes from the build folder so that two
+# checkouts testing at once on one machine stay apart. -DSLICT_TEST_DOMAIN_BASE=N sets it by hand
+# (N + the largest offset must stay at or below 230).
+if(NOT DEFINED SLICT_TEST_DOMAIN_BASE)
+  string(MD5 _slict_build_hash "${CMAKE_BINARY_DIR}")
+  string(SUBSTRING "${_slict_build_hash}" 0 2 _slict_build_hash)
+  math(EXPR SLICT_TEST_DOMAIN_BASE "10 + (0x${_slict_build_hash} % 4) * 50")
+endif()
 set(SLICT_TEST_DIRS "" CACHE STRING "Build only these tests/ subfolders (a ;-list of names); empty: all")
 file(GLOB _test_dirs LIST_DIRECTORIES true ${CMAKE_CURRENT_SOURCE_DIR}/*)
 foreach(_dir ${_test_dirs})

@@ -1,13 +1,6 @@
 # DDS tests, loopback only, each test on its own domain id: the transport (test_dds_transport) and the
 # component executables in separate processes (test_dds_nodes, test_dds_netns), slict_record (test_dds_record).
-# The ids are a base plus each test's offset (domains.hpp); the base, one of 10, 60, 110, 160, comes from the
-# build folder so that two checkouts testing at once on one machine stay apart.
-# -DSLICT_TEST_DOMAIN_BASE=N sets the base by hand (N + the largest offset must stay at or below 230).
-if(NOT DEFINED SLICT_TEST_DOMAIN_BASE)
-  string(MD5 _slict_build_hash "${CMAKE_BINARY_DIR}")
-  string(SUBSTRING "${_slict_build_hash}" 0 2 _slict_build_hash)
-  math(EXPR SLICT_TEST_DOMAIN_BASE "10 + (0x${_slict_build_hash} % 4) * 50")
-endif()
+# The ids are a base (SLICT_TEST_DOMAIN_BASE, tests/CMakeLists.txt) plus each test's offset (domains.hpp).
 slict_test(test_dds_transport SOURCES test_transport.cpp DEPS slict_dds LABELS dds)
 target_compile_definitions(test_dds_transport PRIVATE SLICT_TEST_DOMAIN_BASE=${SLICT_TEST_DOMAIN_BASE})
 
