@@ -22,3 +22,44 @@ if(SLICT_NODE_EXECUTABLE AND SLICT_NPM_EXECUTABLE AND (NOT SLICT_TEST_DIRS OR "i
 else()
   message(STATUS "slict: node/npm (or tests/io_ros2) not there: the CDR equality test is not built")
 endif()
+
+# The Fast DDS peer: Debian's libfastrtps-dev (Fast DDS 2.9) and fastddsgen (2.3, a Java program), which
+# generates the C++ types and their TopicDataTypes from interfaces/idl at build time (the same IDL idlc
+# compiles for slict).
+find_package(fastrtps QUIET)
+find_program(SLICT_FASTDDSGEN fastddsgen)
+if(NOT fastrtps_FOUND OR NOT SLICT_FASTDDSGEN)
+  message(STATUS "slict: Fast DDS (libfastrtps-dev) or fastddsgen not found: the Fast DDS interoperability test is not built")
+  return()
+endif()
+file(GLOB _slict_idl_files CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/interfaces/idl/*.idl)
+set(_fastdds_dir ${CMAKE_CURRENT_BINARY_DIR}/fastdds_types)
+set(_fastdds_sources "")
+foreach(_idl ${_slict_idl_files})
+  get_filename_component(_name ${_idl} NAME_WE)
+  list(APPEND _fastdds_sources ${_fastdds_dir}/${_name}.cxx ${_fastdds_dir}/${_name}PubSubTypes.cxx)
+endforeach()
+add_custom_command(OUTPUT ${_fastdds_sources}
+  COMMAND ${CMAKE_COMMAND} -E make_directory ${_fastdds_dir}
+  COMMAND ${SLICT_FASTDDSGEN} -replace -d ${_fastdds_dir} -I ${CMAKE_SOURCE_DIR}/interfaces/idl ${_slict_idl_files}
+  DEPENDS ${_slict_idl_files}
+  COMMENT "fastddsgen: Fast DDS types from interfaces/idl"
+  VERBATIM)
+# Generated code: not under slict's warnings; its headers are included as system headers.
+add_library(slict_interop_fastdds_types STATIC ${_fastdds_sources})
+target_include_directories(slict_interop_fastdds_types SYSTEM PUBLIC ${_fastdds_dir})
+target_link_libraries(slict_interop_fastdds_types PUBLIC fastrtps fastcdr)
+
+find_package(CLI11 REQUIRED)
+add_executable(slict_fastdds_peer fastdds_peer.cpp)
+target_link_libraries(slict_fastdds_peer PRIVATE slict_interop_fastdds_types slict_io slict_interfaces CLI11::CLI11)
+slict_set_warnings(slict_fastdds_peer)
+
+slict_test(test_interop_fastdds SOURCES test_fastdds_peer.cpp DEPS slict_dds slict_eval_lib LABELS interop)
+target_compile_definitions(test_interop_fastdds PRIVATE SLICT_TEST_DOMAIN_BASE=${SLICT_TEST_DOMAIN_BASE}
+  SLICT_FASTDDS_PEER_BIN="$<TARGET_FILE:slict_fastdds_peer>"
+  SLICT_SIM_BIN="$<TARGET_FILE:slict_sim>"
+  SLICT_OFFLINE_BIN="$<TARGET_FILE:slict_offline>"
+  SLICT_ODOMETRY_BIN="$<TARGET_FILE:slict_odometry_bin>"
+  SLICT_MAP_SERVER_BIN="$<TARGET_FILE:slict_map_server>")
+add_dependencies(test_interop_fastdds slict_fastdds_peer slict_sim slict_offline slict_odometry_bin slict_map_server)
