@@ -14,6 +14,8 @@ PACKAGES=(
   clang libclang-rt-14-dev
   python3 python3-rosbag python3-sensor-msgs python3-numpy iproute2
   nodejs npm
+  # tests/interop: Fast DDS as an independent DDS, and a packet capture showing it stays on loopback
+  libfastrtps-dev libfastcdr-dev fastddsgen tcpdump
 )
 
 missing=()

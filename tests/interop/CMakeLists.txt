@@ -55,8 +55,14 @@ add_executable(slict_fastdds_peer fastdds_peer.cpp)
 target_link_libraries(slict_fastdds_peer PRIVATE slict_interop_fastdds_types slict_io slict_interfaces CLI11::CLI11)
 slict_set_warnings(slict_fastdds_peer)
 
+# tcpdump (optional) for the loopback capture; that test skips without it or without root.
+find_program(SLICT_TCPDUMP tcpdump PATHS /usr/sbin /usr/bin)
+if(NOT SLICT_TCPDUMP)
+  set(SLICT_TCPDUMP "")
+endif()
 slict_test(test_interop_fastdds SOURCES test_fastdds_peer.cpp DEPS slict_dds slict_eval_lib LABELS interop)
 target_compile_definitions(test_interop_fastdds PRIVATE SLICT_TEST_DOMAIN_BASE=${SLICT_TEST_DOMAIN_BASE}
+  SLICT_TCPDUMP_BIN="${SLICT_TCPDUMP}"
   SLICT_FASTDDS_PEER_BIN="$<TARGET_FILE:slict_fastdds_peer>"
   SLICT_SIM_BIN="$<TARGET_FILE:slict_sim>"
   SLICT_OFFLINE_BIN="$<TARGET_FILE:slict_offline>"

@@ -4,6 +4,8 @@
 // slict's own (Cyclone) subscriber receives and slict_offline's on the same bag, pose for pose within 1 mm;
 // each reply must echo its request's guid and sequence number and agree with slict's own client.
 // Own domain, own processes, bounded waits; the Child destructors kill whatever is left.
+#include <unistd.h>
+
 #include "../dds/node_fixture.hpp"
 
 namespace slict::test {
@@ -66,6 +68,17 @@ uint64_t slict_client_keyframes(const dds::Participant& p) {
   return keyframes;
 }
 
+std::vector<std::string> peer_argv(const Sequence& seq, uint32_t domain, const fs::path& dir, double rate) {
+  return {SLICT_FASTDDS_PEER_BIN, seq.bag, "--domain", std::to_string(domain), "--rate", std::to_string(rate),
+          "--odometry-out", (dir / "peer.tum").string(), "--calls-out", (dir / "calls.txt").string(), "--quiet", "3",
+          "--timeout", "400"};
+}
+
+bool wait_for_calls(Child& peer) {
+  return Listener::wait_until(
+      [&] { return peer.log().find("map queries answered") != std::string::npos || !peer.running(); }, 300s);
+}
+
 TEST(FastDdsPeer, FeedsTheOdometryAndCallsTheMapServerAsARos2NodeWould) {
   constexpr uint32_t kDomain = slict::test::test_domain(39);
   const fs::path dir = tmp_dir("interop_fastdds");
@@ -78,13 +91,8 @@ TEST(FastDdsPeer, FeedsTheOdometryAndCallsTheMapServerAsARos2NodeWould) {
   Child map(node_argv(SLICT_MAP_SERVER_BIN, kDomain, dir / "map"), (dir / "map.log").string());
   Child odometry(node_argv(SLICT_ODOMETRY_BIN, kDomain, dir / "odometry", {"--sensor-qos", "playback"}),
                  (dir / "odometry.log").string());
-  Child peer({SLICT_FASTDDS_PEER_BIN, seq.bag, "--domain", std::to_string(kDomain), "--rate", "2", "--odometry-out",
-              (dir / "peer.tum").string(), "--calls-out", (dir / "calls.txt").string(), "--quiet", "3", "--timeout", "400"},
-             (dir / "peer.log").string());
-
-  ASSERT_TRUE(Listener::wait_until([&] { return peer.log().find("map queries answered") != std::string::npos || !peer.running(); },
-                                   300s))
-      << peer.log();
+  Child peer(peer_argv(seq, kDomain, dir, 2.0), (dir / "peer.log").string());
+  ASSERT_TRUE(wait_for_calls(peer)) << peer.log();
   ASSERT_TRUE(peer.running()) << peer.log();
   // slict's own client, asked right after the peer (nothing is made meanwhile: the odometry waits for data).
   const uint64_t slict_keyframes = slict_client_keyframes(listener.participant());
@@ -124,6 +132,59 @@ TEST(FastDdsPeer, FeedsTheOdometryAndCallsTheMapServerAsARos2NodeWould) {
               calls[0].unum("request_guid"), calls[0].num("request_sequence"), calls[1].num("request_sequence"),
               calls[0].unum("keyframes"));
   EXPECT_NE(odometry_log.find("odometry (robot 0):"), std::string::npos) << odometry_log;
+}
+
+/// Lines `tcpdump -r pcap filter` prints (one per packet).
+long count_packets(const fs::path& pcap, const std::string& filter) {
+  const fs::path out = pcap.string() + ".txt";
+  const std::string cmd = std::string(SLICT_TCPDUMP_BIN) + " -n -r '" + pcap.string() + "' '" + filter + "' > '" +
+                          out.string() + "' 2>/dev/null";
+  if (std::system(cmd.c_str()) != 0) return -1;
+  std::ifstream in(out);
+  long n = 0;
+  for (std::string line; std::getline(in, line);) ++n;
+  return n;
+}
+
+// A capture of every UDP datagram sent to the test domain's ports (7400 + 250 d .. + 249, on any interface,
+// multicast included) while the Fast DDS peer talks to slict_odometry and the map server: all of them go from
+// 127.0.0.1 to 127.0.0.1, and some are Fast DDS's own (RTPS header with vendor id 1.15, eProsima). Needs root
+// and tcpdump: says so and skips otherwise.
+TEST(FastDdsPeer, StaysOnLoopback) {
+  if (std::string(SLICT_TCPDUMP_BIN).empty()) GTEST_SKIP() << "tcpdump not found (scripts/setup.sh installs it)";
+  if (geteuid() != 0) GTEST_SKIP() << "not root: cannot capture packets";
+  constexpr uint32_t kDomain = slict::test::test_domain(40);
+  const fs::path dir = tmp_dir("interop_fastdds_loopback");
+  const Sequence seq = simulate("urban_loop", 4.0, dir);
+  const int first_port = 7400 + 250 * static_cast<int>(kDomain);
+  const fs::path pcap = dir / "capture.pcap";
+  Child capture({SLICT_TCPDUMP_BIN, "-i", "any", "-n", "-U", "-w", pcap.string(), "udp dst portrange " +
+                 std::to_string(first_port) + "-" + std::to_string(first_port + 249)},
+                (dir / "tcpdump.log").string());
+  ASSERT_TRUE(Listener::wait_until([&] { return capture.log().find("listening on") != std::string::npos; }, 10s))
+      << capture.log();
+
+  Child map(node_argv(SLICT_MAP_SERVER_BIN, kDomain, dir / "map"), (dir / "map.log").string());
+  Child odometry(node_argv(SLICT_ODOMETRY_BIN, kDomain, dir / "odometry", {"--sensor-qos", "playback"}),
+                 (dir / "odometry.log").string());
+  Child peer(peer_argv(seq, kDomain, dir, 4.0), (dir / "peer.log").string());
+  ASSERT_TRUE(wait_for_calls(peer)) << peer.log();
+  stop(odometry);
+  peer.signal(SIGINT);
+  EXPECT_EQ(peer.wait(20s).value_or(-1), 0) << peer.log();
+  stop(map);
+  capture.signal(SIGINT);
+  ASSERT_TRUE(capture.wait(10s).has_value()) << capture.log();
+  ASSERT_EQ(read_calls(dir / "calls.txt").size(), 2u) << peer.log();
+
+  const long all = count_packets(pcap, "udp");
+  const long elsewhere = count_packets(pcap, "not (src host 127.0.0.1 and dst host 127.0.0.1)");
+  const long fastdds = count_packets(pcap, "udp[8:4] = 0x52545053 and udp[14:2] = 0x010f");
+  std::printf("capture on domain %u: %ld datagrams, %ld from Fast DDS, %ld not 127.0.0.1 -> 127.0.0.1\n", kDomain, all,
+              fastdds, elsewhere);
+  EXPECT_GT(all, 0);
+  EXPECT_GT(fastdds, 100);
+  EXPECT_EQ(elsewhere, 0);
 }
 
 }  // namespace
