@@ -19,6 +19,7 @@
 #include <map>
 #include <memory>
 #include <optional>
+#include <sstream>
 #include <string>
 #include <thread>
 #include <vector>
@@ -388,15 +389,13 @@ class StatsClient {
 
 /// One line per call: key=value pairs (the message last, to the end of the line).
 std::string describe(const Call& c) {
-  char line[512];
-  std::snprintf(line, sizeof(line),
-                "request_guid=%llu request_sequence=%lld robot_id=%u replied=%d reply_guid=%llu reply_sequence=%lld "
-                "success=%d keyframes=%llu points=%llu robots=%u depths=%zu foreign_replies=%llu message=%s",
-                static_cast<unsigned long long>(c.guid), static_cast<long long>(c.sequence), c.robot_id, c.replied ? 1 : 0,
-                static_cast<unsigned long long>(c.reply_guid), static_cast<long long>(c.reply_sequence), c.success ? 1 : 0,
-                static_cast<unsigned long long>(c.keyframes), static_cast<unsigned long long>(c.points), c.robots, c.depths,
-                static_cast<unsigned long long>(c.foreign_replies), c.message.c_str());
-  return line;
+  std::ostringstream out;
+  out << "request_guid=" << c.guid << " request_sequence=" << c.sequence << " robot_id=" << c.robot_id
+      << " replied=" << (c.replied ? 1 : 0) << " reply_guid=" << c.reply_guid << " reply_sequence=" << c.reply_sequence
+      << " success=" << (c.success ? 1 : 0) << " keyframes=" << c.keyframes << " points=" << c.points
+      << " robots=" << c.robots << " depths=" << c.depths << " foreign_replies=" << c.foreign_replies
+      << " message=" << c.message;
+  return out.str();
 }
 
 /// Polls the odometry until it has been quiet for `quiet_s` (or the deadline / a signal).

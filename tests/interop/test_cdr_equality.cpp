@@ -183,7 +183,6 @@ Bytes strip_declared_padding(const Bytes& cdr, const std::string& name) {
   EXPECT_EQ(cdr[2], 0) << name;
   EXPECT_EQ(cdr[3] & ~3u, 0u) << name;
   EXPECT_EQ(cdr.size() % 4, 0u) << name << ": Cyclone's sample is not a multiple of 4 bytes";
-  EXPECT_LT(pad, 4u);
   const size_t body = cdr.size() - std::min(pad, cdr.size() - 4);
   EXPECT_EQ((body + 3) / 4 * 4 - body, pad) << name << ": more padding than the next multiple of 4";
   for (size_t i = body; i < cdr.size(); ++i) EXPECT_EQ(cdr[i], 0) << name << ": padding byte " << i;
