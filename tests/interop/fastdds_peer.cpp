@@ -133,7 +133,9 @@ class Node {
   template <class PubSubType>
   DataReader* reader(const std::string& topic_name) {
     Topic* t = topic<PubSubType>(topic_name);
-    return t == nullptr ? nullptr : subscriber_->create_datareader(t, reliable_keep_all(subscriber_->get_default_datareader_qos()));
+    return t == nullptr
+               ? nullptr
+               : subscriber_->create_datareader(t, reliable_keep_all(subscriber_->get_default_datareader_qos()));
   }
 
  private:
@@ -245,8 +247,9 @@ class OdometryLog {
       const auto& p = m.pose().pose();
       StampedPose s;
       s.stamp = Time::from_sec_nsec(m.header().stamp().sec(), m.header().stamp().nanosec());
-      s.pose = Pose(Eigen::Quaterniond(p.orientation().w(), p.orientation().x(), p.orientation().y(), p.orientation().z()),
-                    Eigen::Vector3d(p.position().x(), p.position().y(), p.position().z()));
+      s.pose =
+          Pose(Eigen::Quaterniond(p.orientation().w(), p.orientation().x(), p.orientation().y(), p.orientation().z()),
+               Eigen::Vector3d(p.position().x(), p.position().y(), p.position().z()));
       poses_.push_back(s);
       last_ = Clock::now();
     }
@@ -260,53 +263,65 @@ class OdometryLog {
   Clock::time_point last_ = Clock::now();
 };
 
-/// Publishes the bag; returns how many messages went out per topic.
-Result<std::map<std::string, uint64_t>> publish_bag(Node& node, const Args& a, OdometryLog& odometry) {
-  SLICT_ASSIGN_OR_RETURN(auto reader, io::open_bag(a.bag));
+/// A Fast DDS writer on rt/<topic> for each PointCloud2 and Imu topic of the bag.
+Result<std::map<std::string, DataWriter*>> create_writers(Node& node, const io::MessageReader& reader) {
   std::map<std::string, DataWriter*> writers;
-  std::vector<std::string> topics;
-  for (const io::TopicInfo& t : reader->topics()) {
+  for (const io::TopicInfo& t : reader.topics()) {
     const bool cloud = msgs::is_pointcloud2_type(t.type);
     if (!cloud && !msgs::is_imu_type(t.type)) continue;
     DataWriter* w = cloud ? node.writer<gen_sensor::PointCloud2_PubSubType>("rt" + t.name)
                           : node.writer<gen_sensor::Imu_PubSubType>("rt" + t.name);
     if (w == nullptr) return make_error(ErrorCode::kFailed, "cannot create a Fast DDS writer for rt" + t.name);
     writers[t.name] = w;
-    topics.push_back(t.name);
   }
-  if (topics.empty()) return make_error(ErrorCode::kNotFound, a.bag + " has no PointCloud2 or Imu topic");
+  if (writers.empty()) return make_error(ErrorCode::kNotFound, "the bag has no PointCloud2 or Imu topic");
+  return writers;
+}
+
+/// Decodes one bag message (slict's readers) and writes it as the Fast DDS type.
+Status publish_one(const io::Message& m, DataWriter* w) {
+  bool ok = false;
+  if (msgs::is_pointcloud2_type(m.topic->type)) {
+    SLICT_ASSIGN_OR_RETURN(auto msg, io::decode_pointcloud2(m.data, m.topic->encoding));
+    auto out = to_fastdds(msg);
+    ok = write_reliably(w, &out);
+  } else {
+    SLICT_ASSIGN_OR_RETURN(auto msg, io::decode_imu(m.data, m.topic->encoding));
+    auto out = to_fastdds(msg);
+    ok = write_reliably(w, &out);
+  }
+  return ok ? ok_status() : make_error(ErrorCode::kFailed, "a write on rt" + m.topic->name + " failed 100 times");
+}
+
+/// Publishes the bag, paced by its clock times --rate; returns how many messages went out per topic.
+Result<std::map<std::string, uint64_t>> publish_bag(io::MessageReader& reader,
+                                                    const std::map<std::string, DataWriter*>& writers, const Args& a,
+                                                    OdometryLog& odometry) {
+  std::vector<std::string> topics;
+  std::vector<DataWriter*> all;
   for (const auto& [name, w] : writers) {
     if (!wait_matched(w, 30.0)) return make_error(ErrorCode::kFailed, "no subscriber on rt" + name + " within 30 s");
+    topics.push_back(name);
+    all.push_back(w);
   }
-  std::vector<DataWriter*> all;
-  for (const auto& [name, w] : writers) all.push_back(w);
   announce_writers(all, a.settle_s);
   const auto start = Clock::now();
   std::optional<Time> t0;
   std::map<std::string, uint64_t> sent;
-  SLICT_RETURN_IF_ERROR(reader->read(topics, [&](const io::Message& m) -> Status {
+  SLICT_RETURN_IF_ERROR(reader.read(topics, [&](const io::Message& m) -> Status {
     if (g_stop) return make_error(ErrorCode::kFailed, "stopped while publishing");
     if (!t0) t0 = m.log_time;
     if (a.rate > 0) {
       std::this_thread::sleep_until(start + std::chrono::nanoseconds(static_cast<int64_t>(
                                                 static_cast<double>((m.log_time - *t0).ns()) / a.rate)));
     }
-    bool ok = false;
-    if (msgs::is_pointcloud2_type(m.topic->type)) {
-      SLICT_ASSIGN_OR_RETURN(auto msg, io::decode_pointcloud2(m.data, m.topic->encoding));
-      auto out = to_fastdds(msg);
-      ok = write_reliably(writers[m.topic->name], &out);
-    } else {
-      SLICT_ASSIGN_OR_RETURN(auto msg, io::decode_imu(m.data, m.topic->encoding));
-      auto out = to_fastdds(msg);
-      ok = write_reliably(writers[m.topic->name], &out);
-    }
+    const Status written = publish_one(m, writers.at(m.topic->name));
+    if (!written.ok()) return written;
     odometry.poll();
-    if (!ok) return make_error(ErrorCode::kFailed, "a write on rt" + m.topic->name + " failed 100 times");
     ++sent[m.topic->name];
     return ok_status();
   }));
-  for (const auto& [name, w] : writers) w->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(10, 0));
+  for (DataWriter* w : all) w->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(10, 0));
   return sent;
 }
 
@@ -408,15 +423,21 @@ void wait_quiet(OdometryLog& odometry, double quiet_s, Clock::time_point deadlin
 }
 
 int run(const Args& a) {
+  auto bag = io::open_bag(a.bag);
+  if (!bag.ok()) return fail(a.bag + ": " + bag.error().message);
   Node node;
-  if (!node.create(a.domain)) return fail("cannot create the Fast DDS participant on domain " + std::to_string(a.domain));
+  if (!node.create(a.domain))
+    return fail("cannot create the Fast DDS participant on domain " + std::to_string(a.domain));
+  auto writers = create_writers(node, **bag);
+  if (!writers.ok()) return fail(a.bag + ": " + writers.error().message);
   DataReader* odometry_reader = node.reader<nav_msgs::msg::dds_::Odometry_PubSubType>("rt/slict/odometry");
   StatsClient stats;
   if (odometry_reader == nullptr || !stats.create(node)) return fail("cannot create the Fast DDS readers and writers");
   OdometryLog odometry(odometry_reader);
   if (!wait_matched(odometry_reader, 30.0)) return fail("no publisher of rt/slict/odometry within 30 s");
-  const auto deadline = Clock::now() + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(a.timeout_s));
-  const auto published = publish_bag(node, a, odometry);
+  const auto deadline =
+      Clock::now() + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(a.timeout_s));
+  const auto published = publish_bag(**bag, *writers, a, odometry);
   if (!published.ok()) return fail(published.error().message);
   for (const auto& [topic, n] : *published) {
     std::printf("slict_fastdds_peer: %llu messages on rt%s\n", static_cast<unsigned long long>(n), topic.c_str());
@@ -456,10 +477,12 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(0.0, 1000.0));
   app.add_option("--odometry-out", a.odometry_out, "TUM file for the received odometry")->required();
   app.add_option("--calls-out", a.calls_out, "file for the map queries' requests and replies")->required();
-  app.add_option("--quiet", a.quiet_s, "s without odometry after the bag before the map queries")->check(CLI::Range(0.1, 600.0));
+  app.add_option("--quiet", a.quiet_s, "s without odometry after the bag before the map queries")
+      ->check(CLI::Range(0.1, 600.0));
   app.add_option("--settle", a.settle_s, "s of heartbeats between matching the subscribers and the first message")
       ->check(CLI::Range(0.0, 60.0));
-  app.add_option("--timeout", a.timeout_s, "s after the start at which it gives up (exit 1)")->check(CLI::Range(1.0, 3600.0));
+  app.add_option("--timeout", a.timeout_s, "s after the start at which it gives up (exit 1)")
+      ->check(CLI::Range(1.0, 3600.0));
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -61,7 +61,8 @@ int run_npm_serialiser(const std::string& definitions, const std::string& cases,
 
 Bytes from_hex(const std::string& hex) {
   Bytes out;
-  for (size_t i = 0; i + 1 < hex.size(); i += 2) out.push_back(static_cast<uint8_t>(std::stoi(hex.substr(i, 2), nullptr, 16)));
+  for (size_t i = 0; i + 1 < hex.size(); i += 2)
+    out.push_back(static_cast<uint8_t>(std::stoi(hex.substr(i, 2), nullptr, 16)));
   return out;
 }
 
@@ -138,7 +139,8 @@ class CycloneCdr {
     auto it = endpoints_.find(name);
     if (it != endpoints_.end()) return it->second;
     Endpoints e;
-    const dds_entity_t topic = dds_create_topic(participant_->handle(), type.descriptor, name.c_str(), nullptr, nullptr);
+    const dds_entity_t topic =
+        dds_create_topic(participant_->handle(), type.descriptor, name.c_str(), nullptr, nullptr);
     dds_qos_t* qos = dds_create_qos();
     dds_qset_reliability(qos, DDS_RELIABILITY_RELIABLE, DDS_SECS(1));
     dds_qset_history(qos, DDS_HISTORY_KEEP_ALL, 0);
@@ -216,7 +218,8 @@ std::map<std::string, Bytes>* CdrEquality::npm_ = nullptr;
 
 TEST_F(CdrEquality, EveryCaseNamesATypeOfTheList) {
   // rosmsg2_cdr.js checks the other way: every IDL struct has a definition and at least one case.
-  for (const CdrCase& c : *cases_) EXPECT_NE(find_idl_type(c.type), nullptr) << c.name << ": no entry for " << c.type << " in idl_types()";
+  for (const CdrCase& c : *cases_)
+    EXPECT_NE(find_idl_type(c.type), nullptr) << c.name << ": no entry for " << c.type << " in idl_types()";
   EXPECT_EQ(npm_->size(), cases_->size());
 }
 
@@ -284,11 +287,10 @@ TEST_F(CdrEquality, AMissingOrExtraOrOutOfRangeFieldIsNamed) {
   range.value["header"]["stamp"]["sec"] = 2147483648LL;
   CdrCase length = imu_case(*cases_);
   length.value["orientation_covariance"].push_back(0.5);
-  const std::pair<CdrCase*, std::string> expected[] = {
-      {&missing, ".header.stamp.nanosec: missing"},
-      {&extra, ".orientation.v: no such field"},
-      {&range, ".header.stamp.sec: 2147483648 is outside int32"},
-      {&length, ".orientation_covariance: expected an array of 9"}};
+  const std::pair<CdrCase*, std::string> expected[] = {{&missing, ".header.stamp.nanosec: missing"},
+                                                       {&extra, ".orientation.v: no such field"},
+                                                       {&range, ".header.stamp.sec: 2147483648 is outside int32"},
+                                                       {&length, ".orientation_covariance: expected an array of 9"}};
   for (const auto& [c, message] : expected) {
     auto s = Sample::from_json(*imu, *c);
     ASSERT_FALSE(s.ok()) << message;
@@ -339,7 +341,8 @@ TEST_F(CdrEquality, ADefinitionThatDiffersFromTheIdlIsNamed) {
   });
   EXPECT_NE(log.find("sensor_msgs/msg/Imu field 2"), std::string::npos) << log;
   log = run_with_edited_definitions("cdr_swapped_fields", [](const fs::path& d) {
-    replace_in(d / "slict_msgs/srv/GetMapStats.srv", "uint64 keyframes\nuint64 points", "uint64 points\nuint64 keyframes");
+    replace_in(d / "slict_msgs/srv/GetMapStats.srv", "uint64 keyframes\nuint64 points",
+               "uint64 points\nuint64 keyframes");
   });
   EXPECT_NE(log.find("slict_msgs/srv/GetMapStats_Response field 2"), std::string::npos) << log;
   log = run_with_edited_definitions("cdr_missing_definition",
@@ -355,7 +358,8 @@ TEST_F(CdrEquality, ATypeWithoutACaseIsNamed) {
   }
   const fs::path cases = scratch("cdr_uncovered") / "cases.json";
   std::ofstream(cases) << doc.dump();
-  const std::string log = run_with_edited_definitions("cdr_uncovered_run", [](const fs::path&) {}, cases.string());
+  const std::string log = run_with_edited_definitions(
+      "cdr_uncovered_run", [](const fs::path&) {}, cases.string());
   EXPECT_NE(log.find("nav_msgs/msg/Path has no case"), std::string::npos) << log;
 }
 

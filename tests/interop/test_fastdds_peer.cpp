@@ -63,15 +63,36 @@ uint64_t slict_client_keyframes(const dds::Participant& p) {
   dds::GetMapStatsRequestDds req{};
   req.robot_id = 0xFFFFFFFFu;
   uint64_t keyframes = 0;
-  EXPECT_TRUE((*client)->call(req, [&](const dds::GetMapStatsResponseDds& r) { keyframes = r.keyframes; },
-                              Duration::seconds(10)).ok());
+  EXPECT_TRUE(
+      (*client)
+          ->call(
+              req, [&](const dds::GetMapStatsResponseDds& r) { keyframes = r.keyframes; }, Duration::seconds(10))
+          .ok());
   return keyframes;
 }
 
+/// SIGINT and a clean exit within 15 s; returns the log. (How fast the components stop is tests/dds' business.)
+std::string finish(Child& c) {
+  c.signal(SIGINT);
+  EXPECT_EQ(c.wait(15s).value_or(-1), 0) << c.log_path() << "\n" << c.log();
+  return c.log();
+}
+
 std::vector<std::string> peer_argv(const Sequence& seq, uint32_t domain, const fs::path& dir, double rate) {
-  return {SLICT_FASTDDS_PEER_BIN, seq.bag, "--domain", std::to_string(domain), "--rate", std::to_string(rate),
-          "--odometry-out", (dir / "peer.tum").string(), "--calls-out", (dir / "calls.txt").string(), "--quiet", "3",
-          "--timeout", "400"};
+  return {SLICT_FASTDDS_PEER_BIN,
+          seq.bag,
+          "--domain",
+          std::to_string(domain),
+          "--rate",
+          std::to_string(rate),
+          "--odometry-out",
+          (dir / "peer.tum").string(),
+          "--calls-out",
+          (dir / "calls.txt").string(),
+          "--quiet",
+          "3",
+          "--timeout",
+          "400"};
 }
 
 bool wait_for_calls(Child& peer) {
@@ -97,18 +118,20 @@ TEST(FastDdsPeer, FeedsTheOdometryAndCallsTheMapServerAsARos2NodeWould) {
   // slict's own client, asked right after the peer (nothing is made meanwhile: the odometry waits for data).
   const uint64_t slict_keyframes = slict_client_keyframes(listener.participant());
   // The last scan waits in the odometry for data after it: stopping it publishes the rest.
-  const std::string odometry_log = stop(odometry);
+  const std::string odometry_log = finish(odometry);
   Listener::wait_until([&] { return listener.odometry_count() >= reference.size(); }, 5s);
   std::this_thread::sleep_for(1s);  // the same samples reach the peer
   peer.signal(SIGINT);
   ASSERT_EQ(peer.wait(20s).value_or(-1), 0) << peer.log();
-  stop(map);
+  finish(map);
 
   const auto received = read_tum(dir / "peer.tum");
   const double vs_listener = largest_difference(received, listener.poses(), "Fast DDS peer vs slict's subscriber");
   const double vs_offline = largest_difference(received, reference, "Fast DDS peer vs slict_offline");
-  std::printf("Fast DDS peer: %zu odometry poses; largest position difference %.3g m to slict's subscriber, %.3g m to "
-              "slict_offline\n", received.size(), vs_listener, vs_offline);
+  std::printf(
+      "Fast DDS peer: %zu odometry poses; largest position difference %.3g m to slict's subscriber, %.3g m to "
+      "slict_offline\n",
+      received.size(), vs_listener, vs_offline);
   EXPECT_LT(vs_listener, 1e-3);
   EXPECT_LT(vs_offline, 1e-3);
 
@@ -132,6 +155,18 @@ TEST(FastDdsPeer, FeedsTheOdometryAndCallsTheMapServerAsARos2NodeWould) {
               calls[0].unum("request_guid"), calls[0].num("request_sequence"), calls[1].num("request_sequence"),
               calls[0].unum("keyframes"));
   EXPECT_NE(odometry_log.find("odometry (robot 0):"), std::string::npos) << odometry_log;
+}
+
+TEST(FastDdsPeer, ABadBagIsNamed) {
+  const fs::path dir = tmp_dir("interop_fastdds_bad_bag");
+  std::ofstream(dir / "not_a_bag.bag") << "plain text, no bag";
+  for (const fs::path& bag : {dir / "missing.bag", dir / "not_a_bag.bag"}) {
+    Child peer({SLICT_FASTDDS_PEER_BIN, bag.string(), "--domain", std::to_string(slict::test::test_domain(41)),
+                "--odometry-out", (dir / "peer.tum").string(), "--calls-out", (dir / "calls.txt").string()},
+               (dir / "peer.log").string());
+    EXPECT_EQ(peer.wait(20s).value_or(-1), 1) << bag;
+    EXPECT_NE(peer.log().find("slict_fastdds_peer: " + bag.string() + ": "), std::string::npos) << peer.log();
+  }
 }
 
 /// Lines `tcpdump -r pcap filter` prints (one per packet).
@@ -158,8 +193,8 @@ TEST(FastDdsPeer, StaysOnLoopback) {
   const Sequence seq = simulate("urban_loop", 4.0, dir);
   const int first_port = 7400 + 250 * static_cast<int>(kDomain);
   const fs::path pcap = dir / "capture.pcap";
-  Child capture({SLICT_TCPDUMP_BIN, "-i", "any", "-n", "-U", "-w", pcap.string(), "udp dst portrange " +
-                 std::to_string(first_port) + "-" + std::to_string(first_port + 249)},
+  Child capture({SLICT_TCPDUMP_BIN, "-i", "any", "-n", "-U", "-w", pcap.string(),
+                 "udp dst portrange " + std::to_string(first_port) + "-" + std::to_string(first_port + 249)},
                 (dir / "tcpdump.log").string());
   ASSERT_TRUE(Listener::wait_until([&] { return capture.log().find("listening on") != std::string::npos; }, 10s))
       << capture.log();
@@ -169,10 +204,10 @@ TEST(FastDdsPeer, StaysOnLoopback) {
                  (dir / "odometry.log").string());
   Child peer(peer_argv(seq, kDomain, dir, 4.0), (dir / "peer.log").string());
   ASSERT_TRUE(wait_for_calls(peer)) << peer.log();
-  stop(odometry);
+  finish(odometry);
   peer.signal(SIGINT);
   EXPECT_EQ(peer.wait(20s).value_or(-1), 0) << peer.log();
-  stop(map);
+  finish(map);
   capture.signal(SIGINT);
   ASSERT_TRUE(capture.wait(10s).has_value()) << capture.log();
   ASSERT_EQ(read_calls(dir / "calls.txt").size(), 2u) << peer.log();
