@@ -424,7 +424,7 @@ void wait_quiet(OdometryLog& odometry, double quiet_s, Clock::time_point deadlin
 
 int run(const Args& a) {
   auto bag = io::open_bag(a.bag);
-  if (!bag.ok()) return fail(a.bag + ": " + bag.error().message);
+  if (!bag.ok()) return fail(bag.error().message);  // it names the path
   Node node;
   if (!node.create(a.domain))
     return fail("cannot create the Fast DDS participant on domain " + std::to_string(a.domain));

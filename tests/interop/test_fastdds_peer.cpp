@@ -165,7 +165,8 @@ TEST(FastDdsPeer, ABadBagIsNamed) {
                 "--odometry-out", (dir / "peer.tum").string(), "--calls-out", (dir / "calls.txt").string()},
                (dir / "peer.log").string());
     EXPECT_EQ(peer.wait(20s).value_or(-1), 1) << bag;
-    EXPECT_NE(peer.log().find("slict_fastdds_peer: " + bag.string() + ": "), std::string::npos) << peer.log();
+    EXPECT_EQ(peer.log().rfind("slict_fastdds_peer: ", 0), 0u) << peer.log();
+    EXPECT_NE(peer.log().find(bag.string()), std::string::npos) << peer.log();
   }
 }
 
