@@ -13,6 +13,7 @@ PACKAGES=(
   libgtest-dev libgmock-dev libbenchmark-dev
   clang libclang-rt-14-dev
   python3 python3-rosbag python3-sensor-msgs python3-numpy iproute2
+  openssl tcpdump
   nodejs npm
 )
 

@@ -5,6 +5,7 @@
 slict_library(slict_dds
   SOURCES
     src/participant.cpp
+    src/security.cpp
     src/qos.cpp
     src/endpoint.cpp
     src/publish_queue.cpp

@@ -1,5 +1,6 @@
 # DDS tests, loopback only, each test on its own domain id: the transport (test_dds_transport) and the
-# component executables in separate processes (test_dds_nodes, test_dds_netns), slict_record (test_dds_record).
+# component executables in separate processes (test_dds_nodes, test_dds_netns), slict_record (test_dds_record),
+# DDS Security (test_dds_security).
 # The ids are a base plus each test's offset (domains.hpp); the base, one of 10, 60, 110, 160, comes from the
 # build folder so that two checkouts testing at once on one machine stay apart.
 # -DSLICT_TEST_DOMAIN_BASE=N sets the base by hand (N + the largest offset must stay at or below 230).
@@ -44,3 +45,12 @@ if(SLICT_NODE_EXECUTABLE AND SLICT_NPM_EXECUTABLE AND (NOT SLICT_TEST_DIRS OR "i
     SLICT_RECORD_SCRIPTS="${CMAKE_CURRENT_SOURCE_DIR}")
   add_dependencies(test_dds_record slict_test_npm)
 endif()
+
+# DDS Security: slict_security's files (checked with openssl) and secured component executables, with
+# security_probe processes as the participants without credentials or with another CA's certificate.
+add_executable(security_probe security_probe.cpp)
+target_link_libraries(security_probe PRIVATE slict_dds)
+slict_set_warnings(security_probe)
+slict_dds_process_test(test_dds_security test_security.cpp)
+target_compile_definitions(test_dds_security PRIVATE SLICT_SECURITY_PROBE_BIN="$<TARGET_FILE:security_probe>")
+add_dependencies(test_dds_security security_probe)

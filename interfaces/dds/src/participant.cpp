@@ -40,6 +40,15 @@ Result<std::string> read_config(const std::string& path) {
   return text;
 }
 
+std::string security_note(const SecurityOptions& s) {
+  return s.enabled() ? " secured as identity '" + s.identity + "' of '" + s.dir + "'" : std::string();
+}
+
+std::string refused_note() {
+  return " (the security plugins refused the identity's files: a certificate or signature not of the folder's CA, "
+         "a key not matching its certificate, or an expired certificate; Cyclone logs which on stderr)";
+}
+
 }  // namespace
 
 Result<std::shared_ptr<Participant>> Participant::create(const ParticipantOptions& options) {
@@ -51,12 +60,15 @@ Result<std::shared_ptr<Participant>> Participant::create(const ParticipantOption
   if (!options.config_file.empty()) {
     SLICT_ASSIGN_OR_RETURN(config, read_config(options.config_file));
   }
+  const std::string config_name = options.config_file.empty() ? std::string("built-in loopback") : options.config_file;
+  if (options.security.enabled()) {
+    SLICT_ASSIGN_OR_RETURN(config, with_security(config, config_name, options.security));
+  }
   const dds_entity_t domain = dds_create_domain(options.domain, config.c_str());
   if (domain < 0 && domain != DDS_RETCODE_PRECONDITION_NOT_MET) {
     return make_error(ErrorCode::kInvalidArgument,
                       "cannot create DDS domain " + std::to_string(options.domain) + " with configuration '" +
-                          (options.config_file.empty() ? std::string("built-in loopback") : options.config_file) +
-                          "': " + retcode_string(domain) + " (Cyclone logs the offending element on stderr)");
+                          config_name + "'" + security_note(options.security) + ": " + retcode_string(domain) + " (Cyclone logs the offending element on stderr)");
   }
   dds_qos_t* qos = dds_create_qos();
   dds_qset_liveliness(qos, DDS_LIVELINESS_AUTOMATIC, options.lease.ns());
@@ -66,7 +78,8 @@ Result<std::shared_ptr<Participant>> Participant::create(const ParticipantOption
   if (participant < 0) {
     if (domain > 0) dds_delete(domain);
     return make_error(ErrorCode::kIo, "cannot create a DDS participant on domain " + std::to_string(options.domain) +
-                                          ": " + retcode_string(participant));
+                                          security_note(options.security) + ": " + retcode_string(participant) +
+                                          (options.security.enabled() ? refused_note() : std::string()));
   }
   return std::shared_ptr<Participant>(new Participant(options, domain > 0 ? domain : 0, participant));
 }

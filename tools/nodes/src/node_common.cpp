@@ -24,6 +24,8 @@ void add_common_options(CLI::App& app, NodeArgs& a, bool robot, bool robots) {
   app.add_option("--dds-config", a.dds_config,
                  "Cyclone DDS XML (default: the built-in loopback configuration, as config/dds/loopback.xml)")
       ->check(CLI::ExistingFile);
+  app.add_option("--security", a.security.dir, "DDS Security folder made by slict_security init (default: no security)");
+  app.add_option("--identity", a.security.identity, "identity in the --security folder (default: the process's role)");
   app.add_option("--out", a.out, "write what this process holds into DIR when it stops");
   if (robot) app.add_option("--robot-id", a.robot_id, "robot id of this odometry's keyframes");
   if (robots) app.add_option("--robots", a.robots, "robot ids to serve (others are counted and ignored)")->delimiter(',');
@@ -72,11 +74,20 @@ Result<app::SystemOptions> load_system_options(const NodeArgs& args) {
   return options;
 }
 
+std::string default_identity(const std::string& program, uint32_t robot_id) {
+  if (program == "slict_odometry") return "odometry_robot" + std::to_string(robot_id);
+  if (program == "slict_map_server") return "map_server";
+  if (program == "slict_loop_server") return "loop_server";
+  return program;
+}
+
 Result<std::shared_ptr<dds::Participant>> make_participant(const NodeArgs& args, const std::string& name) {
   dds::ParticipantOptions p;
   p.domain = args.domain;
   p.config_file = args.dds_config;
   p.name = name;
+  p.security = args.security;
+  if (p.security.enabled() && p.security.identity.empty()) p.security.identity = default_identity(name, args.robot_id);
   return dds::Participant::create(p);
 }
 
@@ -274,8 +285,10 @@ int run_components(const std::string& program, const NodeArgs& args, const Compo
     return ok_status();
   }();
   if (!built.ok()) return fail(program, built.error().message);
-  std::printf("%s: running on DDS domain %u (%s); stop with SIGINT or SIGTERM\n", program.c_str(), args.domain,
-              args.dds_config.empty() ? "loopback" : args.dds_config.c_str());
+  const dds::SecurityOptions& security = (*participant)->options().security;
+  std::printf("%s: running on DDS domain %u (%s%s%s); stop with SIGINT or SIGTERM\n", program.c_str(), args.domain,
+              args.dds_config.empty() ? "loopback" : args.dds_config.c_str(),
+              security.enabled() ? ", secured as " : ", unsecured", security.identity.c_str());
   std::fflush(stdout);
   const std::string signal = wait_for_stop_signal();
   for (auto& e : executors) e->stop();

@@ -1,6 +1,7 @@
 #pragma once
 // What slict_odometry, slict_map_server, slict_loop_server and slict_container share: the common command
-// line (--config FILE [--set key=value] [--domain N] [--dds-config FILE] [--out DIR]), the configuration,
+// line (--config FILE [--set key=value] [--domain N] [--dds-config FILE] [--security DIR [--identity NAME]]
+// [--out DIR]), the configuration,
 // the participant, clean stops on SIGINT/SIGTERM, and the files each component writes with --out (in
 // slict_offline's names).
 #include <memory>
@@ -23,6 +24,7 @@ struct NodeArgs {
   std::vector<std::string> sets;
   uint32_t domain = 0;
   std::string dds_config;
+  dds::SecurityOptions security;  // identity empty: the process's role (default_identity)
   std::string out;
   uint32_t robot_id = 0;
   std::vector<uint32_t> robots{0};
@@ -42,6 +44,9 @@ std::string wait_for_stop_signal();
 void keep_freed_memory();
 
 Result<app::SystemOptions> load_system_options(const NodeArgs& args);
+/// The identity a process takes from a slict_security folder without --identity: odometry_robot<R> for
+/// slict_odometry --robot-id R, map_server, loop_server, and the program's name for others (slict_container).
+std::string default_identity(const std::string& program, uint32_t robot_id);
 Result<std::shared_ptr<dds::Participant>> make_participant(const NodeArgs& args, const std::string& name);
 
 Result<odometry::OdometryComponentOptions> odometry_options(const app::SystemOptions& o, const NodeArgs& args);

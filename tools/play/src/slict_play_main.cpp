@@ -28,6 +28,7 @@ using Clock = std::chrono::steady_clock;
 
 struct PlayArgs {
   std::string dataset, config, dds_config, qos = "playback";
+  dds::SecurityOptions security;
   uint32_t domain = 0;
   double rate = 1.0;
   uint32_t wait_for = 0;
@@ -216,6 +217,8 @@ int main(int argc, char** argv) {
   app.add_option("--config", a.config, "configuration naming the sensor topics (KITTI raw folders only)");
   app.add_option("--domain", a.domain, "DDS domain id")->check(CLI::Range(0, 232));
   app.add_option("--dds-config", a.dds_config, "Cyclone DDS XML (default: built-in loopback)")->check(CLI::ExistingFile);
+  app.add_option("--security", a.security.dir, "DDS Security folder made by slict_security init (default: no security)");
+  app.add_option("--identity", a.security.identity, "identity in the --security folder")->default_str("slict_play");
   app.add_flag("--quiet", a.quiet, "no progress lines");
   app.set_version_flag("--version", "slict 0.1.0");
   try {
@@ -227,6 +230,8 @@ int main(int argc, char** argv) {
   po.domain = a.domain;
   po.config_file = a.dds_config;
   po.name = "slict_play";
+  po.security = a.security;
+  if (po.security.identity.empty()) po.security.identity = "slict_play";
   auto participant = dds::Participant::create(po);
   if (!participant.ok()) return fail(participant.error().message);
   Publishers pub(**participant, a.qos == "playback" ? dds::QosProfile::kPlayback : dds::QosProfile::kSensorData);

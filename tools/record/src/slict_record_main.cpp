@@ -53,6 +53,7 @@ int main(int argc, char** argv) {
 
   CLI::App app{"slict_record: records DDS topics into an MCAP file (ros2 profile) for Foxglove Studio or ros2 bag"};
   std::string out, dds_config;
+  dds::SecurityOptions security;
   std::vector<std::string> topic_args;
   uint32_t domain = 0;
   double duration = 0;
@@ -63,6 +64,8 @@ int main(int argc, char** argv) {
       ->delimiter(',');
   app.add_option("--domain", domain, "DDS domain id")->check(CLI::Range(0, 232));
   app.add_option("--dds-config", dds_config, "Cyclone DDS XML (default: built-in loopback)")->check(CLI::ExistingFile);
+  app.add_option("--security", security.dir, "DDS Security folder made by slict_security init (default: no security)");
+  app.add_option("--identity", security.identity, "identity in the --security folder")->default_str("slict_record");
   app.add_option("--duration", duration, "stop after this many seconds (0: at SIGINT/SIGTERM)")
       ->check(CLI::Range(0.0, 1e7));
   app.set_version_flag("--version", "slict 0.1.0");
@@ -82,6 +85,8 @@ int main(int argc, char** argv) {
   po.domain = domain;
   po.config_file = dds_config;
   po.name = "slict_record";
+  po.security = security;
+  if (po.security.identity.empty()) po.security.identity = "slict_record";
   auto participant = dds::Participant::create(po);
   if (!participant.ok()) return fail(participant.error().message);
   auto recorder = record::Recorder::create(*participant, topics, out);

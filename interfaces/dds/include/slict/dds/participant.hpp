@@ -2,13 +2,17 @@
 // One DDS domain participant per process (ARCHITECTURE.md), from a domain id and a Cyclone XML
 // configuration. With no configuration file the built-in loopback configuration is used (the text of
 // config/dds/loopback.xml: interface lo, no multicast, peer 127.0.0.1), so that nothing leaves the machine
-// unless a configuration says so.
+// unless a configuration says so. With `security` set, the identity's <Security> element (security.hpp) is
+// put into that configuration: the participant then talks only to peers authenticated by the same CA.
+// Cyclone keeps one configuration per domain id and process: every participant of a process on one domain
+// shares the first one's configuration, secured or not.
 #include <cstdint>
 #include <memory>
 #include <string>
 
 #include <dds/dds.h>
 
+#include "slict/dds/security.hpp"
 #include "slict/interfaces/status.hpp"
 #include "slict/interfaces/time.hpp"
 
@@ -21,6 +25,7 @@ struct ParticipantOptions {
   /// How long peers keep this participant after hearing last from it: a killed process is dropped by the
   /// others (its readers stop counting for reliable writers) after this long.
   Duration lease = Duration::seconds(3);
+  SecurityOptions security;       // empty dir: no DDS Security
 };
 
 /// The built-in default configuration (the content of config/dds/loopback.xml).
