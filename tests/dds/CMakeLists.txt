@@ -52,5 +52,6 @@ add_executable(security_probe security_probe.cpp)
 target_link_libraries(security_probe PRIVATE slict_dds)
 slict_set_warnings(security_probe)
 slict_dds_process_test(test_dds_security test_security.cpp)
-target_compile_definitions(test_dds_security PRIVATE SLICT_SECURITY_PROBE_BIN="$<TARGET_FILE:security_probe>")
-add_dependencies(test_dds_security security_probe)
+target_compile_definitions(test_dds_security PRIVATE SLICT_SECURITY_PROBE_BIN="$<TARGET_FILE:security_probe>"
+  SLICT_RECORD_BIN="$<TARGET_FILE:slict_record>")
+add_dependencies(test_dds_security security_probe slict_record)

@@ -1,8 +1,9 @@
 // DDS Security: slict_security's files (checked with openssl), clear errors for a missing or broken security
-// folder, and a secured slict_play -> slict_odometry -> slict_map_server run on loopback that works, shuts
-// out a participant without credentials and one with another CA's certificate (each a security_probe
-// process), and whose loopback capture holds neither the played clouds' marker nor keyframe cloud bytes, which
-// the same run unsecured does show. Bounded waits; Child kills what is left.
+// folder, a participant's <Security> element, and a secured slict_play -> slict_odometry -> slict_map_server
+// (+ slict_loop_server, slict_record) run on loopback that works, shuts out a participant without credentials
+// and one with another CA's certificate (each a security_probe process), and whose loopback capture holds
+// neither the played clouds' marker nor keyframe cloud bytes, which the same run unsecured does show.
+// Bounded waits; Child kills what is left.
 #include <unistd.h>
 
 #include "node_fixture.hpp"
@@ -102,6 +103,14 @@ TEST(SecurityTool, BadInputsAreClearErrors) {
     EXPECT_NE(r.out.find(c.message), std::string::npos) << c.args << " -> " << r.out;
   }
   EXPECT_FALSE(fs::exists(base / "b")) << "a failed init left a folder";
+  fs::create_directories(base / "c" / "ca");
+  for (const std::string f : {"ca/ca_cert.pem", "ca/ca_key.pem", "governance.p7s"}) {
+    fs::copy_file(dir / f, base / "c" / f);
+  }
+  std::ofstream(base / "c" / "slict_security.conf") << "domain_min=0\ndomain_max=230\ntopics=rt/slict/*\n";
+  const Shell no_days = sh(kTool + " add-robot " + (base / "c").string() + " robot1");
+  EXPECT_NE(no_days.rc, 0);
+  EXPECT_NE(no_days.out.find("slict_security.conf has no 'days=' line"), std::string::npos) << no_days.out;
   ASSERT_EQ(sh(kTool + " add-robot " + dir.string() + " robot1").rc, 0);
   const Shell twice = sh(kTool + " add-robot " + dir.string() + " robot1");
   EXPECT_NE(twice.rc, 0);
@@ -145,9 +154,43 @@ TEST(SecurityNodes, AMissingOrBrokenSecurityFolderIsAClearErrorNamingTheFile) {
   fs::copy_file(other / "identities" / "map_server" / "cert.pem", id / "cert.pem", fs::copy_options::overwrite_existing);
   fs::copy_file(other / "identities" / "map_server" / "key.pem", id / "key.pem", fs::copy_options::overwrite_existing);
   expect_refused(base, "foreign_cert", {"--security", dir.string()}, "the security plugins refused the identity's files");
+  const fs::path own = base / "own_security.xml";
+  std::ofstream(own) << "<CycloneDDS><Domain Id=\"any\"><Security/></Domain></CycloneDDS>\n";
+  expect_refused(base, "both", {"--security", dir.string(), "--identity", "loop_server", "--dds-config", own.string()},
+                 "has its own <Security> element");
+  expect_refused(base, "identity_alone", {"--identity", "loop_server"}, "--identity loop_server needs --security");
   std::ofstream(dir / "governance.p7s") << "<dds/>\n";
   expect_refused(base, "broken_governance", {"--security", dir.string(), "--identity", "loop_server"},
                  (dir / "governance.p7s").string() + "' is not an S/MIME signed document");
+}
+
+TEST(SecurityParticipant, TheSecurityElementGoesIntoTheDomainAndASecondDomainInOneProcessIsRefused) {
+  const fs::path dir = tmp_dir("security_participant") / "sec";
+  init_security(dir, "--robots 0");
+  const dds::SecurityOptions security{dir.string(), "map_server"};
+  auto xml = dds::with_security(dds::loopback_config(), "built-in loopback", security);
+  ASSERT_TRUE(xml.ok()) << xml.error().to_string();
+  const size_t at = xml->find("<Security><Authentication><IdentityCA>file://" + (dir / "ca" / "ca_cert.pem").string());
+  ASSERT_NE(at, std::string::npos) << *xml;
+  EXPECT_EQ(xml->find("</Security></Domain>"), xml->find("</Domain>") - std::string("</Security>").size()) << *xml;
+  for (const std::string f : {"identities/map_server/cert.pem", "identities/map_server/key.pem",
+                              "identities/map_server/permissions.p7s", "governance.p7s"}) {
+    EXPECT_NE(xml->find("file://" + (dir / f).string()), std::string::npos) << f;
+  }
+  auto no_domain = dds::with_security("<CycloneDDS/>", "x.xml", security);
+  ASSERT_FALSE(no_domain.ok());
+  EXPECT_NE(no_domain.error().message.find("'x.xml' has no <Domain> element"), std::string::npos);
+
+  dds::ParticipantOptions o;
+  o.domain = slict::test::test_domain(44);
+  o.security = security;
+  auto first = dds::Participant::create(o);
+  ASSERT_TRUE(first.ok()) << first.error().to_string();
+  // The second participant would share the first's domain and configuration, not use its own files.
+  o.security.identity = "loop_server";
+  auto second = dds::Participant::create(o);
+  ASSERT_FALSE(second.ok());
+  EXPECT_NE(second.error().message.find("already exists in this process"), std::string::npos) << second.error().message;
 }
 
 // ---- the secured run ----
@@ -192,14 +235,14 @@ std::string unhex(const std::string& h) {
 }
 
 struct SecureRun {
-  std::string odometry_log, map_log;
+  std::string odometry_log, map_log, loop_log, record_log;
   long played = -1;
   std::map<std::string, ProbeCounts> probes;
   bool captured = false;
   size_t capture_bytes = 0, marker_hits = 0, needles = 0, needle_hits = 0;
 };
 
-/// slict_play -> slict_odometry (robot 1) -> slict_map_server on `domain`, secured by `sec` (empty: not), with
+/// slict_play -> slict_odometry (robot 1) -> slict_map_server and slict_loop_server, and slict_record, on `domain`, secured by `sec` (empty: not), with
 /// the probes given by name -> extra arguments, under a tcpdump of the domain's ports when tcpdump runs here.
 /// The probe named "needles" writes the needles the capture is searched for.
 SecureRun run_pipeline(const Sequence& seq, const fs::path& dir, uint32_t domain, const fs::path& sec,
@@ -217,14 +260,21 @@ SecureRun run_pipeline(const Sequence& seq, const fs::path& dir, uint32_t domain
   map_args.insert(map_args.end(), {"--robots", "1"});
   odo_args.insert(odo_args.end(), {"--robot-id", "1", "--sensor-qos", "playback"});
   Child map(node_argv(SLICT_MAP_SERVER_BIN, domain, {}, map_args), (dir / "map.log").string());
+  Child loop(node_argv(SLICT_LOOP_SERVER_BIN, domain, {}, map_args), (dir / "loop.log").string());
   Child odometry(node_argv(SLICT_ODOMETRY_BIN, domain, {}, odo_args), (dir / "odometry.log").string());
+  std::vector<std::string> record_args{SLICT_RECORD_BIN, "--out", (dir / "run.mcap").string(), "--domain",
+                                       std::to_string(domain)};
+  record_args.insert(record_args.end(), secured.begin(), secured.end());
+  Child record(record_args, (dir / "record.log").string());
   std::map<std::string, Child> probe_children;
   for (const auto& [name, args] : probes) {
     probe_children.emplace(std::piecewise_construct, std::forward_as_tuple(name),
                            std::forward_as_tuple(probe_argv(domain, args), (dir / ("probe_" + name + ".log")).string()));
   }
   EXPECT_TRUE(wait_for_log(map, "running on DDS domain", 30s)) << map.log();
+  EXPECT_TRUE(wait_for_log(loop, "running on DDS domain", 30s)) << loop.log();
   EXPECT_TRUE(wait_for_log(odometry, "running on DDS domain", 30s)) << odometry.log();
+  EXPECT_TRUE(wait_for_log(record, "slict_record: recording", 30s)) << record.log();
   for (auto& [name, c] : probe_children) EXPECT_TRUE(wait_for_log(c, "probe: running", 30s)) << name << c.log();
   std::this_thread::sleep_for(3s);  // the security handshakes and discovery of every pair of participants
 
@@ -249,6 +299,8 @@ SecureRun run_pipeline(const Sequence& seq, const fs::path& dir, uint32_t domain
   }, 30s);
   for (auto& [name, c] : probe_children) out.probes[name] = probe_counts(stop(c));
   out.map_log = stop(map, 5000ms);
+  out.loop_log = stop(loop, 5000ms);
+  out.record_log = stop(record, 5000ms);
   capture.signal(SIGINT);
   EXPECT_TRUE(capture.wait(10s).has_value()) << capture.log();
   if (out.captured) {
@@ -268,8 +320,11 @@ SecureRun run_pipeline(const Sequence& seq, const fs::path& dir, uint32_t domain
     std::printf("  probe %s: %ld keyframes, %ld odometry, %ld stats replies; published %ld imu, %ld keyframes\n",
                 name.c_str(), c.keyframes, c.odometry, c.replies, c.imu_published, c.keyframes_published);
   }
-  std::printf("  %s\n  %s\n", out.odometry_log.substr(out.odometry_log.find("odometry (robot 1):")).c_str(),
-              out.map_log.substr(out.map_log.find("map server:")).c_str());
+  for (const auto& [log, prefix] : {std::pair{&out.odometry_log, "odometry (robot 1):"}, {&out.map_log, "map server:"},
+                                    {&out.loop_log, "loop server:"}, {&out.record_log, "slict_record: "}}) {
+    const size_t at = log->rfind(prefix);
+    std::printf("  %s\n", at == std::string::npos ? log->c_str() : log->substr(at).c_str());
+  }
   return out;
 }
 
@@ -324,6 +379,10 @@ TEST(SecurityNodes, TheSecuredRunWorksShutsOutStrangersAndEncryptsTheTraffic) {
   }
   EXPECT_EQ(summary_number(s.map_log, "map server:", "of unknown robots"), 0) << s.map_log;
   EXPECT_EQ(summary_number(s.map_log, "map server:", "bad keyframes"), 0) << s.map_log;
+  // The loop server and slict_record, secured too, have every keyframe (and nothing of robot 77).
+  EXPECT_EQ(summary_number(s.loop_log, "loop server:", "keyframes"), published) << s.loop_log;
+  EXPECT_EQ(summary_number(s.loop_log, "loop server:", "of other robots"), 0) << s.loop_log;
+  EXPECT_NE(s.record_log.find("/slict/keyframes " + std::to_string(published)), std::string::npos) << s.record_log;
 
   // The same run unsecured: the unsecured probe hears everything and its data is taken (what the secured
   // run's zeros are compared with), and the capture shows the marker and the keyframe bytes.
@@ -337,6 +396,7 @@ TEST(SecurityNodes, TheSecuredRunWorksShutsOutStrangersAndEncryptsTheTraffic) {
   EXPECT_GT(p.odometry, 10);
   EXPECT_GT(p.replies, 0);
   EXPECT_GT(summary_number(u.map_log, "map server:", "of unknown robots"), 0) << u.map_log;
+  EXPECT_GT(summary_number(u.loop_log, "loop server:", "of other robots"), 0) << u.loop_log;
   EXPECT_GT(received_sensor_messages(u.odometry_log), u.played) << u.odometry_log;
 
   if (!s.captured || !u.captured) {

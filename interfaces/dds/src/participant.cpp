@@ -61,6 +61,10 @@ Result<std::shared_ptr<Participant>> Participant::create(const ParticipantOption
     SLICT_ASSIGN_OR_RETURN(config, read_config(options.config_file));
   }
   const std::string config_name = options.config_file.empty() ? std::string("built-in loopback") : options.config_file;
+  if (!options.security.enabled() && !options.security.identity.empty()) {
+    return make_error(ErrorCode::kInvalidArgument, "DDS security: --identity " + options.security.identity +
+                                                       " needs --security DIR (the folder of slict_security init)");
+  }
   if (options.security.enabled()) {
     SLICT_ASSIGN_OR_RETURN(config, with_security(config, config_name, options.security));
   }
@@ -68,7 +72,15 @@ Result<std::shared_ptr<Participant>> Participant::create(const ParticipantOption
   if (domain < 0 && domain != DDS_RETCODE_PRECONDITION_NOT_MET) {
     return make_error(ErrorCode::kInvalidArgument,
                       "cannot create DDS domain " + std::to_string(options.domain) + " with configuration '" +
-                          config_name + "'" + security_note(options.security) + ": " + retcode_string(domain) + " (Cyclone logs the offending element on stderr)");
+                          config_name + "'" + security_note(options.security) + ": " + retcode_string(domain) +
+                          " (Cyclone logs the offending element on stderr)");
+  }
+  if (domain == DDS_RETCODE_PRECONDITION_NOT_MET && options.security.enabled()) {
+    // The domain exists in this process with the configuration it was made with: this participant would
+    // not be secured by the files it names.
+    return make_error(ErrorCode::kInvalidArgument, "DDS domain " + std::to_string(options.domain) +
+                                                       " already exists in this process: a participant" +
+                                                       security_note(options.security) + " needs a process of its own");
   }
   dds_qos_t* qos = dds_create_qos();
   dds_qset_liveliness(qos, DDS_LIVELINESS_AUTOMATIC, options.lease.ns());

@@ -2,6 +2,7 @@
 
 #include <filesystem>
 #include <fstream>
+#include <regex>
 
 namespace slict::dds {
 
@@ -109,7 +110,7 @@ Result<std::string> with_security(const std::string& config, const std::string& 
     return make_error(ErrorCode::kInvalidArgument, "DDS configuration '" + config_name +
                                                        "' has no <Domain> element to put the security settings in");
   }
-  if (config.find("<Security>") != std::string::npos || config.find("<DDSSecurity>") != std::string::npos) {
+  if (std::regex_search(config, std::regex("<(DDS)?Security[\\s/>]"))) {
     return make_error(ErrorCode::kInvalidArgument, "DDS configuration '" + config_name +
                                                        "' has its own <Security> element: give it or --security, not both");
   }

@@ -231,7 +231,7 @@ int main(int argc, char** argv) {
   po.config_file = a.dds_config;
   po.name = "slict_play";
   po.security = a.security;
-  if (po.security.identity.empty()) po.security.identity = "slict_play";
+  if (po.security.enabled() && po.security.identity.empty()) po.security.identity = "slict_play";
   auto participant = dds::Participant::create(po);
   if (!participant.ok()) return fail(participant.error().message);
   Publishers pub(**participant, a.qos == "playback" ? dds::QosProfile::kPlayback : dds::QosProfile::kSensorData);

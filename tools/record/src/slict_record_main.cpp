@@ -86,7 +86,7 @@ int main(int argc, char** argv) {
   po.config_file = dds_config;
   po.name = "slict_record";
   po.security = security;
-  if (po.security.identity.empty()) po.security.identity = "slict_record";
+  if (po.security.enabled() && po.security.identity.empty()) po.security.identity = "slict_record";
   auto participant = dds::Participant::create(po);
   if (!participant.ok()) return fail(participant.error().message);
   auto recorder = record::Recorder::create(*participant, topics, out);
@@ -94,8 +94,9 @@ int main(int argc, char** argv) {
   record::Recorder& rec = **recorder;
   const auto t_start = Clock::now();
   if (const Status s = rec.start(); !s.ok()) return fail(s.error().message);
-  std::printf("slict_record: recording %zu topics to %s (domain %u, %s)\n", topics.size(), out.c_str(), domain,
-              dds_config.empty() ? "loopback" : dds_config.c_str());
+  std::printf("slict_record: recording %zu topics to %s (domain %u, %s%s%s)\n", topics.size(), out.c_str(), domain,
+              dds_config.empty() ? "loopback" : dds_config.c_str(), po.security.enabled() ? ", secured as " : "",
+              po.security.identity.c_str());
   std::fflush(stdout);
 
   std::string why;
