@@ -1,5 +1,6 @@
 # DDS tests, loopback only, each test on its own domain id: the transport (test_dds_transport) and the
-# component executables in separate processes (test_dds_nodes, test_dds_netns), slict_record (test_dds_record).
+# component executables in separate processes (test_dds_nodes, test_dds_netns), slict_record (test_dds_record),
+# DDS Security (test_dds_security).
 # The ids are a base (SLICT_TEST_DOMAIN_BASE, tests/CMakeLists.txt) plus each test's offset (domains.hpp).
 slict_test(test_dds_transport SOURCES test_transport.cpp DEPS slict_dds LABELS dds)
 target_compile_definitions(test_dds_transport PRIVATE SLICT_TEST_DOMAIN_BASE=${SLICT_TEST_DOMAIN_BASE})
@@ -37,3 +38,13 @@ if(SLICT_NODE_EXECUTABLE AND SLICT_NPM_EXECUTABLE AND (NOT SLICT_TEST_DIRS OR "i
     SLICT_RECORD_SCRIPTS="${CMAKE_CURRENT_SOURCE_DIR}")
   add_dependencies(test_dds_record slict_test_npm)
 endif()
+
+# DDS Security: slict_security's files (checked with openssl) and secured component executables, with
+# security_probe processes as the participants without credentials or with another CA's certificate.
+add_executable(security_probe security_probe.cpp)
+target_link_libraries(security_probe PRIVATE slict_dds)
+slict_set_warnings(security_probe)
+slict_dds_process_test(test_dds_security test_security.cpp)
+target_compile_definitions(test_dds_security PRIVATE SLICT_SECURITY_PROBE_BIN="$<TARGET_FILE:security_probe>"
+  SLICT_RECORD_BIN="$<TARGET_FILE:slict_record>")
+add_dependencies(test_dds_security security_probe slict_record)
