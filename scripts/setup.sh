@@ -9,10 +9,10 @@ PACKAGES=(
   libopenvdb-dev libopenvdb-tools python3-openvdb libboost-iostreams-dev
   cyclonedds-dev cyclonedds-tools
   libyaml-cpp-dev libspdlog-dev libfmt-dev libtbb-dev libnanoflann-dev robin-map-dev libcli11-dev nlohmann-json3-dev
-  liblz4-dev libbz2-dev libzstd-dev libsqlite3-dev sqlite3
+  liblz4-dev libbz2-dev libzstd-dev libsqlite3-dev sqlite3 libcairo2-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   clang libclang-rt-14-dev
-  python3 python3-rosbag python3-sensor-msgs python3-numpy iproute2
+  python3 python3-rosbag python3-sensor-msgs python3-numpy iproute2 poppler-utils librsvg2-bin
   nodejs npm
 )
 

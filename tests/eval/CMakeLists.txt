@@ -5,9 +5,10 @@ slict_test(slict_eval_tests
     metrics_test.cpp
     evaluation_test.cpp
     plot_test.cpp
-  DEPS slict_eval_lib ZLIB::ZLIB)
+  DEPS slict_eval_lib PkgConfig::CAIRO)
 
-# Python's own PNG/SVG/JSON parsers on the files the slict_eval executable writes.
+# The slict_eval executable's files read by other programs: Python's own PNG (struct + zlib), XML and JSON
+# parsers, pdftotext (poppler) for the PDF's text and rsvg-convert (librsvg) to render the SVG.
 find_package(Python3 COMPONENTS Interpreter)
 if(Python3_Interpreter_FOUND)
   add_test(NAME eval.python_checks_plot_files

@@ -1,4 +1,4 @@
-slict_test(test_offline SOURCES test_offline.cpp DEPS slict_offline_lib slict_io)
+slict_test(test_offline SOURCES test_offline.cpp DEPS slict_offline_lib slict_io slict_eval_lib PkgConfig::CAIRO)
 target_compile_definitions(test_offline PRIVATE SLICT_SIM_BIN="$<TARGET_FILE:slict_sim>")
 add_dependencies(test_offline slict_sim)
 
@@ -15,3 +15,7 @@ add_dependencies(test_loop_offline slict_sim)
 slict_test(test_offline_repeatable SOURCES test_offline_repeatable.cpp DEPS slict_offline_lib)
 target_compile_definitions(test_offline_repeatable PRIVATE SLICT_SIM_BIN="$<TARGET_FILE:slict_sim>")
 add_dependencies(test_offline_repeatable slict_sim)
+
+# The summary's loop rejection text (a private header of tools/offline/src).
+slict_test(test_loop_report SOURCES test_loop_report.cpp DEPS slict_offline_lib)
+target_include_directories(test_loop_report PRIVATE ${CMAKE_SOURCE_DIR}/tools/offline/src)

@@ -1,12 +1,16 @@
 // End to end: a short simulated sequence through slict_offline's pipeline, scored against the
 // simulator's ground truth; and the pipeline's errors on bad input.
+#include <cairo.h>
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
+#include <memory>
 #include <sstream>
 
 #include "sim_sequence.hpp"
+#include "slict/eval/plot.hpp"
 #include "slict/interfaces/options_yaml.hpp"
 #include "slict/offline/pipeline.hpp"
 
@@ -28,6 +32,32 @@ offline::OfflineRequest request(const Sequence& s, const std::string& tag) {
   return r;
 }
 
+/// map_top.png decodes (cairo) to the picture's size and shows the trajectory and height-coloured points.
+void expect_map_picture(const fs::path& path) {
+  std::unique_ptr<cairo_surface_t, decltype(&cairo_surface_destroy)> png(
+      cairo_image_surface_create_from_png(path.c_str()), cairo_surface_destroy);
+  ASSERT_EQ(cairo_surface_status(png.get()), CAIRO_STATUS_SUCCESS) << path;
+  const eval::MapPicture defaults;
+  const int w = cairo_image_surface_get_width(png.get()), h = cairo_image_surface_get_height(png.get());
+  EXPECT_EQ(w, defaults.width);
+  EXPECT_EQ(h, defaults.height);
+  std::vector<eval::Rgb> heights;
+  for (int k = 0; k <= 16; ++k) heights.push_back(eval::viridis(k / 16.0));
+  size_t trajectory = 0, map = 0;
+  for (int y = 0; y < h; ++y) {
+    const auto* row = reinterpret_cast<const uint32_t*>(cairo_image_surface_get_data(png.get()) +
+                                                        static_cast<ptrdiff_t>(y) * cairo_image_surface_get_stride(png.get()));
+    for (int x = 0; x < w; ++x) {
+      const int r = (row[x] >> 16) & 0xff, g = (row[x] >> 8) & 0xff, b = row[x] & 0xff;
+      auto near = [&](const eval::Rgb& c) { return std::abs(r - c.r) + std::abs(g - c.g) + std::abs(b - c.b) < 30; };
+      trajectory += near(eval::Rgb{214, 39, 40});
+      map += std::any_of(heights.begin(), heights.end(), near);
+    }
+  }
+  EXPECT_GT(trajectory, 300u);
+  EXPECT_GT(map, 5000u);
+}
+
 TEST(Offline, UrbanLoopEndToEndMeetsTheAteBound) {
   const Sequence seq = simulate("urban_loop", 8.0, "urban8");
   const offline::OfflineRequest req = request(seq, "urban8");
@@ -40,9 +70,10 @@ TEST(Offline, UrbanLoopEndToEndMeetsTheAteBound) {
   EXPECT_GT(summary->keyframes, 3u);
   for (const char* f : {"trajectory.tum", "trajectory.kitti", "odometry.tum", "keyframes.tum", "report.json",
                         "eval.json", "eval.png", "eval.svg", "config_effective.yaml", "keyframes/index.txt",
-                        "map_points.ply", "map_surfels.ply", "map.vdb", "map.slictmap"}) {
+                        "map_points.ply", "map_surfels.ply", "map.vdb", "map.slictmap", "map_top.png"}) {
     EXPECT_TRUE(fs::exists(fs::path(req.out_dir) / f)) << f;
   }
+  expect_map_picture(fs::path(req.out_dir) / "map_top.png");
 }
 
 TEST(Offline, MovingStartWithATenHertzImu) {

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <charconv>
 #include <cmath>
+#include <filesystem>
 #include <fstream>
 #include <functional>
 #include <map>
@@ -57,7 +58,7 @@ using Setter = std::function<Status(CliArgs&, const std::string&)>;
 
 const std::map<std::string, Setter>& setters() {
   static const std::map<std::string, Setter> table = {
-      {"--est", [](CliArgs& a, const std::string& v) { a.est_path = v; return ok_status(); }},
+      {"--est", [](CliArgs& a, const std::string& v) { a.est_paths.push_back(v); return ok_status(); }},
       {"--ref", [](CliArgs& a, const std::string& v) { a.ref_path = v; return ok_status(); }},
       {"--format-est", [](CliArgs& a, const std::string& v) { a.est_format = v; return check_format_name("--format-est", v); }},
       {"--format-ref", [](CliArgs& a, const std::string& v) { a.ref_format = v; return check_format_name("--format-ref", v); }},
@@ -139,45 +140,80 @@ Status write_text_file(const std::string& path, const std::string& text) {
   return ok_status();
 }
 
+/// The legend names: the files' names, or the paths as given when two files share a name.
+std::vector<std::string> estimate_names(const std::vector<std::string>& paths) {
+  std::vector<std::string> names;
+  for (const std::string& p : paths) names.push_back(std::filesystem::path(p).filename().string());
+  for (size_t i = 0; i < names.size(); ++i) {
+    if (std::count(names.begin(), names.end(), names[i]) > 1) return paths;
+  }
+  return names;
+}
+
 Status run(const CliArgs& args, std::ostream& out) {
-  if (args.est_path.empty() || args.ref_path.empty()) {
+  if (args.est_paths.empty() || args.ref_path.empty()) {
     return make_error(ErrorCode::kInvalidArgument, "both --est and --ref are required");
   }
-  SLICT_ASSIGN_OR_RETURN(const LoadedTrajectory est, load(args.est_path, args.est_format, args.kitti_times_est));
   SLICT_ASSIGN_OR_RETURN(const LoadedTrajectory ref, load(args.ref_path, args.ref_format, args.kitti_times_ref));
-  EvalOptions options = args.options;
-  options.association = args.association.value_or(est.has_times && ref.has_times ? AssociationMode::kTime
-                                                                                  : AssociationMode::kIndex);
-  SLICT_ASSIGN_OR_RETURN(const Evaluation ev, evaluate(est.poses, ref.poses, options));
-  const std::string json = to_json(ev, {args.est_path, est.format}, {args.ref_path, ref.format});
+  std::vector<Evaluation> evaluations;
+  std::vector<std::string> jsons;
+  for (const std::string& est_path : args.est_paths) {
+    SLICT_ASSIGN_OR_RETURN(const LoadedTrajectory est, load(est_path, args.est_format, args.kitti_times_est));
+    EvalOptions options = args.options;
+    options.association = args.association.value_or(est.has_times && ref.has_times ? AssociationMode::kTime
+                                                                                    : AssociationMode::kIndex);
+    auto ev = evaluate(est.poses, ref.poses, options);
+    if (!ev.ok()) return ev.error().wrap(est_path);
+    jsons.push_back(to_json(*ev, {est_path, est.format}, {args.ref_path, ref.format}));
+    evaluations.push_back(std::move(*ev));
+  }
+  std::string json = jsons.front();
+  if (jsons.size() > 1) {  // one slict_eval/1 object per estimate, in the order given
+    json = "[\n";
+    for (size_t i = 0; i < jsons.size(); ++i) {
+      json += jsons[i].substr(0, jsons[i].find_last_not_of('\n') + 1) + (i + 1 < jsons.size() ? ",\n" : "\n");
+    }
+    json += "]\n";
+  }
   if (args.json_path == "-") {
     out << json;
   } else if (!args.json_path.empty()) {
     SLICT_RETURN_IF_ERROR(write_text_file(args.json_path, json));
   }
+  const std::vector<std::string> names = estimate_names(args.est_paths);
   if (!args.plot_paths.empty()) {
-    const Figure figure = make_figure(ev);
+    std::vector<NamedEvaluation> named;
+    for (size_t i = 0; i < evaluations.size(); ++i) named.push_back({names[i], &evaluations[i]});
+    const Figure figure = make_figure(named);
     for (const std::string& p : args.plot_paths) SLICT_RETURN_IF_ERROR(write_plot(p, figure));
   }
-  if (!args.quiet && args.json_path != "-") out << to_text(ev);
+  if (args.quiet || args.json_path == "-") return ok_status();
+  for (size_t i = 0; i < evaluations.size(); ++i) {
+    if (evaluations.size() > 1) out << "== " << names[i] << "\n";
+    out << to_text(evaluations[i]);
+  }
   return ok_status();
 }
 
 }  // namespace
 
 std::string cli_usage() {
-  return "usage: slict_eval --est FILE --ref FILE [options]\n"
+  return "usage: slict_eval --est FILE [--est FILE ...] --ref FILE [options]\n"
+         "  --est FILE                      an estimate; repeat it to compare several against the reference\n"
+         "                                  (the plot's legend names the files; --json writes an array of them)\n"
          "  --format-est, --format-ref tum|kitti|auto   trajectory formats (auto: 8 fields TUM, 12 KITTI)\n"
          "  --kitti-times FILE              times (s, one a line) for KITTI inputs; --kitti-times-est/-ref for one\n"
          "  --associate time|index          default: time, or index when a KITTI input has no times\n"
          "  --tolerance S                   largest |t_est - t_ref| of a pair (default 0.01)\n"
          "  --align se3|sim3|none           Umeyama alignment (default se3)\n"
          "  --align-first N                 align on the first N pairs only\n"
-         "  --segments L1,L2,...            segment RPE path lengths in m (default 10,20,...,80)\n"
+         "  --segments L1,L2,...            segment RPE path lengths in m (default KITTI's 100,...,800, scaled\n"
+         "                                  to 8 lengths up to 0.8 of the path when it is shorter than 800 m)\n"
          "  --segment-step N                a segment starts every N pairs (default 1)\n"
          "  --delta N                       per-frame RPE over N frames (default 1)\n"
          "  --json FILE|-                   results as JSON (schema slict_eval/1)\n"
-         "  --plot FILE.svg|FILE.png        top view and error over time (repeatable)\n"
+         "  --plot FILE.png|.svg|.pdf       top views coloured by ATE, ATE over time, RPE per segment length and\n"
+         "                                  per-axis errors (repeatable)\n"
          "  --quiet                         no text summary\n";
 }
 
@@ -197,7 +233,7 @@ Result<CliArgs> parse_cli(const std::vector<std::string>& args) {
     const auto it = setters().find(flag);
     if (it == setters().end()) return make_error(ErrorCode::kInvalidArgument, "unknown argument '" + flag + "'");
     if (i + 1 >= args.size()) return make_error(ErrorCode::kInvalidArgument, flag + " needs a value");
-    if (flag != "--plot" && std::find(seen.begin(), seen.end(), flag) != seen.end()) {
+    if (flag != "--plot" && flag != "--est" && std::find(seen.begin(), seen.end(), flag) != seen.end()) {
       return make_error(ErrorCode::kInvalidArgument, flag + " given twice");
     }
     seen.push_back(flag);

@@ -80,7 +80,10 @@ Result<Evaluation> evaluate(const std::vector<StampedPose>& est, const std::vect
 
   ev.ate = compute_ate(ev.ref, ev.est_aligned);
   ev.rpe_frames = compute_frame_rpe(ev.ref, ev.est_aligned, static_cast<size_t>(options.delta_frames));
-  ev.rpe_segments = compute_segment_rpe(ev.ref, ev.est_aligned, options.segment_lengths_m,
+  for (size_t i = 1; i < ev.ref.size(); ++i) ev.path_length_m += (ev.ref[i].p - ev.ref[i - 1].p).norm();
+  const SegmentLengthChoice lengths = choose_segment_lengths(options.segment_lengths_m, ev.path_length_m);
+  ev.segment_lengths = lengths.source;
+  ev.rpe_segments = compute_segment_rpe(ev.ref, ev.est_aligned, lengths.lengths_m,
                                         static_cast<size_t>(options.segment_step));
   return ev;
 }

@@ -157,6 +157,7 @@ void write_rpe(JsonWriter& w, const Evaluation& ev) {
   const SegmentRpeResult& seg = ev.rpe_segments;
   w.begin_object("rpe_segments");
   w.value("step", static_cast<size_t>(ev.options.segment_step));
+  w.value("lengths", to_string(ev.segment_lengths));
   w.value("count", seg.count);
   w.value("translation_pct", seg.translation_pct);
   w.value("rotation_deg_per_m", seg.rotation_deg_per_m);

@@ -2,6 +2,8 @@
 
 #include <string>
 
+#include "slict/eval/figure.hpp"
+
 namespace slict::eval {
 
 void EvalOptions::describe(FieldVisitor& v) {
@@ -10,7 +12,7 @@ void EvalOptions::describe(FieldVisitor& v) {
   v.field("tolerance", tolerance, Range::non_negative(), "largest |t_est - t_ref| of an associated pair, s");
   v.choice_enum("align", align, {"none", "se3", "sim3"}, "Umeyama alignment of the estimate onto the reference");
   v.field("align_first_n", align_first_n, Range::non_negative(), "align on the first N pairs only; 0 = all");
-  v.numbers("segment_lengths", segment_lengths_m, 0, "path lengths of the segment RPE, m");
+  v.numbers("segment_lengths", segment_lengths_m, 0, "path lengths of the segment RPE, m; empty: KITTI's 100..800 m, scaled down for paths under 800 m");
   v.field("segment_step", segment_step, Range::closed(1, 1e9), "a segment starts at every n-th pair");
   v.field("delta_frames", delta_frames, Range::closed(1, 1e9), "per-frame RPE between pairs i and i + delta");
 }
@@ -34,6 +36,28 @@ const char* to_string(AlignMode mode) {
     case AlignMode::kNone: return "none";
     case AlignMode::kSe3: return "se3";
     case AlignMode::kSim3: return "sim3";
+  }
+  return "?";
+}
+
+SegmentLengthChoice choose_segment_lengths(const std::vector<double>& given, double path_length_m) {
+  if (!given.empty()) return {SegmentLengths::kGiven, given};
+  constexpr double kKittiLongest = 800;
+  SegmentLengthChoice out{SegmentLengths::kKitti, {}};
+  double step = 100;
+  if (path_length_m > 0 && path_length_m < kKittiLongest) {
+    out.source = SegmentLengths::kScaled;
+    step = nice_floor(path_length_m / 10);
+  }
+  for (int k = 1; k <= 8; ++k) out.lengths_m.push_back(k * step);
+  return out;
+}
+
+const char* to_string(SegmentLengths source) {
+  switch (source) {
+    case SegmentLengths::kGiven: return "given";
+    case SegmentLengths::kKitti: return "kitti";
+    case SegmentLengths::kScaled: return "scaled";
   }
   return "?";
 }

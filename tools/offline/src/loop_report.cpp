@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <map>
 #include <regex>
 
@@ -15,20 +16,74 @@ constexpr double kRadToDeg = 180.0 / 3.14159265358979323846;
 
 double angle_deg(const Eigen::Quaterniond& q) { return lie::log_quat(q).norm() * kRadToDeg; }
 
-/// A rejection reason with its numbers replaced by '#', so that equal causes count together.
-std::string reason_pattern(const std::string& reason) {
+const std::regex& number_pattern() {
   static const std::regex number(R"(-?\d+(\.\d+)?([eE][-+]?\d+)?)");
-  return std::regex_replace(reason, number, "#");
+  return number;
+}
+
+/// The numbers of one slot of a group: the smallest and the largest, as they were written.
+struct Slot {
+  double lo = 0, hi = 0;
+  std::string lo_text, hi_text;
+  void add(double v, const std::string& text) {
+    if (lo_text.empty() || v < lo) lo = v, lo_text = text;
+    if (hi_text.empty() || v > hi) hi = v, hi_text = text;
+  }
+  std::string str() const {
+    if (lo == hi) return lo_text;
+    return lo_text + (lo < 0 ? " to " : "-") + hi_text;
+  }
+};
+
+struct Group {
+  std::vector<std::string> pieces;  // the text around the numbers (one more than slots)
+  std::vector<Slot> slots;
+  size_t count = 0;
+};
+
+/// Splits `reason` into the text around its numbers and the numbers.
+std::pair<std::vector<std::string>, std::vector<std::string>> split_numbers(const std::string& reason) {
+  std::vector<std::string> pieces, numbers;
+  size_t at = 0;
+  for (auto it = std::sregex_iterator(reason.begin(), reason.end(), number_pattern()); it != std::sregex_iterator();
+       ++it) {
+    pieces.push_back(reason.substr(at, static_cast<size_t>(it->position()) - at));
+    numbers.push_back(it->str());
+    at = static_cast<size_t>(it->position() + it->length());
+  }
+  pieces.push_back(reason.substr(at));
+  return {pieces, numbers};
 }
 
 }  // namespace
 
+std::vector<std::pair<std::string, size_t>> summarise_rejections(const std::vector<std::string>& reasons) {
+  std::map<std::string, Group> groups;  // by the text with '#' for each number
+  for (const std::string& r : reasons) {
+    const auto [pieces, numbers] = split_numbers(r);
+    std::string key = pieces.front();
+    for (size_t i = 1; i < pieces.size(); ++i) key += "#" + pieces[i];
+    Group& g = groups[key];
+    if (g.count++ == 0) {
+      g.pieces = pieces;
+      g.slots.resize(numbers.size());
+    }
+    for (size_t i = 0; i < numbers.size(); ++i) g.slots[i].add(std::strtod(numbers[i].c_str(), nullptr), numbers[i]);
+  }
+  std::vector<std::pair<std::string, size_t>> out;
+  for (const auto& [key, g] : groups) {
+    std::string text = g.pieces.front();
+    for (size_t i = 0; i < g.slots.size(); ++i) text += g.slots[i].str() + g.pieces[i + 1];
+    out.emplace_back(text, g.count);
+  }
+  std::stable_sort(out.begin(), out.end(), [](const auto& a, const auto& b) { return a.second > b.second; });
+  return out;
+}
+
 void LoopReport::finish() {
-  std::map<std::string, size_t> counts;
-  for (const Rejection& r : rejections_) ++counts[reason_pattern(r.reason)];
-  summary_.rejection_reasons.assign(counts.begin(), counts.end());
-  std::stable_sort(summary_.rejection_reasons.begin(), summary_.rejection_reasons.end(),
-                   [](const auto& a, const auto& b) { return a.second > b.second; });
+  std::vector<std::string> reasons;
+  for (const Rejection& r : rejections_) reasons.push_back(r.reason);
+  summary_.rejection_reasons = summarise_rejections(reasons);
 }
 
 void LoopReport::record(const loop::LoopResult& result, const loop::LoopCloser& closer) {

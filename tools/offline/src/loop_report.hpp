@@ -5,6 +5,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "json_writer.hpp"
@@ -13,6 +14,11 @@
 #include "slict/offline/pipeline.hpp"
 
 namespace slict::offline {
+
+/// Rejection reasons grouped by their text with the numbers taken out, most frequent first (ties: text
+/// order). In each group's text every number becomes the range of the values it took, "lo-hi" ("lo to hi"
+/// when lo is negative), or the one value when all agree: "inlier ratio 0.12-0.31 below min_inlier_ratio 0.4".
+std::vector<std::pair<std::string, size_t>> summarise_rejections(const std::vector<std::string>& reasons);
 
 class LoopReport {
  public:

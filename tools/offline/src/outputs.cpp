@@ -3,6 +3,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <map>
 
 #include "json_writer.hpp"
 #include "loop_report.hpp"
@@ -74,6 +75,26 @@ struct Estimates {
   std::vector<Keyframe> keyframes;
 };
 
+/// map_top.png: the keyframes' points in the frame of trajectory.tum (loop-corrected), the trajectory and
+/// the accepted loop edges between the keyframes they join.
+Status write_map_picture(const Estimates& e, const LoopSummary& loop, const fs::path& path) {
+  eval::MapPicture picture;
+  std::map<uint64_t, Eigen::Vector3d> keyframe_at;
+  for (const Keyframe& kf : e.keyframes) {
+    keyframe_at[kf.id] = kf.T_world_body.p;
+    if (!kf.cloud_body) continue;
+    const Eigen::Matrix3d R = kf.T_world_body.R();
+    for (const Point& p : kf.cloud_body->points) picture.points.push_back(R * p.xyz_d() + kf.T_world_body.p);
+  }
+  for (const StampedPose& sp : e.trajectory) picture.trajectory.push_back(sp.pose.p);
+  for (const LoopSummary::Loop& l : loop.loops) {
+    const auto a = keyframe_at.find(l.query_id), b = keyframe_at.find(l.match_id);
+    if (a != keyframe_at.end() && b != keyframe_at.end()) picture.loop_edges.emplace_back(a->second, b->second);
+  }
+  picture.title = "Map, top view (" + std::to_string(e.keyframes.size()) + " keyframes)";
+  return eval::write_plot(path.string(), eval::make_map_figure(picture));
+}
+
 /// The library's answer (OdometryEpochs): the same for every user of the odometry.
 Estimates estimates_of(const odometry::Estimator& estimator, const RunRecord& record) {
   const odometry::OdometryEpochs& epochs = *record.epochs;
@@ -116,7 +137,7 @@ Result<EvalNumbers> evaluate(const OfflineRequest& req, const std::vector<Stampe
   out.json_sim3 = eval::to_json(ev_sim3, est_info, ref_info);
   SLICT_RETURN_IF_ERROR(write_text(dir / "eval.json", out.json_se3));
   SLICT_RETURN_IF_ERROR(write_text(dir / "eval_sim3.json", out.json_sim3));
-  const eval::Figure fig = eval::make_figure(ev);
+  const eval::Figure fig = eval::make_figure(ev, "slict (trajectory.tum)");
   SLICT_RETURN_IF_ERROR(eval::write_plot((dir / "eval.png").string(), fig));
   SLICT_RETURN_IF_ERROR(eval::write_plot((dir / "eval.svg").string(), fig));
   out.ok = true;
@@ -227,6 +248,7 @@ Result<OfflineSummary> write_outputs(const OfflineRequest& req, app::SystemOptio
   summary.static_start = estimator.statistics().static_start;
   summary.init_span_s = estimator.statistics().init_span_s;
   if (record.loop) summary.loop = record.loop->summary();
+  SLICT_RETURN_IF_ERROR(write_map_picture(estimates, summary.loop, dir / "map_top.png"));
 
   EvalNumbers ev;
   if (!req.ground_truth.empty()) {

@@ -28,7 +28,8 @@ struct RunRecord {
 /// odometry.tum (the estimate when each scan was processed, as a live system would have published it),
 /// keyframes.tum and keyframes/ (a keyframe store; pose-graph poses when loop closure ran), with loop
 /// closure trajectory_uncorrected.tum (the final estimates without the keyframe corrections, in the first
-/// odometry frame), map_points.ply, map_surfels.ply, map.vdb, map.slictmap, report.json, scans.csv (one line
+/// odometry frame), map_points.ply, map_surfels.ply, map.vdb, map.slictmap, map_top.png (a top view of the
+/// keyframes' points coloured by height, the trajectory and the loop edges), report.json, scans.csv (one line
 /// per scan: state, solve and degeneracy figures) and, with ground truth, eval.json, eval_sim3.json and
 /// eval.png / eval.svg (of trajectory.tum).
 Result<OfflineSummary> write_outputs(const OfflineRequest& req, app::SystemOptions& options,

@@ -11,7 +11,8 @@
 namespace slict::eval {
 
 struct CliArgs {
-  std::string est_path, ref_path;
+  std::vector<std::string> est_paths;                    // --est, repeatable: each against the one reference
+  std::string ref_path;
   std::string est_format = "auto", ref_format = "auto";  // tum | kitti | auto
   std::string kitti_times_est, kitti_times_ref;          // times files for KITTI inputs ("" = none)
   std::optional<AssociationMode> association;            // unset: index when a KITTI input has no times

@@ -24,6 +24,8 @@ struct Evaluation {
   std::vector<StampedPose> est_all_aligned;  // the whole estimate, aligned, time order
   AteResult ate;
   FrameRpeResult rpe_frames;
+  double path_length_m = 0;                // of the associated reference poses
+  SegmentLengths segment_lengths = SegmentLengths::kGiven;  // how rpe_segments' lengths were chosen
   SegmentRpeResult rpe_segments;
 };
 

@@ -7,7 +7,8 @@
 //   "alignment": {"mode", "pairs_used", "scale", "rotation" (3x3 rows), "translation_m" [3], "rotation_ambiguous"},
 //   "ate": {"translation_m": Stats, "rotation_deg": Stats, "per_axis_m": {"x"|"y"|"z": {"rmse", "mean", "max_abs"}}},
 //   "rpe_frames": {"delta", "translation_m": Stats, "rotation_deg": Stats},
-//   "rpe_segments": {"step", "count", "translation_pct", "rotation_deg_per_m",
+//   "rpe_segments": {"step", "lengths" ("given" | "kitti" | "scaled", see options.hpp), "count",
+//                    "translation_pct", "rotation_deg_per_m",
 //                    "per_length": [{"length_m", "count", "translation_pct", "rotation_deg_per_m"}]}
 // }
 // Stats = {"count", "rmse", "mean", "median", "std", "min", "max"}. Keys appear in this order; numbers are

@@ -19,8 +19,9 @@ struct EvalOptions : Options {
   AlignMode align = AlignMode::kSe3;
   /// Align on the first N associated poses only; 0 = all.
   int align_first_n = 0;
-  /// Path lengths (m) of the KITTI-style segment RPE.
-  std::vector<double> segment_lengths_m = {10, 20, 30, 40, 50, 60, 70, 80};
+  /// Path lengths (m) of the KITTI-style segment RPE. Empty: KITTI's 100, 200, ..., 800 m when the reference
+  /// path is at least 800 m long, else 8 lengths scaled to it (see choose_segment_lengths).
+  std::vector<double> segment_lengths_m;
   /// A segment starts at every `segment_step`-th associated pose.
   int segment_step = 1;
   /// Per-frame RPE between associated poses i and i + delta_frames.
@@ -30,7 +31,19 @@ struct EvalOptions : Options {
   Status validate() const override;
 };
 
+/// Where the segment lengths of an evaluation came from.
+enum class SegmentLengths { kGiven, kKitti, kScaled };
+struct SegmentLengthChoice {
+  SegmentLengths source = SegmentLengths::kGiven;
+  std::vector<double> lengths_m;
+};
+/// `given` when not empty; else KITTI's 100..800 m for a path of at least 800 m; else k * step, k = 1..8,
+/// step the largest 1, 2 or 5 times a power of ten not above path_length_m / 10 (so the longest is at most
+/// 0.8 of the path). A path of zero length gets KITTI's lengths (no segment fits).
+SegmentLengthChoice choose_segment_lengths(const std::vector<double>& given, double path_length_m);
+
 const char* to_string(AlignMode mode);
+const char* to_string(SegmentLengths source);
 const char* to_string(AssociationMode mode);
 Result<AlignMode> parse_align_mode(const std::string& text);
 

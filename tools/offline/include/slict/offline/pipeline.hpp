@@ -42,7 +42,7 @@ struct LoopSummary {
   size_t registrations = 0;                // candidates registered by ICP
   size_t accepted = 0;                     // loops accepted (edges kept in the pose graph)
   size_t rejected = 0;                     // keyframes with candidates and no accepted loop
-  std::vector<std::pair<std::string, size_t>> rejection_reasons;  // reason (numbers as #), candidates; most first
+  std::vector<std::pair<std::string, size_t>> rejection_reasons;  // reason (numbers as ranges), candidates; most first
   std::vector<Loop> loops;
   size_t corrections = 0;                  // corrections applied to the odometry
   size_t keyframes_moved = 0;              // over all corrections
