@@ -80,7 +80,7 @@ Figure circle_figure() {
   p.x_label = "x (m)";
   p.y_label = "y (m)";
   p.equal_aspect = true;
-  Series s{"circle", kGreen, SeriesStyle::kLine, 3.0, false, {}, {}};
+  Series s{"circle", kGreen, SeriesStyle::kLine, 3.0, false, 0, {}, {}};
   for (int i = 0; i <= 360; ++i) {
     const double a = i * 3.14159265358979323846 / 180;
     s.points.emplace_back(2 + 5 * std::cos(a), 3 + 5 * std::sin(a));
@@ -151,7 +151,7 @@ TEST(Plot, NoTextOverlapsAnother) {
   p.title = "large values";
   p.x_label = "time (s)";
   p.y_label = "a long y axis label (m)";
-  Series s{"s", kGreen, SeriesStyle::kLine, 1.5, false, {}, {}};
+  Series s{"s", kGreen, SeriesStyle::kLine, 1.5, false, 0, {}, {}};
   for (int i = 0; i < 50; ++i) s.points.emplace_back(123456.0 + i * 0.013, 100000.0 + 0.01 * i);
   p.series.push_back(s);
   p.color_bar = ColorBar{"colour (units)", -123456.7, 98765.4};
@@ -210,8 +210,12 @@ TEST(Plot, SegmentLengthsAreKittisOrScaledToTheTrajectory) {
   // sample_evaluation's path is about 40 m: lengths scaled, and the figure says so.
   const Evaluation ev = sample_evaluation();
   EXPECT_EQ(ev.segment_lengths, SegmentLengths::kScaled);
-  EXPECT_GT(ev.path_length_m, 30);
-  EXPECT_LT(ev.path_length_m, 60);
+  double path = 0;
+  for (size_t i = 1; i < ev.ref.size(); ++i) path += (ev.ref[i].p - ev.ref[i - 1].p).norm();
+  EXPECT_NEAR(ev.path_length_m, path, 1e-9);
+  ASSERT_LT(path, 800);
+  ASSERT_EQ(ev.rpe_segments.per_length.size(), 8u);
+  EXPECT_EQ(ev.rpe_segments.per_length[0].length_m, nice_floor(path / 10));
   const std::string note = segment_lengths_note(ev);
   EXPECT_NE(note.find("scaled to the"), std::string::npos) << note;
   EXPECT_NE(note.find("KITTI: 100-800 m"), std::string::npos) << note;
@@ -284,7 +288,7 @@ TEST(Plot, MapPictureShowsHeightColoursWhereTheMapIs) {
   const PanelLayout L = layout_figure(fig).panels[0];
   EXPECT_LT(distance(png.at(L.to_pixel({10, 10})), viridis(0.0)), 30);   // ground: the low end
   EXPECT_LT(distance(png.at(L.to_pixel({35, 10})), viridis(1.0)), 30);   // roof: the high end
-  EXPECT_LT(distance(png.at(L.to_pixel({25, 10})), kWhite), 30);         // the gap is empty
+  EXPECT_LT(distance(png.at(L.to_pixel({23.7, 10.7})), kWhite), 30);     // the gap is empty
   EXPECT_LT(distance(png.at(L.to_pixel({10, 2})), Rgb{214, 39, 40}), 60);  // the trajectory on top
   EXPECT_LT(distance(png.at(L.to_pixel({10, 18})), Rgb{255, 0, 255}), 60);  // the loop edge
   EXPECT_GT(L.scale_bar_m, 0.0);

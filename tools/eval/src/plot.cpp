@@ -14,7 +14,7 @@ constexpr Rgb kReferenceColor{110, 110, 110};
 constexpr int kPanelWidth = 470, kPanelHeight = 400;
 
 Series reference_top_view(const Evaluation& ev) {
-  Series s{"reference", kReferenceColor, SeriesStyle::kLine, 1.5, true, {}, {}};
+  Series s{"reference", kReferenceColor, SeriesStyle::kLine, 1.5, true, 0, {}, {}};
   for (const StampedPose& sp : ev.ref_all) s.points.emplace_back(sp.pose.p.x(), sp.pose.p.y());
   return s;
 }
@@ -22,7 +22,7 @@ Series reference_top_view(const Evaluation& ev) {
 /// The aligned estimate at the associated poses, coloured by their ATE translation error.
 Series estimate_top_view(const NamedEvaluation& e) {
   const Evaluation& ev = *e.evaluation;
-  Series s{e.name, {}, SeriesStyle::kLine, 2.0, false, {}, {}};
+  Series s{e.name, {}, SeriesStyle::kLine, 2.0, false, 0, {}, {}};
   for (size_t i = 0; i < ev.est_aligned.size() && i < ev.ate.translation_errors_m.size(); ++i) {
     s.points.emplace_back(ev.est_aligned[i].p.x(), ev.est_aligned[i].p.y());
     s.values.push_back(ev.ate.translation_errors_m[i]);
@@ -51,7 +51,7 @@ Panel over_time(const std::vector<NamedEvaluation>& evaluations, const std::stri
   const Time t0 = first_stamp(evaluations);
   for (size_t k = 0; k < evaluations.size(); ++k) {
     const Evaluation& ev = *evaluations[k].evaluation;
-    Series s{evaluations[k].name, estimate_color(k), SeriesStyle::kLine, 1.5, false, {}, {}};
+    Series s{evaluations[k].name, estimate_color(k), SeriesStyle::kLine, 1.5, false, 0, {}, {}};
     for (size_t i = 0; i < ev.stamps.size() && i < ev.est_aligned.size(); ++i) {
       s.points.emplace_back((ev.stamps[i] - t0).seconds(), value(ev, i));
     }
@@ -69,7 +69,7 @@ Panel segment_panel(const std::vector<NamedEvaluation>& evaluations) {
   p.y_from_zero = true;
   p.legend = evaluations.size() > 1;
   for (size_t k = 0; k < evaluations.size(); ++k) {
-    Series s{evaluations[k].name, estimate_color(k), SeriesStyle::kLineMarkers, 1.5, false, {}, {}};
+    Series s{evaluations[k].name, estimate_color(k), SeriesStyle::kLineMarkers, 1.5, false, 0, {}, {}};
     for (const SegmentRpe& seg : evaluations[k].evaluation->rpe_segments.per_length) {
       if (seg.count > 0) s.points.emplace_back(seg.length_m, seg.translation_pct);
     }
@@ -210,15 +210,15 @@ Figure make_map_figure(const MapPicture& m) {
   const std::vector<Eigen::Vector3d> top = top_points(m.points, cell);
   const double z_lo = percentile(top, 0.02), z_hi = percentile(top, 0.98);
   p.color_bar = ColorBar{"height z (m)", z_lo, z_hi > z_lo ? z_hi : z_lo + 1.0};
-  Series map{"map points", {}, SeriesStyle::kDots, 2.2, false, {}, {}};
-  for (const Eigen::Vector3d& q : top) {
-    map.points.emplace_back(q.x(), q.y());
+  Series map{"map points", {}, SeriesStyle::kDots, 2.0, false, cell, {}, {}};
+  for (const Eigen::Vector3d& q : top) {  // at the cell's centre, so that the squares tile
+    map.points.emplace_back((std::floor(q.x() / cell) + 0.5) * cell, (std::floor(q.y() / cell) + 0.5) * cell);
     map.values.push_back(q.z());
   }
-  Series path{"trajectory", Rgb{214, 39, 40}, SeriesStyle::kLine, 2.0, false, {}, {}};
+  Series path{"trajectory", Rgb{214, 39, 40}, SeriesStyle::kLine, 2.0, false, 0, {}, {}};
   for (const Eigen::Vector3d& q : m.trajectory) path.points.emplace_back(q.x(), q.y());
   Series loops{"loop closures (" + std::to_string(m.loop_edges.size()) + ")", Rgb{255, 0, 255}, SeriesStyle::kSegments,
-               1.5, false, {}, {}};
+               2.0, false, 0, {}, {}};
   for (const auto& [a, b] : m.loop_edges) {
     loops.points.emplace_back(a.x(), a.y());
     loops.points.emplace_back(b.x(), b.y());

@@ -75,12 +75,14 @@ Rgb point_color(const Series& s, size_t i, const std::optional<ColorBar>& bar) {
 }
 
 void draw_marks(cairo_t* cr, const Series& s, const PanelLayout& L, const std::optional<ColorBar>& bar) {
+  // Squares of a data-unit cell overlap by half a pixel, so that anti-aliasing leaves no seams between them.
+  const double side = s.cell > 0 ? s.cell / (L.x.hi - L.x.lo) * (L.frame.x1 - L.frame.x0) + 0.5 : s.width;
   for (size_t i = 0; i < s.points.size(); ++i) {
     if (!s.points[i].allFinite()) continue;
     const Eigen::Vector2d q = L.to_pixel(s.points[i]);
     set_color(cr, point_color(s, i, bar));
     if (s.style == SeriesStyle::kDots) {
-      cairo_rectangle(cr, q.x() - 0.5 * s.width, q.y() - 0.5 * s.width, s.width, s.width);
+      cairo_rectangle(cr, q.x() - 0.5 * side, q.y() - 0.5 * side, side, side);
     } else {
       cairo_arc(cr, q.x(), q.y(), s.width + 1.5, 0, 2 * kPi);
     }

@@ -25,7 +25,7 @@ Rgb viridis(double t);
 enum class SeriesStyle {
   kLine,         // a polyline; a non-finite point breaks it
   kLineMarkers,  // a polyline with a disc at every point
-  kDots,         // a square of `width` px at every point
+  kDots,         // a square at every point: `cell` data units wide, or `width` px when cell is 0
   kSegments,     // points [2k, 2k+1] joined, one segment each
 };
 
@@ -35,6 +35,7 @@ struct Series {
   SeriesStyle style = SeriesStyle::kLine;
   double width = 1.5;  // line width in px; the square's side for kDots
   bool dashed = false;
+  double cell = 0;                      // kDots: the square's side in data units (x axis), 0 = `width` px
   std::vector<Eigen::Vector2d> points;  // data units
   /// Empty, or one per point: the point is coloured by the panel's colour bar instead of `color`.
   std::vector<double> values;
