@@ -6,6 +6,7 @@ Usage: check_plot_files.py SLICT_EVAL TMP_DIR"""
 import json
 import math
 import os
+import re
 import shutil
 import struct
 import subprocess
@@ -110,7 +111,7 @@ def main():
     assert count_near(r_rows, BLUE, 40) > 300 and count_near(r_rows, ORANGE, 40) > 300, "SVG: both estimates"
 
     info = subprocess.run([tool("pdfinfo"), pdf], check=True, capture_output=True, text=True).stdout
-    assert "Pages:          1" in info and "%d x %d pts" % (width, height) in info, info
+    assert re.search(r"^Pages:\s+1$", info, re.M) and "%d x %d pts" % (width, height) in info, info
     text = subprocess.run([tool("pdftotext"), pdf, "-"], check=True, capture_output=True, text=True).stdout
     for s in ("py_est_a.tum", "py_est_b.tum", "reference", "RPE per segment length", "ATE translation error",
               "Error in z", "scaled to the"):
