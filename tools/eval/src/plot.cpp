@@ -215,15 +215,17 @@ Figure make_map_figure(const MapPicture& m) {
     map.points.emplace_back((std::floor(q.x() / cell) + 0.5) * cell, (std::floor(q.y() / cell) + 0.5) * cell);
     map.values.push_back(q.z());
   }
-  Series path{"trajectory", Rgb{214, 39, 40}, SeriesStyle::kLine, 2.0, false, 0, {}, {}};
-  for (const Eigen::Vector3d& q : m.trajectory) path.points.emplace_back(q.x(), q.y());
+  // Loop edges under the trajectory, wider: a revisit's edge is short and lies on the path, where it shows
+  // as a magenta halo around the red line.
   Series loops{"loop closures (" + std::to_string(m.loop_edges.size()) + ")", Rgb{255, 0, 255}, SeriesStyle::kSegments,
-               2.0, false, 0, {}, {}};
+               5.0, false, 0, {}, {}};
   for (const auto& [a, b] : m.loop_edges) {
     loops.points.emplace_back(a.x(), a.y());
     loops.points.emplace_back(b.x(), b.y());
   }
-  p.series = {std::move(map), std::move(path), std::move(loops)};
+  Series path{"trajectory", Rgb{214, 39, 40}, SeriesStyle::kLine, 2.0, false, 0, {}, {}};
+  for (const Eigen::Vector3d& q : m.trajectory) path.points.emplace_back(q.x(), q.y());
+  p.series = {std::move(map), std::move(loops), std::move(path)};
   f.panels.push_back(std::move(p));
   return f;
 }

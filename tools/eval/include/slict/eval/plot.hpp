@@ -42,7 +42,7 @@ struct MapPicture {
 
 /// Map points binned into cells of about 2 px, each cell showing its highest point (what is seen from
 /// above), coloured by height over the 2nd..98th percentile of the cells' heights, with a colour bar; the
-/// trajectory and the loop edges on top, a scale bar in metres.
+/// loop edges (5 px, magenta) and the trajectory (2 px, red) on top, a scale bar in metres.
 Figure make_map_figure(const MapPicture& picture);
 
 }  // namespace slict::eval
