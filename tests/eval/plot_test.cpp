@@ -33,7 +33,9 @@ class Png {
     std::memcpy(&v, row + 4 * x, 4);
     return {static_cast<uint8_t>(v >> 16), static_cast<uint8_t>(v >> 8), static_cast<uint8_t>(v)};
   }
-  Rgb at(const Eigen::Vector2d& p) const { return at(static_cast<int>(std::floor(p.x())), static_cast<int>(std::floor(p.y()))); }
+  Rgb at(const Eigen::Vector2d& p) const {
+    return at(static_cast<int>(std::floor(p.x())), static_cast<int>(std::floor(p.y())));
+  }
   size_t count_near(Rgb c, double tolerance) const;
 
  private:
@@ -63,7 +65,8 @@ std::string read_file(const std::string& path) {
 Evaluation sample_evaluation(double offset_x = 0.01) {
   const auto ref = test::curve(300);
   std::vector<StampedPose> est = ref;
-  for (size_t i = 0; i < est.size(); ++i) est[i].pose.p += Eigen::Vector3d(offset_x * static_cast<double>(i % 40), 0, 0);
+  for (size_t i = 0; i < est.size(); ++i)
+    est[i].pose.p += Eigen::Vector3d(offset_x * static_cast<double>(i % 40), 0, 0);
   return *evaluate(est, ref, EvalOptions{});
 }
 
@@ -126,7 +129,8 @@ void expect_clean_layout(const Figure& fig) {
     const TextItem& t = layout.texts[i];
     EXPECT_TRUE(page.contains(t.box)) << "'" << t.text << "' leaves the figure";
     for (size_t j = i + 1; j < layout.texts.size(); ++j) {
-      EXPECT_FALSE(t.box.overlaps(layout.texts[j].box)) << "'" << t.text << "' overlaps '" << layout.texts[j].text << "'";
+      EXPECT_FALSE(t.box.overlaps(layout.texts[j].box))
+          << "'" << t.text << "' overlaps '" << layout.texts[j].text << "'";
     }
     for (size_t k = 0; k < layout.panels.size(); ++k) {
       const PanelLayout& L = layout.panels[k];
@@ -224,13 +228,14 @@ TEST(Plot, SegmentLengthsAreKittisOrScaledToTheTrajectory) {
 
 TEST(Plot, PngSvgAndPdfFromOneFigure) {
   const Figure fig = make_figure(sample_evaluation(), "est.tum");
-  for (const char* name : {"eval.png", "eval.SVG", "eval.pdf"}) ASSERT_TRUE(write_plot(test::tmp_path(name), fig).ok()) << name;
+  for (const char* name : {"eval.png", "eval.SVG", "eval.pdf"})
+    ASSERT_TRUE(write_plot(test::tmp_path(name), fig).ok()) << name;
   const Png png(test::tmp_path("eval.png"));
   ASSERT_TRUE(png.ok());
   EXPECT_EQ(png.width(), fig.width);
   EXPECT_EQ(png.height(), fig.height);
   EXPECT_GT(png.count_near(estimate_color(0), 40), 300u);  // the lines of the time and segment panels
-  EXPECT_GT(png.count_near(Rgb{0, 0, 0}, 40), 2000u);       // frames, ticks and text
+  EXPECT_GT(png.count_near(Rgb{0, 0, 0}, 40), 2000u);      // frames, ticks and text
   const std::string svg = read_file(test::tmp_path("eval.SVG"));
   EXPECT_EQ(svg.rfind("<?xml", 0), 0u);
   EXPECT_NE(svg.find("width=\"" + std::to_string(fig.width) + "pt\""), std::string::npos) << svg.substr(0, 300);
@@ -286,10 +291,10 @@ TEST(Plot, MapPictureShowsHeightColoursWhereTheMapIs) {
   EXPECT_EQ(png.width(), m.width);
   EXPECT_EQ(png.height(), m.height);
   const PanelLayout L = layout_figure(fig).panels[0];
-  EXPECT_LT(distance(png.at(L.to_pixel({10, 10})), viridis(0.0)), 30);   // ground: the low end
-  EXPECT_LT(distance(png.at(L.to_pixel({35, 10})), viridis(1.0)), 30);   // roof: the high end
-  EXPECT_LT(distance(png.at(L.to_pixel({23.7, 10.7})), kWhite), 30);     // the gap is empty
-  EXPECT_LT(distance(png.at(L.to_pixel({10, 2})), Rgb{214, 39, 40}), 60);  // the trajectory on top
+  EXPECT_LT(distance(png.at(L.to_pixel({10, 10})), viridis(0.0)), 30);      // ground: the low end
+  EXPECT_LT(distance(png.at(L.to_pixel({35, 10})), viridis(1.0)), 30);      // roof: the high end
+  EXPECT_LT(distance(png.at(L.to_pixel({23.7, 10.7})), kWhite), 30);        // the gap is empty
+  EXPECT_LT(distance(png.at(L.to_pixel({10, 2})), Rgb{214, 39, 40}), 60);   // the trajectory on top
   EXPECT_LT(distance(png.at(L.to_pixel({10, 18})), Rgb{255, 0, 255}), 60);  // the loop edge
   EXPECT_GT(L.scale_bar_m, 0.0);
   EXPECT_EQ(L.scale_bar_m, nice_floor(0.2 * (L.x.hi - L.x.lo)));

@@ -8,12 +8,9 @@ namespace {
 
 TEST(LoopReport, RejectionsShowTheThresholdAndTheRangeOfTheMeasuredValues) {
   const std::vector<std::string> reasons = {
-      "inlier ratio 0.31 below min_inlier_ratio 0.4",
-      "fitness 0.52 m above max_fitness 0.3 m",
-      "inlier ratio 0.12 below min_inlier_ratio 0.4",
-      "inlier ratio 0.2 below min_inlier_ratio 0.4",
-      "correction of 1.5 m beyond the odometry bound 1.1 m",
-      "correction of 2.25 m beyond the odometry bound 1.35 m",
+      "inlier ratio 0.31 below min_inlier_ratio 0.4",        "fitness 0.52 m above max_fitness 0.3 m",
+      "inlier ratio 0.12 below min_inlier_ratio 0.4",        "inlier ratio 0.2 below min_inlier_ratio 0.4",
+      "correction of 1.5 m beyond the odometry bound 1.1 m", "correction of 2.25 m beyond the odometry bound 1.35 m",
       "ICP did not converge: too few correspondences",
   };
   const auto groups = summarise_rejections(reasons);

@@ -14,7 +14,7 @@ namespace slict::eval {
 namespace {
 
 constexpr int kMaxFixedDecimals = 4;
-constexpr double kPad = 10;         // cell border to the first text
+constexpr double kPad = 10;  // cell border to the first text
 constexpr double kTickLength = 5;
 constexpr double kTitleSize = 14, kNoteSize = 11, kLabelSize = 12, kTickSize = 11, kLegendSize = 11;
 constexpr double kColorBarWidth = 14;
@@ -170,60 +170,82 @@ void layout_scale_bar(const Measurer& m, PanelLayout& L, std::vector<TextItem>& 
                              L.scale_bar_start.y() - 8, 0.5));
 }
 
-/// Frame, axes and the texts around them, for one cell of the grid.
-PanelLayout layout_panel(const Measurer& m, const Panel& panel, const Cell& cell, std::vector<TextItem>& texts) {
-  const double h_title = m.height(kTitleSize), h_note = m.height(kNoteSize), h_label = m.height(kLabelSize),
-               h_tick = m.height(kTickSize);
-  PanelLayout L;
+/// Title and note centred at the top of the cell; returns the y below them.
+double layout_titles(const Measurer& m, const Panel& panel, const Cell& cell, std::vector<TextItem>& texts) {
+  const double centre = 0.5 * (cell.x0 + cell.x1);
   double top = cell.y0 + kPad;
-  texts.push_back(horizontal(m, panel.title, kTitleSize, true, 0.5 * (cell.x0 + cell.x1), top + m("0", kTitleSize).ascent, 0.5));
-  top += h_title + 3;
+  texts.push_back(horizontal(m, panel.title, kTitleSize, true, centre, top + m("0", kTitleSize).ascent, 0.5));
+  top += m.height(kTitleSize) + 3;
   if (!panel.note.empty()) {
-    texts.push_back(horizontal(m, panel.note, kNoteSize, false, 0.5 * (cell.x0 + cell.x1), top + m("0", kNoteSize).ascent, 0.5));
-    top += h_note + 3;
+    texts.push_back(horizontal(m, panel.note, kNoteSize, false, centre, top + m("0", kNoteSize).ascent, 0.5));
+    top += m.height(kNoteSize) + 3;
   }
-  L.frame.y0 = top + 0.5 * h_tick + 2;  // room for half of the top y tick label
-  L.frame.y1 = cell.y1 - kPad - h_label - 4 - h_tick - kTickLength - 3;
+  return top;
+}
+
+/// The frame's left and right edges and the axes: the margins hold the widest tick labels, which depend
+/// on the axes, which (equal aspect) depend on the frame; three passes settle it.
+void fit_frame_and_axes(const Measurer& m, const Panel& panel, const Cell& cell, PanelLayout& L) {
+  const double h_label = m.height(kLabelSize), h_tick = m.height(kTickSize);
   const Bounds raw = padded_bounds(panel);
-  const double right_reserve = panel.color_bar ? 10 + kColorBarWidth + 5 : 0;
+  const auto tick_height = [&](const Axis&) { return h_tick; };
   double y_tick_w = 30, c_tick_w = 30;
   for (int pass = 0; pass < 3; ++pass) {
     L.frame.x0 = cell.x0 + kPad + h_label + 6 + y_tick_w + kTickLength + 3;
-    L.frame.x1 = cell.x1 - kPad - (panel.color_bar ? right_reserve + c_tick_w + 6 + h_label : 8);
+    L.frame.x1 = cell.x1 - kPad - (panel.color_bar ? 10 + kColorBarWidth + 5 + c_tick_w + 6 + h_label : 8);
     Bounds b = raw;
     if (panel.equal_aspect) equalise(b, L.frame.x1 - L.frame.x0, L.frame.y1 - L.frame.y0);
-    L.y = fitted_axis(b.y_lo, b.y_hi, L.frame.y1 - L.frame.y0, 6, [&](const Axis&) { return h_tick; });
+    L.y = fitted_axis(b.y_lo, b.y_hi, L.frame.y1 - L.frame.y0, 6, tick_height);
     L.x = fitted_axis(b.x_lo, b.x_hi, L.frame.x1 - L.frame.x0, 12, [&](const Axis& a) { return widest_label(m, a); });
     y_tick_w = widest_label(m, L.y);
     if (panel.color_bar) {
-      L.color_axis = fitted_axis(panel.color_bar->lo, panel.color_bar->hi, L.frame.y1 - L.frame.y0, 6,
-                                 [&](const Axis&) { return h_tick; });
+      L.color_axis = fitted_axis(panel.color_bar->lo, panel.color_bar->hi, L.frame.y1 - L.frame.y0, 6, tick_height);
       c_tick_w = widest_label(m, L.color_axis);
     }
   }
-  const double tick_ascent = m("0", kTickSize).ascent;
+}
+
+/// The baseline offset that centres a digit vertically on a point.
+double digit_centre_shift(const Measurer& m) {
+  const TextMetrics t = m("0", kTickSize);
+  return 0.5 * t.ascent - 0.5 * t.descent;
+}
+
+void layout_axis_texts(const Measurer& m, const Panel& panel, const Cell& cell, const PanelLayout& L,
+                       std::vector<TextItem>& texts) {
+  const double x_baseline = L.frame.y1 + kTickLength + 3 + m("0", kTickSize).ascent;
   for (const double t : L.x.ticks) {
-    texts.push_back(horizontal(m, tick_label(t, L.x.decimals), kTickSize, false, L.to_pixel({t, L.y.lo}).x(),
-                               L.frame.y1 + kTickLength + 3 + tick_ascent, 0.5));
+    texts.push_back(
+        horizontal(m, tick_label(t, L.x.decimals), kTickSize, false, L.to_pixel({t, L.y.lo}).x(), x_baseline, 0.5));
   }
-  const double centre_shift = 0.5 * tick_ascent - 0.5 * m("0", kTickSize).descent;  // baseline of a centred digit
   for (const double t : L.y.ticks) {
     texts.push_back(horizontal(m, tick_label(t, L.y.decimals), kTickSize, false, L.frame.x0 - kTickLength - 3,
-                               L.to_pixel({L.x.lo, t}).y() + centre_shift, 1));
+                               L.to_pixel({L.x.lo, t}).y() + digit_centre_shift(m), 1));
   }
   texts.push_back(horizontal(m, panel.x_label, kLabelSize, false, 0.5 * (L.frame.x0 + L.frame.x1),
                              cell.y1 - kPad - m("0", kLabelSize).descent, 0.5));
   texts.push_back(vertical(m, panel.y_label, kLabelSize, cell.x0 + kPad, 0.5 * (L.frame.y0 + L.frame.y1)));
-  if (panel.color_bar) {
-    L.color_bar = {L.frame.x1 + 10, L.frame.y0, L.frame.x1 + 10 + kColorBarWidth, L.frame.y1};
-    const ColorBar& c = *panel.color_bar;
-    for (const double t : L.color_axis.ticks) {
-      const double v = L.color_bar.y1 - (t - c.lo) / (c.hi - c.lo) * (L.color_bar.y1 - L.color_bar.y0);
-      texts.push_back(horizontal(m, tick_label(t, L.color_axis.decimals), kTickSize, false, L.color_bar.x1 + 5,
-                                 v + centre_shift, 0));
-    }
-    texts.push_back(vertical(m, c.label, kLabelSize, L.color_bar.x1 + 5 + c_tick_w + 6, 0.5 * (L.frame.y0 + L.frame.y1)));
+}
+
+void layout_color_bar(const Measurer& m, const ColorBar& c, PanelLayout& L, std::vector<TextItem>& texts) {
+  L.color_bar = {L.frame.x1 + 10, L.frame.y0, L.frame.x1 + 10 + kColorBarWidth, L.frame.y1};
+  for (const double t : L.color_axis.ticks) {
+    const double v = L.color_bar.y1 - (t - c.lo) / (c.hi - c.lo) * (L.color_bar.y1 - L.color_bar.y0);
+    texts.push_back(horizontal(m, tick_label(t, L.color_axis.decimals), kTickSize, false, L.color_bar.x1 + 5,
+                               v + digit_centre_shift(m), 0));
   }
+  const double label_left = L.color_bar.x1 + 5 + widest_label(m, L.color_axis) + 6;
+  texts.push_back(vertical(m, c.label, kLabelSize, label_left, 0.5 * (L.frame.y0 + L.frame.y1)));
+}
+
+/// Frame, axes and the texts around them, for one cell of the grid.
+PanelLayout layout_panel(const Measurer& m, const Panel& panel, const Cell& cell, std::vector<TextItem>& texts) {
+  PanelLayout L;
+  L.frame.y0 = layout_titles(m, panel, cell, texts) + 0.5 * m.height(kTickSize) + 2;  // half the top y tick label
+  L.frame.y1 = cell.y1 - kPad - m.height(kLabelSize) - 4 - m.height(kTickSize) - kTickLength - 3;
+  fit_frame_and_axes(m, panel, cell, L);
+  layout_axis_texts(m, panel, cell, L, texts);
+  if (panel.color_bar) layout_color_bar(m, *panel.color_bar, L, texts);
   if (panel.scale_bar) layout_scale_bar(m, L, texts);
   layout_legend(m, panel, L, texts);
   return L;

@@ -12,7 +12,8 @@ void EvalOptions::describe(FieldVisitor& v) {
   v.field("tolerance", tolerance, Range::non_negative(), "largest |t_est - t_ref| of an associated pair, s");
   v.choice_enum("align", align, {"none", "se3", "sim3"}, "Umeyama alignment of the estimate onto the reference");
   v.field("align_first_n", align_first_n, Range::non_negative(), "align on the first N pairs only; 0 = all");
-  v.numbers("segment_lengths", segment_lengths_m, 0, "path lengths of the segment RPE, m; empty: KITTI's 100..800 m, scaled down for paths under 800 m");
+  v.numbers("segment_lengths", segment_lengths_m, 0,
+            "path lengths of the segment RPE, m; empty: KITTI's 100..800 m, scaled down for paths under 800 m");
   v.field("segment_step", segment_step, Range::closed(1, 1e9), "a segment starts at every n-th pair");
   v.field("delta_frames", delta_frames, Range::closed(1, 1e9), "per-frame RPE between pairs i and i + delta");
 }

@@ -107,12 +107,15 @@ Rgb estimate_color(size_t k) {
 
 std::string segment_lengths_note(const Evaluation& ev) {
   const std::vector<SegmentRpe>& per = ev.rpe_segments.per_length;
-  const std::string range = per.empty() ? "none" : tick_label(per.front().length_m, 0) + "-" + tick_label(per.back().length_m, 0) + " m";
+  const std::string range =
+      per.empty() ? "none" : tick_label(per.front().length_m, 0) + "-" + tick_label(per.back().length_m, 0) + " m";
   switch (ev.segment_lengths) {
-    case SegmentLengths::kKitti: return "KITTI segment lengths " + range;
+    case SegmentLengths::kKitti:
+      return "KITTI segment lengths " + range;
     case SegmentLengths::kScaled:
       return "lengths " + range + " scaled to the " + fixed(ev.path_length_m, 0) + " m path (KITTI: 100-800 m)";
-    case SegmentLengths::kGiven: break;
+    case SegmentLengths::kGiven:
+      break;
   }
   return "segment lengths " + range + " (given)";
 }
@@ -133,15 +136,14 @@ Figure make_figure(const std::vector<NamedEvaluation>& evaluations) {
     top.series = {reference_top_view(*e.evaluation), estimate_top_view(e)};
     f.panels.push_back(std::move(top));
   }
-  f.panels.push_back(over_time(evaluations, "ATE translation error", "error (m)", true, [](const Evaluation& ev, size_t i) {
-    return ev.ate.translation_errors_m[i];
-  }));
+  f.panels.push_back(over_time(evaluations, "ATE translation error", "error (m)", true,
+                               [](const Evaluation& ev, size_t i) { return ev.ate.translation_errors_m[i]; }));
   f.panels.push_back(segment_panel(evaluations));
   const char* axes[] = {"x", "y", "z"};
   for (int a = 0; a < 3; ++a) {
-    f.panels.push_back(over_time(evaluations, std::string("Error in ") + axes[a], std::string("reference - estimate ") +
-                                                                                      axes[a] + " (m)",
-                                 false, [a](const Evaluation& ev, size_t i) { return (ev.ref[i].p - ev.est_aligned[i].p)[a]; }));
+    f.panels.push_back(over_time(
+        evaluations, std::string("Error in ") + axes[a], std::string("reference - estimate ") + axes[a] + " (m)", false,
+        [a](const Evaluation& ev, size_t i) { return (ev.ref[i].p - ev.est_aligned[i].p)[a]; }));
   }
   f.columns = static_cast<int>((f.panels.size() + 1) / 2);
   f.width = kPanelWidth * f.columns;
@@ -202,7 +204,8 @@ Figure make_map_figure(const MapPicture& m) {
   for (const auto* set : {&m.points, &m.trajectory}) {
     for (const Eigen::Vector3d& q : *set) {
       if (!q.allFinite()) continue;
-      x_lo = std::min(x_lo, q.x()), x_hi = std::max(x_hi, q.x()), y_lo = std::min(y_lo, q.y()), y_hi = std::max(y_hi, q.y());
+      x_lo = std::min(x_lo, q.x()), x_hi = std::max(x_hi, q.x()), y_lo = std::min(y_lo, q.y()),
+      y_hi = std::max(y_hi, q.y());
     }
   }
   const double extent = x_lo <= x_hi ? std::max({x_hi - x_lo, y_hi - y_lo, 1e-3}) : 1.0;
@@ -217,8 +220,14 @@ Figure make_map_figure(const MapPicture& m) {
   }
   // Loop edges under the trajectory, wider: a revisit's edge is short and lies on the path, where it shows
   // as a magenta halo around the red line.
-  Series loops{"loop closures (" + std::to_string(m.loop_edges.size()) + ")", Rgb{255, 0, 255}, SeriesStyle::kSegments,
-               5.0, false, 0, {}, {}};
+  Series loops{"loop closures (" + std::to_string(m.loop_edges.size()) + ")",
+               Rgb{255, 0, 255},
+               SeriesStyle::kSegments,
+               5.0,
+               false,
+               0,
+               {},
+               {}};
   for (const auto& [a, b] : m.loop_edges) {
     loops.points.emplace_back(a.x(), a.y());
     loops.points.emplace_back(b.x(), b.y());

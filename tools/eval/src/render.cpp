@@ -49,7 +49,8 @@ void draw_line(cairo_t* cr, const Series& s, const PanelLayout& L, const std::op
       continue;
     }
     const Eigen::Vector2d q = L.to_pixel(s.points[i]);
-    const int level = by_value && i + 1 < s.points.size() ? level_of(*bar, 0.5 * (s.values[i] + s.values[i + 1])) : run_level;
+    const int level =
+        by_value && i + 1 < s.points.size() ? level_of(*bar, 0.5 * (s.values[i] + s.values[i + 1])) : run_level;
     if (!open) {
       cairo_move_to(cr, q.x(), q.y());
       open = true;
@@ -108,13 +109,19 @@ void draw_series(cairo_t* cr, const Panel& panel, const PanelLayout& L) {
   cairo_clip(cr);
   for (const Series& s : panel.series) {
     switch (s.style) {
-      case SeriesStyle::kLine: draw_line(cr, s, L, panel.color_bar); break;
+      case SeriesStyle::kLine:
+        draw_line(cr, s, L, panel.color_bar);
+        break;
       case SeriesStyle::kLineMarkers:
         draw_line(cr, s, L, panel.color_bar);
         draw_marks(cr, s, L, panel.color_bar);
         break;
-      case SeriesStyle::kDots: draw_marks(cr, s, L, panel.color_bar); break;
-      case SeriesStyle::kSegments: draw_segments(cr, s, L); break;
+      case SeriesStyle::kDots:
+        draw_marks(cr, s, L, panel.color_bar);
+        break;
+      case SeriesStyle::kSegments:
+        draw_segments(cr, s, L);
+        break;
     }
   }
   cairo_restore(cr);
@@ -268,7 +275,8 @@ void draw(cairo_t* cr, const Figure& figure) {
 std::string lower_extension(const std::string& path) {
   const size_t dot = path.find_last_of('.');
   std::string ext = dot == std::string::npos ? "" : path.substr(dot + 1);
-  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+  std::transform(ext.begin(), ext.end(), ext.begin(),
+                 [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
   return ext;
 }
 
@@ -300,8 +308,10 @@ Status write_plot(const std::string& path, const Figure& figure) {
   }
   if (Status valid = validate(figure); !valid.ok()) return valid.error().wrap(path);
   const double w = figure.width, h = figure.height;
-  if (ext == "svg") return draw_on(path, SurfacePtr(cairo_svg_surface_create(path.c_str(), w, h), cairo_surface_destroy).get(), figure);
-  if (ext == "pdf") return draw_on(path, SurfacePtr(cairo_pdf_surface_create(path.c_str(), w, h), cairo_surface_destroy).get(), figure);
+  if (ext == "svg")
+    return draw_on(path, SurfacePtr(cairo_svg_surface_create(path.c_str(), w, h), cairo_surface_destroy).get(), figure);
+  if (ext == "pdf")
+    return draw_on(path, SurfacePtr(cairo_pdf_surface_create(path.c_str(), w, h), cairo_surface_destroy).get(), figure);
   SurfacePtr image(cairo_image_surface_create(CAIRO_FORMAT_RGB24, figure.width, figure.height), cairo_surface_destroy);
   cairo_t* cr = cairo_create(image.get());
   draw(cr, figure);

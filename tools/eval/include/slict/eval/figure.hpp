@@ -97,8 +97,8 @@ struct PanelLayout {
   Axis x, y;
   Box color_bar;  // empty without a colour bar
   Axis color_axis;
-  Box legend;     // empty without a legend
-  double scale_bar_m = 0;  // length of the scale bar in data units (0: none)
+  Box legend;                                                 // empty without a legend
+  double scale_bar_m = 0;                                     // length of the scale bar in data units (0: none)
   Eigen::Vector2d scale_bar_start = Eigen::Vector2d::Zero();  // left end, px
   Eigen::Vector2d to_pixel(const Eigen::Vector2d& p) const;
 };

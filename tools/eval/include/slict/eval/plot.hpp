@@ -33,8 +33,8 @@ std::string segment_lengths_note(const Evaluation& evaluation);
 
 struct MapPicture {
   std::string title = "Map, top view";
-  std::vector<Eigen::Vector3d> points;      // map frame, m
-  std::vector<Eigen::Vector3d> trajectory;  // body positions, time order
+  std::vector<Eigen::Vector3d> points;                                  // map frame, m
+  std::vector<Eigen::Vector3d> trajectory;                              // body positions, time order
   std::vector<std::pair<Eigen::Vector3d, Eigen::Vector3d>> loop_edges;  // the two keyframes' positions
   int width = 1100;
   int height = 900;
