@@ -144,7 +144,11 @@ TEST(Cli, ParsesFlagsAndRejectsBadValues) {
        {std::vector<std::string>{"--align", "affine"}, {"--segments", "1,,2"}, {"--segments", "1,-2"},
         {"--delta", "0"}, {"--tolerance", "x"}, {"--bogus", "1"}, {"--est"}, {"--format-est", "csv"},
         {"--ref", "a", "--ref", "b"}}) {
-    const auto r = parse_cli(bad);
+    // With the required flags there (but for the case that is about them), the bad one is named.
+    std::vector<std::string> args = bad;
+    if (bad[0] != "--est") args.insert(args.begin(), {"--est", "e"});
+    if (bad[0] != "--est" && bad[0] != "--ref") args.insert(args.begin(), {"--ref", "r"});
+    const auto r = parse_cli(args);
     ASSERT_FALSE(r.ok()) << bad[0];
     EXPECT_NE(r.error().message.find(bad[0]), std::string::npos) << r.error().message;
   }
@@ -185,7 +189,9 @@ TEST(Cli, FailuresExitNonZeroAndNameTheFile) {
   std::ostringstream out, err;
   EXPECT_EQ(run_cli(*parse_cli({"--est", bad_path, "--ref", good_path}), out, err), 1);
   EXPECT_NE(err.str().find("cli_bad.tum:2:"), std::string::npos) << err.str();
-  EXPECT_EQ(run_cli(*parse_cli({"--est", good_path}), out, err), 1);
+  const auto no_ref = parse_cli({"--est", good_path});  // a usage error (exit status 2 in slict_eval)
+  ASSERT_FALSE(no_ref.ok());
+  EXPECT_NE(no_ref.error().message.find("--ref is required"), std::string::npos) << no_ref.error().message;
   EXPECT_EQ(run_cli(*parse_cli({"--est", good_path, "--ref", good_path, "--plot", test::tmp_path("x.jpg")}), out, err),
             1);
 }

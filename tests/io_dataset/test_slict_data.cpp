@@ -107,18 +107,19 @@ TEST(SlictData, DumpDecodesCloudsAndImu) {
   EXPECT_TRUE(has(c.out, "\"height\":1,\"width\":4,\"fields\":[{\"name\":\"x\",\"offset\":0,\"datatype\":\"float32\",\"count\":1}"))
       << c.out;
   EXPECT_TRUE(has(c.out, "\"time_field\":\"time\",\"time_convention\":\"float32 s relative\"")) << c.out;
-  EXPECT_TRUE(has(c.out, "\"points\":[{\"x\":1.5,\"y\":0,\"z\":0,\"intensity\":7,\"ring\":0,\"dt_ns\":0},"
-                         "{\"x\":2.5,\"y\":0,\"z\":0,\"intensity\":7,\"ring\":1,\"dt_ns\":25000000}]")) << c.out;
+  // Numbers as nlohmann-json writes them: a double with an integral value keeps its ".0".
+  EXPECT_TRUE(has(c.out, "\"points\":[{\"x\":1.5,\"y\":0.0,\"z\":0.0,\"intensity\":7.0,\"ring\":0,\"dt_ns\":0},"
+                         "{\"x\":2.5,\"y\":0.0,\"z\":0.0,\"intensity\":7.0,\"ring\":1,\"dt_ns\":25000000}]")) << c.out;
   const CliRun raw = run({"dump", bag, "--topic", "/velodyne_points", "--limit", "1", "--points", "1", "--raw"});
   ASSERT_EQ(raw.status, 0);
   EXPECT_EQ(lines(raw.out), 1u);
-  EXPECT_TRUE(has(raw.out, "\"points\":[{\"x\":1.5,\"y\":0,\"z\":0,\"intensity\":7,\"ring\":0,\"time\":0}]")) << raw.out;
+  EXPECT_TRUE(has(raw.out, "\"points\":[{\"x\":1.5,\"y\":0.0,\"z\":0.0,\"intensity\":7.0,\"ring\":0.0,\"time\":0.0}]")) << raw.out;
   const CliRun imu = run({"dump", bag, "--topic", "/imu/data", "--limit", "2"});
   ASSERT_EQ(imu.status, 0);
   EXPECT_EQ(lines(imu.out), 2u);
-  EXPECT_TRUE(has(imu.out, "\"frame_id\":\"imu_link\"},\"orientation\":[0,0,0,1],\"orientation_covariance\":[-1,0,0,0,0,0,0,0,0],"
-                           "\"angular_velocity\":[0,0,0.5]")) << imu.out;
-  EXPECT_TRUE(has(imu.out, "\"linear_acceleration\":[0.25,0,9.75]")) << imu.out;
+  EXPECT_TRUE(has(imu.out, "\"frame_id\":\"imu_link\"},\"orientation\":[0.0,0.0,0.0,1.0],"
+                           "\"orientation_covariance\":[-1.0,0.0,0.0,0.0,0.0,0.0,0.0,0.0,0.0],\"angular_velocity\":[0.0,0.0,0.5]")) << imu.out;
+  EXPECT_TRUE(has(imu.out, "\"linear_acceleration\":[0.25,0.0,9.75]")) << imu.out;
   const CliRun other = run({"dump", bag, "--topic", "/gps/fix_raw"});
   EXPECT_TRUE(has(other.out, "\"type\":\"std_msgs/String\",\"bytes\":7")) << other.out;
   const CliRun missing = run({"dump", bag, "--topic", "/nope"});
@@ -132,7 +133,7 @@ TEST(SlictData, KittiInfoAndDump) {
   ASSERT_EQ(j.status, 0) << j.err;
   EXPECT_TRUE(has(j.out, "\"format\":\"kitti raw\"")) << j.out;
   EXPECT_TRUE(has(j.out, "\"scans\":3,\"oxts_records\":3,\"points\":{\"total\":66,\"min\":20,\"max\":24}")) << j.out;
-  EXPECT_TRUE(has(j.out, "\"R\":[0,-1,0,1,0,0,0,0,1],\"T\":[0.5,-0.25,1]")) << j.out;
+  EXPECT_TRUE(has(j.out, "\"R\":[0.0,-1.0,0.0,1.0,0.0,0.0,0.0,0.0,1.0],\"T\":[0.5,-0.25,1.0]")) << j.out;
   EXPECT_TRUE(has(j.out, "\"start\":\"1317042272.349659964\"")) << j.out;
   const CliRun scans = run({"dump", f.drive.string(), "--topic", "velodyne_points"});
   ASSERT_EQ(scans.status, 0) << scans.err;
@@ -151,10 +152,10 @@ TEST(SlictData, UsageAndErrors) {
   EXPECT_EQ(run({"frobnicate"}).status, 2);
   const CliRun help = run({"info", "--help"});
   EXPECT_EQ(help.status, 0);
-  EXPECT_TRUE(has(help.out, "usage: slict_data info DATASET [--json]"));
+  EXPECT_TRUE(has(help.out, "Usage: slict_data info [OPTIONS] DATASET")) << help.out;
   const CliRun no_topic = run({"dump", "x.bag"});
   EXPECT_EQ(no_topic.status, 2);
-  EXPECT_TRUE(has(no_topic.err, "dump needs --topic")) << no_topic.err;
+  EXPECT_TRUE(has(no_topic.err, "--topic is required")) << no_topic.err;
   EXPECT_EQ(run({"dump", "x.bag", "--topic", "/a", "--limit", "ten"}).status, 2);
   EXPECT_EQ(run({"info", "a", "b"}).status, 2);
   EXPECT_EQ(run({"info", "--bogus", "a"}).status, 2);

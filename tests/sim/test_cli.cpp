@@ -100,12 +100,12 @@ TEST(SimCli, SecondLidarRosetteAndSetOnTheAddedLidar) {
 TEST(SimCli, BadFlagsAreNamed) {
   const std::vector<std::pair<std::vector<std::string>, std::string>> cases = {
       {{"--bogus", "1"}, "unknown flag --bogus"},
-      {{"--seed"}, "--seed: needs a value"},
-      {{"--seed", "x1"}, "--seed: 'x1' is not an integer"},
-      {{"--duration", "-3"}, "--duration: -3 is outside"},
-      {{"--lidars", "3"}, "--lidars: 3 is outside [1, 2]"},
-      {{"--second-lidar", "solid"}, "--second-lidar: 'solid' is not one of vertical, rosette"},
-      {{"--format", "db3"}, "--format: 'db3' is not one of bag, mcap"},
+      {{"--seed"}, "--seed: 1 required"},
+      {{"--seed", "x1"}, "--seed: Value x1 not in range"},
+      {{"--duration", "-3"}, "--duration: Value -3 not in range"},
+      {{"--lidars", "3"}, "--lidars: Value 3 not in range 1 to 2"},
+      {{"--second-lidar", "solid"}, "--second-lidar: solid not in {vertical,rosette}"},
+      {{"--format", "db3"}, "--format: db3 not in {bag,mcap}"},
       {{"--set", "novalue"}, "--set:"},
       {{"stray"}, "unexpected argument 'stray'"},
   };
@@ -178,7 +178,7 @@ int run(const std::string& args, std::string& output) {
 TEST(SimCli, TheBinaryExitsNonZeroWithAMessageOnBadFlags) {
   std::string out;
   EXPECT_NE(run("--lidars 5", out), 0);
-  EXPECT_NE(out.find("--lidars: 5 is outside [1, 2]"), std::string::npos) << out;
+  EXPECT_NE(out.find("--lidars: Value 5 not in range 1 to 2"), std::string::npos) << out;
   out.clear();
   EXPECT_EQ(run("--help", out), 0);
   EXPECT_NE(out.find("--scenario"), std::string::npos);

@@ -5,4 +5,4 @@ slict_library(slict_app
   PUBLIC_DEPS slict_interfaces slict_mapping slict_odometry slict_loop)
 set_target_properties(slict_app PROPERTIES EXPORT_NAME app)
 
-slict_executable(slict_config SOURCES src/slict_config_main.cpp DEPS slict_app)
+slict_executable(slict_config SOURCES src/slict_config_main.cpp DEPS slict_app slict_cli)

@@ -33,8 +33,7 @@ endforeach()
 
 # slict_bench_dds: a bench tool with its own main (two processes), not a Google Benchmark.
 if(TARGET slict_dds)
-  find_package(CLI11 REQUIRED)
   add_executable(slict_bench_dds slict_bench_dds.cpp)
-  target_link_libraries(slict_bench_dds PRIVATE slict_dds CLI11::CLI11)
+  target_link_libraries(slict_bench_dds PRIVATE slict_dds slict_cli)
   slict_set_warnings(slict_bench_dds)
 endif()

@@ -21,8 +21,7 @@
 #include <thread>
 #include <vector>
 
-#include <CLI/CLI.hpp>
-
+#include "slict/cli/cli.hpp"
 #include "slict/dds/convert.hpp"
 #include "slict/dds/endpoint.hpp"
 #include "slict/dds/keyframe_codec.hpp"
@@ -209,7 +208,8 @@ BenchResult run(uint32_t domain, bool slict_path, size_t points, size_t count, d
 }  // namespace
 
 int main(int argc, char** argv) {
-  CLI::App app{"slict_bench_dds: keyframe latency and throughput over DDS, slict against raw Cyclone"};
+  CLI::App app{"slict_bench_dds: keyframe latency and throughput over DDS, slict against raw Cyclone", "slict_bench_dds"};
+  slict::cli::configure(app);
   std::vector<double> sizes{2, 8};
   size_t count = 100, burst = 50;
   double period_ms = 50;
@@ -219,7 +219,7 @@ int main(int argc, char** argv) {
   app.add_option("--period", period_ms, "ms between latency samples");
   app.add_option("--burst", burst, "samples of the throughput burst");
   app.add_option("--domain", domain, "DDS domain id")->check(CLI::Range(0, 232));
-  CLI11_PARSE(app, argc, argv);
+  if (const auto rc = slict::cli::parse(app, argc, argv)) return *rc;
   std::printf("| payload | path | latency p50 (ms) | latency p99 (ms) | burst of %zu (s) | throughput (MB/s) | encode p50 (ms) | decode p50 (ms) |\n", burst);
   std::printf("|---|---|---:|---:|---:|---:|---:|---:|\n");
   for (double mb : sizes) {

@@ -4,7 +4,7 @@
 #include <ostream>
 
 #include "data_commands.hpp"
-#include "json_writer.hpp"
+#include "slict/cli/json.hpp"
 #include "slict/io/kitti_raw.hpp"
 #include "slict/io/message_reader.hpp"
 #include "slict/io/msg_encoding.hpp"
@@ -13,33 +13,35 @@
 namespace slict::data {
 namespace {
 
-void json_stamp(JsonWriter& j, std::string_view key, Time t) {
-  j.field(key, t.to_string());
-  j.field(std::string(key) + "_ns", t.ns());
+using cli::Json;
+using cli::json_float;
+
+void json_stamp(Json& j, const std::string& key, Time t) {
+  j[key] = t.to_string();
+  j[key + "_ns"] = t.ns();
 }
 
-void json_header(JsonWriter& j, const msgs::HeaderMsg& h) {
-  j.key("header").begin_object().field("seq", static_cast<uint64_t>(h.seq));
+Json json_header(const msgs::HeaderMsg& h) {
+  Json j = {{"seq", h.seq}};
   json_stamp(j, "stamp", h.stamp);
-  j.field("frame_id", h.frame_id).end_object();
+  j["frame_id"] = h.frame_id;
+  return j;
 }
 
-void json_point(JsonWriter& j, const Point& p) {
-  j.begin_object().field("x", p.x).field("y", p.y).field("z", p.z).field("intensity", p.intensity);
-  if (p.ring == Point::kNoRing) {
-    j.key("ring").null();
-  } else {
-    j.field("ring", static_cast<uint64_t>(p.ring));
-  }
-  j.field("dt_ns", static_cast<int64_t>(p.dt_ns)).end_object();
+Json json_point(const Point& p) {
+  Json j = {{"x", json_float(p.x)}, {"y", json_float(p.y)}, {"z", json_float(p.z)},
+            {"intensity", json_float(p.intensity)}};
+  j["ring"] = p.ring == Point::kNoRing ? Json() : Json(p.ring);
+  j["dt_ns"] = p.dt_ns;
+  return j;
 }
 
-void json_stats(JsonWriter& j, const msgs::CloudDecodeStats& s) {
-  j.key("decode").begin_object().field("input_points", s.input_points).field("kept", s.kept);
-  j.field("dropped_nan", s.dropped_nan).field("dropped_zero", s.dropped_zero).field("dropped_range", s.dropped_range);
-  j.field("bad_ring", s.bad_ring).field("time_field", s.time_field).field("time_convention", s.time_convention);
-  j.field("intensity_field", s.intensity_field).field("ring_field", s.ring_field).field("rings", s.rings);
-  j.field("time_min_ns", s.time_min.ns()).field("time_max_ns", s.time_max.ns()).end_object();
+Json json_stats(const msgs::CloudDecodeStats& s) {
+  return {{"input_points", s.input_points}, {"kept", s.kept}, {"dropped_nan", s.dropped_nan},
+          {"dropped_zero", s.dropped_zero}, {"dropped_range", s.dropped_range}, {"bad_ring", s.bad_ring},
+          {"time_field", s.time_field}, {"time_convention", s.time_convention},
+          {"intensity_field", s.intensity_field}, {"ring_field", s.ring_field}, {"rings", s.rings},
+          {"time_min_ns", s.time_min.ns()}, {"time_max_ns", s.time_max.ns()}};
 }
 
 /// The options dump decodes with: every point kept, driver time conventions, instantaneous when no time.
@@ -77,57 +79,61 @@ double raw_value(const msgs::PointCloud2Msg& m, size_t base, const msgs::PointFi
 }
 
 /// The first `n` points as every field's first element, by name (null when a field does not fit).
-void json_raw_points(JsonWriter& j, const msgs::PointCloud2Msg& m, uint64_t n) {
-  j.key("points").begin_array();
+Json json_raw_points(const msgs::PointCloud2Msg& m, uint64_t n) {
+  Json points = Json::array();
   uint64_t done = 0;
   for (uint32_t r = 0; r < m.height && done < n; ++r) {
     for (uint32_t c = 0; c < m.width && done < n; ++c, ++done) {
       const size_t base = size_t{r} * m.row_step + size_t{c} * m.point_step;
-      j.begin_object();
-      for (const msgs::PointFieldMsg& f : m.fields) j.field(f.name, raw_value(m, base, f));
-      j.end_object();
+      Json p = Json::object();
+      for (const msgs::PointFieldMsg& f : m.fields) p[f.name] = raw_value(m, base, f);
+      points.push_back(std::move(p));
     }
   }
-  j.end_array();
+  return points;
 }
 
-void json_cloud(JsonWriter& j, const msgs::PointCloud2Msg& m, const DumpArgs& args) {
-  json_header(j, m.header);
-  j.field("height", m.height).field("width", m.width).key("fields").begin_array();
+void json_cloud(Json& j, const msgs::PointCloud2Msg& m, const DumpArgs& args) {
+  j["header"] = json_header(m.header);
+  j["height"] = m.height;
+  j["width"] = m.width;
+  Json& fields = j["fields"] = Json::array();
   for (const msgs::PointFieldMsg& f : m.fields) {
-    j.begin_object().field("name", f.name).field("offset", f.offset).field("datatype", msgs::datatype_name(f.datatype));
-    j.field("count", f.count).end_object();
+    fields.push_back(
+        {{"name", f.name}, {"offset", f.offset}, {"datatype", msgs::datatype_name(f.datatype)}, {"count", f.count}});
   }
-  j.end_array().field("is_bigendian", m.is_bigendian).field("point_step", m.point_step).field("row_step", m.row_step);
-  j.field("is_dense", m.is_dense).field("data_bytes", static_cast<uint64_t>(m.data.size()));
+  j["is_bigendian"] = m.is_bigendian;
+  j["point_step"] = m.point_step;
+  j["row_step"] = m.row_step;
+  j["is_dense"] = m.is_dense;
+  j["data_bytes"] = m.data.size();
   if (args.raw) {
-    json_raw_points(j, m, args.points);
+    j["points"] = json_raw_points(m, args.points);
     return;
   }
   const Result<msgs::DecodedCloud> d = msgs::decode_cloud(m, dump_lidar_options());
   if (!d.ok()) {
-    j.field("decode_error", d.error().to_string());
+    j["decode_error"] = d.error().to_string();
     return;
   }
-  json_stats(j, d->stats);
+  j["decode"] = json_stats(d->stats);
   json_stamp(j, "sweep_start", d->cloud.stamp);
-  j.key("points").begin_array();
-  for (size_t i = 0; i < d->cloud.size() && i < args.points; ++i) json_point(j, d->cloud.points[i]);
-  j.end_array();
+  Json& points = j["points"] = Json::array();
+  for (size_t i = 0; i < d->cloud.size() && i < args.points; ++i) points.push_back(json_point(d->cloud.points[i]));
 }
 
-void json_imu(JsonWriter& j, const msgs::ImuMsg& m) {
-  json_header(j, m.header);
-  j.numbers("orientation", m.orientation, 4).numbers("orientation_covariance", m.orientation_covariance, 9);
-  j.numbers("angular_velocity", m.angular_velocity, 3);
-  j.numbers("angular_velocity_covariance", m.angular_velocity_covariance, 9);
-  j.numbers("linear_acceleration", m.linear_acceleration, 3);
-  j.numbers("linear_acceleration_covariance", m.linear_acceleration_covariance, 9);
+void json_imu(Json& j, const msgs::ImuMsg& m) {
+  j["header"] = json_header(m.header);
+  j["orientation"] = m.orientation;
+  j["orientation_covariance"] = m.orientation_covariance;
+  j["angular_velocity"] = m.angular_velocity;
+  j["angular_velocity_covariance"] = m.angular_velocity_covariance;
+  j["linear_acceleration"] = m.linear_acceleration;
+  j["linear_acceleration_covariance"] = m.linear_acceleration_covariance;
 }
 
 Status dump_message(const io::Message& msg, const DumpArgs& args, std::ostream& out) {
-  JsonWriter j;
-  j.begin_object().field("topic", msg.topic->name);
+  Json j = {{"topic", msg.topic->name}};
   json_stamp(j, "log_time", msg.log_time);
   if (msgs::is_pointcloud2_type(msg.topic->type)) {
     SLICT_ASSIGN_OR_RETURN(const msgs::PointCloud2Msg m, io::decode_pointcloud2(msg.data, msg.topic->encoding));
@@ -136,9 +142,10 @@ Status dump_message(const io::Message& msg, const DumpArgs& args, std::ostream& 
     SLICT_ASSIGN_OR_RETURN(const msgs::ImuMsg m, io::decode_imu(msg.data, msg.topic->encoding));
     json_imu(j, m);
   } else {
-    j.field("type", msg.topic->type).field("bytes", static_cast<uint64_t>(msg.data.size()));
+    j["type"] = msg.topic->type;
+    j["bytes"] = msg.data.size();
   }
-  out << j.end_object().str() << "\n";
+  out << cli::json_text(j) << "\n";
   return ok_status();
 }
 
@@ -166,40 +173,37 @@ Status dump_bag(const DumpArgs& args, std::ostream& out) {
 }
 
 Status dump_kitti_scan(const io::KittiRawDataset& ds, size_t i, const DumpArgs& args, std::ostream& out) {
-  JsonWriter j;
-  j.begin_object().field("topic", "velodyne_points").field("index", static_cast<uint64_t>(i));
+  Json j = {{"topic", "velodyne_points"}, {"index", i}};
   json_stamp(j, "stamp", ds.scan_times()[i]);
-  j.field("file", ds.scan_path(i));
+  j["file"] = ds.scan_path(i);
   if (args.raw) {
     SLICT_ASSIGN_OR_RETURN(const std::vector<Point> pts, io::read_kitti_bin(ds.scan_path(i)));
-    j.field("points_in_file", static_cast<uint64_t>(pts.size())).key("points").begin_array();
+    j["points_in_file"] = pts.size();
+    Json& points = j["points"] = Json::array();
     for (size_t k = 0; k < pts.size() && k < args.points; ++k) {
-      j.begin_object().field("x", pts[k].x).field("y", pts[k].y).field("z", pts[k].z);
-      j.field("reflectance", pts[k].intensity).end_object();
+      points.push_back({{"x", json_float(pts[k].x)}, {"y", json_float(pts[k].y)}, {"z", json_float(pts[k].z)},
+                        {"reflectance", json_float(pts[k].intensity)}});
     }
-    j.end_array();
   } else {
     SLICT_ASSIGN_OR_RETURN(const io::KittiScan scan, ds.read_scan(i));
-    j.field("points_in_file", scan.file_points);
-    json_stats(j, scan.stats);
+    j["points_in_file"] = scan.file_points;
+    j["decode"] = json_stats(scan.stats);
     json_stamp(j, "sweep_start", scan.cloud.stamp);
-    j.key("points").begin_array();
-    for (size_t k = 0; k < scan.cloud.size() && k < args.points; ++k) json_point(j, scan.cloud.points[k]);
-    j.end_array();
+    Json& points = j["points"] = Json::array();
+    for (size_t k = 0; k < scan.cloud.size() && k < args.points; ++k) points.push_back(json_point(scan.cloud.points[k]));
   }
-  out << j.end_object().str() << "\n";
+  out << cli::json_text(j) << "\n";
   return ok_status();
 }
 
 Status dump_kitti_oxts(const io::KittiRawDataset& ds, size_t i, std::ostream& out) {
   SLICT_ASSIGN_OR_RETURN(const io::OxtsRecord r, ds.read_oxts(i));
-  JsonWriter j;
-  j.begin_object().field("topic", "oxts").field("index", static_cast<uint64_t>(i));
+  Json j = {{"topic", "oxts"}, {"index", i}};
   json_stamp(j, "stamp", r.stamp);
-  for (size_t k = 0; k < io::OxtsRecord::kCount; ++k) j.field(io::oxts_field_names()[k], r.values[k]);
+  for (size_t k = 0; k < io::OxtsRecord::kCount; ++k) j[io::oxts_field_names()[k]] = r.values[k];
   const ImuSample s = r.imu_sample();
-  j.key("imu").begin_object().numbers("accel", s.accel.data(), 3).numbers("gyro", s.gyro.data(), 3).end_object();
-  out << j.end_object().str() << "\n";
+  j["imu"] = {{"accel", {s.accel.x(), s.accel.y(), s.accel.z()}}, {"gyro", {s.gyro.x(), s.gyro.y(), s.gyro.z()}}};
+  out << cli::json_text(j) << "\n";
   return ok_status();
 }
 

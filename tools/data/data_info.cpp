@@ -4,13 +4,15 @@
 #include <ostream>
 
 #include "data_commands.hpp"
-#include "json_writer.hpp"
+#include "slict/cli/json.hpp"
 #include "slict/io/kitti_raw.hpp"
 #include "slict/io/message_reader.hpp"
 #include "slict/msgs/ros_msgs.hpp"
 
 namespace slict::data {
 namespace {
+
+using cli::Json;
 
 const char* topic_kind(const std::string& type) {
   if (msgs::is_pointcloud2_type(type)) return "pointcloud2";
@@ -24,16 +26,12 @@ std::string seconds_text(Duration d) {
   return buf;
 }
 
-void json_time_span(JsonWriter& j, Time start, Time end) {
-  j.field("start", start.to_string()).field("start_ns", start.ns());
-  j.field("end", end.to_string()).field("end_ns", end.ns());
-  j.field("duration_s", (end - start).seconds());
-}
-
-void json_warnings(JsonWriter& j, const std::vector<std::string>& warnings) {
-  j.key("warnings").begin_array();
-  for (const std::string& w : warnings) j.value(w);
-  j.end_array();
+void json_time_span(Json& j, Time start, Time end) {
+  j["start"] = start.to_string();
+  j["start_ns"] = start.ns();
+  j["end"] = end.to_string();
+  j["end_ns"] = end.ns();
+  j["duration_s"] = (end - start).seconds();
 }
 
 Status bag_info(const InfoArgs& args, std::ostream& out) {
@@ -41,18 +39,17 @@ Status bag_info(const InfoArgs& args, std::ostream& out) {
   uint64_t total = 0;
   for (const io::TopicInfo& t : reader->topics()) total += t.message_count;
   if (args.json) {
-    JsonWriter j;
-    j.begin_object().field("path", args.dataset).field("format", reader->format_name());
+    Json j = {{"path", args.dataset}, {"format", reader->format_name()}};
     json_time_span(j, reader->start_time(), reader->end_time());
-    j.field("message_count", total).key("topics").begin_array();
+    j["message_count"] = total;
+    Json& topics = j["topics"] = Json::array();
     for (const io::TopicInfo& t : reader->topics()) {
-      j.begin_object().field("name", t.name).field("type", t.type).field("kind", topic_kind(t.type));
-      j.field("encoding", t.encoding == io::Encoding::kRos1 ? "ros1" : "cdr").field("message_count", t.message_count);
-      j.end_object();
+      topics.push_back({{"name", t.name}, {"type", t.type}, {"kind", topic_kind(t.type)},
+                        {"encoding", t.encoding == io::Encoding::kRos1 ? "ros1" : "cdr"},
+                        {"message_count", t.message_count}});
     }
-    j.end_array();
-    json_warnings(j, reader->warnings());
-    out << j.end_object().str() << "\n";
+    j["warnings"] = reader->warnings();
+    out << cli::json_text(j) << "\n";
     return ok_status();
   }
   out << "path:      " << args.dataset << "\nformat:    " << reader->format_name() << "\n";
@@ -100,20 +97,17 @@ Time last_time(const io::KittiRawDataset& ds) {
 void kitti_json(const InfoArgs& args, const io::KittiRawDataset& ds, const KittiSummary& s, std::ostream& out) {
   const io::KittiCalibration& c = ds.calibration();
   const Pose T_imu_velo = c.T_velo_imu.inverse();
-  JsonWriter j;
-  j.begin_object().field("path", args.dataset).field("format", "kitti raw").field("drive", ds.drive_dir());
+  Json j = {{"path", args.dataset}, {"format", "kitti raw"}, {"drive", ds.drive_dir()}};
   json_time_span(j, first_time(ds), last_time(ds));
-  j.field("scans", static_cast<uint64_t>(ds.scan_count())).field("oxts_records", static_cast<uint64_t>(ds.oxts_count()));
-  j.key("points").begin_object().field("total", s.total).field("min", s.smallest).field("max", s.largest).end_object();
-  j.field("scan_conventions", io::KittiScanOptions().to_string());
-  j.key("calibration").begin_object().field("calib_time", c.calib_time);
-  j.numbers("R", c.R.data(), 9).numbers("T", c.T.data(), 3);
-  const double p[3] = {T_imu_velo.p.x(), T_imu_velo.p.y(), T_imu_velo.p.z()};
-  const double q[4] = {T_imu_velo.q.x(), T_imu_velo.q.y(), T_imu_velo.q.z(), T_imu_velo.q.w()};
-  j.key("T_imu_velo").begin_object().numbers("translation", p, 3).numbers("rotation_xyzw", q, 4).end_object();
-  j.end_object();
-  json_warnings(j, s.warnings);
-  out << j.end_object().str() << "\n";
+  j["scans"] = ds.scan_count();
+  j["oxts_records"] = ds.oxts_count();
+  j["points"] = {{"total", s.total}, {"min", s.smallest}, {"max", s.largest}};
+  j["scan_conventions"] = io::KittiScanOptions().to_string();
+  const Json T = {{"translation", {T_imu_velo.p.x(), T_imu_velo.p.y(), T_imu_velo.p.z()}},
+                  {"rotation_xyzw", {T_imu_velo.q.x(), T_imu_velo.q.y(), T_imu_velo.q.z(), T_imu_velo.q.w()}}};
+  j["calibration"] = {{"calib_time", c.calib_time}, {"R", c.R}, {"T", c.T}, {"T_imu_velo", T}};
+  j["warnings"] = s.warnings;
+  out << cli::json_text(j) << "\n";
 }
 
 void kitti_text(const InfoArgs& args, const io::KittiRawDataset& ds, const KittiSummary& s, std::ostream& out) {

@@ -6,6 +6,6 @@
 #include "data_commands.hpp"
 
 int main(int argc, char** argv) {
-  std::vector<std::string> args(argv + 1, argv + argc);
+  const std::vector<std::string> args(argv + 1, argv + argc);
   return slict::data::run_slict_data(args, std::cout, std::cerr);
 }

@@ -15,7 +15,7 @@ add_library(slict_eval_lib STATIC
   src/png.cpp
   src/cli.cpp)
 target_include_directories(slict_eval_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(slict_eval_lib PUBLIC slict_interfaces PRIVATE ZLIB::ZLIB)
+target_link_libraries(slict_eval_lib PUBLIC slict_interfaces slict_cli PRIVATE ZLIB::ZLIB)
 slict_set_warnings(slict_eval_lib)
 
 slict_executable(slict_eval SOURCES src/main.cpp DEPS slict_eval_lib)

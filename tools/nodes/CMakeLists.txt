@@ -1,11 +1,9 @@
 # The component executables: slict_odometry, slict_map_server, slict_loop_server (one component each) and
 # slict_container (several in one process). Their mains only parse arguments and start components.
-find_package(CLI11 REQUIRED)
-find_package(nlohmann_json REQUIRED)
 add_library(slict_node_common STATIC src/node_common.cpp)
 target_include_directories(slict_node_common PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(slict_node_common PUBLIC slict_app slict_odometry_node slict_map_server_node slict_loop_node
-  CLI11::CLI11 PRIVATE slict_mapping_io nlohmann_json::nlohmann_json)
+  slict_cli PRIVATE slict_mapping_io)
 slict_set_warnings(slict_node_common)
 foreach(_n map_server loop_server container)
   slict_executable(slict_${_n} SOURCES src/slict_${_n}_main.cpp DEPS slict_node_common)

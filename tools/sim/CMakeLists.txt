@@ -14,7 +14,7 @@ add_library(slict_sim_lib STATIC
   src/sequence.cpp
   src/cli.cpp)
 target_include_directories(slict_sim_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(slict_sim_lib PUBLIC slict_interfaces slict_io Eigen3::Eigen PRIVATE TBB::tbb)
+target_link_libraries(slict_sim_lib PUBLIC slict_interfaces slict_io slict_cli Eigen3::Eigen PRIVATE TBB::tbb)
 slict_set_warnings(slict_sim_lib)
 
 slict_executable(slict_sim SOURCES src/main.cpp DEPS slict_sim_lib TBB::tbb)

@@ -5,59 +5,27 @@
 #include <vector>
 
 #include "slict/app/system_options.hpp"
+#include "slict/cli/cli.hpp"
 #include "slict/interfaces/options_yaml.hpp"
 
-namespace {
-
-constexpr const char* kUsage =
-    "usage: slict_config check FILE [--set key=value ...]   load FILE, report problems, print the effective YAML\n"
-    "       slict_config reference                           print every key as a markdown table\n";
-
-int check(const std::string& path, const std::vector<std::string>& sets) {
-  std::vector<slict::OptionOverride> overrides;
-  for (const auto& s : sets) {
-    auto o = slict::OptionOverride::parse(s);
-    if (!o.ok()) {
-      std::fprintf(stderr, "slict_config: %s\n", o.error().message.c_str());
-      return 2;
-    }
-    overrides.push_back(*o);
-  }
-  slict::app::SystemOptions options;
-  const slict::Status s = slict::load_options_from_file(path, options, overrides);
-  if (!s.ok()) {
-    std::fprintf(stderr, "slict_config: %s\n", s.error().message.c_str());
-    return 1;
-  }
-  std::fputs(slict::options_to_yaml(options).c_str(), stdout);
-  return 0;
-}
-
-}  // namespace
-
 int main(int argc, char** argv) {
-  const std::vector<std::string> args(argv + 1, argv + argc);
-  if (args.empty() || args[0] == "--help" || args[0] == "-h") {
-    std::fputs(kUsage, args.empty() ? stderr : stdout);
-    return args.empty() ? 2 : 0;
-  }
-  if (args[0] == "reference" && args.size() == 1) {
-    slict::app::SystemOptions options;
+  CLI::App app{"slict_config: check a slict configuration, or print the reference of every key", "slict_config"};
+  slict::cli::configure(app);
+  app.require_subcommand(1);
+  std::string path;
+  std::vector<slict::OptionOverride> overrides;
+  CLI::App* check = app.add_subcommand("check", "load FILE, report problems, print the effective YAML");
+  check->add_option("FILE", path, "the configuration")->required();
+  slict::cli::add_set(*check, overrides, "override one key: --set odometry.max_iterations=8 (repeatable)");
+  app.add_subcommand("reference", "print every key as a markdown table");
+  if (const auto rc = slict::cli::parse(app, argc, argv)) return *rc;
+  slict::app::SystemOptions options;
+  if (!check->parsed()) {
     std::fputs(slict::options_reference_markdown(options).c_str(), stdout);
-    return 0;
+    return slict::cli::kExitOk;
   }
-  if (args[0] == "check" && args.size() >= 2) {
-    std::vector<std::string> sets;
-    for (size_t i = 2; i < args.size(); ++i) {
-      if (args[i] == "--set" && i + 1 < args.size()) {
-        sets.push_back(args[++i]);
-      } else {
-        std::fprintf(stderr, "slict_config: unexpected argument '%s'\n%s", args[i].c_str(), kUsage);
-        return 2;
-      }
-    }
-    return check(args[1], sets);
-  }
-  std::fprintf(stderr, "slict_config: unknown command '%s'\n%s", args[0].c_str(), kUsage);
-  return 2;
+  const slict::Status s = slict::load_options_from_file(path, options, overrides);
+  if (!s.ok()) return slict::cli::fail("slict_config", s.error().message);
+  std::fputs(slict::options_to_yaml(options).c_str(), stdout);
+  return slict::cli::kExitOk;
 }

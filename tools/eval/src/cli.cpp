@@ -4,8 +4,6 @@
 #include <charconv>
 #include <cmath>
 #include <fstream>
-#include <functional>
-#include <map>
 
 #include "slict/eval/evaluation.hpp"
 #include "slict/eval/json_report.hpp"
@@ -15,92 +13,71 @@
 namespace slict::eval {
 namespace {
 
-Error bad_value(const std::string& flag, const std::string& value, const std::string& why) {
-  return make_error(ErrorCode::kInvalidArgument, flag + " " + value + ": " + why);
-}
-
-Result<double> to_double(const std::string& flag, const std::string& s) {
-  double v = 0;
-  const auto [ptr, ec] = std::from_chars(s.data(), s.data() + s.size(), v);
-  if (ec != std::errc() || ptr != s.data() + s.size() || !std::isfinite(v)) return bad_value(flag, s, "not a number");
-  return v;
-}
-
-Result<int> to_count(const std::string& flag, const std::string& s, int min) {
-  int v = 0;
-  const auto [ptr, ec] = std::from_chars(s.data(), s.data() + s.size(), v);
-  if (ec != std::errc() || ptr != s.data() + s.size() || v < min) {
-    return bad_value(flag, s, "expected an integer >= " + std::to_string(min));
+/// "L1,L2,...": positive lengths in m.
+std::string check_lengths(const std::string& s) {
+  size_t start = 0;
+  while (start <= s.size()) {
+    const size_t comma = std::min(s.find(',', start), s.size());
+    const std::string item = s.substr(start, comma - start);
+    double v = 0;
+    const auto [ptr, ec] = std::from_chars(item.data(), item.data() + item.size(), v);
+    if (ec != std::errc() || ptr != item.data() + item.size() || !std::isfinite(v)) return s + ": '" + item + "' is not a number";
+    if (!(v > 0)) return s + ": lengths must be positive";
+    start = comma + 1;
   }
-  return v;
+  return {};
 }
 
-Result<std::vector<double>> to_lengths(const std::string& flag, const std::string& s) {
+std::vector<double> to_lengths(const std::string& s) {
   std::vector<double> out;
   size_t start = 0;
   while (start <= s.size()) {
     const size_t comma = std::min(s.find(',', start), s.size());
-    SLICT_ASSIGN_OR_RETURN(const double v, to_double(flag, s.substr(start, comma - start)));
-    if (!(v > 0)) return bad_value(flag, s, "lengths must be positive");
-    out.push_back(v);
+    out.push_back(std::stod(s.substr(start, comma - start)));
     start = comma + 1;
   }
   return out;
 }
 
-Status check_format_name(const std::string& flag, const std::string& s) {
-  if (s == "tum" || s == "kitti" || s == "auto") return ok_status();
-  return bad_value(flag, s, "expected tum, kitti or auto");
-}
-
-using Setter = std::function<Status(CliArgs&, const std::string&)>;
-
-const std::map<std::string, Setter>& setters() {
-  static const std::map<std::string, Setter> table = {
-      {"--est", [](CliArgs& a, const std::string& v) { a.est_path = v; return ok_status(); }},
-      {"--ref", [](CliArgs& a, const std::string& v) { a.ref_path = v; return ok_status(); }},
-      {"--format-est", [](CliArgs& a, const std::string& v) { a.est_format = v; return check_format_name("--format-est", v); }},
-      {"--format-ref", [](CliArgs& a, const std::string& v) { a.ref_format = v; return check_format_name("--format-ref", v); }},
-      {"--kitti-times", [](CliArgs& a, const std::string& v) { a.kitti_times_est = a.kitti_times_ref = v; return ok_status(); }},
-      {"--kitti-times-est", [](CliArgs& a, const std::string& v) { a.kitti_times_est = v; return ok_status(); }},
-      {"--kitti-times-ref", [](CliArgs& a, const std::string& v) { a.kitti_times_ref = v; return ok_status(); }},
-      {"--associate", [](CliArgs& a, const std::string& v) -> Status {
-         if (v != "time" && v != "index") return bad_value("--associate", v, "expected time or index");
-         a.association = v == "time" ? AssociationMode::kTime : AssociationMode::kIndex;
-         return ok_status();
-       }},
-      {"--tolerance", [](CliArgs& a, const std::string& v) -> Status {
-         SLICT_ASSIGN_OR_RETURN(const double s, to_double("--tolerance", v));
-         if (s < 0) return bad_value("--tolerance", v, "must not be negative");
-         a.options.tolerance = Duration::seconds(s);
-         return ok_status();
-       }},
-      {"--align", [](CliArgs& a, const std::string& v) -> Status {
-         auto mode = parse_align_mode(v);
-         if (!mode.ok()) return mode.error().wrap("--align");
-         a.options.align = *mode;
-         return ok_status();
-       }},
-      {"--align-first", [](CliArgs& a, const std::string& v) -> Status {
-         SLICT_ASSIGN_OR_RETURN(a.options.align_first_n, to_count("--align-first", v, 0));
-         return ok_status();
-       }},
-      {"--segments", [](CliArgs& a, const std::string& v) -> Status {
-         SLICT_ASSIGN_OR_RETURN(a.options.segment_lengths_m, to_lengths("--segments", v));
-         return ok_status();
-       }},
-      {"--segment-step", [](CliArgs& a, const std::string& v) -> Status {
-         SLICT_ASSIGN_OR_RETURN(a.options.segment_step, to_count("--segment-step", v, 1));
-         return ok_status();
-       }},
-      {"--delta", [](CliArgs& a, const std::string& v) -> Status {
-         SLICT_ASSIGN_OR_RETURN(a.options.delta_frames, to_count("--delta", v, 1));
-         return ok_status();
-       }},
-      {"--json", [](CliArgs& a, const std::string& v) { a.json_path = v; return ok_status(); }},
-      {"--plot", [](CliArgs& a, const std::string& v) { a.plot_paths.push_back(v); return ok_status(); }},
-  };
-  return table;
+void add_options(CLI::App& app, CliArgs& a) {
+  app.add_option("--est", a.est_path, "estimated trajectory")->required();
+  app.add_option("--ref", a.ref_path, "reference trajectory")->required();
+  const auto formats = CLI::IsMember({"tum", "kitti", "auto"});
+  app.add_option("--format-est", a.est_format, "trajectory format (auto: 8 fields TUM, 12 KITTI)")->check(formats);
+  app.add_option("--format-ref", a.ref_format, "trajectory format (auto: 8 fields TUM, 12 KITTI)")->check(formats);
+  app.add_option_function<std::string>(
+      "--kitti-times", [&a](const std::string& v) { a.kitti_times_est = a.kitti_times_ref = v; },
+      "times (s, one a line) for KITTI inputs; --kitti-times-est/-ref for one");
+  app.add_option("--kitti-times-est", a.kitti_times_est, "times of a KITTI estimate");
+  app.add_option("--kitti-times-ref", a.kitti_times_ref, "times of a KITTI reference");
+  app.add_option_function<std::string>(
+         "--associate", [&a](const std::string& v) { a.association = v == "time" ? AssociationMode::kTime : AssociationMode::kIndex; },
+         "time or index; default: time, or index when a KITTI input has no times")
+      ->check(CLI::IsMember({"time", "index"}));
+  app.add_option_function<double>(
+         "--tolerance", [&a](double s) { a.options.tolerance = Duration::seconds(s); },
+         "largest |t_est - t_ref| of a pair in s (default 0.01)")
+      ->check(CLI::NonNegativeNumber);
+  app.add_option_function<std::string>(
+         "--align", [&a](const std::string& v) { a.options.align = *parse_align_mode(v); },
+         "se3, sim3 or none: Umeyama alignment (default se3)")
+      ->check(CLI::Validator(
+          [](std::string& v) {
+            const auto mode = parse_align_mode(v);
+            return mode.ok() ? std::string() : mode.error().message;
+          },
+          "se3|sim3|none"));
+  app.add_option("--align-first", a.options.align_first_n, "align on the first N pairs only")->check(CLI::NonNegativeNumber);
+  app.add_option_function<std::string>(
+         "--segments", [&a](const std::string& v) { a.options.segment_lengths_m = to_lengths(v); },
+         "segment RPE path lengths in m (default 10,20,...,80)")
+      ->check(CLI::Validator(check_lengths, "L1,L2,..."));
+  app.add_option("--segment-step", a.options.segment_step, "a segment starts every N pairs (default 1)")
+      ->check(CLI::PositiveNumber);
+  app.add_option("--delta", a.options.delta_frames, "per-frame RPE over N frames (default 1)")->check(CLI::PositiveNumber);
+  app.add_option("--json", a.json_path, "results as JSON (schema slict_eval/1); - for stdout")->type_name("FILE|-");
+  app.add_option("--plot", a.plot_paths, "top view and error over time, FILE.svg or FILE.png (repeatable)");
+  app.add_flag("--quiet", a.quiet, "no text summary");
 }
 
 struct LoadedTrajectory {
@@ -140,9 +117,6 @@ Status write_text_file(const std::string& path, const std::string& text) {
 }
 
 Status run(const CliArgs& args, std::ostream& out) {
-  if (args.est_path.empty() || args.ref_path.empty()) {
-    return make_error(ErrorCode::kInvalidArgument, "both --est and --ref are required");
-  }
   SLICT_ASSIGN_OR_RETURN(const LoadedTrajectory est, load(args.est_path, args.est_format, args.kitti_times_est));
   SLICT_ASSIGN_OR_RETURN(const LoadedTrajectory ref, load(args.ref_path, args.ref_format, args.kitti_times_ref));
   EvalOptions options = args.options;
@@ -165,58 +139,26 @@ Status run(const CliArgs& args, std::ostream& out) {
 
 }  // namespace
 
-std::string cli_usage() {
-  return "usage: slict_eval --est FILE --ref FILE [options]\n"
-         "  --format-est, --format-ref tum|kitti|auto   trajectory formats (auto: 8 fields TUM, 12 KITTI)\n"
-         "  --kitti-times FILE              times (s, one a line) for KITTI inputs; --kitti-times-est/-ref for one\n"
-         "  --associate time|index          default: time, or index when a KITTI input has no times\n"
-         "  --tolerance S                   largest |t_est - t_ref| of a pair (default 0.01)\n"
-         "  --align se3|sim3|none           Umeyama alignment (default se3)\n"
-         "  --align-first N                 align on the first N pairs only\n"
-         "  --segments L1,L2,...            segment RPE path lengths in m (default 10,20,...,80)\n"
-         "  --segment-step N                a segment starts every N pairs (default 1)\n"
-         "  --delta N                       per-frame RPE over N frames (default 1)\n"
-         "  --json FILE|-                   results as JSON (schema slict_eval/1)\n"
-         "  --plot FILE.svg|FILE.png        top view and error over time (repeatable)\n"
-         "  --quiet                         no text summary\n";
+void add_cli_options(CLI::App& app, CliArgs& args) {
+  app.description("slict_eval: ATE and RPE of an estimated trajectory against a reference (TUM or KITTI)");
+  add_options(app, args);
 }
 
 Result<CliArgs> parse_cli(const std::vector<std::string>& args) {
   CliArgs out;
-  std::vector<std::string> seen;
-  for (size_t i = 0; i < args.size(); ++i) {
-    const std::string& flag = args[i];
-    if (flag == "--help" || flag == "-h") {
-      out.help = true;
-      continue;
-    }
-    if (flag == "--quiet") {
-      out.quiet = true;
-      continue;
-    }
-    const auto it = setters().find(flag);
-    if (it == setters().end()) return make_error(ErrorCode::kInvalidArgument, "unknown argument '" + flag + "'");
-    if (i + 1 >= args.size()) return make_error(ErrorCode::kInvalidArgument, flag + " needs a value");
-    if (flag != "--plot" && std::find(seen.begin(), seen.end(), flag) != seen.end()) {
-      return make_error(ErrorCode::kInvalidArgument, flag + " given twice");
-    }
-    seen.push_back(flag);
-    SLICT_RETURN_IF_ERROR(it->second(out, args[++i]));
-  }
+  CLI::App app{"", "slict_eval"};
+  add_cli_options(app, out);
+  SLICT_RETURN_IF_ERROR(cli::parse_or_error(app, args));
   return out;
 }
 
 int run_cli(const CliArgs& args, std::ostream& out, std::ostream& err) {
-  if (args.help) {
-    out << cli_usage();
-    return 0;
-  }
   const Status status = run(args, out);
   if (!status.ok()) {
     err << "slict_eval: " << status.error().to_string() << "\n";
-    return 1;
+    return cli::kExitFailure;
   }
-  return 0;
+  return cli::kExitOk;
 }
 
 }  // namespace slict::eval

@@ -1,192 +1,92 @@
 #include "slict/eval/json_report.hpp"
 
-#include <array>
-#include <charconv>
-#include <cmath>
-#include <cstdio>
 #include <sstream>
+
+#include "slict/cli/json.hpp"
 
 namespace slict::eval {
 namespace {
 
-/// Minimal pretty JSON writer: objects and arrays opened and closed in order, keys kept in call order.
-class JsonWriter {
- public:
-  void begin_object(const char* key = nullptr) { open(key, '{'); }
-  void end_object() { close('}'); }
-  void begin_array(const char* key = nullptr) { open(key, '['); }
-  void end_array() { close(']'); }
-  void value(const char* key, double v) { prefix(key); number(v); }
-  void value(const char* key, size_t v) { prefix(key); out_ += std::to_string(v); }
-  void value(const char* key, bool v) { prefix(key); out_ += v ? "true" : "false"; }
-  void value(const char* key, const std::string& v) { prefix(key); string(v); }
-  void value(const char* key, const char* v) { value(key, std::string(v)); }
-  std::string str() const { return out_ + "\n"; }
+using cli::Json;
 
- private:
-  void open(const char* key, char bracket) {
-    prefix(key);
-    out_ += bracket;
-    first_.push_back(true);
-  }
-  void close(char bracket) {
-    const bool empty = first_.back();
-    first_.pop_back();
-    if (!empty) newline();
-    out_ += bracket;
-  }
-  void prefix(const char* key) {
-    if (!first_.empty()) {
-      if (!first_.back()) out_ += ',';
-      first_.back() = false;
-      newline();
-    }
-    if (key != nullptr) {
-      string(key);
-      out_ += ": ";
-    }
-  }
-  void newline() {
-    out_ += '\n';
-    out_.append(2 * first_.size(), ' ');
-  }
-  void number(double v) {
-    if (!std::isfinite(v)) {
-      out_ += "null";
-      return;
-    }
-    std::array<char, 32> buf{};
-    const auto [ptr, ec] = std::to_chars(buf.data(), buf.data() + buf.size(), v);
-    out_.append(buf.data(), ec == std::errc() ? ptr : buf.data());
-  }
-  void string(const std::string& s) {
-    out_ += '"';
-    for (const char c : s) {
-      if (c == '"' || c == '\\') {
-        out_ += '\\';
-        out_ += c;
-      } else if (static_cast<unsigned char>(c) < 0x20) {
-        std::array<char, 8> esc{};
-        std::snprintf(esc.data(), esc.size(), "\\u%04x", static_cast<unsigned>(static_cast<unsigned char>(c)));
-        out_ += esc.data();
-      } else {
-        out_ += c;
-      }
-    }
-    out_ += '"';
-  }
-
-  std::string out_;
-  std::vector<bool> first_;
-};
-
-void write_stats(JsonWriter& w, const char* key, const Stats& s) {
-  w.begin_object(key);
-  w.value("count", s.count);
-  w.value("rmse", s.rmse);
-  w.value("mean", s.mean);
-  w.value("median", s.median);
-  w.value("std", s.std);
-  w.value("min", s.min);
-  w.value("max", s.max);
-  w.end_object();
+Json stats_json(const Stats& s) {
+  return {{"count", s.count}, {"rmse", s.rmse}, {"mean", s.mean}, {"median", s.median},
+          {"std", s.std},     {"min", s.min},   {"max", s.max}};
 }
 
-void write_input(JsonWriter& w, const char* key, const InputInfo& info, size_t poses) {
-  w.begin_object(key);
-  w.value("path", info.path);
-  w.value("format", info.format);
-  w.value("poses", poses);
-  w.end_object();
+Json input_json(const InputInfo& info, size_t poses) {
+  return {{"path", info.path}, {"format", info.format}, {"poses", poses}};
 }
 
-void write_association(JsonWriter& w, const Evaluation& ev) {
-  w.begin_object("association");
-  w.value("mode", to_string(ev.options.association));
-  w.value("tolerance_s", ev.options.tolerance.seconds());
-  w.value("pairs", ev.association.pairs.size());
-  w.value("unmatched_estimate", ev.association.unmatched_est);
-  w.value("unmatched_reference", ev.association.unmatched_ref);
-  w.value("max_abs_dt_s", ev.association.max_abs_dt.seconds());
-  w.end_object();
+Json association_json(const Evaluation& ev) {
+  return {{"mode", to_string(ev.options.association)},
+          {"tolerance_s", ev.options.tolerance.seconds()},
+          {"pairs", ev.association.pairs.size()},
+          {"unmatched_estimate", ev.association.unmatched_est},
+          {"unmatched_reference", ev.association.unmatched_ref},
+          {"max_abs_dt_s", ev.association.max_abs_dt.seconds()}};
 }
 
-void write_alignment(JsonWriter& w, const Evaluation& ev) {
+Json alignment_json(const Evaluation& ev) {
   const Similarity& S = ev.alignment.S_ref_est;
-  w.begin_object("alignment");
-  w.value("mode", to_string(ev.options.align));
-  w.value("pairs_used", ev.options.align == AlignMode::kNone ? size_t{0} : ev.alignment_pairs);
-  w.value("scale", S.scale);
-  w.begin_array("rotation");
-  for (int r = 0; r < 3; ++r) {
-    w.begin_array();
-    for (int c = 0; c < 3; ++c) w.value(nullptr, S.R(r, c));
-    w.end_array();
-  }
-  w.end_array();
-  w.begin_array("translation_m");
-  for (int k = 0; k < 3; ++k) w.value(nullptr, S.t(k));
-  w.end_array();
-  w.value("rotation_ambiguous", ev.alignment.rotation_ambiguous);
-  w.end_object();
+  Json rotation = Json::array();
+  for (int r = 0; r < 3; ++r) rotation.push_back({S.R(r, 0), S.R(r, 1), S.R(r, 2)});
+  return {{"mode", to_string(ev.options.align)},
+          {"pairs_used", ev.options.align == AlignMode::kNone ? size_t{0} : ev.alignment_pairs},
+          {"scale", S.scale},
+          {"rotation", rotation},
+          {"translation_m", {S.t(0), S.t(1), S.t(2)}},
+          {"rotation_ambiguous", ev.alignment.rotation_ambiguous}};
 }
 
-void write_ate(JsonWriter& w, const AteResult& ate) {
-  w.begin_object("ate");
-  write_stats(w, "translation_m", ate.translation_m);
-  write_stats(w, "rotation_deg", ate.rotation_deg);
-  w.begin_object("per_axis_m");
+Json ate_json(const AteResult& ate) {
+  Json per_axis = Json::object();
   const char* names[3] = {"x", "y", "z"};
   for (int k = 0; k < 3; ++k) {
-    w.begin_object(names[k]);
-    w.value("rmse", ate.axis_m[k].rmse);
-    w.value("mean", ate.axis_m[k].mean);
-    w.value("max_abs", ate.axis_m[k].max_abs);
-    w.end_object();
+    per_axis[names[k]] = {{"rmse", ate.axis_m[k].rmse}, {"mean", ate.axis_m[k].mean}, {"max_abs", ate.axis_m[k].max_abs}};
   }
-  w.end_object();
-  w.end_object();
+  return {{"translation_m", stats_json(ate.translation_m)},
+          {"rotation_deg", stats_json(ate.rotation_deg)},
+          {"per_axis_m", per_axis}};
 }
 
-void write_rpe(JsonWriter& w, const Evaluation& ev) {
-  w.begin_object("rpe_frames");
-  w.value("delta", ev.rpe_frames.delta);
-  write_stats(w, "translation_m", ev.rpe_frames.translation_m);
-  write_stats(w, "rotation_deg", ev.rpe_frames.rotation_deg);
-  w.end_object();
+Json rpe_frames_json(const Evaluation& ev) {
+  return {{"delta", ev.rpe_frames.delta},
+          {"translation_m", stats_json(ev.rpe_frames.translation_m)},
+          {"rotation_deg", stats_json(ev.rpe_frames.rotation_deg)}};
+}
+
+Json rpe_segments_json(const Evaluation& ev) {
   const SegmentRpeResult& seg = ev.rpe_segments;
-  w.begin_object("rpe_segments");
-  w.value("step", static_cast<size_t>(ev.options.segment_step));
-  w.value("count", seg.count);
-  w.value("translation_pct", seg.translation_pct);
-  w.value("rotation_deg_per_m", seg.rotation_deg_per_m);
-  w.begin_array("per_length");
+  Json per_length = Json::array();
   for (const SegmentRpe& s : seg.per_length) {
-    w.begin_object();
-    w.value("length_m", s.length_m);
-    w.value("count", s.count);
-    w.value("translation_pct", s.translation_pct);
-    w.value("rotation_deg_per_m", s.rotation_deg_per_m);
-    w.end_object();
+    per_length.push_back({{"length_m", s.length_m},
+                          {"count", s.count},
+                          {"translation_pct", s.translation_pct},
+                          {"rotation_deg_per_m", s.rotation_deg_per_m}});
   }
-  w.end_array();
-  w.end_object();
+  return {{"step", ev.options.segment_step},
+          {"count", seg.count},
+          {"translation_pct", seg.translation_pct},
+          {"rotation_deg_per_m", seg.rotation_deg_per_m},
+          {"per_length", per_length}};
 }
 
 }  // namespace
 
+nlohmann::ordered_json to_json_object(const Evaluation& ev, const InputInfo& estimate, const InputInfo& reference) {
+  return {{"schema", "slict_eval/1"},
+          {"estimate", input_json(estimate, ev.est_poses)},
+          {"reference", input_json(reference, ev.ref_poses)},
+          {"association", association_json(ev)},
+          {"alignment", alignment_json(ev)},
+          {"ate", ate_json(ev.ate)},
+          {"rpe_frames", rpe_frames_json(ev)},
+          {"rpe_segments", rpe_segments_json(ev)}};
+}
+
 std::string to_json(const Evaluation& ev, const InputInfo& estimate, const InputInfo& reference) {
-  JsonWriter w;
-  w.begin_object();
-  w.value("schema", "slict_eval/1");
-  write_input(w, "estimate", estimate, ev.est_poses);
-  write_input(w, "reference", reference, ev.ref_poses);
-  write_association(w, ev);
-  write_alignment(w, ev);
-  write_ate(w, ev.ate);
-  write_rpe(w, ev);
-  w.end_object();
-  return w.str();
+  return cli::json_text(to_json_object(ev, estimate, reference), 2) + "\n";
 }
 
 std::string to_text(const Evaluation& ev) {

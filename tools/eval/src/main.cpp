@@ -1,16 +1,13 @@
 // slict_eval: ATE / RPE of an estimated trajectory against a reference (see cli.hpp).
 #include <iostream>
-#include <string>
-#include <vector>
 
 #include "slict/eval/cli.hpp"
 
 int main(int argc, char** argv) {
-  const std::vector<std::string> args(argv + 1, argv + argc);
-  const auto parsed = slict::eval::parse_cli(args);
-  if (!parsed.ok()) {
-    std::cerr << "slict_eval: " << parsed.error().message << "\n" << slict::eval::cli_usage();
-    return 2;
-  }
-  return slict::eval::run_cli(*parsed, std::cout, std::cerr);
+  slict::eval::CliArgs args;
+  CLI::App app{"", "slict_eval"};
+  slict::cli::configure(app);
+  slict::eval::add_cli_options(app, args);
+  if (const auto rc = slict::cli::parse(app, argc, argv)) return *rc;
+  return slict::eval::run_cli(args, std::cout, std::cerr);
 }

@@ -1,83 +1,40 @@
 // slict_map: a surfel map from scans with known poses; statistics and exports.
 #include <cstdio>
-#include <cstdlib>
-#include <string>
-#include <vector>
 
 #include "map_tool.hpp"
-
-namespace {
-
-constexpr const char* kUsage =
-    "usage: slict_map (--kitti DIR | --scans DIR) --trajectory FILE [--config FILE] [--set map.key=value ...]\n"
-    "                 [--first N] [--count N] [--query-scan N] [--out PREFIX] [--format ply|pcd] [--vdb-depth D]\n"
-    "  --kitti DIR       KITTI raw drive folder; scan i gets pose i\n"
-    "  --scans DIR       folder of .pcd/.ply scans (natural order of the number in the name); scan k gets pose k\n"
-    "  --trajectory FILE T_world_scan per scan: KITTI 3x4 or TUM (detected), or BALM alidarPose.csv\n"
-    "  --config FILE     a slict configuration; its `map` group is used (see mapping/README.md)\n"
-    "  --query-scan N    report the association of scan N against the map (finest depth kept)\n"
-    "  --out PREFIX      writes PREFIX_points.EXT, PREFIX_surfels.EXT, PREFIX.vdb (depth D, default 2),\n"
-    "                    PREFIX.slictmap (reloadable map)\n";
-
-bool parse_size(const std::string& text, size_t& out) {
-  char* end = nullptr;
-  const long long v = std::strtoll(text.c_str(), &end, 10);
-  if (text.empty() || *end != '\0' || v < 0) return false;
-  out = static_cast<size_t>(v);
-  return true;
-}
-
-}  // namespace
+#include "slict/cli/cli.hpp"
 
 int main(int argc, char** argv) {
   slict::map_tool::Request req;
-  const std::vector<std::string> args(argv + 1, argv + argc);
-  for (size_t i = 0; i < args.size(); ++i) {
-    const std::string& a = args[i];
-    const bool has_value = i + 1 < args.size();
-    const std::string value = has_value ? args[i + 1] : "";
-    size_t n = 0;
-    if (a == "--help" || a == "-h") {
-      std::fputs(kUsage, stdout);
-      return 0;
-    }
-    if (!has_value) {
-      std::fprintf(stderr, "slict_map: unknown or incomplete argument '%s'\n%s", a.c_str(), kUsage);
-      return 2;
-    }
-    ++i;
-    if (a == "--kitti") {
-      req.kitti = value;
-    } else if (a == "--scans") {
-      req.pcd_dir = value;
-    } else if (a == "--trajectory") {
-      req.trajectory = value;
-    } else if (a == "--config") {
-      req.config = value;
-    } else if (a == "--set") {
-      auto o = slict::OptionOverride::parse(value);
-      if (!o.ok()) {
-        std::fprintf(stderr, "slict_map: %s\n", o.error().message.c_str());
-        return 2;
-      }
-      req.overrides.push_back(*o);
-    } else if ((a == "--first" || a == "--count" || a == "--query-scan" || a == "--vdb-depth") && parse_size(value, n)) {
-      if (a == "--first") req.first = n;
-      if (a == "--count") req.count = n;
-      if (a == "--query-scan") req.query_scan = static_cast<int>(n);
-      if (a == "--vdb-depth") req.vdb_depth = static_cast<int>(n);
-    } else if (a == "--out") {
-      req.out = value;
-    } else if (a == "--format") {
-      req.format = value;
-    } else {
-      std::fprintf(stderr, "slict_map: unknown argument or bad value: %s %s\n%s", a.c_str(), value.c_str(), kUsage);
-      return 2;
-    }
+  CLI::App app{"slict_map: builds a surfel map from scans with known poses, prints its statistics and writes the exports",
+               "slict_map"};
+  slict::cli::configure(app);
+  auto* kitti = app.add_option("--kitti", req.kitti, "KITTI raw drive folder; scan i gets pose i")->type_name("DIR");
+  auto* scans = app.add_option("--scans", req.pcd_dir,
+                               "folder of .pcd/.ply scans (natural order of the number in the name); scan k gets pose k")
+                    ->type_name("DIR");
+  kitti->excludes(scans);
+  app.add_option("--trajectory", req.trajectory,
+                 "T_world_scan per scan: KITTI 3x4 or TUM (detected), or BALM alidarPose.csv")
+      ->required();
+  app.add_option("--config", req.config, "a slict configuration; its `map` group is used (see mapping/README.md)")
+      ->check(CLI::ExistingFile);
+  slict::cli::add_set(app, req.overrides, "override a map key: --set map.leaf_size=0.4 (repeatable)");
+  app.add_option("--first", req.first, "first scan used");
+  app.add_option("--count", req.count, "scans used (0: all)");
+  app.add_option("--query-scan", req.query_scan, "report the association of scan N against the map (finest depth kept)")
+      ->check(CLI::NonNegativeNumber);
+  app.add_option("--out", req.out,
+                 "writes PREFIX_points.EXT, PREFIX_surfels.EXT, PREFIX.vdb (depth --vdb-depth), PREFIX.slictmap "
+                 "(reloadable map)")
+      ->type_name("PREFIX");
+  app.add_option("--format", req.format, "points and surfels as ply or pcd")->check(CLI::IsMember({"ply", "pcd"}));
+  app.add_option("--vdb-depth", req.vdb_depth, "octree depth of the OpenVDB export")->check(CLI::Range(0, 12));
+  if (const auto rc = slict::cli::parse(app, argc, argv)) return *rc;
+  if (req.kitti.empty() && req.pcd_dir.empty()) {
+    std::fprintf(stderr, "slict_map: one of --kitti or --scans is required\n(see slict_map --help)\n");
+    return slict::cli::kExitUsage;
   }
-  if (const slict::Status s = slict::map_tool::run(req); !s) {
-    std::fprintf(stderr, "slict_map: %s\n", s.error().to_string().c_str());
-    return 1;
-  }
-  return 0;
+  if (const slict::Status s = slict::map_tool::run(req); !s) return slict::cli::fail("slict_map", s.error().to_string());
+  return slict::cli::kExitOk;
 }

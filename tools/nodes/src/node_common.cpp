@@ -16,8 +16,9 @@ namespace slict::nodes {
 namespace fs = std::filesystem;
 
 void add_common_options(CLI::App& app, NodeArgs& a, bool robot, bool robots) {
+  cli::configure(app);
   app.add_option("--config", a.config, "slict configuration (YAML; config/README.md lists every key)")->required();
-  app.add_option("--set", a.sets, "override one key: --set odometry.max_iterations=8 (repeatable)");
+  cli::add_set(app, a.overrides, "override one key: --set odometry.max_iterations=8 (repeatable)");
   app.add_option("--domain", a.domain, "DDS domain id")->check(CLI::Range(0, 232));
   app.add_option("--dds-config", a.dds_config,
                  "Cyclone DDS XML (default: the built-in loopback configuration, as config/dds/loopback.xml)")
@@ -25,16 +26,6 @@ void add_common_options(CLI::App& app, NodeArgs& a, bool robot, bool robots) {
   app.add_option("--out", a.out, "write what this process holds into DIR when it stops");
   if (robot) app.add_option("--robot-id", a.robot_id, "robot id of this odometry's keyframes");
   if (robots) app.add_option("--robots", a.robots, "robot ids to serve (others are counted and ignored)")->delimiter(',');
-  app.set_version_flag("--version", "slict 0.1.0");
-}
-
-std::optional<int> parse(CLI::App& app, int argc, char** argv) {
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
-    return app.exit(e);
-  }
-  return std::nullopt;
 }
 
 void block_stop_signals() {
@@ -60,13 +51,8 @@ std::string wait_for_stop_signal() {
 }
 
 Result<app::SystemOptions> load_system_options(const NodeArgs& args) {
-  std::vector<OptionOverride> overrides;
-  for (const std::string& s : args.sets) {
-    SLICT_ASSIGN_OR_RETURN(auto o, OptionOverride::parse(s));
-    overrides.push_back(o);
-  }
   app::SystemOptions options;
-  SLICT_RETURN_IF_ERROR(load_options_from_file(args.config, options, overrides));
+  SLICT_RETURN_IF_ERROR(load_options_from_file(args.config, options, args.overrides));
   return options;
 }
 
@@ -223,10 +209,7 @@ Result<ComponentChoice> parse_components(const std::string& list) {
 
 namespace {
 
-int fail(const std::string& program, const std::string& message) {
-  std::fprintf(stderr, "%s: %s\n", program.c_str(), message.c_str());
-  return 1;
-}
+int fail(const std::string& program, const std::string& message) { return cli::fail(program, message); }
 
 }  // namespace
 

@@ -7,9 +7,8 @@
 #include <string>
 #include <vector>
 
-#include <CLI/CLI.hpp>
-
 #include "slict/app/system_options.hpp"
+#include "slict/cli/cli.hpp"
 #include "slict/dds/executor.hpp"
 #include "slict/dds/participant.hpp"
 #include "slict/loop/loop_component.hpp"
@@ -20,7 +19,7 @@ namespace slict::nodes {
 
 struct NodeArgs {
   std::string config;
-  std::vector<std::string> sets;
+  std::vector<OptionOverride> overrides;
   uint32_t domain = 0;
   std::string dds_config;
   std::string out;
@@ -31,7 +30,7 @@ struct NodeArgs {
   double snapshot_period = 5.0;
 };
 
-/// Adds the common options to `app`; `robot` adds --robot-id (odometry), `robots` --robots (servers).
+/// Adds the common options (and --help, --version: slict/cli/cli.hpp) to `app`; `robot` adds --robot-id (odometry), `robots` --robots (servers).
 void add_common_options(CLI::App& app, NodeArgs& args, bool robot, bool robots);
 /// Blocks SIGINT and SIGTERM in this thread and every thread started after it (call first in main).
 void block_stop_signals();
@@ -53,9 +52,6 @@ Status write_odometry_outputs(const odometry::OdometryComponent& c, const std::s
 Status write_map_server_outputs(const mapping::MapServerComponent& c, const std::vector<uint32_t>& robots,
                                 const std::string& dir);
 Status write_loop_outputs(const loop::LoopComponent& c, const std::string& dir);
-
-/// Runs a CLI11 parse; returns the exit code to use when main should return now (help, version, bad flag).
-std::optional<int> parse(CLI::App& app, int argc, char** argv);
 
 }  // namespace slict::nodes
 

@@ -6,7 +6,7 @@ int main(int argc, char** argv) {
   CLI::App app{"slict_loop_server: the loop server: keyframes in, loop closure and pose graph, corrections out"};
   slict::nodes::NodeArgs args;
   slict::nodes::add_common_options(app, args, false, true);
-  if (auto rc = slict::nodes::parse(app, argc, argv)) return *rc;
+  if (auto rc = slict::cli::parse(app, argc, argv)) return *rc;
   slict::nodes::ComponentChoice choice;
   choice.loop_server = true;
   return slict::nodes::run_components("slict_loop_server", args, choice);

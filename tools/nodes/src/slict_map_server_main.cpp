@@ -8,7 +8,7 @@ int main(int argc, char** argv) {
   slict::nodes::add_common_options(app, args, false, true);
   app.add_option("--snapshot-period", args.snapshot_period, "s between map snapshots on /slict/map (0: none)")
       ->check(CLI::Range(0.0, 3600.0));
-  if (auto rc = slict::nodes::parse(app, argc, argv)) return *rc;
+  if (auto rc = slict::cli::parse(app, argc, argv)) return *rc;
   slict::nodes::ComponentChoice choice;
   choice.map_server = true;
   return slict::nodes::run_components("slict_map_server", args, choice);

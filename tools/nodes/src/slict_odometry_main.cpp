@@ -9,7 +9,7 @@ int main(int argc, char** argv) {
   app.add_option("--sensor-qos", args.sensor_qos, "sensor_data (live drivers, best effort) or playback (slict_play)")
       ->check(CLI::IsMember({"sensor_data", "playback"}));
   app.add_flag("--compress-keyframes", args.compress_keyframes, "send keyframe clouds quantised and zstd-compressed");
-  if (auto rc = slict::nodes::parse(app, argc, argv)) return *rc;
+  if (auto rc = slict::cli::parse(app, argc, argv)) return *rc;
   slict::nodes::ComponentChoice choice;
   choice.odometry = true;
   return slict::nodes::run_components("slict_odometry", args, choice);

@@ -10,9 +10,8 @@
 #include <string>
 #include <thread>
 
-#include <CLI/CLI.hpp>
-
 #include "slict/app/system_options.hpp"
+#include "slict/cli/cli.hpp"
 #include "slict/dds/convert.hpp"
 #include "slict/dds/endpoint.hpp"
 #include "slict/interfaces/options_yaml.hpp"
@@ -28,6 +27,7 @@ using Clock = std::chrono::steady_clock;
 
 struct PlayArgs {
   std::string dataset, config, dds_config, qos = "playback";
+  std::vector<OptionOverride> overrides;  // --set into --config
   uint32_t domain = 0;
   double rate = 1.0;
   uint32_t wait_for = 0;
@@ -35,10 +35,7 @@ struct PlayArgs {
   bool quiet = false;
 };
 
-int fail(const std::string& m) {
-  std::fprintf(stderr, "slict_play: %s\n", m.c_str());
-  return 1;
-}
+int fail(const std::string& m) { return cli::fail("slict_play", m); }
 
 /// Sleeps until the recording's time `t` is due at `rate` (t0: the first message's time, at `start`).
 void pace(Time t, Time t0, Clock::time_point start, double rate) {
@@ -167,7 +164,7 @@ Status play_source(const std::string& path, Publishers& pub, const PlayArgs& a, 
   if (a.config.empty()) {
     return make_error(ErrorCode::kInvalidArgument, path + " is not a bag: give --config to name its sensors (config/kitti.yaml)");
   }
-  SLICT_RETURN_IF_ERROR(load_options_from_file(a.config, options));
+  SLICT_RETURN_IF_ERROR(load_options_from_file(a.config, options, a.overrides));
   SLICT_ASSIGN_OR_RETURN(auto source, io::open_sensor_source(path, options.sensors));
   for (const auto& l : options.sensors.lidars) SLICT_RETURN_IF_ERROR(pub.declare(l.topic, true));
   SLICT_RETURN_IF_ERROR(pub.declare(options.sensors.imu.topic, false));
@@ -203,7 +200,8 @@ Status play_source(const std::string& path, Publishers& pub, const PlayArgs& a, 
 }  // namespace
 
 int main(int argc, char** argv) {
-  CLI::App app{"slict_play: publishes a recorded dataset's lidar and IMU messages on DDS"};
+  CLI::App app{"slict_play: publishes a recorded dataset's lidar and IMU messages on DDS", "slict_play"};
+  cli::configure(app);
   PlayArgs a;
   app.add_option("DATASET", a.dataset, "ROS 1 bag, ROS 2 bag (.db3 / MCAP, file or folder), slict_sim output, KITTI raw")
       ->required();
@@ -213,16 +211,13 @@ int main(int argc, char** argv) {
   app.add_option("--wait-timeout", a.wait_timeout, "s to wait for the subscribers (then fail)")->check(CLI::Range(0.0, 3600.0));
   app.add_option("--qos", a.qos, "playback (reliable, nothing dropped) or sensor_data (best effort, as live drivers)")
       ->check(CLI::IsMember({"playback", "sensor_data"}));
-  app.add_option("--config", a.config, "configuration naming the sensor topics (KITTI raw folders only)");
+  app.add_option("--config", a.config, "configuration naming the sensor topics (KITTI raw folders only)")
+      ->check(CLI::ExistingFile);
+  cli::add_set(app, a.overrides, "override one key of --config: --set sensors.imu.topic=/imu (repeatable)");
   app.add_option("--domain", a.domain, "DDS domain id")->check(CLI::Range(0, 232));
   app.add_option("--dds-config", a.dds_config, "Cyclone DDS XML (default: built-in loopback)")->check(CLI::ExistingFile);
   app.add_flag("--quiet", a.quiet, "no progress lines");
-  app.set_version_flag("--version", "slict 0.1.0");
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
-    return app.exit(e);
-  }
+  if (const auto rc = cli::parse(app, argc, argv)) return *rc;
   dds::ParticipantOptions po;
   po.domain = a.domain;
   po.config_file = a.dds_config;
@@ -245,5 +240,5 @@ int main(int argc, char** argv) {
   const double wall = std::chrono::duration<double>(Clock::now() - t_start).count();
   std::printf("slict_play: %llu messages published in %.2f s (%llu write retries)\n",
               static_cast<unsigned long long>(progress.messages), wall, static_cast<unsigned long long>(pub.retries));
-  return 0;
+  return cli::kExitOk;
 }

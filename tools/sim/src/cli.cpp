@@ -1,117 +1,34 @@
 #include "slict/sim/cli.hpp"
 
-#include <charconv>
-#include <cmath>
 #include <filesystem>
+#include <functional>
 #include <iomanip>
 #include <sstream>
 
 namespace slict::sim {
 namespace {
 
-Error flag_error(const std::string& flag, const std::string& what) {
-  return make_error(ErrorCode::kInvalidArgument, flag + ": " + what);
+template <class T>
+CLI::Option* add_optional(CLI::App& app, const std::string& flag, std::optional<T>& into, const std::string& help) {
+  return app.add_option_function<T>(flag, [&into](const T& v) { into = v; }, help);
 }
 
-Result<int> parse_int(const std::string& flag, const std::string& text, int lo, int hi) {
-  int v = 0;
-  const auto [end, ec] = std::from_chars(text.data(), text.data() + text.size(), v);
-  if (ec != std::errc() || end != text.data() + text.size()) return flag_error(flag, "'" + text + "' is not an integer");
-  if (v < lo || v > hi) {
-    return flag_error(flag, std::to_string(v) + " is outside [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
-  }
-  return v;
-}
-
-Result<double> parse_double(const std::string& flag, const std::string& text, double lo, double hi) {
-  double v = 0;
-  const auto [end, ec] = std::from_chars(text.data(), text.data() + text.size(), v);
-  if (ec != std::errc() || end != text.data() + text.size() || !std::isfinite(v)) {
-    return flag_error(flag, "'" + text + "' is not a number");
-  }
-  if (v < lo || v > hi) {
-    std::ostringstream os;
-    os << v << " is outside [" << lo << ", " << hi << "]";
-    return flag_error(flag, os.str());
-  }
-  return v;
-}
-
+/// A flag taking one of `choices` by name (the error lists them).
 template <class E>
-Result<E> parse_choice(const std::string& flag, const std::string& text,
-                       const std::vector<std::pair<std::string, E>>& choices) {
-  std::string names;
-  for (const auto& [name, value] : choices) {
-    if (name == text) return value;
-    names += (names.empty() ? "" : ", ") + name;
-  }
-  return flag_error(flag, "'" + text + "' is not one of " + names);
-}
-
-/// Applies one flag with its value to `o`.
-Status apply_flag(CliOptions& o, const std::string& flag, const std::string& value) {
-  if (flag == "--scenario") { o.scenario = value; return ok_status(); }
-  if (flag == "--out") { o.out = value; return ok_status(); }
-  if (flag == "--gt") { o.gt = value; return ok_status(); }
-  if (flag == "--calib") { o.calib = value; return ok_status(); }
-  if (flag == "--seed") { SLICT_ASSIGN_OR_RETURN(o.seed, parse_int(flag, value, 0, 2147483647)); return ok_status(); }
-  if (flag == "--duration") {
-    SLICT_ASSIGN_OR_RETURN(o.duration, parse_double(flag, value, 0.5, 86400.0));
-    return ok_status();
-  }
-  if (flag == "--imu-rate") {
-    SLICT_ASSIGN_OR_RETURN(o.imu_rate, parse_double(flag, value, 10.0, 2000.0));
-    return ok_status();
-  }
-  if (flag == "--lidar-rings") {
-    SLICT_ASSIGN_OR_RETURN(o.lidar_rings, parse_int(flag, value, 1, 256));
-    return ok_status();
-  }
-  if (flag == "--lidars") { SLICT_ASSIGN_OR_RETURN(o.lidars, parse_int(flag, value, 1, 2)); return ok_status(); }
-  if (flag == "--second-lidar") {
-    SLICT_ASSIGN_OR_RETURN(o.second_lidar, parse_choice<SecondLidar>(flag, value, {{"vertical", SecondLidar::kVertical},
-                                                                                   {"rosette", SecondLidar::kRosette}}));
-    return ok_status();
-  }
-  if (flag == "--threads") { SLICT_ASSIGN_OR_RETURN(o.threads, parse_int(flag, value, 1, 256)); return ok_status(); }
-  if (flag == "--lidar-model") {
-    SLICT_ASSIGN_OR_RETURN(o.lidar_model, parse_choice<LidarModel>(flag, value, {{"spinning", LidarModel::kSpinning},
-                                                                                 {"rosette", LidarModel::kRosette}}));
-    return ok_status();
-  }
-  if (flag == "--layout") {
-    SLICT_ASSIGN_OR_RETURN(o.layout, parse_choice<PointLayout>(flag, value,
-                                                               {{"ouster", PointLayout::kOuster},
-                                                                {"velodyne", PointLayout::kVelodyne},
-                                                                {"livox", PointLayout::kLivox},
-                                                                {"hesai", PointLayout::kHesai},
-                                                                {"no_time", PointLayout::kNoTime}}));
-    return ok_status();
-  }
-  if (flag == "--format") {
-    SLICT_ASSIGN_OR_RETURN(o.format, parse_choice<BagFormat>(flag, value, {{"bag", BagFormat::kRosbag1},
-                                                                           {"mcap", BagFormat::kMcap}}));
-    return ok_status();
-  }
-  if (flag == "--compression") {
-    SLICT_ASSIGN_OR_RETURN(o.compression, parse_choice<io::Compression>(flag, value,
-                                                                        {{"none", io::Compression::kNone},
-                                                                         {"bz2", io::Compression::kBz2},
-                                                                         {"lz4", io::Compression::kLz4},
-                                                                         {"zstd", io::Compression::kZstd}}));
-    return ok_status();
-  }
-  if (flag == "--set") {
-    auto ov = OptionOverride::parse(value);
-    if (!ov.ok()) return flag_error(flag, ov.error().message);
-    o.overrides.push_back(*ov);
-    return ok_status();
-  }
-  return make_error(ErrorCode::kInvalidArgument, "unknown flag " + flag);
-}
-
-bool is_switch(const std::string& flag) {
-  return flag == "--help" || flag == "-h" || flag == "--no-noise" || flag == "--print-scenario" || flag == "--quiet";
+CLI::Option* add_choice(CLI::App& app, const std::string& flag, const std::vector<std::pair<std::string, E>>& choices,
+                        std::function<void(E)> set, const std::string& help) {
+  std::vector<std::string> names;
+  for (const auto& c : choices) names.push_back(c.first);
+  return app
+      .add_option_function<std::string>(
+          flag,
+          [choices, set](const std::string& v) {
+            for (const auto& [name, value] : choices) {
+              if (name == v) set(value);
+            }
+          },
+          help)
+      ->check(CLI::IsMember(names));
 }
 
 std::string stem_of(const std::string& path) {
@@ -119,69 +36,72 @@ std::string stem_of(const std::string& path) {
   return (p.parent_path() / p.stem()).string();
 }
 
+std::string scenario_list() {
+  std::string out;
+  for (const std::string& n : scenario_names()) out += (out.empty() ? "" : ", ") + n;
+  return out;
+}
+
 }  // namespace
 
-std::string usage() {
-  std::ostringstream os;
-  os << "Usage: slict_sim [flags]\n"
-        "Makes a simulated lidar-inertial sequence: a ROS 1 bag or MCAP file with sensor_msgs/PointCloud2\n"
-        "(/lidar0/points, /lidar1/points) and sensor_msgs/Imu (/imu/data), the body (IMU) ground truth in TUM\n"
-        "format at the IMU rate, the sensor calibration (SensorOptions YAML) and the effective scenario YAML.\n\n"
-        "Flags (--flag value or --flag=value):\n"
-        "  --scenario NAME|FILE  built-in scenario (";
-  for (size_t i = 0; i < scenario_names().size(); ++i) os << (i ? ", " : "") << scenario_names()[i];
-  os << ") or a scenario YAML file [urban_loop]\n"
-        "  --seed N              seed of the world layout, motion and noise [scenario's]\n"
-        "  --duration S          seconds of data [scenario's, 60]\n"
-        "  --imu-rate HZ         IMU rate, 10-2000 [scenario's, 200]\n"
-        "  --lidar-rings N       rings of every spinning lidar [16]\n"
-        "  --lidars 1|2          1: lidar 0 only; 2: add lidar 1 (--second-lidar, vertical by default)\n"
-        "  --second-lidar M      lidar 1 for --lidars 2 (implied): vertical (spinning on its side, like NTU VIRAL)\n"
-        "                        or rosette (forward-looking Livox Mid-40-like, offset_time) [vertical]\n"
-        "  --lidar-model M       spinning or rosette (Livox-like), for every lidar\n"
-        "  --layout L            PointCloud2 fields: ouster (t uint32 ns, default), velodyne (time float32 s),\n"
-        "                        livox (offset_time uint32 ns), hesai (timestamp float64 absolute s), no_time\n"
-        "  --format bag|mcap     ROS 1 bag v2.0 or MCAP (ros2 profile, CDR) [from --out's extension, else bag]\n"
-        "  --compression C       none, bz2 or lz4 (bag); none, lz4 or zstd (mcap) [none]\n"
-        "  --out PATH            the bag or MCAP file [<scenario>.bag or .mcap]\n"
-        "  --gt PATH             ground truth, TUM [<out stem>.gt.tum]\n"
-        "  --calib PATH          calibration YAML [<out stem>.calib.yaml]\n"
-        "  --set KEY=VALUE       override a scenario key, e.g. --set trajectory.speed=12 (repeatable); applied\n"
-        "                        after --lidars, so --set sensors.lidars.1.KEY=V adjusts the added lidar\n"
-        "  --no-noise            no range noise, dropouts, IMU noise or biases\n"
-        "  --threads N           worker threads [all cores]\n"
-        "  --print-scenario      print the effective scenario YAML and exit\n"
-        "  --quiet               no progress or summary\n"
-        "  --help                this text\n"
-        "The scenario YAML is also written beside the output as <out stem>.scenario.yaml.\n";
-  return os.str();
+void add_cli_options(CLI::App& app, CliOptions& o) {
+  app.description(
+      "slict_sim: makes a simulated lidar-inertial sequence: a ROS 1 bag or MCAP file with sensor_msgs/PointCloud2\n"
+      "(/lidar0/points, /lidar1/points) and sensor_msgs/Imu (/imu/data), the body (IMU) ground truth in TUM format at\n"
+      "the IMU rate, the sensor calibration (SensorOptions YAML) and the effective scenario YAML (written beside the\n"
+      "output as <out stem>.scenario.yaml).");
+  app.add_option("--scenario", o.scenario, "built-in scenario (" + scenario_list() + ") or a scenario YAML file")
+      ->type_name("NAME|FILE")
+      ->capture_default_str();
+  add_optional(app, "--seed", o.seed, "seed of the world layout, motion and noise [scenario's]")
+      ->check(CLI::Range(0, 2147483647));
+  add_optional(app, "--duration", o.duration, "seconds of data [scenario's, 60]")->check(CLI::Range(0.5, 86400.0));
+  add_optional(app, "--imu-rate", o.imu_rate, "IMU rate in Hz [scenario's, 200]")->check(CLI::Range(10.0, 2000.0));
+  add_optional(app, "--lidar-rings", o.lidar_rings, "rings of every spinning lidar [16]")->check(CLI::Range(1, 256));
+  add_optional(app, "--lidars", o.lidars, "1: lidar 0 only; 2: add lidar 1 (--second-lidar, vertical by default)")
+      ->check(CLI::Range(1, 2));
+  add_choice<SecondLidar>(app, "--second-lidar", {{"vertical", SecondLidar::kVertical}, {"rosette", SecondLidar::kRosette}},
+                          [&o](SecondLidar v) { o.second_lidar = v; },
+                          "lidar 1 for --lidars 2 (implied): vertical (spinning on its side, like NTU VIRAL) or rosette "
+                          "(forward-looking Livox Mid-40-like, offset_time) [vertical]");
+  add_choice<LidarModel>(app, "--lidar-model", {{"spinning", LidarModel::kSpinning}, {"rosette", LidarModel::kRosette}},
+                         [&o](LidarModel v) { o.lidar_model = v; }, "spinning or rosette (Livox-like), for every lidar");
+  add_choice<PointLayout>(app, "--layout",
+                          {{"ouster", PointLayout::kOuster},
+                           {"velodyne", PointLayout::kVelodyne},
+                           {"livox", PointLayout::kLivox},
+                           {"hesai", PointLayout::kHesai},
+                           {"no_time", PointLayout::kNoTime}},
+                          [&o](PointLayout v) { o.layout = v; },
+                          "PointCloud2 fields: ouster (t uint32 ns, default), velodyne (time float32 s), livox "
+                          "(offset_time uint32 ns), hesai (timestamp float64 absolute s), no_time");
+  add_choice<BagFormat>(app, "--format", {{"bag", BagFormat::kRosbag1}, {"mcap", BagFormat::kMcap}},
+                        [&o](BagFormat v) { o.format = v; },
+                        "ROS 1 bag v2.0 or MCAP (ros2 profile, CDR) [from --out's extension, else bag]");
+  add_choice<io::Compression>(app, "--compression",
+                              {{"none", io::Compression::kNone},
+                               {"bz2", io::Compression::kBz2},
+                               {"lz4", io::Compression::kLz4},
+                               {"zstd", io::Compression::kZstd}},
+                              [&o](io::Compression v) { o.compression = v; },
+                              "none, bz2 or lz4 (bag); none, lz4 or zstd (mcap) [none]");
+  app.add_option("--out", o.out, "the bag or MCAP file [<scenario>.bag or .mcap]")->type_name("PATH");
+  app.add_option("--gt", o.gt, "ground truth, TUM [<out stem>.gt.tum]")->type_name("PATH");
+  app.add_option("--calib", o.calib, "calibration YAML [<out stem>.calib.yaml]")->type_name("PATH");
+  cli::add_set(app, o.overrides,
+               "override a scenario key, e.g. --set trajectory.speed=12 (repeatable); applied after --lidars, so "
+               "--set sensors.lidars.1.KEY=V adjusts the added lidar");
+  app.add_flag("--no-noise", o.no_noise, "no range noise, dropouts, IMU noise or biases");
+  app.add_option("--threads", o.threads, "worker threads [all cores]")->check(CLI::Range(1, 256));
+  app.add_flag("--print-scenario", o.print_scenario, "print the effective scenario YAML and exit");
+  app.add_flag("--quiet", o.quiet, "no progress or summary");
 }
 
 Result<CliOptions> parse_cli(const std::vector<std::string>& args) {
   CliOptions o;
-  for (size_t i = 0; i < args.size(); ++i) {
-    std::string flag = args[i];
-    if (flag.rfind("--", 0) != 0 && flag != "-h") {
-      return make_error(ErrorCode::kInvalidArgument, "unexpected argument '" + flag + "' (flags start with --)");
-    }
-    if (is_switch(flag)) {
-      if (flag == "--help" || flag == "-h") o.help = true;
-      if (flag == "--no-noise") o.no_noise = true;
-      if (flag == "--print-scenario") o.print_scenario = true;
-      if (flag == "--quiet") o.quiet = true;
-      continue;
-    }
-    std::string value;
-    const size_t eq = flag.find('=');
-    if (eq != std::string::npos) {
-      value = flag.substr(eq + 1);
-      flag = flag.substr(0, eq);
-    } else {
-      if (i + 1 >= args.size()) return flag_error(flag, "needs a value");
-      value = args[++i];
-    }
-    SLICT_RETURN_IF_ERROR(apply_flag(o, flag, value));
-  }
+  CLI::App app{"", "slict_sim"};
+  add_cli_options(app, o);
+  SLICT_RETURN_IF_ERROR(cli::parse_or_error(app, args));
   return o;
 }
 

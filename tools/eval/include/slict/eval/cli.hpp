@@ -5,6 +5,7 @@
 #include <string>
 #include <vector>
 
+#include "slict/cli/cli.hpp"
 #include "slict/eval/options.hpp"
 #include "slict/interfaces/status.hpp"
 
@@ -19,12 +20,12 @@ struct CliArgs {
   std::string json_path;                                 // "-" = stdout
   std::vector<std::string> plot_paths;
   bool quiet = false;
-  bool help = false;
 };
 
-/// Parses argv[1..]. Errors name the flag and the bad value.
+/// Adds slict_eval's flags to `app` (the tools' CLI11 style, slict/cli/cli.hpp), filling `args`.
+void add_cli_options(CLI::App& app, CliArgs& args);
+/// Parses argv[1..] with those flags. Errors name the flag and the bad value.
 Result<CliArgs> parse_cli(const std::vector<std::string>& args);
-std::string cli_usage();
 /// Reads, evaluates, writes; returns the process exit status (0 ok, 1 failure) and reports on `out`/`err`.
 int run_cli(const CliArgs& args, std::ostream& out, std::ostream& err);
 

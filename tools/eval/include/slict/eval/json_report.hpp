@@ -14,6 +14,8 @@
 // the shortest text that reads back to the same double; a non-finite number is written as null.
 #include <string>
 
+#include <nlohmann/json_fwd.hpp>
+
 #include "slict/eval/evaluation.hpp"
 
 namespace slict::eval {
@@ -23,6 +25,8 @@ struct InputInfo {
   std::string format;  // "tum" | "kitti"
 };
 
+/// The report as a JSON value (slict_offline embeds it in report.json) and as text (indented by 2).
+nlohmann::ordered_json to_json_object(const Evaluation& ev, const InputInfo& estimate, const InputInfo& reference);
 std::string to_json(const Evaluation& ev, const InputInfo& estimate, const InputInfo& reference);
 
 /// A short human-readable summary (several lines).

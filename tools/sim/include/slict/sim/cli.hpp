@@ -5,6 +5,7 @@
 #include <string>
 #include <vector>
 
+#include "slict/cli/cli.hpp"
 #include "slict/interfaces/options_yaml.hpp"
 #include "slict/sim/scenario.hpp"
 #include "slict/sim/sequence.hpp"
@@ -33,13 +34,13 @@ struct CliOptions {
   bool no_noise = false;
   bool print_scenario = false;
   bool quiet = false;
-  bool help = false;
   int threads = 0;                      // 0: all cores
 };
 
-/// Parses argv[1..]; errors name the flag and the value at fault.
+/// Adds slict_sim's flags to `app` (the tools' CLI11 style, slict/cli/cli.hpp), filling `o` when it parses.
+void add_cli_options(CLI::App& app, CliOptions& o);
+/// Parses argv[1..] with those flags; errors name the flag and the value at fault.
 Result<CliOptions> parse_cli(const std::vector<std::string>& args);
-std::string usage();
 
 /// The scenario the flags select (preset or file), with lidar 1 added or removed by --lidars and
 /// --second-lidar, then --set applied (so sensors.lidars.1.* reaches an added lidar), then the other flags.
