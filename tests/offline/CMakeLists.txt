@@ -15,3 +15,19 @@ add_dependencies(test_loop_offline slict_sim)
 slict_test(test_offline_repeatable SOURCES test_offline_repeatable.cpp DEPS slict_offline_lib)
 target_compile_definitions(test_offline_repeatable PRIVATE SLICT_SIM_BIN="$<TARGET_FILE:slict_sim>")
 add_dependencies(test_offline_repeatable slict_sim)
+
+# slict_offline --mcap read back by the independent npm reader (tests/fixtures/npm, installed by tests/io_ros2's
+# slict_test_npm target) when node and npm exist.
+slict_test(test_offline_mcap SOURCES test_offline_mcap.cpp)
+target_compile_definitions(test_offline_mcap PRIVATE SLICT_SIM_BIN="$<TARGET_FILE:slict_sim>"
+  SLICT_OFFLINE_BIN="$<TARGET_FILE:slict_offline>")
+add_dependencies(test_offline_mcap slict_sim slict_offline)
+find_program(SLICT_NODE_EXECUTABLE node)
+find_program(SLICT_NPM_EXECUTABLE npm)
+if(SLICT_NODE_EXECUTABLE AND SLICT_NPM_EXECUTABLE AND (NOT SLICT_TEST_DIRS OR "io_ros2" IN_LIST SLICT_TEST_DIRS))
+  target_compile_definitions(test_offline_mcap PRIVATE
+    SLICT_NODE_EXECUTABLE="${SLICT_NODE_EXECUTABLE}"
+    SLICT_NODE_PATH="${CMAKE_BINARY_DIR}/npm/node_modules"
+    SLICT_OFFLINE_SCRIPTS="${CMAKE_CURRENT_SOURCE_DIR}")
+  add_dependencies(test_offline_mcap slict_test_npm)
+endif()

@@ -5,6 +5,7 @@
 #include <map>
 #include <regex>
 
+#include "slict/cli/json.hpp"
 #include "slict/interfaces/lie.hpp"
 #include "slict/loop/acceptance.hpp"
 
@@ -76,65 +77,60 @@ void LoopReport::record_applied(const loop::LoopResult& last, size_t loops, cons
   summary_.window_shift_s += outcome.shift_seconds;
 }
 
-void LoopReport::write_json(JsonWriter& j, const LoopSummary& s) const {
-  using u64 = unsigned long long;
-  j.begin_object("loop_closure");
-  j.value("keyframes", static_cast<u64>(s.keyframes)).value("searched", static_cast<u64>(s.searched));
-  j.value("found", static_cast<u64>(s.found)).value("registrations", static_cast<u64>(s.registrations));
-  j.value("accepted", static_cast<u64>(s.accepted)).value("rejected", static_cast<u64>(s.rejected));
-  j.begin_object("rejection_reasons");
-  for (const auto& [reason, n] : s.rejection_reasons) j.value(reason, static_cast<u64>(n));
-  j.end_object();
-  j.value("corrections", static_cast<u64>(s.corrections)).value("keyframes_moved", static_cast<u64>(s.keyframes_moved));
-  j.value("max_correction_m", s.max_correction_m).value("max_correction_deg", s.max_correction_deg);
-  j.value("search_s", s.search_s).value("pose_graph_s", s.pose_graph_s);
-  j.value("map_update_s", s.map_update_s).value("window_shift_s", s.window_shift_s);
-  j.begin_array("loops");
+nlohmann::ordered_json LoopReport::to_json(const LoopSummary& s) const {
+  cli::Json reasons = cli::Json::object();
+  for (const auto& [reason, n] : s.rejection_reasons) reasons[reason] = n;
+  cli::Json loops = cli::Json::array();
   for (const LoopSummary::Loop& l : s.loops) {
-    j.begin_object()
-        .value("keyframe", static_cast<u64>(l.query_id))
-        .value("match", static_cast<u64>(l.match_id))
-        .value("stamp_ns", static_cast<long long>(l.query_stamp.ns()))
-        .value("match_stamp_ns", static_cast<long long>(l.match_stamp.ns()))
-        .value("distance_m", l.T_match_query.p.norm());
     const Pose& T = l.T_match_query;
-    j.begin_array("T_match_query");  // x y z qx qy qz qw, as a TUM line
-    for (double v : {T.p.x(), T.p.y(), T.p.z(), T.q.x(), T.q.y(), T.q.z(), T.q.w()}) j.value("", v);
-    j.end_array();
-    j.value("fitness_m", l.fitness)
-        .value("inlier_ratio", l.inlier_ratio)
-        .value("translation_observability", l.translation_observability)
-        .end_object();
+    loops.push_back({{"keyframe", l.query_id},
+                     {"match", l.match_id},
+                     {"stamp_ns", l.query_stamp.ns()},
+                     {"match_stamp_ns", l.match_stamp.ns()},
+                     {"distance_m", T.p.norm()},
+                     // x y z qx qy qz qw, as a TUM line
+                     {"T_match_query", {T.p.x(), T.p.y(), T.p.z(), T.q.x(), T.q.y(), T.q.z(), T.q.w()}},
+                     {"fitness_m", l.fitness},
+                     {"inlier_ratio", l.inlier_ratio},
+                     {"translation_observability", l.translation_observability}});
   }
-  j.end_array();
-  j.begin_array("applied");
+  cli::Json applied = cli::Json::array();
   for (const Applied& a : applied_) {
-    j.begin_object()
-        .value("keyframe", static_cast<u64>(a.keyframe_id))
-        .value("loops", static_cast<u64>(a.loops))
-        .value("pose_graph_iterations", static_cast<long long>(a.pose_graph_iterations))
-        .value("pose_graph_s", a.pose_graph_s)
-        .value("keyframes_moved", static_cast<u64>(a.outcome.keyframes_moved))
-        .value("keyframes_unchanged", static_cast<u64>(a.outcome.keyframes_unchanged))
-        .value("max_correction_m", a.outcome.max_translation)
-        .value("max_correction_deg", a.outcome.max_rotation_deg)
-        .value("reference_keyframe", static_cast<u64>(a.outcome.reference_id.value_or(0)))
-        .value("window_shift_deg", angle_deg(a.outcome.T_new_old.q))
-        .value("map_update_s", a.outcome.map_update_seconds)
-        .value("window_shift_s", a.outcome.shift_seconds)
-        .end_object();
+    applied.push_back({{"keyframe", a.keyframe_id},
+                       {"loops", a.loops},
+                       {"pose_graph_iterations", a.pose_graph_iterations},
+                       {"pose_graph_s", a.pose_graph_s},
+                       {"keyframes_moved", a.outcome.keyframes_moved},
+                       {"keyframes_unchanged", a.outcome.keyframes_unchanged},
+                       {"max_correction_m", a.outcome.max_translation},
+                       {"max_correction_deg", a.outcome.max_rotation_deg},
+                       {"reference_keyframe", a.outcome.reference_id.value_or(0)},
+                       {"window_shift_deg", angle_deg(a.outcome.T_new_old.q)},
+                       {"map_update_s", a.outcome.map_update_seconds},
+                       {"window_shift_s", a.outcome.shift_seconds}});
   }
-  j.end_array();
-  j.begin_array("rejections");
+  cli::Json rejections = cli::Json::array();
   for (const Rejection& r : rejections_) {
-    j.begin_object()
-        .value("keyframe", static_cast<u64>(r.keyframe_id))
-        .value("candidate", static_cast<u64>(r.candidate_id))
-        .value("reason", r.reason)
-        .end_object();
+    rejections.push_back({{"keyframe", r.keyframe_id}, {"candidate", r.candidate_id}, {"reason", r.reason}});
   }
-  j.end_array();
-  j.end_object();
+  return {{"keyframes", s.keyframes},
+          {"searched", s.searched},
+          {"found", s.found},
+          {"registrations", s.registrations},
+          {"accepted", s.accepted},
+          {"rejected", s.rejected},
+          {"rejection_reasons", reasons},
+          {"corrections", s.corrections},
+          {"keyframes_moved", s.keyframes_moved},
+          {"max_correction_m", s.max_correction_m},
+          {"max_correction_deg", s.max_correction_deg},
+          {"search_s", s.search_s},
+          {"pose_graph_s", s.pose_graph_s},
+          {"map_update_s", s.map_update_s},
+          {"window_shift_s", s.window_shift_s},
+          {"loops", loops},
+          {"applied", applied},
+          {"rejections", rejections}};
 }
 
 }  // namespace slict::offline

@@ -7,7 +7,8 @@
 #include <string>
 #include <vector>
 
-#include "json_writer.hpp"
+#include <nlohmann/json_fwd.hpp>
+
 #include "slict/loop/loop_closer.hpp"
 #include "slict/odometry/world_correction.hpp"
 #include "slict/offline/pipeline.hpp"
@@ -29,7 +30,7 @@ class LoopReport {
   const LoopSummary& summary() const { return summary_; }
   /// The "loop_closure" object of report.json: the numbers of `s` (summary() completed with the evaluation)
   /// and every accepted loop, applied correction and rejection.
-  void write_json(JsonWriter& j, const LoopSummary& s) const;
+  nlohmann::ordered_json to_json(const LoopSummary& s) const;
 
  private:
   struct Rejection {

@@ -4,8 +4,8 @@
 #include <filesystem>
 #include <fstream>
 
-#include "json_writer.hpp"
 #include "loop_report.hpp"
+#include "slict/cli/json.hpp"
 #include "slict/eval/evaluation.hpp"
 #include "slict/eval/json_report.hpp"
 #include "slict/eval/plot.hpp"
@@ -38,22 +38,17 @@ Status write_text(const fs::path& path, const std::string& text) {
   return ok_status();
 }
 
-void write_times(JsonWriter& j, const std::string& key, const odometry::StageTimes& t, double scale) {
-  j.begin_object(key)
-      .value("propagate", t.propagate * scale)
-      .value("deskew", t.deskew * scale)
-      .value("associate", t.associate * scale)
-      .value("solve", t.solve * scale)
-      .value("marginalize", t.marginalize * scale)
-      .value("map_update", t.map_update * scale)
-      .value("total", t.total * scale)
-      .end_object();
+cli::Json times_json(const odometry::StageTimes& t, double scale) {
+  return {{"propagate", t.propagate * scale}, {"deskew", t.deskew * scale},
+          {"associate", t.associate * scale}, {"solve", t.solve * scale},
+          {"marginalize", t.marginalize * scale}, {"map_update", t.map_update * scale},
+          {"total", t.total * scale}};
 }
 
 struct EvalNumbers {
   bool ok = false;
   double ate_se3 = 0, ate_sim3 = 0, rpe = 0;
-  std::string json_se3, json_sim3;
+  cli::Json json_se3, json_sim3;
 };
 
 /// keyframes/ (a store slict_remap reads), and the map: every export of mapping::write_map_exports
@@ -112,10 +107,10 @@ Result<EvalNumbers> evaluate(const OfflineRequest& req, const std::vector<Stampe
   SLICT_ASSIGN_OR_RETURN(auto ev_sim3, eval::evaluate(est, ref, sim3));
   const eval::InputInfo est_info{(dir / "trajectory.tum").string(), "tum"};
   const eval::InputInfo ref_info{req.ground_truth, TrajectoryFormat::kTum == format ? "tum" : "kitti"};
-  out.json_se3 = eval::to_json(ev, est_info, ref_info);
-  out.json_sim3 = eval::to_json(ev_sim3, est_info, ref_info);
-  SLICT_RETURN_IF_ERROR(write_text(dir / "eval.json", out.json_se3));
-  SLICT_RETURN_IF_ERROR(write_text(dir / "eval_sim3.json", out.json_sim3));
+  out.json_se3 = eval::to_json_object(ev, est_info, ref_info);
+  out.json_sim3 = eval::to_json_object(ev_sim3, est_info, ref_info);
+  SLICT_RETURN_IF_ERROR(write_text(dir / "eval.json", cli::json_text(out.json_se3, 2) + "\n"));
+  SLICT_RETURN_IF_ERROR(write_text(dir / "eval_sim3.json", cli::json_text(out.json_sim3, 2) + "\n"));
   const eval::Figure fig = eval::make_figure(ev);
   SLICT_RETURN_IF_ERROR(eval::write_plot((dir / "eval.png").string(), fig));
   SLICT_RETURN_IF_ERROR(eval::write_plot((dir / "eval.svg").string(), fig));
@@ -129,27 +124,23 @@ Result<EvalNumbers> evaluate(const OfflineRequest& req, const std::vector<Stampe
 std::string report_json(const OfflineRequest& req, const OfflineSummary& summary, const odometry::Estimator& estimator,
                         const RunRecord& record, const EvalNumbers& ev) {
   const auto& stats = estimator.statistics();
-  JsonWriter j;
-  j.begin_object();
-  j.value("input", req.input).value("config", req.config_path);
-  j.value("scans", static_cast<unsigned long long>(summary.scans));
-  j.value("keyframes", static_cast<unsigned long long>(summary.keyframes));
-  j.value("data_duration_s", summary.data_duration_s);
-  j.value("processing_s", summary.processing_s);
-  j.value("real_time_factor", summary.real_time_factor);
-  j.value("processing_cpu_s", summary.processing_cpu_s);
-  j.value("cpu_real_time_factor", summary.cpu_real_time_factor);
-  j.value("static_start", stats.static_start);
-  j.value("init_span_s", stats.init_span_s);
-  j.value("degenerate_scans", static_cast<unsigned long long>(stats.degenerate_scans));
-  j.value("imu_gap_scans", static_cast<unsigned long long>(stats.imu_gap_scans));
-  j.value("skipped_scans", static_cast<unsigned long long>(stats.skipped_scans));
+  cli::Json j = {{"input", req.input}, {"config", req.config_path}};
+  j["scans"] = summary.scans;
+  j["keyframes"] = summary.keyframes;
+  j["data_duration_s"] = summary.data_duration_s;
+  j["processing_s"] = summary.processing_s;
+  j["real_time_factor"] = summary.real_time_factor;
+  j["processing_cpu_s"] = summary.processing_cpu_s;
+  j["cpu_real_time_factor"] = summary.cpu_real_time_factor;
+  j["static_start"] = stats.static_start;
+  j["init_span_s"] = stats.init_span_s;
+  j["degenerate_scans"] = stats.degenerate_scans;
+  j["imu_gap_scans"] = stats.imu_gap_scans;
+  j["skipped_scans"] = stats.skipped_scans;
   const double per_scan = summary.scans ? 1000.0 / static_cast<double>(summary.scans) : 0.0;
-  write_times(j, "stage_ms_per_scan", stats.total_times, per_scan);
-  write_times(j, "stage_cpu_ms_per_scan", stats.total_cpu_times, per_scan);
-  j.begin_array("associations_per_depth");
-  for (uint64_t n : stats.associations_per_depth) j.value("", static_cast<unsigned long long>(n));
-  j.end_array();
+  j["stage_ms_per_scan"] = times_json(stats.total_times, per_scan);
+  j["stage_cpu_ms_per_scan"] = times_json(stats.total_cpu_times, per_scan);
+  j["associations_per_depth"] = stats.associations_per_depth;
   size_t iterations = 0, factor_points = 0, associated = 0;
   for (const auto& r : record.reports) {
     iterations += static_cast<size_t>(r.solver_iterations);
@@ -157,22 +148,19 @@ std::string report_json(const OfflineRequest& req, const OfflineSummary& summary
     associated += r.associated;
   }
   const double scans = summary.scans ? static_cast<double>(summary.scans) : 1.0;
-  j.begin_object("solve")
-      .value("iterations_per_scan", static_cast<double>(iterations) / scans)
-      .value("factor_points_per_scan", static_cast<double>(factor_points) / scans)
-      .value("associated_window_points_per_scan", static_cast<double>(associated) / scans)
-      .end_object();
-  j.value("synchronisation", record.sync.to_string());
-  j.value("source", record.source_stats);
-  j.value("loop_closure_enabled", record.loop != nullptr);
-  if (record.loop) record.loop->write_json(j, summary.loop);
-  if (!summary.eval_error.empty()) j.value("eval_error", summary.eval_error);
+  j["solve"] = {{"iterations_per_scan", static_cast<double>(iterations) / scans},
+                {"factor_points_per_scan", static_cast<double>(factor_points) / scans},
+                {"associated_window_points_per_scan", static_cast<double>(associated) / scans}};
+  j["synchronisation"] = record.sync.to_string();
+  j["source"] = record.source_stats;
+  j["loop_closure_enabled"] = record.loop != nullptr;
+  if (record.loop) j["loop_closure"] = record.loop->to_json(summary.loop);
+  if (!summary.eval_error.empty()) j["eval_error"] = summary.eval_error;
   if (ev.ok) {
-    j.raw("eval_se3", ev.json_se3);
-    j.raw("eval_sim3", ev.json_sim3);
+    j["eval_se3"] = ev.json_se3;
+    j["eval_sim3"] = ev.json_sim3;
   }
-  j.end_object();
-  return j.str() + "\n";
+  return cli::json_text(j) + "\n";
 }
 
 /// scans.csv: one line per processed scan (state after the solve, solve and degeneracy figures).

@@ -6,8 +6,8 @@
 #include <fstream>
 #include <optional>
 
-#include "json_writer.hpp"
 #include "loop_report.hpp"
+#include "mcap_output.hpp"
 #include "outputs.hpp"
 #include "progress.hpp"
 #include "slict/io/read_ahead.hpp"
@@ -123,6 +123,10 @@ Result<OfflineSummary> run_offline(const OfflineRequest& req) {
     loop = std::make_unique<LoopClosure>(std::move(corrector));
     epochs.set_downstream(loop.get());
   }
+  std::unique_ptr<McapOutput> mcap;
+  if (!req.mcap.empty()) {
+    SLICT_ASSIGN_OR_RETURN(mcap, McapOutput::create(req.mcap, options.sensors.imu.gravity));
+  }
   const size_t total = primary_scan_count(source->info(), options.sensors.primary_lidar);
   ProgressBar bar(req.max_scans ? std::min(total, req.max_scans) : total, req.progress);
   RunRecord record;
@@ -135,7 +139,9 @@ Result<OfflineSummary> run_offline(const OfflineRequest& req) {
     while (auto bundle = sync.next_bundle()) {
       if (record.first_time.ns() == 0) record.first_time = bundle->t_start;
       record.last_time = bundle->t_end;
+      if (mcap) mcap->add_bundle(*bundle);
       SLICT_ASSIGN_OR_RETURN(auto reports, estimator->process(*bundle));
+      if (mcap) SLICT_RETURN_IF_ERROR(mcap->add_reports(reports));
       if (loop && !reports.empty()) SLICT_RETURN_IF_ERROR(loop->after_process(epochs, *estimator));
       for (auto& r : reports) record.reports.push_back(std::move(r));
       ++bundles;
@@ -166,6 +172,7 @@ Result<OfflineSummary> run_offline(const OfflineRequest& req) {
   }
   // Scans still waiting for initialisation when the data ended come out of finish().
   SLICT_ASSIGN_OR_RETURN(auto last_reports, estimator->finish());
+  if (mcap) SLICT_RETURN_IF_ERROR(mcap->add_reports(last_reports));
   // Their keyframes go to the loop closer like any others (its corrections then only move keyframes).
   if (loop && !last_reports.empty()) SLICT_RETURN_IF_ERROR(loop->after_process(epochs, *estimator));
   for (auto& r : last_reports) record.reports.push_back(std::move(r));
@@ -178,7 +185,13 @@ Result<OfflineSummary> run_offline(const OfflineRequest& req) {
   record.source_stats = source->stats().to_string(source->info());
   record.epochs = &epochs;
   record.loop = loop ? &loop->report() : nullptr;
-  return write_outputs(req, options, *estimator, record);
+  SLICT_ASSIGN_OR_RETURN(OfflineSummary summary, write_outputs(req, options, *estimator, record));
+  if (mcap) {
+    SLICT_RETURN_IF_ERROR(mcap->finish(epochs.corrected_trajectory(estimator->final_states()),
+                                       epochs.corrected_keyframes(estimator->keyframes()), summary.loop,
+                                       estimator->map()));
+  }
+  return summary;
 }
 
 }  // namespace slict::offline

@@ -1,24 +1,10 @@
 // slict_offline: runs the odometry and the surfel map on a recorded dataset.
 #include <cstdio>
-#include <cstdlib>
-#include <string>
-#include <vector>
 
+#include "slict/cli/cli.hpp"
 #include "slict/offline/pipeline.hpp"
 
 namespace {
-
-constexpr const char* kUsage =
-    "usage: slict_offline --config FILE --input DATASET --out DIR [--gt FILE] [--set key=value ...]\n"
-    "                     [--max-scans N] [--no-map] [--no-loop] [--quiet]\n"
-    "  DATASET: a ROS 1 bag, a ROS 2 bag (.db3 or MCAP, file or folder), a KITTI raw folder, or slict_sim output.\n"
-    "  --gt FILE: ground truth (TUM) of the body frame: ATE and RPE go to DIR/eval.json with a plot.\n"
-    "  --no-loop: no loop closure in this run (the same as --set loop.enabled=false).\n";
-
-int fail(const std::string& msg) {
-  std::fprintf(stderr, "slict_offline: %s\n", msg.c_str());
-  return 1;
-}
 
 void print_loop(const slict::offline::LoopSummary& l) {
   if (!l.enabled) return;
@@ -37,48 +23,35 @@ void print_loop(const slict::offline::LoopSummary& l) {
 
 int main(int argc, char** argv) {
   slict::offline::OfflineRequest req;
-  const std::vector<std::string> args(argv + 1, argv + argc);
-  for (size_t i = 0; i < args.size(); ++i) {
-    const std::string& a = args[i];
-    auto next = [&](std::string& into) {
-      if (i + 1 >= args.size()) return false;
-      into = args[++i];
-      return true;
-    };
-    std::string value;
-    if (a == "--help" || a == "-h") {
-      std::fputs(kUsage, stdout);
-      return 0;
-    } else if (a == "--config" && next(req.config_path)) {
-    } else if (a == "--input" && next(req.input)) {
-    } else if (a == "--out" && next(req.out_dir)) {
-    } else if (a == "--gt" && next(req.ground_truth)) {
-    } else if (a == "--set" && next(value)) {
-      auto o = slict::OptionOverride::parse(value);
-      if (!o.ok()) return fail(o.error().message);
-      req.overrides.push_back(*o);
-    } else if (a == "--max-scans" && next(value)) {
-      char* end = nullptr;
-      const long n = std::strtol(value.c_str(), &end, 10);
-      if (*end != '\0' || n <= 0) return fail("--max-scans needs a positive integer, got '" + value + "'");
-      req.max_scans = static_cast<size_t>(n);
-    } else if (a == "--no-loop") {
-      req.overrides.push_back(*slict::OptionOverride::parse("loop.enabled=false"));
-    } else if (a == "--no-map") {
-      req.write_map = false;
-    } else if (a == "--quiet") {
-      req.progress = false;
-    } else {
-      std::fprintf(stderr, "slict_offline: unknown or incomplete argument '%s'\n%s", a.c_str(), kUsage);
-      return 2;
-    }
-  }
-  if (req.config_path.empty() || req.input.empty() || req.out_dir.empty()) {
-    std::fprintf(stderr, "slict_offline: --config, --input and --out are required\n%s", kUsage);
-    return 2;
-  }
+  CLI::App app{"slict_offline: runs the odometry, its surfel map and loop closure on a recorded dataset", "slict_offline"};
+  slict::cli::configure(app);
+  app.add_option("--config", req.config_path, "slict configuration (YAML; config/README.md lists every key)")
+      ->required()
+      ->type_name("FILE");
+  app.add_option("--input", req.input,
+                 "a ROS 1 bag, a ROS 2 bag (.db3 or MCAP, file or folder), a KITTI raw folder, or slict_sim output")
+      ->required()
+      ->type_name("DATASET");
+  app.add_option("--out", req.out_dir, "output folder (tools/offline/README.md lists what it holds)")
+      ->required()
+      ->type_name("DIR");
+  app.add_option("--gt", req.ground_truth,
+                 "ground truth (TUM) of the body frame: ATE and RPE go to DIR/eval.json with a plot")
+      ->type_name("FILE");
+  slict::cli::add_set(app, req.overrides, "override one key: --set odometry.max_iterations=8 (repeatable)");
+  app.add_option("--max-scans", req.max_scans, "stop after N scans")->check(CLI::PositiveNumber);
+  app.add_option("--mcap", req.mcap,
+                 "also write the run as MCAP (ROS 2 messages: odometry, path, tf, deskewed scans, keyframes, loop "
+                 "edges, the final surfel map) for Foxglove Studio or ros2 bag")
+      ->type_name("FILE");
+  bool no_loop = false;
+  app.add_flag("--no-loop", no_loop, "no loop closure in this run (the same as --set loop.enabled=false)");
+  app.add_flag_callback("--no-map", [&req] { req.write_map = false; }, "no map exports (PLY, VDB, native)");
+  app.add_flag_callback("--quiet", [&req] { req.progress = false; }, "no progress bar");
+  if (const auto rc = slict::cli::parse(app, argc, argv)) return *rc;
+  if (no_loop) req.overrides.push_back(*slict::OptionOverride::parse("loop.enabled=false"));
   auto summary = slict::offline::run_offline(req);
-  if (!summary.ok()) return fail(summary.error().to_string());
+  if (!summary.ok()) return slict::cli::fail("slict_offline", summary.error().to_string());
   const auto& s = *summary;
   std::printf("scans %zu, keyframes %zu, data %.1f s, processing %.1f s, real-time factor %.3f (CPU %.1f s, %.3f)\n",
               s.scans, s.keyframes, s.data_duration_s, s.processing_s, s.real_time_factor, s.processing_cpu_s,
@@ -99,5 +72,5 @@ int main(int argc, char** argv) {
   }
   if (!s.eval_error.empty()) std::printf("evaluation failed: %s\n", s.eval_error.c_str());
   std::printf("report: %s\n", s.report_path.c_str());
-  return 0;
+  return slict::cli::kExitOk;
 }

@@ -21,10 +21,10 @@ Result<std::unique_ptr<Recorder>> Recorder::create(std::shared_ptr<dds::Particip
   std::unique_ptr<Recorder> r(new Recorder());
   r->participant_ = participant;
   SLICT_ASSIGN_OR_RETURN(r->executor_, dds::Executor::create(participant));
-  SLICT_ASSIGN_OR_RETURN(r->writer_, io::create_mcap(out, io::Compression::kNone));
+  SLICT_ASSIGN_OR_RETURN(r->writer_, Ros2McapWriter::create(out));
   for (TopicSpec& spec : topics) {
     auto t = std::make_unique<Topic>();
-    SLICT_ASSIGN_OR_RETURN(t->channel, r->writer_->add_topic(spec.name, spec.type->name, spec.type->definition));
+    SLICT_ASSIGN_OR_RETURN(t->channel, r->writer_->add_topic(spec.name, spec.type->name));
     const std::string dds_topic = dds::ros_topic(spec.name);
     SLICT_ASSIGN_OR_RETURN(const dds_entity_t topic,
                            dds::detail::create_topic(*participant, spec.type->descriptor, dds_topic));
@@ -72,7 +72,7 @@ void Recorder::drain(Topic& t) {
         const uint32_t size = ddsi_serdata_size(samples[i]);
         buffer_.resize(size);
         ddsi_serdata_to_ser(samples[i], 0, size, buffer_.data());
-        const Status s = writer_->write(t.channel, now, buffer_);
+        const Status s = writer_->write_cdr(t.channel, now, buffer_);
         if (s.ok()) {
           ++t.messages;
         } else {

@@ -9,10 +9,10 @@
 #include <vector>
 
 #include "record_types.hpp"
+#include "ros2_mcap.hpp"
 #include "slict/dds/endpoint.hpp"
 #include "slict/dds/executor.hpp"
 #include "slict/dds/participant.hpp"
-#include "slict/io/bag_formats.hpp"
 
 namespace slict::record {
 
@@ -52,7 +52,7 @@ class Recorder {
   // Destroyed bottom up: the executor (its thread, its read conditions) before the readers, the readers
   // before the file and the participant.
   std::shared_ptr<dds::Participant> participant_;
-  std::unique_ptr<io::BagWriter> writer_;
+  std::unique_ptr<Ros2McapWriter> writer_;
   std::vector<std::unique_ptr<Topic>> topics_;
   std::unique_ptr<dds::Executor> executor_;
   std::vector<uint8_t> buffer_;

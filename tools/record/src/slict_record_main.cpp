@@ -11,19 +11,15 @@
 #include <string>
 #include <vector>
 
-#include <CLI/CLI.hpp>
-
 #include "recorder.hpp"
+#include "slict/cli/cli.hpp"
 
 namespace {
 
 using namespace slict;
 using Clock = std::chrono::steady_clock;
 
-int fail(const std::string& m) {
-  std::fprintf(stderr, "slict_record: %s\n", m.c_str());
-  return 1;
-}
+int fail(const std::string& m) { return cli::fail("slict_record", m); }
 
 sigset_t stop_signals() {
   sigset_t set;
@@ -51,7 +47,9 @@ int main(int argc, char** argv) {
   const sigset_t signals = stop_signals();
   pthread_sigmask(SIG_BLOCK, &signals, nullptr);
 
-  CLI::App app{"slict_record: records DDS topics into an MCAP file (ros2 profile) for Foxglove Studio or ros2 bag"};
+  CLI::App app{"slict_record: records DDS topics into an MCAP file (ros2 profile) for Foxglove Studio or ros2 bag",
+               "slict_record"};
+  cli::configure(app);
   std::string out, dds_config;
   std::vector<std::string> topic_args;
   uint32_t domain = 0;
@@ -65,12 +63,7 @@ int main(int argc, char** argv) {
   app.add_option("--dds-config", dds_config, "Cyclone DDS XML (default: built-in loopback)")->check(CLI::ExistingFile);
   app.add_option("--duration", duration, "stop after this many seconds (0: at SIGINT/SIGTERM)")
       ->check(CLI::Range(0.0, 1e7));
-  app.set_version_flag("--version", "slict 0.1.0");
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
-    return app.exit(e);
-  }
+  if (const auto rc = cli::parse(app, argc, argv)) return *rc;
 
   std::vector<record::TopicSpec> topics = record::default_topics();
   if (!topic_args.empty()) {
@@ -119,5 +112,5 @@ int main(int argc, char** argv) {
               out.c_str(), per_topic.c_str(), why.empty() ? "" : ", stopped by ", why.c_str());
   std::fflush(stdout);
   if (!stopped.ok()) return fail(stopped.error().message);
-  return 0;
+  return cli::kExitOk;
 }

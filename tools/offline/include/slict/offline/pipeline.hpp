@@ -23,6 +23,7 @@ struct OfflineRequest {
   bool progress = true;                    // progress bar on stderr
   bool write_map = true;                   // PLY/VDB exports of the map
   size_t max_scans = 0;                    // stop after this many scans (0: all)
+  std::string mcap;                        // also write the run as MCAP (ROS 2 messages); empty: no
 };
 
 /// What loop closure did in a run (all zero when it was disabled).
