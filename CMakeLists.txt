@@ -39,3 +39,20 @@ if(SLICT_BUILD_TESTS)
 endif()
 
 include(SlictPackage)
+
+# The Debian package: `cpack -G DEB` in the build folder makes slict_<version>_<arch>.deb of what
+# `cmake --install` installs (tools in bin/, the static libraries, headers and CMake package config, and the
+# shipped configurations in share/slict/config), under /usr. Its run-time dependencies are the Debian
+# packages of the shared libraries the tools link, found by dpkg-shlibdeps.
+install(DIRECTORY ${CMAKE_SOURCE_DIR}/config/ DESTINATION ${CMAKE_INSTALL_DATADIR}/slict/config)
+set(CPACK_PACKAGE_NAME slict)
+set(CPACK_PACKAGE_VERSION ${PROJECT_VERSION})
+set(CPACK_PACKAGE_DESCRIPTION_SUMMARY
+  "lidar-inertial odometry and mapping (SLICT): libraries, tools and configurations, on Cyclone DDS")
+set(CPACK_PACKAGING_INSTALL_PREFIX /usr)
+set(CPACK_DEBIAN_PACKAGE_MAINTAINER "slict maintainers")
+set(CPACK_DEBIAN_PACKAGE_SECTION science)
+set(CPACK_DEBIAN_FILE_NAME DEB-DEFAULT)
+set(CPACK_DEBIAN_PACKAGE_SHLIBDEPS ON)
+set(CPACK_GENERATOR DEB)
+include(CPack)

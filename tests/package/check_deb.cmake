@@ -1,0 +1,47 @@
+# `cpack -G DEB` makes the Debian package; it is extracted with dpkg-deb -x into a scratch root (as dpkg -x
+# does), its control fields are checked, and tools are run from it with the configurations it ships: slict_sim
+# --help, a short simulated sequence, and slict_offline on it.
+file(REMOVE_RECURSE ${WORK})
+file(MAKE_DIRECTORY ${WORK})
+macro(run)
+  execute_process(COMMAND ${ARGN} RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
+  if(NOT rc EQUAL 0)
+    message(FATAL_ERROR "failed (${rc}): ${ARGN}\n${out}\n${err}")
+  endif()
+endmacro()
+macro(expect what pattern)
+  if(NOT "${${what}}" MATCHES "${pattern}")
+    message(FATAL_ERROR "expected /${pattern}/ in:\n${${what}}")
+  endif()
+endmacro()
+
+run(${CPACK} -G DEB -B ${WORK}/cpack --config ${BUILD_DIR}/CPackConfig.cmake)
+file(GLOB debs ${WORK}/cpack/slict_*.deb)
+list(LENGTH debs n)
+if(NOT n EQUAL 1)
+  message(FATAL_ERROR "expected one slict_*.deb in ${WORK}/cpack, found: ${debs}")
+endif()
+run(dpkg-deb -f ${debs} Package Version Depends)
+expect(out "Package: slict\n")
+expect(out "Version: ${VERSION}\n")
+expect(out "Depends: [^\n]*libyaml-cpp")
+expect(out "Depends: [^\n]*libddsc")
+
+run(dpkg-deb -x ${debs} ${WORK}/root)
+set(root ${WORK}/root/usr)
+foreach(f bin/slict_offline bin/slict_sim bin/slict_odometry bin/slict_record lib/cmake/slict/slictConfig.cmake
+          include/slict/mapping/surfel_map.hpp share/slict/config/sim.yaml share/slict/config/dds/loopback.xml)
+  if(NOT EXISTS ${root}/${f})
+    message(FATAL_ERROR "the package has no /usr/${f}")
+  endif()
+endforeach()
+
+run(${root}/bin/slict_sim --help)
+expect(out "Usage: slict_sim")
+run(${root}/bin/slict_sim --scenario urban_loop --duration 3 --quiet --out ${WORK}/seq.bag)
+run(${root}/bin/slict_offline --config ${root}/share/slict/config/sim.yaml --input ${WORK}/seq.bag --out ${WORK}/run
+    --quiet)
+expect(out "report: ${WORK}/run/report.json")
+if(NOT EXISTS ${WORK}/run/trajectory.tum)
+  message(FATAL_ERROR "slict_offline from the package wrote no trajectory.tum")
+endif()
