@@ -1,6 +1,6 @@
 # slict_cli: what the tools share: one command-line style for every slict executable on CLI11 (Debian
-# libcli11-dev): --help, --version (the CMake project version), --config FILE with --set key=value, errors
-# that name the bad flag, one rule for exit statuses (0 ok, 1 the run failed, 2 bad command line; tools/README.md), and JSON
+# libcli11-dev): --help, --version (the CMake project version), --set key=value, errors that name the bad
+# flag, one rule for exit statuses (0 ok, 1 the run failed, 2 bad command line; tools/README.md); and JSON
 # through nlohmann-json (Debian nlohmann-json3-dev).
 find_package(CLI11 REQUIRED)
 find_package(nlohmann_json REQUIRED)

@@ -5,8 +5,7 @@
 #include <filesystem>
 #include <fstream>
 
-#include <nlohmann/json.hpp>
-
+#include "slict/cli/json.hpp"
 #include "slict/interfaces/options_yaml.hpp"
 #include "slict/interfaces/trajectory_io.hpp"
 #include "slict/mapping/map_export.hpp"
@@ -153,7 +152,7 @@ Status write_map_server_outputs(const mapping::MapServerComponent& c, const std:
 
 Status write_loop_outputs(const loop::LoopComponent& c, const std::string& dir) {
   SLICT_RETURN_IF_ERROR(make_dir(dir));
-  nlohmann::json report;
+  cli::Json report;
   const loop::LoopComponentStats s = c.stats();
   report["keyframes"] = s.keyframes;
   report["searched"] = s.searched;
@@ -164,7 +163,7 @@ Status write_loop_outputs(const loop::LoopComponent& c, const std::string& dir) 
   report["other_robots"] = s.other_robots;
   report["search_s"] = s.search_s;
   report["last_error"] = s.last_error;
-  nlohmann::json robots = nlohmann::json::array();
+  cli::Json robots = cli::Json::array();
   for (const auto& [robot, corrector] : c.correctors()) {
     const auto& closer = corrector.closer();
     std::vector<StampedPose> poses;
@@ -177,7 +176,7 @@ Status write_loop_outputs(const loop::LoopComponent& c, const std::string& dir) 
   }
   report["robots"] = robots;
   std::ofstream out(fs::path(dir) / "loop_report.json");
-  out << report.dump(2) << "\n";
+  out << cli::json_text(report, 2) << "\n";
   if (!out) return make_error(ErrorCode::kIo, "cannot write " + (fs::path(dir) / "loop_report.json").string());
   return ok_status();
 }
