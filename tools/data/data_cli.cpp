@@ -26,7 +26,7 @@ int run_slict_data(const std::vector<std::string>& args, std::ostream& out, std:
   dump_cmd->add_option("DATASET", dump.dataset, "the dataset")->required();
   dump_cmd->add_option("--topic", dump.topic, "the topic to dump")->required();
   dump_cmd->add_option("--limit", dump.limit, "stop after N messages (0: all)");
-  dump_cmd->add_option("--points", dump.points, "points printed per cloud");
+  dump_cmd->add_option("--points", dump.points, "points printed per cloud")->capture_default_str();
   dump_cmd->add_flag("--raw", dump.raw, "raw field values instead of decoded slict points");
   if (const auto rc = cli::parse(app, args, out, err)) return *rc;
   const bool is_info = info_cmd->parsed();

@@ -78,7 +78,7 @@ CLI::Option* add_set(CLI::App& app, std::vector<OptionOverride>& overrides, cons
         const auto o = OptionOverride::parse(text);
         return o.ok() ? std::string() : o.error().message;
       },
-      "KEY=VALUE");
+      "");
   return app
       .add_option_function<std::vector<std::string>>(
           "--set",

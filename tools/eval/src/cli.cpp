@@ -21,7 +21,9 @@ std::string check_lengths(const std::string& s) {
     const std::string item = s.substr(start, comma - start);
     double v = 0;
     const auto [ptr, ec] = std::from_chars(item.data(), item.data() + item.size(), v);
-    if (ec != std::errc() || ptr != item.data() + item.size() || !std::isfinite(v)) return s + ": '" + item + "' is not a number";
+    if (ec != std::errc() || ptr != item.data() + item.size() || !std::isfinite(v)) {
+      return s + ": '" + item + "' is not a number";
+    }
     if (!(v > 0)) return s + ": lengths must be positive";
     start = comma + 1;
   }
@@ -51,7 +53,8 @@ void add_options(CLI::App& app, CliArgs& a) {
   app.add_option("--kitti-times-est", a.kitti_times_est, "times of a KITTI estimate");
   app.add_option("--kitti-times-ref", a.kitti_times_ref, "times of a KITTI reference");
   app.add_option_function<std::string>(
-         "--associate", [&a](const std::string& v) { a.association = v == "time" ? AssociationMode::kTime : AssociationMode::kIndex; },
+         "--associate",
+         [&a](const std::string& v) { a.association = v == "time" ? AssociationMode::kTime : AssociationMode::kIndex; },
          "time or index; default: time, or index when a KITTI input has no times")
       ->check(CLI::IsMember({"time", "index"}));
   app.add_option_function<double>(
