@@ -22,8 +22,7 @@
 #include <thread>
 #include <vector>
 
-#include <CLI/CLI.hpp>
-
+#include "slict/cli/cli.hpp"
 #include "slict/dds/convert.hpp"
 #include "slict/dds/endpoint.hpp"
 #include "slict/dds/keyframe_codec.hpp"
@@ -210,7 +209,8 @@ BenchResult run(uint32_t domain, bool slict_path, size_t points, size_t count, d
 }  // namespace
 
 int main(int argc, char** argv) {
-  CLI::App app{"slict_bench_dds: keyframe latency and throughput over DDS, slict against raw Cyclone"};
+  CLI::App app{"slict_bench_dds: keyframe latency and throughput over DDS, slict against raw Cyclone", "slict_bench_dds"};
+  slict::cli::configure(app);
   std::vector<double> sizes{2, 8};
   size_t count = 100, burst = 50;
   double period_ms = 50;
@@ -224,7 +224,7 @@ int main(int argc, char** argv) {
   app.add_option("--allocator", allocator,
                  "nodes: keep freed buffers for reuse as the component executables do (both paths); glibc: its defaults")
       ->check(CLI::IsMember({"nodes", "glibc"}));
-  CLI11_PARSE(app, argc, argv);
+  if (const auto rc = slict::cli::parse(app, argc, argv)) return *rc;
   if (allocator == "nodes") {  // tools/nodes keep_freed_memory()
     mallopt(M_MMAP_THRESHOLD, 64 << 20);
     mallopt(M_TRIM_THRESHOLD, 256 << 20);

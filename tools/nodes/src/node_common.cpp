@@ -7,8 +7,7 @@
 #include <filesystem>
 #include <fstream>
 
-#include <nlohmann/json.hpp>
-
+#include "slict/cli/json.hpp"
 #include "slict/interfaces/options_yaml.hpp"
 #include "slict/interfaces/trajectory_io.hpp"
 #include "slict/mapping/map_export.hpp"
@@ -18,8 +17,9 @@ namespace slict::nodes {
 namespace fs = std::filesystem;
 
 void add_common_options(CLI::App& app, NodeArgs& a, bool robot, bool robots) {
+  cli::configure(app);
   app.add_option("--config", a.config, "slict configuration (YAML; config/README.md lists every key)")->required();
-  app.add_option("--set", a.sets, "override one key: --set odometry.max_iterations=8 (repeatable)");
+  cli::add_set(app, a.overrides, "override one key: --set odometry.max_iterations=8 (repeatable)");
   app.add_option("--domain", a.domain, "DDS domain id")->check(CLI::Range(0, 232));
   app.add_option("--dds-config", a.dds_config,
                  "Cyclone DDS XML (default: the built-in loopback configuration, as config/dds/loopback.xml)")
@@ -29,16 +29,6 @@ void add_common_options(CLI::App& app, NodeArgs& a, bool robot, bool robots) {
   app.add_option("--out", a.out, "write what this process holds into DIR when it stops");
   if (robot) app.add_option("--robot-id", a.robot_id, "robot id of this odometry's keyframes");
   if (robots) app.add_option("--robots", a.robots, "robot ids to serve (others are counted and ignored)")->delimiter(',');
-  app.set_version_flag("--version", "slict 0.1.0");
-}
-
-std::optional<int> parse(CLI::App& app, int argc, char** argv) {
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
-    return app.exit(e);
-  }
-  return std::nullopt;
 }
 
 void block_stop_signals() {
@@ -64,13 +54,8 @@ std::string wait_for_stop_signal() {
 }
 
 Result<app::SystemOptions> load_system_options(const NodeArgs& args) {
-  std::vector<OptionOverride> overrides;
-  for (const std::string& s : args.sets) {
-    SLICT_ASSIGN_OR_RETURN(auto o, OptionOverride::parse(s));
-    overrides.push_back(o);
-  }
   app::SystemOptions options;
-  SLICT_RETURN_IF_ERROR(load_options_from_file(args.config, options, overrides));
+  SLICT_RETURN_IF_ERROR(load_options_from_file(args.config, options, args.overrides));
   return options;
 }
 
@@ -180,7 +165,7 @@ Status write_map_server_outputs(const mapping::MapServerComponent& c, const std:
 
 Status write_loop_outputs(const loop::LoopComponent& c, const std::string& dir) {
   SLICT_RETURN_IF_ERROR(make_dir(dir));
-  nlohmann::json report;
+  cli::Json report;
   const loop::LoopComponentStats s = c.stats();
   report["keyframes"] = s.keyframes;
   report["searched"] = s.searched;
@@ -191,7 +176,7 @@ Status write_loop_outputs(const loop::LoopComponent& c, const std::string& dir) 
   report["other_robots"] = s.other_robots;
   report["search_s"] = s.search_s;
   report["last_error"] = s.last_error;
-  nlohmann::json robots = nlohmann::json::array();
+  cli::Json robots = cli::Json::array();
   for (const auto& [robot, corrector] : c.correctors()) {
     const auto& closer = corrector.closer();
     std::vector<StampedPose> poses;
@@ -204,7 +189,7 @@ Status write_loop_outputs(const loop::LoopComponent& c, const std::string& dir) 
   }
   report["robots"] = robots;
   std::ofstream out(fs::path(dir) / "loop_report.json");
-  out << report.dump(2) << "\n";
+  out << cli::json_text(report, 2) << "\n";
   if (!out) return make_error(ErrorCode::kIo, "cannot write " + (fs::path(dir) / "loop_report.json").string());
   return ok_status();
 }
@@ -236,10 +221,7 @@ Result<ComponentChoice> parse_components(const std::string& list) {
 
 namespace {
 
-int fail(const std::string& program, const std::string& message) {
-  std::fprintf(stderr, "%s: %s\n", program.c_str(), message.c_str());
-  return 1;
-}
+int fail(const std::string& program, const std::string& message) { return cli::fail(program, message); }
 
 }  // namespace
 
