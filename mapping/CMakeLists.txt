@@ -12,6 +12,8 @@ slict_library(slict_mapping
     src/surfel_map.cpp
     src/map_stats.cpp
     src/snapshot.cpp
+    src/box_query.cpp
+    src/map_query.cpp
   PUBLIC_DEPS slict_interfaces
   PRIVATE_DEPS TBB::tbb tsl::robin_map)
 set_target_properties(slict_mapping PROPERTIES EXPORT_NAME mapping)
@@ -19,5 +21,6 @@ set_target_properties(slict_mapping PROPERTIES EXPORT_NAME mapping)
 # predicates): no fused multiply-add contraction that one call site gets and the other does not.
 target_compile_options(slict_mapping PRIVATE -ffp-contract=off)
 
+add_subdirectory(geometry)
 add_subdirectory(io)
 add_subdirectory(node)

@@ -1,4 +1,4 @@
-# slict_mapping_io: the map's file formats -- the keyframe store, the native map file, the PLY/PCD point tables
+# slict_mapping_io: the map's file formats -- the keyframe store, the surface mesh PLY (mesh_ply.hpp), the native map file, the PLY/PCD point tables
 # (readers and writers, pcd_ply.hpp) and the exports written with them, and the OpenVDB export (OpenVDB only in
 # src/vdb_export.cpp).
 slict_library(slict_mapping_io
@@ -10,7 +10,8 @@ slict_library(slict_mapping_io
     src/pcd_ply_common.cpp
     src/pcd_format.cpp
     src/ply_format.cpp
-  PUBLIC_DEPS slict_mapping
+    src/mesh_ply.cpp
+  PUBLIC_DEPS slict_mapping slict_mapping_geometry
   PRIVATE_DEPS OpenVDB::openvdb ZLIB::ZLIB)
 set_target_properties(slict_mapping_io PROPERTIES EXPORT_NAME mapping_io)
 # The top-level install covers mapping/include; these headers live in mapping/io/include.

@@ -90,11 +90,22 @@ Status AssociationOptions::validate() const {
   return ok_status();
 }
 
+void MapServiceOptions::describe(FieldVisitor& v) {
+  v.field("max_extent", max_extent, Range::positive(), "m: largest box edge or sphere diameter a map query may span");
+  v.field("max_surfels", max_surfels, Range::closed(1, 10000000), "most surfels one query reply may hold (more: an error reply)");
+  v.field("max_points", max_points, Range::closed(1, 10000000), "most points one association request may hold");
+  v.field("mesh_depth", mesh_depth, Range::closed(0, 13), "depth whose surfel means the mesh export reconstructs");
+  v.field("mesh_max_edge", mesh_max_edge, Range::closed(0.0, 1000.0), "m: longest triangle edge of the mesh export (0: 3 voxel edges at mesh_depth)");
+}
+
+Status MapServiceOptions::validate() const { return check_ranges(*this); }
+
 void SurfelMapOptions::describe(FieldVisitor& v) {
   v.field("leaf_size", leaf_size, Range::closed(1e-3, 100.0), "l, m: edge of a leaf voxel (ref 0.05; the paper uses 0.1)");
   v.field("depth_max", depth_max, Range::closed(1, 13), "coarsest depth stored; the map has depth_max + 1 levels");
   v.field("keep_leaves", keep_leaves, "also store depth 0 (never associated; costs memory and insertion time)");
   v.group("association", association, "point-to-surfel association (METHOD.md step 4)");
+  v.group("server", server, "limits and settings of the map server's services");
 }
 
 Status SurfelMapOptions::validate() const {
@@ -109,6 +120,12 @@ Status SurfelMapOptions::validate() const {
                                                        ") exceeds the map's depth_max (" + std::to_string(depth_max) + ")");
   }
   if (Status s = association.validate(); !s) return s.error().wrap("association");
+  if (Status s = server.validate(); !s) return s.error().wrap("server");
+  if (server.mesh_depth < depth_min() || server.mesh_depth > depth_max) {
+    return make_error(ErrorCode::kInvalidArgument, "server.mesh_depth (" + std::to_string(server.mesh_depth) +
+                                                       ") is not a depth the map stores (" + std::to_string(depth_min()) +
+                                                       ".." + std::to_string(depth_max) + ")");
+  }
   return ok_status();
 }
 

@@ -27,6 +27,10 @@ function(slict_dds_process_test name source)
 endfunction()
 slict_dds_process_test(test_dds_nodes test_nodes.cpp)
 slict_dds_process_test(test_dds_netns test_netns.cpp)
+# The map server's query services: in-process answers over the same keyframes, bad requests, and queries
+# while slict_play + slict_odometry feed the server (checked against the states its test hook saves).
+slict_dds_process_test(test_dds_map_queries test_map_queries.cpp)
+target_link_libraries(test_dds_map_queries PRIVATE slict_mapping_io slict_app)
 
 # slict_record as a child process; the MCAP it writes is read back by slict_io and, when node and npm exist,
 # by @mcap/core and @foxglove/rosmsg2-serialization from the pinned tests/fixtures/npm (installed by

@@ -2,6 +2,9 @@ slict_test(test_mapping
   SOURCES test_surfel_math.cpp test_surfel_map.cpp test_association.cpp test_snapshot.cpp
   DEPS slict_mapping)
 
+slict_test(test_map_query SOURCES test_map_query.cpp DEPS slict_mapping slict_mapping_geometry)
+slict_test(test_mesh_export SOURCES test_mesh_export.cpp DEPS slict_mapping_io)
+
 slict_test(test_point_files SOURCES test_pcd_ply.cpp DEPS slict_mapping_io)
 if(SLICT_DATA_DIR)
   target_compile_definitions(test_point_files PRIVATE SLICT_HAVE_DATA=1)

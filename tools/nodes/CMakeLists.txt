@@ -1,5 +1,5 @@
 # The component executables: slict_odometry, slict_map_server, slict_loop_server (one component each) and
-# slict_container (several in one process). Their mains only parse arguments and start components.
+# slict_container (several in one process), and the map server's client slict_map_client. Their mains only parse arguments and start components.
 find_package(CLI11 REQUIRED)
 find_package(nlohmann_json REQUIRED)
 add_library(slict_node_common STATIC src/node_common.cpp)
@@ -10,6 +10,9 @@ slict_set_warnings(slict_node_common)
 foreach(_n map_server loop_server container)
   slict_executable(slict_${_n} SOURCES src/slict_${_n}_main.cpp DEPS slict_node_common)
 endforeach()
+# slict_map_client: the map server's services from the command line.
+slict_executable(slict_map_client SOURCES src/slict_map_client_main.cpp src/map_client.cpp
+  DEPS slict_node_common slict_mapping_io nlohmann_json::nlohmann_json)
 # The library target slict_odometry exists: the executable's target has another name, the file is slict_odometry.
 slict_executable(slict_odometry_bin SOURCES src/slict_odometry_main.cpp DEPS slict_node_common)
 set_target_properties(slict_odometry_bin PROPERTIES OUTPUT_NAME slict_odometry)

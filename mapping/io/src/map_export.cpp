@@ -5,6 +5,7 @@
 #include <limits>
 
 #include "slict/mapping/map_file.hpp"
+#include "slict/mapping/mesh_ply.hpp"
 #include "slict/mapping/pcd_ply.hpp"
 
 namespace slict::mapping {
@@ -76,7 +77,7 @@ namespace slict::mapping {
 
 Result<MapExportSet> parse_map_export_set(const std::string& formats) {
   if (formats.empty()) return MapExportSet{};
-  MapExportSet set{false, false, false, false};
+  MapExportSet set{false, false, false, false, false};
   size_t start = 0;
   while (start <= formats.size()) {
     const size_t comma = std::min(formats.find(',', start), formats.size());
@@ -89,9 +90,13 @@ Result<MapExportSet> parse_map_export_set(const std::string& formats) {
       set.vdb = true;
     } else if (name == "native") {
       set.native = true;
+    } else if (name == "mesh") {
+      set.mesh = true;
+    } else if (name == "all") {
+      set = MapExportSet{true, true, true, true, true};
     } else {
       return make_error(ErrorCode::kInvalidArgument, "unknown map export format '" + name +
-                                                         "' (known: vdb, ply_points, ply_surfels, native)");
+                                                         "' (known: vdb, ply_points, ply_surfels, native, mesh, all)");
     }
     start = comma + 1;
   }
@@ -122,6 +127,11 @@ Result<std::vector<std::string>> write_map_exports(const SurfelMap& map, const s
   if (set.native) {
     written.push_back((d / "map.slictmap").string());
     SLICT_RETURN_IF_ERROR(save_map(map, written.back()));
+  }
+  if (set.mesh) {
+    SLICT_ASSIGN_OR_RETURN(const TriangleMesh mesh, map_surface_mesh(map));
+    written.push_back((d / "map_mesh.ply").string());
+    SLICT_RETURN_IF_ERROR(write_mesh_ply(mesh, written.back()));
   }
   return written;
 }

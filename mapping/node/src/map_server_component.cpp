@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <filesystem>
 #include <map>
 #include <mutex>
 #include <optional>
@@ -16,6 +17,9 @@
 #include "slict/interfaces/lie.hpp"
 #include "slict/mapping/keyframe_store.hpp"
 #include "slict/mapping/map_export.hpp"
+#include "slict/mapping/map_file.hpp"
+
+#include "map_services.hpp"
 
 namespace slict::mapping {
 namespace {
@@ -25,37 +29,6 @@ constexpr uint64_t kMaxKeyframeId = uint64_t{1} << 40;
 
 using StatsServer = dds::ServiceServer<dds::GetMapStatsRequestDds, dds::GetMapStatsResponseDds>;
 using ExportServer = dds::ServiceServer<dds::ExportMapRequestDds, dds::ExportMapResponseDds>;
-
-/// The surfel snapshot's layout: x y z normal_x normal_y normal_z planarity (float32), count (uint32), depth (uint8).
-msgs::PointCloud2Msg surfel_cloud(const SurfelMap& map, Time stamp) {
-  using F = msgs::PointFieldMsg;
-  msgs::PointCloud2Msg m;
-  m.header.stamp = stamp;
-  m.header.frame_id = "map";
-  m.fields = {F{"x", 0, F::kFloat32, 1},        F{"y", 4, F::kFloat32, 1},        F{"z", 8, F::kFloat32, 1},
-              F{"normal_x", 12, F::kFloat32, 1}, F{"normal_y", 16, F::kFloat32, 1}, F{"normal_z", 20, F::kFloat32, 1},
-              F{"planarity", 24, F::kFloat32, 1}, F{"count", 28, F::kUint32, 1},    F{"depth", 32, F::kUint8, 1}};
-  m.point_step = 36;
-  m.height = 1;
-  m.is_dense = true;
-  const auto min_points = static_cast<uint32_t>(std::max(1, map.options().association.min_points));
-  map.for_each_node([&](const NodeView& node) {
-    const Surfel s = node.surfel();
-    if (s.count < min_points) return;
-    const float v[7] = {static_cast<float>(s.mean.x()),   static_cast<float>(s.mean.y()),
-                        static_cast<float>(s.mean.z()),   static_cast<float>(s.normal.x()),
-                        static_cast<float>(s.normal.y()), static_cast<float>(s.normal.z()),
-                        static_cast<float>(s.planarity)};
-    const size_t at = m.data.size();
-    m.data.resize(at + m.point_step, 0);
-    std::memcpy(&m.data[at], v, sizeof(v));
-    std::memcpy(&m.data[at + 28], &s.count, 4);
-    m.data[at + 32] = static_cast<uint8_t>(s.depth);
-  });
-  m.width = static_cast<uint32_t>(m.data.size() / m.point_step);
-  m.row_step = m.point_step * m.width;
-  return m;
-}
 
 }  // namespace
 
@@ -71,6 +44,9 @@ struct MapServerComponent::Impl {
   dds::Writer<dds::PointCloud2Dds> snapshot;
   std::unique_ptr<StatsServer> stats_server;
   std::unique_ptr<ExportServer> export_server;
+  std::unique_ptr<detail::MapServices> services;
+  uint64_t version = 0;          // changes made to the map: keyframes inserted, corrections that moved keyframes
+  uint64_t dumped_version = UINT64_MAX;
   bool changed = false;
   Time newest_stamp;
   mutable std::mutex mutex;
@@ -125,6 +101,7 @@ struct MapServerComponent::Impl {
       return;
     }
     in_map[kf.robot_id][kf.id] = T_world_body;
+    ++version;
     newest_stamp = std::max(newest_stamp, kf.stamp);
     changed = true;
     note(&MapServerStats::keyframes);
@@ -205,6 +182,7 @@ struct MapServerComponent::Impl {
       pose = target;
     }
     changed = changed || !moved.empty();
+    if (!moved.empty()) ++version;
     std::lock_guard<std::mutex> lock(mutex);
     ++stats.corrections_applied;
     stats.keyframes_moved += moved.size();
@@ -213,7 +191,12 @@ struct MapServerComponent::Impl {
   void publish_snapshot() {
     if (!changed) return;
     changed = false;
-    const msgs::PointCloud2Msg cloud = surfel_cloud(*map, newest_stamp);
+    const auto min_points = static_cast<double>(std::max(1, map->options().association.min_points));
+    std::vector<Surfel> surfels;
+    map->for_each_node([&](const NodeView& node) {
+      if (node.moments.n >= min_points) surfels.push_back(node.surfel());
+    });
+    const msgs::PointCloud2Msg cloud = detail::surfel_cloud(surfels, newest_stamp);
     const dds::PointCloud2View view(cloud);
     const Status s = snapshot.write(view.msg());
     if (s.ok()) {
@@ -251,11 +234,34 @@ struct MapServerComponent::Impl {
       nodes[static_cast<size_t>(l.depth)] = l.nodes;
     }
     r.memory_bytes = ms.node_bytes + ms.keyframe_bytes;
+    r.map_version = version;
     r.message = const_cast<char*>(message.c_str());
     r.nodes_per_depth._length = r.nodes_per_depth._maximum = static_cast<uint32_t>(nodes.size());
     r.nodes_per_depth._buffer = nodes.data();
     r.nodes_per_depth._release = false;
+    if (!r.success) note(&MapServerStats::bad_requests);
     reply(r);
+  }
+
+  detail::MapState state() const { return {&*map, version, map->stats().keyframes}; }
+
+  /// After each query: counted; with the test hook, the map state it was answered from is saved once.
+  void answered(const detail::MapState& s, bool good) {
+    note(&MapServerStats::requests);
+    if (!good) note(&MapServerStats::bad_requests);
+    if (options.query_dump_dir.empty() || s.version == dumped_version) return;
+    const std::string path = options.query_dump_dir + "/map_v" + std::to_string(s.version) + ".slictmap";
+    // Written beside and renamed: a reader never sees a half-written file.
+    Status saved = save_map(*map, path + ".part");
+    std::error_code ec;
+    if (saved.ok()) std::filesystem::rename(path + ".part", path, ec);
+    if (ec) saved = make_error(ErrorCode::kIo, "cannot rename to '" + path + "': " + ec.message());
+    if (saved.ok()) {
+      dumped_version = s.version;
+    } else {
+      std::lock_guard<std::mutex> lock(mutex);
+      stats.last_error = "query dump: " + saved.error().message;
+    }
   }
 
   void answer_export(const dds::ExportMapRequestDds& req, const std::function<void(dds::ExportMapResponseDds&)>& reply) {
@@ -284,6 +290,7 @@ struct MapServerComponent::Impl {
     r.files._length = r.files._maximum = static_cast<uint32_t>(names.size());
     r.files._buffer = names.data();
     r.files._release = false;
+    if (!r.success) note(&MapServerStats::bad_requests);
     reply(r);
   }
 };
@@ -323,6 +330,9 @@ Result<std::unique_ptr<MapServerComponent>> MapServerComponent::create(std::shar
   SLICT_ASSIGN_OR_RETURN(m.export_server,
                          ExportServer::create(p, executor, ns + "/export_map",
                                               [self](const auto& req, const auto& reply) { self->answer_export(req, reply); }));
+  SLICT_ASSIGN_OR_RETURN(m.services, detail::MapServices::create(
+                                         p, executor, ns, [self] { return self->state(); },
+                                         [self](const detail::MapState& st, bool good) { self->answered(st, good); }));
   if (m.options.snapshot_period.ns() > 0) {
     executor.add_timer(m.options.snapshot_period, [self] { self->publish_snapshot(); });
   }
@@ -357,7 +367,7 @@ std::string MapServerComponent::summary() const {
   o << "map server: " << s.keyframes << " keyframes from " << impl_->in_map.size() << " robot(s), "
     << s.corrections_applied << " corrections applied (" << s.keyframes_moved << " keyframe moves, "
     << s.corrections_stale << " stale, " << s.corrections_bad << " bad), " << s.stored << " stored, " << s.snapshots
-    << " snapshots, " << s.requests << " requests; " << s.bad_keyframes << " bad keyframes, " << s.duplicate_keyframes
+    << " snapshots, " << s.requests << " requests (" << s.bad_requests << " bad); " << s.bad_keyframes << " bad keyframes, " << s.duplicate_keyframes
     << " duplicates, " << s.unknown_robot << " of unknown robots; keyframe clouds " << s.cloud_bytes << " B as received";
   if (!s.last_error.empty()) o << "; last problem: " << s.last_error;
   return o.str();

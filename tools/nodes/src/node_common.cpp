@@ -112,6 +112,7 @@ mapping::MapServerOptions map_server_options(const app::SystemOptions& o, const 
   if (!args.out.empty()) m.store_dir = (fs::path(args.out) / "keyframes").string();
   m.min_translation = o.loop.apply.min_translation;
   m.min_rotation_deg = o.loop.apply.min_rotation_deg;
+  m.query_dump_dir = args.query_dump_dir;
   return m;
 }
 

@@ -29,6 +29,7 @@ struct NodeArgs {
   std::string sensor_qos = "sensor_data";
   bool compress_keyframes = false;
   double snapshot_period = 5.0;
+  std::string query_dump_dir;  // map server test hook (MapServerOptions::query_dump_dir)
 };
 
 /// Adds the common options to `app`; `robot` adds --robot-id (odometry), `robots` --robots (servers).

@@ -8,6 +8,9 @@ int main(int argc, char** argv) {
   slict::nodes::add_common_options(app, args, false, true);
   app.add_option("--snapshot-period", args.snapshot_period, "s between map snapshots on /slict/map (0: none)")
       ->check(CLI::Range(0.0, 3600.0));
+  app.add_option("--dump-queried-maps", args.query_dump_dir,
+                 "test hook: save the map each query was answered from, once per map version, into DIR")
+      ->check(CLI::ExistingDirectory);
   if (auto rc = slict::nodes::parse(app, argc, argv)) return *rc;
   slict::nodes::ComponentChoice choice;
   choice.map_server = true;

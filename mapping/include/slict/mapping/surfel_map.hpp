@@ -127,6 +127,11 @@ class SurfelMap {
   // --- Inspection ---
   /// Visits every node, depth-first from the coarsest depth.
   void for_each_node(const std::function<void(const NodeView&)>& visit) const;
+  /// Visits the nodes at depths >= finest_depth whose voxel cube meets the closed box [lo, hi], skipping
+  /// every subtree whose cube misses it (the octree's own traversal; a node's surfel mean lies in its cube).
+  /// Order: depth-first from the coarsest depth, top voxels in no particular order.
+  void for_each_node_in_box(const Eigen::Vector3d& lo, const Eigen::Vector3d& hi, int finest_depth,
+                            const std::function<void(const NodeView&)>& visit) const;
   std::optional<NodeView> find_node(const VoxelKey& key) const;
   /// The voxel holding p_world at `depth`.
   VoxelKey voxel_of(const Eigen::Vector3d& p_world, int depth) const;

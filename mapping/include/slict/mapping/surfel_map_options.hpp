@@ -33,19 +33,34 @@ struct AssociationOptions final : Options {
   Status validate() const override;
 };
 
+/// Limits and settings of the map server's services (map_query.hpp, mapping/node): a request beyond a limit
+/// gets an error reply naming it.
+struct MapServiceOptions final : Options {
+  double max_extent = 200;    // m: largest box edge or sphere diameter a surfel or region query may span
+  int max_surfels = 200000;   // most surfels one reply may hold (more is an error, never a silent truncation)
+  int max_points = 100000;    // most points in one association request
+  int mesh_depth = 2;         // depth whose surfel means the mesh export reconstructs
+  double mesh_max_edge = 0;   // m: longest triangle edge of the mesh; 0: 3 voxel edges at mesh_depth
+
+  void describe(FieldVisitor& v) override;
+  Status validate() const override;
+};
+
 /// The octree's shape. Leaf voxels (depth 0) have edge `leaf_size`; depth d has edge 2^d leaf_size.
 struct SurfelMapOptions final : Options {
   double leaf_size = 0.05;            // (ref) l, m (the paper uses 0.1)
   int depth_max = 6;                  // coarsest depth stored: the map has depth_max + 1 levels
   bool keep_leaves = false;           // store depth 0 too (never associated; costs memory and time)
   AssociationOptions association;
+  MapServiceOptions server;
 
   /// Finest depth the map stores (0 with keep_leaves, else 1).
   int depth_min() const { return keep_leaves ? 0 : 1; }
 
   void describe(FieldVisitor& v) override;
   /// Checks every single-field range (so options built in code are checked too) and the relations:
-  /// association.depth_max <= depth_max, depth_max - depth_min() <= 12.
+  /// association.depth_max <= depth_max, depth_max - depth_min() <= 12, server.mesh_depth in
+  /// [depth_min(), depth_max].
   Status validate() const override;
 };
 

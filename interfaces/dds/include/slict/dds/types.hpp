@@ -21,6 +21,12 @@ using GetMapStatsRequestDds = slict_msgs_srv_dds__GetMapStats_Request_;
 using GetMapStatsResponseDds = slict_msgs_srv_dds__GetMapStats_Response_;
 using ExportMapRequestDds = slict_msgs_srv_dds__ExportMap_Request_;
 using ExportMapResponseDds = slict_msgs_srv_dds__ExportMap_Response_;
+using QuerySurfelsRequestDds = slict_msgs_srv_dds__QuerySurfels_Request_;
+using QuerySurfelsResponseDds = slict_msgs_srv_dds__QuerySurfels_Response_;
+using AssociateRequestDds = slict_msgs_srv_dds__Associate_Request_;
+using AssociateResponseDds = slict_msgs_srv_dds__Associate_Response_;
+using GetRegionRequestDds = slict_msgs_srv_dds__GetRegion_Request_;
+using GetRegionResponseDds = slict_msgs_srv_dds__GetRegion_Response_;
 
 /// TypeSupport<T>::descriptor(): the idlc topic descriptor of T.
 template <class T>
@@ -43,6 +49,12 @@ SLICT_DDS_TYPE(GetMapStatsRequestDds, slict_msgs_srv_dds__GetMapStats_Request__d
 SLICT_DDS_TYPE(GetMapStatsResponseDds, slict_msgs_srv_dds__GetMapStats_Response__desc);
 SLICT_DDS_TYPE(ExportMapRequestDds, slict_msgs_srv_dds__ExportMap_Request__desc);
 SLICT_DDS_TYPE(ExportMapResponseDds, slict_msgs_srv_dds__ExportMap_Response__desc);
+SLICT_DDS_TYPE(QuerySurfelsRequestDds, slict_msgs_srv_dds__QuerySurfels_Request__desc);
+SLICT_DDS_TYPE(QuerySurfelsResponseDds, slict_msgs_srv_dds__QuerySurfels_Response__desc);
+SLICT_DDS_TYPE(AssociateRequestDds, slict_msgs_srv_dds__Associate_Request__desc);
+SLICT_DDS_TYPE(AssociateResponseDds, slict_msgs_srv_dds__Associate_Response__desc);
+SLICT_DDS_TYPE(GetRegionRequestDds, slict_msgs_srv_dds__GetRegion_Request__desc);
+SLICT_DDS_TYPE(GetRegionResponseDds, slict_msgs_srv_dds__GetRegion_Response__desc);
 
 #undef SLICT_DDS_TYPE
 

@@ -46,8 +46,10 @@ struct MapExportSet {
   bool surfels = true;   // map_surfels.ply (N >= the map's association min_points)
   bool vdb = true;       // map.vdb at depth min(2, depth_max)
   bool native = true;    // map.slictmap (map_file.hpp; loadable again)
+  bool mesh = false;     // map_mesh.ply (mesh_ply.hpp: map_surface_mesh; seconds on a large map, so only on request)
 };
-/// Parses "vdb,ply_points,ply_surfels,native" (any subset; empty: all); an unknown name is an error naming it.
+/// Parses "vdb,ply_points,ply_surfels,native,mesh" (any subset; empty: the default set above; "all": every
+/// one, the mesh included); an unknown name is an error naming it.
 Result<MapExportSet> parse_map_export_set(const std::string& formats);
 /// Writes the chosen exports into `dir` (created when missing); returns the paths written.
 Result<std::vector<std::string>> write_map_exports(const SurfelMap& map, const std::string& dir,

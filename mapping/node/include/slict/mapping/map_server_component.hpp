@@ -9,8 +9,13 @@
 // - Publishes <ns>/map (transient local) every `snapshot_period` when the map changed: a PointCloud2 of the
 //   surfels with N >= the association's min_points, fields x y z (mean), normal_x normal_y normal_z,
 //   planarity (float32), count (uint32), depth (uint8); frame "map".
-// - Services (ROS 2 layout): <ns>/get_map_stats and <ns>/export_map (OpenVDB, PLY points and surfels, the
-//   native map file, into a folder on the server's machine).
+// - Services (ROS 2 layout; interfaces/idl/slict_msgs.idl): <ns>/get_map_stats, <ns>/export_map (OpenVDB, PLY
+//   points and surfels, the native map file, the surface mesh, into a folder on the server's machine),
+//   <ns>/query_surfels (box or sphere), <ns>/associate (points with the map's association) and
+//   <ns>/get_region (a box at one depth as a PointCloud2). Limits: map.server (MapServiceOptions).
+// - Consistency: every handler (keyframes, corrections, snapshots, services) runs on the one executor thread,
+//   so a query is answered between two changes of the map, never during one; its reply carries the map
+//   version (the count of changes) and the keyframe count of that state.
 // In the map, keyframe k of robot r has the id (r << 40) | k (map_key()).
 #include <cstdint>
 #include <memory>
@@ -35,6 +40,9 @@ struct MapServerOptions {
   /// A keyframe whose world pose changes by less than both is not moved (as the odometry's CorrectionOptions).
   double min_translation = 0;    // m
   double min_rotation_deg = 0;   // deg
+  /// Test hook: when set, the map each query was answered from is saved once per map version into this
+  /// (existing) folder as map_v<version>.slictmap, so a test can check every answer against that state.
+  std::string query_dump_dir;
 };
 
 struct MapServerStats {
@@ -44,7 +52,7 @@ struct MapServerStats {
   uint64_t unknown_robot = 0;        // keyframes or corrections of robots not configured
   uint64_t corrections_applied = 0, corrections_stale = 0, corrections_bad = 0;
   uint64_t keyframes_moved = 0;      // over all corrections
-  uint64_t snapshots = 0, requests = 0;
+  uint64_t snapshots = 0, requests = 0, bad_requests = 0;  // requests: every service call; bad: error replies
   uint64_t stored = 0;               // appended to the keyframe store
   uint64_t cloud_bytes = 0;          // cloud data of the inserted keyframes as received (compressed or not)
   std::string last_error;
