@@ -3,6 +3,7 @@
 //   built here from the same keyframes, and every bad request answered with an error naming it;
 // - slict_play + slict_odometry feeding the server while a client queries it: every answer agrees with a
 //   brute-force search over the map state it was taken from (the server's test hook saves each state).
+#include <random>
 #include <set>
 
 #include "node_fixture.hpp"
@@ -158,6 +159,7 @@ std::vector<Keyframe> plane_keyframes() {
     Keyframe kf;
     kf.id = k;
     kf.stamp = Time::from_ns(int64_t(1 + k) * 1000000000);
+    pc->stamp = kf.stamp;
     kf.T_world_body.p = Eigen::Vector3d(0.1 * double(k), 0.05 * double(k), 0);
     kf.cloud_body = pc;
     out.push_back(kf);
@@ -173,12 +175,12 @@ TEST(DdsMapQueries, EveryServiceAgreesWithTheInProcessQueryAndBadRequestsGetThei
   const dds::Participant& p = listener.participant();
   auto keyframes = dds::Writer<dds::KeyframeDds>::create(p, "rt/slict/keyframes", dds::QosProfile::kKeyframes);
   ASSERT_TRUE(keyframes.ok());
-  ASSERT_TRUE(keyframes->wait_for_readers(1, Duration::seconds(30)));
+  ASSERT_TRUE(keyframes->wait_for_readers(2, Duration::seconds(30)));  // the map server and the listener
   auto reference = mapping::SurfelMap::create(sim_map_options());
   ASSERT_TRUE(reference.ok());
   for (const Keyframe& kf : plane_keyframes()) {
     auto v = dds::KeyframeView::create(kf, "odom");
-    ASSERT_TRUE(v.ok());
+    ASSERT_TRUE(v.ok()) << v.error().message;
     ASSERT_TRUE(keyframes->write((*v)->msg).ok());
     ASSERT_TRUE(reference->insert_keyframe(kf).ok());
   }

@@ -38,3 +38,11 @@ if(TARGET slict_dds)
   target_link_libraries(slict_bench_dds PRIVATE slict_dds CLI11::CLI11)
   slict_set_warnings(slict_bench_dds)
 endif()
+
+# slict_bench_map_query: the map server's queries in process on a map file, with latency percentiles.
+if(TARGET slict_mapping_geometry)
+  find_package(CLI11 REQUIRED)
+  add_executable(slict_bench_map_query slict_bench_map_query.cpp)
+  target_link_libraries(slict_bench_map_query PRIVATE slict_mapping_io slict_mapping_geometry CLI11::CLI11)
+  slict_set_warnings(slict_bench_map_query)
+endif()

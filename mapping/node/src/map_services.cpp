@@ -111,20 +111,24 @@ struct MapServices::Impl {
     auto found = associate_points(*s.map, points, ranges);
     std::vector<slict_msgs_msg_dds__SurfelAssociation_> out;
     if (found.ok()) {
-      out.resize(found->size());
-      for (size_t i = 0; i < found->size(); ++i) {
-        const PointAssociation& a = (*found)[i];
-        if (a.matches == 0) continue;
+      out.reserve(found->size());
+      for (const PointAssociation& a : *found) {
+        slict_msgs_msg_dds__SurfelAssociation_ o{};
+        if (a.matches == 0) {
+          out.push_back(o);
+          continue;
+        }
         Surfel surfel;
         surfel.depth = a.best.voxel.depth;
         surfel.count = static_cast<uint32_t>(a.best.count);
         surfel.mean = a.best.mean;
         surfel.normal = a.best.normal;
         surfel.planarity = a.best.planarity;
-        out[i].matches = a.matches;
-        out[i].surfel = to_dds(surfel);
-        out[i].residual = a.best.distance;
-        out[i].score = a.best.score;
+        o.matches = a.matches;
+        o.surfel = to_dds(surfel);
+        o.residual = a.best.distance;
+        o.score = a.best.score;
+        out.push_back(o);
       }
     }
     dds::AssociateResponseDds r{};
