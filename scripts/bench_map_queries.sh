@@ -6,7 +6,8 @@
 #           near the surfaces)
 #   pass 2  played at rate 1 while slict_map_client repeats, one after the other, a box query (20 m edge, every
 #           depth, around the start), an association of the 1 000 and one of the 10 000 points, each --repeat
-#           times: the latency over DDS while the server ingests keyframes
+#           times: the latency over DDS while the server ingests keyframes, then once more when it is idle
+# Pass 1 is skipped when OUT_DIR already holds its results.
 # usage: scripts/bench_map_queries.sh [BUILD_DIR] [OUT_DIR] [DOMAIN] [REPEAT]
 #        defaults: build/, BUILD_DIR/bench_map_queries/, DDS domain 229, 100
 set -euo pipefail
@@ -81,6 +82,10 @@ run_pass() {
   pids+=("$play_pid")
 }
 
+if [ -f "$out/in_process.txt" ] && [ -f "$out/points_10000.txt" ]; then
+  echo "pass 1: done before ($out/in_process.txt; delete it to run it again)"
+  cat "$out/in_process.txt"
+else
 echo "pass 1: rate 2, then the exported map in process"
 run_pass 2
 wait "$play_pid"
@@ -91,6 +96,7 @@ stop "$odo_pid"
 stop "$map_pid"
 "$build/tools/bench/slict_bench_map_query" --map "$out/map/map.slictmap" --write-points "$out" --runs "$repeat" \
   --box-edge 20 | tee "$out/in_process.txt"
+fi
 
 echo "pass 2: rate 1, queries over DDS while the keyframes arrive"
 run_pass 1

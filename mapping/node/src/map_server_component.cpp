@@ -243,7 +243,12 @@ struct MapServerComponent::Impl {
     reply(r);
   }
 
-  detail::MapState state() const { return {&*map, version, map->stats().keyframes}; }
+  /// The map as it is now; the keyframe count from the bookkeeping (map->stats() visits every node).
+  detail::MapState state() const {
+    uint64_t held = 0;
+    for (const auto& [robot, poses] : in_map) held += poses.size();
+    return {&*map, version, held};
+  }
 
   /// After each query: counted; with the test hook, the map state it was answered from is saved once.
   void answered(const detail::MapState& s, bool good) {

@@ -48,8 +48,9 @@ struct Latency {
   }
 };
 
-/// Calls `service` args.repeat times with `request`; `on_reply(const Resp&)` sees every reply (it keeps
-/// what it needs). Returns kAnswered, or kNoReply with the reason printed.
+/// Calls `service` args.repeat times with `request`; `on_reply(const Resp&)` sees the last reply (it keeps
+/// what it needs), so the latency of repeated calls is the round trip and the reply's decoding, not this
+/// tool's printing. Returns kAnswered, or kNoReply with the reason printed.
 template <class Req, class Resp, class F>
 int call(const MapClientArgs& a, const std::string& service, const Req& request, F&& on_reply, Latency* latency) {
   dds::ParticipantOptions po;
@@ -68,7 +69,8 @@ int call(const MapClientArgs& a, const std::string& service, const Req& request,
   }
   for (int i = 0; i < a.repeat; ++i) {
     const auto t0 = std::chrono::steady_clock::now();
-    const Status s = (*client)->call(request, on_reply, timeout);
+    const Status s = i + 1 == a.repeat ? (*client)->call(request, on_reply, timeout)
+                                       : (*client)->call(request, [](const Resp&) {}, timeout);
     const auto t1 = std::chrono::steady_clock::now();
     if (!s.ok()) {
       std::fprintf(stderr, "slict_map_client: %s\n", s.error().message.c_str());
