@@ -95,7 +95,7 @@ client export --dir "$out/map" --formats native >/dev/null
 stop "$odo_pid"
 stop "$map_pid"
 "$build/tools/bench/slict_bench_map_query" --map "$out/map/map.slictmap" --write-points "$out" --runs "$repeat" \
-  --box-edge 20 | tee "$out/in_process.txt"
+  --box-edge 20 --box -10 -10 -10 10 10 10 | tee "$out/in_process.txt"
 fi
 
 echo "pass 2: rate 1, queries over DDS while the keyframes arrive"

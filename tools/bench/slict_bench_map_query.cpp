@@ -1,5 +1,6 @@
 // slict_bench_map_query: the map server's queries in process, on a map file (map.slictmap, as the export_map
 // service writes it), with the latency distribution of each (BENCHMARK.md "Map queries"):
+//   box_fixed                            the box given with --box (octree), as slict_map_client repeats it
 //   box_octree / box_linear / box_cgal   surfels whose mean lies in a random box (every depth): the octree's own
 //                                        traversal (what the server answers with), a linear scan over every node,
 //                                        and CGAL's Kd-tree (Fuzzy_iso_box) over the means, built beforehand
@@ -95,6 +96,11 @@ int main(int argc, char** argv) {
   app.add_option("--runs", runs, "calls per query kind")->check(CLI::Range(1, 100000));
   app.add_option("--write-points", points_dir, "write points_1000.txt and points_10000.txt into DIR");
   app.add_option("--export-dir", export_dir, "folder for the export timings (default: beside the map)");
+  std::vector<double> fixed_box;
+  app.add_option("--box", fixed_box, "also time this box (xmin ymin zmin xmax ymax zmax), the query slict_map_client repeats")
+      ->expected(6);
+  bool queries_only = false;
+  app.add_flag("--queries-only", queries_only, "skip the insertion and export timings");
   bool keep_all = false;
   app.add_flag("--keep-all", keep_all, "associate keeping every passing surfel (default: finest, as config/sim.yaml)");
   CLI11_PARSE(app, argc, argv);
@@ -127,6 +133,11 @@ int main(int argc, char** argv) {
   }
   std::vector<Stats> out;
   out.push_back(time_it("box_octree", runs, [&](int i) { return query_surfels(map, boxes[size_t(i)])->size(); }));
+  if (!fixed_box.empty()) {
+    SurfelQuery f;
+    f.region = QueryRegion::box({fixed_box[0], fixed_box[1], fixed_box[2]}, {fixed_box[3], fixed_box[4], fixed_box[5]});
+    out.push_back(time_it("box_fixed", runs, [&](int) { return query_surfels(map, f)->size(); }));
+  }
   out.push_back(time_it("box_linear", std::min(runs, 50), [&](int i) { return query_surfels_exhaustive(map, boxes[size_t(i)]).size(); }));
   std::optional<SurfelIndex> index;
   out.push_back(time_it("cgal_build", 5, [&](int) {
@@ -146,6 +157,10 @@ int main(int argc, char** argv) {
       for (const PointAssociation& p : *a) matched += p.matches > 0;
       return matched;
     }));
+  }
+  if (queries_only) {
+    for (const Stats& st : out) print(st);
+    return 0;
   }
   {
     auto fresh = SurfelMap::create(map.options());
