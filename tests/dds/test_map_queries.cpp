@@ -387,7 +387,9 @@ TEST(DdsMapQueries, AnswersWhileKeyframesArriveAgreeWithTheMapStateTheyWereTaken
     std::this_thread::sleep_for(100ms);
   }
   ASSERT_EQ(play.wait(120s).value_or(-1), 0) << play.log();
-  stop(odometry, 30000ms);
+  // The odometry may lag behind the playback on a loaded machine: its stop processes what it buffered.
+  listener.wait_settled(3s, 180s);
+  stop(odometry, 60000ms);
   const std::string log = stop(map);
 
   // Every answer against a brute-force search over the state it names.
