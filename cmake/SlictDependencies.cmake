@@ -18,6 +18,7 @@ pkg_check_modules(CAIRO REQUIRED IMPORTED_TARGET cairo)  # the figures of slict_
 list(APPEND CMAKE_MODULE_PATH /usr/lib/x86_64-linux-gnu/cmake/OpenVDB)
 find_package(OpenVDB REQUIRED)
 find_package(CycloneDDS REQUIRED)
+find_package(CGAL REQUIRED)
 if(SLICT_BUILD_TESTS)
   find_package(GTest REQUIRED)
 endif()
