@@ -1,5 +1,6 @@
 # The component executables: slict_odometry, slict_map_server, slict_loop_server (one component each) and
 # slict_container (several in one process), and the map server's client slict_map_client. Their mains only parse arguments and start components.
+find_package(nlohmann_json REQUIRED)
 add_library(slict_node_common STATIC src/node_common.cpp)
 target_include_directories(slict_node_common PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(slict_node_common PUBLIC slict_app slict_odometry_node slict_map_server_node slict_loop_node

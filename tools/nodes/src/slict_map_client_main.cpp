@@ -7,6 +7,6 @@ int main(int argc, char** argv) {
   CLI::App app{"slict_map_client: query the map server over DDS (its services in the ROS 2 layout)"};
   slict::nodes::MapClientArgs args;
   slict::nodes::add_map_client_commands(app, args);
-  if (auto rc = slict::nodes::parse(app, argc, argv)) return *rc;
+  if (auto rc = slict::cli::parse(app, argc, argv)) return *rc;
   return slict::nodes::run_map_client(app, args);
 }
