@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <sys/wait.h>
+#include <unistd.h>
 
 #include <cstdio>
 #include <filesystem>
@@ -30,7 +31,11 @@ std::string slurp(const std::string& path) {
 ToolRun run(const std::string& path, const std::string& args) {
   const std::filesystem::path dir = std::filesystem::path(SLICT_TEST_TMP_DIR) / "cli";
   std::filesystem::create_directories(dir);
-  const std::string name = std::filesystem::path(path).filename().string();
+  // ctest runs this file's tests in parallel processes, several of them running the same tool: the files
+  // carry the process id and a count so that no two runs share one.
+  static int count = 0;
+  const std::string name = std::filesystem::path(path).filename().string() + "." + std::to_string(getpid()) + "." +
+                           std::to_string(count++);
   const std::string out = (dir / (name + ".out")).string(), err = (dir / (name + ".err")).string();
   const int s = std::system((path + " " + args + " > " + out + " 2> " + err + " < /dev/null").c_str());
   ToolRun r;

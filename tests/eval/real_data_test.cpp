@@ -38,6 +38,7 @@ TEST(RealData, AlignmentRecoversKnownSe3AndScale) {
     for (const auto& sp : gt) est.push_back({sp.stamp, Pose(Eigen::Matrix3d(R * sp.pose.R()), scale * (R * sp.pose.p) + t)});
     EvalOptions o;
     o.align = scale == 1.0 ? AlignMode::kSe3 : AlignMode::kSim3;
+    o.segment_lengths_m = {10, 20, 30, 40, 50, 60, 70, 80};  // given: the default scales to the path
     const auto ev = evaluate(est, gt, o);
     ASSERT_TRUE(ev.ok()) << ev.error().message;
     EXPECT_EQ(ev->association.pairs.size(), 77u);
