@@ -193,26 +193,46 @@ Bytes strip_declared_padding(const Bytes& cdr, const std::string& name) {
   return out;
 }
 
+// A failed ASSERT in SetUpTestSuite makes gtest report every test of the suite as skipped, which ctest
+// (SKIP_REGULAR_EXPRESSION) counts as not run rather than failed. So the setup only records its error, and
+// SetUp fails each test with it.
 class CdrEquality : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
-    auto cases = load_cases(kCases);
-    ASSERT_TRUE(cases.ok()) << cases.error().to_string();
-    cases_ = new std::vector<CdrCase>(std::move(*cases));
+    setup_error_ = new std::string();
+    cases_ = new std::vector<CdrCase>();
     npm_ = new std::map<std::string, Bytes>();
+    auto cases = load_cases(kCases);
+    if (!cases.ok()) {
+      *setup_error_ = cases.error().to_string();
+      return;
+    }
+    *cases_ = std::move(*cases);
     const fs::path out = scratch("cdr") / "rosmsg2.json";
     std::string log;
-    ASSERT_EQ(run_npm_serialiser(kFixtures, kCases, out, log), 0) << log;
-    const auto doc = nlohmann::json::parse(std::ifstream(out));
-    for (const auto& [name, hex] : doc.at("cases").items()) (*npm_)[name] = from_hex(hex.get<std::string>());
+    const int status = run_npm_serialiser(kFixtures, kCases, out, log);
+    if (status != 0) {
+      *setup_error_ = "rosmsg2_cdr.js exited with " + std::to_string(status) + ":\n" + log;
+      return;
+    }
+    try {
+      const auto doc = nlohmann::json::parse(std::ifstream(out));
+      for (const auto& [name, hex] : doc.at("cases").items()) (*npm_)[name] = from_hex(hex.get<std::string>());
+    } catch (const std::exception& e) {
+      *setup_error_ = out.string() + ": " + e.what();
+    }
   }
   static void TearDownTestSuite() {
+    delete setup_error_;
     delete cases_;
     delete npm_;
   }
+  void SetUp() override { ASSERT_TRUE(setup_error_->empty()) << "the suite's setup failed: " << *setup_error_; }
+  static std::string* setup_error_;
   static std::vector<CdrCase>* cases_;
   static std::map<std::string, Bytes>* npm_;
 };
+std::string* CdrEquality::setup_error_ = nullptr;
 std::vector<CdrCase>* CdrEquality::cases_ = nullptr;
 std::map<std::string, Bytes>* CdrEquality::npm_ = nullptr;
 
