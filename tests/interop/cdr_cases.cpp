@@ -3,6 +3,7 @@
 // ("case 'imu' (sensor_msgs/msg/Imu).header.stamp.sec: ...").
 #include "cdr_cases.hpp"
 
+#include <cmath>
 #include <fstream>
 #include <limits>
 #include <set>
@@ -61,6 +62,12 @@ class Obj {
 void read(const In& in, double& v) {
   if (!in.j().is_number()) in.fail("expected a number");
   v = in.j().get<double>();
+}
+void read(const In& in, float& v) {
+  if (!in.j().is_number()) in.fail("expected a number");
+  const double d = in.j().get<double>();
+  if (!(std::abs(d) <= static_cast<double>(std::numeric_limits<float>::max()))) in.fail(std::to_string(d) + " is outside float32");
+  v = static_cast<float>(d);
 }
 void read(const In& in, bool& v) {
   if (!in.j().is_boolean()) in.fail("expected true or false");
@@ -137,10 +144,18 @@ void read(const In& in, slict_msgs_msg_dds__OdometryFrame_& out);
 void read(const In& in, slict_msgs_msg_dds__Keyframe_& out);
 void read(const In& in, slict_msgs_msg_dds__KeyframePose_& out);
 void read(const In& in, slict_msgs_msg_dds__Correction_& out);
+void read(const In& in, slict_msgs_msg_dds__Surfel_& out);
+void read(const In& in, slict_msgs_msg_dds__SurfelAssociation_& out);
 void read(const In& in, slict_msgs_srv_dds__GetMapStats_Request_& out);
 void read(const In& in, slict_msgs_srv_dds__GetMapStats_Response_& out);
 void read(const In& in, slict_msgs_srv_dds__ExportMap_Request_& out);
 void read(const In& in, slict_msgs_srv_dds__ExportMap_Response_& out);
+void read(const In& in, slict_msgs_srv_dds__QuerySurfels_Request_& out);
+void read(const In& in, slict_msgs_srv_dds__QuerySurfels_Response_& out);
+void read(const In& in, slict_msgs_srv_dds__Associate_Request_& out);
+void read(const In& in, slict_msgs_srv_dds__Associate_Response_& out);
+void read(const In& in, slict_msgs_srv_dds__GetRegion_Request_& out);
+void read(const In& in, slict_msgs_srv_dds__GetRegion_Response_& out);
 
 /// An idlc sequence (dds_sequence_*: _maximum, _length, _buffer, _release): its buffer is dds_alloc'ed
 /// (zeroed) and released with the sample.
@@ -315,6 +330,23 @@ void read(const In& in, slict_msgs_msg_dds__Correction_& out) {
   SLICT_READ(poses);
   o.end();
 }
+void read(const In& in, slict_msgs_msg_dds__Surfel_& out) {
+  Obj o(in);
+  SLICT_READ(mean);
+  SLICT_READ(normal);
+  SLICT_READ(planarity);
+  SLICT_READ(count);
+  SLICT_READ(depth);
+  o.end();
+}
+void read(const In& in, slict_msgs_msg_dds__SurfelAssociation_& out) {
+  Obj o(in);
+  SLICT_READ(matches);
+  SLICT_READ(surfel);
+  SLICT_READ(residual);
+  SLICT_READ(score);
+  o.end();
+}
 void read(const In& in, slict_msgs_srv_dds__GetMapStats_Request_& out) {
   Obj o(in);
   SLICT_READ(client_guid);
@@ -334,6 +366,7 @@ void read(const In& in, slict_msgs_srv_dds__GetMapStats_Response_& out) {
   SLICT_READ(corrections_applied);
   SLICT_READ(nodes_per_depth);
   SLICT_READ(memory_bytes);
+  SLICT_READ(map_version);
   o.end();
 }
 void read(const In& in, slict_msgs_srv_dds__ExportMap_Request_& out) {
@@ -351,6 +384,70 @@ void read(const In& in, slict_msgs_srv_dds__ExportMap_Response_& out) {
   SLICT_READ(success);
   SLICT_READ(message);
   SLICT_READ(files);
+  o.end();
+}
+void read(const In& in, slict_msgs_srv_dds__QuerySurfels_Request_& out) {
+  Obj o(in);
+  SLICT_READ(client_guid);
+  SLICT_READ(sequence_number);
+  SLICT_READ(shape);
+  SLICT_READ(min);
+  SLICT_READ(max);
+  SLICT_READ(centre);
+  SLICT_READ(radius);
+  SLICT_READ(depth);
+  SLICT_READ(min_points);
+  o.end();
+}
+void read(const In& in, slict_msgs_srv_dds__QuerySurfels_Response_& out) {
+  Obj o(in);
+  SLICT_READ(client_guid);
+  SLICT_READ(sequence_number);
+  SLICT_READ(success);
+  SLICT_READ(message);
+  SLICT_READ(map_version);
+  SLICT_READ(keyframes);
+  SLICT_READ(surfels);
+  o.end();
+}
+void read(const In& in, slict_msgs_srv_dds__Associate_Request_& out) {
+  Obj o(in);
+  SLICT_READ(client_guid);
+  SLICT_READ(sequence_number);
+  SLICT_READ(points);
+  SLICT_READ(ranges);
+  o.end();
+}
+void read(const In& in, slict_msgs_srv_dds__Associate_Response_& out) {
+  Obj o(in);
+  SLICT_READ(client_guid);
+  SLICT_READ(sequence_number);
+  SLICT_READ(success);
+  SLICT_READ(message);
+  SLICT_READ(map_version);
+  SLICT_READ(keyframes);
+  SLICT_READ(associations);
+  o.end();
+}
+void read(const In& in, slict_msgs_srv_dds__GetRegion_Request_& out) {
+  Obj o(in);
+  SLICT_READ(client_guid);
+  SLICT_READ(sequence_number);
+  SLICT_READ(min);
+  SLICT_READ(max);
+  SLICT_READ(depth);
+  SLICT_READ(min_points);
+  o.end();
+}
+void read(const In& in, slict_msgs_srv_dds__GetRegion_Response_& out) {
+  Obj o(in);
+  SLICT_READ(client_guid);
+  SLICT_READ(sequence_number);
+  SLICT_READ(success);
+  SLICT_READ(message);
+  SLICT_READ(map_version);
+  SLICT_READ(keyframes);
+  SLICT_READ(cloud);
   o.end();
 }
 
@@ -455,10 +552,18 @@ const std::vector<IdlType>& idl_types() {
       entry<slict_msgs_msg_dds__Keyframe_>(slict_msgs_msg_dds__Keyframe__desc),
       entry<slict_msgs_msg_dds__KeyframePose_>(slict_msgs_msg_dds__KeyframePose__desc),
       entry<slict_msgs_msg_dds__Correction_>(slict_msgs_msg_dds__Correction__desc),
+      entry<slict_msgs_msg_dds__Surfel_>(slict_msgs_msg_dds__Surfel__desc),
+      entry<slict_msgs_msg_dds__SurfelAssociation_>(slict_msgs_msg_dds__SurfelAssociation__desc),
       entry<slict_msgs_srv_dds__GetMapStats_Request_>(slict_msgs_srv_dds__GetMapStats_Request__desc),
       entry<slict_msgs_srv_dds__GetMapStats_Response_>(slict_msgs_srv_dds__GetMapStats_Response__desc),
       entry<slict_msgs_srv_dds__ExportMap_Request_>(slict_msgs_srv_dds__ExportMap_Request__desc),
       entry<slict_msgs_srv_dds__ExportMap_Response_>(slict_msgs_srv_dds__ExportMap_Response__desc),
+      entry<slict_msgs_srv_dds__QuerySurfels_Request_>(slict_msgs_srv_dds__QuerySurfels_Request__desc),
+      entry<slict_msgs_srv_dds__QuerySurfels_Response_>(slict_msgs_srv_dds__QuerySurfels_Response__desc),
+      entry<slict_msgs_srv_dds__Associate_Request_>(slict_msgs_srv_dds__Associate_Request__desc),
+      entry<slict_msgs_srv_dds__Associate_Response_>(slict_msgs_srv_dds__Associate_Response__desc),
+      entry<slict_msgs_srv_dds__GetRegion_Request_>(slict_msgs_srv_dds__GetRegion_Request__desc),
+      entry<slict_msgs_srv_dds__GetRegion_Response_>(slict_msgs_srv_dds__GetRegion_Response__desc),
   };
   return types;
 }
