@@ -45,20 +45,13 @@ Eigen::Vector3d pca_normal(const detail::PointKdTree& tree, const Points& points
 struct IcpTarget::Impl {
   Impl(Points pts, const IcpOptions& o)
       : points(std::move(pts)), tree(points), options(o), normals(points.size(), Eigen::Vector3d::Zero()),
-        computed(points.size(), 0) {}
+        computed(points.size(), 0), uncomputed(points.size()) {}
   Points points;  // declared before tree: the tree reads it
   detail::PointKdTree tree;
   IcpOptions options;
   Points normals;
   std::vector<uint8_t> computed;  // 1 where normals[i] holds the PCA normal
-
-  void compute(const std::vector<size_t>& todo) {
-    const auto k = static_cast<size_t>(options.normal_neighbours);
-    tbb::parallel_for(tbb::blocked_range<size_t>(0, todo.size(), 256), [&](const tbb::blocked_range<size_t>& r) {
-      for (size_t i = r.begin(); i != r.end(); ++i) normals[todo[i]] = pca_normal(tree, points, points[todo[i]], k, options);
-    });
-    for (size_t j : todo) computed[j] = 1;
-  }
+  size_t uncomputed;              // zeros in `computed`
 };
 
 Result<IcpTarget> IcpTarget::build(Points points, const IcpOptions& options) {
@@ -81,9 +74,11 @@ IcpTarget::~IcpTarget() = default;
 size_t IcpTarget::size() const { return impl_->points.size(); }
 const Points& IcpTarget::points() const { return impl_->points; }
 const Points& IcpTarget::normals() const {
-  std::vector<size_t> all(impl_->points.size());
-  for (size_t i = 0; i < all.size(); ++i) all[i] = i;
-  prepare_normals(all);
+  if (impl_->uncomputed > 0) {
+    std::vector<size_t> all(impl_->points.size());
+    for (size_t i = 0; i < all.size(); ++i) all[i] = i;
+    prepare_normals(all);
+  }
   return impl_->normals;
 }
 
@@ -93,14 +88,21 @@ size_t IcpTarget::planar_count() const {
 }
 
 void IcpTarget::prepare_normals(const std::vector<size_t>& indices) const {
-  std::vector<size_t> todo;
+  Impl& m = *impl_;
+  std::vector<size_t> missing;  // each index once, however often `indices` names it
   for (size_t j : indices) {
-    if (j < impl_->computed.size() && impl_->computed[j] == 0) {
-      impl_->computed[j] = 2;  // queued (duplicates in `indices` are taken once)
-      todo.push_back(j);
+    if (j < m.computed.size() && m.computed[j] == 0) {
+      m.computed[j] = 1;
+      missing.push_back(j);
     }
   }
-  impl_->compute(todo);
+  m.uncomputed -= missing.size();
+  const auto k = static_cast<size_t>(m.options.normal_neighbours);
+  tbb::parallel_for(tbb::blocked_range<size_t>(0, missing.size(), 256), [&](const tbb::blocked_range<size_t>& r) {
+    for (size_t i = r.begin(); i != r.end(); ++i) {
+      m.normals[missing[i]] = pca_normal(m.tree, m.points, m.points[missing[i]], k, m.options);
+    }
+  });
 }
 
 const Eigen::Vector3d& IcpTarget::normal(size_t j) const { return impl_->normals[j]; }

@@ -156,6 +156,7 @@ struct Rodrigues {
   Vector3d psi;
   double A = 1, B = 0.5, C = 1.0 / 6.0;
 
+  Rodrigues() : psi(Vector3d::Zero()) {}  // psi = 0 (the coefficients' limits above)
   explicit Rodrigues(const Vector3d& v) : psi(v) {
     const double t2 = v.squaredNorm();
     if (t2 < kSeriesAngle2) {
@@ -239,7 +240,7 @@ bool PointToSurfelFactor::Evaluate(double const* const* parameters, double* resi
   const bool jac = jacobians != nullptr && (jacobians[0] != nullptr || jacobians[1] != nullptr);
   const Segment seg(parameters[0], parameters[1], jac);
   const PointToSurfelBatchFactor::Item it{f_, n_, mu_, s_, w_};
-  Rodrigues rel(Vector3d::Zero());
+  Rodrigues rel;
   residuals[0] = seg.residual(it, &rel);
   if (jac) seg.jacobian(it, rel, 1.0, jacobians[0], jacobians[1]);
   return true;
@@ -255,7 +256,7 @@ bool PointToSurfelBatchFactor::Evaluate(double const* const* parameters, double*
   const bool jac = jacobians != nullptr && (jacobians[0] != nullptr || jacobians[1] != nullptr);
   const Segment seg(parameters[0], parameters[1], jac);
   for (size_t i = 0; i < items_.size(); ++i) {
-    Rodrigues rel(Vector3d::Zero());
+    Rodrigues rel;
     const double r = seg.residual(items_[i], &rel);
     // Huber by the square-root reparametrisation (see the header).
     double r_out = r, scale = 1.0;

@@ -242,13 +242,15 @@ void BM_IcpRegister(benchmark::State& state) {
     state.SkipWithError("no registration data (SLICT_DATA_DIR)");
     return;
   }
-  auto built = slict::loop::IcpTarget::build(target, slict::loop::IcpOptions{});
-  if (!built.ok()) {
-    state.SkipWithError(built.error().message.c_str());
-    return;
-  }
   int iterations = 0;
   for (auto _ : state) {
+    // A fresh target each time, as the loop closer builds one per candidate: its normals are computed
+    // on demand by this registration (icp.hpp), so they are part of what is timed.
+    auto built = slict::loop::IcpTarget::build(target, slict::loop::IcpOptions{});
+    if (!built.ok()) {
+      state.SkipWithError(built.error().message.c_str());
+      return;
+    }
     auto result = slict::loop::register_point_to_plane(source, *built, Pose(), slict::loop::IcpOptions{});
     iterations = result.ok() ? result->iterations : -1;
     benchmark::DoNotOptimize(iterations);
