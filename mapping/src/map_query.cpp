@@ -1,6 +1,7 @@
 #include "slict/mapping/map_query.hpp"
 
 #include <algorithm>
+#include <cstdint>
 #include <cmath>
 #include <sstream>
 #include <string>
@@ -24,10 +25,12 @@ bool key_less(const VoxelKey& a, const VoxelKey& b) {
   return std::tie(a.depth, a.x, a.y, a.z) < std::tie(b.depth, b.x, b.y, b.z);
 }
 
-/// The nodes the query keeps among those `walk` visits.
+/// The nodes the query keeps among those `walk` visits; *matched counts them. Past `cap` they are only
+/// counted: a query too large to answer costs no eigen decomposition.
 template <class Walk>
-std::vector<QueriedSurfel> collect(const SurfelQuery& q, Walk&& walk) {
+std::vector<QueriedSurfel> collect(const SurfelQuery& q, size_t cap, size_t* matched, Walk&& walk) {
   std::vector<QueriedSurfel> out;
+  *matched = 0;
   const double min_points = std::max<double>(1.0, static_cast<double>(q.min_points));
   walk([&](const NodeView& v) {
     if (q.depth >= 0 && v.key.depth != q.depth) return;
@@ -35,7 +38,7 @@ std::vector<QueriedSurfel> collect(const SurfelQuery& q, Walk&& walk) {
     // The mean as the surfel computes it, without the eigen decomposition of nodes outside the region.
     const Eigen::Vector3d mean = v.centre + v.moments.mean();
     if (!q.region.contains(mean)) return;
-    out.push_back(QueriedSurfel{v.key, v.surfel()});
+    if (++*matched <= cap) out.push_back(QueriedSurfel{v.key, v.surfel()});
   });
   sort_surfels(out);
   return out;
@@ -124,12 +127,13 @@ Result<std::vector<QueriedSurfel>> query_surfels(const SurfelMap& map, const Sur
   SLICT_RETURN_IF_ERROR(check_region(q.region, map.options().server));
   SLICT_RETURN_IF_ERROR(check_depth(q.depth, map.options(), true));
   const int finest = q.depth >= 0 ? q.depth : map.options().depth_min();
-  std::vector<QueriedSurfel> out = collect(q, [&](const auto& visit) {
+  const auto cap = static_cast<size_t>(map.options().server.max_surfels);
+  size_t matched = 0;
+  std::vector<QueriedSurfel> out = collect(q, cap, &matched, [&](const auto& visit) {
     map.for_each_node_in_box(q.region.bound_min(), q.region.bound_max(), finest, visit);
   });
-  const auto cap = static_cast<size_t>(map.options().server.max_surfels);
-  if (out.size() > cap) {
-    return make_error(ErrorCode::kInvalidArgument, "the query holds " + std::to_string(out.size()) +
+  if (matched > cap) {
+    return make_error(ErrorCode::kInvalidArgument, "the query holds " + std::to_string(matched) +
                                                        " surfels, more than map.server.max_surfels (" +
                                                        std::to_string(cap) + "): ask for a smaller region or one depth");
   }
@@ -137,7 +141,8 @@ Result<std::vector<QueriedSurfel>> query_surfels(const SurfelMap& map, const Sur
 }
 
 std::vector<QueriedSurfel> query_surfels_exhaustive(const SurfelMap& map, const SurfelQuery& q) {
-  return collect(q, [&](const auto& visit) { map.for_each_node(visit); });
+  size_t matched = 0;
+  return collect(q, SIZE_MAX, &matched, [&](const auto& visit) { map.for_each_node(visit); });
 }
 
 Status check_association_points(std::span<const Eigen::Vector3d> points, std::span<const double> ranges,

@@ -119,7 +119,13 @@ TEST(MapQuery, CgalKdTreeEqualsBruteForce) {
   const SurfelIndex index(collect_surfels(map));
   EXPECT_EQ(index.size(), nodes_of(map).size());
   std::mt19937 rng(12);
-  for (const SurfelQuery& q : random_queries(rng, 200)) expect_same(index.query(q), brute_force(map, q), "cgal");
+  size_t total = 0;
+  for (const SurfelQuery& q : random_queries(rng, 200)) {
+    const auto want = brute_force(map, q);
+    expect_same(index.query(q), want, "cgal");
+    total += want.size();
+  }
+  EXPECT_GT(total, 10000u);  // the queries found something to compare
 }
 
 /// Brute force association: every node tested (SurfelMap::associate_exhaustive), then the best one.

@@ -6,6 +6,7 @@
 #include <filesystem>
 #include <fstream>
 
+#include "slict/cli/json.hpp"
 #include "slict/eval/evaluation.hpp"
 #include "slict/eval/json_report.hpp"
 #include "slict/eval/plot.hpp"
@@ -139,7 +140,7 @@ std::vector<std::string> estimate_names(const std::vector<std::string>& paths) {
 Status run(const CliArgs& args, std::ostream& out) {
   SLICT_ASSIGN_OR_RETURN(const LoadedTrajectory ref, load(args.ref_path, args.ref_format, args.kitti_times_ref));
   std::vector<Evaluation> evaluations;
-  std::vector<std::string> jsons;
+  cli::Json results = cli::Json::array();  // one slict_eval/1 object per estimate, in the order given
   for (const std::string& est_path : args.est_paths) {
     SLICT_ASSIGN_OR_RETURN(const LoadedTrajectory est, load(est_path, args.est_format, args.kitti_times_est));
     EvalOptions options = args.options;
@@ -147,17 +148,10 @@ Status run(const CliArgs& args, std::ostream& out) {
                                                                                     : AssociationMode::kIndex);
     auto ev = evaluate(est.poses, ref.poses, options);
     if (!ev.ok()) return ev.error().wrap(est_path);
-    jsons.push_back(to_json(*ev, {est_path, est.format}, {args.ref_path, ref.format}));
+    results.push_back(to_json_object(*ev, {est_path, est.format}, {args.ref_path, ref.format}));
     evaluations.push_back(std::move(*ev));
   }
-  std::string json = jsons.front();
-  if (jsons.size() > 1) {  // one slict_eval/1 object per estimate, in the order given
-    json = "[\n";
-    for (size_t i = 0; i < jsons.size(); ++i) {
-      json += jsons[i].substr(0, jsons[i].find_last_not_of('\n') + 1) + (i + 1 < jsons.size() ? ",\n" : "\n");
-    }
-    json += "]\n";
-  }
+  const std::string json = cli::json_text(results.size() == 1 ? results.front() : results, 2) + "\n";
   if (args.json_path == "-") {
     out << json;
   } else if (!args.json_path.empty()) {
