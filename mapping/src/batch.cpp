@@ -45,9 +45,26 @@ void parallel_chunks(size_t n, size_t grain, F&& f) {
 }  // namespace
 
 Status Batch::build(const NodeStore& store, const PointCloud& cloud, const Pose& T_world_cloud) {
+  const PlacedCloud one{&cloud, T_world_cloud};
+  return build(store, std::span<const PlacedCloud>(&one, 1));
+}
+
+Status Batch::build(const NodeStore& store, std::span<const PlacedCloud> clouds) {
   depth_min_ = store.depth_min;
   levels_below_top_ = store.depth_max - store.depth_min;
-  transform_and_key(store, cloud, T_world_cloud);
+  cloud_offsets_.clear();
+  size_t total = 0;
+  for (const PlacedCloud& c : clouds) {
+    cloud_offsets_.push_back(total);
+    total += c.cloud->size();
+  }
+  world_.resize(total);
+  top_packed_.resize(total);
+  local_morton_.resize(total);
+  first_out_of_range_ = -1;
+  for (size_t k = 0; k < clouds.size(); ++k) {
+    transform_and_key(store, *clouds[k].cloud, clouds[k].T_world_cloud, cloud_offsets_[k]);
+  }
   SLICT_RETURN_IF_ERROR(check_range(store));
   assign_codes();
   const int bits = 3 * levels_below_top_ + static_cast<int>(std::bit_width(top_keys_.size()));
@@ -58,11 +75,12 @@ Status Batch::build(const NodeStore& store, const PointCloud& cloud, const Pose&
   return ok_status();
 }
 
-void Batch::transform_and_key(const NodeStore& store, const PointCloud& cloud, const Pose& T) {
+/// Fills the per-point arrays from `offset` on (build() sized them) and keeps the first point out of range.
+void Batch::transform_and_key(const NodeStore& store, const PointCloud& cloud, const Pose& T, size_t offset) {
   const size_t n = cloud.size();
-  world_.resize(n);
-  top_packed_.resize(n);
-  local_morton_.resize(n);
+  uint64_t* const top_packed = top_packed_.data() + offset;
+  uint64_t* const local_morton = local_morton_.data() + offset;
+  Eigen::Vector3d* const world = world_.data() + offset;
   const Eigen::Matrix3d R = T.R();
   const Eigen::Vector3d t = T.p;
   const double inv_edge = 1.0 / store.edge(store.depth_min);
@@ -73,13 +91,13 @@ void Batch::transform_and_key(const NodeStore& store, const PointCloud& cloud, c
     for (size_t i = begin; i < end; ++i) {
       const Point& q = cloud.points[i];
       if (!std::isfinite(q.x) || !std::isfinite(q.y) || !std::isfinite(q.z)) {
-        top_packed_[i] = kInvalid;
+        top_packed[i] = kInvalid;
         continue;
       }
       const Eigen::Vector3d w = R * q.xyz_d() + t;
-      world_[i] = w;
+      world[i] = w;
       if (!(std::abs(w.x()) <= extent && std::abs(w.y()) <= extent && std::abs(w.z()) <= extent)) {
-        top_packed_[i] = kInvalid;
+        top_packed[i] = kInvalid;
         int64_t cur = first_bad.load(std::memory_order_relaxed);
         const auto ii = static_cast<int64_t>(i);
         while (ii < cur && !first_bad.compare_exchange_weak(cur, ii)) {
@@ -93,21 +111,27 @@ void Batch::transform_and_key(const NodeStore& store, const PointCloud& cloud, c
         top[static_cast<size_t>(a)] = c >> L;
         local[static_cast<size_t>(a)] = static_cast<uint64_t>(c - (top[static_cast<size_t>(a)] << L));
       }
-      top_packed_[i] = pack_top(top[0], top[1], top[2]);
-      local_morton_[i] = L <= 8 ? kSpread8[local[0]] | (kSpread8[local[1]] << 1) | (kSpread8[local[2]] << 2)
+      top_packed[i] = pack_top(top[0], top[1], top[2]);
+      local_morton[i] = L <= 8 ? kSpread8[local[0]] | (kSpread8[local[1]] << 1) | (kSpread8[local[2]] << 2)
                                 : morton3(local[0], local[1], local[2]);
     }
   });
   const int64_t bad = first_bad.load();
-  first_out_of_range_ = bad == std::numeric_limits<int64_t>::max() ? -1 : bad;
+  if (bad != std::numeric_limits<int64_t>::max() && first_out_of_range_ < 0) {
+    first_out_of_range_ = static_cast<int64_t>(offset) + bad;
+  }
 }
 
 Status Batch::check_range(const NodeStore& store) const {
   if (first_out_of_range_ < 0) return ok_status();
   const auto i = static_cast<size_t>(first_out_of_range_);
   const Eigen::Vector3d& w = world_[i];
+  // The cloud holding input point i: the last one starting at or before it.
+  const auto k = static_cast<size_t>(std::upper_bound(cloud_offsets_.begin(), cloud_offsets_.end(), i) -
+                                     cloud_offsets_.begin()) - 1;
   std::ostringstream os;
-  os << "point " << i << " of the cloud lies at (" << w.x() << ", " << w.y() << ", " << w.z()
+  if (cloud_offsets_.size() > 1) os << "cloud " << k << " of the batch: ";
+  os << "point " << i - cloud_offsets_[k] << " of the cloud lies at (" << w.x() << ", " << w.y() << ", " << w.z()
      << ") m in the map frame, outside the map's range of +-" << store.extent()
      << " m (2^20 voxels of the coarsest depth per axis); the cloud was not inserted";
   return make_error(ErrorCode::kInvalidArgument, os.str());

@@ -8,6 +8,7 @@
 // from the children upwards. Applying the batch to the map then touches each voxel once.
 #include <array>
 #include <cstdint>
+#include <span>
 #include <vector>
 
 #include <tsl/robin_map.h>
@@ -28,11 +29,20 @@ struct BatchNode {
   NodeMoments moments{};     // relative to the voxel centre
 };
 
+/// One cloud of a batch and where it is placed.
+struct PlacedCloud {
+  const PointCloud* cloud = nullptr;
+  Pose T_world_cloud;
+};
+
 class Batch {
  public:
   /// Groups the finite points of `cloud` placed at T_world_cloud. Fails, naming the point, when a point
   /// is outside the map's range. Reuses its buffers between calls.
   Status build(const NodeStore& store, const PointCloud& cloud, const Pose& T_world_cloud);
+  /// The same for the points of several clouds together (each voxel is touched once for all of them).
+  /// Fails, naming the cloud (its index in `clouds`) and the point, when a point is outside the range.
+  Status build(const NodeStore& store, std::span<const PlacedCloud> clouds);
 
   /// Runs at `depth`, ordered by code.
   const std::vector<BatchNode>& runs(int depth) const { return levels_[static_cast<size_t>(depth - depth_min_)]; }
@@ -48,7 +58,7 @@ class Batch {
   }
 
  private:
-  void transform_and_key(const NodeStore& store, const PointCloud& cloud, const Pose& T);
+  void transform_and_key(const NodeStore& store, const PointCloud& cloud, const Pose& T, size_t offset);
   Status check_range(const NodeStore& store) const;
   void assign_codes();
   void finest_runs(const NodeStore& store);
@@ -67,6 +77,7 @@ class Batch {
   tsl::robin_map<uint64_t, uint32_t, TopKeyHash> top_ids_;
   std::vector<std::vector<BatchNode>> levels_;
   std::vector<std::vector<uint32_t>> slots_;
+  std::vector<size_t> cloud_offsets_;       // first input point of each cloud of the last build
   int64_t first_out_of_range_ = -1;
 };
 

@@ -1,6 +1,8 @@
 #include "slict/mapping/surfel_map.hpp"
 
 #include <string>
+#include <unordered_set>
+#include <vector>
 
 #include "apply.hpp"
 #include "map_impl.hpp"
@@ -58,6 +60,35 @@ Status SurfelMap::move_keyframe(uint64_t id, const Pose& T_world_body) {
   if (Status s = detail::apply_subtract(m.store, m.batch); !s) return wrap(s.error());
   detail::apply_add(m.store, m.batch_move);
   it->second.T_world_body = T_world_body;
+  return ok_status();
+}
+
+Status SurfelMap::move_keyframes(std::span<const std::pair<uint64_t, Pose>> moves) {
+  Impl& m = *impl_;
+  std::vector<detail::PlacedCloud> before, after;
+  std::vector<Keyframe*> moved;
+  before.reserve(moves.size());
+  after.reserve(moves.size());
+  moved.reserve(moves.size());
+  std::unordered_set<uint64_t> seen;
+  for (const auto& [id, T_world_body] : moves) {
+    const auto it = m.keyframes.find(id);
+    if (it == m.keyframes.end()) return make_error(ErrorCode::kNotFound, kf_name(id) + " is not in the map");
+    if (!seen.insert(id).second) return make_error(ErrorCode::kInvalidArgument, kf_name(id) + " is moved twice");
+    before.push_back({it->second.cloud_body.get(), it->second.T_world_body});
+    after.push_back({it->second.cloud_body.get(), T_world_body});
+    moved.push_back(&it->second);
+  }
+  const auto name = [&](const Error& e) {
+    // "cloud k of the batch" names the k-th keyframe of `moves`.
+    return e.wrap("moving " + std::to_string(moves.size()) + " keyframes (" + kf_name(moves.front().first) + " first)");
+  };
+  if (moves.empty()) return ok_status();
+  if (Status s = m.batch_move.build(m.store, after); !s) return name(s.error());
+  if (Status s = m.batch.build(m.store, before); !s) return name(s.error());
+  if (Status s = detail::apply_subtract(m.store, m.batch); !s) return name(s.error());
+  detail::apply_add(m.store, m.batch_move);
+  for (size_t k = 0; k < moved.size(); ++k) moved[k]->T_world_body = after[k].T_world_cloud;
   return ok_status();
 }
 

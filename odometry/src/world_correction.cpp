@@ -5,6 +5,8 @@
 #include <cmath>
 #include <string>
 #include <unordered_map>
+#include <utility>
+#include <vector>
 
 #include "slict/interfaces/lie.hpp"
 
@@ -59,13 +61,11 @@ Status move_keyframes(const std::vector<KeyframePose>& poses, const CorrectionOp
     moves.push_back(Move{it->second, before, kp.T_world_body});
   }
   const auto t0 = std::chrono::steady_clock::now();
-  for (size_t k = 0; k < moves.size(); ++k) {
-    const uint64_t id = keyframes[moves[k].index].id;
-    const Status s = map.move_keyframe(id, moves[k].after);
-    if (s.ok()) continue;
-    for (size_t j = 0; j < k; ++j) (void)map.move_keyframe(keyframes[moves[j].index].id, moves[j].before);
-    return s.error().wrap("correction: moving keyframe " + std::to_string(id));
-  }
+  std::vector<std::pair<uint64_t, Pose>> targets;
+  targets.reserve(moves.size());
+  for (const Move& m : moves) targets.emplace_back(keyframes[m.index].id, m.after);
+  // One batch for all of them (all or nothing: a failure leaves the map as it was).
+  if (Status s = map.move_keyframes(targets); !s) return s.error().wrap("correction");
   outcome.map_update_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   for (const Move& m : moves) {
     keyframes[m.index].T_world_body = m.after;

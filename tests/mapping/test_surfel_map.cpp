@@ -148,6 +148,66 @@ TEST(SurfelMap, MoveKeyframeEqualsInsertingAtTheNewPose) {
   expect_matches_brute_force(moved, 1e-10);
 }
 
+TEST(SurfelMap, MovingKeyframesInOneBatchEqualsMovingThemOneByOne) {
+  // Overlapping keyframes (the same surfaces), as a loop correction moves them: one batch for all, or
+  // one move each, give the same nodes, and both equal brute force over the moved points.
+  std::mt19937 rng(17);
+  SurfelMap batched = make_map(0.05, 6, false), single = make_map(0.05, 6, false);
+  std::vector<std::pair<uint64_t, Pose>> moves;
+  for (uint64_t id = 1; id <= 6; ++id) {
+    auto cloud = test::cloud_of(test::plane_points(rng, 3000, 3, 3.0, 0.01));
+    const double k = static_cast<double>(id);
+    const Pose before = pose(0.05 * k, {0.1 * k, 0.0, 0.2});
+    ASSERT_TRUE(batched.insert_keyframe(test::keyframe(id, before, cloud)).ok());
+    ASSERT_TRUE(single.insert_keyframe(test::keyframe(id, before, cloud)).ok());
+    if (id % 3 != 0) moves.emplace_back(id, pose(0.05 * k + 0.01, {0.1 * k + 0.03, -0.02, 0.21}));
+  }
+  ASSERT_TRUE(batched.move_keyframes(moves).ok());
+  for (const auto& [id, T] : moves) ASSERT_TRUE(single.move_keyframe(id, T).ok());
+  for (const auto& [id, T] : moves) EXPECT_EQ(batched.find_keyframe(id)->T_world_body.p, T.p);
+  const auto a = test::nodes_of(batched), b = test::nodes_of(single);
+  ASSERT_EQ(a.size(), b.size());
+  for (const auto& [key, v] : b) {
+    const auto it = a.find(key);
+    ASSERT_NE(it, a.end());
+    EXPECT_EQ(it->second.moments.n, v.moments.n);
+    EXPECT_LT(test::max_abs_diff(it->second.moments.s, v.moments.s), 1e-10 * v.moments.n);
+    EXPECT_LT(test::max_abs_diff(it->second.moments.c, v.moments.c), 1e-10 * v.moments.n);
+  }
+  expect_matches_brute_force(batched, 1e-10);
+}
+
+TEST(SurfelMap, MovingKeyframesIsAllOrNothing) {
+  std::mt19937 rng(18);
+  SurfelMap map = make_map(0.05, 6, false);
+  for (uint64_t id = 1; id <= 3; ++id) {
+    auto cloud = test::cloud_of(test::random_points(rng, 200, 1.0));
+    ASSERT_TRUE(map.insert_keyframe(test::keyframe(id, Pose(), cloud)).ok());
+  }
+  const auto before = test::nodes_of(map);
+  const Pose shifted(Eigen::Quaterniond::Identity(), {0.3, 0, 0});
+  const Pose far(Eigen::Quaterniond::Identity(), {5.0e6, 0, 0});
+  using Moves = std::vector<std::pair<uint64_t, Pose>>;
+  const Status unknown = map.move_keyframes(Moves{{1, shifted}, {9, shifted}});
+  EXPECT_EQ(unknown.error().code, ErrorCode::kNotFound);
+  EXPECT_NE(unknown.error().message.find("keyframe 9"), std::string::npos) << unknown.error().message;
+  const Status twice = map.move_keyframes(Moves{{2, shifted}, {2, Pose()}});
+  EXPECT_EQ(twice.error().code, ErrorCode::kInvalidArgument);
+  const Status out_of_range = map.move_keyframes(Moves{{1, shifted}, {3, far}});
+  ASSERT_FALSE(out_of_range.ok());
+  EXPECT_NE(out_of_range.error().message.find("cloud 1 of the batch"), std::string::npos) << out_of_range.error().message;
+  EXPECT_TRUE(map.move_keyframes(Moves{}).ok());
+  for (uint64_t id = 1; id <= 3; ++id) EXPECT_EQ(map.find_keyframe(id)->T_world_body.p, Eigen::Vector3d::Zero());
+  const auto after = test::nodes_of(map);
+  ASSERT_EQ(after.size(), before.size());
+  for (const auto& [key, v] : before) {
+    const auto it = after.find(key);
+    ASSERT_NE(it, after.end());
+    EXPECT_EQ(it->second.moments.n, v.moments.n);
+    EXPECT_EQ(test::max_abs_diff(it->second.moments.c, v.moments.c), 0.0);
+  }
+}
+
 TEST(SurfelMap, FarFromTheOriginGivesTheSameSurfels) {
   // Points kept 1 % of a leaf away from voxel faces, so that both maps put them in the same voxels.
   std::mt19937 rng(15);

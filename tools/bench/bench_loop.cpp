@@ -1,11 +1,13 @@
 // Loop closure timings (BENCHMARK.md "Loop closure"):
 // - BM_PoseGraphSolve/N: one loop correction's pose-graph solve, N keyframes 1 m apart on laps of a
 //   100 m circle with drifted odometry edges and a loop edge every 10th keyframe after the first lap.
-// - BM_MapUpdate/N: applying that correction to a surfel map holding N keyframes (2000 points each):
-//   every keyframe moved (subtract at the old pose, add at the new one): the worst case.
+// - BM_MapUpdate/N/B: applying that correction to a surfel map holding N keyframes (2000 points each):
+//   every keyframe moved (subtract at the old pose, add at the new one): the worst case; B = 0 one
+//   move_keyframe() per keyframe, B = 1 one move_keyframes() for all (as corrections are applied).
 // - BM_LoopCorrection/N: one loop correction as slict_offline applies it, N keyframes: the graph already
 //   solved with the earlier loops, one new keyframe and its loop edge, the solve from the previous
 //   solution, then only the keyframes whose pose changed beyond loop.apply's bounds moved in the map
+//   (in one move_keyframes())
 //   (counters: solve and map CPU ms, keyframes moved).
 // - BM_IcpTargetBuild / BM_IcpRegister: ICP on the real HDL-32E pair of ../shared/data/registration.
 #include <benchmark/benchmark.h>
@@ -126,22 +128,30 @@ void BM_MapUpdate(benchmark::State& state) {
     }
   }
   // The correction: every keyframe moves by a few centimetres (alternating, so each round is a move).
+  // Second argument 0: one move_keyframe() per keyframe; 1: all of them in one move_keyframes().
+  const bool batched = state.range(1) != 0;
   int round = 0;
+  std::vector<std::pair<uint64_t, Pose>> moves(static_cast<size_t>(n));
   for (auto _ : state) {
     const double shift = (round++ % 2 == 0) ? 0.05 : 0.0;
     for (int i = 0; i < n; ++i) {
       Pose moved = circle_pose(i);
       moved.p.x() += shift;
-      if (!map->move_keyframe(static_cast<uint64_t>(i), moved).ok()) {
+      moves[static_cast<size_t>(i)] = {static_cast<uint64_t>(i), moved};
+      if (!batched && !map->move_keyframe(static_cast<uint64_t>(i), moved).ok()) {
         state.SkipWithError("move_keyframe failed");
         return;
       }
+    }
+    if (batched && !map->move_keyframes(moves).ok()) {
+      state.SkipWithError("move_keyframes failed");
+      return;
     }
   }
   state.counters["keyframes"] = n;
   state.counters["points_moved"] = 2000.0 * n;
 }
-BENCHMARK(BM_MapUpdate)->Arg(100)->Arg(1000)->Arg(5000)->Unit(benchmark::kMillisecond)->UseRealTime()->MeasureProcessCPUTime()->Iterations(2);
+BENCHMARK(BM_MapUpdate)->ArgsProduct({{100, 1000, 5000}, {0, 1}})->ArgNames({"keyframes", "batched"})->Unit(benchmark::kMillisecond)->UseRealTime()->MeasureProcessCPUTime()->Iterations(2);
 
 bool changed_beyond(const Pose& a, const Pose& b, const slict::loop::ApplyOptions& apply) {
   const double deg = slict::lie::log_quat(a.q.conjugate() * b.q).norm() * 180.0 / kPi;
@@ -196,11 +206,12 @@ void BM_LoopCorrection(benchmark::State& state) {
       if (changed_beyond(graph.estimates()[i].second, solved->poses[i].second, apply)) changes.push_back(solved->poses[i]);
     }
     t0 = slict::process_cpu_seconds();
-    for (const auto& [kf, pose] : changes) (void)map->move_keyframe(kf, pose);
+    (void)map->move_keyframes(changes);
     map_cpu += slict::process_cpu_seconds() - t0;
     moved = changes.size();
     state.PauseTiming();
-    for (const auto& [kf, pose] : changes) (void)map->move_keyframe(kf, graph.estimates()[kf].second);
+    for (auto& [kf, pose] : changes) pose = graph.estimates()[kf].second;
+    (void)map->move_keyframes(changes);
     state.ResumeTiming();
   }
   const double iters = static_cast<double>(state.iterations());

@@ -22,6 +22,7 @@
 #include <memory>
 #include <optional>
 #include <span>
+#include <utility>
 #include <vector>
 
 #include <Eigen/Core>
@@ -103,6 +104,12 @@ class SurfelMap {
   Status insert_keyframe(const Keyframe& keyframe);
   /// Re-maps a keyframe: subtracts its points at the old pose (eq. 5), adds them at the new one (eq. 4).
   Status move_keyframe(uint64_t id, const Pose& T_world_body);
+  /// Re-maps several keyframes at once (a loop correction): the points of all of them are subtracted at
+  /// their old poses in one batch and added at the new ones in another, so a voxel that several of them
+  /// share is updated twice instead of twice per keyframe. The map equals that of one move_keyframe()
+  /// per keyframe up to rounding. All or nothing: an unknown or repeated id, or a new pose that puts a
+  /// point out of range, fails and leaves the map unchanged.
+  Status move_keyframes(std::span<const std::pair<uint64_t, Pose>> moves);
   /// Subtracts the keyframe's points (eq. 5); nodes left empty are removed.
   Status remove_keyframe(uint64_t id);
   const Keyframe* find_keyframe(uint64_t id) const;
