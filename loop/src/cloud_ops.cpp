@@ -2,24 +2,12 @@
 
 #include <cmath>
 #include <cstdint>
-#include <unordered_map>
+
+#include <tsl/robin_map.h>
+
+#include "slict/interfaces/voxel_hash.hpp"
 
 namespace slict::loop {
-namespace {
-
-/// A voxel's integer coordinates packed in 64 bits (21 bits each, +-1e6 voxels per axis).
-uint64_t voxel_key(const Eigen::Vector3d& p, double inv_size) {
-  constexpr int64_t kOffset = int64_t{1} << 20;
-  constexpr uint64_t kMask = (uint64_t{1} << 21) - 1;
-  uint64_t key = 0;
-  for (int i = 0; i < 3; ++i) {
-    const auto c = static_cast<int64_t>(std::floor(p[i] * inv_size)) + kOffset;
-    key = (key << 21) | (static_cast<uint64_t>(c) & kMask);
-  }
-  return key;
-}
-
-}  // namespace
 
 Points to_points(const PointCloud& cloud) {
   Points out;
@@ -45,7 +33,7 @@ Points voxel_downsample(const Points& points, double voxel_size) {
     Eigen::Vector3d sum;
     int count;
   };
-  std::unordered_map<uint64_t, size_t> index;
+  tsl::robin_map<uint64_t, size_t, VoxelKeyHash> index;
   std::vector<Cell> cells;
   index.reserve(points.size());
   for (const Eigen::Vector3d& p : points) {

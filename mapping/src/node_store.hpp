@@ -21,6 +21,8 @@
 
 #include <tsl/robin_map.h>
 
+#include "slict/interfaces/voxel_hash.hpp"
+
 #include "slict/mapping/surfel_math.hpp"
 #include "slict/mapping/voxel.hpp"
 
@@ -193,28 +195,14 @@ struct Level {
 };
 
 /// Packs coarsest-depth voxel coordinates (each within +-2^20) into one 63-bit key.
-inline constexpr int64_t kTopCoordLimit = int64_t{1} << 20;
-inline uint64_t pack_top(int64_t x, int64_t y, int64_t z) {
-  const auto u = [](int64_t v) { return static_cast<uint64_t>(v + kTopCoordLimit); };
-  return (u(x) << 42) | (u(y) << 21) | u(z);
-}
+inline constexpr int64_t kTopCoordLimit = kVoxelCoordLimit;
+inline uint64_t pack_top(int64_t x, int64_t y, int64_t z) { return pack_voxel(x, y, z); }
 inline std::array<int64_t, 3> unpack_top(uint64_t k) {
   const auto s = [](uint64_t v) { return static_cast<int64_t>(v & ((uint64_t{1} << 21) - 1)) - kTopCoordLimit; };
   return {s(k >> 42), s(k >> 21), s(k)};
 }
 
-/// splitmix64 finaliser: the packed key's low bits are only z, so it must be mixed.
-struct TopKeyHash {
-  size_t operator()(uint64_t k) const {
-    k ^= k >> 30;
-    k *= 0xbf58476d1ce4e5b9ull;
-    k ^= k >> 27;
-    k *= 0x94d049bb133111ebull;
-    k ^= k >> 31;
-    return static_cast<size_t>(k);
-  }
-};
-
+using TopKeyHash = VoxelKeyHash;
 using TopMap = tsl::robin_map<uint64_t, uint32_t, TopKeyHash>;
 
 /// All levels plus the coarsest-depth hash.
