@@ -51,6 +51,17 @@ Status write_map_points(const SurfelMap& map, const std::string& path, const Poi
   return write_point_table(path, t);
 }
 
+std::vector<Surfel> select_surfels(const SurfelMap& map, const SurfelExportOptions& options) {
+  std::vector<Surfel> out;
+  map.for_each_node([&](const NodeView& v) {
+    if (options.depth >= 0 && v.key.depth != options.depth) return;
+    if (v.moments.n < options.min_points) return;
+    Surfel s = v.surfel();
+    if (s.planarity > options.min_planarity) out.push_back(s);  // false for an undefined (NaN) planarity
+  });
+  return out;
+}
+
 Status write_surfels(const SurfelMap& map, const std::string& path, const SurfelExportOptions& options) {
   const ScalarType xyz = options.double_coordinates ? ScalarType::kFloat64 : ScalarType::kFloat32;
   PointTable t;
@@ -58,16 +69,12 @@ Status write_surfels(const SurfelMap& map, const std::string& path, const Surfel
   for (size_t i = 0; i < 10; ++i) t.fields.push_back({names[i], i < 3 ? xyz : ScalarType::kFloat32, {}});
   t.fields.push_back({"depth", ScalarType::kUInt8, {}});
   t.fields.push_back({"count", ScalarType::kUInt32, {}});
-  map.for_each_node([&](const NodeView& v) {
-    if (options.depth >= 0 && v.key.depth != options.depth) return;
-    if (v.moments.n < options.min_points) return;
-    const Surfel s = v.surfel();
-    if (!(s.planarity > options.min_planarity)) return;
+  for (const Surfel& s : select_surfels(map, options)) {
     const double row[12] = {s.mean.x(),        s.mean.y(),        s.mean.z(),       s.normal.x(),
                             s.normal.y(),      s.normal.z(),      s.planarity,      s.eigenvalues[0],
                             s.eigenvalues[1],  s.eigenvalues[2],  double(s.depth),  double(s.count)};
     for (size_t i = 0; i < 12; ++i) t.fields[i].values.push_back(row[i]);
-  });
+  }
   return write_point_table(path, t);
 }
 

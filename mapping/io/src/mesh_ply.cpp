@@ -1,5 +1,7 @@
 #include "slict/mapping/mesh_ply.hpp"
 
+#include "slict/mapping/map_export.hpp"
+
 #include <bit>
 #include <cstring>
 #include <fstream>
@@ -60,14 +62,11 @@ Status write_mesh_ply(const TriangleMesh& mesh, const std::string& path) {
 Result<TriangleMesh> map_surface_mesh(const SurfelMap& map) {
   const SurfelMapOptions& o = map.options();
   const int depth = o.server.mesh_depth;
-  const double min_points = std::max(1, o.association.min_points);
-  const double min_planarity = o.association.planarity_threshold(depth);
-  std::vector<Surfel> surfels;
-  map.for_each_node([&](const NodeView& v) {
-    if (v.key.depth != depth || v.moments.n < min_points) return;
-    Surfel s = v.surfel();
-    if (s.planarity > min_planarity) surfels.push_back(s);
-  });
+  SurfelExportOptions select;
+  select.depth = depth;
+  select.min_points = std::max(1, o.association.min_points);
+  select.min_planarity = o.association.planarity_threshold(depth);
+  const std::vector<Surfel> surfels = select_surfels(map, select);
   MeshOptions mesh;
   mesh.max_edge = o.server.mesh_max_edge > 0 ? o.server.mesh_max_edge : 3 * voxel_edge(o.leaf_size, depth);
   return reconstruct_surface(surfels, mesh);

@@ -8,6 +8,7 @@
 #include "slict/dds/convert.hpp"
 #include "slict/dds/keyframe_codec.hpp"
 #include "slict/msgs/cdr.hpp"
+#include "slict/mapping/map_export.hpp"
 #include "slict/odometry/deskew.hpp"
 
 namespace slict::offline {
@@ -41,10 +42,9 @@ msgs::PointCloud2Msg surfel_map_cloud(const mapping::SurfelMap& map, int min_poi
   m.fields.push_back({"depth", 32, msgs::PointFieldMsg::kUint8, 1});
   m.point_step = kStep;
   m.is_dense = true;
-  map.for_each_node([&](const mapping::NodeView& v) {
-    if (v.moments.n < min_points) return;
-    const Surfel s = v.surfel();
-    if (!(s.planarity > -1.0)) return;  // as map_surfels.ply: no undefined planarity
+  mapping::SurfelExportOptions select;  // as map_surfels.ply
+  select.min_points = min_points;
+  for (const Surfel& s : mapping::select_surfels(map, select)) {
     const size_t at = m.data.size();
     m.data.resize(at + kStep, 0);
     uint8_t* d = &m.data[at];
@@ -52,7 +52,7 @@ msgs::PointCloud2Msg surfel_map_cloud(const mapping::SurfelMap& map, int min_poi
     for (size_t i = 0; i < 7; ++i) put<float>(d + 4 * i, static_cast<float>(values[i]));
     put<uint32_t>(d + 28, s.count);
     put<uint8_t>(d + 32, static_cast<uint8_t>(s.depth));
-  });
+  }
   m.width = static_cast<uint32_t>(m.data.size() / kStep);
   m.row_step = m.width * kStep;
   return m;

@@ -24,6 +24,10 @@ struct SurfelExportOptions {
   bool double_coordinates = false;  // mean as float64 instead of float32
 };
 
+/// The surfels of the nodes the options select, in the map's node order: what write_surfels() writes
+/// and what the mesh and the MCAP surfel cloud are made of.
+std::vector<Surfel> select_surfels(const SurfelMap& map, const SurfelExportOptions& options);
+
 /// One row per node: x y z (mean), normal_x normal_y normal_z, planarity, lambda0 lambda1 lambda2
 /// (eigenvalues of the covariance, m^2), depth (uint8), count (uint32, saturating).
 Status write_surfels(const SurfelMap& map, const std::string& path, const SurfelExportOptions& options = {});
