@@ -222,6 +222,85 @@ void ApplyOptions::describe(FieldVisitor& v) {
           "deg; see min_translation");
 }
 
+IcpOptions RelocalizationOptions::default_icp() {
+  IcpOptions o;
+  o.source_voxel_size = 0.3;
+  o.correspondence_distances = {3.0, 1.5, 0.75, 0.3};
+  return o;
+}
+
+AcceptanceOptions RelocalizationOptions::acceptance() const {
+  AcceptanceOptions o;
+  o.max_fitness = max_fitness;
+  o.min_inlier_ratio = min_inlier_ratio;
+  o.max_correction_translation = max_seed_translation;
+  o.max_correction_translation_per_m = 0.0;
+  o.max_correction_rotation_deg = max_seed_rotation_deg;
+  o.max_correction_rotation_deg_per_m = 0.0;
+  o.min_translation_observability = min_translation_observability;
+  return o;
+}
+
+void RelocalizationOptions::describe(FieldVisitor& v) {
+  v.field("descriptor_rings", descriptor_rings, Range::closed(1, 1000),
+          "radial bins of a keyframe's place descriptor over [0, descriptor_max_radius]");
+  v.field("descriptor_sectors", descriptor_sectors, Range::closed(4, 3600),
+          "azimuth bins of the place descriptor; the descriptor's yaw resolution is 360 / sectors deg");
+  v.field("descriptor_max_radius", descriptor_max_radius, Range::positive(),
+          "m; points farther from the body (horizontally) are left out of the descriptor");
+  v.field("descriptor_height_offset", descriptor_height_offset, Range::non_negative(),
+          "m added to a point's height above the body before a cell takes the maximum (cells below stay empty)");
+  v.field("ring_key_candidates", ring_key_candidates, Range::closed(1, 1e9),
+          "map keyframes kept by the rotation-invariant ring key before the full descriptor comparison");
+  v.field("max_descriptor_distance", max_descriptor_distance, Range::closed(0.0, 1.0),
+          "cosine distance of the descriptors (0 same, 1 unrelated) above which a keyframe is not registered");
+  v.field("max_candidates", max_candidates, Range::closed(1, 1000),
+          "map keyframes registered by ICP, best descriptor distance first");
+  v.field("yaw_seeds", yaw_seeds, Range::closed(1, 100),
+          "ICP seeds per candidate: the best descriptor yaws, each yaw_seed_separation_deg from the others");
+  v.field("yaw_seed_separation_deg", yaw_seed_separation_deg, Range::closed(0.0, 180.0),
+          "deg between two yaw seeds of one candidate, at least");
+  v.field("keyframe_voxel_size", keyframe_voxel_size, Range::non_negative(),
+          "m; voxel downsampling of each map keyframe cloud the relocalizer keeps (0: none)");
+  v.field("submap_keyframes", submap_keyframes, Range::closed(1, 100000),
+          "nearest map keyframes (to the candidate) merged into a candidate's registration target");
+  v.field("submap_radius", submap_radius, Range::positive(),
+          "m; keyframes farther from the candidate are left out of its registration target");
+  v.field("submap_voxel_size", submap_voxel_size, Range::non_negative(),
+          "m; voxel downsampling of a candidate's merged target (0: none)");
+  v.group("icp", icp, "the registration of the query against a candidate's target");
+  v.field("max_fitness", max_fitness, Range::positive(),
+          "m; largest RMSE of a hypothesis' inlier point-to-plane residuals");
+  v.field("min_inlier_ratio", min_inlier_ratio, Range::closed(0.0, 1.0),
+          "smallest share of the (downsampled) query points with a correspondence at ICP's final stage");
+  v.field("max_seed_translation", max_seed_translation, Range::non_negative(),
+          "m; a registration that moved farther from its descriptor seed is rejected");
+  v.field("max_seed_rotation_deg", max_seed_rotation_deg, Range::closed(0.0, 180.0),
+          "deg; a registration that turned further from its descriptor seed is rejected");
+  v.field("min_translation_observability", min_translation_observability, Range::closed(0.0, 1.0),
+          "smallest lambda_min / lambda_max of the translation block of the ICP information (0: accept degenerate)");
+  v.field("uniqueness_margin", uniqueness_margin, Range::closed(0.0, 1.0),
+          "inlier ratio by which the best hypothesis must beat the best distinct one");
+  v.field("distinct_translation", distinct_translation, Range::positive(),
+          "m; two hypotheses farther apart are distinct (else they agree)");
+  v.field("distinct_rotation_deg", distinct_rotation_deg, Range::closed(0.0, 180.0),
+          "deg; two hypotheses turned further apart are distinct (else they agree)");
+  v.field("min_support", min_support, Range::closed(1, 1000),
+          "candidate keyframes whose registrations agree with the best hypothesis, at least (itself included)");
+  v.field("max_keyframe_distance", max_keyframe_distance, Range::positive(),
+          "m; the found pose must lie this close to a map keyframe");
+}
+
+Status RelocalizationOptions::validate() const {
+  RelocalizationOptions copy = *this;
+  SLICT_RETURN_IF_ERROR(check_fields(copy));
+  if (yaw_seeds > descriptor_sectors) {
+    return invalid("yaw_seeds: " + std::to_string(yaw_seeds) + " is more than descriptor_sectors (" +
+                   std::to_string(descriptor_sectors) + ")");
+  }
+  return ok_status();
+}
+
 void LoopOptions::describe(FieldVisitor& v) {
   v.field("enabled", enabled, "run loop closure");
   v.group("candidates", candidates, "which keyframes are loop candidates");
@@ -230,6 +309,7 @@ void LoopOptions::describe(FieldVisitor& v) {
   v.group("acceptance", acceptance, "when a registration becomes a loop constraint");
   v.group("pose_graph", pose_graph, "the SE(3) pose graph");
   v.group("apply", apply, "how a correction reaches the odometry's map and window");
+  v.group("relocalization", relocalization, "finding a robot's pose in a saved map with no prior (relocalizer.hpp)");
 }
 
 Status LoopOptions::validate() const {

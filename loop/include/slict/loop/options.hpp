@@ -105,6 +105,47 @@ struct ApplyOptions final : Options {
   void describe(FieldVisitor& v) override;
 };
 
+/// Relocalisation in a saved map (relocalizer.hpp): place descriptors rank the map's keyframes, ICP from the
+/// best ones with several yaw seeds, then acceptance, uniqueness and consistency checks. A wrong lock is the
+/// worst outcome: every check must pass.
+struct RelocalizationOptions final : Options {
+  // Place descriptor (Scan Context style: rings x sectors of the levelled cloud, max height per cell).
+  int descriptor_rings = 20;                         // radial bins over [0, descriptor_max_radius]
+  int descriptor_sectors = 60;                       // azimuth bins (yaw resolution 360 / sectors deg)
+  double descriptor_max_radius = 50.0;               // m; points farther (horizontally) are left out
+  double descriptor_height_offset = 3.0;             // m added to the height above the body before the max
+  int ring_key_candidates = 50;                      // keyframes kept by the rotation-invariant ring key
+  double max_descriptor_distance = 0.5;              // cosine distance in [0, 1]; worse keyframes are not tried
+  // Hypotheses.
+  int max_candidates = 5;                            // keyframes registered, best descriptor distance first
+  int yaw_seeds = 2;                                 // best descriptor yaws per candidate used as ICP seeds
+  double yaw_seed_separation_deg = 30.0;             // deg between two seeds of one candidate, at least
+  double keyframe_voxel_size = 0.2;                  // m, downsampling of each map keyframe cloud kept
+  int submap_keyframes = 20;                         // nearest keyframes merged into a candidate's target
+  double submap_radius = 40.0;                       // m from the candidate, at most
+  double submap_voxel_size = 0.2;                    // m, downsampling of the merged target
+  IcpOptions icp = default_icp();
+  // Acceptance of one registration (the loop closer's checks, acceptance.hpp, with the seed as the guess).
+  double max_fitness = 0.1;                          // m, RMSE of the inliers' point-to-plane residuals
+  double min_inlier_ratio = 0.6;                     // inliers / query points after downsampling
+  double max_seed_translation = 6.0;                 // m ICP may move from its descriptor seed
+  double max_seed_rotation_deg = 20.0;               // deg ICP may turn from its seed
+  double min_translation_observability = 0.1;        // lambda_min / lambda_max of the translation information
+  // Uniqueness and consistency.
+  double uniqueness_margin = 0.1;                    // inlier ratio by which the best beats the second distinct
+  double distinct_translation = 1.0;                 // m; hypotheses farther apart are distinct
+  double distinct_rotation_deg = 5.0;                // deg; hypotheses turned further apart are distinct
+  int min_support = 2;                               // candidate keyframes whose hypotheses reach the best pose
+  double max_keyframe_distance = 15.0;               // m from the found pose to the nearest map keyframe
+
+  void describe(FieldVisitor& v) override;
+  Status validate() const override;
+
+  static IcpOptions default_icp();
+  /// The fields above as the loop closer's acceptance options (no growth with path length).
+  AcceptanceOptions acceptance() const;
+};
+
 struct LoopOptions final : Options {
   bool enabled = true;
   CandidateOptions candidates;
@@ -113,6 +154,7 @@ struct LoopOptions final : Options {
   AcceptanceOptions acceptance;
   PoseGraphOptions pose_graph;
   ApplyOptions apply;
+  RelocalizationOptions relocalization;
 
   void describe(FieldVisitor& v) override;
   /// Checks every field's range (as describe() states it) and every group's validate().
