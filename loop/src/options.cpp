@@ -257,7 +257,8 @@ void RelocalizationOptions::describe(FieldVisitor& v) {
   v.field("max_candidates", max_candidates, Range::closed(1, 1000),
           "map keyframes registered by ICP, best descriptor distance first");
   v.field("yaw_seeds", yaw_seeds, Range::closed(1, 100),
-          "ICP seeds per candidate: the best descriptor yaws, each yaw_seed_separation_deg from the others");
+          "ICP seeds per candidate: its best descriptor yaws, each yaw_seed_separation_deg from the others and "
+          "within max_descriptor_distance");
   v.field("yaw_seed_separation_deg", yaw_seed_separation_deg, Range::closed(0.0, 180.0),
           "deg between two yaw seeds of one candidate, at least");
   v.field("keyframe_voxel_size", keyframe_voxel_size, Range::non_negative(),
@@ -287,6 +288,9 @@ void RelocalizationOptions::describe(FieldVisitor& v) {
           "deg; two hypotheses turned further apart are distinct (else they agree)");
   v.field("min_support", min_support, Range::closed(1, 1000),
           "candidate keyframes whose registrations agree with the best hypothesis, at least (itself included)");
+  v.field("max_tilt_change_deg", max_tilt_change_deg, Range::closed(0.0, 180.0),
+          "deg; the found pose's gravity direction (roll and pitch) must agree this well with the query's, which "
+          "the IMU gives");
   v.field("max_keyframe_distance", max_keyframe_distance, Range::positive(),
           "m; the found pose must lie this close to a map keyframe");
 }

@@ -158,6 +158,7 @@ Result<RelocalizationResult> Relocalizer::relocalize(const Keyframe& query) cons
     if (c.alignments.front().distance > options_.max_descriptor_distance) break;
     auto target = IcpTarget::build(build_submap(c.index), options_.icp);
     for (const DescriptorMatch& m : c.alignments) {
+      if (m.distance > options_.max_descriptor_distance) continue;
       RelocalizationHypothesis h;
       h.robot_id = keyframes_[c.index].robot_id;
       h.keyframe_id = keyframes_[c.index].id;
@@ -184,11 +185,11 @@ Result<RelocalizationResult> Relocalizer::relocalize(const Keyframe& query) cons
                     num(ranked.empty() ? 1.0 : ranked.front().alignments.front().distance) + ")";
     return result;
   }
-  decide(result);
+  decide(query.T_world_body.q, result);
   return result;
 }
 
-void Relocalizer::decide(RelocalizationResult& result) const {
+void Relocalizer::decide(const Eigen::Quaterniond& query_q, RelocalizationResult& result) const {
   const std::vector<RelocalizationHypothesis>& hs = result.hypotheses;
   // The best accepted hypothesis: highest inlier ratio, then lowest rmse, then the order tried.
   std::optional<size_t> best;
@@ -234,6 +235,17 @@ void Relocalizer::decide(RelocalizationResult& result) const {
   if (result.support < static_cast<size_t>(options_.min_support)) {
     result.reason = "unconfirmed: " + std::to_string(result.support) + " candidate keyframe(s) reach " + best_words +
                     ", min_support is " + std::to_string(options_.min_support);
+    return;
+  }
+  // Gravity: the query's down direction, which the IMU gives, against the one ICP found (ICP is free in roll
+  // and pitch; its seed has the query's).
+  const Eigen::Vector3d down_query = query_q.conjugate() * -Eigen::Vector3d::UnitZ();
+  const Eigen::Vector3d down_found = result.T_map_body.q.conjugate() * -Eigen::Vector3d::UnitZ();
+  const double tilt_change = std::acos(std::clamp(down_query.dot(down_found), -1.0, 1.0)) * kRadToDeg;
+  if (tilt_change > options_.max_tilt_change_deg) {
+    result.reason = "inconsistent with gravity: " + best_words + " tilts " + num(tilt_change) +
+                    " deg from the query's roll and pitch, beyond max_tilt_change_deg " +
+                    num(options_.max_tilt_change_deg);
     return;
   }
   const std::vector<size_t> nearest = database_.k_nearest(result.T_map_body.p, 1);

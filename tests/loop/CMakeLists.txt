@@ -5,7 +5,7 @@ target_link_libraries(slict_loop_test_scene PUBLIC slict_loop)
 slict_set_warnings(slict_loop_test_scene)
 
 slict_test(test_loop
-  SOURCES test_icp.cpp test_pose_graph.cpp test_keyframe_database.cpp test_loop_closer.cpp
+  SOURCES test_icp.cpp test_pose_graph.cpp test_keyframe_database.cpp test_loop_closer.cpp test_relocalizer_unit.cpp
   DEPS slict_loop slict_loop_test_scene)
 
 if(SLICT_DATA_DIR)
@@ -27,4 +27,11 @@ if(TARGET slict_remap_lib)
   slict_test(test_remap
     SOURCES test_remap.cpp
     DEPS slict_remap_lib slict_mapping_io slict_loop_test_scene)
+endif()
+
+# Relocalisation in a saved map: simulated urban map, starts near and far from the path and in another world.
+if(TARGET slict_sim_lib)
+  slict_test(test_relocalizer
+    SOURCES test_relocalizer.cpp
+    DEPS slict_loop slict_sim_lib slict_loop_test_scene)
 endif()

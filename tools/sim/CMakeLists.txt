@@ -12,7 +12,8 @@ add_library(slict_sim_lib STATIC
   src/imu.cpp
   src/scenario.cpp
   src/sequence.cpp
-  src/cli.cpp)
+  src/cli.cpp
+  src/keyframes.cpp)
 target_include_directories(slict_sim_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(slict_sim_lib PUBLIC slict_interfaces slict_io slict_cli Eigen3::Eigen PRIVATE TBB::tbb)
 slict_set_warnings(slict_sim_lib)

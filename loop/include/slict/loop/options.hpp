@@ -117,7 +117,7 @@ struct RelocalizationOptions final : Options {
   int ring_key_candidates = 50;                      // keyframes kept by the rotation-invariant ring key
   double max_descriptor_distance = 0.5;              // cosine distance in [0, 1]; worse keyframes are not tried
   // Hypotheses.
-  int max_candidates = 5;                            // keyframes registered, best descriptor distance first
+  int max_candidates = 10;                           // keyframes registered, best descriptor distance first
   int yaw_seeds = 2;                                 // best descriptor yaws per candidate used as ICP seeds
   double yaw_seed_separation_deg = 30.0;             // deg between two seeds of one candidate, at least
   double keyframe_voxel_size = 0.2;                  // m, downsampling of each map keyframe cloud kept
@@ -127,7 +127,7 @@ struct RelocalizationOptions final : Options {
   IcpOptions icp = default_icp();
   // Acceptance of one registration (the loop closer's checks, acceptance.hpp, with the seed as the guess).
   double max_fitness = 0.1;                          // m, RMSE of the inliers' point-to-plane residuals
-  double min_inlier_ratio = 0.6;                     // inliers / query points after downsampling
+  double min_inlier_ratio = 0.8;                     // inliers / query points after downsampling
   double max_seed_translation = 6.0;                 // m ICP may move from its descriptor seed
   double max_seed_rotation_deg = 20.0;               // deg ICP may turn from its seed
   double min_translation_observability = 0.1;        // lambda_min / lambda_max of the translation information
@@ -135,7 +135,8 @@ struct RelocalizationOptions final : Options {
   double uniqueness_margin = 0.1;                    // inlier ratio by which the best beats the second distinct
   double distinct_translation = 1.0;                 // m; hypotheses farther apart are distinct
   double distinct_rotation_deg = 5.0;                // deg; hypotheses turned further apart are distinct
-  int min_support = 2;                               // candidate keyframes whose hypotheses reach the best pose
+  int min_support = 1;                               // candidate keyframes whose hypotheses reach the best pose
+  double max_tilt_change_deg = 1.0;                  // deg between the found roll/pitch and the query's (IMU)
   double max_keyframe_distance = 15.0;               // m from the found pose to the nearest map keyframe
 
   void describe(FieldVisitor& v) override;

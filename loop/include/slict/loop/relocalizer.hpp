@@ -15,9 +15,10 @@
 //      converged, fitness, inlier ratio, translation observability, and the bounds on how far ICP moved from
 //      its seed).
 //   5. The best hypothesis (highest inlier ratio) is accepted when it is unique (it beats the best hypothesis
-//      distinct from it, by options.uniqueness_margin of inlier ratio) and consistent (the registrations of at
-//      least options.min_support candidate keyframes reach it, and it lies within options.max_keyframe_distance
-//      of a map keyframe).
+//      distinct from it, by options.uniqueness_margin of inlier ratio) and consistent: the registrations of at
+//      least options.min_support candidate keyframes reach it, its gravity direction (ICP is free in roll and
+//      pitch) agrees with the query's within options.max_tilt_change_deg, and it lies within
+//      options.max_keyframe_distance of a map keyframe.
 //
 // Covariance (of T_map_body), from the final ICP's normal equations: information = H / sigma^2 with
 // H = sum_i w_i J_i^T J_i over the inliers (point-to-plane rows, icp.cpp) and sigma = max(rmse,
@@ -112,8 +113,8 @@ class Relocalizer {
   PlaceDescriptor describe_level(const Points& points_body, const Eigen::Quaterniond& q_world_body) const;
   std::vector<Candidate> rank_candidates(const PlaceDescriptor& query) const;
   Points build_submap(size_t index) const;
-  /// The verdict over result.hypotheses (steps 4 and 5 of the header).
-  void decide(RelocalizationResult& result) const;
+  /// The verdict over result.hypotheses (step 5 of the header); query_q is the query's T_world_body rotation.
+  void decide(const Eigen::Quaterniond& query_q, RelocalizationResult& result) const;
   const Pose& pose_of(size_t index) const { return database_.at(index).T_world_body; }
 
   RelocalizationOptions options_;

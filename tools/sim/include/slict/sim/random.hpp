@@ -18,6 +18,7 @@ enum class Stream : uint64_t {
   kImuInitialBias = 7,
   kLidarRange = 8,
   kLidarDropout = 9,
+  kStartPoses = 10,
 };
 
 /// splitmix64 finaliser (Steele, Lea, Flood 2014): a bijective 64-bit mix.
