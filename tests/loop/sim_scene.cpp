@@ -114,6 +114,19 @@ Scene corridor() {
   return s;
 }
 
+std::shared_ptr<const PointCloud> to_cloud(const Points& points) {
+  auto cloud = std::make_shared<PointCloud>();
+  cloud->points.reserve(points.size());
+  for (const Eigen::Vector3d& p : points) {
+    Point q;
+    q.x = static_cast<float>(p.x());
+    q.y = static_cast<float>(p.y());
+    q.z = static_cast<float>(p.z());
+    cloud->points.push_back(q);
+  }
+  return cloud;
+}
+
 Pose yaw_pose(double yaw, const Eigen::Vector3d& p) {
   return Pose(Eigen::Quaterniond(Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ())), p);
 }

@@ -3,12 +3,14 @@
 // lidar (rings x azimuth steps, nearest hit per ray, optional Gaussian range noise). Everything is
 // deterministic (seeded) so the tests are repeatable.
 #include <cstdint>
+#include <memory>
 #include <random>
 #include <vector>
 
 #include <Eigen/Core>
 
 #include "slict/interfaces/pose.hpp"
+#include "slict/interfaces/types.hpp"
 #include "slict/loop/cloud_ops.hpp"
 
 namespace slict::loop::test {
@@ -57,6 +59,9 @@ Scene courtyard();
 /// A straight corridor along x (walls at y = +-2, floor and ceiling), open at both ends: translation
 /// along x is unobservable.
 Scene corridor();
+
+/// The points as a PointCloud (float coordinates, no time or ring), as a keyframe carries its cloud.
+std::shared_ptr<const PointCloud> to_cloud(const Points& points);
 
 /// Pose from yaw (rad) and position.
 Pose yaw_pose(double yaw, const Eigen::Vector3d& p);

@@ -80,6 +80,10 @@ void print(const char* what, size_t i, const RelocalizationResult& r, double t_e
   std::printf("%s %2zu: %s | err %.3f m %.3f deg | %zu tried, support %zu, inliers %.2f (second %.2f)\n", what, i,
               r.success ? "ok  " : "FAIL", t_err, r_err, r.candidates, r.support, r.inlier_ratio, r.second_inlier_ratio);
   std::printf("    %s\n", r.reason.c_str());
+}
+
+/// Every registration tried, with its verdict (printed when an outcome is not the expected one).
+void print_hypotheses(const RelocalizationResult& r) {
   for (const RelocalizationHypothesis& h : r.hypotheses) {
     std::printf("      kf %3llu desc %.3f yaw %6.1f | ratio %.3f rmse %.3f | %s\n",
                 static_cast<unsigned long long>(h.keyframe_id), h.descriptor_distance, h.seed_yaw / kDeg,
@@ -101,6 +105,7 @@ TEST_F(RelocalizerUrban, FindsStartsNearThePathWithTheTruePose) {
     const double r_err = test::rotation_error_deg(poses[i], r->T_map_body);
     print("near", i, *r, t_err, r_err);
     EXPECT_FALSE(r->reason.empty());
+    if (!r->success || t_err >= 0.1 || r_err >= 0.5) print_hypotheses(*r);
     if (!r->success) continue;
     ++succeeded;
     // Every success is correct: no wrong lock.
@@ -124,6 +129,7 @@ TEST_F(RelocalizerUrban, FailsFarFromThePath) {
     ASSERT_TRUE(r.ok()) << r.error().message;
     print("away", i, *r, test::translation_error(poses[i], r->T_map_body),
           test::rotation_error_deg(poses[i], r->T_map_body));
+    if (r->success) print_hypotheses(*r);
     EXPECT_FALSE(r->success) << i << " at " << poses[i].p.transpose() << ": " << r->reason;
     EXPECT_FALSE(r->reason.empty());
   }
@@ -141,6 +147,20 @@ TEST_F(RelocalizerUrban, FailsInAnotherWorld) {
     print("forest", i, *r, 0, 0);
     EXPECT_FALSE(r->success) << i << ": " << r->reason;
     EXPECT_FALSE(r->reason.empty());
+  }
+  // The descriptors alone turn these away; with their gate open, ICP and the checks reject them too.
+  RelocalizationOptions open;
+  open.max_descriptor_distance = 1.0;
+  auto wide = Relocalizer::create(open);
+  ASSERT_TRUE(wide.ok());
+  for (const Keyframe& kf : map_->keyframes) ASSERT_TRUE(wide->add_map_keyframe(kf).ok());
+  for (size_t i = 0; i < 10; ++i) {
+    auto r = wide->relocalize(make_query(forest.sim->world(), lidar(), poses[i], 200 + i, 3000 + i));
+    ASSERT_TRUE(r.ok()) << r.error().message;
+    print("forest, gate open", i, *r, 0, 0);
+    EXPECT_GT(r->candidates, 0u);
+    if (r->success) print_hypotheses(*r);
+    EXPECT_FALSE(r->success) << i << ": " << r->reason;
   }
 }
 

@@ -21,24 +21,12 @@ namespace {
 
 constexpr double kDeg = std::numbers::pi / 180.0;
 
-std::shared_ptr<const PointCloud> to_cloud(const Points& points) {
-  auto cloud = std::make_shared<PointCloud>();
-  for (const Eigen::Vector3d& p : points) {
-    Point q;
-    q.x = static_cast<float>(p.x());
-    q.y = static_cast<float>(p.y());
-    q.z = static_cast<float>(p.z());
-    cloud->points.push_back(q);
-  }
-  return cloud;
-}
-
 Keyframe keyframe(uint64_t id, const Pose& T_world_body, const Points& points_body, uint32_t robot = 0) {
   Keyframe kf;
   kf.id = id;
   kf.robot_id = robot;
   kf.T_world_body = T_world_body;
-  kf.cloud_body = to_cloud(points_body);
+  kf.cloud_body = test::to_cloud(points_body);
   return kf;
 }
 
@@ -181,7 +169,7 @@ TEST(Relocalizer, CovarianceMatchesTheSpreadUnderResampledNoise) {
   Matrix6d predicted = Matrix6d::Zero();
   for (int k = 0; k < kRuns; ++k) {
     Keyframe q = courtyard_query(T_true, 1);
-    q.cloud_body = to_cloud(with_range_noise(clean, 0.02, static_cast<uint32_t>(100 + k)));
+    q.cloud_body = test::to_cloud(with_range_noise(clean, 0.02, static_cast<uint32_t>(100 + k)));
     auto r = reloc.relocalize(q);
     ASSERT_TRUE(r.ok());
     ASSERT_TRUE(r->success) << r->reason;
@@ -226,7 +214,7 @@ TEST(Relocalizer, BadInputIsAnErrorNamingIt) {
   bad.cloud_body = std::make_shared<const PointCloud>();
   ASSERT_FALSE(reloc.relocalize(bad).ok());
   EXPECT_NE(reloc.relocalize(bad).error().message.find("no finite point"), std::string::npos);
-  bad.cloud_body = to_cloud({Eigen::Vector3d(nan, 0, 0), Eigen::Vector3d(1, std::numeric_limits<double>::infinity(), 0)});
+  bad.cloud_body = test::to_cloud({Eigen::Vector3d(nan, 0, 0), Eigen::Vector3d(1, std::numeric_limits<double>::infinity(), 0)});
   ASSERT_FALSE(reloc.relocalize(bad).ok());
 
   // Map keyframes: duplicates, bad poses, no cloud; the map is unchanged by a refused one.

@@ -23,15 +23,7 @@ Pose drifted(int i) { return truth(i) * loop::test::yaw_pose(0.01 * i, {0.05 * i
 std::shared_ptr<const PointCloud> cloud_at(int i) {
   loop::test::LidarModel lidar;
   lidar.azimuth_steps = 360;
-  auto cloud = std::make_shared<PointCloud>();
-  for (const Eigen::Vector3d& p : loop::test::scan(loop::test::courtyard(), truth(i), lidar, 3)) {
-    Point q;
-    q.x = static_cast<float>(p.x());
-    q.y = static_cast<float>(p.y());
-    q.z = static_cast<float>(p.z());
-    cloud->points.push_back(q);
-  }
-  return cloud;
+  return loop::test::to_cloud(loop::test::scan(loop::test::courtyard(), truth(i), lidar, 3));
 }
 
 std::string write_store(const std::string& name, Pose (*pose)(int)) {

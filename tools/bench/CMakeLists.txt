@@ -45,3 +45,11 @@ if(TARGET slict_mapping_geometry)
   target_link_libraries(slict_bench_map_query PRIVATE slict_mapping_io slict_mapping_geometry CLI11::CLI11)
   slict_set_warnings(slict_bench_map_query)
 endif()
+
+# slict_bench_reloc: relocalisation in a simulated saved map, success rate and time over random starts.
+if(TARGET slict_loop AND TARGET slict_sim_lib)
+  find_package(CLI11 REQUIRED)
+  add_executable(slict_bench_reloc slict_bench_reloc.cpp)
+  target_link_libraries(slict_bench_reloc PRIVATE slict_loop slict_sim_lib CLI11::CLI11)
+  slict_set_warnings(slict_bench_reloc)
+endif()
