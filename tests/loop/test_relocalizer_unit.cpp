@@ -148,7 +148,7 @@ Points with_range_noise(const Points& points, double sigma, uint32_t seed) {
 // Where the covariance's assumptions hold: the courtyard's planes and boxes only (point-to-plane is exact on
 // them), a noise-free map kept whole, every query point kept (no downsampling), so the residuals are the range
 // noise, independent between points. The spread of 20 results under resampled noise (about the truth) then
-// matches the predicted sigma within a factor of 3 on every axis (measured: 0.47 to 1.55; one residual sigma
+// matches the predicted sigma within a factor of 3 on every axis (measured: 0.43 to 1.79; one residual sigma
 // for all points over-states the axes the ground fixes, where the noise meets the surface at a grazing angle).
 TEST(Relocalizer, CovarianceMatchesTheSpreadUnderResampledNoise) {
   RelocalizationOptions options;
