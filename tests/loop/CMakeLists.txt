@@ -10,7 +10,7 @@ slict_test(test_loop
 
 if(SLICT_DATA_DIR)
   slict_test(test_loop_real_data
-    SOURCES test_icp_real.cpp
+    SOURCES test_icp_real.cpp test_relocalizer_real.cpp
     DEPS slict_loop slict_mapping_io slict_loop_test_scene)
 endif()
 
