@@ -90,7 +90,9 @@ class Relocalizer {
   /// Global search with no prior position: the query's T_world_body is used only for its gravity direction
   /// (roll, pitch), as the odometry gives it in its own frame. Deterministic for the same inputs. A failed
   /// search is success == false with a reason; errors are for bad input (no cloud, no finite point,
-  /// a non-finite pose).
+  /// a non-finite pose). It reads the map only (its registration targets are its own), so several
+  /// relocalize() calls may run at once, but not alongside add_map_keyframe or set_map_keyframe_pose(s).
+  /// Cost: about 2 CPU s on a 150-keyframe map (BENCHMARK.md "Relocalisation").
   Result<RelocalizationResult> relocalize(const Keyframe& query) const;
 
   size_t size() const { return keyframes_.size(); }
