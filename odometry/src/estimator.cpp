@@ -15,6 +15,7 @@
 #include "degeneracy.hpp"
 #include "initialization.hpp"
 #include "point_selection.hpp"
+#include "thread_arena.hpp"
 #include "slict/interfaces/lie.hpp"
 #include "slict/odometry/factors.hpp"
 #include "slict/odometry/marginalization.hpp"
@@ -107,7 +108,9 @@ struct Estimator::Impl {
   EstimatorStatistics stats;
   Time last_keyframe_time;
 
-  explicit Impl(mapping::SurfelMap m) : map(std::move(m)) {}
+  ThreadArena arena;  // association and map updates (EstimatorOptions::threads)
+
+  Impl(mapping::SurfelMap m, int threads) : map(std::move(m)), arena(threads) {}
 
   StateSlot& state(uint64_t id) { return *states[static_cast<size_t>(id - base_id)]; }
   uint64_t last_id() const { return base_id + states.size() - 1; }
@@ -334,7 +337,7 @@ void Estimator::Impl::associate(ScanReport& report, bool all_scans) {
   lap_deskew.add(&StageTimes::deskew, report);
   const Lap lap_associate;
   mapping::AssociationBatch batch;
-  map.associate_batch(world, ranges, map.options().association, batch);
+  arena.run([&] { map.associate_batch(world, ranges, map.options().association, batch); });
   lap_associate.add(&StageTimes::associate, report);
   report.associated = batch.associated_points();
   report.associations_per_depth.assign(static_cast<size_t>(map.options().depth_max + 1), 0);
@@ -515,7 +518,8 @@ void Estimator::Impl::make_keyframe_if_needed(const WindowScan& scan, ScanReport
   kf.stamp = x.stamp;
   kf.T_world_body = x.T_world_body();
   kf.cloud_body = deskew_to_end(scan);
-  const Status s = map.insert_keyframe(kf);
+  Status s = ok_status();
+  arena.run([&] { s = map.insert_keyframe(kf); });
   if (!s.ok()) return;  // a cloud outside the map's range: the keyframe is not made
   keyframes.push_back(kf);
   last_keyframe_time = x.stamp;
@@ -594,7 +598,7 @@ Result<std::unique_ptr<Estimator>> Estimator::create(const EstimatorOptions& opt
   SLICT_RETURN_IF_ERROR(options.validate());
   auto map = mapping::SurfelMap::create(map_options);
   if (!map.ok()) return map.error();
-  auto impl = std::make_unique<Impl>(std::move(map).value());
+  auto impl = std::make_unique<Impl>(std::move(map).value(), options.threads);
   impl->opt = options;
   impl->noise = noise;
   impl->g_world = Eigen::Vector3d(0, 0, -gravity);
@@ -623,7 +627,11 @@ const std::vector<NavState>& Estimator::final_states() const { return impl_->fin
 const std::vector<NavState>& Estimator::latest_states() const { return impl_->latest_states; }
 const mapping::SurfelMap& Estimator::map() const { return impl_->map; }
 const std::vector<Keyframe>& Estimator::keyframes() const { return impl_->keyframes; }
-const EstimatorStatistics& Estimator::statistics() const { return impl_->stats; }
+const EstimatorStatistics& Estimator::statistics() const {
+  impl_->stats.threads = impl_->arena.max_concurrency();
+  impl_->stats.threads_used = impl_->arena.threads_used();
+  return impl_->stats;
+}
 void Estimator::set_keyframe_sink(KeyframeSink* sink) { impl_->sink = sink; }
 
 Result<CorrectionOutcome> Estimator::apply_keyframe_corrections(const std::vector<KeyframePose>& poses,
@@ -633,7 +641,9 @@ Result<CorrectionOutcome> Estimator::apply_keyframe_corrections(const std::vecto
   Impl& m = *impl_;
   CorrectionOutcome out;
   Pose before, after;
-  SLICT_RETURN_IF_ERROR(move_keyframes(poses, options, m.map, m.keyframes, out, before, after));
+  Status moved = ok_status();
+  m.arena.run([&] { moved = move_keyframes(poses, options, m.map, m.keyframes, out, before, after); });
+  SLICT_RETURN_IF_ERROR(moved);
   if (!out.reference_id) return out;
   const auto t0 = Clock::now();
   const Pose G = world_shift(before, after, options.shift);

@@ -48,7 +48,7 @@ void EstimatorOptions::describe(FieldVisitor& v) {
   v.field("degeneracy_remap", degeneracy_remap,
           "degenerate directions are left to the IMU (lidar factors projected off them, accelerometer bias held "
           "along them); else only reported");
-  v.field("threads", threads, Range::closed(0, 256), "association threads (0: all cores)");
+  v.field("threads", threads, Range::closed(0, 256), "threads of the association and the map updates (0: all cores; the solve uses one)");
   v.group("keyframes", keyframes, "keyframe selection");
   v.group("init", init, "initialisation");
 }

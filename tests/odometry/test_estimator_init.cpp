@@ -1,9 +1,11 @@
 // The estimator's initialisation buffer (odometry/src/estimator.cpp): scans wait while a static start's
 // IMU stays still, and never longer than init.max_still_duration by the lidar's clock, even when the IMU
-// stops; every buffered scan is reported once, in order.
+// stops; every buffered scan is reported once, in order. And odometry.threads: the parallel stages' thread
+// count, which leaves the result bit for bit.
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <thread>
 
 #include "slict/mapping/surfel_map.hpp"
 #include "slict/odometry/estimator.hpp"
@@ -55,8 +57,9 @@ ScanBundle bundle(uint64_t k, double imu_until_s) {
   return b;
 }
 
-std::unique_ptr<Estimator> make_estimator() {
+std::unique_ptr<Estimator> make_estimator(int threads = 0) {
   EstimatorOptions o;
+  o.threads = threads;
   mapping::SurfelMapOptions m;
   auto e = Estimator::create(o, m, ImuNoise{}, 9.81);
   EXPECT_TRUE(e.ok());
@@ -105,6 +108,35 @@ TEST(EstimatorInit, AStillStartInitialisesAfterTheLongestSpanAndReportsEveryScan
   ASSERT_TRUE(f->process(bundle(0, 1e9)).ok());
   ASSERT_TRUE(f->process(bundle(1, 1e9)).ok());
   EXPECT_FALSE(f->process(bundle(0, 1e9)).ok());
+}
+
+TEST(EstimatorThreads, TheThreadCountBoundsTheParallelStagesAndLeavesTheResultBitForBit) {
+  // odometry.threads: association and map updates run in an arena of that many threads; the trajectory
+  // must not depend on it (those stages write disjoint slots).
+  std::vector<std::vector<NavState>> runs;
+  for (const int threads : {1, 2}) {
+    auto e = make_estimator(threads);
+    ASSERT_NE(e, nullptr);
+    for (uint64_t k = 0; k < 70; ++k) ASSERT_TRUE(e->process(bundle(k, 1e9)).ok());
+    ASSERT_TRUE(e->finish().ok());
+    const EstimatorStatistics& st = e->statistics();
+    EXPECT_GT(st.keyframes, 0u);
+    EXPECT_GT(st.associations_per_depth.size(), 0u);
+    EXPECT_EQ(st.threads, threads);
+    EXPECT_GE(st.threads_used, 1);
+    EXPECT_LE(st.threads_used, threads);
+    runs.push_back(e->final_states());
+  }
+  ASSERT_EQ(runs[0].size(), runs[1].size());
+  ASSERT_GT(runs[0].size(), 20u);
+  for (size_t i = 0; i < runs[0].size(); ++i) {
+    EXPECT_EQ(runs[0][i].p_world_body, runs[1][i].p_world_body) << i;
+    EXPECT_EQ(runs[0][i].q_world_body.coeffs(), runs[1][i].q_world_body.coeffs()) << i;
+  }
+  // 0: every core TBB offers.
+  auto all = make_estimator(0);
+  ASSERT_NE(all, nullptr);
+  EXPECT_EQ(all->statistics().threads, static_cast<int>(std::thread::hardware_concurrency()));
 }
 
 }  // namespace

@@ -73,6 +73,10 @@ struct EstimatorStatistics {
   StageTimes total_times;
   StageTimes total_cpu_times;
   std::vector<uint64_t> associations_per_depth;
+  // Association and map updates run on at most `threads` threads (EstimatorOptions::threads; the Ceres
+  // solve runs on one); threads_used counts the distinct threads that did so far.
+  int threads = 0;
+  int threads_used = 0;
 };
 
 class Estimator {

@@ -60,7 +60,10 @@ struct EstimatorOptions final : Options {
   // the accelerometer bias along it is held at its last well-observed value.
   double degeneracy_min_eigenvalue = 0.02;
   bool degeneracy_remap = true;      // handle degenerate directions (else only report them)
-  int threads = 0;                   // association threads (0: all)
+  // Threads of the association and the map updates (0: all cores). The result does not depend on it: these
+  // stages write disjoint slots. The Ceres solve stays on one thread, since Ceres sums cost and gradient per
+  // thread in scheduling order and the run would no longer repeat bit for bit.
+  int threads = 0;
   KeyframeOptions keyframes;
   InitOptions init;
 
