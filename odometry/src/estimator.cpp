@@ -87,7 +87,22 @@ double quat_angle_deg(const Eigen::Quaterniond& a, const Eigen::Quaterniond& b) 
 struct Estimator::Impl {
   EstimatorOptions opt;
   ImuNoise noise;
-  Eigen::Vector3d g_world;
+  Eigen::Vector3d g_world;  // gravity along the map's -z (its norm is the configured gravity)
+  // Gravity's direction in the map frame (factors.hpp gravity_from_tilt), estimated when
+  // EstimatorOptions::gravity_tilt_sigma > 0: the map is built in the frame of the first pose, whose tilt
+  // a static start takes from the mean specific force, accelerometer bias included.
+  double tilt[2] = {0.0, 0.0};
+  bool estimate_tilt() const { return opt.gravity_tilt_sigma > 0.0; }
+  Eigen::Vector3d gravity() const { return estimate_tilt() ? gravity_from_tilt(tilt, g_world.norm()) : g_world; }
+  ceres::CostFunction* imu_factor(size_t i) const {
+    if (estimate_tilt()) return new ImuGravityFactor(preints[i], g_world.norm());
+    return new ImuFactor(preints[i], g_world);
+  }
+  std::vector<double*> imu_blocks(size_t i) {
+    std::vector<double*> b{states[i]->pose, states[i]->sb, states[i + 1]->pose, states[i + 1]->sb};
+    if (estimate_tilt()) b.push_back(tilt);
+    return b;
+  }
   mapping::SurfelMap map;
   PoseManifold pose_manifold;
 
@@ -220,11 +235,14 @@ Result<std::vector<ScanReport>> Estimator::Impl::initialize_and_replay(Time t1) 
   prior = std::make_shared<Prior>();
   prior->blocks.push_back(PriorBlock{states[0]->pose, BlockKind::kPose, 7, std::vector<double>(states[0]->pose, states[0]->pose + 7)});
   prior->blocks.push_back(PriorBlock{states[0]->sb, BlockKind::kEuclidean, 9, std::vector<double>(states[0]->sb, states[0]->sb + 9)});
-  Eigen::VectorXd sigma(15);
-  sigma << Eigen::VectorXd::Constant(6, 1e-3), Eigen::VectorXd::Constant(3, init.is_static ? 0.05 : 5.0),
+  const int n_tilt = estimate_tilt() ? 2 : 0;
+  if (estimate_tilt()) prior->blocks.push_back(PriorBlock{tilt, BlockKind::kEuclidean, 2, std::vector<double>(tilt, tilt + 2)});
+  Eigen::VectorXd sigma(15 + n_tilt);
+  sigma.head<15>() << Eigen::VectorXd::Constant(6, 1e-3), Eigen::VectorXd::Constant(3, init.is_static ? 0.05 : 5.0),
       Eigen::VectorXd::Constant(3, init.is_static ? 0.005 : 0.05), Eigen::VectorXd::Constant(3, 0.3);
+  sigma.tail(n_tilt).setConstant(opt.gravity_tilt_sigma);
   prior->J = sigma.cwiseInverse().asDiagonal();
-  prior->r0 = Eigen::VectorXd::Zero(15);
+  prior->r0 = Eigen::VectorXd::Zero(15 + n_tilt);
   initialized = true;
   std::vector<ScanBundle> buffered = std::move(pending);
   pending.clear();
@@ -249,7 +267,7 @@ bool Estimator::Impl::add_states(const ScanBundle& b, ScanReport& report) {
     const Time tj = t_prev + (t_end - t_prev) * j / K;
     auto pre = std::make_shared<Preintegration>(x.stamp, x.bias_gyro, x.bias_accel, noise);
     if (!pre->integrate(imu, tj)) return false;
-    x = pre->predict(x, g_world);
+    x = pre->predict(x, gravity());
     auto slot = std::make_unique<StateSlot>();
     slot->x = x;
     slot->to_blocks_();
@@ -376,9 +394,9 @@ void Estimator::Impl::solve_window(ScanReport& report) {
       problem.AddParameterBlock(s->pose, 7, &pose_manifold);
       problem.AddParameterBlock(s->sb, 9);
     }
+    if (estimate_tilt()) problem.AddParameterBlock(tilt, 2);
     for (size_t i = 0; i < preints.size(); ++i) {
-      problem.AddResidualBlock(new ImuFactor(preints[i], g_world), nullptr, states[i]->pose, states[i]->sb,
-                               states[i + 1]->pose, states[i + 1]->sb);
+      problem.AddResidualBlock(imu_factor(i), nullptr, imu_blocks(i));
     }
     if (prior && !prior->empty()) {
       std::vector<double*> blocks;
@@ -543,10 +561,11 @@ void Estimator::Impl::slide(ScanReport& report) {
       marg.set_block(state(id).pose, BlockKind::kPose, 7);
       marg.set_block(state(id).sb, BlockKind::kEuclidean, 9);
     }
+    if (estimate_tilt()) marg.set_block(tilt, BlockKind::kEuclidean, 2);
     for (uint64_t id = old.first_state; id < boundary; ++id) {
       const size_t i = static_cast<size_t>(id - base_id);
-      owned.push_back(std::make_unique<ImuFactor>(preints[i], g_world));
-      marg.add_factor(owned.back().get(), nullptr, {states[i]->pose, states[i]->sb, states[i + 1]->pose, states[i + 1]->sb});
+      owned.emplace_back(imu_factor(i));
+      marg.add_factor(owned.back().get(), nullptr, imu_blocks(i));
     }
     for (const LidarFactorData& f : old.factors) {
       const FactorPoint& p = old.points[f.point];
@@ -649,6 +668,7 @@ Result<CorrectionOutcome> Estimator::apply_keyframe_corrections(const std::vecto
   const Pose G = world_shift(before, after, options.shift);
   out.T_new_old = G;
   if (m.prior) SLICT_RETURN_IF_ERROR(shift_prior(*m.prior, G));
+  if (m.estimate_tilt()) shift_tilt(m.tilt, G);
   for (auto& s : m.states) {
     s->x = shifted_state(s->x, G);
     s->to_blocks_();

@@ -48,6 +48,9 @@ void EstimatorOptions::describe(FieldVisitor& v) {
   v.field("degeneracy_remap", degeneracy_remap,
           "degenerate directions are left to the IMU (lidar factors projected off them, accelerometer bias held "
           "along them); else only reported");
+  v.field("gravity_tilt_sigma", gravity_tilt_sigma, Range::closed(0.0, 0.5),
+          "rad, prior standard deviation of gravity's direction in the map frame at the start, which is then "
+          "estimated (0: gravity held along the map's -z)");
   v.field("threads", threads, Range::closed(0, 256), "threads of the association and the map updates (0: all cores; the solve uses one)");
   v.group("keyframes", keyframes, "keyframe selection");
   v.group("init", init, "initialisation");

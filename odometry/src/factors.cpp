@@ -79,10 +79,12 @@ void from_blocks(const double* pose7, const double* sb9, NavState& x) {
   x.bias_accel = Vector3d(sb9[6], sb9[7], sb9[8]);
 }
 
-ImuFactor::ImuFactor(std::shared_ptr<const Preintegration> preintegration, const Vector3d& gravity_world)
-    : pre_(std::move(preintegration)), g_(gravity_world), sqrt_info_(pre_->sqrt_information()) {}
+namespace {
 
-bool ImuFactor::Evaluate(double const* const* parameters, double* residuals, double** jacobians) const {
+/// The IMU factor's residual and its Jacobians w.r.t. the two states' blocks, for gravity g_ (world).
+bool evaluate_imu(const Preintegration& pre, const Eigen::Matrix<double, 15, 15>& sqrt_info_, const Vector3d& g_,
+                  double const* const* parameters, double* residuals, double** jacobians) {
+  const Preintegration* pre_ = &pre;
   NavState xi, xj;
   from_blocks(parameters[0], parameters[1], xi);
   from_blocks(parameters[2], parameters[3], xj);
@@ -141,6 +143,46 @@ bool ImuFactor::Evaluate(double const* const* parameters, double* residuals, dou
     Jl.block<3, 3>(kResBa, 6) = Matrix3d::Identity();
     J = sqrt_info_ * Jl;
   }
+  return true;
+}
+
+}  // namespace
+
+ImuFactor::ImuFactor(std::shared_ptr<const Preintegration> preintegration, const Vector3d& gravity_world)
+    : pre_(std::move(preintegration)), g_(gravity_world), sqrt_info_(pre_->sqrt_information()) {}
+
+bool ImuFactor::Evaluate(double const* const* parameters, double* residuals, double** jacobians) const {
+  return evaluate_imu(*pre_, sqrt_info_, g_, parameters, residuals, jacobians);
+}
+
+Vector3d gravity_from_tilt(const double* tilt, double gravity) {
+  return lie::exp_so3(Vector3d(tilt[0], tilt[1], 0.0)) * Vector3d(0.0, 0.0, -gravity);
+}
+
+Eigen::Matrix<double, 3, 2> gravity_tilt_jacobian(const double* tilt, double gravity) {
+  // g = Exp(phi) g0, phi = (tx, ty, 0): Exp(phi + d) = Exp(Jl(phi) d) Exp(phi), so dg/dphi = -[g]x Jl(phi).
+  const Vector3d phi(tilt[0], tilt[1], 0.0);
+  const Matrix3d J = -hat(gravity_from_tilt(tilt, gravity)) * lie::left_jacobian(phi);
+  return J.leftCols<2>();
+}
+
+ImuGravityFactor::ImuGravityFactor(std::shared_ptr<const Preintegration> preintegration, double gravity)
+    : pre_(std::move(preintegration)), gravity_(gravity), sqrt_info_(pre_->sqrt_information()) {}
+
+bool ImuGravityFactor::Evaluate(double const* const* parameters, double* residuals, double** jacobians) const {
+  const Vector3d g = gravity_from_tilt(parameters[4], gravity_);
+  if (!evaluate_imu(*pre_, sqrt_info_, g, parameters, residuals, jacobians)) return false;
+  if (jacobians == nullptr || jacobians[4] == nullptr) return true;
+  // The residual depends on g through r_v = R_i^T (v_j - v_i - g dt) and r_p = R_i^T (p_j - p_i - v_i dt - g dt^2 / 2).
+  const double dt = pre_->dt();
+  Eigen::Quaterniond qi(parameters[0][6], parameters[0][3], parameters[0][4], parameters[0][5]);
+  const Matrix3d RiT = qi.normalized().toRotationMatrix().transpose();
+  const Eigen::Matrix<double, 3, 2> dg = gravity_tilt_jacobian(parameters[4], gravity_);
+  Eigen::Matrix<double, 15, 2> Jl = Eigen::Matrix<double, 15, 2>::Zero();
+  Jl.block<3, 2>(kResV, 0) = -RiT * dg * dt;
+  Jl.block<3, 2>(kResP, 0) = -0.5 * RiT * dg * dt * dt;
+  Map<Eigen::Matrix<double, 15, 2, Eigen::RowMajor>> J(jacobians[4]);
+  J = sqrt_info_ * Jl;
   return true;
 }
 

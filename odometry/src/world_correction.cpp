@@ -96,16 +96,23 @@ NavState shifted_state(const NavState& x, const Pose& T_new_old) {
   return y;
 }
 
+void shift_tilt(double* tilt, const Pose& T_new_old) {
+  const Eigen::Vector3d phi = T_new_old.R() * Eigen::Vector3d(tilt[0], tilt[1], 0.0);
+  tilt[0] = phi.x();
+  tilt[1] = phi.y();
+}
+
 Status shift_prior(Prior& prior, const Pose& T_new_old) {
   Eigen::Index tangent = 0;
   for (const PriorBlock& b : prior.blocks) {
     tangent += b.tangent();
     const bool pose = b.kind == BlockKind::kPose && b.ambient == 7;
     const bool speed_bias = b.kind == BlockKind::kEuclidean && b.ambient == 9;
-    if (!(pose || speed_bias) || b.x0.size() != static_cast<size_t>(b.ambient)) {
+    const bool tilt = b.kind == BlockKind::kEuclidean && b.ambient == 2;
+    if (!(pose || speed_bias || tilt) || b.x0.size() != static_cast<size_t>(b.ambient)) {
       return make_error(ErrorCode::kInvalidArgument,
                         "shift_prior: a block of ambient size " + std::to_string(b.ambient) +
-                            " is neither a pose nor a speed_bias block");
+                            " is neither a pose, a speed_bias nor a gravity tilt block");
     }
   }
   if (prior.J.cols() != tangent) {
@@ -116,6 +123,14 @@ Status shift_prior(Prior& prior, const Pose& T_new_old) {
   Eigen::Index col = 0;
   for (PriorBlock& b : prior.blocks) {
     double* x0 = b.x0.data();
+    if (b.ambient == 2) {
+      // Gravity's tilt (factors.hpp): the tilt vector turns with the world; d tilt' = R_xy d tilt.
+      shift_tilt(x0, T_new_old);
+      const Eigen::Matrix2d R2 = R.topLeftCorner<2, 2>();
+      prior.J.middleCols(col, 2) = (prior.J.middleCols(col, 2) * R2.inverse()).eval();
+      col += 2;
+      continue;
+    }
     if (b.kind == BlockKind::kPose) {
       const Eigen::Vector3d p = T_new_old * Eigen::Vector3d(x0[0], x0[1], x0[2]);
       const Eigen::Quaterniond q = (T_new_old.q * Eigen::Quaterniond(x0[6], x0[3], x0[4], x0[5])).normalized();

@@ -111,6 +111,41 @@ TEST(ImuFactor, ResidualVanishesAtTruthAndJacobiansMatchNumeric) {
   check_jacobians(f, {pose_block(xi), sb_block(xi), pose_block(xj), sb_block(xj)}, {&pm, nullptr, &pm, nullptr}, 1e-4);
 }
 
+TEST(ImuGravityFactor, IsTheImuFactorAtZeroTiltAndItsJacobiansMatchNumeric) {
+  const AnalyticMotion m;
+  ImuNoise noise;
+  const Eigen::Vector3d bg(0.01, 0.0, -0.01), ba(0.05, -0.02, 0.03);
+  auto pre = std::make_shared<Preintegration>(at(0.2), bg, ba, noise);
+  ASSERT_TRUE(pre->integrate(m.imu(0.1, 0.5, 400, bg, ba), at(0.4)));
+  const double g = m.gravity.norm();
+  NavState xi = m.state(0.2), xj = m.state(0.4);
+  xi.bias_gyro = xj.bias_gyro = bg;
+  xi.bias_accel = xj.bias_accel = ba;
+  xi.q_world_body = xi.q_world_body * lie::exp_quat(Eigen::Vector3d(0.05, -0.03, 0.08));
+  xj.p_world_body += Eigen::Vector3d(0.2, -0.1, 0.05);
+  xi.v_world += Eigen::Vector3d(0.3, 0.1, -0.2);
+  std::vector<double> blocks[4] = {pose_block(xi), sb_block(xi), pose_block(xj), sb_block(xj)};
+  // Zero tilt: gravity along -z, the residual of the plain factor.
+  const ImuFactor plain(pre, Eigen::Vector3d(0, 0, -g));
+  const ImuGravityFactor tilted(pre, g);
+  const double zero[2] = {0.0, 0.0};
+  const double* p_plain[4] = {blocks[0].data(), blocks[1].data(), blocks[2].data(), blocks[3].data()};
+  const double* p_tilted[5] = {blocks[0].data(), blocks[1].data(), blocks[2].data(), blocks[3].data(), zero};
+  double r_plain[15], r_tilted[15];
+  ASSERT_TRUE(plain.Evaluate(p_plain, r_plain, nullptr));
+  ASSERT_TRUE(tilted.Evaluate(p_tilted, r_tilted, nullptr));
+  for (int i = 0; i < 15; ++i) EXPECT_NEAR(r_plain[i], r_tilted[i], 1e-12 * std::max(1.0, std::abs(r_plain[i]))) << i;
+  // A tilt keeps |g| and turns it by |tilt| about the horizontal axis (tilt_x, tilt_y, 0).
+  const double tilt[2] = {0.03, -0.02};
+  const Eigen::Vector3d gt = gravity_from_tilt(tilt, g);
+  EXPECT_NEAR(gt.norm(), g, 1e-12);
+  EXPECT_NEAR(std::acos(-gt.z() / g), std::hypot(0.03, 0.02), 1e-12);
+  EXPECT_NEAR(gt.x(), -g * std::sin(std::hypot(0.03, 0.02)) * (-0.02) / std::hypot(0.03, 0.02), 1e-12);
+  const PoseManifold pm;
+  check_jacobians(tilted, {blocks[0], blocks[1], blocks[2], blocks[3], {0.03, -0.02}},
+                  {&pm, nullptr, &pm, nullptr, nullptr}, 1e-4);
+}
+
 /// Two states up to 0.8 rad and 1.7 m apart, the first anywhere within 10 m of the origin.
 /// Two states whose relative rotation is up to `turn` * sqrt(3) rad.
 std::pair<NavState, NavState> random_state_pair(std::mt19937& rng, double turn = 0.8) {

@@ -88,6 +88,9 @@ void add_cli_options(CLI::App& app, CliOptions& o) {
   app.add_option("--out", o.out, "the bag or MCAP file [<scenario>.bag or .mcap]")->type_name("PATH");
   app.add_option("--gt", o.gt, "ground truth, TUM [<out stem>.gt.tum]")->type_name("PATH");
   app.add_option("--calib", o.calib, "calibration YAML [<out stem>.calib.yaml]")->type_name("PATH");
+  app.add_option("--imu-truth", o.imu_truth,
+                 "also write the true IMU biases at every IMU sample (CSV t,bgx,bgy,bgz,bax,bay,baz; t in s, true clock)")
+      ->type_name("PATH");
   cli::add_set(app, o.overrides,
                "override a scenario key, e.g. --set trajectory.speed=12 (repeatable); applied after --lidars, so "
                "--set sensors.lidars.1.KEY=V adjusts the added lidar");
@@ -152,6 +155,7 @@ SequenceOutput resolve_output(const CliOptions& cli, const ScenarioOptions& scen
   out.ground_truth_path = cli.gt.empty() ? stem + ".gt.tum" : cli.gt;
   out.calibration_path = cli.calib.empty() ? stem + ".calib.yaml" : cli.calib;
   out.scenario_path = stem + ".scenario.yaml";
+  out.imu_truth_path = cli.imu_truth;
   return out;
 }
 

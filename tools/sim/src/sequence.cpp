@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 
@@ -83,6 +84,18 @@ std::vector<SweepCursor> sweep_order(const Simulation& sim, Duration delay) {
 Status write_side_files(const Simulation& sim, const SequenceOutput& out, const std::vector<ImuRecord>& imu) {
   if (!out.ground_truth_path.empty()) {
     SLICT_RETURN_IF_ERROR(write_trajectory(out.ground_truth_path, sim.ground_truth(imu), TrajectoryFormat::kTum));
+  }
+  if (!out.imu_truth_path.empty()) {
+    std::string csv = "t,bgx,bgy,bgz,bax,bay,baz\n";
+    char line[256];
+    for (const ImuRecord& r : imu) {
+      const Eigen::Vector3d& g = r.gyro_bias;
+      const Eigen::Vector3d& a = r.accel_bias;
+      std::snprintf(line, sizeof line, "%.6f,%.9e,%.9e,%.9e,%.9e,%.9e,%.9e\n", r.t_true.seconds(), g.x(), g.y(),
+                    g.z(), a.x(), a.y(), a.z());
+      csv += line;
+    }
+    SLICT_RETURN_IF_ERROR(write_text_file(out.imu_truth_path, csv));
   }
   if (!out.calibration_path.empty()) {
     SensorOptions calib = calibration_of(sim.scenario());

@@ -60,6 +60,11 @@ struct EstimatorOptions final : Options {
   // the accelerometer bias along it is held at its last well-observed value.
   double degeneracy_min_eigenvalue = 0.02;
   bool degeneracy_remap = true;      // handle degenerate directions (else only report them)
+  // Gravity's direction in the map frame is estimated (two tilt angles, factors.hpp) with this prior
+  // standard deviation at the start, in rad; 0: held along the map's -z. A static start takes the first
+  // attitude from the mean specific force, so a horizontal accelerometer bias b tilts it (and the map made
+  // from it) by b / g; once the body turns, gravity and the bias separate and the tilt is observable.
+  double gravity_tilt_sigma = 0.0175;
   // Threads of the association and the map updates (0: all cores). The result does not depend on it: these
   // stages write disjoint slots. The Ceres solve stays on one thread, since Ceres sums cost and gradient per
   // thread in scheduling order and the run would no longer repeat bit for bit.

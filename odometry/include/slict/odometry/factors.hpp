@@ -46,6 +46,25 @@ class ImuFactor final : public ceres::SizedCostFunction<15, 7, 9, 7, 9> {
   Eigen::Matrix<double, 15, 15> sqrt_info_;
 };
 
+/// Gravity in the world (map) frame from its tilt block (2 parameters, rad):
+/// g = Exp((tilt_x, tilt_y, 0)) (0, 0, -gravity). The estimator's world is the frame of its map; the
+/// tilt is what a static initialisation cannot know (an accelerometer bias looks like a tilt at rest).
+Eigen::Vector3d gravity_from_tilt(const double* tilt, double gravity);
+/// d gravity_from_tilt / d tilt (3 x 2).
+Eigen::Matrix<double, 3, 2> gravity_tilt_jacobian(const double* tilt, double gravity);
+
+/// The IMU factor with gravity's direction estimated: blocks pose_i, speed_bias_i, pose_j, speed_bias_j, tilt (2).
+class ImuGravityFactor final : public ceres::SizedCostFunction<15, 7, 9, 7, 9, 2> {
+ public:
+  ImuGravityFactor(std::shared_ptr<const Preintegration> preintegration, double gravity);
+  bool Evaluate(double const* const* parameters, double* residuals, double** jacobians) const override;
+
+ private:
+  std::shared_ptr<const Preintegration> pre_;
+  double gravity_;
+  Eigen::Matrix<double, 15, 15> sqrt_info_;
+};
+
 /// eq. (7): continuous-time point-to-surfel factor. The raw body-frame point f_body measured at
 /// s in [0, 1] between states a and b: r = w n^T (R_s f_body + p_s - mu), R_s = R_a Exp(s Log(R_a^T R_b)),
 /// p_s = (1 - s) p_a + s p_b. Blocks: pose_a, pose_b. When a == b (s = 0), pass the same block twice is not

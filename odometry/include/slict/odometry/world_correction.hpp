@@ -75,9 +75,12 @@ Status move_keyframes(const std::vector<KeyframePose>& poses, const CorrectionOp
                       Pose& reference_before, Pose& reference_after);
 
 /// Rewrites `prior` for the world change G = T_new_old (see the header comment). Its blocks must be the
-/// estimator's: kPose blocks (PoseManifold poses) and 9-wide Euclidean speed_bias blocks (v_world, b_g,
-/// b_a); any other block is an error and leaves the prior unchanged. The live parameter blocks are not
-/// touched: the caller shifts its states.
+/// estimator's: kPose blocks (PoseManifold poses), 9-wide Euclidean speed_bias blocks (v_world, b_g,
+/// b_a) and 2-wide gravity tilt blocks (factors.hpp); any other block is an error and leaves the prior
+/// unchanged. The live parameter blocks are not touched: the caller shifts its states (shift_tilt).
 Status shift_prior(Prior& prior, const Pose& T_new_old);
+/// Gravity's tilt (factors.hpp gravity_from_tilt) after the world change: exact for a change about z (the
+/// default WindowShift), to first order in the tilt of G otherwise.
+void shift_tilt(double* tilt, const Pose& T_new_old);
 
 }  // namespace slict::odometry

@@ -30,6 +30,7 @@ struct CliOptions {
   std::string out;                      // default: <scenario name>.bag / .mcap
   std::string gt;                       // default: <out stem>.gt.tum
   std::string calib;                    // default: <out stem>.calib.yaml
+  std::string imu_truth;                // the true IMU biases (CSV); default: not written
   std::vector<OptionOverride> overrides;  // --set key=value into the scenario
   bool no_noise = false;
   bool print_scenario = false;

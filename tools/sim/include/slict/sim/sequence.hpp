@@ -23,6 +23,7 @@ struct SequenceOutput {
   std::string ground_truth_path;  // TUM; empty: not written
   std::string calibration_path;   // SensorOptions YAML; empty: not written
   std::string scenario_path;      // the effective ScenarioOptions YAML; empty: not written
+  std::string imu_truth_path;     // CSV t,bgx,bgy,bgz,bax,bay,baz: the true IMU biases; empty: not written
   /// Record (receive) time = end of a sweep + lidar_delay, IMU stamp + imu_delay, in the true clock.
   Duration lidar_delay = Duration::milliseconds(2);
   Duration imu_delay = Duration::microseconds(500);
