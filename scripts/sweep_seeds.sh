@@ -9,6 +9,7 @@
 # usage: scripts/sweep_seeds.sh [options]
 #   --build DIR        build folder [build]
 #   --out DIR          where sequences and runs go [BUILD/sweep_seeds]
+#   --config FILE      slict configuration [config/sim.yaml]
 #   --scenarios LIST   comma-separated slict_sim scenarios [urban_loop,forest,aggressive]
 #   --seeds A-B        seeds [1-10]
 #   --duration S       seconds of data [120]
@@ -26,6 +27,7 @@ duration=120
 noises=matched,x3,x1/3
 jobs=2
 tag=default
+config=$here/config/sim.yaml
 sets=()
 die() {
   echo "sweep_seeds: $*" >&2
@@ -35,6 +37,7 @@ while [[ $# -gt 0 ]]; do
   case $1 in
     --build) build=$2; shift 2 ;;
     --out) out=$2; shift 2 ;;
+    --config) config=$2; shift 2 ;;
     --scenarios) scenarios=$2; shift 2 ;;
     --seeds) seeds=$2; shift 2 ;;
     --duration) duration=$2; shift 2 ;;
@@ -42,7 +45,7 @@ while [[ $# -gt 0 ]]; do
     --jobs) jobs=$2; shift 2 ;;
     --tag) tag=$2; shift 2 ;;
     --set) sets+=(--set "$2"); shift 2 ;;
-    -h | --help) sed -n '2,20p' "$0"; exit 0 ;;
+    -h | --help) sed -n '2,21p' "$0"; exit 0 ;;
     *) die "unknown argument '$1' (--help lists them)" ;;
   esac
 done
@@ -51,7 +54,7 @@ seed_list=$(seq "${BASH_REMATCH[1]}" "${BASH_REMATCH[2]}")
 out=${out:-$build/sweep_seeds}
 sim=$build/tools/sim/slict_sim
 offline=$build/tools/offline/slict_offline
-config=$here/config/sim.yaml
+[[ -f $config ]] || die "no configuration $config"
 for b in "$sim" "$offline"; do [[ -x $b ]] || die "$b is missing (cmake --build $build --target slict_sim slict_offline)"; done
 command -v jq >/dev/null || die "jq is missing (scripts/setup.sh installs it)"
 IFS=, read -r -a scenario_list <<<"$scenarios"
@@ -108,9 +111,10 @@ SETS_JOINED=
 export SETS_JOINED
 
 jobs_list=()
-for scenario in "${scenario_list[@]}"; do
-  for seed in $seed_list; do
-    for noise in "${noise_list[@]}"; do jobs_list+=("$scenario $seed $noise"); done
+# Every matched run first, so that a sweep cut short still has the complete first column.
+for noise in "${noise_list[@]}"; do
+  for scenario in "${scenario_list[@]}"; do
+    for seed in $seed_list; do jobs_list+=("$scenario $seed $noise"); done
   done
 done
 printf '%s\n' "${jobs_list[@]}" |
