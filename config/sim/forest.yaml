@@ -27,6 +27,11 @@ world:
     width: 2.4
     height: 2.8
     length: 0
+    door_spacing: 0
+    door_width: 0.9
+    jamb_depth: 0.08
+    jamb_width: 0.1
+    lights: true
   ground_plane: true
   primitives:
     []

@@ -46,7 +46,7 @@ Status ScenarioOptions::validate() const {
 }
 
 const std::vector<std::string>& scenario_names() {
-  static const std::vector<std::string> names = {"urban_loop", "forest", "corridor", "aggressive"};
+  static const std::vector<std::string> names = {"urban_loop", "forest", "corridor", "door_corridor", "aggressive"};
   return names;
 }
 
@@ -91,6 +91,12 @@ Result<ScenarioOptions> preset_scenario(const std::string& name) {
     s.trajectory.platform = Platform::kHandheld;
   } else if (name == "corridor") {
     s.world.kind = WorldKind::kCorridor;
+    s.trajectory.platform = Platform::kHandheld;
+  } else if (name == "door_corridor") {
+    // The corridor with door frames every 7 m on alternating walls and a ceiling light per door: the jambs
+    // observe the axis weakly (8 cm faces), the walls not at all.
+    s.world.kind = WorldKind::kCorridor;
+    s.world.corridor.door_spacing = 7.0;
     s.trajectory.platform = Platform::kHandheld;
   } else if (name == "aggressive") {
     s.world.kind = WorldKind::kUrban;

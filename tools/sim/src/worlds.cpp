@@ -188,6 +188,23 @@ void build_corridor(Scene& scene, const CorridorOptions& o, double reach, double
   box({cx, 0.0, o.height + t}, {half_len, hw + 2 * t, t}, 0.6F);
   box({ahead + t, 0.0, 0.5 * o.height}, {t, hw, 0.5 * o.height}, 0.5F);
   box({-behind - t, 0.0, 0.5 * o.height}, {t, hw, 0.5 * o.height}, 0.5F);
+  if (o.door_spacing > 0.0) {
+    // Door frames on alternating walls from one spacing ahead of the start (and behind it, in sight).
+    const int first = -static_cast<int>(std::floor(behind / o.door_spacing));
+    const int last = static_cast<int>(std::floor(ahead / o.door_spacing));
+    const double hj = 0.5 * o.jamb_depth, door_h = std::min(2.1, o.height - 0.1);
+    for (int k = first; k <= last; ++k) {
+      if (k == 0) continue;
+      const double x = k * o.door_spacing;
+      const double side = (k % 2 == 0) ? 1.0 : -1.0;
+      const double y = side * (hw - hj);
+      for (const double edge : {-0.5, 0.5}) {
+        const double xj = x + edge * (o.door_width + o.jamb_width);
+        box({xj, y, 0.5 * door_h}, {0.5 * o.jamb_width, hj, 0.5 * door_h}, 0.7F);
+      }
+      if (o.lights) box({x, 0.0, o.height - 0.02}, {0.3, 0.1, 0.02}, 0.9F);
+    }
+  }
   scene.route.route = {{0.0, 0.0}, {std::max(ahead - 5.0, 1.0), 0.0}};
   scene.route.route_closed = false;
 }
@@ -233,6 +250,12 @@ void CorridorOptions::describe(FieldVisitor& v) {
   v.field("width", width, Range::closed(0.8, 50.0), "m wall to wall");
   v.field("height", height, Range::closed(1.8, 50.0), "m floor to ceiling");
   v.field("length", length, Range::closed(0.0, 100000.0), "m ahead of the start; 0 = no end wall ever in range");
+  v.field("door_spacing", door_spacing, Range::closed(0.0, 1000.0),
+          "m between doors along x, on alternating walls (0 = no doors: featureless)");
+  v.field("door_width", door_width, Range::closed(0.3, 5.0), "m, the opening between a door's two jambs");
+  v.field("jamb_depth", jamb_depth, Range::closed(0.005, 1.0), "m a jamb protrudes from its wall");
+  v.field("jamb_width", jamb_width, Range::closed(0.01, 1.0), "m, a jamb's extent along the corridor");
+  v.field("lights", lights, "a ceiling light (0.6 x 0.2 m, 4 cm deep) above every door");
 }
 
 void PrimitiveOptions::describe(FieldVisitor& v) {

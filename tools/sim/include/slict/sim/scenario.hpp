@@ -36,7 +36,7 @@ struct ScenarioOptions final : Options {
   Status validate() const override;
 };
 
-/// Names of the built-in scenarios: urban_loop, forest, corridor, aggressive.
+/// Names of the built-in scenarios: urban_loop, forest, corridor, door_corridor, aggressive.
 const std::vector<std::string>& scenario_names();
 /// A built-in scenario by name; an error lists the names.
 Result<ScenarioOptions> preset_scenario(const std::string& name);

@@ -43,6 +43,14 @@ struct CorridorOptions final : Options {
   double width = 2.4;             // m wall to wall
   double height = 2.8;            // m floor to ceiling
   double length = 0.0;            // m ahead of the start; 0 = long enough that no end wall is ever in range
+  // Doors (0 spacing: none, the featureless corridor): every door_spacing m along x, on alternating walls,
+  // a door opening of door_width m framed by two jambs protruding jamb_depth m into the corridor
+  // (jamb_width m along x each), and a ceiling light (0.6 x 0.2 m, 4 cm deep) above each door.
+  double door_spacing = 0.0;      // m
+  double door_width = 0.9;        // m
+  double jamb_depth = 0.08;       // m
+  double jamb_width = 0.1;        // m
+  bool lights = true;
 
   void describe(FieldVisitor& v) override;
 };
