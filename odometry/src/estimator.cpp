@@ -408,6 +408,9 @@ void Estimator::Impl::solve_window(ScanReport& report) {
     if (!opt.degeneracy_remap) degeneracy.projector.setIdentity();
     add_lidar_factors(problem);
     hold_degenerate_accel_bias(problem);
+    // Along a direction the lidar leaves to the IMU, gravity's tilt would act as an accelerometer bias there
+    // (g x tilt): it is held, like the bias, at its last well-observed value.
+    if (estimate_tilt() && degeneracy.degenerate() && opt.degeneracy_remap) problem.SetParameterBlockConstant(tilt);
     const Lap lap;
     ceres::Solver::Options so;
     so.linear_solver_type = ceres::SPARSE_NORMAL_CHOLESKY;
