@@ -1,15 +1,19 @@
 // Degenerate geometry end to end: short simulated sequences (made by slict_sim, as a user makes them)
 // through slict_offline's pipeline. In the featureless corridor the lidar cannot see motion along x: the
 // estimator must report it and let the IMU carry that direction, staying near the ground truth; in the
-// urban loop nothing is degenerate.
+// urban loop nothing is degenerate. And gravity's direction in the map frame, estimated from the turns.
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
 
+#include <Eigen/Core>
+
+#include "slict/interfaces/options_yaml.hpp"
 #include "slict/offline/pipeline.hpp"
 
 namespace slict {
@@ -22,14 +26,15 @@ struct SimRun {
   std::vector<std::vector<std::string>> scans;  // scans.csv rows (header first)
 };
 
-SimRun simulate_and_run(const std::string& scenario, double seconds, const std::string& tag) {
+SimRun simulate_and_run(const std::string& scenario, double seconds, const std::string& tag,
+                        const std::string& sim_flags = "", const std::vector<std::string>& overrides = {}) {
   SimRun run;
   const fs::path dir = fs::path(SLICT_TEST_TMP_DIR) / "degeneracy" / tag;
   fs::remove_all(dir);  // a keyframe store is never overwritten
   fs::create_directories(dir);
   const std::string bag = (dir / "seq.bag").string(), gt = (dir / "seq.gt.tum").string();
   const std::string cmd = std::string(SLICT_SIM_BIN) + " --quiet --scenario " + scenario + " --duration " +
-                          std::to_string(seconds) + " --out " + bag + " --gt " + gt;
+                          std::to_string(seconds) + " --out " + bag + " --gt " + gt + " " + sim_flags;
   EXPECT_EQ(std::system(cmd.c_str()), 0) << cmd;
   offline::OfflineRequest r;
   r.config_path = std::string(SLICT_SOURCE_DIR) + "/config/sim.yaml";
@@ -38,6 +43,11 @@ SimRun simulate_and_run(const std::string& scenario, double seconds, const std::
   r.out_dir = (dir / "run").string();
   r.progress = false;
   r.write_map = false;
+  for (const std::string& o : overrides) {
+    auto parsed = OptionOverride::parse(o);
+    EXPECT_TRUE(parsed.ok()) << o;
+    if (parsed.ok()) r.overrides.push_back(*parsed);
+  }
   auto summary = offline::run_offline(r);
   EXPECT_TRUE(summary.ok()) << summary.error().to_string();
   if (!summary.ok()) return run;
@@ -89,6 +99,54 @@ TEST(DegeneracySim, UrbanLoopIsNotDegenerate) {
   EXPECT_EQ(run.scans[1][column(run, "associated")], "0");  // scan 0 starts the map
   for (size_t i = 2; i < run.scans.size(); ++i) EXPECT_GT(std::stod(run.scans[i][share]), 0.05) << run.scans[i][0];
   EXPECT_LT(run.summary.ate_rmse_m, 0.05);
+}
+
+/// The true accelerometer bias (slict_sim --imu-truth) at the sample nearest to t (s).
+Eigen::Vector3d true_accel_bias(const fs::path& csv, double t) {
+  std::ifstream in(csv);
+  std::string line;
+  std::getline(in, line);  // header
+  Eigen::Vector3d best = Eigen::Vector3d::Zero();
+  double best_dt = 1e9;
+  while (std::getline(in, line)) {
+    double v[7];
+    if (std::sscanf(line.c_str(), "%lf,%lf,%lf,%lf,%lf,%lf,%lf", &v[0], &v[1], &v[2], &v[3], &v[4], &v[5], &v[6]) != 7) continue;
+    if (std::abs(v[0] - t) < best_dt) {
+      best_dt = std::abs(v[0] - t);
+      best = Eigen::Vector3d(v[4], v[5], v[6]);
+    }
+  }
+  return best;
+}
+
+TEST(GravityTiltSim, AStaticStartsAccelerometerBiasIsFoundOnceTheCarTurns) {
+  // A static start cannot tell a horizontal accelerometer bias from a tilt: the first attitude, and the
+  // map made from it, carry b / g of tilt. With gravity's direction estimated in the map frame
+  // (odometry.gravity_tilt_sigma), the turns of the urban loop separate the two and the bias estimate
+  // reaches the simulator's; with gravity held along the map's -z it cannot (measured on this 30 s run:
+  // 2.1 and 12.4 mm/s^2 horizontal bias error at the end, ATE 0.0044 and 0.0123 m).
+  const fs::path dir = fs::path(SLICT_TEST_TMP_DIR) / "degeneracy";
+  SimRun est = simulate_and_run("urban_loop", 30.0, "tilt_estimated", "--seed 2 --imu-truth " + (dir / "tilt_estimated" / "bias.csv").string());
+  SimRun held = simulate_and_run("urban_loop", 30.0, "tilt_held", "--seed 2 --imu-truth " + (dir / "tilt_held" / "bias.csv").string(),
+                                 {"odometry.gravity_tilt_sigma=0"});
+  ASSERT_TRUE(est.summary.evaluated && held.summary.evaluated);
+  double err[2];
+  int k = 0;
+  for (const SimRun* run : {&est, &held}) {
+    const auto& last = run->scans.back();
+    const Eigen::Vector3d ba(std::stod(last[column(*run, "bax")]), std::stod(last[column(*run, "bay")]),
+                             std::stod(last[column(*run, "baz")]));
+    const Eigen::Vector3d truth = true_accel_bias(dir / (k == 0 ? "tilt_estimated" : "tilt_held") / "bias.csv",
+                                                  std::stod(last[column(*run, "t")]));
+    ASSERT_GT(truth.head<2>().norm(), 0.01);  // a bias a static start cannot see
+    err[k++] = (ba - truth).head<2>().norm();
+  }
+  std::printf("horizontal accel bias error at the end: estimated tilt %.4f, held %.4f m/s^2; ATE %.4f / %.4f m\n",
+              err[0], err[1], est.summary.ate_rmse_m, held.summary.ate_rmse_m);
+  EXPECT_LT(err[0], 0.005);
+  EXPECT_GT(err[1], 2.0 * err[0]);
+  EXPECT_LT(est.summary.ate_rmse_m, held.summary.ate_rmse_m);
+  EXPECT_LT(est.summary.ate_rmse_m, 0.02);
 }
 
 }  // namespace
