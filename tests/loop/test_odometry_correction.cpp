@@ -101,6 +101,31 @@ TEST(OdometryCorrection, ShiftingAPriorOfForeignBlocksIsAnError) {
   EXPECT_EQ(prior.J, Eigen::MatrixXd::Identity(4, 4));
 }
 
+TEST(OdometryCorrection, AGravityTiltTurnsWithAYawShiftAndItsPriorTakesTheSameValue) {
+  // The estimator's gravity tilt block (factors.hpp): after a change about z, gravity from the shifted tilt is
+  // the old gravity turned by G, and the shifted prior on the tilt takes the same value at the shifted tilt.
+  const Pose G = yaw_pose(0.7, {3.0, -1.0, 0.2});
+  double tilt0[2] = {0.01, -0.02};
+  Prior prior;
+  prior.blocks.push_back(PriorBlock{tilt0, BlockKind::kEuclidean, 2, std::vector<double>(tilt0, tilt0 + 2)});
+  prior.J = (Eigen::MatrixXd(2, 2) << 30.0, 4.0, -2.0, 50.0).finished();
+  prior.r0 = Eigen::Vector2d(0.3, -0.1);
+  Prior shifted = prior;
+  ASSERT_TRUE(shift_prior(shifted, G).ok());
+  double tilt[2] = {0.013, -0.024};
+  double moved[2] = {tilt[0], tilt[1]};
+  shift_tilt(moved, G);
+  const Eigen::Vector3d g = gravity_from_tilt(tilt, 9.81), g_moved = gravity_from_tilt(moved, 9.81);
+  EXPECT_LT((g_moved - G.R() * g).norm(), 1e-12);
+  EXPECT_GT((g_moved - g).norm(), 1e-3);  // the tilt did turn
+  const auto value = [](const Prior& p, const double* x) {
+    const Eigen::Vector2d dx(x[0] - p.blocks[0].x0[0], x[1] - p.blocks[0].x0[1]);
+    return Eigen::VectorXd(p.r0 + p.J * dx);
+  };
+  EXPECT_LT((value(prior, tilt) - value(shifted, moved)).norm(), 1e-12);
+  EXPECT_GT(value(prior, tilt).norm(), 0.1);
+}
+
 TEST(OdometryCorrection, YawShiftKeepsGravityAndTheReferencePosition) {
   const Pose before = Pose(lie::exp_quat(Eigen::Vector3d(0.02, -0.01, 0.7)), Eigen::Vector3d(40.0, 25.0, 1.8));
   // A correction with 3 deg of yaw and 0.5 deg of tilt, about a point far from the origin.
