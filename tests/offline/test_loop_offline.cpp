@@ -235,9 +235,13 @@ std::string block_loop_scenario() {
 TEST(LoopOffline, ALoopDrivenTwiceIsClosedAndTheAteIsAtMostHalfOfTheOdometrys) {
   const Sequence seq = simulate(block_loop_scenario(), 40.0, "block_loop");
   // config/sim.yaml as shipped (revisits and local constraints), against the same run without loop closure:
-  // the property, ATE with loop closure at most half of the ATE without.
-  auto with = offline::run_offline(request(seq, "block_loop/with", {}));
-  auto without = offline::run_offline(request(seq, "block_loop/without", {"loop.enabled=false"}));
+  // the property, ATE with loop closure at most half of the ATE without. Both with gravity's direction
+  // held along the map's -z (odometry.gravity_tilt_sigma: 0, the estimator before it was estimated), whose
+  // odometry drifts on this loop (the static start's tilt): with gravity's direction estimated the odometry
+  // alone gives 0.0040 m here and loop closure 0.0038 m, so no drift is left to halve.
+  auto with = offline::run_offline(request(seq, "block_loop/with", {"odometry.gravity_tilt_sigma=0"}));
+  auto without = offline::run_offline(
+      request(seq, "block_loop/without", {"loop.enabled=false", "odometry.gravity_tilt_sigma=0"}));
   ASSERT_TRUE(with.ok()) << with.error().to_string();
   ASSERT_TRUE(without.ok()) << without.error().to_string();
   ASSERT_TRUE(with->evaluated && without->evaluated);
