@@ -15,6 +15,7 @@
 #include "degeneracy.hpp"
 #include "initialization.hpp"
 #include "point_selection.hpp"
+#include "thread_arena.hpp"
 #include "slict/interfaces/lie.hpp"
 #include "slict/odometry/factors.hpp"
 #include "slict/odometry/marginalization.hpp"
@@ -86,7 +87,22 @@ double quat_angle_deg(const Eigen::Quaterniond& a, const Eigen::Quaterniond& b) 
 struct Estimator::Impl {
   EstimatorOptions opt;
   ImuNoise noise;
-  Eigen::Vector3d g_world;
+  Eigen::Vector3d g_world;  // gravity along the map's -z (its norm is the configured gravity)
+  // Gravity's direction in the map frame (factors.hpp gravity_from_tilt), estimated when
+  // EstimatorOptions::gravity_tilt_sigma > 0: the map is built in the frame of the first pose, whose tilt
+  // a static start takes from the mean specific force, accelerometer bias included.
+  double tilt[2] = {0.0, 0.0};
+  bool estimate_tilt() const { return opt.gravity_tilt_sigma > 0.0; }
+  Eigen::Vector3d gravity() const { return estimate_tilt() ? gravity_from_tilt(tilt, g_world.norm()) : g_world; }
+  ceres::CostFunction* imu_factor(size_t i) const {
+    if (estimate_tilt()) return new ImuGravityFactor(preints[i], g_world.norm());
+    return new ImuFactor(preints[i], g_world);
+  }
+  std::vector<double*> imu_blocks(size_t i) {
+    std::vector<double*> b{states[i]->pose, states[i]->sb, states[i + 1]->pose, states[i + 1]->sb};
+    if (estimate_tilt()) b.push_back(tilt);
+    return b;
+  }
   mapping::SurfelMap map;
   PoseManifold pose_manifold;
 
@@ -107,7 +123,9 @@ struct Estimator::Impl {
   EstimatorStatistics stats;
   Time last_keyframe_time;
 
-  explicit Impl(mapping::SurfelMap m) : map(std::move(m)) {}
+  ThreadArena arena;  // association and map updates (EstimatorOptions::threads)
+
+  Impl(mapping::SurfelMap m, int threads) : map(std::move(m)), arena(threads) {}
 
   StateSlot& state(uint64_t id) { return *states[static_cast<size_t>(id - base_id)]; }
   uint64_t last_id() const { return base_id + states.size() - 1; }
@@ -217,11 +235,14 @@ Result<std::vector<ScanReport>> Estimator::Impl::initialize_and_replay(Time t1) 
   prior = std::make_shared<Prior>();
   prior->blocks.push_back(PriorBlock{states[0]->pose, BlockKind::kPose, 7, std::vector<double>(states[0]->pose, states[0]->pose + 7)});
   prior->blocks.push_back(PriorBlock{states[0]->sb, BlockKind::kEuclidean, 9, std::vector<double>(states[0]->sb, states[0]->sb + 9)});
-  Eigen::VectorXd sigma(15);
-  sigma << Eigen::VectorXd::Constant(6, 1e-3), Eigen::VectorXd::Constant(3, init.is_static ? 0.05 : 5.0),
+  const int n_tilt = estimate_tilt() ? 2 : 0;
+  if (estimate_tilt()) prior->blocks.push_back(PriorBlock{tilt, BlockKind::kEuclidean, 2, std::vector<double>(tilt, tilt + 2)});
+  Eigen::VectorXd sigma(15 + n_tilt);
+  sigma.head<15>() << Eigen::VectorXd::Constant(6, 1e-3), Eigen::VectorXd::Constant(3, init.is_static ? 0.05 : 5.0),
       Eigen::VectorXd::Constant(3, init.is_static ? 0.005 : 0.05), Eigen::VectorXd::Constant(3, 0.3);
+  sigma.tail(n_tilt).setConstant(opt.gravity_tilt_sigma);
   prior->J = sigma.cwiseInverse().asDiagonal();
-  prior->r0 = Eigen::VectorXd::Zero(15);
+  prior->r0 = Eigen::VectorXd::Zero(15 + n_tilt);
   initialized = true;
   std::vector<ScanBundle> buffered = std::move(pending);
   pending.clear();
@@ -246,7 +267,7 @@ bool Estimator::Impl::add_states(const ScanBundle& b, ScanReport& report) {
     const Time tj = t_prev + (t_end - t_prev) * j / K;
     auto pre = std::make_shared<Preintegration>(x.stamp, x.bias_gyro, x.bias_accel, noise);
     if (!pre->integrate(imu, tj)) return false;
-    x = pre->predict(x, g_world);
+    x = pre->predict(x, gravity());
     auto slot = std::make_unique<StateSlot>();
     slot->x = x;
     slot->to_blocks_();
@@ -334,7 +355,7 @@ void Estimator::Impl::associate(ScanReport& report, bool all_scans) {
   lap_deskew.add(&StageTimes::deskew, report);
   const Lap lap_associate;
   mapping::AssociationBatch batch;
-  map.associate_batch(world, ranges, map.options().association, batch);
+  arena.run([&] { map.associate_batch(world, ranges, map.options().association, batch); });
   lap_associate.add(&StageTimes::associate, report);
   report.associated = batch.associated_points();
   report.associations_per_depth.assign(static_cast<size_t>(map.options().depth_max + 1), 0);
@@ -373,9 +394,9 @@ void Estimator::Impl::solve_window(ScanReport& report) {
       problem.AddParameterBlock(s->pose, 7, &pose_manifold);
       problem.AddParameterBlock(s->sb, 9);
     }
+    if (estimate_tilt()) problem.AddParameterBlock(tilt, 2);
     for (size_t i = 0; i < preints.size(); ++i) {
-      problem.AddResidualBlock(new ImuFactor(preints[i], g_world), nullptr, states[i]->pose, states[i]->sb,
-                               states[i + 1]->pose, states[i + 1]->sb);
+      problem.AddResidualBlock(imu_factor(i), nullptr, imu_blocks(i));
     }
     if (prior && !prior->empty()) {
       std::vector<double*> blocks;
@@ -387,6 +408,9 @@ void Estimator::Impl::solve_window(ScanReport& report) {
     if (!opt.degeneracy_remap) degeneracy.projector.setIdentity();
     add_lidar_factors(problem);
     hold_degenerate_accel_bias(problem);
+    // Along a direction the lidar leaves to the IMU, gravity's tilt would act as an accelerometer bias there
+    // (g x tilt): it is held, like the bias, at its last well-observed value.
+    if (estimate_tilt() && degeneracy.degenerate() && opt.degeneracy_remap) problem.SetParameterBlockConstant(tilt);
     const Lap lap;
     ceres::Solver::Options so;
     so.linear_solver_type = ceres::SPARSE_NORMAL_CHOLESKY;
@@ -515,7 +539,8 @@ void Estimator::Impl::make_keyframe_if_needed(const WindowScan& scan, ScanReport
   kf.stamp = x.stamp;
   kf.T_world_body = x.T_world_body();
   kf.cloud_body = deskew_to_end(scan);
-  const Status s = map.insert_keyframe(kf);
+  Status s = ok_status();
+  arena.run([&] { s = map.insert_keyframe(kf); });
   if (!s.ok()) return;  // a cloud outside the map's range: the keyframe is not made
   keyframes.push_back(kf);
   last_keyframe_time = x.stamp;
@@ -539,10 +564,11 @@ void Estimator::Impl::slide(ScanReport& report) {
       marg.set_block(state(id).pose, BlockKind::kPose, 7);
       marg.set_block(state(id).sb, BlockKind::kEuclidean, 9);
     }
+    if (estimate_tilt()) marg.set_block(tilt, BlockKind::kEuclidean, 2);
     for (uint64_t id = old.first_state; id < boundary; ++id) {
       const size_t i = static_cast<size_t>(id - base_id);
-      owned.push_back(std::make_unique<ImuFactor>(preints[i], g_world));
-      marg.add_factor(owned.back().get(), nullptr, {states[i]->pose, states[i]->sb, states[i + 1]->pose, states[i + 1]->sb});
+      owned.emplace_back(imu_factor(i));
+      marg.add_factor(owned.back().get(), nullptr, imu_blocks(i));
     }
     for (const LidarFactorData& f : old.factors) {
       const FactorPoint& p = old.points[f.point];
@@ -594,7 +620,7 @@ Result<std::unique_ptr<Estimator>> Estimator::create(const EstimatorOptions& opt
   SLICT_RETURN_IF_ERROR(options.validate());
   auto map = mapping::SurfelMap::create(map_options);
   if (!map.ok()) return map.error();
-  auto impl = std::make_unique<Impl>(std::move(map).value());
+  auto impl = std::make_unique<Impl>(std::move(map).value(), options.threads);
   impl->opt = options;
   impl->noise = noise;
   impl->g_world = Eigen::Vector3d(0, 0, -gravity);
@@ -623,7 +649,11 @@ const std::vector<NavState>& Estimator::final_states() const { return impl_->fin
 const std::vector<NavState>& Estimator::latest_states() const { return impl_->latest_states; }
 const mapping::SurfelMap& Estimator::map() const { return impl_->map; }
 const std::vector<Keyframe>& Estimator::keyframes() const { return impl_->keyframes; }
-const EstimatorStatistics& Estimator::statistics() const { return impl_->stats; }
+const EstimatorStatistics& Estimator::statistics() const {
+  impl_->stats.threads = impl_->arena.max_concurrency();
+  impl_->stats.threads_used = impl_->arena.threads_used();
+  return impl_->stats;
+}
 void Estimator::set_keyframe_sink(KeyframeSink* sink) { impl_->sink = sink; }
 
 Result<CorrectionOutcome> Estimator::apply_keyframe_corrections(const std::vector<KeyframePose>& poses,
@@ -633,12 +663,15 @@ Result<CorrectionOutcome> Estimator::apply_keyframe_corrections(const std::vecto
   Impl& m = *impl_;
   CorrectionOutcome out;
   Pose before, after;
-  SLICT_RETURN_IF_ERROR(move_keyframes(poses, options, m.map, m.keyframes, out, before, after));
+  Status moved = ok_status();
+  m.arena.run([&] { moved = move_keyframes(poses, options, m.map, m.keyframes, out, before, after); });
+  SLICT_RETURN_IF_ERROR(moved);
   if (!out.reference_id) return out;
   const auto t0 = Clock::now();
   const Pose G = world_shift(before, after, options.shift);
   out.T_new_old = G;
   if (m.prior) SLICT_RETURN_IF_ERROR(shift_prior(*m.prior, G));
+  if (m.estimate_tilt()) shift_tilt(m.tilt, G);
   for (auto& s : m.states) {
     s->x = shifted_state(s->x, G);
     s->to_blocks_();
