@@ -1,4 +1,4 @@
-# slict_mapping_io: the map's file formats -- the keyframe store, the surface mesh PLY (mesh_ply.hpp), the native map file, the PLY/PCD point tables
+# slict_mapping_io: the map's file formats -- the keyframe store (SQLite, keyframe_store.hpp), the surface mesh PLY (mesh_ply.hpp), the native map file, the PLY/PCD point tables
 # (readers and writers, pcd_ply.hpp) and the exports written with them, and the OpenVDB export (OpenVDB only in
 # src/vdb_export.cpp).
 slict_library(slict_mapping_io
@@ -12,7 +12,7 @@ slict_library(slict_mapping_io
     src/ply_format.cpp
     src/mesh_ply.cpp
   PUBLIC_DEPS slict_mapping slict_mapping_geometry
-  PRIVATE_DEPS OpenVDB::openvdb ZLIB::ZLIB)
+  PRIVATE_DEPS OpenVDB::openvdb SQLite::SQLite3 ZLIB::ZLIB)
 set_target_properties(slict_mapping_io PROPERTIES EXPORT_NAME mapping_io)
 # The top-level install covers mapping/include; these headers live in mapping/io/include.
 install(DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})

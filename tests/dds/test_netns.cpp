@@ -6,6 +6,7 @@
 #include <unistd.h>
 
 #include "node_fixture.hpp"
+#include "slict/mapping/keyframe_store.hpp"
 
 namespace slict::test {
 namespace {
@@ -67,12 +68,10 @@ std::vector<std::string> in_ns(const std::string& ns, std::vector<std::string> a
   return out;
 }
 
-size_t index_lines(const fs::path& index) {
-  std::ifstream in(index);
-  size_t n = 0;
-  std::string line;
-  while (std::getline(in, line)) n += (!line.empty() && line[0] != '#') ? 1u : 0u;
-  return n;
+/// Keyframes in the map server's store so far (0 while it does not exist yet).
+size_t index_lines(const fs::path& store) {
+  auto n = mapping::stored_keyframe_count(store.string());
+  return n.ok() ? static_cast<size_t>(*n) : 0;
 }
 
 TEST(DdsNetns, OdometryAndServersOnTwoHostsGiveTheLoopbackResult) {
@@ -99,7 +98,7 @@ TEST(DdsNetns, OdometryAndServersOnTwoHostsGiveTheLoopbackResult) {
              (dir / "play.log").string());
   ASSERT_EQ(play.wait(180s).value_or(-1), 0) << play.log();
   const auto reference = read_tum(dir / "offline" / "keyframes.tum");
-  const fs::path index = dir / "map" / "keyframes" / "index.txt";
+  const fs::path index = dir / "map" / "keyframes.db";
   // The last keyframe comes when the odometry stops (its last scans wait for data after them).
   // On a loaded machine the odometry lags the player: wait while keyframes keep coming (bounded).
   size_t seen = 0;

@@ -144,6 +144,7 @@ void read(const In& in, slict_msgs_msg_dds__OdometryFrame_& out);
 void read(const In& in, slict_msgs_msg_dds__Keyframe_& out);
 void read(const In& in, slict_msgs_msg_dds__KeyframePose_& out);
 void read(const In& in, slict_msgs_msg_dds__Correction_& out);
+void read(const In& in, slict_msgs_msg_dds__KeyframeAck_& out);
 void read(const In& in, slict_msgs_msg_dds__Surfel_& out);
 void read(const In& in, slict_msgs_msg_dds__SurfelAssociation_& out);
 void read(const In& in, slict_msgs_srv_dds__GetMapStats_Request_& out);
@@ -318,6 +319,13 @@ void read(const In& in, slict_msgs_msg_dds__KeyframePose_& out) {
   Obj o(in);
   SLICT_READ(keyframe_id);
   SLICT_READ(pose);
+  o.end();
+}
+void read(const In& in, slict_msgs_msg_dds__KeyframeAck_& out) {
+  Obj o(in);
+  SLICT_READ(robot_id);
+  SLICT_READ(keyframe_id);
+  SLICT_READ(stored);
   o.end();
 }
 void read(const In& in, slict_msgs_msg_dds__Correction_& out) {
@@ -552,6 +560,7 @@ const std::vector<IdlType>& idl_types() {
       entry<slict_msgs_msg_dds__Keyframe_>(slict_msgs_msg_dds__Keyframe__desc),
       entry<slict_msgs_msg_dds__KeyframePose_>(slict_msgs_msg_dds__KeyframePose__desc),
       entry<slict_msgs_msg_dds__Correction_>(slict_msgs_msg_dds__Correction__desc),
+      entry<slict_msgs_msg_dds__KeyframeAck_>(slict_msgs_msg_dds__KeyframeAck__desc),
       entry<slict_msgs_msg_dds__Surfel_>(slict_msgs_msg_dds__Surfel__desc),
       entry<slict_msgs_msg_dds__SurfelAssociation_>(slict_msgs_msg_dds__SurfelAssociation__desc),
       entry<slict_msgs_srv_dds__GetMapStats_Request_>(slict_msgs_srv_dds__GetMapStats_Request__desc),

@@ -21,7 +21,7 @@ slict_test(test_odometry_correction
 
 slict_test(test_keyframe_store
   SOURCES test_keyframe_store.cpp
-  DEPS slict_mapping_io)
+  DEPS slict_mapping_io SQLite::SQLite3)
 
 if(TARGET slict_remap_lib)
   slict_test(test_remap

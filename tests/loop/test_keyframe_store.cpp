@@ -1,6 +1,10 @@
-// The keyframe store: write-then-read round trip (exact stamps, poses, every point field), appending
-// to an existing store, a truncated last index line, a truncated or foreign cloud file, a missing cloud.
+// The keyframe store (SQLite): a write-then-read round trip of several robots (exact stamps, frames, poses,
+// every point field), world-pose updates with their correction, duplicates refused, a second writer refused; and
+// every damaged file: not SQLite, another SQLite database, another schema version, a truncated file, garbage
+// pages, a flipped byte inside a cloud. Each is a clear error naming the file, the file is left byte for byte as
+// it was, and read_keyframe_store() returns the rows that are intact.
 #include <gtest/gtest.h>
+#include <sqlite3.h>
 
 #include <filesystem>
 #include <fstream>
@@ -12,19 +16,19 @@ namespace {
 
 namespace fs = std::filesystem;
 
-std::string fresh_dir(const std::string& name) {
-  const std::string dir = std::string(SLICT_TEST_TMP_DIR) + "/keyframe_store_" + name;
-  fs::remove_all(dir);
-  return dir;
+std::string fresh(const std::string& name) {
+  const std::string path = std::string(SLICT_TEST_TMP_DIR) + "/keyframe_store_" + name + ".db";
+  for (const std::string& f : {path, path + "-wal", path + "-shm", path + ".lock"}) fs::remove(f);
+  return path;
 }
 
-Keyframe make_keyframe(uint64_t id, size_t points) {
+Keyframe make_keyframe(uint32_t robot, uint64_t id, size_t points) {
   auto cloud = std::make_shared<PointCloud>();
   for (size_t i = 0; i < points; ++i) {
     Point p;
     p.x = 0.25f * static_cast<float>(i);
     p.y = -1.5f + static_cast<float>(id);
-    p.z = 3.0f;
+    p.z = 3.0f + static_cast<float>(robot);
     p.intensity = static_cast<float>(i % 7);
     p.dt_ns = static_cast<int32_t>(i * 1000) - 50000;
     p.ring = static_cast<uint16_t>(i % 32);
@@ -33,118 +37,212 @@ Keyframe make_keyframe(uint64_t id, size_t points) {
   }
   Keyframe kf;
   kf.id = id;
+  kf.robot_id = robot;
   kf.stamp = Time::from_ns(1317042272349659964 + static_cast<int64_t>(id) * 100000001);
   kf.T_world_body = Pose(Eigen::Quaterniond(Eigen::AngleAxisd(0.1 * static_cast<double>(id), Eigen::Vector3d(0, 0.6, 0.8))),
                          Eigen::Vector3d(1.0 / 3.0 + static_cast<double>(id), -2.5, 1e-7));
+  if (id % 2 == 1) {
+    kf.frame.epoch = 2;
+    kf.frame.T_first_epoch = Pose(Eigen::Quaterniond(Eigen::AngleAxisd(0.01, Eigen::Vector3d::UnitZ())), Eigen::Vector3d(0.5, 0, 0));
+  }
   kf.cloud_body = cloud;
   return kf;
 }
 
-TEST(KeyframeStore, RoundTripAndAppend) {
-  const std::string dir = fresh_dir("round_trip");
-  {
-    auto writer = KeyframeStoreWriter::open(dir);
-    ASSERT_TRUE(writer.ok()) << writer.error().message;
-    for (uint64_t id : {3u, 7u}) ASSERT_TRUE(writer->append(make_keyframe(id, 50)).ok());
-    EXPECT_FALSE(writer->append(make_keyframe(3, 5)).ok());  // duplicate id
-    Keyframe no_cloud = make_keyframe(9, 1);
-    no_cloud.cloud_body = nullptr;
-    EXPECT_FALSE(writer->append(no_cloud).ok());
-  }
-  {
-    auto writer = KeyframeStoreWriter::open(dir);  // reopen and append
-    ASSERT_TRUE(writer.ok());
-    EXPECT_FALSE(writer->append(make_keyframe(7, 5)).ok());  // already in the index on disk
-    ASSERT_TRUE(writer->append(make_keyframe(11, 0)).ok());  // an empty cloud is fine
-  }
-  auto index = read_keyframe_store_index(dir);
-  ASSERT_TRUE(index.ok()) << index.error().message;
-  ASSERT_EQ(index->entries.size(), 3u);
-  EXPECT_FALSE(index->truncated_tail);
-  EXPECT_TRUE(index->missing_clouds.empty());
-  for (const KeyframeStoreEntry& e : index->entries) {
-    const Keyframe kf = make_keyframe(e.id, 0);
-    EXPECT_EQ(e.stamp, kf.stamp);  // exact nanoseconds
-    EXPECT_LT((e.T_world_body.p - kf.T_world_body.p).norm(), 1e-12);
-    EXPECT_LT(e.T_world_body.q.angularDistance(kf.T_world_body.q), 1e-12);
-  }
-  auto cloud = read_keyframe_cloud(dir, 7);
-  ASSERT_TRUE(cloud.ok()) << cloud.error().message;
-  const Keyframe kf7 = make_keyframe(7, 50);
-  ASSERT_EQ(cloud->size(), 50u);
-  EXPECT_EQ(cloud->stamp, kf7.stamp);
-  for (size_t i = 0; i < 50; ++i) {
-    const Point& a = cloud->points[i];
-    const Point& b = kf7.cloud_body->points[i];
-    EXPECT_EQ(a.x, b.x);
-    EXPECT_EQ(a.y, b.y);
-    EXPECT_EQ(a.z, b.z);
-    EXPECT_EQ(a.intensity, b.intensity);
-    EXPECT_EQ(a.dt_ns, b.dt_ns);
-    EXPECT_EQ(a.ring, b.ring);
-    EXPECT_EQ(a.lidar_id, b.lidar_id);
-  }
-  EXPECT_FALSE(read_keyframe_cloud(dir, 8).ok());
+Pose shifted(const Pose& T, double dx) { return Pose(T.q, T.p + Eigen::Vector3d(dx, 0, 0)); }
+
+void expect_same_pose(const Pose& a, const Pose& b) {
+  EXPECT_EQ(a.p, b.p);
+  EXPECT_EQ(a.q.coeffs(), b.q.coeffs());
 }
 
-TEST(KeyframeStore, TruncationIsDetectedAndTolerated) {
-  const std::string dir = fresh_dir("truncated");
-  {
-    auto writer = KeyframeStoreWriter::open(dir);
-    ASSERT_TRUE(writer.ok());
-    for (uint64_t id : {1u, 2u, 3u}) ASSERT_TRUE(writer->append(make_keyframe(id, 20)).ok());
+void expect_same_keyframe(const Keyframe& a, const Keyframe& b) {
+  EXPECT_EQ(a.id, b.id);
+  EXPECT_EQ(a.robot_id, b.robot_id);
+  EXPECT_EQ(a.stamp, b.stamp);
+  EXPECT_EQ(a.frame.epoch, b.frame.epoch);
+  expect_same_pose(a.frame.T_first_epoch, b.frame.T_first_epoch);
+  expect_same_pose(a.T_world_body, b.T_world_body);
+  ASSERT_TRUE(a.cloud_body && b.cloud_body);
+  ASSERT_EQ(a.cloud_body->size(), b.cloud_body->size());
+  for (size_t i = 0; i < a.cloud_body->size(); ++i) {
+    const Point &p = a.cloud_body->points[i], &q = b.cloud_body->points[i];
+    EXPECT_TRUE(p.x == q.x && p.y == q.y && p.z == q.z && p.intensity == q.intensity && p.dt_ns == q.dt_ns &&
+                p.ring == q.ring && p.lidar_id == q.lidar_id)
+        << "point " << i;
   }
-  // Cut the index in the middle of its last line (a crash while appending).
-  const std::string index_file = dir + "/index.txt";
-  const auto size = fs::file_size(index_file);
-  fs::resize_file(index_file, size - 12);
-  auto index = read_keyframe_store_index(dir);
-  ASSERT_TRUE(index.ok()) << index.error().message;
-  EXPECT_TRUE(index->truncated_tail);
-  ASSERT_EQ(index->entries.size(), 2u);
-  // Reopening drops the cut line (completed by a newline it could parse as a wrong pose); keyframe 3
-  // counts as not stored and can be appended again.
-  {
-    auto writer = KeyframeStoreWriter::open(dir);
-    ASSERT_TRUE(writer.ok());
-    ASSERT_TRUE(writer->append(make_keyframe(4, 3)).ok());
-    ASSERT_TRUE(writer->append(make_keyframe(3, 20)).ok());
-  }
-  auto again = read_keyframe_store_index(dir);
-  ASSERT_TRUE(again.ok()) << again.error().message;
-  EXPECT_FALSE(again->truncated_tail);
-  ASSERT_EQ(again->entries.size(), 4u);
-  EXPECT_EQ(again->entries[2].id, 4u);
-  EXPECT_EQ(again->entries[3].id, 3u);
-  EXPECT_EQ(again->entries[3].T_world_body.p, make_keyframe(3, 0).T_world_body.p);
-  // A broken line in the middle is corruption, named with its line.
-  {
-    std::ofstream out(index_file, std::ios::app);
-    out << "12 not a pose\n5 1.0 0 0 0 0 0 0 1\n";
-  }
-  auto broken = read_keyframe_store_index(dir);
-  ASSERT_FALSE(broken.ok());
-  EXPECT_NE(broken.error().message.find("index.txt:6"), std::string::npos) << broken.error().message;
-  fs::resize_file(index_file, again->valid_bytes);
+}
 
-  // A cloud file cut short: an error with the byte counts.
-  const std::string cloud2 = keyframe_cloud_path(dir, 2);
-  fs::resize_file(cloud2, fs::file_size(cloud2) - 10);
-  auto cut = read_keyframe_cloud(dir, 2);
-  ASSERT_FALSE(cut.ok());
-  EXPECT_EQ(cut.error().code, ErrorCode::kTruncated);
-  EXPECT_NE(cut.error().message.find("bytes"), std::string::npos);
-  fs::resize_file(cloud2, 8);
-  EXPECT_EQ(read_keyframe_cloud(dir, 2).error().code, ErrorCode::kTruncated);
-  // A cloud file of another keyframe under this id, and a missing one.
-  fs::copy_file(keyframe_cloud_path(dir, 1), cloud2, fs::copy_options::overwrite_existing);
-  EXPECT_EQ(read_keyframe_cloud(dir, 2).error().code, ErrorCode::kCorrupt);
-  fs::remove(keyframe_cloud_path(dir, 1));
-  auto tolerated = read_keyframe_store_index(dir);
-  ASSERT_TRUE(tolerated.ok()) << tolerated.error().message;
-  ASSERT_EQ(tolerated->missing_clouds.size(), 1u);
-  EXPECT_EQ(tolerated->missing_clouds[0], 1u);
-  EXPECT_FALSE(read_keyframe_store_index(dir + "_absent").ok());
+std::string bytes_of(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::string bytes(static_cast<size_t>(fs::file_size(path)), '\0');
+  in.read(bytes.data(), static_cast<std::streamsize>(bytes.size()));
+  return bytes;
+}
+
+void write_bytes(const std::string& path, const std::string& bytes) {
+  std::ofstream(path, std::ios::binary | std::ios::trunc) << bytes;
+}
+
+/// A closed store (its WAL checkpointed into the file) of `count` keyframes of robot 0 with 2000 points each.
+std::string make_store(const std::string& name, uint64_t count) {
+  const std::string path = fresh(name);
+  auto store = KeyframeStore::open(path);
+  EXPECT_TRUE(store.ok()) << store.error().message;
+  for (uint64_t id = 0; id < count; ++id) {
+    const Keyframe kf = make_keyframe(0, id, 2000);
+    EXPECT_TRUE(store->put(kf, kf.T_world_body).ok());
+  }
+  return path;
+}
+
+void sql(const std::string& path, const char* statement) {
+  sqlite3* db = nullptr;
+  ASSERT_EQ(sqlite3_open(path.c_str(), &db), SQLITE_OK);
+  EXPECT_EQ(sqlite3_exec(db, statement, nullptr, nullptr, nullptr), SQLITE_OK) << sqlite3_errmsg(db);
+  sqlite3_close(db);
+}
+
+/// open() refuses `path` with a message naming it and `what`, and leaves the file as it was.
+void expect_refused(const std::string& path, const std::string& what) {
+  const std::string before = bytes_of(path);
+  auto store = KeyframeStore::open(path);
+  ASSERT_FALSE(store.ok());
+  EXPECT_NE(store.error().message.find(path), std::string::npos) << store.error().message;
+  EXPECT_NE(store.error().message.find(what), std::string::npos) << store.error().message;
+  EXPECT_EQ(bytes_of(path), before) << "the refused file was changed";
+}
+
+TEST(KeyframeStore, RoundTripOfSeveralRobotsWithCorrections) {
+  const std::string path = fresh("roundtrip");
+  std::vector<Keyframe> written;
+  {
+    auto store = KeyframeStore::open(path);
+    ASSERT_TRUE(store.ok()) << store.error().message;
+    for (uint32_t robot : {0u, 3u}) {
+      for (uint64_t id : {7u, 8u, 9u}) {
+        written.push_back(make_keyframe(robot, id, 100 + id));
+        ASSERT_TRUE(store->put(written.back(), shifted(written.back().T_world_body, 1.0)).ok());
+      }
+    }
+    auto again = store->put(written[1], written[1].T_world_body);
+    ASSERT_FALSE(again.ok());
+    EXPECT_NE(again.error().message.find("already stored"), std::string::npos);
+    EXPECT_TRUE(store->contains(3, 8));
+    EXPECT_FALSE(store->contains(1, 8));
+    EXPECT_EQ(store->size(), 6u);
+    // A second writer is refused while the first holds the store.
+    auto second = KeyframeStore::open(path);
+    ASSERT_FALSE(second.ok());
+    EXPECT_NE(second.error().message.find("in use by another process"), std::string::npos) << second.error().message;
+  }
+  Correction c;
+  c.robot_id = 3;
+  c.sequence = 41;
+  c.epoch = 2;
+  c.T_first_epoch = written[4].frame.T_first_epoch;
+  c.T_world_epoch = shifted(c.T_first_epoch, 0.25);
+  c.poses = {{7, shifted(written[3].T_world_body, 2.0)}, {8, shifted(written[4].T_world_body, 2.0)}};
+  {
+    auto store = KeyframeStore::open(path, StoreSyncPolicy::kNormal);  // appending to an existing store
+    ASSERT_TRUE(store.ok()) << store.error().message;
+    EXPECT_EQ(store->size(), 6u);
+    ASSERT_TRUE(store->update(3, c.poses, &c).ok());
+    ASSERT_TRUE(store->set_meta("correction_id_base", int64_t{1} << 50).ok());
+    // All or nothing: an unknown id changes nothing.
+    EXPECT_FALSE(store->update(0, {{7, Pose()}, {99, Pose()}}, nullptr).ok());
+  }
+  auto read = read_keyframe_store(path);
+  ASSERT_TRUE(read.ok()) << read.error().message;
+  EXPECT_TRUE(read->problems.empty());
+  ASSERT_EQ(read->keyframes.size(), 6u);
+  for (size_t i = 0; i < 6; ++i) {
+    expect_same_keyframe(read->keyframes[i].keyframe, written[i]);
+    const bool moved = written[i].robot_id == 3 && written[i].id != 9;
+    expect_same_pose(read->keyframes[i].T_world_body, shifted(written[i].T_world_body, moved ? 2.0 : 1.0));
+  }
+  ASSERT_EQ(read->corrections.size(), 1u);
+  const Correction& back = read->corrections.at(3);
+  EXPECT_EQ(back.sequence, 41u);
+  EXPECT_EQ(back.epoch, 2u);
+  expect_same_pose(back.T_world_epoch, c.T_world_epoch);
+  ASSERT_EQ(back.poses.size(), 2u);
+  EXPECT_EQ(back.poses[1].id, 8u);
+  expect_same_pose(back.poses[1].T_world_body, c.poses[1].T_world_body);
+  EXPECT_EQ(read->meta.at("correction_id_base"), int64_t{1} << 50);
+  EXPECT_FALSE(read_keyframe_store(path + ".absent").ok());
+}
+
+TEST(KeyframeStore, NotAStoreIsRefusedAndLeftAlone) {
+  const std::string text = fresh("text");
+  write_bytes(text, "id t x y z\n1 0.5 0 0 0 0 0 0 1\n");
+  expect_refused(text, "not an SQLite database");
+  EXPECT_FALSE(read_keyframe_store(text).ok());
+
+  const std::string other = fresh("other_sqlite");
+  sql(other, "CREATE TABLE messages(id INTEGER, data BLOB); INSERT INTO messages VALUES(1, x'00');");
+  expect_refused(other, "not a slict keyframe store");
+  EXPECT_FALSE(check_keyframe_store(other).ok());
+  EXPECT_FALSE(remove_keyframe_store(other).ok());
+  EXPECT_TRUE(fs::exists(other));
+}
+
+TEST(KeyframeStore, AnotherSchemaVersionIsRefused) {
+  const std::string path = make_store("version", 2);
+  sql(path, "PRAGMA user_version = 2");
+  expect_refused(path, "schema version 2");
+  auto read = read_keyframe_store(path);
+  ASSERT_FALSE(read.ok());
+  EXPECT_NE(read.error().message.find("schema version 2"), std::string::npos);
+}
+
+TEST(KeyframeStore, TruncatedFileIsRefusedAndItsIntactRowsRecovered) {
+  const std::string path = make_store("truncated", 40);  // 40 x 48 kB clouds
+  const auto size = fs::file_size(path);
+  fs::resize_file(path, size / 2);
+  expect_refused(path, "damaged");
+  auto read = read_keyframe_store(path);
+  ASSERT_TRUE(read.ok()) << read.error().message;
+  EXPECT_FALSE(read->problems.empty());
+  EXPECT_GT(read->keyframes.size(), 5u);
+  EXPECT_LT(read->keyframes.size(), 40u);
+  for (const StoredKeyframe& k : read->keyframes) expect_same_keyframe(k.keyframe, make_keyframe(0, k.keyframe.id, 2000));
+}
+
+TEST(KeyframeStore, GarbagePagesAreRefusedAndTheRestRecovered) {
+  const std::string path = make_store("garbage", 40);
+  std::string bytes = bytes_of(path);
+  const size_t page = 4096;
+  for (size_t i = 0; i < 3 * page; ++i) bytes[bytes.size() / 2 + i] = static_cast<char>(0xA5 ^ (i * 31));
+  write_bytes(path, bytes);
+  expect_refused(path, "damaged");
+  auto read = read_keyframe_store(path);
+  ASSERT_TRUE(read.ok()) << read.error().message;
+  EXPECT_FALSE(read->problems.empty());
+  EXPECT_LT(read->keyframes.size(), 40u);
+  for (const StoredKeyframe& k : read->keyframes) expect_same_keyframe(k.keyframe, make_keyframe(0, k.keyframe.id, 2000));
+}
+
+TEST(KeyframeStore, AFlippedCloudByteSkipsThatRowOnly) {
+  const std::string path = make_store("flipped", 3);
+  std::string bytes = bytes_of(path);
+  // The float 0.25 * 1001 = 250.25 (0x437A4000) is point 1001's x in every cloud: flip a bit of the first one.
+  const std::string needle("\x00\x40\x7a\x43", 4);
+  const size_t at = bytes.find(needle);
+  ASSERT_NE(at, std::string::npos);
+  bytes[at + 1] = static_cast<char>(bytes[at + 1] ^ 0x01);
+  write_bytes(path, bytes);
+  auto read = read_keyframe_store(path);
+  ASSERT_TRUE(read.ok()) << read.error().message;
+  ASSERT_EQ(read->problems.size(), 1u);
+  EXPECT_NE(read->problems[0].find("checksum mismatch"), std::string::npos) << read->problems[0];
+  EXPECT_EQ(read->keyframes.size(), 2u);
+  // The writer opens it (its pages are sound) but loading it names the bad row: a server does not start on it.
+  auto store = KeyframeStore::open(path);
+  ASSERT_TRUE(store.ok()) << store.error().message;
+  auto loaded = store->load();
+  ASSERT_FALSE(loaded.ok());
+  EXPECT_NE(loaded.error().message.find("checksum mismatch"), std::string::npos);
 }
 
 }  // namespace

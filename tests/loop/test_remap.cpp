@@ -35,15 +35,15 @@ std::shared_ptr<const PointCloud> cloud_at(int i) {
 }
 
 std::string write_store(const std::string& name, Pose (*pose)(int)) {
-  const std::string dir = std::string(SLICT_TEST_TMP_DIR) + "/remap_" + name;
-  fs::remove_all(dir);
-  auto writer = mapping::KeyframeStoreWriter::open(dir);
-  EXPECT_TRUE(writer.ok());
+  const std::string path = std::string(SLICT_TEST_TMP_DIR) + "/remap_" + name + ".db";
+  EXPECT_TRUE(mapping::remove_keyframe_store(path).ok());
+  auto store = mapping::KeyframeStore::open(path);
+  EXPECT_TRUE(store.ok());
   for (int i = 0; i < 4; ++i) {
     Keyframe kf{static_cast<uint64_t>(10 + i), Time::from_ns(int64_t{500000000} * i + 7), pose(i), cloud_at(i)};
-    EXPECT_TRUE(writer->append(kf).ok());
+    EXPECT_TRUE(store->put(kf, kf.T_world_body).ok());
   }
-  return dir;
+  return path;
 }
 
 std::string write_truth_poses(const std::string& name, int count) {

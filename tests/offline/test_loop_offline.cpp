@@ -261,7 +261,7 @@ TEST(LoopOffline, ALoopDrivenTwiceIsClosedAndTheAteIsAtMostHalfOfTheOdometrys) {
   EXPECT_LE(with->ate_rmse_m, 0.5 * without->ate_rmse_m);
   EXPECT_LT(with->ate_rmse_m, 0.05);
   const fs::path dir = request(seq, "block_loop/with", {}).out_dir;
-  for (const char* f : {"trajectory.tum", "trajectory_uncorrected.tum", "keyframes.tum", "keyframes/index.txt"}) {
+  for (const char* f : {"trajectory.tum", "trajectory_uncorrected.tum", "keyframes.tum", "keyframes.db"}) {
     EXPECT_TRUE(fs::exists(dir / f)) << f;
   }
   std::stringstream report;

@@ -70,7 +70,7 @@ TEST(Offline, UrbanLoopEndToEndMeetsTheAteBound) {
   EXPECT_LT(summary->ate_rmse_m, 0.05);
   EXPECT_GT(summary->keyframes, 3u);
   for (const char* f : {"trajectory.tum", "trajectory.kitti", "odometry.tum", "keyframes.tum", "report.json",
-                        "eval.json", "eval.png", "eval.svg", "config_effective.yaml", "keyframes/index.txt",
+                        "eval.json", "eval.png", "eval.svg", "config_effective.yaml", "keyframes.db",
                         "map_points.ply", "map_surfels.ply", "map.vdb", "map.slictmap", "map_top.png"}) {
     EXPECT_TRUE(fs::exists(fs::path(req.out_dir) / f)) << f;
   }
@@ -153,15 +153,15 @@ TEST(Offline, ARunIntoTheFolderOfAnEarlierRunReplacesItsOutputs) {
   auto again = offline::run_offline(r);
   ASSERT_TRUE(again.ok()) << again.error().to_string();
   EXPECT_EQ(again->scans, 30u);
-  // A "keyframes" folder that is not a keyframe store is not deleted: the run stops before processing.
+  // A "keyframes.db" that is not a keyframe store is not deleted: the run stops before processing.
   offline::OfflineRequest other = r;
   other.out_dir = (fs::path(SLICT_TEST_TMP_DIR) / "offline" / "rerun" / "foreign").string();
-  fs::create_directories(fs::path(other.out_dir) / "keyframes");
-  std::ofstream(fs::path(other.out_dir) / "keyframes" / "notes.txt") << "mine\n";
+  fs::create_directories(other.out_dir);
+  std::ofstream(fs::path(other.out_dir) / "keyframes.db") << "mine\n";
   auto refused = offline::run_offline(other);
   ASSERT_FALSE(refused.ok());
-  EXPECT_NE(refused.error().to_string().find("is not a slict keyframe store"), std::string::npos);
-  EXPECT_TRUE(fs::exists(fs::path(other.out_dir) / "keyframes" / "notes.txt"));
+  EXPECT_NE(refused.error().to_string().find("not a slict keyframe store"), std::string::npos) << refused.error().to_string();
+  EXPECT_TRUE(fs::exists(fs::path(other.out_dir) / "keyframes.db"));
 }
 
 TEST(Offline, BadInputsGiveErrorsNamingTheProblem) {

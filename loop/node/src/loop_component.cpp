@@ -3,12 +3,14 @@
 #include <algorithm>
 #include <chrono>
 #include <mutex>
+#include <optional>
 #include <set>
 #include <sstream>
 
 #include "slict/dds/convert.hpp"
 #include "slict/dds/endpoint.hpp"
 #include "slict/dds/keyframe_codec.hpp"
+#include "slict/mapping/keyframe_store.hpp"
 
 namespace slict::loop {
 
@@ -19,6 +21,9 @@ struct LoopComponent::Impl {
   dds::Writer<dds::CorrectionDds> corrections;
   std::map<uint32_t, LoopCorrector> correctors;
   std::map<uint32_t, std::set<uint64_t>> seen;
+  std::optional<mapping::KeyframeStore> store;
+  std::optional<Correction> last_correction;  // of the replay
+  Time last_correction_stamp;
   uint64_t id_base = 0;
   mutable std::mutex mutex;
   LoopComponentStats stats;
@@ -48,19 +53,30 @@ struct LoopComponent::Impl {
       note(&LoopComponentStats::bad_keyframes, decoded.error().message);
       return;
     }
-    auto it = correctors.find(m.robot_id);
+    auto correction = use(decoded->keyframe);
+    if (!correction) return;
+    if (store) {
+      const Status s = store->put(decoded->keyframe, decoded->keyframe.T_world_body);
+      if (!s.ok()) note(&LoopComponentStats::store_errors, "loop store: " + s.error().message);
+    }
+    if (*correction) publish(**correction, decoded->keyframe.stamp);
+  }
+
+  /// The keyframe through its robot's loop closer; the correction it made, if any (nothing: refused, counted).
+  std::optional<std::optional<Correction>> use(const Keyframe& keyframe) {
+    auto it = correctors.find(keyframe.robot_id);
     if (it == correctors.end()) {
-      auto created = LoopCorrector::create(options.loop, m.robot_id);
+      auto created = LoopCorrector::create(options.loop, keyframe.robot_id);
       if (!created.ok()) {
         note(&LoopComponentStats::bad_keyframes, created.error().message);
-        return;
+        return std::nullopt;
       }
-      it = correctors.emplace(m.robot_id, std::move(*created)).first;
+      it = correctors.emplace(keyframe.robot_id, std::move(*created)).first;
     }
-    auto update = it->second.add_keyframe(decoded->keyframe);
+    auto update = it->second.add_keyframe(keyframe);
     if (!update.ok()) {
       note(&LoopComponentStats::bad_keyframes, update.error().message);
-      return;
+      return std::nullopt;
     }
     {
       std::lock_guard<std::mutex> lock(mutex);
@@ -68,18 +84,47 @@ struct LoopComponent::Impl {
       if (update->result.searched) ++stats.searched;
       stats.search_s += update->result.search_seconds;
     }
-    if (!update->correction) return;
+    if (!update->correction) return std::optional<Correction>();
     Correction c = *update->correction;
     c.sequence += id_base;
-    const dds::CorrectionView view(c, decoded->keyframe.stamp, "map");
+    return std::optional<Correction>(std::move(c));
+  }
+
+  void publish(const Correction& c, Time stamp, bool new_loop = true) {
+    const dds::CorrectionView view(c, stamp, "map");
     const Status s = corrections.write(view.msg);
     std::lock_guard<std::mutex> lock(mutex);
-    ++stats.loops;
+    if (new_loop) ++stats.loops;
     if (s.ok()) {
       ++stats.corrections;
     } else {
       stats.last_error = s.error().message;
     }
+  }
+
+  /// Start on a store: the id base it keeps (a new one is stored), then every stored keyframe replayed.
+  Status restore() {
+    SLICT_ASSIGN_OR_RETURN(auto opened, mapping::KeyframeStore::open(options.store_path, options.store_sync));
+    store.emplace(std::move(opened));
+    SLICT_ASSIGN_OR_RETURN(const mapping::StoreContents contents, store->load());
+    const auto base = contents.meta.find("correction_id_base");
+    if (base != contents.meta.end() && options.correction_id_base == 0) {
+      id_base = static_cast<uint64_t>(base->second);
+    } else {
+      SLICT_RETURN_IF_ERROR(store->set_meta("correction_id_base", static_cast<int64_t>(id_base)));
+    }
+    for (const mapping::StoredKeyframe& k : contents.keyframes) {
+      if (!wanted(k.keyframe.robot_id)) continue;
+      seen[k.keyframe.robot_id].insert(k.keyframe.id);
+      auto correction = use(k.keyframe);
+      if (correction && *correction) {
+        last_correction = std::move(**correction);
+        last_correction_stamp = k.keyframe.stamp;
+      }
+      std::lock_guard<std::mutex> lock(mutex);
+      ++stats.restored;
+    }
+    return ok_status();
   }
 };
 
@@ -100,12 +145,19 @@ Result<std::unique_ptr<LoopComponent>> LoopComponent::create(std::shared_ptr<dds
                         .count();
     impl->id_base = static_cast<uint64_t>(ms) << 20;
   }
+  if (!impl->options.store_path.empty()) {
+    const Status restored = impl->restore();
+    if (!restored.ok()) return restored.error().wrap("loop server: restoring from " + impl->options.store_path);
+  }
   const std::string ns = impl->options.ns;
   SLICT_ASSIGN_OR_RETURN(impl->keyframes, dds::Reader<dds::KeyframeDds>::create(
                                               *participant, dds::ros_topic(ns + "/keyframes"), dds::QosProfile::kKeyframes));
   SLICT_ASSIGN_OR_RETURN(impl->corrections,
                          dds::Writer<dds::CorrectionDds>::create(*participant, dds::ros_topic(ns + "/corrected_poses"),
                                                                  dds::QosProfile::kCorrections));
+  // The restored pose graph's correction again (same id: a receiver that has it ignores it), for receivers that
+  // started after the previous server stopped.
+  if (impl->last_correction) impl->publish(*impl->last_correction, impl->last_correction_stamp, false);
   Impl* self = impl.get();
   SLICT_RETURN_IF_ERROR(executor.add_reader(impl->keyframes.handle(), [self] {
     self->keyframes.take([self](const dds::KeyframeDds& m) { self->on_keyframe(m); }, 1);
@@ -131,7 +183,8 @@ std::string LoopComponent::summary() const {
   std::ostringstream o;
   o << "loop server: " << s.keyframes << " keyframes from " << impl_->correctors.size() << " robot(s), " << s.searched
     << " searched, " << s.loops << " loops, " << s.corrections << " corrections published; " << s.bad_keyframes
-    << " bad, " << s.duplicate_keyframes << " duplicate, " << s.other_robots << " of other robots; search "
+    << " bad, " << s.duplicate_keyframes << " duplicate, " << s.other_robots << " of other robots; " << s.restored
+    << " replayed from the store, " << s.store_errors << " store errors; search "
     << s.search_s << " s";
   if (!s.last_error.empty()) o << "; last problem: " << s.last_error;
   return o.str();

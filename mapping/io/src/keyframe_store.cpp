@@ -1,234 +1,584 @@
-// The keyframe store (keyframe_store.hpp): an append-only text index plus one binary cloud per keyframe.
 #include "slict/mapping/keyframe_store.hpp"
 
+#include <fcntl.h>
+#include <sqlite3.h>
+#include <sys/file.h>
+#include <unistd.h>
+#include <zlib.h>
+
+#include <cerrno>
+#include <utility>
+
+#include <bit>
 #include <cstring>
 #include <filesystem>
-#include <sstream>
-#include <unordered_set>
-
-#include "slict/interfaces/trajectory_io.hpp"
+#include <fstream>
+#include <set>
 
 namespace slict::mapping {
 namespace {
 
 namespace fs = std::filesystem;
 
-constexpr char kMagic[4] = {'S', 'L', 'K', 'F'};
-constexpr uint32_t kVersion = 1;
-constexpr size_t kHeaderBytes = 4 + 4 + 8 + 8 + 8;
+static_assert(std::endian::native == std::endian::little, "the store's records are little-endian");
+
+constexpr int64_t kApplicationId = 0x534C4B53;  // "SLKS"
 constexpr size_t kPointBytes = 24;
+constexpr size_t kPoseBytes = 7 * sizeof(double);
 
-std::string index_path(const std::string& dir) { return (fs::path(dir) / "index.txt").string(); }
+const char* const kSchema =
+    "CREATE TABLE keyframes(robot INTEGER NOT NULL, id INTEGER NOT NULL, stamp_ns INTEGER NOT NULL,"
+    " epoch INTEGER NOT NULL, first_epoch BLOB NOT NULL, pose BLOB NOT NULL, world BLOB NOT NULL,"
+    " points INTEGER NOT NULL, cloud BLOB NOT NULL, crc INTEGER NOT NULL, world_crc INTEGER NOT NULL,"
+    " arrival INTEGER NOT NULL,"
+    " PRIMARY KEY(robot, id)) WITHOUT ROWID;"
+    "CREATE TABLE corrections(robot INTEGER PRIMARY KEY, sequence INTEGER NOT NULL, data BLOB NOT NULL,"
+    " crc INTEGER NOT NULL);"
+    "CREATE TABLE meta(key TEXT PRIMARY KEY, value INTEGER NOT NULL);";
 
+// ---- little binary records --------------------------------------------------------------------------------
+
+void put_bytes(std::string& out, const void* p, size_t n) { out.append(static_cast<const char*>(p), n); }
 template <class T>
-void put(std::string& out, T value) {
-  char bytes[sizeof(T)];
-  std::memcpy(bytes, &value, sizeof(T));
-  out.append(bytes, sizeof(T));
+void put_value(std::string& out, T v) { put_bytes(out, &v, sizeof(T)); }
+
+void put_pose(std::string& out, const Pose& T) {
+  const double v[7] = {T.p.x(), T.p.y(), T.p.z(), T.q.x(), T.q.y(), T.q.z(), T.q.w()};
+  put_bytes(out, v, sizeof(v));
 }
 
-template <class T>
-T get(const char* p) {
-  T value;
-  std::memcpy(&value, p, sizeof(T));
-  return value;
+/// Reads fixed-size values from a byte range; `ok` turns false at the first read past its end.
+struct Cursor {
+  const char* p;
+  size_t left;
+  bool ok = true;
+  template <class T>
+  T get() {
+    T v{};
+    if (left < sizeof(T)) {
+      ok = false;
+      return v;
+    }
+    std::memcpy(&v, p, sizeof(T));
+    p += sizeof(T);
+    left -= sizeof(T);
+    return v;
+  }
+  Pose pose() {
+    double v[7];
+    for (double& x : v) x = get<double>();
+    Pose T;
+    T.p = {v[0], v[1], v[2]};
+    T.q = Eigen::Quaterniond(v[6], v[3], v[4], v[5]);
+    return T;
+  }
+};
+
+std::string pose_bytes(const Pose& T) {
+  std::string s;
+  put_pose(s, T);
+  return s;
 }
 
-std::string encode_cloud(uint64_t id, Time stamp, const PointCloud& cloud) {
+std::string cloud_bytes(const PointCloud& cloud) {
   std::string out;
-  out.reserve(kHeaderBytes + kPointBytes * cloud.size());
-  out.append(kMagic, 4);
-  put(out, kVersion);
-  put(out, id);
-  put(out, stamp.ns());
-  put(out, static_cast<uint64_t>(cloud.size()));
+  out.reserve(cloud.size() * kPointBytes);
   for (const Point& p : cloud.points) {
-    put(out, p.x);
-    put(out, p.y);
-    put(out, p.z);
-    put(out, p.intensity);
-    put(out, p.dt_ns);
-    put(out, p.ring);
-    put(out, p.lidar_id);
-    put(out, uint8_t{0});
+    put_value(out, p.x);
+    put_value(out, p.y);
+    put_value(out, p.z);
+    put_value(out, p.intensity);
+    put_value(out, p.dt_ns);
+    put_value(out, p.ring);
+    put_value(out, p.lidar_id);
+    put_value(out, uint8_t{0});
   }
   return out;
 }
 
-Status write_file_atomically(const std::string& path, const std::string& bytes) {
-  const std::string tmp = path + ".tmp";
-  {
-    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    if (!out) return make_error(ErrorCode::kIo, tmp + ": cannot open for writing");
-    out.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
-    out.flush();
-    if (!out) return make_error(ErrorCode::kIo, tmp + ": write failed");
+PointCloud decode_cloud(const char* data, size_t points, Time stamp) {
+  PointCloud cloud;
+  cloud.stamp = stamp;
+  cloud.frame_id = "body";
+  cloud.points.resize(points);
+  Cursor c{data, points * kPointBytes};
+  for (Point& p : cloud.points) {
+    p.x = c.get<float>();
+    p.y = c.get<float>();
+    p.z = c.get<float>();
+    p.intensity = c.get<float>();
+    p.dt_ns = c.get<int32_t>();
+    p.ring = c.get<uint16_t>();
+    p.lidar_id = c.get<uint8_t>();
+    (void)c.get<uint8_t>();
   }
-  std::error_code ec;
-  fs::rename(tmp, path, ec);
-  if (ec) return make_error(ErrorCode::kIo, tmp + " -> " + path + ": rename failed: " + ec.message());
+  return cloud;
+}
+
+std::string correction_bytes(const Correction& c) {
+  std::string out;
+  put_value(out, c.robot_id);
+  put_value(out, c.sequence);
+  put_value(out, c.epoch);
+  put_pose(out, c.T_first_epoch);
+  put_pose(out, c.T_world_epoch);
+  put_value(out, static_cast<uint64_t>(c.poses.size()));
+  for (const KeyframePose& k : c.poses) {
+    put_value(out, k.id);
+    put_pose(out, k.T_world_body);
+  }
+  return out;
+}
+
+Result<Correction> decode_correction(const std::string& bytes) {
+  Cursor in{bytes.data(), bytes.size()};
+  Correction c;
+  c.robot_id = in.get<uint32_t>();
+  c.sequence = in.get<uint64_t>();
+  c.epoch = in.get<uint32_t>();
+  c.T_first_epoch = in.pose();
+  c.T_world_epoch = in.pose();
+  const auto n = in.get<uint64_t>();
+  if (!in.ok || n > in.left / (sizeof(uint64_t) + kPoseBytes)) {
+    return make_error(ErrorCode::kCorrupt, "correction record of " + std::to_string(bytes.size()) + " bytes is cut short");
+  }
+  c.poses.resize(n);
+  for (KeyframePose& k : c.poses) {
+    k.id = in.get<uint64_t>();
+    k.T_world_body = in.pose();
+  }
+  if (!in.ok || in.left != 0) return make_error(ErrorCode::kCorrupt, "correction record has a wrong length");
+  return c;
+}
+
+uint32_t crc_of(std::initializer_list<std::string_view> parts) {
+  uLong crc = crc32(0L, Z_NULL, 0);
+  for (std::string_view s : parts) crc = crc32(crc, reinterpret_cast<const Bytef*>(s.data()), static_cast<uInt>(s.size()));
+  return static_cast<uint32_t>(crc);
+}
+
+uint32_t keyframe_crc(int64_t stamp_ns, int64_t epoch, const std::string& first, const std::string& pose,
+                      const std::string& cloud) {
+  std::string head;
+  put_value(head, stamp_ns);
+  put_value(head, epoch);
+  return crc_of({head, first, pose, cloud});
+}
+
+// ---- SQLite -----------------------------------------------------------------------------------------------
+
+struct DbCloser {
+  void operator()(sqlite3* db) const { sqlite3_close_v2(db); }
+};
+using Db = std::unique_ptr<sqlite3, DbCloser>;
+
+struct StmtFinalizer {
+  void operator()(sqlite3_stmt* s) const { sqlite3_finalize(s); }
+};
+using Stmt = std::unique_ptr<sqlite3_stmt, StmtFinalizer>;
+
+Error db_error(sqlite3* db, const std::string& path, const std::string& what) {
+  const int code = sqlite3_errcode(db);
+  ErrorCode ec = ErrorCode::kIo;
+  if (code == SQLITE_CORRUPT || code == SQLITE_NOTADB) ec = ErrorCode::kCorrupt;
+  std::string message = path + ": " + what + ": " + sqlite3_errmsg(db);
+  if (code == SQLITE_BUSY || code == SQLITE_LOCKED) message += " (the store is in use by another process)";
+  return make_error(ec, message);
+}
+
+Result<Stmt> prepare(sqlite3* db, const std::string& path, const char* sql) {
+  sqlite3_stmt* s = nullptr;
+  if (sqlite3_prepare_v2(db, sql, -1, &s, nullptr) != SQLITE_OK) return db_error(db, path, std::string("cannot prepare '") + sql + "'");
+  return Stmt(s);
+}
+
+Status exec(sqlite3* db, const std::string& path, const char* sql) {
+  if (sqlite3_exec(db, sql, nullptr, nullptr, nullptr) != SQLITE_OK) return db_error(db, path, sql);
   return ok_status();
 }
 
-Result<std::string> read_all(std::ifstream& in, const std::string& path) {
-  in.seekg(0, std::ios::end);
-  const std::streamoff size = in.tellg();
-  if (size < 0) return make_error(ErrorCode::kIo, path + ": cannot determine the size");
-  in.seekg(0, std::ios::beg);
-  std::string bytes(static_cast<size_t>(size), '\0');
-  if (!in.read(bytes.data(), size)) return make_error(ErrorCode::kIo, path + ": read failed");
-  return bytes;
+std::string blob(sqlite3_stmt* s, int column) {
+  const void* p = sqlite3_column_blob(s, column);
+  const int n = sqlite3_column_bytes(s, column);
+  return p == nullptr ? std::string() : std::string(static_cast<const char*>(p), static_cast<size_t>(n));
 }
 
-/// "<id> <TUM line>" -> entry, using the exact TUM parser for the stamp and pose.
-Result<KeyframeStoreEntry> parse_index_line(const std::string& line, const std::string& where) {
-  std::istringstream words(line);
-  std::string id_text;
-  words >> id_text;
-  uint64_t id = 0;
-  try {
-    size_t used = 0;
-    id = std::stoull(id_text, &used);
-    if (used != id_text.size() || id_text.front() == '-') throw std::invalid_argument("id");
-  } catch (const std::exception&) {
-    return make_error(ErrorCode::kCorrupt, where + ": '" + id_text + "' is not a keyframe id");
-  }
-  std::string rest;
-  std::getline(words, rest);
-  SLICT_ASSIGN_OR_RETURN(auto poses, parse_trajectory(rest, TrajectoryFormat::kTum, where));
-  if (poses.size() != 1) return make_error(ErrorCode::kCorrupt, where + ": expected one TUM pose after the id");
-  return KeyframeStoreEntry{id, poses[0].stamp, poses[0].pose};
+void bind_blob(sqlite3_stmt* s, int index, const std::string& bytes) {
+  sqlite3_bind_blob64(s, index, bytes.data(), bytes.size(), SQLITE_TRANSIENT);
 }
+
+Result<Db> open_db(const std::string& path, int flags) {
+  sqlite3* raw = nullptr;
+  const int rc = sqlite3_open_v2(path.c_str(), &raw, flags, nullptr);
+  Db db(raw);
+  if (rc != SQLITE_OK) {
+    if (!db) return make_error(ErrorCode::kIo, path + ": cannot open (out of memory)");
+    return db_error(db.get(), path, "cannot open");
+  }
+  sqlite3_extended_result_codes(db.get(), 0);
+  sqlite3_busy_timeout(db.get(), 2000);
+  return db;
+}
+
+uint32_t big_endian_u32(const unsigned char* p) {
+  return (uint32_t{p[0]} << 24) | (uint32_t{p[1]} << 16) | (uint32_t{p[2]} << 8) | uint32_t{p[3]};
+}
+
+/// The checks of the header comment, from the file's 100-byte SQLite header (magic, user_version at offset 60,
+/// application_id at 68), so that they hold for a file whose pages SQLite can no longer read.
+Status check_identity(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return make_error(ErrorCode::kIo, path + ": cannot open");
+  unsigned char header[100] = {};
+  in.read(reinterpret_cast<char*>(header), sizeof(header));
+  if (in.gcount() != static_cast<std::streamsize>(sizeof(header)) ||
+      std::memcmp(header, "SQLite format 3", 16) != 0) {
+    return make_error(ErrorCode::kCorrupt, path + ": not a slict keyframe store (not an SQLite database)");
+  }
+  const uint32_t version = big_endian_u32(header + 60), app = big_endian_u32(header + 68);
+  if (app != kApplicationId) {
+    return make_error(ErrorCode::kUnsupported, path + ": not a slict keyframe store (an SQLite database with application_id " +
+                                                   std::to_string(app) + ")");
+  }
+  if (version != kKeyframeStoreVersion) {
+    return make_error(ErrorCode::kUnsupported, path + ": keyframe store of schema version " + std::to_string(version) +
+                                                   "; this slict reads version " + std::to_string(kKeyframeStoreVersion));
+  }
+  return ok_status();
+}
+
+/// SQLite's quick_check: the problems it lists (empty when the pages are sound).
+std::vector<std::string> quick_check(sqlite3* db, const std::string& path) {
+  std::vector<std::string> problems;
+  auto s = prepare(db, path, "PRAGMA quick_check");
+  if (!s.ok()) return {s.error().message};
+  int rc = 0;
+  while ((rc = sqlite3_step(s->get())) == SQLITE_ROW) {
+    const auto* text = reinterpret_cast<const char*>(sqlite3_column_text(s->get(), 0));
+    const std::string line = text ? text : "";
+    if (line != "ok") problems.push_back(line);
+  }
+  if (rc != SQLITE_DONE) problems.push_back(sqlite3_errmsg(db));
+  return problems;
+}
+
+bool is_empty_file(const std::string& path) {
+  std::error_code ec;
+  return !fs::exists(path, ec) || fs::file_size(path, ec) == 0;
+}
+
+Status create_schema(sqlite3* db, const std::string& path) {
+  SLICT_RETURN_IF_ERROR(exec(db, path, "BEGIN IMMEDIATE"));
+  Status s = exec(db, path, kSchema);
+  if (s.ok()) s = exec(db, path, ("PRAGMA application_id = " + std::to_string(kApplicationId)).c_str());
+  if (s.ok()) s = exec(db, path, ("PRAGMA user_version = " + std::to_string(kKeyframeStoreVersion)).c_str());
+  if (!s.ok()) {
+    (void)exec(db, path, "ROLLBACK");
+    return s;
+  }
+  return exec(db, path, "COMMIT");
+}
+
+/// Every row SQLite can read; a row whose checksum or layout is wrong is skipped and listed.
+void read_keyframes(sqlite3* db, const std::string& path, StoreContents& out) {
+  auto s = prepare(db, path,
+                   "SELECT robot, id, stamp_ns, epoch, first_epoch, pose, world, points, cloud, crc, world_crc "
+                   "FROM keyframes ORDER BY arrival");
+  if (!s.ok()) {
+    out.problems.push_back(s.error().message);
+    return;
+  }
+  sqlite3_stmt* st = s->get();
+  int rc = 0;
+  while ((rc = sqlite3_step(st)) == SQLITE_ROW) {
+    const auto robot = static_cast<uint32_t>(sqlite3_column_int64(st, 0));
+    const auto id = static_cast<uint64_t>(sqlite3_column_int64(st, 1));
+    const int64_t stamp_ns = sqlite3_column_int64(st, 2), epoch = sqlite3_column_int64(st, 3);
+    const std::string first = blob(st, 4), pose = blob(st, 5), world = blob(st, 6), cloud = blob(st, 8);
+    const auto points = static_cast<uint64_t>(sqlite3_column_int64(st, 7));
+    const auto crc = static_cast<uint32_t>(sqlite3_column_int64(st, 9));
+    const auto world_crc = static_cast<uint32_t>(sqlite3_column_int64(st, 10));
+    const std::string which = "keyframe " + std::to_string(id) + " of robot " + std::to_string(robot);
+    if (first.size() != kPoseBytes || pose.size() != kPoseBytes || world.size() != kPoseBytes ||
+        cloud.size() != points * kPointBytes) {
+      out.problems.push_back(which + ": a field has the wrong length (skipped)");
+      continue;
+    }
+    if (keyframe_crc(stamp_ns, epoch, first, pose, cloud) != crc || crc_of({world}) != world_crc) {
+      out.problems.push_back(which + ": checksum mismatch (skipped)");
+      continue;
+    }
+    StoredKeyframe k;
+    k.keyframe.id = id;
+    k.keyframe.robot_id = robot;
+    k.keyframe.stamp = Time::from_ns(stamp_ns);
+    k.keyframe.frame.epoch = static_cast<uint32_t>(epoch);
+    k.keyframe.frame.T_first_epoch = Cursor{first.data(), first.size()}.pose();
+    k.keyframe.T_world_body = Cursor{pose.data(), pose.size()}.pose();
+    k.T_world_body = Cursor{world.data(), world.size()}.pose();
+    k.keyframe.cloud_body = std::make_shared<const PointCloud>(decode_cloud(cloud.data(), points, k.keyframe.stamp));
+    out.keyframes.push_back(std::move(k));
+  }
+  if (rc != SQLITE_DONE) {
+    out.problems.push_back(path + ": reading keyframes stopped after " + std::to_string(out.keyframes.size()) +
+                           " rows: " + sqlite3_errmsg(db));
+  }
+}
+
+void read_corrections(sqlite3* db, const std::string& path, StoreContents& out) {
+  auto s = prepare(db, path, "SELECT robot, data, crc FROM corrections ORDER BY robot");
+  if (!s.ok()) {
+    out.problems.push_back(s.error().message);
+    return;
+  }
+  int rc = 0;
+  while ((rc = sqlite3_step(s->get())) == SQLITE_ROW) {
+    const auto robot = static_cast<uint32_t>(sqlite3_column_int64(s->get(), 0));
+    const std::string data = blob(s->get(), 1);
+    auto c = decode_correction(data);
+    if (crc_of({data}) != static_cast<uint32_t>(sqlite3_column_int64(s->get(), 2)) || !c.ok() || c->robot_id != robot) {
+      out.problems.push_back("correction of robot " + std::to_string(robot) + ": checksum or layout wrong (skipped)");
+      continue;
+    }
+    out.corrections[robot] = std::move(*c);
+  }
+  if (rc != SQLITE_DONE) out.problems.push_back(path + ": reading corrections stopped: " + sqlite3_errmsg(db));
+}
+
+void read_meta(sqlite3* db, const std::string& path, StoreContents& out) {
+  auto s = prepare(db, path, "SELECT key, value FROM meta");
+  if (!s.ok()) {
+    out.problems.push_back(s.error().message);
+    return;
+  }
+  int rc = 0;
+  while ((rc = sqlite3_step(s->get())) == SQLITE_ROW) {
+    const auto* key = reinterpret_cast<const char*>(sqlite3_column_text(s->get(), 0));
+    out.meta[key ? key : ""] = sqlite3_column_int64(s->get(), 1);
+  }
+  if (rc != SQLITE_DONE) out.problems.push_back(path + ": reading meta stopped: " + sqlite3_errmsg(db));
+}
+
+StoreContents read_all(sqlite3* db, const std::string& path) {
+  StoreContents out;
+  read_keyframes(db, path, out);
+  read_corrections(db, path, out);
+  read_meta(db, path, out);
+  return out;
+}
+
+/// One writer per store: an advisory lock on FILE.lock (flock; the kernel drops it when the process dies, so
+/// a killed writer never blocks its successor), so a second process gets a clear "in use" error.
+class WriterLock {
+ public:
+  WriterLock() = default;
+  static Result<WriterLock> take(const std::string& path) {
+    const std::string name = path + ".lock";
+    WriterLock l;
+    l.fd_ = ::open(name.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
+    if (l.fd_ < 0) return make_error(ErrorCode::kIo, name + ": cannot open: " + std::strerror(errno));
+    if (::flock(l.fd_, LOCK_EX | LOCK_NB) != 0) {
+      return make_error(ErrorCode::kIo, path + ": the store is in use by another process (" + name + " is locked)");
+    }
+    return l;
+  }
+  WriterLock(WriterLock&& o) noexcept : fd_(std::exchange(o.fd_, -1)) {}
+  WriterLock& operator=(WriterLock&& o) noexcept {
+    std::swap(fd_, o.fd_);
+    return *this;
+  }
+  ~WriterLock() {
+    if (fd_ >= 0) ::close(fd_);
+  }
+
+ private:
+  int fd_ = -1;
+};
 
 }  // namespace
 
-std::string keyframe_cloud_path(const std::string& dir, uint64_t id) {
-  return (fs::path(dir) / "clouds" / (std::to_string(id) + ".kf")).string();
-}
+struct KeyframeStore::Impl {
+  std::string path;
+  WriterLock lock;  // released after the database is closed (members go in reverse order)
+  Db db;
+  Stmt insert, update_world, put_correction, put_meta;
+  std::set<std::pair<uint32_t, uint64_t>> ids;
 
-struct KeyframeStoreWriter::Impl {
-  std::string dir;
-  std::ofstream index;
-  std::unordered_set<uint64_t> ids;
+  Status step(sqlite3_stmt* s, const std::string& what) {
+    const int rc = sqlite3_step(s);
+    sqlite3_reset(s);
+    sqlite3_clear_bindings(s);
+    if (rc != SQLITE_DONE) return db_error(db.get(), path, what);
+    return ok_status();
+  }
 };
 
-KeyframeStoreWriter::KeyframeStoreWriter(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
-KeyframeStoreWriter::KeyframeStoreWriter(KeyframeStoreWriter&&) noexcept = default;
-KeyframeStoreWriter& KeyframeStoreWriter::operator=(KeyframeStoreWriter&&) noexcept = default;
-KeyframeStoreWriter::~KeyframeStoreWriter() = default;
+KeyframeStore::KeyframeStore(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
+KeyframeStore::KeyframeStore(KeyframeStore&&) noexcept = default;
+KeyframeStore& KeyframeStore::operator=(KeyframeStore&&) noexcept = default;
+KeyframeStore::~KeyframeStore() = default;
 
-Result<KeyframeStoreWriter> KeyframeStoreWriter::open(const std::string& dir) {
-  std::error_code ec;
-  fs::create_directories(fs::path(dir) / "clouds", ec);
-  if (ec) return make_error(ErrorCode::kIo, dir + ": cannot create the keyframe store: " + ec.message());
-  auto impl = std::make_unique<Impl>();
-  impl->dir = dir;
-  if (fs::exists(index_path(dir))) {
-    SLICT_ASSIGN_OR_RETURN(KeyframeStoreIndex existing, read_keyframe_store_index(dir));
-    for (const auto& e : existing.entries) impl->ids.insert(e.id);
-    // A cut-short last line goes: completed by the next append it could parse as a wrong pose.
-    if (existing.truncated_tail) {
-      fs::resize_file(index_path(dir), existing.valid_bytes, ec);
-      if (ec) return make_error(ErrorCode::kIo, index_path(dir) + ": cannot drop the cut-short last line: " + ec.message());
+Result<KeyframeStore> KeyframeStore::open(const std::string& path, StoreSyncPolicy sync) {
+  const bool fresh = is_empty_file(path);
+  if (!fresh) SLICT_RETURN_IF_ERROR(check_identity(path));  // before SQLite touches the file
+  SLICT_ASSIGN_OR_RETURN(WriterLock lock, WriterLock::take(path));
+  SLICT_ASSIGN_OR_RETURN(Db db, open_db(path, SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE));
+  sqlite3* d = db.get();
+  if (fresh) {
+    // In the rollback journal, before WAL: the header (application_id, version) is then in the file itself.
+    SLICT_RETURN_IF_ERROR(create_schema(d, path));
+  } else {
+    const auto problems = quick_check(d, path);
+    if (!problems.empty()) {
+      return make_error(ErrorCode::kCorrupt, path + ": the keyframe store is damaged (" + problems.front() +
+                                                 "); it is left as it is: read_keyframe_store() recovers its intact rows");
     }
   }
-  impl->index.open(index_path(dir), std::ios::app);
-  if (!impl->index) return make_error(ErrorCode::kIo, index_path(dir) + ": cannot open for appending");
-  if (fs::file_size(index_path(dir), ec) == 0) impl->index << "# id t x y z qx qy qz qw (T_world_body, TUM)\n";
-  impl->index.flush();
-  return KeyframeStoreWriter(std::move(impl));
+  {
+    SLICT_ASSIGN_OR_RETURN(Stmt wal, prepare(d, path, "PRAGMA journal_mode = WAL"));
+    if (sqlite3_step(wal.get()) != SQLITE_ROW) return db_error(d, path, "cannot switch to the WAL journal");
+    const auto* mode = reinterpret_cast<const char*>(sqlite3_column_text(wal.get(), 0));
+    if (mode == nullptr || std::string(mode) != "wal") return make_error(ErrorCode::kIo, path + ": the WAL journal is not available");
+  }
+  SLICT_RETURN_IF_ERROR(exec(d, path, sync == StoreSyncPolicy::kFull ? "PRAGMA synchronous = FULL" : "PRAGMA synchronous = NORMAL"));
+  auto impl = std::make_unique<Impl>();
+  impl->path = path;
+  SLICT_ASSIGN_OR_RETURN(impl->insert, prepare(d, path,
+                                               "INSERT INTO keyframes(robot, id, stamp_ns, epoch, first_epoch, pose, world,"
+                                               " points, cloud, crc, world_crc, arrival) VALUES(?,?,?,?,?,?,?,?,?,?,?,?)"));
+  SLICT_ASSIGN_OR_RETURN(impl->update_world,
+                         prepare(d, path, "UPDATE keyframes SET world = ?, world_crc = ? WHERE robot = ? AND id = ?"));
+  SLICT_ASSIGN_OR_RETURN(impl->put_correction,
+                         prepare(d, path, "INSERT OR REPLACE INTO corrections(robot, sequence, data, crc) VALUES(?,?,?,?)"));
+  SLICT_ASSIGN_OR_RETURN(impl->put_meta, prepare(d, path, "INSERT OR REPLACE INTO meta(key, value) VALUES(?,?)"));
+  SLICT_ASSIGN_OR_RETURN(Stmt ids, prepare(d, path, "SELECT robot, id FROM keyframes"));
+  int rc = 0;
+  while ((rc = sqlite3_step(ids.get())) == SQLITE_ROW) {
+    impl->ids.emplace(static_cast<uint32_t>(sqlite3_column_int64(ids.get(), 0)),
+                      static_cast<uint64_t>(sqlite3_column_int64(ids.get(), 1)));
+  }
+  if (rc != SQLITE_DONE) return db_error(d, path, "cannot list the stored keyframes");
+  impl->db = std::move(db);
+  impl->lock = std::move(lock);
+  return KeyframeStore(std::move(impl));
 }
 
-Status KeyframeStoreWriter::append(const Keyframe& kf) {
-  if (!kf.cloud_body) return make_error(ErrorCode::kInvalidArgument, "keyframe " + std::to_string(kf.id) + ": no cloud");
-  if (impl_->ids.count(kf.id) != 0) {
-    return make_error(ErrorCode::kInvalidArgument, impl_->dir + ": keyframe " + std::to_string(kf.id) + " is already stored");
-  }
-  SLICT_ASSIGN_OR_RETURN(std::string line, format_trajectory({StampedPose{kf.stamp, kf.T_world_body}}, TrajectoryFormat::kTum));
-  SLICT_RETURN_IF_ERROR(write_file_atomically(keyframe_cloud_path(impl_->dir, kf.id), encode_cloud(kf.id, kf.stamp, *kf.cloud_body)));
-  impl_->index << kf.id << ' ' << line;
-  if (line.empty() || line.back() != '\n') impl_->index << '\n';
-  impl_->index.flush();
-  if (!impl_->index) return make_error(ErrorCode::kIo, index_path(impl_->dir) + ": write failed");
-  impl_->ids.insert(kf.id);
+Status KeyframeStore::put(const Keyframe& kf, const Pose& T_world_body) {
+  Impl& m = *impl_;
+  const std::string which = m.path + ": keyframe " + std::to_string(kf.id) + " of robot " + std::to_string(kf.robot_id);
+  if (!kf.cloud_body) return make_error(ErrorCode::kInvalidArgument, which + ": no cloud");
+  if (kf.id > static_cast<uint64_t>(INT64_MAX)) return make_error(ErrorCode::kInvalidArgument, which + ": id beyond 2^63");
+  if (m.ids.count({kf.robot_id, kf.id}) != 0) return make_error(ErrorCode::kInvalidArgument, which + " is already stored");
+  const int64_t epoch = kf.frame.epoch;
+  const std::string first = pose_bytes(kf.frame.T_first_epoch), pose = pose_bytes(kf.T_world_body);
+  const std::string world = pose_bytes(T_world_body), cloud = cloud_bytes(*kf.cloud_body);
+  sqlite3_stmt* s = m.insert.get();
+  sqlite3_bind_int64(s, 1, kf.robot_id);
+  sqlite3_bind_int64(s, 2, static_cast<int64_t>(kf.id));
+  sqlite3_bind_int64(s, 3, kf.stamp.ns());
+  sqlite3_bind_int64(s, 4, epoch);
+  bind_blob(s, 5, first);
+  bind_blob(s, 6, pose);
+  bind_blob(s, 7, world);
+  sqlite3_bind_int64(s, 8, static_cast<int64_t>(kf.cloud_body->size()));
+  bind_blob(s, 9, cloud);
+  sqlite3_bind_int64(s, 10, keyframe_crc(kf.stamp.ns(), epoch, first, pose, cloud));
+  sqlite3_bind_int64(s, 11, crc_of({world}));
+  sqlite3_bind_int64(s, 12, static_cast<int64_t>(m.ids.size()));
+  SLICT_RETURN_IF_ERROR(m.step(s, "cannot store keyframe " + std::to_string(kf.id)));
+  m.ids.emplace(kf.robot_id, kf.id);
   return ok_status();
 }
 
-Result<KeyframeStoreIndex> read_keyframe_store_index(const std::string& dir) {
-  const std::string path = index_path(dir);
-  std::ifstream in(path, std::ios::binary);
-  if (!in) return make_error(ErrorCode::kNotFound, path + ": cannot open the keyframe store index");
-  SLICT_ASSIGN_OR_RETURN(const std::string text, read_all(in, path));
-  KeyframeStoreIndex index;
-  std::unordered_set<uint64_t> seen;
-  size_t start = 0;
-  for (size_t line_no = 1; start < text.size(); ++line_no) {
-    const size_t end = text.find('\n', start);
-    const bool complete = end != std::string::npos;
-    const std::string line = text.substr(start, complete ? end - start : std::string::npos);
-    start = complete ? end + 1 : text.size();
-    if (complete) index.valid_bytes = start;
-    if (line.empty() || line[0] == '#') continue;
-    const std::string where = path + ":" + std::to_string(line_no);
-    auto entry = parse_index_line(line, where);
-    if (!entry.ok() || !complete) {
-      // Only the last line may be cut short (a crash while appending); anything else is corruption.
-      if (start >= text.size()) {
-        index.truncated_tail = true;
-        break;
-      }
-      return entry.ok() ? make_error(ErrorCode::kCorrupt, where + ": line without newline") : entry.error();
+bool KeyframeStore::contains(uint32_t robot, uint64_t id) const { return impl_->ids.count({robot, id}) != 0; }
+size_t KeyframeStore::size() const { return impl_->ids.size(); }
+const std::string& KeyframeStore::path() const { return impl_->path; }
+
+Status KeyframeStore::update(uint32_t robot, const std::vector<KeyframePose>& world_poses, const Correction* correction) {
+  Impl& m = *impl_;
+  for (const KeyframePose& k : world_poses) {
+    if (!contains(robot, k.id)) {
+      return make_error(ErrorCode::kNotFound, m.path + ": keyframe " + std::to_string(k.id) + " of robot " +
+                                                  std::to_string(robot) + " is not stored");
     }
-    if (!seen.insert(entry->id).second) {
-      return make_error(ErrorCode::kCorrupt, where + ": keyframe " + std::to_string(entry->id) + " appears twice");
-    }
-    if (!fs::exists(keyframe_cloud_path(dir, entry->id))) index.missing_clouds.push_back(entry->id);
-    index.entries.push_back(*entry);
   }
-  return index;
+  sqlite3* d = m.db.get();
+  SLICT_RETURN_IF_ERROR(exec(d, m.path, "BEGIN IMMEDIATE"));
+  Status s = ok_status();
+  for (const KeyframePose& k : world_poses) {
+    const std::string world = pose_bytes(k.T_world_body);
+    sqlite3_stmt* st = m.update_world.get();
+    bind_blob(st, 1, world);
+    sqlite3_bind_int64(st, 2, crc_of({world}));
+    sqlite3_bind_int64(st, 3, robot);
+    sqlite3_bind_int64(st, 4, static_cast<int64_t>(k.id));
+    s = m.step(st, "cannot update keyframe " + std::to_string(k.id));
+    if (!s.ok()) break;
+  }
+  if (s.ok() && correction != nullptr) {
+    const std::string data = correction_bytes(*correction);
+    sqlite3_stmt* st = m.put_correction.get();
+    sqlite3_bind_int64(st, 1, robot);
+    sqlite3_bind_int64(st, 2, static_cast<int64_t>(correction->sequence));
+    bind_blob(st, 3, data);
+    sqlite3_bind_int64(st, 4, crc_of({data}));
+    s = m.step(st, "cannot store correction " + std::to_string(correction->sequence));
+  }
+  if (!s.ok()) {
+    (void)exec(d, m.path, "ROLLBACK");
+    return s;
+  }
+  return exec(d, m.path, "COMMIT");
 }
 
-Result<PointCloud> read_keyframe_cloud(const std::string& dir, uint64_t id) {
-  const std::string path = keyframe_cloud_path(dir, id);
-  std::ifstream in(path, std::ios::binary);
-  if (!in) return make_error(ErrorCode::kNotFound, path + ": cannot open");
-  SLICT_ASSIGN_OR_RETURN(const std::string bytes, read_all(in, path));
-  if (bytes.size() < kHeaderBytes) {
-    return make_error(ErrorCode::kTruncated, path + ": " + std::to_string(bytes.size()) + " bytes, the header needs " +
-                                                 std::to_string(kHeaderBytes));
+Status KeyframeStore::set_meta(const std::string& key, int64_t value) {
+  sqlite3_stmt* s = impl_->put_meta.get();
+  sqlite3_bind_text(s, 1, key.c_str(), -1, SQLITE_TRANSIENT);
+  sqlite3_bind_int64(s, 2, value);
+  return impl_->step(s, "cannot store " + key);
+}
+
+Result<StoreContents> KeyframeStore::load() const {
+  StoreContents c = read_all(impl_->db.get(), impl_->path);
+  if (!c.problems.empty()) return make_error(ErrorCode::kCorrupt, impl_->path + ": " + c.problems.front());
+  return c;
+}
+
+Result<StoreContents> read_keyframe_store(const std::string& path) {
+  std::error_code ec;
+  if (!fs::exists(path, ec)) return make_error(ErrorCode::kNotFound, path + ": no keyframe store there");
+  SLICT_RETURN_IF_ERROR(check_identity(path));
+  SLICT_ASSIGN_OR_RETURN(Db db, open_db(path, SQLITE_OPEN_READONLY));
+  // A file shorter than its header says is corrupt to SQLite unless the schema is writable (then it reads the
+  // pages the file has); the connection is read-only, so nothing can be written either way.
+  (void)exec(db.get(), path, "PRAGMA writable_schema = ON");
+  std::vector<std::string> damage = quick_check(db.get(), path);
+  StoreContents c = read_all(db.get(), path);
+  for (std::string& d : damage) c.problems.insert(c.problems.begin(), path + ": " + d);
+  return c;
+}
+
+Result<uint64_t> stored_keyframe_count(const std::string& path) {
+  SLICT_RETURN_IF_ERROR(check_identity(path));
+  SLICT_ASSIGN_OR_RETURN(Db db, open_db(path, SQLITE_OPEN_READONLY));
+  SLICT_ASSIGN_OR_RETURN(Stmt s, prepare(db.get(), path, "SELECT count(*) FROM keyframes"));
+  if (sqlite3_step(s.get()) != SQLITE_ROW) return db_error(db.get(), path, "cannot count the keyframes");
+  return static_cast<uint64_t>(sqlite3_column_int64(s.get(), 0));
+}
+
+Status check_keyframe_store(const std::string& path) {
+  if (is_empty_file(path)) return ok_status();
+  return check_identity(path);
+}
+
+Status remove_keyframe_store(const std::string& path) {
+  SLICT_RETURN_IF_ERROR(check_keyframe_store(path));
+  std::error_code ec;
+  for (const std::string& f : {path, path + "-wal", path + "-shm", path + ".lock"}) {
+    fs::remove(f, ec);
+    if (ec) return make_error(ErrorCode::kIo, "cannot remove " + f + ": " + ec.message());
   }
-  const char* p = bytes.data();
-  if (std::memcmp(p, kMagic, 4) != 0) return make_error(ErrorCode::kCorrupt, path + ": not a keyframe cloud (magic)");
-  if (get<uint32_t>(p + 4) != kVersion) {
-    return make_error(ErrorCode::kUnsupported, path + ": version " + std::to_string(get<uint32_t>(p + 4)));
-  }
-  if (get<uint64_t>(p + 8) != id) {
-    return make_error(ErrorCode::kCorrupt, path + ": holds keyframe " + std::to_string(get<uint64_t>(p + 8)));
-  }
-  const uint64_t count = get<uint64_t>(p + 24);
-  const uint64_t available = (bytes.size() - kHeaderBytes) / kPointBytes;
-  if (count > available || bytes.size() != kHeaderBytes + count * kPointBytes) {
-    return make_error(count > available ? ErrorCode::kTruncated : ErrorCode::kCorrupt,
-                      path + ": header says " + std::to_string(count) + " points (" +
-                          std::to_string(kHeaderBytes + count * kPointBytes) + " bytes), the file has " +
-                          std::to_string(bytes.size()) + " bytes");
-  }
-  PointCloud cloud;
-  cloud.stamp = Time::from_ns(get<int64_t>(p + 16));
-  cloud.frame_id = "body";
-  cloud.points.resize(count);
-  for (uint64_t i = 0; i < count; ++i) {
-    const char* q = p + kHeaderBytes + i * kPointBytes;
-    Point& pt = cloud.points[i];
-    pt.x = get<float>(q);
-    pt.y = get<float>(q + 4);
-    pt.z = get<float>(q + 8);
-    pt.intensity = get<float>(q + 12);
-    pt.dt_ns = get<int32_t>(q + 16);
-    pt.ring = get<uint16_t>(q + 20);
-    pt.lidar_id = get<uint8_t>(q + 22);
-  }
-  return cloud;
+  return ok_status();
 }
 
 }  // namespace slict::mapping

@@ -1,6 +1,7 @@
 #include "slict/mapping/map_server_component.hpp"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <cstring>
 #include <filesystem>
@@ -38,8 +39,10 @@ struct MapServerComponent::Impl {
   std::optional<SurfelMap> map;
   std::map<uint32_t, CorrectionTracker> trackers;
   std::map<uint32_t, std::map<uint64_t, Pose>> in_map;  // robot -> keyframe id -> pose it has in the map
-  std::map<uint32_t, KeyframeStoreWriter> stores;  // per robot
+  std::optional<KeyframeStore> store;
+  std::map<uint32_t, uint64_t> stored_per_robot;
   dds::Reader<dds::KeyframeDds> keyframes;
+  dds::Writer<dds::KeyframeAckDds> acks;
   dds::Reader<dds::CorrectionDds> corrections;
   dds::Writer<dds::PointCloud2Dds> snapshot;
   std::unique_ptr<StatsServer> stats_server;
@@ -75,8 +78,8 @@ struct MapServerComponent::Impl {
       return;
     }
     if (in_map[m.robot_id].count(m.keyframe_id) != 0) {
-      note(&MapServerStats::duplicate_keyframes, "keyframe " + std::to_string(m.keyframe_id) + " of robot " +
-                                                     std::to_string(m.robot_id) + " received twice");
+      note(&MapServerStats::duplicate_keyframes, "");
+      if (store) on_copy(m);
       return;
     }
     auto decoded = dds::from_dds(m);
@@ -92,45 +95,97 @@ struct MapServerComponent::Impl {
       return;
     }
     const Pose T_world_body = *t->world_pose(kf.id);
+    if (!insert(kf, T_world_body)) return;
+    note(&MapServerStats::keyframes);
+    {
+      std::lock_guard<std::mutex> lock(mutex);
+      stats.cloud_bytes += wire_bytes;
+    }
+    if (store) store_and_acknowledge(kf, T_world_body);
+  }
+
+  /// Into the map at its world pose; false (counted) when the map refuses it.
+  bool insert(const Keyframe& kf, const Pose& T_world_body) {
     Keyframe placed = kf;
     placed.id = map_key(kf.robot_id, kf.id);
     placed.T_world_body = T_world_body;
     const Status inserted = map->insert_keyframe(placed);
     if (!inserted.ok()) {
       note(&MapServerStats::bad_keyframes, inserted.error().message);
-      return;
+      return false;
     }
     in_map[kf.robot_id][kf.id] = T_world_body;
     ++version;
     newest_stamp = std::max(newest_stamp, kf.stamp);
     changed = true;
-    note(&MapServerStats::keyframes);
-    {
-      std::lock_guard<std::mutex> lock(mutex);
-      stats.cloud_bytes += wire_bytes;
+    return true;
+  }
+
+  /// The store keeps the keyframe as the odometry made it and its world pose; only once it is committed is it
+  /// acknowledged. A failed commit is not acknowledged: the odometry sends it again (on_copy then stores it).
+  void store_and_acknowledge(const Keyframe& kf, const Pose& T_world_body) {
+    const Status s = store->put(kf, T_world_body);
+    if (!s.ok()) {
+      note(&MapServerStats::store_errors, "keyframe store: " + s.error().message);
+      return;
     }
-    if (!options.store_dir.empty()) {
-      Keyframe stored = kf;  // the store keeps each keyframe's id and its world pose at arrival
-      stored.T_world_body = T_world_body;
-      const Status s = append_to_store(kf.robot_id, stored);
-      if (s.ok()) {
-        note(&MapServerStats::stored);
-      } else {
-        std::lock_guard<std::mutex> lock(mutex);
-        stats.last_error = "keyframe store: " + s.error().message;
+    note(&MapServerStats::stored);
+    ++stored_per_robot[kf.robot_id];
+    acknowledge(kf.robot_id, kf.id);
+  }
+
+  /// A keyframe the map holds already: stored now if an earlier commit failed, and acknowledged (again).
+  void on_copy(const dds::KeyframeDds& m) {
+    if (!store->contains(m.robot_id, m.keyframe_id)) {
+      auto decoded = dds::from_dds(m);
+      if (!decoded.ok()) {
+        note(&MapServerStats::bad_keyframes, decoded.error().message);
+        return;
       }
+      store_and_acknowledge(decoded->keyframe, in_map[m.robot_id][m.keyframe_id]);
+      return;
+    }
+    acknowledge(m.robot_id, m.keyframe_id);
+  }
+
+  void acknowledge(uint32_t robot, uint64_t id) {
+    dds::KeyframeAckDds a{};
+    a.robot_id = robot;
+    a.keyframe_id = id;
+    a.stored = stored_per_robot[robot];
+    const Status s = acks.write(a);  // a lost acknowledgement costs a re-send, which is acknowledged again
+    if (s.ok()) {
+      note(&MapServerStats::acks);
+    } else {
+      std::lock_guard<std::mutex> lock(mutex);
+      stats.last_error = "keyframe acknowledgement: " + s.error().message;
     }
   }
 
-  /// Robot 0's store is store_dir itself, robot r's store_dir + "_robot<r>".
-  Status append_to_store(uint32_t robot, const Keyframe& kf) {
-    auto it = stores.find(robot);
-    if (it == stores.end()) {
-      const std::string dir = robot == 0 ? options.store_dir : options.store_dir + "_robot" + std::to_string(robot);
-      SLICT_ASSIGN_OR_RETURN(auto store, KeyframeStoreWriter::open(dir));
-      it = stores.emplace(robot, std::move(store)).first;
+  /// Start on an existing store: each robot's tracker gets its keyframes (as the odometry made them) and its
+  /// last correction, the map every keyframe at its stored world pose (the pose the map had at the last commit).
+  Status restore(const StoreContents& contents) {
+    for (const StoredKeyframe& k : contents.keyframes) {
+      CorrectionTracker* t = tracker(k.keyframe.robot_id);
+      if (t == nullptr) {
+        note(&MapServerStats::unknown_robot, "");
+        continue;
+      }
+      SLICT_RETURN_IF_ERROR(t->add_keyframe(k.keyframe.id, k.keyframe.frame, k.keyframe.T_world_body));
     }
-    return it->second.append(kf);
+    for (const auto& [robot, c] : contents.corrections) {
+      CorrectionTracker* t = tracker(robot);
+      if (t == nullptr) continue;
+      auto accepted = t->accept(c);
+      if (!accepted.ok()) return accepted.error().wrap("correction of robot " + std::to_string(robot));
+    }
+    for (const StoredKeyframe& k : contents.keyframes) {
+      if (tracker(k.keyframe.robot_id) == nullptr) continue;
+      if (!insert(k.keyframe, k.T_world_body)) return make_error(ErrorCode::kCorrupt, stats.last_error);
+      ++stored_per_robot[k.keyframe.robot_id];
+      note(&MapServerStats::restored);
+    }
+    return ok_status();
   }
 
   bool moves(const Pose& a, const Pose& b) const {
@@ -183,6 +238,12 @@ struct MapServerComponent::Impl {
     }
     changed = changed || !moved.empty();
     if (!moved.empty()) ++version;
+    if (store) {
+      std::vector<KeyframePose> now;
+      for (const auto& [id, old_pose] : moved) now.push_back({id, poses[id]});
+      const Status s = store->update(c->robot_id, now, &*c);
+      if (!s.ok()) note(&MapServerStats::store_errors, "keyframe store: " + s.error().message);
+    }
     std::lock_guard<std::mutex> lock(mutex);
     ++stats.corrections_applied;
     stats.keyframes_moved += moved.size();
@@ -314,12 +375,23 @@ Result<std::unique_ptr<MapServerComponent>> MapServerComponent::create(std::shar
   m.participant = participant;
   SLICT_ASSIGN_OR_RETURN(auto map, SurfelMap::create(m.options.map));
   m.map.emplace(std::move(map));
+  if (!m.options.store_path.empty()) {
+    const auto start = std::chrono::steady_clock::now();
+    SLICT_ASSIGN_OR_RETURN(auto store, KeyframeStore::open(m.options.store_path, m.options.store_sync));
+    SLICT_ASSIGN_OR_RETURN(const StoreContents contents, store.load());
+    const Status restored = m.restore(contents);
+    if (!restored.ok()) return restored.error().wrap("map server: rebuilding the map from " + m.options.store_path);
+    m.store.emplace(std::move(store));
+    m.stats.restore_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  }
   const dds::Participant& p = *participant;
   const std::string ns = m.options.ns;
   SLICT_ASSIGN_OR_RETURN(m.keyframes, dds::Reader<dds::KeyframeDds>::create(p, dds::ros_topic(ns + "/keyframes"),
                                                                             dds::QosProfile::kKeyframes));
   SLICT_ASSIGN_OR_RETURN(m.corrections, dds::Reader<dds::CorrectionDds>::create(p, dds::ros_topic(ns + "/corrected_poses"),
                                                                                 dds::QosProfile::kCorrections));
+  SLICT_ASSIGN_OR_RETURN(m.acks, dds::Writer<dds::KeyframeAckDds>::create(p, dds::ros_topic(ns + "/keyframe_acks"),
+                                                                           dds::QosProfile::kKeyframes));
   SLICT_ASSIGN_OR_RETURN(m.snapshot, dds::Writer<dds::PointCloud2Dds>::create(p, dds::ros_topic(ns + "/map"),
                                                                               dds::QosProfile::kMapSnapshot));
   Impl* self = impl.get();
@@ -378,7 +450,9 @@ std::string MapServerComponent::summary() const {
   std::ostringstream o;
   o << "map server: " << s.keyframes << " keyframes from " << impl_->in_map.size() << " robot(s), "
     << s.corrections_applied << " corrections applied (" << s.keyframes_moved << " keyframe moves, "
-    << s.corrections_stale << " stale, " << s.corrections_bad << " bad), " << s.stored << " stored, " << s.snapshots
+    << s.corrections_stale << " stale, " << s.corrections_bad << " bad), " << s.stored << " stored (" << s.restored
+    << " rebuilt from the store in " << s.restore_s << " s, " << s.acks << " acknowledgements, " << s.store_errors
+    << " store errors), " << s.snapshots
     << " snapshots, " << s.requests << " requests (" << s.bad_requests << " bad); " << s.bad_keyframes << " bad keyframes, " << s.duplicate_keyframes
     << " duplicates, " << s.unknown_robot << " of unknown robots; keyframe clouds " << s.cloud_bytes << " B as received";
   if (!s.last_error.empty()) o << "; last problem: " << s.last_error;

@@ -1,8 +1,12 @@
 #include "slict/odometry/odometry_component.hpp"
 
+#include <atomic>
+#include <chrono>
+#include <map>
 #include <mutex>
 #include <optional>
 #include <sstream>
+#include <thread>
 
 #include "slict/dds/convert.hpp"
 #include "slict/dds/endpoint.hpp"
@@ -47,6 +51,15 @@ struct OdometryComponent::Impl {
   dds::Writer<dds::PathDds> path_writer;
   std::shared_ptr<dds::Writer<dds::KeyframeDds>> keyframe_writer;
   std::unique_ptr<dds::PublishQueue> keyframe_queue;
+  dds::Reader<dds::KeyframeAckDds> acks;
+
+  /// A keyframe published and not yet acknowledged (delivery.keep_until_acknowledged).
+  struct Unacknowledged {
+    std::shared_ptr<dds::KeyframeView> view;
+    std::chrono::steady_clock::time_point sent;
+    std::shared_ptr<std::atomic<bool>> queued;  // a publication of it waits in keyframe_queue
+  };
+  std::map<uint64_t, Unacknowledged> waiting;  // by keyframe id; executor thread (and finish())
 
   std::unique_ptr<detail::SensorMerge> merge;
   dds::Executor* executor = nullptr;
@@ -211,9 +224,67 @@ struct OdometryComponent::Impl {
       return;
     }
     count(&OdometryComponentStats::keyframes);
-    std::shared_ptr<dds::KeyframeView> shared(std::move(*view));
+    Unacknowledged u{std::shared_ptr<dds::KeyframeView>(std::move(*view)), {}, std::make_shared<std::atomic<bool>>(false)};
+    send(u);
+    if (!options.delivery.keep_until_acknowledged) return;
+    waiting.emplace(kf.id, std::move(u));
+    std::lock_guard<std::mutex> lock(mutex);
+    if (waiting.size() > static_cast<size_t>(options.delivery.max_unacknowledged)) {
+      const uint64_t oldest = waiting.begin()->first;
+      waiting.erase(waiting.begin());
+      ++stats.keyframes_lost;
+      stats.last_error = "keyframe " + std::to_string(oldest) + " dropped unacknowledged: more than " +
+                         "delivery.max_unacknowledged (" + std::to_string(options.delivery.max_unacknowledged) + ") waited";
+      if (stats.first_error.empty()) stats.first_error = stats.last_error;
+    }
+    stats.keyframes_unacknowledged = waiting.size();
+    stats.max_unacknowledged = std::max<uint64_t>(stats.max_unacknowledged, waiting.size());
+  }
+
+  void send(Unacknowledged& u) {
+    u.sent = std::chrono::steady_clock::now();
+    u.queued->store(true);
     auto writer = keyframe_writer;
-    keyframe_queue->push([writer, shared]() { return writer->write(shared->msg); });
+    keyframe_queue->push([writer, view = u.view, queued = u.queued]() {
+      Status s = writer->write(view->msg);
+      if (s.ok()) queued->store(false);
+      return s;
+    });
+  }
+
+  void on_ack(const dds::KeyframeAckDds& a) {
+    if (a.robot_id != options.robot_id) return;
+    const auto it = waiting.find(a.keyframe_id);
+    if (it == waiting.end()) return;  // acknowledged before (a copy's acknowledgement), or dropped
+    waiting.erase(it);
+    std::lock_guard<std::mutex> lock(mutex);
+    ++stats.keyframes_acknowledged;
+    stats.keyframes_unacknowledged = waiting.size();
+  }
+
+  /// Every keyframe not acknowledged within resend_interval of its last publication, and not waiting in the
+  /// queue already (a map server that is away makes the queue no longer), is published again.
+  void resend() {
+    const auto now = std::chrono::steady_clock::now();
+    const auto interval = std::chrono::nanoseconds(options.delivery.resend_interval.ns());
+    uint64_t resent = 0;
+    for (auto& [id, u] : waiting) {
+      if (u.queued->load() || now - u.sent < interval) continue;
+      send(u);
+      ++resent;
+    }
+    std::lock_guard<std::mutex> lock(mutex);
+    stats.keyframes_resent += resent;
+  }
+
+  /// finish(): acknowledgements (and re-sends) until none waits or `flush` passed.
+  void wait_for_acks(Duration flush) {
+    const auto deadline = std::chrono::steady_clock::now() + std::chrono::nanoseconds(flush.ns());
+    while (!waiting.empty() && std::chrono::steady_clock::now() < deadline) {
+      acks.take([this](const dds::KeyframeAckDds& a) { on_ack(a); });
+      resend();
+      std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    }
   }
 
   void publish_path() {
@@ -264,6 +335,16 @@ Result<std::unique_ptr<OdometryComponent>> OdometryComponent::create(std::shared
   m.keyframe_writer = std::make_shared<dds::Writer<dds::KeyframeDds>>(std::move(kw));
   m.keyframe_queue = std::make_unique<dds::PublishQueue>("keyframes");
   Impl* self = impl.get();
+  if (o.delivery.keep_until_acknowledged) {
+    SLICT_RETURN_IF_ERROR(o.delivery.validate());
+    SLICT_ASSIGN_OR_RETURN(m.acks, dds::Reader<dds::KeyframeAckDds>::create(p, m.topic("keyframe_acks"),
+                                                                             dds::QosProfile::kKeyframes));
+    SLICT_RETURN_IF_ERROR(executor.add_reader(m.acks.handle(), [self] {
+      self->acks.take([self](const dds::KeyframeAckDds& a) { self->on_ack(a); });
+    }));
+    const Duration period = Duration::nanoseconds(std::max<int64_t>(o.delivery.resend_interval.ns() / 4, 10000000));
+    executor.add_timer(period, [self] { self->resend(); });
+  }
   m.executor = &executor;
   for (size_t i = 0; i < m.lidars.size(); ++i) {
     SLICT_RETURN_IF_ERROR(executor.add_reader(m.lidars[i].handle(), [self] { self->sensor_turn(); }));
@@ -286,6 +367,7 @@ Status OdometryComponent::finish(Duration flush) {
   m.drain();
   SLICT_ASSIGN_OR_RETURN(auto reports, m.estimator->finish());
   m.publish(reports);
+  if (m.options.delivery.keep_until_acknowledged) m.wait_for_acks(flush);
   m.keyframe_queue->stop(flush);
   // What finish() published reaches the subscribers before the process may go (bounded).
   dds_wait_for_acks(m.odometry_writer.handle(), DDS_MSECS(300));
@@ -313,7 +395,13 @@ std::string OdometryComponent::summary() const {
   std::ostringstream o;
   o << "odometry (robot " << impl_->options.robot_id << "): " << s.scans << " scans, " << s.keyframes
     << " keyframes (" << s.keyframes_published << " published, " << s.unpublishable_keyframes << " not encodable, "
-    << s.publish_retries << " write retries), "
+    << s.publish_retries << " write retries";
+  if (impl_->options.delivery.keep_until_acknowledged) {
+    o << "; " << s.keyframes_acknowledged << " acknowledged, " << s.keyframes_resent << " re-sent, "
+      << s.keyframes_unacknowledged << " unacknowledged, at most " << s.max_unacknowledged << " waiting, "
+      << s.keyframes_lost << " lost";
+  }
+  o << "), "
     << s.corrections_applied << " corrections applied (" << s.corrections_stale << " stale, "
     << s.corrections_other_robot << " for other robots, " << s.corrections_bad << " bad); received " << s.clouds
     << " clouds, " << s.imu << " imu; bad " << s.bad_clouds << " clouds, " << s.bad_imu << " imu; out of order "

@@ -8,6 +8,7 @@ void SystemOptions::describe(FieldVisitor& v) {
   v.group("map", map, "the multi-scale surfel map (odometry's replica and the global map)");
   v.group("odometry", odometry, "the sliding-window estimator");
   v.group("loop", loop, "loop closure: candidates, ICP, acceptance, pose graph, applying corrections");
+  v.group("delivery", delivery, "keyframe acknowledgements, re-sending, the keyframe store's durability");
 }
 
 odometry::ImuNoise imu_noise(const ImuOptions& imu) {

@@ -97,6 +97,7 @@ Result<odometry::OdometryComponentOptions> odometry_options(const app::SystemOpt
     return make_error(ErrorCode::kInvalidArgument,
                       "--sensor-qos " + args.sensor_qos + ": expected sensor_data (live drivers) or playback (slict_play)");
   }
+  c.delivery = o.delivery;
   c.keyframe_encoding =
       args.compress_keyframes ? dds::KeyframeCloudEncoding::kQuantizedZstd : dds::KeyframeCloudEncoding::kPlain;
   return c;
@@ -107,7 +108,9 @@ mapping::MapServerOptions map_server_options(const app::SystemOptions& o, const 
   m.map = o.map;
   m.robots = args.robots;
   m.snapshot_period = Duration::seconds(args.snapshot_period);
-  if (!args.out.empty()) m.store_dir = (fs::path(args.out) / "keyframes").string();
+  m.store_path = args.store;
+  if (m.store_path.empty() && !args.out.empty()) m.store_path = (fs::path(args.out) / "keyframes.db").string();
+  m.store_sync = o.delivery.store_sync;
   m.min_translation = o.loop.apply.min_translation;
   m.min_rotation_deg = o.loop.apply.min_rotation_deg;
   m.query_dump_dir = args.query_dump_dir;
@@ -118,6 +121,8 @@ loop::LoopComponentOptions loop_options(const app::SystemOptions& o, const NodeA
   loop::LoopComponentOptions l;
   l.loop = o.loop;
   l.robots = args.robots;
+  l.store_path = args.store;
+  l.store_sync = o.delivery.store_sync;
   return l;
 }
 
@@ -241,6 +246,10 @@ int run_components(const std::string& program, const NodeArgs& args, const Compo
   if (!options.ok()) return fail(program, options.error().message);
   auto participant = make_participant(args, program);
   if (!participant.ok()) return fail(program, participant.error().message);
+  if (!args.out.empty()) {  // the map server's store is in it from the start
+    const Status s = make_dir(args.out);
+    if (!s.ok()) return fail(program, s.error().message);
+  }
   std::vector<std::unique_ptr<dds::Executor>> executors;
   auto executor = [&]() -> Result<dds::Executor*> {
     SLICT_ASSIGN_OR_RETURN(auto e, dds::Executor::create(*participant));
@@ -277,7 +286,9 @@ int run_components(const std::string& program, const NodeArgs& args, const Compo
   for (auto& e : executors) e->stop();
   int rc = 0;
   if (odom) {
-    const Status s = odom->finish(Duration::milliseconds(1000));
+    // With acknowledgements the stop waits (bounded) for the map server to acknowledge the last keyframes.
+    const Status s = odom->finish(options->delivery.keep_until_acknowledged ? Duration::seconds(10)
+                                                                            : Duration::milliseconds(1000));
     if (!s.ok()) rc = fail(program, s.error().message);
   }
   if (map) map->finish();  // after the odometry's: in a container its last keyframes are in the reader by now

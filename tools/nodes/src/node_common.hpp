@@ -31,6 +31,7 @@ struct NodeArgs {
   bool compress_keyframes = false;
   double snapshot_period = 5.0;
   std::string query_dump_dir;  // map server test hook (MapServerOptions::query_dump_dir)
+  std::string store;           // map and loop server: the keyframe store (map server default: <out>/keyframes.db)
 };
 
 /// Adds the common options (and --help, --version: slict/cli/cli.hpp) to `app`; `robot` adds --robot-id (odometry), `robots` --robots (servers).

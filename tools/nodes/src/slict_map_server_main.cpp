@@ -8,6 +8,10 @@ int main(int argc, char** argv) {
   slict::nodes::add_common_options(app, args, false, true);
   app.add_option("--snapshot-period", args.snapshot_period, "s between map snapshots on /slict/map (0: none)")
       ->check(CLI::Range(0.0, 3600.0));
+  app.add_option("--store", args.store,
+                 "keyframe store (SQLite) to write and, when it exists, to rebuild the map from at start "
+                 "(default with --out: DIR/keyframes.db)")
+      ->type_name("FILE");
   app.add_option("--dump-queried-maps", args.query_dump_dir,
                  "test hook: save the map each query was answered from, once per map version, into DIR")
       ->check(CLI::ExistingDirectory);

@@ -52,12 +52,12 @@ struct EvalNumbers {
   cli::Json json_se3, json_sim3;
 };
 
-/// keyframes/ (a store slict_remap reads), and the map: every export of mapping::write_map_exports
+/// keyframes.db (a store slict_remap reads), and the map: every export of mapping::write_map_exports
 /// (map_points.ply, map_surfels.ply, map.vdb, map.slictmap).
 Status write_map_outputs(const OfflineRequest& req, const std::vector<Keyframe>& keyframes,
                          const mapping::SurfelMap& map, const fs::path& dir) {
-  SLICT_ASSIGN_OR_RETURN(auto store, mapping::KeyframeStoreWriter::open((dir / "keyframes").string()));
-  for (const Keyframe& kf : keyframes) SLICT_RETURN_IF_ERROR(store.append(kf));
+  SLICT_ASSIGN_OR_RETURN(auto store, mapping::KeyframeStore::open((dir / "keyframes.db").string()));
+  for (const Keyframe& kf : keyframes) SLICT_RETURN_IF_ERROR(store.put(kf, kf.T_world_body));
   if (!req.write_map) return ok_status();
   SLICT_RETURN_IF_ERROR(mapping::write_map_exports(map, dir.string()));
   return ok_status();

@@ -26,7 +26,7 @@ struct RunRecord {
 
 /// Writes trajectory.tum / trajectory.kitti (final window estimates; loop-corrected when loop closure ran),
 /// odometry.tum (the estimate when each scan was processed, as a live system would have published it),
-/// keyframes.tum and keyframes/ (a keyframe store; pose-graph poses when loop closure ran), with loop
+/// keyframes.tum and keyframes.db (a keyframe store; pose-graph poses when loop closure ran), with loop
 /// closure trajectory_uncorrected.tum (the final estimates without the keyframe corrections, in the first
 /// odometry frame), map_points.ply, map_surfels.ply, map.vdb, map.slictmap, map_top.png (a top view of the
 /// keyframes' points coloured by height, the trajectory and the loop edges), report.json, scans.csv (one line

@@ -13,6 +13,7 @@
 #include "slict/io/read_ahead.hpp"
 #include "slict/io/sensor_source.hpp"
 #include "slict/loop/loop_corrector.hpp"
+#include "slict/mapping/keyframe_store.hpp"
 #include "slict/odometry/odometry_epochs.hpp"
 #include "slict/odometry/sync.hpp"
 
@@ -39,17 +40,11 @@ size_t primary_scan_count(const io::SourceInfo& info, int primary) {
 }
 
 /// A run into the folder of an earlier one replaces its outputs; the keyframe store is the one output that
-/// is appended to, so the old one is removed first (checked up front, not after the whole run). A folder of
+/// is appended to, so the old one is removed first (checked up front, not after the whole run). A file of
 /// that name that is not a keyframe store is left alone and reported.
-Status clear_previous_keyframes(const fs::path& dir) {
-  std::error_code ec;
-  if (!fs::exists(dir, ec)) return ok_status();
-  if (!fs::exists(dir / "index.txt", ec)) {
-    return make_error(ErrorCode::kInvalidArgument,
-                      dir.string() + " exists and is not a slict keyframe store; choose another --out folder");
-  }
-  fs::remove_all(dir, ec);
-  if (ec) return make_error(ErrorCode::kIo, "cannot remove the previous keyframe store " + dir.string() + ": " + ec.message());
+Status clear_previous_keyframes(const fs::path& path) {
+  const Status removed = mapping::remove_keyframe_store(path.string());
+  if (!removed.ok()) return removed.error().wrap("choose another --out folder");
   return ok_status();
 }
 
@@ -107,7 +102,7 @@ Result<OfflineSummary> run_offline(const OfflineRequest& req) {
   std::error_code ec;
   fs::create_directories(req.out_dir, ec);
   if (ec) return make_error(ErrorCode::kIo, "cannot create output folder '" + req.out_dir + "': " + ec.message());
-  SLICT_RETURN_IF_ERROR(clear_previous_keyframes(fs::path(req.out_dir) / "keyframes"));
+  SLICT_RETURN_IF_ERROR(clear_previous_keyframes(fs::path(req.out_dir) / "keyframes.db"));
 
   SLICT_ASSIGN_OR_RETURN(auto source, io::open_sensor_source(req.input, options.sensors));
   SLICT_ASSIGN_OR_RETURN(auto sync, odometry::Synchronizer::create(options.frontend.sync_options(options.sensors, false)));

@@ -22,7 +22,7 @@ namespace {
 namespace fs = std::filesystem;
 
 /// New pose per stored keyframe: TUM poses by exact stamp, KITTI poses by order.
-Result<std::vector<Pose>> match_poses(const std::vector<mapping::KeyframeStoreEntry>& entries, const std::string& path) {
+Result<std::vector<Pose>> match_poses(const std::vector<mapping::StoredKeyframe>& entries, const std::string& path) {
   SLICT_ASSIGN_OR_RETURN(const TrajectoryFormat format, detect_trajectory_format(path));
   SLICT_ASSIGN_OR_RETURN(const std::vector<StampedPose> poses, read_trajectory(path, format));
   std::vector<Pose> out;
@@ -36,11 +36,11 @@ Result<std::vector<Pose>> match_poses(const std::vector<mapping::KeyframeStoreEn
   }
   std::map<int64_t, Pose> by_stamp;
   for (const StampedPose& p : poses) by_stamp[p.stamp.ns()] = p.pose;
-  for (const mapping::KeyframeStoreEntry& e : entries) {
-    const auto it = by_stamp.find(e.stamp.ns());
+  for (const mapping::StoredKeyframe& e : entries) {
+    const auto it = by_stamp.find(e.keyframe.stamp.ns());
     if (it == by_stamp.end()) {
-      return make_error(ErrorCode::kNotFound, path + ": no pose at the stamp " + e.stamp.to_string() + " of keyframe " +
-                                                  std::to_string(e.id));
+      return make_error(ErrorCode::kNotFound, path + ": no pose at the stamp " + e.keyframe.stamp.to_string() + " of keyframe " +
+                                                  std::to_string(e.keyframe.id));
     }
     out.push_back(it->second);
   }
@@ -74,25 +74,26 @@ bool differs(const Pose& a, const Pose& b) { return (a.p - b.p).norm() > 1e-9 ||
 }  // namespace
 
 Result<RemapSummary> remap(const RemapRequest& request) {
-  SLICT_ASSIGN_OR_RETURN(const mapping::KeyframeStoreIndex index, mapping::read_keyframe_store_index(request.keyframes));
-  if (!index.missing_clouds.empty()) {
-    return make_error(ErrorCode::kNotFound, request.keyframes + ": keyframe " + std::to_string(index.missing_clouds[0]) +
-                                                " has no cloud file (" + std::to_string(index.missing_clouds.size()) +
-                                                " missing)");
+  SLICT_ASSIGN_OR_RETURN(const mapping::StoreContents store, mapping::read_keyframe_store(request.keyframes));
+  if (!store.problems.empty()) {
+    return make_error(ErrorCode::kCorrupt, request.keyframes + ": " + store.problems.front() + " (" +
+                                               std::to_string(store.problems.size()) + " problems)");
   }
-  SLICT_ASSIGN_OR_RETURN(const std::vector<Pose> poses, match_poses(index.entries, request.poses));
+  const std::vector<mapping::StoredKeyframe>& entries = store.keyframes;
+  SLICT_ASSIGN_OR_RETURN(const std::vector<Pose> poses, match_poses(entries, request.poses));
   SLICT_ASSIGN_OR_RETURN(mapping::SurfelMap map, mapping::SurfelMap::create(request.map));
   RemapSummary summary;
   std::vector<KeyframePose> moves;  // keyframes whose new pose differs from the stored one
   std::vector<StampedPose> used;
-  for (size_t i = 0; i < index.entries.size(); ++i) {
-    const mapping::KeyframeStoreEntry& e = index.entries[i];
-    SLICT_ASSIGN_OR_RETURN(PointCloud cloud, mapping::read_keyframe_cloud(request.keyframes, e.id));
-    Keyframe kf{e.id, e.stamp, e.T_world_body, std::make_shared<const PointCloud>(std::move(cloud))};
+  for (size_t i = 0; i < entries.size(); ++i) {
+    const mapping::StoredKeyframe& e = entries[i];
+    // One map id per (robot, keyframe), as the map server's.
+    const uint64_t id = (uint64_t{e.keyframe.robot_id} << 40) | e.keyframe.id;
+    Keyframe kf{id, e.keyframe.stamp, e.T_world_body, e.keyframe.cloud_body};
     const Status inserted = map.insert_keyframe(kf);
-    if (!inserted.ok()) return inserted.error().wrap("keyframe " + std::to_string(e.id));
-    if (differs(e.T_world_body, poses[i])) moves.push_back({e.id, poses[i]});
-    used.push_back({e.stamp, poses[i]});
+    if (!inserted.ok()) return inserted.error().wrap("keyframe " + std::to_string(e.keyframe.id));
+    if (differs(e.T_world_body, poses[i])) moves.push_back({id, poses[i]});
+    used.push_back({e.keyframe.stamp, poses[i]});
   }
   // Subtract at the stored pose, add at the new one (SurfelMap::move_keyframe, eq. 4-5), as a loop correction would.
   for (const KeyframePose& m : moves) {
@@ -105,7 +106,7 @@ Result<RemapSummary> remap(const RemapRequest& request) {
   const fs::path out(request.out);
   SLICT_RETURN_IF_ERROR(write_trajectory((out / "poses.tum").string(), used, TrajectoryFormat::kTum));
   SLICT_RETURN_IF_ERROR(write_exports(map, request, summary));
-  summary.keyframes = index.entries.size();
+  summary.keyframes = entries.size();
   summary.moved = moves.size();
   return summary;
 }

@@ -9,9 +9,9 @@ int main(int argc, char** argv) {
   slict::remap::RemapRequest request;
   CLI::App app{"slict_remap: rebuild a map from stored keyframes", "slict_remap"};
   slict::cli::configure(app);
-  app.add_option("--keyframes", request.keyframes, "a keyframe store (index.txt + clouds/)")
+  app.add_option("--keyframes", request.keyframes, "a keyframe store (the SQLite file slict_offline and slict_map_server write)")
       ->required()
-      ->type_name("STORE");
+      ->type_name("FILE");
   app.add_option("--poses", request.poses,
                  "TUM poses (matched to keyframes by stamp) or KITTI poses (one per keyframe, in order)")
       ->required();

@@ -4,9 +4,14 @@
 // publishes each accepted loop's Correction on <ns>/corrected_poses (reliable, transient local).
 //
 // Correction ids. A correction's id is the closer's sequence number plus a base taken from the wall clock
-// when the component starts (milliseconds << 20), so the corrections of a restarted loop server supersede
-// those of the one before it. The pose graph is not persistent: a restarted server starts from the
-// keyframes it receives from then on.
+// when the component first starts (milliseconds << 20), so the corrections of a restarted loop server supersede
+// those of the one before it.
+// Persistence (store_path): every keyframe used is committed to a keyframe store (keyframe_store.hpp) with the
+// id base in its meta table. Created on an existing store, the component replays the stored keyframes through
+// fresh loop closers in the order they arrived (the closer is deterministic: the same loops, the same pose
+// graph, the same sequence numbers), keeps the id base, and republishes the last correction; so its next
+// correction continues its predecessor's world alignment and numbering. Without a store a restarted server
+// starts a new pose graph from the keyframes it receives from then on.
 #include <cstdint>
 #include <map>
 #include <memory>
@@ -16,6 +21,7 @@
 #include "slict/dds/executor.hpp"
 #include "slict/dds/participant.hpp"
 #include "slict/interfaces/correction.hpp"
+#include "slict/interfaces/delivery_options.hpp"
 #include "slict/interfaces/status.hpp"
 #include "slict/loop/loop_corrector.hpp"
 #include "slict/loop/options.hpp"
@@ -27,8 +33,10 @@ struct LoopComponentOptions {
   std::string ns = "/slict";
   /// Robots whose keyframes are used; empty: every robot.
   std::vector<uint32_t> robots;
-  /// The base of correction ids (0: from the wall clock at start, see the header comment).
+  /// The base of correction ids (0: from the store, else from the wall clock at start; header comment).
   uint64_t correction_id_base = 0;
+  std::string store_path;  // keyframe store (empty: none, nothing persists)
+  StoreSyncPolicy store_sync = StoreSyncPolicy::kFull;
 };
 
 struct LoopComponentStats {
@@ -37,6 +45,8 @@ struct LoopComponentStats {
   uint64_t duplicate_keyframes = 0;  // an id already received from that robot
   uint64_t other_robots = 0;       // keyframes of robots not in LoopComponentOptions::robots
   uint64_t searched = 0, loops = 0, corrections = 0;
+  uint64_t restored = 0;           // keyframes replayed from the store at start
+  uint64_t store_errors = 0;       // keyframes that could not be stored
   double search_s = 0;
   std::string last_error;
 };

@@ -1,66 +1,100 @@
 #pragma once
-// A keyframe store on disk: what the map server persists and what slict_remap rebuilds a map from.
+// The keyframe store: one SQLite database (WAL journal) that holds every robot's keyframes, what the map server
+// persists, what slict_offline writes, what slict_remap and a restarted server rebuild a map from.
 //
-//   STORE/index.txt            one line per keyframe: "<id> <t> <x> <y> <z> <qx> <qy> <qz> <qw>"
-//                              (the id, then a TUM line: stamp in seconds with nine decimals, T_world_body);
-//                              '#' comments; appended and flushed after each keyframe's cloud is in place
-//   STORE/clouds/<id>.kf       the keyframe's deskewed cloud in the body frame (format below)
+// Schema version 1 (PRAGMA application_id = 0x534C4B53 "SLKS", PRAGMA user_version = 1):
+//   keyframes(robot, id, stamp_ns, epoch, first_epoch, pose, world, points, cloud, crc, world_crc, arrival),
+//             primary key (robot, id); arrival: 0, 1, 2, ... in the order put() stored them
+//     first_epoch, pose, world: 7 little-endian doubles (x y z qx qy qz qw): the keyframe's odometry frame in
+//     frame 0 (T_first_epoch), its pose in that frame as the odometry made it (T_epoch_body) and its current
+//     pose in the store owner's world (T_world_body: after every correction the owner applied);
+//     cloud: `points` records of 24 bytes (f32 x y z intensity, i32 dt_ns, u16 ring, u8 lidar_id, u8 0), body
+//     frame; crc: CRC-32 of stamp, epoch, first_epoch, pose and cloud; world_crc: CRC-32 of world
+//   corrections(robot primary key, sequence, data, crc): the newest correction of each robot the owner applied
+//   meta(key primary key, value): integers the owner keeps (the loop server's correction id base)
 //
-// Cloud file (little-endian): magic "SLKF", u32 version = 1, u64 id, i64 stamp ns, u64 point count, then
-// per point 24 bytes: f32 x, y, z, intensity, i32 dt_ns, u16 ring, u8 lidar_id, u8 zero. A cloud is
-// written to a temporary name and renamed, so a crash never leaves a half cloud under its final name.
+// Durability. Every put() and update() is one transaction. synchronous = full (the default): a committed
+// transaction is on disk (fsync of the WAL) before the call returns, so it survives a process kill and a power
+// loss. synchronous = normal: it survives a process kill (the WAL is in the operating system's cache), but the
+// last transactions before a power loss may be rolled back (the database stays consistent). The WAL file beside
+// the database (FILE-wal) holds committed transactions until a checkpoint: copy both, or neither. One process
+// writes a store at a time (an advisory lock on FILE.lock, dropped by the kernel when the process dies); readers
+// may read it meanwhile.
 //
-// Robust to truncation: a last index line cut short (no newline, or unparsable) is dropped and
-// reported (`truncated_tail`); an index line whose cloud file is missing is reported too; a cloud file
-// shorter than its header says is an error naming the file and the byte offsets.
+// Opening. A file that is not an SQLite database, an SQLite database that is not a slict keyframe store, one of
+// another schema version, or one whose pages fail SQLite's quick_check is an error naming the file and the
+// problem, and the file is never written. read_keyframe_store() salvages what it can from such a file (see there).
 #include <cstdint>
-#include <fstream>
+#include <map>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
+#include "slict/interfaces/correction.hpp"
+#include "slict/interfaces/delivery_options.hpp"
 #include "slict/interfaces/status.hpp"
 #include "slict/interfaces/types.hpp"
 
 namespace slict::mapping {
 
-struct KeyframeStoreEntry {
-  uint64_t id = 0;
-  Time stamp;
-  Pose T_world_body;
+inline constexpr int kKeyframeStoreVersion = 1;
+
+/// One stored keyframe: as the odometry made it (id, stamp, frame, T_world_body = its pose in that frame, cloud,
+/// robot) and where the store's owner has it now.
+struct StoredKeyframe {
+  Keyframe keyframe;
+  Pose T_world_body;  // current world pose (the owner's corrections applied)
 };
 
-struct KeyframeStoreIndex {
-  std::vector<KeyframeStoreEntry> entries;  // in the order written
-  bool truncated_tail = false;              // the last line was cut short and was dropped
-  uint64_t valid_bytes = 0;                 // length of the index up to the end of its last whole line
-  std::vector<uint64_t> missing_clouds;     // entries without a cloud file (kept in `entries`)
+/// What a read found: every intact keyframe (in the order they were stored), each robot's correction, the meta
+/// values, and what could not be read.
+struct StoreContents {
+  std::vector<StoredKeyframe> keyframes;
+  std::map<uint32_t, Correction> corrections;
+  std::map<std::string, int64_t> meta;
+  std::vector<std::string> problems;  // rows skipped (checksum, decoding) or a scan cut short by corruption
 };
 
-class KeyframeStoreWriter {
+class KeyframeStore {
  public:
-  /// Opens STORE for appending (creating it and clouds/ when absent). Ids already in its index are
-  /// remembered, so appending one again is an error. A cut-short last index line is removed first (its
-  /// keyframe counts as not stored).
-  static Result<KeyframeStoreWriter> open(const std::string& dir);
-  KeyframeStoreWriter(KeyframeStoreWriter&&) noexcept;
-  KeyframeStoreWriter& operator=(KeyframeStoreWriter&&) noexcept;
-  ~KeyframeStoreWriter();
+  /// Opens FILE for writing, creating it (and a store in it) when absent or empty. Errors as the header says.
+  static Result<KeyframeStore> open(const std::string& path, StoreSyncPolicy sync = StoreSyncPolicy::kFull);
+  KeyframeStore(KeyframeStore&&) noexcept;
+  KeyframeStore& operator=(KeyframeStore&&) noexcept;
+  ~KeyframeStore();
 
-  /// Writes the cloud file, then appends and flushes the index line. The cloud must not be null.
-  Status append(const Keyframe& keyframe);
+  /// Stores a keyframe (its cloud must not be null) with its current world pose, in one transaction. A (robot, id)
+  /// stored before is an error and changes nothing.
+  Status put(const Keyframe& keyframe, const Pose& T_world_body);
+  bool contains(uint32_t robot, uint64_t id) const;
+  size_t size() const;
+  /// New world poses of keyframes of `robot` and (when given) the correction that moved them, in one transaction:
+  /// a crash leaves either all of it or none. An id not stored is an error and changes nothing.
+  Status update(uint32_t robot, const std::vector<KeyframePose>& world_poses, const Correction* correction);
+  Status set_meta(const std::string& key, int64_t value);
+  /// Everything stored (as read_keyframe_store()).
+  Result<StoreContents> load() const;
+  const std::string& path() const;
 
  private:
   struct Impl;
-  explicit KeyframeStoreWriter(std::unique_ptr<Impl> impl);
+  explicit KeyframeStore(std::unique_ptr<Impl> impl);
   std::unique_ptr<Impl> impl_;
 };
 
-/// Reads STORE/index.txt (see above for what is tolerated). Duplicate ids are an error.
-Result<KeyframeStoreIndex> read_keyframe_store_index(const std::string& dir);
-/// Reads STORE/clouds/<id>.kf; checks the magic, version, id and size.
-Result<PointCloud> read_keyframe_cloud(const std::string& dir, uint64_t id);
-/// Path of a keyframe's cloud file in STORE.
-std::string keyframe_cloud_path(const std::string& dir, uint64_t id);
+/// Reads FILE without writing to it. A file that is not a slict store of this version is an error (as open()).
+/// A damaged one (quick_check fails, a row's checksum does not match, a scan stops at a corrupt page) is read as
+/// far as SQLite can: the intact rows are returned and every problem is listed in `problems`.
+Result<StoreContents> read_keyframe_store(const std::string& path);
+
+/// How many keyframes FILE holds (read-only; works while a writer has it open).
+Result<uint64_t> stored_keyframe_count(const std::string& path);
+
+/// Ok when FILE is a slict keyframe store of this version (or does not exist); the error names what it is not.
+Status check_keyframe_store(const std::string& path);
+
+/// Removes a store (FILE, FILE-wal, FILE-shm, FILE.lock) after check_keyframe_store() said it is one; nothing else is removed.
+Status remove_keyframe_store(const std::string& path);
 
 }  // namespace slict::mapping

@@ -3,9 +3,15 @@
 // - Subscribes <ns>/keyframes (one or several odometry processes; robots not in `robots` are counted and
 //   ignored) and inserts each keyframe at its world pose: its odometry pose moved by the latest correction
 //   of its robot (CorrectionTracker), so a keyframe heard of after its correction lands where the correction
-//   put it. Each keyframe is appended to the keyframe store when one is configured.
+//   put it. With a keyframe store (store_path), each keyframe is committed to it, then acknowledged on
+//   <ns>/keyframe_acks (KeyframeAck); a keyframe already in the map (an odometry re-sending one whose
+//   acknowledgement it missed) is not inserted again, only acknowledged again.
+// - Restart: created on an existing store, the server first rebuilds its map from it: every stored keyframe at
+//   its stored world pose, each robot's last correction back in its tracker, so the map and the poses are those
+//   the server had when it stopped (or was killed) after its last commit.
 // - Subscribes <ns>/corrected_poses: applies the newest of each robot by moving every keyframe whose world pose
-//   changed (subtract at the old pose, add at the new one; never a rebuild), all or nothing.
+//   changed (subtract at the old pose, add at the new one; never a rebuild), all or nothing; the new world poses
+//   and the correction go to the store in one transaction.
 // - Publishes <ns>/map (transient local) every `snapshot_period` when the map changed: a PointCloud2 of the
 //   surfels with N >= the association's min_points, fields x y z (mean), normal_x normal_y normal_z,
 //   planarity (float32), count (uint32), depth (uint8); frame "map".
@@ -24,6 +30,7 @@
 
 #include "slict/dds/executor.hpp"
 #include "slict/dds/participant.hpp"
+#include "slict/interfaces/delivery_options.hpp"
 #include "slict/interfaces/status.hpp"
 #include "slict/interfaces/types.hpp"
 #include "slict/mapping/surfel_map.hpp"
@@ -36,7 +43,8 @@ struct MapServerOptions {
   std::string ns = "/slict";
   std::vector<uint32_t> robots{0};
   Duration snapshot_period = Duration::seconds(5);  // 0: no snapshots
-  std::string store_dir;  // keyframe store of robot 0 (robot r: store_dir + "_robot<r>"); empty: none
+  std::string store_path;  // keyframe store (one SQLite file for every robot, keyframe_store.hpp); empty: none
+  StoreSyncPolicy store_sync = StoreSyncPolicy::kFull;
   /// A keyframe whose world pose changes by less than both is not moved (as the odometry's CorrectionOptions).
   double min_translation = 0;    // m
   double min_rotation_deg = 0;   // deg
@@ -53,7 +61,11 @@ struct MapServerStats {
   uint64_t corrections_applied = 0, corrections_stale = 0, corrections_bad = 0;
   uint64_t keyframes_moved = 0;      // over all corrections
   uint64_t snapshots = 0, requests = 0, bad_requests = 0;  // requests: every service call; bad: error replies
-  uint64_t stored = 0;               // appended to the keyframe store
+  uint64_t stored = 0;               // committed to the keyframe store
+  uint64_t acks = 0;                 // acknowledgements sent (stored keyframes, and again for their copies)
+  uint64_t restored = 0;             // keyframes rebuilt from the store at start
+  uint64_t store_errors = 0;         // store writes that failed (the keyframe is then not acknowledged)
+  double restore_s = 0;              // wall time of the rebuild at start
   uint64_t cloud_bytes = 0;          // cloud data of the inserted keyframes as received (compressed or not)
   std::string last_error;
 };

@@ -9,6 +9,10 @@
 //                   correction
 //   <ns>/keyframes  slict_msgs/Keyframe of every keyframe, tagged with the robot id and its odometry frame
 // and applies the corrections on <ns>/corrected_poses of its robot whenever they arrive (between two scans).
+// With delivery.keep_until_acknowledged it keeps every keyframe it published until the map server acknowledges
+// it on <ns>/keyframe_acks (committed to its store), and publishes again every one not acknowledged within
+// delivery.resend_interval; at most delivery.max_unacknowledged wait (one more drops the oldest: counted as
+// lost). A map server that is down, unreachable or restarting therefore gets every keyframe once it is back.
 // Constructed from a participant, an executor and options: no main, no globals; several can share a process.
 #include <memory>
 #include <string>
@@ -18,6 +22,7 @@
 #include "slict/dds/keyframe_codec.hpp"
 #include "slict/dds/participant.hpp"
 #include "slict/dds/qos.hpp"
+#include "slict/interfaces/delivery_options.hpp"
 #include "slict/interfaces/sensors.hpp"
 #include "slict/interfaces/status.hpp"
 #include "slict/mapping/surfel_map_options.hpp"
@@ -49,6 +54,7 @@ struct OdometryComponentOptions {
   /// lidar whose large messages lag the IMU's in transport).
   Duration reorder_window = Duration::seconds(2);
   bool publish_path = true;
+  DeliveryOptions delivery;          // acknowledgements and re-sending (keep_until_acknowledged and below)
 };
 
 /// What the component counted; every bad input is in here, never a crash.
@@ -62,6 +68,12 @@ struct OdometryComponentStats {
   uint64_t unpublishable_keyframes = 0;      // made but not encodable (no cloud, a point time beyond int32 ns)
   uint64_t keyframes_published = 0;
   uint64_t publish_retries = 0;
+  // With delivery.keep_until_acknowledged:
+  uint64_t keyframes_acknowledged = 0;       // by the map server (each keyframe once)
+  uint64_t keyframes_resent = 0;             // publications after the first
+  uint64_t keyframes_unacknowledged = 0;     // waiting now
+  uint64_t max_unacknowledged = 0;           // the most that waited at once
+  uint64_t keyframes_lost = 0;               // dropped unacknowledged (more than max_unacknowledged waited)
   uint64_t corrections_applied = 0, corrections_stale = 0, corrections_other_robot = 0, corrections_bad = 0;
   uint64_t degenerate_scans = 0;
   std::string first_error, last_error;       // the first and the latest bad sample or failure, in words
@@ -74,7 +86,8 @@ class OdometryComponent {
   ~OdometryComponent();
 
   /// End of data (after the executor stopped): scans still buffered are processed, the last keyframes
-  /// published (waiting at most `flush` for slow subscribers). Idempotent.
+  /// published (waiting at most `flush` for slow subscribers; with keep_until_acknowledged, at most `flush` for
+  /// the acknowledgements of every waiting keyframe, re-sending as the executor would). Idempotent.
   Status finish(Duration flush = Duration::seconds(2));
 
   OdometryComponentStats stats() const;

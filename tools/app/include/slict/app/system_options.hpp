@@ -1,6 +1,7 @@
 #pragma once
 // The whole configuration of a slict run: one YAML file with a group per module. config/*.yaml are
 // instances of it (config/README.md lists every key).
+#include "slict/interfaces/delivery_options.hpp"
 #include "slict/interfaces/options.hpp"
 #include "slict/interfaces/sensors.hpp"
 #include "slict/loop/options.hpp"
@@ -17,6 +18,7 @@ struct SystemOptions final : Options {
   mapping::SurfelMapOptions map;
   odometry::EstimatorOptions odometry;
   loop::LoopOptions loop;
+  DeliveryOptions delivery;
 
   void describe(FieldVisitor& v) override;
 };

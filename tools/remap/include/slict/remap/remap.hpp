@@ -10,7 +10,7 @@
 namespace slict::remap {
 
 struct RemapRequest {
-  std::string keyframes;  // the keyframe store (slict/mapping/keyframe_store.hpp)
+  std::string keyframes;  // the keyframe store file (slict/mapping/keyframe_store.hpp)
   std::string poses;      // TUM (matched to keyframes by stamp) or KITTI (one pose per keyframe, in order)
   std::string out;        // output folder, created when absent
   mapping::SurfelMapOptions map;
@@ -31,8 +31,8 @@ struct RemapSummary {
 ///   surfels.ply    every node with N >= min_points (write_surfels)
 ///   map.vdb        the nodes at vdb_depth (write_vdb)
 ///   map.slictmap   the native map file (slict/mapping/map_file.hpp), loadable by load_map
-/// A pose that matches no keyframe is ignored; a keyframe without a pose, a missing cloud or a cut-short
-/// index is an error naming it.
+/// The keyframes come in the store's order (robot, then id). A pose that matches no keyframe is ignored; a
+/// keyframe without a pose, or a damaged store (any problem read_keyframe_store() lists), is an error naming it.
 Result<RemapSummary> remap(const RemapRequest& request);
 
 }  // namespace slict::remap

@@ -1,0 +1,332 @@
+// Crash recovery of the distributed system: slict_play -> slict_odometry (keeping keyframes until they are
+// acknowledged) -> slict_map_server (with a keyframe store) + slict_loop_server, the map server SIGKILLed at
+// random moments (seeded) and restarted on the same store while the run goes on. After every kill each
+// keyframe the map server had acknowledged is in the store; at the end no keyframe is lost (the store holds
+// every keyframe the odometry made, and the odometry reports none unacknowledged or dropped), and the map the
+// live server holds equals the map rebuilt from the store (node for node; N exact, S and C within 1e-9 of
+// their scale). A loop server restarted on its store rebuilds the pose graph of one that never stopped: the
+// same corrections (ids and poses) after the restart. Each test starts and stops its own processes (bounded
+// waits; Child kills what is left).
+#include <unistd.h>
+
+#include <random>
+#include <set>
+
+#include "node_fixture.hpp"
+#include "slict/app/system_options.hpp"
+#include "slict/interfaces/options_yaml.hpp"
+#include "slict/loop/loop_component.hpp"
+#include "slict/mapping/keyframe_store.hpp"
+#include "slict/mapping/map_file.hpp"
+#include "slict/mapping/surfel_map.hpp"
+
+namespace slict::test {
+namespace {
+
+/// Every keyframe id on rt/slict/keyframes and every acknowledgement on rt/slict/keyframe_acks (robot 0).
+class DeliveryListener {
+ public:
+  explicit DeliveryListener(uint32_t domain) {
+    dds::ParticipantOptions o;
+    o.domain = domain;
+    o.name = "test_delivery_listener";
+    auto p = dds::Participant::create(o);
+    EXPECT_TRUE(p.ok());
+    participant_ = *p;
+    auto e = dds::Executor::create(participant_);
+    EXPECT_TRUE(e.ok());
+    executor_ = std::move(*e);
+    auto kf = dds::Reader<dds::KeyframeDds>::create(*participant_, "rt/slict/keyframes", dds::QosProfile::kKeyframes);
+    auto ack = dds::Reader<dds::KeyframeAckDds>::create(*participant_, "rt/slict/keyframe_acks", dds::QosProfile::kKeyframes);
+    EXPECT_TRUE(kf.ok() && ack.ok());
+    keyframes_ = std::move(*kf);
+    acks_ = std::move(*ack);
+    EXPECT_TRUE(executor_->add_reader(keyframes_.handle(), [this] {
+      keyframes_.take([this](const dds::KeyframeDds& m) {
+        std::lock_guard<std::mutex> lock(mutex_);
+        sent_.insert(m.keyframe_id);
+      });
+    }).ok());
+    EXPECT_TRUE(executor_->add_reader(acks_.handle(), [this] {
+      acks_.take([this](const dds::KeyframeAckDds& a) {
+        std::lock_guard<std::mutex> lock(mutex_);
+        acked_.insert(a.keyframe_id);
+      });
+    }).ok());
+    EXPECT_TRUE(executor_->start().ok());
+  }
+  ~DeliveryListener() { executor_->stop(); }
+  std::set<uint64_t> acked() const {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return acked_;
+  }
+  std::set<uint64_t> sent() const {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return sent_;
+  }
+  const dds::Participant& participant() const { return *participant_; }
+
+ private:
+  std::shared_ptr<dds::Participant> participant_;
+  std::unique_ptr<dds::Executor> executor_;
+  dds::Reader<dds::KeyframeDds> keyframes_;
+  dds::Reader<dds::KeyframeAckDds> acks_;
+  mutable std::mutex mutex_;
+  std::set<uint64_t> sent_, acked_;
+};
+
+std::set<uint64_t> stored_ids(const std::string& store) {
+  auto c = mapping::read_keyframe_store(store);
+  EXPECT_TRUE(c.ok()) << (c.ok() ? "" : c.error().to_string());
+  std::set<uint64_t> ids;
+  if (!c.ok()) return ids;
+  EXPECT_TRUE(c->problems.empty()) << c->problems.front();
+  for (const auto& k : c->keyframes) ids.insert(k.keyframe.id);
+  return ids;
+}
+
+/// The map a fresh server rebuilds from the store: every keyframe at its stored world pose.
+mapping::SurfelMap rebuild(const std::string& store, const mapping::SurfelMapOptions& options) {
+  auto map = mapping::SurfelMap::create(options);
+  EXPECT_TRUE(map.ok());
+  auto c = mapping::read_keyframe_store(store);
+  EXPECT_TRUE(c.ok());
+  for (const auto& k : c->keyframes) {
+    Keyframe kf = k.keyframe;
+    kf.id = (uint64_t{kf.robot_id} << 40) | kf.id;
+    kf.T_world_body = k.T_world_body;
+    EXPECT_TRUE(map->insert_keyframe(kf).ok());
+  }
+  return std::move(*map);
+}
+
+/// Node for node: the same nodes, N exact, S within 1e-9 of max(|S|, N h) and C within 1e-9 of max(|C|, N h^2)
+/// (h: the node's edge). Returns the number of nodes compared.
+size_t expect_same_map(const mapping::SurfelMap& live, const mapping::SurfelMap& rebuilt, double leaf) {
+  size_t nodes = 0, bad = 0;
+  double worst = 0;
+  live.for_each_node([&](const mapping::NodeView& a) {
+    ++nodes;
+    const auto b = rebuilt.find_node(a.key);
+    if (!b || b->moments.n != a.moments.n) {
+      ++bad;
+      return;
+    }
+    const double h = leaf * std::ldexp(1.0, a.key.depth);
+    const double ds = (a.moments.s + a.moments.n * (a.centre - b->centre) - b->moments.s).norm() /
+                      std::max(a.moments.s.norm(), a.moments.n * h);
+    const double dc = (a.moments.c - b->moments.c).norm() / std::max(a.moments.c.norm(), a.moments.n * h * h);
+    worst = std::max({worst, ds, dc});
+  });
+  size_t rebuilt_nodes = 0;
+  rebuilt.for_each_node([&](const mapping::NodeView&) { ++rebuilt_nodes; });
+  EXPECT_EQ(bad, 0u) << "nodes missing from the rebuilt map or with another N";
+  EXPECT_EQ(rebuilt_nodes, nodes);
+  EXPECT_LT(worst, 1e-9) << "largest relative moment difference";
+  std::printf("live map vs map rebuilt from the store: %zu nodes, largest relative moment difference %.3g\n", nodes,
+              worst);
+  return nodes;
+}
+
+TEST(DdsPersist, KilledMapServerLosesNoAcknowledgedKeyframe) {
+  constexpr uint32_t kDomain = test_domain(5);
+  constexpr int kKills = 20;
+  const fs::path dir = tmp_dir("persist_kill");
+  const Sequence seq = simulate("urban_loop", 30.0, dir);
+  const std::string store = (dir / "map.db").string();
+  const std::vector<std::string> delivery{"--set", "delivery.keep_until_acknowledged=true", "--set",
+                                          "delivery.resend_interval=0.5"};
+  auto map_server = [&](int run) {
+    return Child(node_argv(SLICT_MAP_SERVER_BIN, kDomain, {}, {"--store", store, "--snapshot-period", "0"}),
+                 (dir / ("map_" + std::to_string(run) + ".log")).string());
+  };
+
+  DeliveryListener listener(kDomain);
+  std::vector<std::string> odometry_args{"--sensor-qos", "playback"};
+  odometry_args.insert(odometry_args.end(), delivery.begin(), delivery.end());
+  Child odometry(node_argv(SLICT_ODOMETRY_BIN, kDomain, {}, odometry_args), (dir / "odometry.log").string());
+  Child loop(node_argv(SLICT_LOOP_SERVER_BIN, kDomain, {}), (dir / "loop.log").string());
+  Child map = map_server(0);
+  Child play({SLICT_PLAY_BIN, seq.bag, "--domain", std::to_string(kDomain), "--rate", "1", "--wait-for-subscribers",
+              "1", "--quiet"},
+             (dir / "play.log").string());
+  // The kills start once keyframes flow (the first acknowledgement).
+  ASSERT_TRUE(Listener::wait_until([&] { return !listener.acked().empty(); }, 120s)) << odometry.log() << map.log();
+
+  // Each trial kills the server at a random moment (seeded) after it acknowledged a keyframe it had not
+  // before (or everything is acknowledged), i.e. while keyframes are being stored.
+  std::mt19937 rng(20261224);
+  std::uniform_int_distribution<int> pause_ms(0, 800);
+  size_t checked = 0;
+  for (int kill = 1; kill <= kKills; ++kill) {
+    const size_t before = listener.acked().size();
+    Listener::wait_until([&] { return listener.acked().size() > before || listener.acked() == listener.sent(); }, 30s);
+    std::this_thread::sleep_for(std::chrono::milliseconds(pause_ms(rng)));
+    map.signal(SIGKILL);
+    ASSERT_TRUE(map.wait(5s).has_value()) << "the killed map server did not exit";
+    // Everything acknowledged until now was committed by the processes that are gone.
+    const std::set<uint64_t> acked = listener.acked();
+    const std::set<uint64_t> in_store = stored_ids(store);
+    for (uint64_t id : acked) EXPECT_TRUE(in_store.count(id)) << "acknowledged keyframe " << id << " is not in the store";
+    EXPECT_GE(in_store.size(), acked.size());
+    checked += acked.size();
+    map = map_server(kill);
+  }
+  std::printf("%d kills; %zu acknowledgements checked against the store after the kills\n", kKills, checked);
+  ASSERT_EQ(play.wait(180s).value_or(-1), 0) << play.log();
+
+  // The run finishes: the odometry's backlog drains into the last map server.
+  auto caught_up = [&] {
+    const auto sent = listener.sent();
+    return !sent.empty() && listener.acked() == sent;
+  };
+  ASSERT_TRUE(Listener::wait_until(caught_up, 120s))
+      << listener.acked().size() << " of " << listener.sent().size() << " keyframes acknowledged\n" << odometry.log();
+  const std::string odometry_log = stop(odometry, 12000ms);
+  EXPECT_EQ(summary_number(odometry_log, "odometry (robot 0):", "lost"), 0) << odometry_log;
+  EXPECT_EQ(summary_number(odometry_log, "odometry (robot 0):", "unacknowledged"), 0) << odometry_log;
+  const long made = summary_number(odometry_log, "odometry (robot 0):", "keyframes");
+  EXPECT_GT(summary_number(odometry_log, "odometry (robot 0):", "re-sent"), 0) << odometry_log;
+
+  // The live server's map, then its stop; then the map a restart would build from the store.
+  const fs::path exported = dir / "export";
+  fs::create_directories(exported);
+  {
+    using ExportClient = dds::ServiceClient<dds::ExportMapRequestDds, dds::ExportMapResponseDds>;
+    auto client = ExportClient::create(listener.participant(), "/slict/export_map");
+    ASSERT_TRUE(client.ok());
+    ASSERT_TRUE((*client)->wait_for_service(Duration::seconds(30)));
+    const std::string folder = exported.string();
+    dds::ExportMapRequestDds req{};
+    req.directory = const_cast<char*>(folder.c_str());
+    req.formats = const_cast<char*>("native");
+    bool exported_ok = false;
+    std::string message;
+    const Status called = (*client)->call(req, [&](const dds::ExportMapResponseDds& r) {
+      exported_ok = r.success;
+      message = r.message ? r.message : "";
+    }, Duration::seconds(60));
+    ASSERT_TRUE(called.ok() && exported_ok) << message;
+  }
+  const std::string map_log = stop(map, 5000ms);
+  stop(loop, 5000ms);
+  EXPECT_GT(summary_number(map_log, "map server:", "rebuilt from the store"), 0) << map_log;
+
+  const std::set<uint64_t> in_store = stored_ids(store);
+  EXPECT_EQ(static_cast<long>(in_store.size()), made) << "keyframes made by the odometry vs stored";
+  EXPECT_EQ(in_store, listener.sent());
+
+  app::SystemOptions options;
+  ASSERT_TRUE(load_options_from_file(config_path("sim.yaml"), options).ok());
+  auto live = mapping::load_map((exported / "map.slictmap").string());
+  ASSERT_TRUE(live.ok()) << live.error().to_string();
+  EXPECT_GT(expect_same_map(*live, rebuild(store, options.map), options.map.leaf_size), 1000u);
+}
+
+/// What a loop component made of a keyframe sequence: its corrections by id, and its final pose graph.
+struct LoopRun {
+  std::map<uint64_t, Correction> corrections;
+  std::vector<std::pair<uint64_t, Pose>> graph;
+  uint64_t restored = 0;
+};
+
+/// Feeds `keyframes` one at a time (each used before the next is sent) to an in-process loop component on
+/// `store`; with `restart_at`, the component is destroyed after that many and a new one made on the same store
+/// (its correction id base then comes from the store).
+void run_loop(uint32_t domain, const std::vector<Keyframe>& keyframes, const std::string& store, size_t restart_at,
+              LoopRun& out) {
+  dds::ParticipantOptions po;
+  po.domain = domain;
+  po.name = "test_loop_restart";
+  auto participant = dds::Participant::create(po);
+  EXPECT_TRUE(participant.ok());
+  app::SystemOptions options;
+  EXPECT_TRUE(load_options_from_file(config_path("sim.yaml"), options).ok());
+  auto writer = dds::Writer<dds::KeyframeDds>::create(**participant, "rt/slict/keyframes", dds::QosProfile::kKeyframes);
+  auto reader = dds::Reader<dds::CorrectionDds>::create(**participant, "rt/slict/corrected_poses",
+                                                        dds::QosProfile::kCorrections);
+  EXPECT_TRUE(writer.ok() && reader.ok());
+  auto collect = [&] {
+    reader->take([&](const dds::CorrectionDds& m) {
+      auto c = dds::from_dds(m);
+      EXPECT_TRUE(c.ok());
+      if (c.ok()) out.corrections[c->sequence] = *c;
+    });
+  };
+  std::unique_ptr<dds::Executor> executor;
+  std::unique_ptr<loop::LoopComponent> component;
+  auto start = [&](uint64_t base) {
+    loop::LoopComponentOptions lo;
+    lo.loop = options.loop;
+    lo.store_path = store;
+    lo.correction_id_base = base;
+    auto e = dds::Executor::create(*participant);
+    ASSERT_TRUE(e.ok());
+    executor = std::move(*e);
+    auto c = loop::LoopComponent::create(*participant, *executor, lo);
+    ASSERT_TRUE(c.ok()) << c.error().to_string();
+    component = std::move(*c);
+    ASSERT_TRUE(executor->start().ok());
+    ASSERT_TRUE(writer->wait_for_readers(1, Duration::seconds(30)));
+  };
+  start(5000);
+  for (size_t i = 0; i < keyframes.size(); ++i) {
+    auto view = dds::KeyframeView::create(keyframes[i], "odom");
+    ASSERT_TRUE(view.ok());
+    ASSERT_TRUE(writer->write((*view)->msg).ok());
+    ASSERT_TRUE(Listener::wait_until([&] { return component->stats().keyframes == i + 1; }, 60s))
+        << "keyframe " << i << ": " << component->summary();
+    collect();
+    if (i + 1 == restart_at) {
+      executor->stop();
+      component.reset();
+      start(0);
+      out.restored = component->stats().restored;
+    }
+  }
+  Listener::wait_until([&] { collect(); return false; }, 500ms);
+  executor->stop();
+  out.graph = component->poses()[0];
+}
+
+TEST(DdsPersist, RestartedLoopServerKeepsItsPoseGraph) {
+  constexpr uint32_t kDomainA = test_domain(6), kDomainB = test_domain(7);
+  const fs::path dir = tmp_dir("persist_loop");
+  const Sequence seq = simulate(block_loop_scenario(dir), 40.0, dir);
+  run_offline(seq, dir / "offline", {"--no-loop"});  // the odometry's keyframes, as they went on the wire
+  auto stored = mapping::read_keyframe_store((dir / "offline" / "keyframes.db").string());
+  ASSERT_TRUE(stored.ok()) << stored.error().to_string();
+  std::vector<Keyframe> keyframes;
+  for (const auto& k : stored->keyframes) keyframes.push_back(k.keyframe);
+  ASSERT_GT(keyframes.size(), 40u);
+  const size_t restart_at = keyframes.size() * 3 / 5;
+
+  LoopRun once, restarted;
+  run_loop(kDomainA, keyframes, (dir / "loop_once.db").string(), 0, once);
+  run_loop(kDomainB, keyframes, (dir / "loop_restarted.db").string(), restart_at, restarted);
+  if (HasFatalFailure()) return;
+  EXPECT_EQ(restarted.restored, restart_at);
+  size_t after_restart = 0;
+  for (const auto& [id, c] : once.corrections) after_restart += c.poses.size() > restart_at ? 1u : 0u;
+  std::printf("loop server: %zu keyframes, restart after %zu; %zu corrections (%zu after the restart)\n",
+              keyframes.size(), restart_at, once.corrections.size(), after_restart);
+  ASSERT_GE(after_restart, 1u) << "the sequence must close a loop after the restart";
+  // The same corrections, ids included: the restarted server took its id base and pose graph from the store.
+  ASSERT_EQ(restarted.corrections.size(), once.corrections.size());
+  for (const auto& [id, c] : once.corrections) {
+    ASSERT_EQ(restarted.corrections.count(id), 1u) << "correction " << id;
+    const Correction& r = restarted.corrections.at(id);
+    ASSERT_EQ(r.poses.size(), c.poses.size());
+    for (size_t i = 0; i < c.poses.size(); ++i) {
+      EXPECT_LT((r.poses[i].T_world_body.p - c.poses[i].T_world_body.p).norm(), 1e-6) << "correction " << id;
+    }
+    EXPECT_LT((r.T_world_epoch.p - c.T_world_epoch.p).norm(), 1e-6);
+  }
+  ASSERT_EQ(restarted.graph.size(), once.graph.size());
+  for (size_t i = 0; i < once.graph.size(); ++i) {
+    EXPECT_LT((restarted.graph[i].second.p - once.graph[i].second.p).norm(), 1e-6) << "graph pose " << i;
+  }
+}
+
+}  // namespace
+}  // namespace slict::test
