@@ -223,6 +223,51 @@ TEST(DdsPersist, KilledMapServerLosesNoAcknowledgedKeyframe) {
   EXPECT_GT(expect_same_map(*live, rebuild(store, options.map), options.map.leaf_size), 1000u);
 }
 
+TEST(DdsPersist, MapServerUnreachableFor30sLosesNothing) {
+  constexpr uint32_t kDomain = test_domain(8);
+  const fs::path dir = tmp_dir("persist_outage");
+  const Sequence seq = simulate("urban_loop", 40.0, dir);
+  const std::string store = (dir / "map.db").string();
+  DeliveryListener listener(kDomain);
+  Child odometry(node_argv(SLICT_ODOMETRY_BIN, kDomain, {},
+                           {"--sensor-qos", "playback", "--set", "delivery.keep_until_acknowledged=true", "--set",
+                            "delivery.resend_interval=1"}),
+                 (dir / "odometry.log").string());
+  Child map(node_argv(SLICT_MAP_SERVER_BIN, kDomain, {}, {"--store", store, "--snapshot-period", "0"}),
+            (dir / "map.log").string());
+  Child play({SLICT_PLAY_BIN, seq.bag, "--domain", std::to_string(kDomain), "--rate", "1", "--wait-for-subscribers",
+              "1", "--quiet"},
+             (dir / "play.log").string());
+  ASSERT_TRUE(Listener::wait_until([&] { return !listener.acked().empty(); }, 120s)) << odometry.log() << map.log();
+  // The map server stops answering for 30 s (SIGSTOP: alive, but deaf and silent; its DDS lease runs out).
+  map.signal(SIGSTOP);
+  const size_t acked_before = listener.acked().size();
+  std::this_thread::sleep_for(30s);
+  const size_t made_meanwhile = listener.sent().size() - acked_before;
+  EXPECT_EQ(listener.acked().size(), acked_before) << "acknowledged while stopped";
+  map.signal(SIGCONT);
+  ASSERT_EQ(play.wait(180s).value_or(-1), 0) << play.log();
+  ASSERT_TRUE(Listener::wait_until([&] { return listener.acked() == listener.sent(); }, 120s))
+      << listener.acked().size() << " of " << listener.sent().size() << " keyframes acknowledged\n" << odometry.log();
+  const std::string odometry_log = stop(odometry, 12000ms);
+  const std::string map_log = stop(map, 5000ms);
+  std::printf("outage: %zu keyframes made while the map server was stopped\n%s\n", made_meanwhile,
+              odometry_log.substr(odometry_log.find("odometry (robot 0):")).c_str());
+  EXPECT_GT(made_meanwhile, 10u);
+  EXPECT_EQ(summary_number(odometry_log, "odometry (robot 0):", "lost"), 0) << odometry_log;
+  EXPECT_EQ(summary_number(odometry_log, "odometry (robot 0):", "unacknowledged"), 0) << odometry_log;
+  EXPECT_GT(summary_number(odometry_log, "odometry (robot 0):", "re-sent"), 0) << odometry_log;
+  // Counted: the backlog reached at least what was made during the outage.
+  const std::regex waiting("at most (\\d+) waiting");
+  std::smatch m;
+  ASSERT_TRUE(std::regex_search(odometry_log, m, waiting)) << odometry_log;
+  EXPECT_GE(std::stoul(m[1]), made_meanwhile);
+  const std::set<uint64_t> in_store = stored_ids(store);
+  EXPECT_EQ(static_cast<long>(in_store.size()), summary_number(odometry_log, "odometry (robot 0):", "keyframes"));
+  EXPECT_EQ(in_store, listener.sent());
+  EXPECT_EQ(summary_number(map_log, "map server:", "bad keyframes"), 0) << map_log;
+}
+
 /// What a loop component made of a keyframe sequence: its corrections by id, and its final pose graph.
 struct LoopRun {
   std::map<uint64_t, Correction> corrections;

@@ -9,6 +9,7 @@
 #include <cerrno>
 #include <utility>
 
+#include <algorithm>
 #include <bit>
 #include <cstring>
 #include <filesystem>
@@ -282,13 +283,14 @@ Status create_schema(sqlite3* db, const std::string& path) {
 /// Every row SQLite can read; a row whose checksum or layout is wrong is skipped and listed.
 void read_keyframes(sqlite3* db, const std::string& path, StoreContents& out) {
   auto s = prepare(db, path,
-                   "SELECT robot, id, stamp_ns, epoch, first_epoch, pose, world, points, cloud, crc, world_crc "
-                   "FROM keyframes ORDER BY arrival");
+                   "SELECT robot, id, stamp_ns, epoch, first_epoch, pose, world, points, cloud, crc, world_crc, arrival "
+                   "FROM keyframes");  // in key order, no sort: a damaged page stops the scan, not the whole read
   if (!s.ok()) {
     out.problems.push_back(s.error().message);
     return;
   }
   sqlite3_stmt* st = s->get();
+  std::vector<std::pair<int64_t, StoredKeyframe>> rows;  // arrival, keyframe
   int rc = 0;
   while ((rc = sqlite3_step(st)) == SQLITE_ROW) {
     const auto robot = static_cast<uint32_t>(sqlite3_column_int64(st, 0));
@@ -317,12 +319,14 @@ void read_keyframes(sqlite3* db, const std::string& path, StoreContents& out) {
     k.keyframe.T_world_body = Cursor{pose.data(), pose.size()}.pose();
     k.T_world_body = Cursor{world.data(), world.size()}.pose();
     k.keyframe.cloud_body = std::make_shared<const PointCloud>(decode_cloud(cloud.data(), points, k.keyframe.stamp));
-    out.keyframes.push_back(std::move(k));
+    rows.emplace_back(sqlite3_column_int64(st, 11), std::move(k));
   }
   if (rc != SQLITE_DONE) {
-    out.problems.push_back(path + ": reading keyframes stopped after " + std::to_string(out.keyframes.size()) +
+    out.problems.push_back(path + ": reading keyframes stopped after " + std::to_string(rows.size()) +
                            " rows: " + sqlite3_errmsg(db));
   }
+  std::stable_sort(rows.begin(), rows.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
+  for (auto& [arrival, k] : rows) out.keyframes.push_back(std::move(k));
 }
 
 void read_corrections(sqlite3* db, const std::string& path, StoreContents& out) {
