@@ -10,6 +10,7 @@
 #include <map>
 #include <mutex>
 #include <regex>
+#include <set>
 #include <string>
 #include <thread>
 #include <vector>
@@ -105,9 +106,11 @@ class Listener {
     executor_ = std::move(*e);
     auto odom = dds::Reader<dds::OdometryDds>::create(*participant_, "rt/slict/odometry", dds::QosProfile::kKeyframes);
     auto kf = dds::Reader<dds::KeyframeDds>::create(*participant_, "rt/slict/keyframes", dds::QosProfile::kKeyframes);
-    EXPECT_TRUE(odom.ok() && kf.ok());
+    auto ack = dds::Reader<dds::KeyframeAckDds>::create(*participant_, "rt/slict/keyframe_acks", dds::QosProfile::kKeyframes);
+    EXPECT_TRUE(odom.ok() && kf.ok() && ack.ok());
     odometry_ = std::move(*odom);
     keyframes_ = std::move(*kf);
+    acks_ = std::move(*ack);
     EXPECT_TRUE(executor_->add_reader(odometry_.handle(), [this] {
       odometry_.take([this](const dds::OdometryDds& m) {
         auto pose = dds::odometry_pose(m);
@@ -116,7 +119,17 @@ class Listener {
       });
     }).ok());
     EXPECT_TRUE(executor_->add_reader(keyframes_.handle(), [this] {
-      keyframes_.take([this](const dds::KeyframeDds&) { ++keyframe_count_; });
+      keyframes_.take([this](const dds::KeyframeDds& m) {
+        ++keyframe_count_;
+        std::lock_guard<std::mutex> lock(mutex_);
+        keyframe_ids_.insert(m.keyframe_id);
+      });
+    }).ok());
+    EXPECT_TRUE(executor_->add_reader(acks_.handle(), [this] {
+      acks_.take([this](const dds::KeyframeAckDds& a) {
+        std::lock_guard<std::mutex> lock(mutex_);
+        acked_ids_.insert(a.keyframe_id);
+      });
     }).ok());
     EXPECT_TRUE(executor_->start().ok());
   }
@@ -129,7 +142,17 @@ class Listener {
     std::lock_guard<std::mutex> lock(mutex_);
     return poses_.size();
   }
+  /// Keyframe samples heard (copies included).
   size_t keyframe_count() const { return keyframe_count_; }
+  /// Ids of the keyframes heard, and of those a map server acknowledged (rt/slict/keyframe_acks).
+  std::set<uint64_t> keyframe_ids() const {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return keyframe_ids_;
+  }
+  std::set<uint64_t> acked_ids() const {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return acked_ids_;
+  }
   /// Waits (bounded) until `pred()` holds; false on timeout.
   template <class F>
   static bool wait_until(F&& pred, std::chrono::milliseconds timeout) {
@@ -194,8 +217,10 @@ class Listener {
   std::unique_ptr<dds::Executor> executor_;
   dds::Reader<dds::OdometryDds> odometry_;
   dds::Reader<dds::KeyframeDds> keyframes_;
+  dds::Reader<dds::KeyframeAckDds> acks_;
   mutable std::mutex mutex_;
   std::vector<StampedPose> poses_;
+  std::set<uint64_t> keyframe_ids_, acked_ids_;
   std::atomic<size_t> keyframe_count_{0};
 };
 

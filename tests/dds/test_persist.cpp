@@ -10,7 +10,6 @@
 #include <unistd.h>
 
 #include <random>
-#include <set>
 
 #include "node_fixture.hpp"
 #include "slict/app/system_options.hpp"
@@ -22,58 +21,6 @@
 
 namespace slict::test {
 namespace {
-
-/// Every keyframe id on rt/slict/keyframes and every acknowledgement on rt/slict/keyframe_acks (robot 0).
-class DeliveryListener {
- public:
-  explicit DeliveryListener(uint32_t domain) {
-    dds::ParticipantOptions o;
-    o.domain = domain;
-    o.name = "test_delivery_listener";
-    auto p = dds::Participant::create(o);
-    EXPECT_TRUE(p.ok());
-    participant_ = *p;
-    auto e = dds::Executor::create(participant_);
-    EXPECT_TRUE(e.ok());
-    executor_ = std::move(*e);
-    auto kf = dds::Reader<dds::KeyframeDds>::create(*participant_, "rt/slict/keyframes", dds::QosProfile::kKeyframes);
-    auto ack = dds::Reader<dds::KeyframeAckDds>::create(*participant_, "rt/slict/keyframe_acks", dds::QosProfile::kKeyframes);
-    EXPECT_TRUE(kf.ok() && ack.ok());
-    keyframes_ = std::move(*kf);
-    acks_ = std::move(*ack);
-    EXPECT_TRUE(executor_->add_reader(keyframes_.handle(), [this] {
-      keyframes_.take([this](const dds::KeyframeDds& m) {
-        std::lock_guard<std::mutex> lock(mutex_);
-        sent_.insert(m.keyframe_id);
-      });
-    }).ok());
-    EXPECT_TRUE(executor_->add_reader(acks_.handle(), [this] {
-      acks_.take([this](const dds::KeyframeAckDds& a) {
-        std::lock_guard<std::mutex> lock(mutex_);
-        acked_.insert(a.keyframe_id);
-      });
-    }).ok());
-    EXPECT_TRUE(executor_->start().ok());
-  }
-  ~DeliveryListener() { executor_->stop(); }
-  std::set<uint64_t> acked() const {
-    std::lock_guard<std::mutex> lock(mutex_);
-    return acked_;
-  }
-  std::set<uint64_t> sent() const {
-    std::lock_guard<std::mutex> lock(mutex_);
-    return sent_;
-  }
-  const dds::Participant& participant() const { return *participant_; }
-
- private:
-  std::shared_ptr<dds::Participant> participant_;
-  std::unique_ptr<dds::Executor> executor_;
-  dds::Reader<dds::KeyframeDds> keyframes_;
-  dds::Reader<dds::KeyframeAckDds> acks_;
-  mutable std::mutex mutex_;
-  std::set<uint64_t> sent_, acked_;
-};
 
 std::set<uint64_t> stored_ids(const std::string& store) {
   auto c = mapping::read_keyframe_store(store);
@@ -141,7 +88,7 @@ TEST(DdsPersist, KilledMapServerLosesNoAcknowledgedKeyframe) {
                  (dir / ("map_" + std::to_string(run) + ".log")).string());
   };
 
-  DeliveryListener listener(kDomain);
+  Listener listener(kDomain);
   std::vector<std::string> odometry_args{"--sensor-qos", "playback"};
   odometry_args.insert(odometry_args.end(), delivery.begin(), delivery.end());
   Child odometry(node_argv(SLICT_ODOMETRY_BIN, kDomain, {}, odometry_args), (dir / "odometry.log").string());
@@ -151,7 +98,7 @@ TEST(DdsPersist, KilledMapServerLosesNoAcknowledgedKeyframe) {
               "1", "--quiet"},
              (dir / "play.log").string());
   // The kills start once keyframes flow (the first acknowledgement).
-  ASSERT_TRUE(Listener::wait_until([&] { return !listener.acked().empty(); }, 120s)) << odometry.log() << map.log();
+  ASSERT_TRUE(Listener::wait_until([&] { return !listener.acked_ids().empty(); }, 120s)) << odometry.log() << map.log();
 
   // Each trial kills the server at a random moment (seeded) after it acknowledged a keyframe it had not
   // before (or everything is acknowledged), i.e. while keyframes are being stored.
@@ -159,13 +106,13 @@ TEST(DdsPersist, KilledMapServerLosesNoAcknowledgedKeyframe) {
   std::uniform_int_distribution<int> pause_ms(0, 800);
   size_t checked = 0;
   for (int kill = 1; kill <= kKills; ++kill) {
-    const size_t before = listener.acked().size();
-    Listener::wait_until([&] { return listener.acked().size() > before || listener.acked() == listener.sent(); }, 30s);
+    const size_t before = listener.acked_ids().size();
+    Listener::wait_until([&] { return listener.acked_ids().size() > before || listener.acked_ids() == listener.keyframe_ids(); }, 30s);
     std::this_thread::sleep_for(std::chrono::milliseconds(pause_ms(rng)));
     map.signal(SIGKILL);
     ASSERT_TRUE(map.wait(5s).has_value()) << "the killed map server did not exit";
     // Everything acknowledged until now was committed by the processes that are gone.
-    const std::set<uint64_t> acked = listener.acked();
+    const std::set<uint64_t> acked = listener.acked_ids();
     const std::set<uint64_t> in_store = stored_ids(store);
     for (uint64_t id : acked) EXPECT_TRUE(in_store.count(id)) << "acknowledged keyframe " << id << " is not in the store";
     EXPECT_GE(in_store.size(), acked.size());
@@ -177,11 +124,11 @@ TEST(DdsPersist, KilledMapServerLosesNoAcknowledgedKeyframe) {
 
   // The run finishes: the odometry's backlog drains into the last map server.
   auto caught_up = [&] {
-    const auto sent = listener.sent();
-    return !sent.empty() && listener.acked() == sent;
+    const auto sent = listener.keyframe_ids();
+    return !sent.empty() && listener.acked_ids() == sent;
   };
   ASSERT_TRUE(Listener::wait_until(caught_up, 120s))
-      << listener.acked().size() << " of " << listener.sent().size() << " keyframes acknowledged\n" << odometry.log();
+      << listener.acked_ids().size() << " of " << listener.keyframe_ids().size() << " keyframes acknowledged\n" << odometry.log();
   const std::string odometry_log = stop(odometry, 12000ms);
   EXPECT_EQ(summary_number(odometry_log, "odometry (robot 0):", "lost"), 0) << odometry_log;
   EXPECT_EQ(summary_number(odometry_log, "odometry (robot 0):", "unacknowledged"), 0) << odometry_log;
@@ -214,7 +161,7 @@ TEST(DdsPersist, KilledMapServerLosesNoAcknowledgedKeyframe) {
 
   const std::set<uint64_t> in_store = stored_ids(store);
   EXPECT_EQ(static_cast<long>(in_store.size()), made) << "keyframes made by the odometry vs stored";
-  EXPECT_EQ(in_store, listener.sent());
+  EXPECT_EQ(in_store, listener.keyframe_ids());
 
   app::SystemOptions options;
   ASSERT_TRUE(load_options_from_file(config_path("sim.yaml"), options).ok());
@@ -228,7 +175,7 @@ TEST(DdsPersist, MapServerUnreachableFor30sLosesNothing) {
   const fs::path dir = tmp_dir("persist_outage");
   const Sequence seq = simulate("urban_loop", 40.0, dir);
   const std::string store = (dir / "map.db").string();
-  DeliveryListener listener(kDomain);
+  Listener listener(kDomain);
   Child odometry(node_argv(SLICT_ODOMETRY_BIN, kDomain, {},
                            {"--sensor-qos", "playback", "--set", "delivery.keep_until_acknowledged=true", "--set",
                             "delivery.resend_interval=1"}),
@@ -238,17 +185,17 @@ TEST(DdsPersist, MapServerUnreachableFor30sLosesNothing) {
   Child play({SLICT_PLAY_BIN, seq.bag, "--domain", std::to_string(kDomain), "--rate", "1", "--wait-for-subscribers",
               "1", "--quiet"},
              (dir / "play.log").string());
-  ASSERT_TRUE(Listener::wait_until([&] { return !listener.acked().empty(); }, 120s)) << odometry.log() << map.log();
+  ASSERT_TRUE(Listener::wait_until([&] { return !listener.acked_ids().empty(); }, 120s)) << odometry.log() << map.log();
   // The map server stops answering for 30 s (SIGSTOP: alive, but deaf and silent; its DDS lease runs out).
   map.signal(SIGSTOP);
-  const size_t acked_before = listener.acked().size();
+  const size_t acked_before = listener.acked_ids().size();
   std::this_thread::sleep_for(30s);
-  const size_t made_meanwhile = listener.sent().size() - acked_before;
-  EXPECT_EQ(listener.acked().size(), acked_before) << "acknowledged while stopped";
+  const size_t made_meanwhile = listener.keyframe_ids().size() - acked_before;
+  EXPECT_EQ(listener.acked_ids().size(), acked_before) << "acknowledged while stopped";
   map.signal(SIGCONT);
   ASSERT_EQ(play.wait(180s).value_or(-1), 0) << play.log();
-  ASSERT_TRUE(Listener::wait_until([&] { return listener.acked() == listener.sent(); }, 120s))
-      << listener.acked().size() << " of " << listener.sent().size() << " keyframes acknowledged\n" << odometry.log();
+  ASSERT_TRUE(Listener::wait_until([&] { return listener.acked_ids() == listener.keyframe_ids(); }, 120s))
+      << listener.acked_ids().size() << " of " << listener.keyframe_ids().size() << " keyframes acknowledged\n" << odometry.log();
   const std::string odometry_log = stop(odometry, 12000ms);
   const std::string map_log = stop(map, 5000ms);
   std::printf("outage: %zu keyframes made while the map server was stopped\n%s\n", made_meanwhile,
@@ -264,7 +211,7 @@ TEST(DdsPersist, MapServerUnreachableFor30sLosesNothing) {
   EXPECT_GE(std::stoul(m[1]), made_meanwhile);
   const std::set<uint64_t> in_store = stored_ids(store);
   EXPECT_EQ(static_cast<long>(in_store.size()), summary_number(odometry_log, "odometry (robot 0):", "keyframes"));
-  EXPECT_EQ(in_store, listener.sent());
+  EXPECT_EQ(in_store, listener.keyframe_ids());
   EXPECT_EQ(summary_number(map_log, "map server:", "bad keyframes"), 0) << map_log;
 }
 

@@ -13,6 +13,7 @@
 #include <bit>
 #include <cstring>
 #include <filesystem>
+#include <optional>
 #include <fstream>
 #include <set>
 
@@ -280,87 +281,84 @@ Status create_schema(sqlite3* db, const std::string& path) {
   return exec(db, path, "COMMIT");
 }
 
-/// Every row SQLite can read; a row whose checksum or layout is wrong is skipped and listed.
-void read_keyframes(sqlite3* db, const std::string& path, StoreContents& out) {
-  auto s = prepare(db, path,
-                   "SELECT robot, id, stamp_ns, epoch, first_epoch, pose, world, points, cloud, crc, world_crc, arrival "
-                   "FROM keyframes");  // in key order, no sort: a damaged page stops the scan, not the whole read
+/// Runs `sql` and hands every row to `row`; a failure to prepare, or a scan cut short by a damaged page, is
+/// listed in `problems` (the rows before it were handed on).
+template <class F>
+void scan(sqlite3* db, const std::string& path, const char* sql, const char* what, std::vector<std::string>& problems,
+          F&& row) {
+  auto s = prepare(db, path, sql);
   if (!s.ok()) {
-    out.problems.push_back(s.error().message);
+    problems.push_back(s.error().message);
     return;
   }
-  sqlite3_stmt* st = s->get();
-  std::vector<std::pair<int64_t, StoredKeyframe>> rows;  // arrival, keyframe
   int rc = 0;
-  while ((rc = sqlite3_step(st)) == SQLITE_ROW) {
-    const auto robot = static_cast<uint32_t>(sqlite3_column_int64(st, 0));
-    const auto id = static_cast<uint64_t>(sqlite3_column_int64(st, 1));
-    const int64_t stamp_ns = sqlite3_column_int64(st, 2), epoch = sqlite3_column_int64(st, 3);
-    const std::string first = blob(st, 4), pose = blob(st, 5), world = blob(st, 6), cloud = blob(st, 8);
-    const auto points = static_cast<uint64_t>(sqlite3_column_int64(st, 7));
-    const auto crc = static_cast<uint32_t>(sqlite3_column_int64(st, 9));
-    const auto world_crc = static_cast<uint32_t>(sqlite3_column_int64(st, 10));
-    const std::string which = "keyframe " + std::to_string(id) + " of robot " + std::to_string(robot);
-    if (first.size() != kPoseBytes || pose.size() != kPoseBytes || world.size() != kPoseBytes ||
-        cloud.size() != points * kPointBytes) {
-      out.problems.push_back(which + ": a field has the wrong length (skipped)");
-      continue;
-    }
-    if (keyframe_crc(stamp_ns, epoch, first, pose, cloud) != crc || crc_of({world}) != world_crc) {
-      out.problems.push_back(which + ": checksum mismatch (skipped)");
-      continue;
-    }
-    StoredKeyframe k;
-    k.keyframe.id = id;
-    k.keyframe.robot_id = robot;
-    k.keyframe.stamp = Time::from_ns(stamp_ns);
-    k.keyframe.frame.epoch = static_cast<uint32_t>(epoch);
-    k.keyframe.frame.T_first_epoch = Cursor{first.data(), first.size()}.pose();
-    k.keyframe.T_world_body = Cursor{pose.data(), pose.size()}.pose();
-    k.T_world_body = Cursor{world.data(), world.size()}.pose();
-    k.keyframe.cloud_body = std::make_shared<const PointCloud>(decode_cloud(cloud.data(), points, k.keyframe.stamp));
-    rows.emplace_back(sqlite3_column_int64(st, 11), std::move(k));
+  while ((rc = sqlite3_step(s->get())) == SQLITE_ROW) row(s->get());
+  if (rc != SQLITE_DONE) problems.push_back(path + ": reading " + what + " stopped: " + sqlite3_errmsg(db));
+}
+
+/// One keyframe row; nothing (and a problem listed) when its checksum or layout is wrong.
+std::optional<StoredKeyframe> keyframe_row(sqlite3_stmt* st, std::vector<std::string>& problems) {
+  const auto robot = static_cast<uint32_t>(sqlite3_column_int64(st, 0));
+  const auto id = static_cast<uint64_t>(sqlite3_column_int64(st, 1));
+  const int64_t stamp_ns = sqlite3_column_int64(st, 2), epoch = sqlite3_column_int64(st, 3);
+  const std::string first = blob(st, 4), pose = blob(st, 5), world = blob(st, 6), cloud = blob(st, 8);
+  const auto points = static_cast<uint64_t>(sqlite3_column_int64(st, 7));
+  const auto crc = static_cast<uint32_t>(sqlite3_column_int64(st, 9));
+  const auto world_crc = static_cast<uint32_t>(sqlite3_column_int64(st, 10));
+  const std::string which = "keyframe " + std::to_string(id) + " of robot " + std::to_string(robot);
+  if (first.size() != kPoseBytes || pose.size() != kPoseBytes || world.size() != kPoseBytes ||
+      cloud.size() != points * kPointBytes) {
+    problems.push_back(which + ": a field has the wrong length (skipped)");
+    return std::nullopt;
   }
-  if (rc != SQLITE_DONE) {
-    out.problems.push_back(path + ": reading keyframes stopped after " + std::to_string(rows.size()) +
-                           " rows: " + sqlite3_errmsg(db));
+  if (keyframe_crc(stamp_ns, epoch, first, pose, cloud) != crc || crc_of({world}) != world_crc) {
+    problems.push_back(which + ": checksum mismatch (skipped)");
+    return std::nullopt;
   }
+  StoredKeyframe k;
+  k.keyframe.id = id;
+  k.keyframe.robot_id = robot;
+  k.keyframe.stamp = Time::from_ns(stamp_ns);
+  k.keyframe.frame.epoch = static_cast<uint32_t>(epoch);
+  k.keyframe.frame.T_first_epoch = Cursor{first.data(), first.size()}.pose();
+  k.keyframe.T_world_body = Cursor{pose.data(), pose.size()}.pose();
+  k.T_world_body = Cursor{world.data(), world.size()}.pose();
+  k.keyframe.cloud_body = std::make_shared<const PointCloud>(decode_cloud(cloud.data(), points, k.keyframe.stamp));
+  return k;
+}
+
+/// Every keyframe row SQLite can read, in key order (no sort: a damaged page stops the scan, not the whole read),
+/// then ordered by arrival.
+void read_keyframes(sqlite3* db, const std::string& path, StoreContents& out) {
+  std::vector<std::pair<int64_t, StoredKeyframe>> rows;  // arrival, keyframe
+  scan(db, path,
+       "SELECT robot, id, stamp_ns, epoch, first_epoch, pose, world, points, cloud, crc, world_crc, arrival FROM keyframes",
+       "keyframes", out.problems, [&](sqlite3_stmt* st) {
+         if (auto k = keyframe_row(st, out.problems)) rows.emplace_back(sqlite3_column_int64(st, 11), std::move(*k));
+       });
   std::stable_sort(rows.begin(), rows.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
   for (auto& [arrival, k] : rows) out.keyframes.push_back(std::move(k));
 }
 
 void read_corrections(sqlite3* db, const std::string& path, StoreContents& out) {
-  auto s = prepare(db, path, "SELECT robot, data, crc FROM corrections ORDER BY robot");
-  if (!s.ok()) {
-    out.problems.push_back(s.error().message);
-    return;
-  }
-  int rc = 0;
-  while ((rc = sqlite3_step(s->get())) == SQLITE_ROW) {
-    const auto robot = static_cast<uint32_t>(sqlite3_column_int64(s->get(), 0));
-    const std::string data = blob(s->get(), 1);
-    auto c = decode_correction(data);
-    if (crc_of({data}) != static_cast<uint32_t>(sqlite3_column_int64(s->get(), 2)) || !c.ok() || c->robot_id != robot) {
-      out.problems.push_back("correction of robot " + std::to_string(robot) + ": checksum or layout wrong (skipped)");
-      continue;
-    }
-    out.corrections[robot] = std::move(*c);
-  }
-  if (rc != SQLITE_DONE) out.problems.push_back(path + ": reading corrections stopped: " + sqlite3_errmsg(db));
+  scan(db, path, "SELECT robot, data, crc FROM corrections ORDER BY robot", "corrections", out.problems,
+       [&](sqlite3_stmt* st) {
+         const auto robot = static_cast<uint32_t>(sqlite3_column_int64(st, 0));
+         const std::string data = blob(st, 1);
+         auto c = decode_correction(data);
+         if (crc_of({data}) != static_cast<uint32_t>(sqlite3_column_int64(st, 2)) || !c.ok() || c->robot_id != robot) {
+           out.problems.push_back("correction of robot " + std::to_string(robot) + ": checksum or layout wrong (skipped)");
+           return;
+         }
+         out.corrections[robot] = std::move(*c);
+       });
 }
 
 void read_meta(sqlite3* db, const std::string& path, StoreContents& out) {
-  auto s = prepare(db, path, "SELECT key, value FROM meta");
-  if (!s.ok()) {
-    out.problems.push_back(s.error().message);
-    return;
-  }
-  int rc = 0;
-  while ((rc = sqlite3_step(s->get())) == SQLITE_ROW) {
-    const auto* key = reinterpret_cast<const char*>(sqlite3_column_text(s->get(), 0));
-    out.meta[key ? key : ""] = sqlite3_column_int64(s->get(), 1);
-  }
-  if (rc != SQLITE_DONE) out.problems.push_back(path + ": reading meta stopped: " + sqlite3_errmsg(db));
+  scan(db, path, "SELECT key, value FROM meta", "meta", out.problems, [&](sqlite3_stmt* st) {
+    const auto* key = reinterpret_cast<const char*>(sqlite3_column_text(st, 0));
+    out.meta[key ? key : ""] = sqlite3_column_int64(st, 1);
+  });
 }
 
 StoreContents read_all(sqlite3* db, const std::string& path) {
