@@ -1,0 +1,69 @@
+#!/usr/bin/env bash
+# Soak: a long simulated sequence played through slict_odometry, slict_map_server and slict_loop_server (three
+# processes, each with its keyframe store, acknowledgements on), sampling every process's resident memory
+# (VmRSS from /proc/PID/status) into a CSV: seconds since the playback started, then one column per process in
+# MB. At the end it prints each process's summary line and the first, middle and last samples.
+# usage: scripts/soak.sh [BUILD_DIR] [OUT_DIR] [DURATION_S] [RATE] [DOMAIN] [PERIOD_S]
+#        defaults: build/, BUILD_DIR/soak/, 3600 s of data, played at 10x, DDS domain 9, a sample every 5 s
+# The sequence (slict_sim --scenario urban_loop --duration DURATION_S --seed 1) is made when missing.
+set -euo pipefail
+here=$(cd "$(dirname "$0")/.." && pwd)
+build=${1:-$here/build}
+out=${2:-$build/soak}
+duration=${3:-3600}
+rate=${4:-10}
+domain=${5:-9}
+period=${6:-5}
+config=$here/config/sim.yaml
+tools=$build/tools
+mkdir -p "$out"
+seq=$out/seq_${duration}.bag
+
+pids=()
+cleanup() {
+  local p
+  for p in "${pids[@]}"; do kill -KILL "$p" 2>/dev/null || true; done
+}
+trap cleanup EXIT
+trap 'exit 130' INT TERM
+
+rss_mb() { awk '/^VmRSS:/ {printf "%.1f", $2 / 1024}' "/proc/$1/status" 2>/dev/null || echo ""; }
+
+[ -f "$seq" ] || "$tools/sim/slict_sim" --quiet --scenario urban_loop --duration "$duration" --seed 1 --out "$seq" \
+  --gt "$out/seq_${duration}.gt.tum"
+rm -f "$out"/map.db* "$out"/loop.db*
+common=(--config "$config" --domain "$domain" --set delivery.keep_until_acknowledged=true)
+"$tools/nodes/slict_map_server" "${common[@]}" --store "$out/map.db" --snapshot-period 0 > "$out/map.log" 2>&1 &
+map=$!; pids+=("$map")
+"$tools/nodes/slict_loop_server" "${common[@]}" --store "$out/loop.db" > "$out/loop.log" 2>&1 &
+loop=$!; pids+=("$loop")
+"$tools/nodes/slict_odometry" "${common[@]}" --sensor-qos playback > "$out/odometry.log" 2>&1 &
+odom=$!; pids+=("$odom")
+"$tools/play/slict_play" "$seq" --domain "$domain" --rate "$rate" --wait-for-subscribers 1 --quiet > "$out/play.log" 2>&1 &
+play=$!; pids+=("$play")
+
+csv=$out/rss.csv
+echo "t_s,odometry_mb,map_server_mb,loop_server_mb" > "$csv"
+start=$(date +%s.%N)
+sample() {
+  local t
+  t=$(awk -v s="$start" -v n="$(date +%s.%N)" 'BEGIN {printf "%.1f", n - s}')
+  echo "$t,$(rss_mb "$odom"),$(rss_mb "$map"),$(rss_mb "$loop")" >> "$csv"
+}
+while kill -0 "$play" 2>/dev/null; do sample; sleep "$period"; done
+wait "$play" || { echo "soak: slict_play failed (see $out/play.log)" >&2; exit 1; }
+# The odometry works off what it holds; then it stops (its last keyframes wait for their acknowledgements).
+last=""
+while :; do
+  sample
+  now=$(awk '{print $14 + $15}' "/proc/$odom/stat")
+  [ "$now" = "$last" ] && break
+  last=$now
+  sleep "$period"
+done
+for p in "$odom" "$loop" "$map"; do kill -INT "$p"; wait "$p" || true; done
+pids=()
+grep -h "^odometry (robot\|^map server:\|^loop server:" "$out/odometry.log" "$out/map.log" "$out/loop.log"
+n=$(($(wc -l < "$csv") - 1))
+echo "samples (of $n): $(sed -n 2p "$csv") | $(sed -n "$((n / 2 + 1))p" "$csv") | $(tail -1 "$csv")"
+echo "csv: $csv"
