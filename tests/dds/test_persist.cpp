@@ -5,7 +5,8 @@
 // every keyframe the odometry made, and the odometry reports none unacknowledged or dropped), and the map the
 // live server holds equals the map rebuilt from the store (node for node; N exact, S and C within 1e-9 of
 // their scale). A loop server restarted on its store rebuilds the pose graph of one that never stopped: the
-// same corrections (ids and poses) after the restart. Each test starts and stops its own processes (bounded
+// same corrections (ids and poses) after the restart. A map server held stopped for 30 s gets every keyframe
+// afterwards. A server refuses a store that is not one, and leaves the file alone. Each test starts and stops its own processes (bounded
 // waits; Child kills what is left).
 #include <unistd.h>
 
@@ -213,6 +214,24 @@ TEST(DdsPersist, MapServerUnreachableFor30sLosesNothing) {
   EXPECT_EQ(static_cast<long>(in_store.size()), summary_number(odometry_log, "odometry (robot 0):", "keyframes"));
   EXPECT_EQ(in_store, listener.keyframe_ids());
   EXPECT_EQ(summary_number(map_log, "map server:", "bad keyframes"), 0) << map_log;
+}
+
+TEST(DdsPersist, ServersRefuseAStoreThatIsNotOneAndLeaveItAlone) {
+  constexpr uint32_t kDomain = test_domain(9);
+  const fs::path dir = tmp_dir("persist_refuse");
+  const fs::path foreign = dir / "notes.db";
+  std::ofstream(foreign) << "not a keyframe store\n";
+  for (const char* bin : {SLICT_MAP_SERVER_BIN, SLICT_LOOP_SERVER_BIN}) {
+    Child server(node_argv(bin, kDomain, {}, {"--store", foreign.string()}), (dir / "server.log").string());
+    const auto rc = server.wait(30s);
+    ASSERT_TRUE(rc.has_value()) << bin << " did not exit";
+    EXPECT_NE(*rc, 0) << server.log();
+    EXPECT_NE(server.log().find(foreign.string() + ": not a slict keyframe store"), std::string::npos) << server.log();
+    std::ifstream in(foreign);
+    std::string text;
+    std::getline(in, text);
+    EXPECT_EQ(text, "not a keyframe store");
+  }
 }
 
 /// What a loop component made of a keyframe sequence: its corrections by id, and its final pose graph.
