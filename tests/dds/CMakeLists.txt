@@ -1,6 +1,6 @@
 # DDS tests, loopback only, each test on its own domain id: the transport (test_dds_transport) and the
 # component executables in separate processes (test_dds_nodes, test_dds_netns), slict_record (test_dds_record),
-# DDS Security (test_dds_security).
+# DDS Security (test_dds_security), crash recovery with keyframe stores (test_dds_persist).
 # The ids are a base (SLICT_TEST_DOMAIN_BASE, tests/CMakeLists.txt) plus each test's offset (domains.hpp).
 slict_test(test_dds_transport SOURCES test_transport.cpp DEPS slict_dds LABELS dds)
 target_compile_definitions(test_dds_transport PRIVATE SLICT_TEST_DOMAIN_BASE=${SLICT_TEST_DOMAIN_BASE})
@@ -21,8 +21,8 @@ function(slict_dds_process_test name source)
 endfunction()
 slict_dds_process_test(test_dds_nodes test_nodes.cpp)
 slict_dds_process_test(test_dds_netns test_netns.cpp)
-# Crash recovery: the map server SIGKILLed and restarted on its keyframe store during a run; the loop
-# server's store (domain offsets 5 to 9).
+# Crash recovery: the map server SIGKILLed and restarted on its keyframe store during a run, held stopped
+# for 30 s, the loop server restarted on its store, stores that are not stores (domain offsets 5 to 9).
 slict_dds_process_test(test_dds_persist test_persist.cpp)
 target_link_libraries(test_dds_persist PRIVATE slict_mapping_io slict_app slict_loop_node)
 target_link_libraries(test_dds_netns PRIVATE slict_mapping_io)

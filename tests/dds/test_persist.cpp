@@ -6,8 +6,8 @@
 // live server holds equals the map rebuilt from the store (node for node; N exact, S and C within 1e-9 of
 // their scale). A loop server restarted on its store rebuilds the pose graph of one that never stopped: the
 // same corrections (ids and poses) after the restart. A map server held stopped for 30 s gets every keyframe
-// afterwards. A server refuses a store that is not one, and leaves the file alone. Each test starts and stops its own processes (bounded
-// waits; Child kills what is left).
+// afterwards. A server refuses a store that is not one, and leaves the file alone. Each test starts and stops
+// its own processes (bounded waits; Child kills what is left).
 #include <unistd.h>
 
 #include <random>
