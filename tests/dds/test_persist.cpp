@@ -136,6 +136,10 @@ TEST(DdsPersist, KilledMapServerLosesNoAcknowledgedKeyframe) {
   const long made = summary_number(odometry_log, "odometry (robot 0):", "keyframes");
   EXPECT_GT(summary_number(odometry_log, "odometry (robot 0):", "re-sent"), 0) << odometry_log;
 
+  // No correction may change the map between the export and the stop: the loop server stops first, and what
+  // it published has arrived (a bounded pause) before the export.
+  stop(loop, 5000ms);
+  std::this_thread::sleep_for(2s);
   // The live server's map, then its stop; then the map a restart would build from the store.
   const fs::path exported = dir / "export";
   fs::create_directories(exported);
@@ -157,7 +161,6 @@ TEST(DdsPersist, KilledMapServerLosesNoAcknowledgedKeyframe) {
     ASSERT_TRUE(called.ok() && exported_ok) << message;
   }
   const std::string map_log = stop(map, 5000ms);
-  stop(loop, 5000ms);
   EXPECT_GT(summary_number(map_log, "map server:", "rebuilt from the store"), 0) << map_log;
 
   const std::set<uint64_t> in_store = stored_ids(store);
