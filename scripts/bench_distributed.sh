@@ -27,13 +27,7 @@ mkdir -p "$out"
 seq=$out/seq.bag
 gt=$out/seq.gt.tum
 
-pids=()
-cleanup() {
-  local p
-  for p in "${pids[@]}"; do kill -KILL "$p" 2>/dev/null || true; done
-}
-trap cleanup EXIT
-trap 'exit 130' INT TERM
+. "$here/scripts/processes.sh"
 
 die() {
   echo "bench_distributed: $*" >&2

@@ -21,13 +21,7 @@ tools=$build/tools
 mkdir -p "$out"
 seq=$out/seq.bag
 
-pids=()
-cleanup() {
-  local p
-  for p in "${pids[@]}"; do kill -KILL "$p" 2>/dev/null || true; done
-}
-trap cleanup EXIT
-trap 'exit 130' INT TERM
+. "$here/scripts/processes.sh"
 die() {
   echo "bench_map_queries: $*" >&2
   exit 1

@@ -19,13 +19,7 @@ tools=$build/tools
 mkdir -p "$out"
 seq=$out/seq_${duration}.bag
 
-pids=()
-cleanup() {
-  local p
-  for p in "${pids[@]}"; do kill -KILL "$p" 2>/dev/null || true; done
-}
-trap cleanup EXIT
-trap 'exit 130' INT TERM
+. "$here/scripts/processes.sh"
 
 rss_mb() { awk '/^VmRSS:/ {printf "%.1f", $2 / 1024}' "/proc/$1/status" 2>/dev/null || echo ""; }
 
