@@ -91,6 +91,12 @@ void add_cli_options(CLI::App& app, CliOptions& o) {
   cli::add_set(app, o.overrides,
                "override a scenario key, e.g. --set trajectory.speed=12 (repeatable); applied after --lidars, so "
                "--set sensors.lidars.1.KEY=V adjusts the added lidar");
+  app.add_option("--robots", o.robots,
+                 "robots in one world: N > 1 writes DIR/robot<i>/sequence.* into the folder --out, robot i with seed "
+                 "+ i, the same world and a start --robot-spacing m behind robot i-1 on the same route [1]")
+      ->check(CLI::Range(1, 8));
+  app.add_option("--robot-spacing", o.robot_spacing, "m along the route between the robots' starts [15]")
+      ->check(CLI::Range(0.5, 1000.0));
   app.add_flag("--no-noise", o.no_noise, "no range noise, dropouts, IMU noise or biases");
   app.add_option("--threads", o.threads, "worker threads [all cores]")->check(CLI::Range(1, 256));
   app.add_flag("--print-scenario", o.print_scenario, "print the effective scenario YAML and exit");
@@ -155,13 +161,58 @@ SequenceOutput resolve_output(const CliOptions& cli, const ScenarioOptions& scen
   return out;
 }
 
+SequenceOutput robot_output(const CliOptions& cli, size_t robot) {
+  SequenceOutput out;
+  out.format = cli.format ? *cli.format : BagFormat::kRosbag1;
+  out.compression = cli.compression;
+  const std::filesystem::path dir = std::filesystem::path(cli.out) / ("robot" + std::to_string(robot));
+  out.bag_path = (dir / (out.format == BagFormat::kMcap ? "sequence.mcap" : "sequence.bag")).string();
+  out.ground_truth_path = (dir / "sequence.gt.tum").string();
+  out.calibration_path = (dir / "sequence.calib.yaml").string();
+  out.scenario_path = (dir / "sequence.scenario.yaml").string();
+  return out;
+}
+
+namespace {
+
+Status write_one(const CliOptions& cli, const ScenarioOptions& scenario, SequenceOutput out, std::ostream& log);
+
+/// --robots N > 1: the fleet's sequences, one folder per robot.
+Status run_fleet(const CliOptions& cli, const ScenarioOptions& scenario, std::ostream& log) {
+  if (cli.out.empty()) return make_error(ErrorCode::kInvalidArgument, "--robots: needs --out DIR (a folder)");
+  if (!cli.gt.empty() || !cli.calib.empty()) {
+    return make_error(ErrorCode::kInvalidArgument, "--gt/--calib: not with --robots (each robot's files are in its folder)");
+  }
+  SLICT_ASSIGN_OR_RETURN(const auto fleet, fleet_scenarios(scenario, cli.robots, cli.robot_spacing));
+  if (cli.print_scenario) {
+    for (ScenarioOptions s : fleet) log << "---\n" << options_to_yaml(s);
+    return ok_status();
+  }
+  for (size_t i = 0; i < fleet.size(); ++i) {
+    const SequenceOutput out = robot_output(cli, i);
+    std::error_code ec;
+    std::filesystem::create_directories(std::filesystem::path(out.bag_path).parent_path(), ec);
+    if (ec) return make_error(ErrorCode::kIo, out.bag_path + ": cannot make its folder: " + ec.message());
+    SLICT_RETURN_IF_ERROR(write_one(cli, fleet[i], out, log));
+  }
+  return ok_status();
+}
+
+}  // namespace
+
 Status run_cli(const CliOptions& cli, std::ostream& log) {
   SLICT_ASSIGN_OR_RETURN(ScenarioOptions scenario, resolve_scenario(cli));
+  if (cli.robots > 1) return run_fleet(cli, scenario, log);
   if (cli.print_scenario) {
     log << options_to_yaml(scenario);
     return ok_status();
   }
-  SequenceOutput out = resolve_output(cli, scenario);
+  return write_one(cli, scenario, resolve_output(cli, scenario), log);
+}
+
+namespace {
+
+Status write_one(const CliOptions& cli, const ScenarioOptions& scenario, SequenceOutput out, std::ostream& log) {
   const bool ros1 = out.format == BagFormat::kRosbag1;
   if ((ros1 && out.compression == io::Compression::kZstd) || (!ros1 && out.compression == io::Compression::kBz2)) {
     return make_error(ErrorCode::kInvalidArgument, std::string("--compression: ") +
@@ -193,5 +244,7 @@ Status run_cli(const CliOptions& cli, std::ostream& log) {
       << out.scenario_path << "\n";
   return ok_status();
 }
+
+}  // namespace
 
 }  // namespace slict::sim

@@ -173,6 +173,8 @@ void TrajectoryOptions::describe(FieldVisitor& v) {
   v.field("lane_offset", lane_offset, Range::closed(-20.0, 20.0), "m to the right of the route");
   v.numbers("waypoints", waypoints, 0, "x0, y0, x1, y1, ... (m, world frame); empty = the world's route");
   v.field("closed", closed, "waypoints form a loop");
+  v.field("start_offset", start_offset, Range::closed(-100000.0, 100000.0),
+          "m along a closed route where the motion starts (negative: back from the route's start)");
 }
 
 Status TrajectoryOptions::validate() const {
@@ -193,8 +195,13 @@ Result<Trajectory> make_trajectory(const TrajectoryOptions& options, const Route
   const Profile prof = make_profile(options, seed);
   bool closed = true;
   SLICT_ASSIGN_OR_RETURN(const std::vector<Eigen::Vector2d> route, route_of(options, context, closed));
-  SLICT_ASSIGN_OR_RETURN(const Path path,
+  SLICT_ASSIGN_OR_RETURN(Path path,
                          Path::from_waypoints(offset_route(route, closed, options.lane_offset), closed, prof.corner));
+  if (options.start_offset != 0.0) {
+    auto shifted = path.starting_at(options.start_offset);
+    if (!shifted.ok()) return shifted.error().wrap("trajectory.start_offset");
+    path = std::move(*shifted);
+  }
   const double m = margin.seconds();
   const double total = duration.seconds();
   const SpeedProfile speed(path, options.still_time.seconds(), total + 2.0 * m, prof.speed, prof.lateral,

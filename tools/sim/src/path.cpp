@@ -131,6 +131,22 @@ PathSample Path::at(double s) const {
   return out;
 }
 
+Result<Path> Path::starting_at(double s0, double spacing) const {
+  if (!closed_) return make_error(ErrorCode::kInvalidArgument, "path: only a closed route can start elsewhere on it");
+  const double len = length();
+  const auto n = static_cast<size_t>(std::max(1.0, std::ceil(len / spacing)));
+  Path out;
+  out.closed_ = true;
+  out.samples_.reserve(n + 1);
+  for (size_t k = 0; k <= n; ++k) {
+    const double s = len * static_cast<double>(k) / static_cast<double>(n);
+    PathSample p = at(s0 + s);
+    p.s = s;
+    out.samples_.push_back(p);
+  }
+  return out;
+}
+
 SpeedProfile::SpeedProfile(const Path& path, double start, double duration, double cruise, double lateral,
                            double longitudinal) {
   // Enough arc length for the whole duration at cruise speed (several laps of a closed path).

@@ -33,6 +33,8 @@ Status SimSensorsOptions::validate() const {
 void ScenarioOptions::describe(FieldVisitor& v) {
   v.field("name", name, "scenario name");
   v.field("seed", seed, Range::closed(0, 2147483647), "seed of the world layout, the motion's wiggles and the noise");
+  v.field("world_seed", world_seed, Range::closed(-1, 2147483647),
+          "seed of the world layout; -1: the seed (robots of one world share it)");
   v.field("duration", duration, Range::closed(0.5, 86400.0), "seconds of data");
   v.field("start_time_sec", start_time_sec, Range::closed(0, 2147483647), "Unix time of the sequence start, s");
   v.group("world", world, "the surfaces");
@@ -108,6 +110,28 @@ Result<ScenarioOptions> preset_scenario(const std::string& name) {
   return s;
 }
 
+Result<std::vector<ScenarioOptions>> fleet_scenarios(const ScenarioOptions& base, int robots, double spacing) {
+  if (robots < 1 || robots > 8) {
+    return make_error(ErrorCode::kInvalidArgument, "robots: 1 to 8, got " + std::to_string(robots));
+  }
+  if (!(spacing > 0.0) || spacing > 1000.0) {
+    return make_error(ErrorCode::kInvalidArgument, "robot spacing: (0, 1000] m, got " + std::to_string(spacing));
+  }
+  std::vector<ScenarioOptions> out;
+  for (int i = 0; i < robots; ++i) {
+    ScenarioOptions s = base;
+    s.name = base.name + "_robot" + std::to_string(i);
+    s.world_seed = base.world_seed >= 0 ? base.world_seed : base.seed;
+    if (i > 0) {
+      if (base.seed > 2147483647 - i) return make_error(ErrorCode::kInvalidArgument, "seed: too large for a fleet");
+      s.seed = base.seed + i;
+      s.trajectory.start_offset = base.trajectory.start_offset - spacing * i;
+    }
+    out.push_back(std::move(s));
+  }
+  return out;
+}
+
 void make_noise_free(ScenarioOptions& scenario) {
   for (SimLidarOptions& l : scenario.sensors.lidars) {
     l.range_noise = 0.0;
@@ -141,10 +165,14 @@ Result<std::unique_ptr<Simulation>> Simulation::create(const ScenarioOptions& sc
   double range = 0.0;
   for (const SimLidarOptions& l : scenario.sensors.lidars) range = std::max(range, l.max_range);
   const double reach = cruise_speed(scenario.trajectory) * scenario.duration.seconds();
-  SLICT_ASSIGN_OR_RETURN(sim->scene_, make_scene(scenario.world, reach, range, sim->seed()));
+  SLICT_ASSIGN_OR_RETURN(sim->scene_, make_scene(scenario.world, reach, range, sim->world_seed()));
   SLICT_ASSIGN_OR_RETURN(sim->trajectory_, make_trajectory(scenario.trajectory, sim->scene_->route, sim->start_,
                                                            scenario.duration, sim->seed()));
   return sim;
+}
+
+uint64_t Simulation::world_seed() const {
+  return static_cast<uint64_t>(scenario_.world_seed >= 0 ? scenario_.world_seed : scenario_.seed);
 }
 
 int64_t Simulation::sweep_count(size_t lidar) const {

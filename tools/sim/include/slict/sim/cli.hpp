@@ -31,6 +31,8 @@ struct CliOptions {
   std::string gt;                       // default: <out stem>.gt.tum
   std::string calib;                    // default: <out stem>.calib.yaml
   std::vector<OptionOverride> overrides;  // --set key=value into the scenario
+  int robots = 1;                       // > 1: one sequence per robot in the folder --out (fleet_scenarios)
+  double robot_spacing = 15.0;          // m along the route between consecutive robots' starts
   bool no_noise = false;
   bool print_scenario = false;
   bool quiet = false;
@@ -48,7 +50,11 @@ Result<ScenarioOptions> resolve_scenario(const CliOptions& cli);
 /// Output paths from the flags and the scenario name.
 SequenceOutput resolve_output(const CliOptions& cli, const ScenarioOptions& scenario);
 
-/// Builds and writes the sequence, printing a summary to `log` (unless quiet).
+/// With --robots N > 1: robot i's files in the folder `cli.out`, DIR/robot<i>/sequence.{bag|mcap,gt.tum,
+/// calib.yaml,scenario.yaml}.
+SequenceOutput robot_output(const CliOptions& cli, size_t robot);
+
+/// Builds and writes the sequence (or one per robot), printing a summary to `log` (unless quiet).
 Status run_cli(const CliOptions& cli, std::ostream& log);
 
 }  // namespace slict::sim

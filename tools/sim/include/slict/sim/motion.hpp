@@ -25,6 +25,7 @@ struct TrajectoryOptions final : Options {
   double lane_offset = 0.0;          // m to the right of the route
   std::vector<double> waypoints;     // x0, y0, x1, y1, ... in the world frame; empty = the world's route
   bool closed = true;                // for waypoints: join the last back to the first
+  double start_offset = 0.0;         // m along a closed route where the motion starts (negative: back from its start)
 
   void describe(FieldVisitor& v) override;
   Status validate() const override;

@@ -28,6 +28,9 @@ class Path {
   /// At arc length s (wrapped for closed paths, clamped for open ones); heading keeps unwrapping
   /// across laps, so it stays continuous.
   PathSample at(double s) const;
+  /// The same closed path started at arc length `s0` (wrapped; negative counts back from the start),
+  /// resampled at `spacing`: a robot starting elsewhere on the same loop. Open paths are an error.
+  Result<Path> starting_at(double s0, double spacing = 0.1) const;
   const std::vector<PathSample>& samples() const { return samples_; }
 
  private:

@@ -26,6 +26,7 @@ struct SimSensorsOptions final : Options {
 struct ScenarioOptions final : Options {
   std::string name = "custom";
   int seed = 1;
+  int world_seed = -1;               // seed of the world layout; -1: `seed` (robots of a fleet share it)
   Duration duration = Duration::seconds(60.0);
   int start_time_sec = 1700000000;   // Unix time of the sequence start (s)
   WorldOptions world;
@@ -47,6 +48,11 @@ SimLidarOptions vertical_lidar(const SimLidarOptions& first);
 /// circular field of view, 100k points/s, offset_time layout) looking forward and 10 deg down, at
 /// lidar 0's rate with its frames half a period after lidar 0's sweeps.
 SimLidarOptions rosette_lidar(const SimLidarOptions& first);
+/// The scenarios of `robots` robots in the world of `base`: robot 0 is `base`; robot i > 0 has the seed
+/// base.seed + i (its own motion wiggles and noise), the world seed of robot 0 (one world for all) and starts
+/// i * `spacing` m back along the route from robot 0's start (same loop, same direction), so it drives
+/// where robot 0 has mapped. Named <base.name>_robot<i>.
+Result<std::vector<ScenarioOptions>> fleet_scenarios(const ScenarioOptions& base, int robots, double spacing);
 /// Removes every noise source (range noise, dropouts, IMU noise and biases).
 void make_noise_free(ScenarioOptions& scenario);
 
@@ -62,6 +68,8 @@ class Simulation {
   const World& world() const { return scene_->world; }
   const Trajectory& trajectory() const { return trajectory_; }
   uint64_t seed() const { return static_cast<uint64_t>(scenario_.seed); }
+  /// The seed of the world layout: world_seed, or seed when that is -1.
+  uint64_t world_seed() const;
   Time start() const { return start_; }
   Time end() const { return start_ + scenario_.duration; }
 
