@@ -37,7 +37,10 @@ KeyframeDatabase::KeyframeDatabase() : tree_(std::make_unique<Tree>(&positions_)
 // The tree points at positions_ (the member, not its buffer), so a moved database builds its own tree and
 // the moved-from one is left empty and valid.
 KeyframeDatabase::KeyframeDatabase(KeyframeDatabase&& o) noexcept
-    : entries_(std::move(o.entries_)), positions_(std::move(o.positions_)), index_of_id_(std::move(o.index_of_id_)) {
+    : entries_(std::move(o.entries_)),
+      positions_(std::move(o.positions_)),
+      index_of_id_(std::move(o.index_of_id_)),
+      last_of_robot_(std::move(o.last_of_robot_)) {
   rebuild_tree();
   o.clear();
 }
@@ -46,6 +49,7 @@ KeyframeDatabase& KeyframeDatabase::operator=(KeyframeDatabase&& o) noexcept {
   entries_ = std::move(o.entries_);
   positions_ = std::move(o.positions_);
   index_of_id_ = std::move(o.index_of_id_);
+  last_of_robot_ = std::move(o.last_of_robot_);
   rebuild_tree();
   o.clear();
   return *this;
@@ -55,13 +59,14 @@ void KeyframeDatabase::clear() {
   entries_.clear();
   positions_.clear();
   index_of_id_.clear();
+  last_of_robot_.clear();
   rebuild_tree();
 }
 KeyframeDatabase::~KeyframeDatabase() = default;
 
 void KeyframeDatabase::rebuild_tree() { tree_ = std::make_unique<Tree>(&positions_); }
 
-Status KeyframeDatabase::add(uint64_t id, Time stamp, const Pose& T_world_body) {
+Status KeyframeDatabase::add(uint64_t id, Time stamp, const Pose& T_world_body, uint32_t robot) {
   if (index_of_id_.count(id) != 0) {
     return make_error(ErrorCode::kInvalidArgument, "keyframe database: id " + std::to_string(id) + " is already present");
   }
@@ -69,10 +74,13 @@ Status KeyframeDatabase::add(uint64_t id, Time stamp, const Pose& T_world_body) 
     return make_error(ErrorCode::kInvalidArgument, "keyframe database: keyframe " + std::to_string(id) +
                                                        " has a non-finite pose");
   }
-  KeyframeEntry e{id, stamp, T_world_body, 0.0};
-  if (!entries_.empty()) {
-    e.path_length = entries_.back().path_length + (T_world_body.p - entries_.back().T_world_body.p).norm();
+  KeyframeEntry e{id, stamp, T_world_body, 0.0, robot};
+  const auto last = last_of_robot_.find(robot);
+  if (last != last_of_robot_.end()) {
+    const KeyframeEntry& previous = entries_[last->second];
+    e.path_length = previous.path_length + (T_world_body.p - previous.T_world_body.p).norm();
   }
+  last_of_robot_[robot] = entries_.size();
   index_of_id_.emplace(id, entries_.size());
   entries_.push_back(e);
   positions_.push_back(T_world_body.p);
@@ -118,8 +126,13 @@ std::vector<LoopCandidate> KeyframeDatabase::candidates(size_t query_index, cons
     cand.id = c.id;
     cand.distance = (c.T_world_body.p - q.T_world_body.p).norm();
     cand.time_separation = Duration::nanoseconds(std::llabs((q.stamp - c.stamp).ns()));
-    cand.path_separation = std::abs(q.path_length - c.path_length);
+    cand.other_robot = c.robot != q.robot;
+    cand.path_separation = cand.other_robot ? q.path_length + c.path_length : std::abs(q.path_length - c.path_length);
     if (cand.distance > options.max_distance) continue;
+    if (cand.other_robot) {
+      out.push_back(cand);
+      continue;
+    }
     if (cand.time_separation < options.min_time_separation) continue;
     if (cand.path_separation < options.min_path_separation) continue;
     out.push_back(cand);

@@ -37,32 +37,33 @@ Result<LoopCloser> LoopCloser::create(const LoopOptions& options) {
 }
 
 Result<LoopResult> LoopCloser::add_keyframe(uint64_t id, Time stamp, const Pose& T_odom_body,
-                                            const PointCloud& cloud_body) {
-  return add_keyframe(id, stamp, T_odom_body, to_points(cloud_body));
+                                            const PointCloud& cloud_body, uint32_t robot) {
+  return add_keyframe(id, stamp, T_odom_body, to_points(cloud_body), robot);
 }
 
 Result<LoopResult> LoopCloser::add_keyframe(uint64_t id, Time stamp, const Pose& T_odom_body,
-                                            const Points& points_body) {
+                                            const Points& points_body, uint32_t robot) {
   const auto start = std::chrono::steady_clock::now();
-  SLICT_RETURN_IF_ERROR(insert(id, stamp, T_odom_body, points_body));
+  SLICT_RETURN_IF_ERROR(insert(robot, id, stamp, T_odom_body, points_body));
   LoopResult result;
-  result.keyframe_id = id;
+  result.keyframe_id = fleet_key(robot, id);
   const size_t query = database_.size() - 1;
   if (!options_.enabled) {
     result.reason = "loop closure disabled";
     return result;
   }
-  if (cooldown_ > 0) {
-    --cooldown_;
+  Chain& chain = chains_.at(robot);
+  if (chain.cooldown > 0) {
+    --chain.cooldown;
     result.reason = "cooldown after an accepted loop";
     return result;
   }
   const double path = database_.at(query).path_length;
-  if (last_search_path_ >= 0 && path - last_search_path_ < options_.candidates.search_spacing) {
+  if (chain.last_search_path >= 0 && path - chain.last_search_path < options_.candidates.search_spacing) {
     result.reason = "within search_spacing of the last search";
     return result;
   }
-  last_search_path_ = path;
+  chain.last_search_path = path;
   result.searched = true;
   const std::vector<LoopCandidate> candidates = database_.candidates(query, options_.candidates);
   if (candidates.empty()) {
@@ -86,31 +87,91 @@ Result<LoopResult> LoopCloser::add_keyframe(uint64_t id, Time stamp, const Pose&
   return result;
 }
 
-Status LoopCloser::insert(uint64_t id, Time stamp, const Pose& T_odom_body, Points points_body) {
-  const Pose T_world_body = T_world_odom_ * T_odom_body;
-  SLICT_RETURN_IF_ERROR(database_.add(id, stamp, T_world_body));
-  SLICT_RETURN_IF_ERROR(graph_.add_node(id, T_world_body));
-  if (database_.size() > 1) {
-    const uint64_t previous = database_.at(database_.size() - 2).id;
-    const Pose T_prev_this = last_T_odom_body_.inverse() * T_odom_body;
-    SLICT_RETURN_IF_ERROR(graph_.add_odometry_edge(previous, id, T_prev_this,
+Status LoopCloser::insert_keyframe(uint64_t id, Time stamp, const Pose& T_odom_body, const Points& points_body,
+                                   uint32_t robot) {
+  return insert(robot, id, stamp, T_odom_body, points_body);
+}
+
+Status LoopCloser::join(uint32_t robot, const Pose& T_world_odom) {
+  const std::string what = "loop closure: robot " + std::to_string(robot);
+  if (chains_.count(robot) != 0) return make_error(ErrorCode::kInvalidArgument, what + " is already in the graph");
+  if (!T_world_odom.p.allFinite() || !T_world_odom.q.coeffs().allFinite()) {
+    return make_error(ErrorCode::kInvalidArgument, what + ": non-finite transform into the world");
+  }
+  chains_[robot].T_world_odom = T_world_odom;
+  if (!first_robot_) first_robot_ = robot;
+  return ok_status();
+}
+
+Status LoopCloser::add_relocalization_edge(uint64_t from_key, uint64_t to_key, const Pose& T_from_to,
+                                           const Matrix6d& information) {
+  if (fleet_key_robot(from_key) == fleet_key_robot(to_key)) {
+    return make_error(ErrorCode::kInvalidArgument, "loop closure: a relocalisation edge joins two robots' keyframes");
+  }
+  return graph_.add_loop_edge(from_key, to_key, T_from_to, information);
+}
+
+const Pose& LoopCloser::T_world_odom() const {
+  static const Pose kIdentity;
+  return first_robot_ ? chains_.at(*first_robot_).T_world_odom : kIdentity;
+}
+
+const Pose& LoopCloser::T_world_odom(uint32_t robot) const {
+  static const Pose kIdentity;
+  const auto it = chains_.find(robot);
+  return it == chains_.end() ? kIdentity : it->second.T_world_odom;
+}
+
+std::vector<uint32_t> LoopCloser::robots() const {
+  std::vector<uint32_t> out;
+  for (const auto& [robot, chain] : chains_) out.push_back(robot);
+  return out;
+}
+
+Status LoopCloser::insert(uint32_t robot, uint64_t id, Time stamp, const Pose& T_odom_body, Points points_body) {
+  if (id >= (uint64_t{1} << kFleetKeyIdBits)) {
+    return make_error(ErrorCode::kInvalidArgument, "loop closure: keyframe id " + std::to_string(id) + " >= 2^40");
+  }
+  if (chains_.count(robot) == 0 && first_robot_) {
+    return make_error(ErrorCode::kInvalidArgument, "loop closure: robot " + std::to_string(robot) +
+                                                       " has no transform into the map frame yet (join it first)");
+  }
+  if (!first_robot_) first_robot_ = robot;
+  Chain& chain = chains_[robot];
+  const uint64_t key = fleet_key(robot, id);
+  const Pose T_world_body = chain.T_world_odom * T_odom_body;
+  SLICT_RETURN_IF_ERROR(database_.add(key, stamp, T_world_body, robot));
+  SLICT_RETURN_IF_ERROR(graph_.add_node(key, T_world_body));
+  if (!chain.indices.empty()) {
+    const uint64_t previous = database_.at(chain.indices.back()).id;
+    const Pose T_prev_this = chain.last_T_odom_body.inverse() * T_odom_body;
+    SLICT_RETURN_IF_ERROR(graph_.add_odometry_edge(previous, key, T_prev_this,
                                                    PoseGraph::odometry_information(T_prev_this, options_.pose_graph)));
   }
-  last_T_odom_body_ = T_odom_body;
+  chain.last_T_odom_body = T_odom_body;
+  chain_position_.push_back(chain.indices.size());
+  chain.indices.push_back(database_.size() - 1);
   clouds_.push_back(voxel_downsample(points_body, options_.submap.keyframe_voxel_size));
   return ok_status();
 }
 
 Points LoopCloser::build_submap(size_t candidate_index, size_t query_index) const {
+  // The candidate's neighbours along its own robot's chain.
+  const KeyframeEntry& candidate = database_.at(candidate_index);
+  const std::vector<size_t>& chain = chains_.at(candidate.robot).indices;
+  const size_t at = chain_position_[candidate_index];
   const auto n = static_cast<size_t>(options_.submap.neighbours);
-  const size_t lo = candidate_index >= n ? candidate_index - n : 0;
-  const size_t hi = std::min(database_.size() - 1, candidate_index + n);
-  const double query_path = database_.at(query_index).path_length;
+  const size_t lo = at >= n ? at - n : 0;
+  const size_t hi = std::min(chain.size() - 1, at + n);
+  const KeyframeEntry& query = database_.at(query_index);
   Points merged;
-  for (size_t i = lo; i <= hi; ++i) {
+  for (size_t k = lo; k <= hi; ++k) {
+    const size_t i = chain[k];
     const KeyframeEntry& e = database_.at(i);
-    // Keyframes near the query along the path would let it register against itself.
-    if (std::abs(e.path_length - query_path) < options_.candidates.min_path_separation) continue;
+    // Keyframes near the query along its own path would let it register against itself.
+    if (e.robot == query.robot && std::abs(e.path_length - query.path_length) < options_.candidates.min_path_separation) {
+      continue;
+    }
     const Points world = transform_points(clouds_[i], e.T_world_body);
     merged.insert(merged.end(), world.begin(), world.end());
   }
@@ -207,7 +268,11 @@ Status LoopCloser::close_loops(LoopResult& result) {
   result.loop_edges = solved.loops;
   for (const auto& [id, pose] : solved.poses) SLICT_RETURN_IF_ERROR(graph_.set_estimate(id, pose));
   SLICT_RETURN_IF_ERROR(database_.update_poses(solved.poses));
-  T_world_odom_ = solved.poses.back().second * last_T_odom_body_.inverse();
+  // Every robot's frame follows its newest keyframe (database index i is graph node i).
+  for (auto& [robot, chain] : chains_) {
+    if (chain.indices.empty()) continue;
+    chain.T_world_odom = solved.poses[chain.indices.back()].second * chain.last_T_odom_body.inverse();
+  }
   result.accepted = true;
   result.reason = "accepted";
   for (size_t k = 0; k < result.checks.size(); ++k) {
@@ -217,11 +282,21 @@ Status LoopCloser::close_loops(LoopResult& result) {
     check.reason.clear();
     if (!result.matched_id) result.matched_id = check.candidate.id;
     ++loops_accepted_;
+    if (check.candidate.other_robot) ++inter_robot_loops_;
   }
-  cooldown_ = static_cast<size_t>(options_.candidates.cooldown_keyframes);
+  chains_.at(fleet_key_robot(result.keyframe_id)).cooldown = static_cast<size_t>(options_.candidates.cooldown_keyframes);
   return ok_status();
 }
 
 std::vector<std::pair<uint64_t, Pose>> LoopCloser::poses() const { return graph_.estimates(); }
+
+std::vector<std::pair<uint64_t, Pose>> LoopCloser::poses(uint32_t robot) const {
+  std::vector<std::pair<uint64_t, Pose>> out;
+  const auto it = chains_.find(robot);
+  if (it == chains_.end()) return out;
+  const auto& all = graph_.estimates();
+  for (size_t i : it->second.indices) out.emplace_back(fleet_key_id(all[i].first), all[i].second);
+  return out;
+}
 
 }  // namespace slict::loop
