@@ -34,15 +34,18 @@ Result<LoopUpdate> LoopCorrector::add_keyframe(const Keyframe& keyframe) {
   return update;
 }
 
-Correction LoopCorrector::make_correction() const {
+Correction correction_of(const LoopCloser& closer, uint32_t chain, uint32_t robot_id, const OdometryFrame& newest,
+                         uint64_t sequence) {
   Correction c;
-  c.robot_id = robot_id_;
-  c.sequence = sequence_;
-  c.epoch = newest_.epoch;
-  c.T_first_epoch = newest_.T_first_epoch;
-  c.T_world_epoch = closer_.T_world_odom() * newest_.T_first_epoch;
-  for (const auto& [id, pose] : closer_.poses()) c.poses.push_back(KeyframePose{id, pose});
+  c.robot_id = robot_id;
+  c.sequence = sequence;
+  c.epoch = newest.epoch;
+  c.T_first_epoch = newest.T_first_epoch;
+  c.T_world_epoch = closer.T_world_odom(chain) * newest.T_first_epoch;
+  for (const auto& [id, pose] : closer.poses(chain)) c.poses.push_back(KeyframePose{id, pose});
   return c;
 }
+
+Correction LoopCorrector::make_correction() const { return correction_of(closer_, 0, robot_id_, newest_, sequence_); }
 
 }  // namespace slict::loop

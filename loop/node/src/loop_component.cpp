@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
+#include <optional>
 #include <mutex>
 #include <set>
 #include <sstream>
@@ -17,7 +19,7 @@ struct LoopComponent::Impl {
   std::shared_ptr<dds::Participant> participant;
   dds::Reader<dds::KeyframeDds> keyframes;
   dds::Writer<dds::CorrectionDds> corrections;
-  std::map<uint32_t, LoopCorrector> correctors;
+  std::optional<FleetCorrector> fleet;
   std::map<uint32_t, std::set<uint64_t>> seen;
   uint64_t id_base = 0;
   mutable std::mutex mutex;
@@ -48,16 +50,7 @@ struct LoopComponent::Impl {
       note(&LoopComponentStats::bad_keyframes, decoded.error().message);
       return;
     }
-    auto it = correctors.find(m.robot_id);
-    if (it == correctors.end()) {
-      auto created = LoopCorrector::create(options.loop, m.robot_id);
-      if (!created.ok()) {
-        note(&LoopComponentStats::bad_keyframes, created.error().message);
-        return;
-      }
-      it = correctors.emplace(m.robot_id, std::move(*created)).first;
-    }
-    auto update = it->second.add_keyframe(decoded->keyframe);
+    auto update = fleet->add_keyframe(decoded->keyframe);
     if (!update.ok()) {
       note(&LoopComponentStats::bad_keyframes, update.error().message);
       return;
@@ -67,18 +60,27 @@ struct LoopComponent::Impl {
       ++stats.keyframes;
       if (update->result.searched) ++stats.searched;
       stats.search_s += update->result.search_seconds;
+      if (update->relocalization) {
+        ++stats.relocalization_attempts;
+        if (update->relocalization->success) ++stats.relocalizations;
+      }
+      if (update->result.accepted) {
+        ++stats.loops;
+        for (const CandidateCheck& check : update->result.checks) {
+          if (check.in_graph && check.candidate.other_robot) ++stats.inter_robot_loops;
+        }
+      }
     }
-    if (!update->correction) return;
-    Correction c = *update->correction;
-    c.sequence += id_base;
-    const dds::CorrectionView view(c, decoded->keyframe.stamp, "map");
-    const Status s = corrections.write(view.msg);
-    std::lock_guard<std::mutex> lock(mutex);
-    ++stats.loops;
-    if (s.ok()) {
-      ++stats.corrections;
-    } else {
-      stats.last_error = s.error().message;
+    for (Correction c : update->corrections) {
+      c.sequence += id_base;
+      const dds::CorrectionView view(c, decoded->keyframe.stamp, "map");
+      const Status s = corrections.write(view.msg);
+      std::lock_guard<std::mutex> lock(mutex);
+      if (s.ok()) {
+        ++stats.corrections;
+      } else {
+        stats.last_error = s.error().message;
+      }
     }
   }
 };
@@ -93,6 +95,8 @@ Result<std::unique_ptr<LoopComponent>> LoopComponent::create(std::shared_ptr<dds
   auto impl = std::make_unique<Impl>();
   impl->options = std::move(options);
   impl->participant = participant;
+  SLICT_ASSIGN_OR_RETURN(auto fleet, FleetCorrector::create(impl->options.loop, impl->options.anchor_robot));
+  impl->fleet.emplace(std::move(fleet));
   impl->id_base = impl->options.correction_id_base;
   if (impl->id_base == 0) {
     const auto ms = std::chrono::duration_cast<std::chrono::milliseconds>(
@@ -120,19 +124,49 @@ LoopComponentStats LoopComponent::stats() const {
 
 std::map<uint32_t, std::vector<std::pair<uint64_t, Pose>>> LoopComponent::poses() const {
   std::map<uint32_t, std::vector<std::pair<uint64_t, Pose>>> out;
-  for (const auto& [robot, c] : impl_->correctors) out[robot] = c.closer().poses();
+  const LoopCloser& closer = impl_->fleet->closer();
+  for (uint32_t robot : closer.robots()) out[robot] = closer.poses(robot);
   return out;
 }
 
-const std::map<uint32_t, LoopCorrector>& LoopComponent::correctors() const { return impl_->correctors; }
+const FleetCorrector& LoopComponent::fleet() const { return *impl_->fleet; }
+
+namespace {
+
+/// A robot's state in words, for the summary line.
+std::string robot_state(const FleetRobotStatus& r) {
+  std::ostringstream o;
+  o << "robot " << r.robot;
+  if (r.state == RobotState::kWaiting) {
+    o << " waiting for relocalisation (" << r.held << " keyframes held, " << r.attempts << " attempts";
+    if (!r.reason.empty()) o << ": " << r.reason;
+    o << ")";
+    return o.str();
+  }
+  o << " localised, " << r.keyframes << " keyframes";
+  if (r.covariance.isZero()) {
+    o << " (the anchor)";
+  } else {
+    const double sigma_t = std::sqrt(std::max(0.0, r.covariance.bottomRightCorner<3, 3>().trace()));
+    const double sigma_r = std::sqrt(std::max(0.0, r.covariance.topLeftCorner<3, 3>().trace())) * 180.0 / 3.14159265358979323846;
+    o << " (relocalised after " << r.attempts << " attempts, sigma " << sigma_t << " m, " << sigma_r << " deg)";
+  }
+  return o.str();
+}
+
+}  // namespace
 
 std::string LoopComponent::summary() const {
   const LoopComponentStats s = stats();
   std::ostringstream o;
-  o << "loop server: " << s.keyframes << " keyframes from " << impl_->correctors.size() << " robot(s), " << s.searched
-    << " searched, " << s.loops << " loops, " << s.corrections << " corrections published; " << s.bad_keyframes
+  const auto robots = impl_->fleet->robots();
+  o << "loop server: " << s.keyframes << " keyframes from " << robots.size() << " robot(s), " << s.searched
+    << " searched, " << s.loops << " loops (" << s.inter_robot_loops << " between robots), " << s.relocalizations
+    << " relocalisations (" << s.relocalization_attempts << " attempts), " << s.corrections
+    << " corrections published; " << s.bad_keyframes
     << " bad, " << s.duplicate_keyframes << " duplicate, " << s.other_robots << " of other robots; search "
     << s.search_s << " s";
+  for (const FleetRobotStatus& r : robots) o << "; " << robot_state(r);
   if (!s.last_error.empty()) o << "; last problem: " << s.last_error;
   return o.str();
 }

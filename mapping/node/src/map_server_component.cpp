@@ -38,6 +38,8 @@ struct MapServerComponent::Impl {
   std::optional<SurfelMap> map;
   std::map<uint32_t, CorrectionTracker> trackers;
   std::map<uint32_t, std::map<uint64_t, Pose>> in_map;  // robot -> keyframe id -> pose it has in the map
+  /// Keyframes of robots not yet in the map frame (no correction yet), with their wire sizes, in arrival order.
+  std::map<uint32_t, std::vector<std::pair<Keyframe, size_t>>> held;
   std::map<uint32_t, KeyframeStoreWriter> stores;  // per robot
   dds::Reader<dds::KeyframeDds> keyframes;
   dds::Reader<dds::CorrectionDds> corrections;
@@ -74,7 +76,7 @@ struct MapServerComponent::Impl {
       note(&MapServerStats::bad_keyframes, "keyframe id " + std::to_string(m.keyframe_id) + " >= 2^40");
       return;
     }
-    if (in_map[m.robot_id].count(m.keyframe_id) != 0) {
+    if (in_map[m.robot_id].count(m.keyframe_id) != 0 || is_held(m.robot_id, m.keyframe_id)) {
       note(&MapServerStats::duplicate_keyframes, "keyframe " + std::to_string(m.keyframe_id) + " of robot " +
                                                      std::to_string(m.robot_id) + " received twice");
       return;
@@ -91,7 +93,26 @@ struct MapServerComponent::Impl {
       note(&MapServerStats::bad_keyframes, added.error().message);
       return;
     }
-    const Pose T_world_body = *t->world_pose(kf.id);
+    // A robot other than the anchor has no pose in the map frame until the loop server relocalised it (its
+    // first correction): until then its keyframes wait here.
+    if (kf.robot_id != options.anchor_robot && !t->has_correction()) {
+      held[kf.robot_id].emplace_back(std::move(kf), wire_bytes);
+      std::lock_guard<std::mutex> lock(mutex);
+      ++stats.held_keyframes;
+      return;
+    }
+    place(*t, kf, wire_bytes);
+  }
+
+  bool is_held(uint32_t robot, uint64_t id) const {
+    const auto it = held.find(robot);
+    if (it == held.end()) return false;
+    return std::any_of(it->second.begin(), it->second.end(), [id](const auto& h) { return h.first.id == id; });
+  }
+
+  /// Inserts a keyframe the tracker has at its world pose into the map (and the store).
+  void place(const CorrectionTracker& t, const Keyframe& kf, size_t wire_bytes) {
+    const Pose T_world_body = *t.world_pose(kf.id);
     Keyframe placed = kf;
     placed.id = map_key(kf.robot_id, kf.id);
     placed.T_world_body = T_world_body;
@@ -120,6 +141,19 @@ struct MapServerComponent::Impl {
         stats.last_error = "keyframe store: " + s.error().message;
       }
     }
+  }
+
+  /// After a robot's correction: its held keyframes join the map at their poses in the map frame.
+  void release_held(const CorrectionTracker& t) {
+    const auto it = held.find(t.robot_id());
+    if (it == held.end()) return;
+    auto waiting = std::move(it->second);
+    held.erase(it);
+    {
+      std::lock_guard<std::mutex> lock(mutex);
+      stats.held_keyframes -= waiting.size();
+    }
+    for (const auto& [kf, bytes] : waiting) place(t, kf, bytes);
   }
 
   /// Robot 0's store is store_dir itself, robot r's store_dir + "_robot<r>".
@@ -183,9 +217,12 @@ struct MapServerComponent::Impl {
     }
     changed = changed || !moved.empty();
     if (!moved.empty()) ++version;
-    std::lock_guard<std::mutex> lock(mutex);
-    ++stats.corrections_applied;
-    stats.keyframes_moved += moved.size();
+    {
+      std::lock_guard<std::mutex> lock(mutex);
+      ++stats.corrections_applied;
+      stats.keyframes_moved += moved.size();
+    }
+    release_held(*t);
   }
 
   void publish_snapshot() {
@@ -381,6 +418,17 @@ std::string MapServerComponent::summary() const {
     << s.corrections_stale << " stale, " << s.corrections_bad << " bad), " << s.stored << " stored, " << s.snapshots
     << " snapshots, " << s.requests << " requests (" << s.bad_requests << " bad); " << s.bad_keyframes << " bad keyframes, " << s.duplicate_keyframes
     << " duplicates, " << s.unknown_robot << " of unknown robots; keyframe clouds " << s.cloud_bytes << " B as received";
+  for (const auto& [robot, t] : impl_->trackers) {
+    o << "; robot " << robot;
+    if (robot == impl_->options.anchor_robot) {
+      o << " the anchor (its frame is the map frame)";
+    } else if (t.has_correction()) {
+      o << " in the map frame";
+    } else {
+      const auto h = impl_->held.find(robot);
+      o << " waiting for relocalisation (" << (h == impl_->held.end() ? 0 : h->second.size()) << " keyframes held)";
+    }
+  }
   if (!s.last_error.empty()) o << "; last problem: " << s.last_error;
   return o.str();
 }

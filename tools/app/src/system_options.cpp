@@ -2,12 +2,19 @@
 
 namespace slict::app {
 
+void FleetOptions::describe(FieldVisitor& v) {
+  v.field("anchor_robot", anchor_robot, Range::closed(-1, 1 << 20),
+          "robot whose odometry frame is the shared map frame (the others are relocalised into it); -1: the first "
+          "robot the map and loop servers serve (--robots)");
+}
+
 void SystemOptions::describe(FieldVisitor& v) {
   v.group("sensors", sensors, "lidars, IMU and their conventions");
   v.group("frontend", frontend, "synchronisation timing, IMU propagation and deskew");
   v.group("map", map, "the multi-scale surfel map (odometry's replica and the global map)");
   v.group("odometry", odometry, "the sliding-window estimator");
   v.group("loop", loop, "loop closure: candidates, ICP, acceptance, pose graph, applying corrections");
+  v.group("fleet", fleet, "several robots on one map");
 }
 
 odometry::ImuNoise imu_noise(const ImuOptions& imu) {

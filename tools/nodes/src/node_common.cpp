@@ -2,6 +2,8 @@
 
 #include <malloc.h>
 
+#include <algorithm>
+#include <cmath>
 #include <csignal>
 #include <cstdio>
 #include <filesystem>
@@ -102,8 +104,19 @@ Result<odometry::OdometryComponentOptions> odometry_options(const app::SystemOpt
   return c;
 }
 
-mapping::MapServerOptions map_server_options(const app::SystemOptions& o, const NodeArgs& args) {
+Result<uint32_t> anchor_robot(const app::SystemOptions& o, const NodeArgs& args) {
+  if (o.fleet.anchor_robot < 0) return args.robots.empty() ? 0U : args.robots.front();
+  const auto anchor = static_cast<uint32_t>(o.fleet.anchor_robot);
+  if (!args.robots.empty() && std::find(args.robots.begin(), args.robots.end(), anchor) == args.robots.end()) {
+    return make_error(ErrorCode::kInvalidArgument, "fleet.anchor_robot: robot " + std::to_string(anchor) +
+                                                       " is not among the robots served (--robots)");
+  }
+  return anchor;
+}
+
+Result<mapping::MapServerOptions> map_server_options(const app::SystemOptions& o, const NodeArgs& args) {
   mapping::MapServerOptions m;
+  SLICT_ASSIGN_OR_RETURN(m.anchor_robot, anchor_robot(o, args));
   m.map = o.map;
   m.robots = args.robots;
   m.snapshot_period = Duration::seconds(args.snapshot_period);
@@ -114,8 +127,9 @@ mapping::MapServerOptions map_server_options(const app::SystemOptions& o, const 
   return m;
 }
 
-loop::LoopComponentOptions loop_options(const app::SystemOptions& o, const NodeArgs& args) {
+Result<loop::LoopComponentOptions> loop_options(const app::SystemOptions& o, const NodeArgs& args) {
   loop::LoopComponentOptions l;
+  SLICT_ASSIGN_OR_RETURN(l.anchor_robot, anchor_robot(o, args));
   l.loop = o.loop;
   l.robots = args.robots;
   return l;
@@ -178,16 +192,49 @@ Status write_loop_outputs(const loop::LoopComponent& c, const std::string& dir) 
   report["search_s"] = s.search_s;
   report["last_error"] = s.last_error;
   cli::Json robots = cli::Json::array();
-  for (const auto& [robot, corrector] : c.correctors()) {
-    const auto& closer = corrector.closer();
+  const loop::FleetCorrector& fleet = c.fleet();
+  const loop::LoopCloser& closer = fleet.closer();
+  for (const loop::FleetRobotStatus& r : fleet.robots()) {
     std::vector<StampedPose> poses;
-    const auto graph = closer.poses();
-    for (size_t i = 0; i < graph.size(); ++i) poses.push_back(StampedPose{closer.database().at(i).stamp, graph[i].second});
-    const std::string name = robot == 0 ? "pose_graph.tum" : "pose_graph_robot" + std::to_string(robot) + ".tum";
+    for (const auto& e : closer.database().entries()) {
+      if (e.robot == r.robot) poses.push_back(StampedPose{e.stamp, e.T_world_body});
+    }
+    const std::string name = r.robot == 0 ? "pose_graph.tum" : "pose_graph_robot" + std::to_string(r.robot) + ".tum";
     SLICT_RETURN_IF_ERROR(write_trajectory((fs::path(dir) / name).string(), poses, TrajectoryFormat::kTum));
-    robots.push_back({{"robot", robot}, {"keyframes", graph.size()}, {"loops", closer.loops_accepted()},
-                      {"pose_graph", name}});
+    cli::Json robot = {{"robot", r.robot},
+                       {"state", r.state == loop::RobotState::kLocalised ? "localised" : "waiting for relocalisation"},
+                       {"keyframes", poses.size()},
+                       {"held", r.held},
+                       {"relocalization_attempts", r.attempts},
+                       {"reason", r.reason},
+                       {"pose_graph", name}};
+    cli::Json cov = cli::Json::array();
+    for (int i = 0; i < 6; ++i) cov.push_back(std::sqrt(std::max(0.0, r.covariance(i, i))));
+    robot["relocalization_sigma"] = cov;  // [phi; rho]: rad, m
+    robots.push_back(robot);
   }
+  report["loops_accepted"] = closer.loops_accepted();
+  report["inter_robot_loops"] = closer.inter_robot_loops();
+  report["anchor_robot"] = fleet.anchor();
+  // Every accepted loop and relocalisation edge, with the keyframes' stamps, so a run can be checked against
+  // ground truth.
+  cli::Json edges = cli::Json::array();
+  for (const loop::FleetEdge& e : fleet.edges()) {
+    auto stamp_of = [&](uint32_t robot, uint64_t id) -> int64_t {
+      const auto i = closer.database().index_of(loop::fleet_key(robot, id));
+      return i ? closer.database().at(*i).stamp.ns() : -1;
+    };
+    const Pose& T = e.T_from_to;
+    edges.push_back({{"kind", e.relocalization ? "relocalization" : "loop"},
+                     {"from_robot", e.from_robot},
+                     {"from_id", e.from_id},
+                     {"from_stamp_ns", stamp_of(e.from_robot, e.from_id)},
+                     {"to_robot", e.to_robot},
+                     {"to_id", e.to_id},
+                     {"to_stamp_ns", stamp_of(e.to_robot, e.to_id)},
+                     {"T_from_to", {T.p.x(), T.p.y(), T.p.z(), T.q.x(), T.q.y(), T.q.z(), T.q.w()}}});
+  }
+  report["loop_edges"] = edges;
   report["robots"] = robots;
   std::ofstream out(fs::path(dir) / "loop_report.json");
   out << cli::json_text(report, 2) << "\n";
@@ -253,11 +300,13 @@ int run_components(const std::string& program, const NodeArgs& args, const Compo
   Status built = [&]() -> Status {
     if (choice.map_server) {
       SLICT_ASSIGN_OR_RETURN(auto* e, executor());
-      SLICT_ASSIGN_OR_RETURN(map, mapping::MapServerComponent::create(*participant, *e, map_server_options(*options, args)));
+      SLICT_ASSIGN_OR_RETURN(auto map_options, map_server_options(*options, args));
+      SLICT_ASSIGN_OR_RETURN(map, mapping::MapServerComponent::create(*participant, *e, std::move(map_options)));
     }
     if (choice.loop_server) {
       SLICT_ASSIGN_OR_RETURN(auto* e, executor());
-      SLICT_ASSIGN_OR_RETURN(loop, loop::LoopComponent::create(*participant, *e, loop_options(*options, args)));
+      SLICT_ASSIGN_OR_RETURN(auto loop_component_options, loop_options(*options, args));
+      SLICT_ASSIGN_OR_RETURN(loop, loop::LoopComponent::create(*participant, *e, std::move(loop_component_options)));
     }
     if (choice.odometry) {
       SLICT_ASSIGN_OR_RETURN(auto* e, executor());

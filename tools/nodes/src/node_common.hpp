@@ -49,9 +49,12 @@ Result<app::SystemOptions> load_system_options(const NodeArgs& args);
 std::string default_identity(const std::string& program, uint32_t robot_id);
 Result<std::shared_ptr<dds::Participant>> make_participant(const NodeArgs& args, const std::string& name);
 
+/// The anchor robot of the servers: fleet.anchor_robot, or the first of --robots when that is -1. An anchor
+/// that is not among --robots is an error naming the key.
+Result<uint32_t> anchor_robot(const app::SystemOptions& o, const NodeArgs& args);
 Result<odometry::OdometryComponentOptions> odometry_options(const app::SystemOptions& o, const NodeArgs& args);
-mapping::MapServerOptions map_server_options(const app::SystemOptions& o, const NodeArgs& args);
-loop::LoopComponentOptions loop_options(const app::SystemOptions& o, const NodeArgs& args);
+Result<mapping::MapServerOptions> map_server_options(const app::SystemOptions& o, const NodeArgs& args);
+Result<loop::LoopComponentOptions> loop_options(const app::SystemOptions& o, const NodeArgs& args);
 
 /// --out files: the odometry's odometry.tum (every scan's latest estimate); the map server's keyframes.tum
 /// (final corrected keyframe poses of robot 0; keyframes_robot<r>.tum for others), map_surfels.ply and map.vdb

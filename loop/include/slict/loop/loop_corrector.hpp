@@ -28,6 +28,12 @@ struct LoopUpdate {
   std::optional<Correction> correction;  // when a loop was accepted
 };
 
+/// The Correction numbered `sequence` for robot `robot_id` whose keyframes are the chain `chain` of `closer`:
+/// the newest frame `newest`, its transform to the world T_world_odom(chain) * T_first_epoch, and every keyframe's
+/// pose-graph pose.
+Correction correction_of(const LoopCloser& closer, uint32_t chain, uint32_t robot_id, const OdometryFrame& newest,
+                         uint64_t sequence);
+
 class LoopCorrector {
  public:
   /// Fails when the options are invalid (naming the key).

@@ -1,7 +1,9 @@
 #pragma once
-// The loop server as a DDS component (ARCHITECTURE.md): subscribes <ns>/keyframes of every robot, runs each
-// robot's loop closer (loop::LoopCorrector, as slict_offline does) on every keyframe as it arrives, and
-// publishes each accepted loop's Correction on <ns>/corrected_poses (reliable, transient local).
+// The loop server as a DDS component (ARCHITECTURE.md): subscribes <ns>/keyframes of every robot, runs one
+// pose graph for all of them (loop::FleetCorrector: the anchor robot's frame is the map frame, another robot is
+// relocalised into it, then loops within and between robots) on every keyframe as it arrives, and publishes
+// every Correction (a robot's relocalisation, or every robot's after an accepted loop) on <ns>/corrected_poses
+// (reliable, transient local). With one robot it is the loop closer slict_offline runs.
 //
 // Correction ids. A correction's id is the closer's sequence number plus a base taken from the wall clock
 // when the component starts (milliseconds << 20), so the corrections of a restarted loop server supersede
@@ -17,7 +19,7 @@
 #include "slict/dds/participant.hpp"
 #include "slict/interfaces/correction.hpp"
 #include "slict/interfaces/status.hpp"
-#include "slict/loop/loop_corrector.hpp"
+#include "slict/loop/fleet_corrector.hpp"
 #include "slict/loop/options.hpp"
 
 namespace slict::loop {
@@ -27,6 +29,8 @@ struct LoopComponentOptions {
   std::string ns = "/slict";
   /// Robots whose keyframes are used; empty: every robot.
   std::vector<uint32_t> robots;
+  /// The robot whose odometry frame is the map frame (FleetCorrector).
+  uint32_t anchor_robot = 0;
   /// The base of correction ids (0: from the wall clock at start, see the header comment).
   uint64_t correction_id_base = 0;
 };
@@ -37,6 +41,8 @@ struct LoopComponentStats {
   uint64_t duplicate_keyframes = 0;  // an id already received from that robot
   uint64_t other_robots = 0;       // keyframes of robots not in LoopComponentOptions::robots
   uint64_t searched = 0, loops = 0, corrections = 0;
+  uint64_t inter_robot_loops = 0;  // accepted loops between two robots' keyframes (counted in loops too)
+  uint64_t relocalization_attempts = 0, relocalizations = 0;
   double search_s = 0;
   std::string last_error;
 };
@@ -50,8 +56,8 @@ class LoopComponent {
   LoopComponentStats stats() const;
   /// Per robot: every keyframe's pose-graph pose (in insertion order). Call after the executor stopped.
   std::map<uint32_t, std::vector<std::pair<uint64_t, Pose>>> poses() const;
-  /// Per robot: the loop edges of the pose graph (query, match, relative pose), after the executor stopped.
-  const std::map<uint32_t, LoopCorrector>& correctors() const;
+  /// The pose graph of every robot, the robots' states and the edges between robots, after the executor stopped.
+  const FleetCorrector& fleet() const;
   std::string summary() const;
 
  private:

@@ -6,6 +6,10 @@
 //   put it. Each keyframe is appended to the keyframe store when one is configured.
 // - Subscribes <ns>/corrected_poses: applies the newest of each robot by moving every keyframe whose world pose
 //   changed (subtract at the old pose, add at the new one; never a rebuild), all or nothing.
+// - Several robots, one map: the anchor robot's odometry frame is the map frame. Another robot's keyframes are
+//   held (kept and counted, not in the map) until its first correction, the loop server's relocalisation of it
+//   (its frame's transform into the map frame); then they are inserted at their poses in the map frame, and the
+//   robot's later keyframes go straight in. The summary names each robot's state.
 // - Publishes <ns>/map (transient local) every `snapshot_period` when the map changed: a PointCloud2 of the
 //   surfels with N >= the association's min_points, fields x y z (mean), normal_x normal_y normal_z,
 //   planarity (float32), count (uint32), depth (uint8); frame "map".
@@ -35,6 +39,7 @@ struct MapServerOptions {
   SurfelMapOptions map;
   std::string ns = "/slict";
   std::vector<uint32_t> robots{0};
+  uint32_t anchor_robot = 0;  // its odometry frame is the map frame; others wait for their first correction
   Duration snapshot_period = Duration::seconds(5);  // 0: no snapshots
   std::string store_dir;  // keyframe store of robot 0 (robot r: store_dir + "_robot<r>"); empty: none
   /// A keyframe whose world pose changes by less than both is not moved (as the odometry's CorrectionOptions).
@@ -54,6 +59,7 @@ struct MapServerStats {
   uint64_t keyframes_moved = 0;      // over all corrections
   uint64_t snapshots = 0, requests = 0, bad_requests = 0;  // requests: every service call; bad: error replies
   uint64_t stored = 0;               // appended to the keyframe store
+  uint64_t held_keyframes = 0;       // now waiting for their robot's relocalisation (not in the map)
   uint64_t cloud_bytes = 0;          // cloud data of the inserted keyframes as received (compressed or not)
   std::string last_error;
 };

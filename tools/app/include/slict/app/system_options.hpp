@@ -11,12 +11,20 @@
 
 namespace slict::app {
 
+/// Several robots on one map (ARCHITECTURE.md "Several robots"): which robot's odometry frame is the map frame.
+struct FleetOptions final : Options {
+  int anchor_robot = -1;  // the map frame's robot; -1: the first of the servers' --robots (default robot 0)
+
+  void describe(FieldVisitor& v) override;
+};
+
 struct SystemOptions final : Options {
   SensorOptions sensors;
   odometry::FrontEndOptions frontend;
   mapping::SurfelMapOptions map;
   odometry::EstimatorOptions odometry;
   loop::LoopOptions loop;
+  FleetOptions fleet;
 
   void describe(FieldVisitor& v) override;
 };
