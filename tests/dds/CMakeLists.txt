@@ -52,3 +52,8 @@ slict_dds_process_test(test_dds_security test_security.cpp)
 target_compile_definitions(test_dds_security PRIVATE SLICT_SECURITY_PROBE_BIN="$<TARGET_FILE:security_probe>"
   SLICT_RECORD_BIN="$<TARGET_FILE:slict_record>")
 add_dependencies(test_dds_security security_probe slict_record)
+
+# Several robots on one map: two slict_play + two slict_odometry + slict_map_server + slict_loop_server, and
+# map queries while the robots run.
+slict_dds_process_test(test_dds_fleet test_fleet.cpp)
+target_link_libraries(test_dds_fleet PRIVATE slict_mapping_io slict_app slict_cli)

@@ -282,9 +282,9 @@ struct MapServerComponent::Impl {
 
   /// The map as it is now; the keyframe count from the bookkeeping (map->stats() visits every node).
   detail::MapState state() const {
-    uint64_t held = 0;
-    for (const auto& [robot, poses] : in_map) held += poses.size();
-    return {&*map, version, held};
+    uint64_t in_the_map = 0;
+    for (const auto& [robot, poses] : in_map) in_the_map += poses.size();
+    return {&*map, version, in_the_map};
   }
 
   /// After each query: counted; with the test hook, the map state it was answered from is saved once.

@@ -81,6 +81,8 @@ Result<std::shared_ptr<dds::Participant>> make_participant(const NodeArgs& args,
 Result<odometry::OdometryComponentOptions> odometry_options(const app::SystemOptions& o, const NodeArgs& args) {
   odometry::OdometryComponentOptions c;
   c.sensors = o.sensors;
+  for (auto& lidar : c.sensors.lidars) lidar.topic = args.sensor_namespace + lidar.topic;
+  c.sensors.imu.topic = args.sensor_namespace + c.sensors.imu.topic;
   c.sync = o.frontend.sync_options(o.sensors, false);
   c.estimator = o.odometry;
   c.map = o.map;

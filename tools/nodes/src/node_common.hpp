@@ -28,6 +28,7 @@ struct NodeArgs {
   uint32_t robot_id = 0;
   std::vector<uint32_t> robots{0};
   std::string sensor_qos = "sensor_data";
+  std::string sensor_namespace;  // prefixed to the configured sensor topics (odometry)
   bool compress_keyframes = false;
   double snapshot_period = 5.0;
   std::string query_dump_dir;  // map server test hook (MapServerOptions::query_dump_dir)

@@ -8,6 +8,12 @@ int main(int argc, char** argv) {
   slict::nodes::add_common_options(app, args, true, false);
   app.add_option("--sensor-qos", args.sensor_qos, "sensor_data (live drivers, best effort) or playback (slict_play)")
       ->check(CLI::IsMember({"sensor_data", "playback"}));
+  app.add_option("--sensor-namespace", args.sensor_namespace,
+                 "prefix of the configured lidar and IMU topics, e.g. /robot1 (slict_play --namespace plays a robot's "
+                 "bag there)")
+      ->check([](const std::string& v) {
+        return v.size() >= 2 && v.front() == '/' && v.back() != '/' ? std::string() : "a namespace like /robot1";
+      });
   app.add_flag("--compress-keyframes", args.compress_keyframes, "send keyframe clouds quantised and zstd-compressed");
   if (auto rc = slict::cli::parse(app, argc, argv)) return *rc;
   slict::nodes::ComponentChoice choice;

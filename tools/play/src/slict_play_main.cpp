@@ -27,6 +27,7 @@ using Clock = std::chrono::steady_clock;
 
 struct PlayArgs {
   std::string dataset, config, dds_config, qos = "playback";
+  std::string ns;  // prefixed to every topic (one robot of several on a domain)
   dds::SecurityOptions security;
   std::vector<OptionOverride> overrides;  // --set into --config
   uint32_t domain = 0;
@@ -47,7 +48,7 @@ void pace(Time t, Time t0, Clock::time_point start, double rate) {
 
 class Publishers {
  public:
-  Publishers(const dds::Participant& p, dds::QosProfile qos) : p_(p), qos_(qos) {}
+  Publishers(const dds::Participant& p, dds::QosProfile qos, std::string ns) : p_(p), qos_(qos), ns_(std::move(ns)) {}
   Status cloud(const std::string& topic, const msgs::PointCloud2Msg& m) {
     SLICT_ASSIGN_OR_RETURN(auto* w, get(clouds_, topic));
     const dds::PointCloud2View view(m);
@@ -95,7 +96,7 @@ class Publishers {
   Result<dds::Writer<T>*> get(std::map<std::string, dds::Writer<T>>& m, const std::string& topic) {
     auto it = m.find(topic);
     if (it == m.end()) {
-      SLICT_ASSIGN_OR_RETURN(auto w, dds::Writer<T>::create(p_, dds::ros_topic(topic), qos_));
+      SLICT_ASSIGN_OR_RETURN(auto w, dds::Writer<T>::create(p_, dds::ros_topic(ns_ + topic), qos_));
       it = m.emplace(topic, std::move(w)).first;
     }
     return &it->second;
@@ -111,6 +112,7 @@ class Publishers {
   }
   const dds::Participant& p_;
   dds::QosProfile qos_;
+  std::string ns_;
   std::map<std::string, dds::Writer<dds::PointCloud2Dds>> clouds_;
   std::map<std::string, dds::Writer<dds::ImuDds>> imus_;
 };
@@ -219,6 +221,12 @@ int main(int argc, char** argv) {
   app.add_option("--dds-config", a.dds_config, "Cyclone DDS XML (default: built-in loopback)")->check(CLI::ExistingFile);
   app.add_option("--security", a.security.dir, "DDS Security folder made by slict_security init (default: no security)");
   app.add_option("--identity", a.security.identity, "identity in the --security folder")->default_str("slict_play");
+  app.add_option("--namespace", a.ns,
+                 "prefix of every topic played, e.g. /robot1 plays /lidar0/points on /robot1/lidar0/points (several "
+                 "robots on one domain; slict_odometry --sensor-namespace takes the same)")
+      ->check([](const std::string& v) {
+        return v.size() >= 2 && v.front() == '/' && v.back() != '/' ? std::string() : "a namespace like /robot1";
+      });
   app.add_flag("--quiet", a.quiet, "no progress lines");
   if (const auto rc = cli::parse(app, argc, argv)) return *rc;
   dds::ParticipantOptions po;
@@ -229,7 +237,7 @@ int main(int argc, char** argv) {
   if (po.security.enabled() && po.security.identity.empty()) po.security.identity = "slict_play";
   auto participant = dds::Participant::create(po);
   if (!participant.ok()) return fail(participant.error().message);
-  Publishers pub(**participant, a.qos == "playback" ? dds::QosProfile::kPlayback : dds::QosProfile::kSensorData);
+  Publishers pub(**participant, a.qos == "playback" ? dds::QosProfile::kPlayback : dds::QosProfile::kSensorData, a.ns);
   Progress progress;
   progress.quiet = a.quiet;
   const auto t_start = Clock::now();
