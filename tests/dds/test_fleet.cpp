@@ -129,7 +129,7 @@ TEST(DdsFleet, TwoRobotsShareOneMapAndLoopsBetweenThemCorrectBoth) {
   listener.wait_map_server_caught_up(20s, 400s);
   const std::string loop_log = stop(loop, 60000ms);
   listener.wait_map_server_caught_up(3s, 60s);
-  const std::string map_log = stop(map);
+  const std::string map_log = stop(map, 30000ms);  // it writes both robots' outputs and the map exports
 
   // Robot 1 was relocalised, every keyframe of both robots is in the map.
   const long made = summary_number(odo_logs, "odometry (robot 0):", "keyframes") +

@@ -5,7 +5,7 @@ target_link_libraries(slict_loop_test_scene PUBLIC slict_loop)
 slict_set_warnings(slict_loop_test_scene)
 
 slict_test(test_loop
-  SOURCES test_icp.cpp test_pose_graph.cpp test_keyframe_database.cpp test_loop_closer.cpp
+  SOURCES test_icp.cpp test_pose_graph.cpp test_keyframe_database.cpp test_loop_closer.cpp test_fleet_corrector.cpp
   DEPS slict_loop slict_loop_test_scene)
 
 if(SLICT_DATA_DIR)

@@ -163,5 +163,34 @@ TEST(LoopOptions, LoadFromYamlRejectsUnknownKeys) {
   EXPECT_FALSE(load_options_from_string("icp: {correspondence_distances: [0.3, 1.0]}\n", q, "loop.yaml").ok());
 }
 
+TEST(KeyframeDatabase, RobotsHaveTheirOwnPathsAndAnotherRobotsKeyframeNeedsNoSeparation) {
+  KeyframeDatabase db;
+  // Robot 0 along x, robot 1 interleaved 1 m beside it, both a keyframe per metre at the same times.
+  for (uint64_t i = 0; i < 5; ++i) {
+    const Time t = Time::from_ns(static_cast<int64_t>(i) * 1000000000);
+    ASSERT_TRUE(db.add(i, t, Pose(Eigen::Quaterniond::Identity(), Eigen::Vector3d(double(i), 0, 0)), 0).ok());
+    ASSERT_TRUE(db.add(100 + i, t, Pose(Eigen::Quaterniond::Identity(), Eigen::Vector3d(double(i), 1, 0)), 1).ok());
+  }
+  // Each robot's path is its own: 4 m each, not the zig-zag between them.
+  EXPECT_DOUBLE_EQ(db.at(*db.index_of(4)).path_length, 4.0);
+  EXPECT_DOUBLE_EQ(db.at(*db.index_of(104)).path_length, 4.0);
+  EXPECT_EQ(db.at(*db.index_of(104)).robot, 1u);
+  CandidateOptions o;
+  o.k_nearest = 10;
+  o.max_distance = 1.5;
+  o.min_time_separation = Duration::seconds(30.0);
+  o.min_path_separation = 25.0;
+  // Robot 1's last keyframe: its own are all too recent, robot 0's within 1.5 m are candidates, nearest first,
+  // with the sum of both paths as their separation.
+  const auto c = db.candidates(*db.index_of(104), o);
+  ASSERT_EQ(c.size(), 2u);
+  EXPECT_EQ(c[0].id, 4u);
+  EXPECT_TRUE(c[0].other_robot);
+  EXPECT_DOUBLE_EQ(c[0].path_separation, 8.0);
+  EXPECT_EQ(c[1].id, 3u);
+  // Within one robot the separations still apply: nothing for robot 0's last keyframe from its own.
+  for (const LoopCandidate& k : db.candidates(*db.index_of(4), o)) EXPECT_TRUE(k.other_robot);
+}
+
 }  // namespace
 }  // namespace slict::loop
