@@ -4,6 +4,7 @@
 
 #include <gtest/gtest.h>
 
+#include "slict/cli/json.hpp"
 #include "slict/eval/cli.hpp"
 #include "slict/eval/evaluation.hpp"
 #include "slict/eval/json_report.hpp"
@@ -194,6 +195,30 @@ TEST(Cli, FailuresExitNonZeroAndNameTheFile) {
   EXPECT_NE(no_ref.error().message.find("--ref is required"), std::string::npos) << no_ref.error().message;
   EXPECT_EQ(run_cli(*parse_cli({"--est", good_path, "--ref", good_path, "--plot", test::tmp_path("x.jpg")}), out, err),
             1);
+}
+
+TEST(Cli, AlignWithMovesEveryEstimateByTheAnchorsAlignment) {
+  // Two robots on one map: the map frame is offset from the world by kOffset, robot 1 drives its own curve.
+  const auto ref0 = curve(60);
+  auto ref1 = curve(60);
+  for (StampedPose& p : ref1) p.pose.p += Eigen::Vector3d(3, -2, 0);
+  const std::string ref0_path = write_tum("fleet_ref0.tum", ref0), ref1_path = write_tum("fleet_ref1.tum", ref1);
+  const std::string est0_path = write_tum("fleet_est0.tum", transformed(ref0, kOffset, 1.0));
+  auto est1 = transformed(ref1, kOffset, 1.0);
+  est1[30].pose.p.x() += 0.6;  // one pose off by 0.6 m in the shared frame
+  const std::string est1_path = write_tum("fleet_est1.tum", est1);
+  std::ostringstream out, err;
+  const auto shared = parse_cli({"--est", est1_path, "--ref", ref1_path, "--align-with", est0_path, ref0_path,
+                                 "--json", "-"});
+  ASSERT_TRUE(shared.ok()) << shared.error().message;
+  ASSERT_EQ(run_cli(*shared, out, err), 0) << err.str();
+  // Robot 0's alignment undoes kOffset exactly: what is left is the 0.6 m of the one pose.
+  const auto json = cli::Json::parse(out.str());
+  EXPECT_NEAR(json["ate"]["translation_m"]["max"].get<double>(), 0.6, 1e-9);
+  EXPECT_NEAR(json["ate"]["translation_m"]["rmse"].get<double>(), 0.6 / std::sqrt(60.0), 1e-9);
+  const auto missing = parse_cli({"--est", est1_path, "--ref", ref1_path, "--align-with", est0_path});
+  ASSERT_FALSE(missing.ok());
+  EXPECT_NE(missing.error().message.find("--align-with"), std::string::npos);
 }
 
 }  // namespace

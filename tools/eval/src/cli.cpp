@@ -5,6 +5,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <optional>
 
 #include "slict/cli/json.hpp"
 #include "slict/eval/evaluation.hpp"
@@ -75,6 +76,11 @@ void add_options(CLI::App& app, CliArgs& a) {
             return mode.ok() ? std::string() : mode.error().message;
           },
           "se3|sim3|none"));
+  app.add_option("--align-with", a.align_with,
+                 "EST REF: move every estimate by the alignment of EST on REF (--align's kind) instead of aligning it "
+                 "itself (robots on one map: EST REF of the anchor robot, whose odometry frame is the map frame)")
+      ->expected(2)
+      ->type_name("EST REF");
   app.add_option("--align-first", a.options.align_first_n, "align on the first N pairs only")->check(CLI::NonNegativeNumber);
   app.add_option_function<std::string>(
          "--segments", [&a](const std::string& v) { a.options.segment_lengths_m = to_lengths(v); },
@@ -137,13 +143,33 @@ std::vector<std::string> estimate_names(const std::vector<std::string>& paths) {
   return names;
 }
 
+/// The alignment of --align-with's estimate on its reference (the anchor robot's), with the estimates' options.
+Result<Similarity> shared_alignment(const CliArgs& args) {
+  SLICT_ASSIGN_OR_RETURN(const LoadedTrajectory est, load(args.align_with[0], args.est_format, args.kitti_times_est));
+  SLICT_ASSIGN_OR_RETURN(const LoadedTrajectory ref, load(args.align_with[1], args.ref_format, args.kitti_times_ref));
+  EvalOptions options = args.options;
+  options.association = args.association.value_or(est.has_times && ref.has_times ? AssociationMode::kTime
+                                                                                  : AssociationMode::kIndex);
+  auto ev = evaluate(est.poses, ref.poses, options);
+  if (!ev.ok()) return ev.error().wrap("--align-with " + args.align_with[0]);
+  return ev->alignment.S_ref_est;
+}
+
 Status run(const CliArgs& args, std::ostream& out) {
   SLICT_ASSIGN_OR_RETURN(const LoadedTrajectory ref, load(args.ref_path, args.ref_format, args.kitti_times_ref));
+  std::optional<Similarity> shared;
+  if (args.align_with.size() == 2) {
+    SLICT_ASSIGN_OR_RETURN(shared, shared_alignment(args));
+  }
   std::vector<Evaluation> evaluations;
   cli::Json results = cli::Json::array();  // one slict_eval/1 object per estimate, in the order given
   for (const std::string& est_path : args.est_paths) {
-    SLICT_ASSIGN_OR_RETURN(const LoadedTrajectory est, load(est_path, args.est_format, args.kitti_times_est));
+    SLICT_ASSIGN_OR_RETURN(LoadedTrajectory est, load(est_path, args.est_format, args.kitti_times_est));
     EvalOptions options = args.options;
+    if (shared) {
+      for (StampedPose& p : est.poses) p.pose = shared->apply(p.pose);
+      options.align = AlignMode::kNone;
+    }
     options.association = args.association.value_or(est.has_times && ref.has_times ? AssociationMode::kTime
                                                                                     : AssociationMode::kIndex);
     auto ev = evaluate(est.poses, ref.poses, options);

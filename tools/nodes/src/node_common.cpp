@@ -83,6 +83,10 @@ Result<odometry::OdometryComponentOptions> odometry_options(const app::SystemOpt
   c.sensors = o.sensors;
   for (auto& lidar : c.sensors.lidars) lidar.topic = args.sensor_namespace + lidar.topic;
   c.sensors.imu.topic = args.sensor_namespace + c.sensors.imu.topic;
+  if (!args.sensor_namespace.empty()) {  // /robot1: frames robot1/odom and robot1/body, as a ROS tf prefix
+    c.odom_frame = args.sensor_namespace.substr(1) + "/" + c.odom_frame;
+    c.body_frame = args.sensor_namespace.substr(1) + "/" + c.body_frame;
+  }
   c.sync = o.frontend.sync_options(o.sensors, false);
   c.estimator = o.odometry;
   c.map = o.map;

@@ -10,7 +10,7 @@ int main(int argc, char** argv) {
       ->check(CLI::IsMember({"sensor_data", "playback"}));
   app.add_option("--sensor-namespace", args.sensor_namespace,
                  "prefix of the configured lidar and IMU topics, e.g. /robot1 (slict_play --namespace plays a robot's "
-                 "bag there)")
+                 "bag there); its odometry and tf frames become robot1/odom and robot1/body")
       ->check([](const std::string& v) {
         return v.size() >= 2 && v.front() == '/' && v.back() != '/' ? std::string() : "a namespace like /robot1";
       });

@@ -18,6 +18,9 @@ struct CliArgs {
   std::string kitti_times_est, kitti_times_ref;          // times files for KITTI inputs ("" = none)
   std::optional<AssociationMode> association;            // unset: index when a KITTI input has no times
   EvalOptions options;
+  /// --align-with EST REF: every estimate moved by the alignment of EST on REF (of --align's kind) and not
+  /// aligned itself: robots on one map, measured in the frame of the anchor robot's alignment.
+  std::vector<std::string> align_with;
   std::string json_path;                                 // "-" = stdout
   std::vector<std::string> plot_paths;
   bool quiet = false;
