@@ -1,8 +1,10 @@
 #!/usr/bin/env python3
 """Bytes per topic and robot in an MCAP file written by slict_record (uncompressed chunks), and the rate over
 the data's duration. The robot of a message: robot_id of slict_msgs/Keyframe and Correction; the frame prefix
-robotN/ (slict_odometry --sensor-namespace /robotN) of the header frame id of nav_msgs/Odometry, nav_msgs/Path and
-of tf's first transform, robot 0 without one. Bytes are the CDR as received (encapsulation header included).
+robotN/ (slict_odometry --sensor-namespace /robotN) of the header frame id of nav_msgs/Odometry and of tf's first
+transform, robot 0 without one. nav_msgs/Path is in the shared frame "map" and names no robot: its bytes are
+listed under "both" and left out of the robots' totals. Bytes are the CDR as received (encapsulation header
+included).
 usage: scripts/mcap_bytes_per_robot.py FILE.mcap DURATION_S"""
 import struct
 import sys
@@ -34,6 +36,8 @@ def robot_of(topic, data):
     if topic.endswith("/keyframes") or topic.endswith("/corrected_poses"):
         _, at = cdr_frame_id(data)
         return struct.unpack_from("<I", data, at)[0]
+    if topic.endswith("/path"):
+        return None
     frame, _ = cdr_frame_id(data, 8 if topic.endswith("/tf") else 4)
     if frame.startswith("robot") and "/" in frame:
         return int(frame[5:frame.index("/")])
@@ -65,9 +69,9 @@ def main():
     visit(8, len(buf))
     print("| robot | topic | bytes | kB/s |")
     print("|---|---|---|---|")
-    for (robot, topic), n in sorted(total.items()):
-        print("| %d | %s | %d | %.1f |" % (robot, topic, n, n / duration / 1e3))
-    robots = sorted({r for r, _ in total})
+    for (robot, topic), n in sorted(total.items(), key=lambda k: (k[0][0] is None, k[0][0] or 0, k[0][1])):
+        print("| %s | %s | %d | %.1f |" % ("both" if robot is None else robot, topic, n, n / duration / 1e3))
+    robots = sorted({r for r, _ in total if r is not None})
     for r in robots:
         n = sum(v for (rr, _), v in total.items() if rr == r)
         print("| %d | all | %d | %.1f |" % (r, n, n / duration / 1e3))

@@ -151,4 +151,12 @@ TEST(Cli, AFailedRunExitsOne) {
   }
 }
 
+TEST(Cli, AnAnchorRobotTheServersDoNotServeIsRefusedBeforeAnyDdsTraffic) {
+  const ToolRun r = run(tool("slict_container"), "--config " + std::string(SLICT_SOURCE_DIR) +
+                                                     "/config/sim.yaml --components map_server,loop_server "
+                                                     "--robots 0,1 --set fleet.anchor_robot=3");
+  EXPECT_EQ(r.status, 1) << r.err;
+  EXPECT_TRUE(has(r.err, "fleet.anchor_robot: robot 3 is not among the robots served")) << r.err;
+}
+
 }  // namespace

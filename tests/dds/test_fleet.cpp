@@ -118,8 +118,19 @@ TEST(DdsFleet, TwoRobotsShareOneMapAndLoopsBetweenThemCorrectBoth) {
   Child play0(play_argv((dir / "sim" / "robot0" / "sequence.bag").string(), kDomain, ""), (dir / "play0.log").string());
   Child play1(play_argv((dir / "sim" / "robot1" / "sequence.bag").string(), kDomain, "/robot1"),
               (dir / "play1.log").string());
-  // The map while both robots run: every answer is checked below against the state it was taken from.
-  const LiveQueries live = query_while(**q, **a, [&] { return play0.running() || play1.running(); }, 90s);
+  // The map while both robots run (the playback, and the odometries' keyframes still coming when they lag
+  // behind it): every answer is checked below against the state it was taken from.
+  size_t last_count = 0;
+  auto last_change = std::chrono::steady_clock::now();
+  const auto robots_running = [&] {
+    const size_t n = listener.keyframe_count();
+    if (n != last_count) {
+      last_count = n;
+      last_change = std::chrono::steady_clock::now();
+    }
+    return play0.running() || play1.running() || std::chrono::steady_clock::now() - last_change < 3s;
+  };
+  const LiveQueries live = query_while(**q, **a, robots_running, 240s);
   ASSERT_EQ(play0.wait(120s).value_or(-1), 0) << play0.log();
   ASSERT_EQ(play1.wait(120s).value_or(-1), 0) << play1.log();
   // The odometries may lag behind the playback: their stops process what they buffered and publish the last

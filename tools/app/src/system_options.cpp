@@ -3,7 +3,7 @@
 namespace slict::app {
 
 void FleetOptions::describe(FieldVisitor& v) {
-  v.field("anchor_robot", anchor_robot, Range::closed(-1, 1 << 20),
+  v.field("anchor_robot", anchor_robot, Range::closed(-1, 1000000),
           "robot whose odometry frame is the shared map frame (the others are relocalised into it); -1: the first "
           "robot the map and loop servers serve (--robots)");
 }

@@ -292,6 +292,10 @@ int run_components(const std::string& program, const NodeArgs& args, const Compo
   keep_freed_memory();
   auto options = load_system_options(args);
   if (!options.ok()) return fail(program, options.error().message);
+  if (choice.map_server || choice.loop_server) {  // before any DDS traffic
+    const auto anchor = anchor_robot(*options, args);
+    if (!anchor.ok()) return fail(program, anchor.error().message);
+  }
   auto participant = make_participant(args, program);
   if (!participant.ok()) return fail(program, participant.error().message);
   std::vector<std::unique_ptr<dds::Executor>> executors;
