@@ -27,18 +27,8 @@ mkdir -p "$out"
 seq=$out/seq.bag
 gt=$out/seq.gt.tum
 
-pids=()
-cleanup() {
-  local p
-  for p in "${pids[@]}"; do kill -KILL "$p" 2>/dev/null || true; done
-}
-trap cleanup EXIT
-trap 'exit 130' INT TERM
-
-die() {
-  echo "bench_distributed: $*" >&2
-  exit 1
-}
+bench=bench_distributed
+source "$here/scripts/bench_processes.sh"
 
 # CPU seconds (utime + stime) of a live process.
 cpu_ticks() { sed 's/^.*) //' "/proc/$1/stat" | awk '{ print $12 + $13 }'; }
@@ -48,33 +38,11 @@ sub() { awk -v a="$1" -v b="$2" 'BEGIN { printf "%.2f", a - b }'; }
 div() { awk -v a="$1" -v b="$2" 'BEGIN { printf "%.3f", a / b }'; }
 ate() { "$tools/eval/slict_eval" --est "$1" --ref "$gt" --json - --quiet | jq -r '.ate.translation_m.rmse * 1e4 | round / 1e4'; }
 
-# start NAME DIR BIN ARGS...: a process in the background, its log DIR/NAME.log; waits (30 s at most) for its
-# "running on DDS domain" line. Sets last_pid.
+# start NAME DIR BIN ARGS...: in the background, log DIR/NAME.log (start_in, bench_processes.sh).
 start() {
-  local name=$1 dir=$2 bin=$3
-  shift 3
-  "$bin" "$@" >"$dir/$name.log" 2>&1 &
-  last_pid=$!
-  pids+=("$last_pid")
-  local i
-  for i in $(seq 300); do
-    grep -q "running on DDS domain" "$dir/$name.log" && return 0
-    kill -0 "$last_pid" 2>/dev/null || die "$name exited: $(tail -3 "$dir/$name.log")"
-    sleep 0.1
-  done
-  die "$name did not start within 30 s"
-}
-
-# stop PID NAME: SIGINT, then its exit within 30 s (exit status 0).
-stop() {
-  local pid=$1 name=$2 i
-  kill -INT "$pid"
-  for i in $(seq 300); do
-    kill -0 "$pid" 2>/dev/null || break
-    sleep 0.1
-  done
-  kill -0 "$pid" 2>/dev/null && die "$name did not stop within 30 s of SIGINT"
-  wait "$pid" || die "$name exited with status $?"
+  local name=$1 dir=$2
+  shift 2
+  start_in "$dir" "$name" "$@"
 }
 
 # settle PID...: waits (at most 180 s) until none of the processes used more than one CPU tick in 3 s; prints

@@ -4,54 +4,25 @@
 # topics under /robot1), one slict_play per robot at --rate 1, and slict_record recording what crosses the
 # network between the robots and the servers. Prints the bytes per robot and topic, and per second of data
 # (scripts/mcap_bytes_per_robot.py), and the servers' summary lines.
-# usage: scripts/bench_fleet.sh [BUILD_DIR] [OUT_DIR] [DOMAIN] [DURATION_S]
-#        defaults: build/, BUILD_DIR/bench_fleet/, DDS domain 201, 30 s of data
+# usage: scripts/bench_fleet.sh [BUILD_DIR] [OUT_DIR] [DOMAIN] [DURATION_S] [compress]
+#        defaults: build/, BUILD_DIR/bench_fleet/, DDS domain 201, 30 s of data; "compress" runs both odometries
+#        with --compress-keyframes
 set -euo pipefail
 here=$(cd "$(dirname "$0")/.." && pwd)
 build=${1:-$here/build}
 out=${2:-$build/bench_fleet}
 domain=${3:-201}
 duration=${4:-30}
+compress=()
+[ "${5:-}" = compress ] && compress=(--compress-keyframes)
 tools=$build/tools
 config=$here/config/sim.yaml
 mkdir -p "$out"
 
-pids=()
-cleanup() {
-  local p
-  for p in "${pids[@]}"; do kill -KILL "$p" 2>/dev/null || true; done
-}
-trap cleanup EXIT
-trap 'exit 130' INT TERM
-die() {
-  echo "bench_fleet: $*" >&2
-  exit 1
-}
-# start NAME BIN ARGS...: in the background, log OUT/NAME.log; waits (30 s at most) for its start line.
-start() {
-  local name=$1 bin=$2 i
-  shift 2
-  "$bin" "$@" >"$out/$name.log" 2>&1 &
-  last_pid=$!
-  pids+=("$last_pid")
-  for i in $(seq 300); do
-    grep -q "running on DDS domain\|slict_record: recording" "$out/$name.log" && return 0
-    kill -0 "$last_pid" 2>/dev/null || die "$name exited: $(tail -3 "$out/$name.log")"
-    sleep 0.1
-  done
-  die "$name did not start within 30 s"
-}
-# stop PID NAME [BOUND_S]: SIGINT, then its exit (status 0) within the bound (default 60 s).
-stop() {
-  local pid=$1 name=$2 bound=${3:-60} i
-  kill -INT "$pid"
-  for i in $(seq $((bound * 10))); do
-    kill -0 "$pid" 2>/dev/null || break
-    sleep 0.1
-  done
-  kill -0 "$pid" 2>/dev/null && die "$name did not stop within $bound s of SIGINT"
-  wait "$pid" || die "$name exited with status $?"
-}
+bench=bench_fleet
+source "$here/scripts/bench_processes.sh"
+# start NAME BIN ARGS...: in the background, log OUT/NAME.log (start_in, bench_processes.sh).
+start() { start_in "$out" "$@"; }
 # idle PID SECONDS: waits (at most 600 s) until the process used no more than one CPU tick per 0.5 s for SECONDS.
 idle() {
   local pid=$1 quiet=$2 last now calm=0 i
@@ -72,10 +43,11 @@ start map "$tools/nodes/slict_map_server" --config "$config" --domain "$domain" 
 map_pid=$last_pid
 start loop "$tools/nodes/slict_loop_server" --config "$config" --domain "$domain" --robots 0,1 --out "$out/loop"
 loop_pid=$last_pid
-start odometry0 "$tools/nodes/slict_odometry" --config "$config" --domain "$domain" --robot-id 0 --sensor-qos playback
+start odometry0 "$tools/nodes/slict_odometry" --config "$config" --domain "$domain" --robot-id 0 --sensor-qos playback \
+  "${compress[@]}"
 odo0_pid=$last_pid
 start odometry1 "$tools/nodes/slict_odometry" --config "$config" --domain "$domain" --robot-id 1 \
-  --sensor-namespace /robot1 --sensor-qos playback
+  --sensor-namespace /robot1 --sensor-qos playback "${compress[@]}"
 odo1_pid=$last_pid
 start record "$tools/record/slict_record" --out "$out/fleet.mcap" --domain "$domain" \
   --topics /slict/keyframes /slict/odometry /slict/path /tf /slict/corrected_poses
@@ -93,10 +65,10 @@ wait "$play0" || die "slict_play of robot 0 failed: $(tail -3 "$out/play0.log")"
 wait "$play1" || die "slict_play of robot 1 failed: $(tail -3 "$out/play1.log")"
 idle "$odo0_pid" 3
 idle "$odo1_pid" 3
-stop "$odo0_pid" odometry0
-stop "$odo1_pid" odometry1
+stop "$odo0_pid" odometry0 60
+stop "$odo1_pid" odometry1 60
 idle "$loop_pid" 10
-stop "$loop_pid" loop
+stop "$loop_pid" loop 60
 sleep 2
 stop "$record_pid" record
 stop "$map_pid" map

@@ -21,40 +21,10 @@ tools=$build/tools
 mkdir -p "$out"
 seq=$out/seq.bag
 
-pids=()
-cleanup() {
-  local p
-  for p in "${pids[@]}"; do kill -KILL "$p" 2>/dev/null || true; done
-}
-trap cleanup EXIT
-trap 'exit 130' INT TERM
-die() {
-  echo "bench_map_queries: $*" >&2
-  exit 1
-}
-# start NAME BIN ARGS...: a process in the background (log OUT/NAME.log), waits for its "running on DDS domain" line.
-start() {
-  local name=$1 bin=$2 i
-  shift 2
-  "$bin" "$@" >"$out/$name.log" 2>&1 &
-  last_pid=$!
-  pids+=("$last_pid")
-  for i in $(seq 300); do
-    grep -q "running on DDS domain" "$out/$name.log" && return 0
-    kill -0 "$last_pid" 2>/dev/null || die "$name exited: $(tail -3 "$out/$name.log")"
-    sleep 0.1
-  done
-  die "$name did not start within 30 s"
-}
-stop() {
-  local pid=$1 i
-  kill -INT "$pid"
-  for i in $(seq 300); do
-    kill -0 "$pid" 2>/dev/null || { wait "$pid" || true; return 0; }
-    sleep 0.1
-  done
-  die "process $pid did not stop within 30 s"
-}
+bench=bench_map_queries
+source "$here/scripts/bench_processes.sh"
+# start NAME BIN ARGS...: in the background, log OUT/NAME.log (start_in, bench_processes.sh).
+start() { start_in "$out" "$@"; }
 client() { "$tools/nodes/slict_map_client" "$@" --domain "$domain" --timeout 60; }
 # wait_caught_up: until the map server's keyframe count stops growing for 5 s.
 wait_caught_up() {

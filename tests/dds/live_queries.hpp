@@ -79,13 +79,19 @@ inline mapping::SurfelQuery to_query(const dds::QuerySurfelsRequestDds& r) {
   return q;
 }
 
+/// What every query reply carries besides its answer.
+template <class Copy, class Reply>
+void copy_reply_header(Copy& out, const Reply& r) {
+  out.success = r.success;
+  out.message = r.message ? r.message : "";
+  out.version = r.map_version;
+  out.keyframes = r.keyframes;
+}
+
 inline SurfelReply query(QueryClient& c, const dds::QuerySurfelsRequestDds& req) {
   SurfelReply out;
   const Status s = c.call(req, [&](const dds::QuerySurfelsResponseDds& r) {
-    out.success = r.success;
-    out.message = r.message ? r.message : "";
-    out.version = r.map_version;
-    out.keyframes = r.keyframes;
+    copy_reply_header(out, r);
     for (uint32_t i = 0; i < r.surfels._length; ++i) out.surfels.push_back(from_dds(r.surfels._buffer[i]));
   }, Duration::seconds(20));
   EXPECT_TRUE(s.ok()) << s.error().message;
@@ -98,10 +104,7 @@ inline AssociateReply associate(AssociateClient& c, std::vector<geometry_msgs_ms
   req.points._buffer = points.data();
   AssociateReply out;
   const Status s = c.call(req, [&](const dds::AssociateResponseDds& r) {
-    out.success = r.success;
-    out.message = r.message ? r.message : "";
-    out.version = r.map_version;
-    out.keyframes = r.keyframes;
+    copy_reply_header(out, r);
     out.associations.assign(r.associations._buffer, r.associations._buffer + r.associations._length);
   }, Duration::seconds(20));
   EXPECT_TRUE(s.ok()) << s.error().message;
@@ -208,10 +211,14 @@ inline LiveQueryCounts check_live_queries(const LiveQueries& live, const fs::pat
   const mapping::SurfelMapOptions options = sim_map_options();
   std::set<uint64_t> versions;
   size_t surfels = 0, matched = 0;
-  for (const Taken& t : live.taken) {
-    const fs::path state = dumps / ("map_v" + std::to_string(t.reply.version) + ".slictmap");
+  const auto load_state = [&](uint64_t version) {
+    const fs::path state = dumps / ("map_v" + std::to_string(version) + ".slictmap");
     auto m = mapping::load_map(state.string(), options.association);
-    EXPECT_TRUE(m.ok()) << state << ": " << m.error().message;
+    EXPECT_TRUE(m.ok()) << state << ": " << (m.ok() ? "" : m.error().message);
+    return m;
+  };
+  for (const Taken& t : live.taken) {
+    auto m = load_state(t.reply.version);
     if (!m.ok()) return out;
     EXPECT_EQ(m->stats().keyframes, t.reply.keyframes);
     expect_surfels_equal(t.reply.surfels, mapping::query_surfels_exhaustive(*m, to_query(t.request)),
@@ -220,9 +227,7 @@ inline LiveQueryCounts check_live_queries(const LiveQueries& live, const fs::pat
     surfels += t.reply.surfels.size();
   }
   for (const TakenAssociation& ta : live.associations) {
-    const fs::path state = dumps / ("map_v" + std::to_string(ta.reply.version) + ".slictmap");
-    auto m = mapping::load_map(state.string(), options.association);
-    EXPECT_TRUE(m.ok()) << state << ": " << m.error().message;
+    auto m = load_state(ta.reply.version);
     if (!m.ok()) return out;
     expect_associations_equal(ta.reply, *m, ta.points, &matched);
     versions.insert(ta.reply.version);

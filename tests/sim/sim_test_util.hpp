@@ -3,6 +3,7 @@
 // distance of a cloud's points to the true surfaces.
 #include <gtest/gtest.h>
 
+#include <cstdio>
 #include <memory>
 #include <string>
 #include <vector>
@@ -20,6 +21,15 @@ inline ScenarioOptions short_scenario(const std::string& name, double seconds, b
   out.duration = Duration::seconds(seconds);
   if (noise_free) make_noise_free(out);
   return out;
+}
+
+/// Runs the slict_sim binary with `args`; its stdout and stderr into `output`; returns pclose's status.
+inline int run_sim_binary(const std::string& args, std::string& output) {
+  FILE* p = popen((std::string(SLICT_SIM_BINARY) + " " + args + " 2>&1").c_str(), "r");
+  if (p == nullptr) return -1;
+  char buf[4096];
+  while (size_t n = fread(buf, 1, sizeof(buf), p)) output.append(buf, n);
+  return pclose(p);
 }
 
 inline std::unique_ptr<Simulation> create(const ScenarioOptions& s) {

@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <numbers>
 
+#include "sim_test_util.hpp"
 #include "slict/interfaces/options_yaml.hpp"
 #include "slict/sim/cli.hpp"
 
@@ -167,13 +168,7 @@ sensors:
   EXPECT_EQ(calibration_of(s).lidars[0].time_field, "offset_time");
 }
 
-int run(const std::string& args, std::string& output) {
-  FILE* p = popen((std::string(SLICT_SIM_BINARY) + " " + args + " 2>&1").c_str(), "r");
-  if (p == nullptr) return -1;
-  char buf[4096];
-  while (size_t n = fread(buf, 1, sizeof(buf), p)) output.append(buf, n);
-  return pclose(p);
-}
+int run(const std::string& args, std::string& output) { return testing::run_sim_binary(args, output); }
 
 TEST(SimCli, TheBinaryExitsNonZeroWithAMessageOnBadFlags) {
   std::string out;

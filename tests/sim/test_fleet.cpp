@@ -112,13 +112,7 @@ TEST(SimFleet, StartOffsetStartsTheSameLoopElsewhere) {
   EXPECT_GT((sc->trajectory().pose(sc->start()).p - pb).head<2>().norm(), 1.0);
 }
 
-int run(const std::string& args, std::string& output) {
-  FILE* p = popen((std::string(SLICT_SIM_BINARY) + " " + args + " 2>&1").c_str(), "r");
-  if (p == nullptr) return -1;
-  char buf[4096];
-  while (size_t n = fread(buf, 1, sizeof(buf), p)) output.append(buf, n);
-  return pclose(p);
-}
+int run(const std::string& args, std::string& output) { return testing::run_sim_binary(args, output); }
 
 TEST(SimFleet, TheBinaryWritesOneSequencePerRobotInOneWorldFrame) {
   namespace fs = std::filesystem;
