@@ -15,9 +15,10 @@
 //      converged, fitness, inlier ratio, translation observability, and the bounds on how far ICP moved from
 //      its seed).
 //   5. The best hypothesis (highest inlier ratio) is accepted when it is unique (it beats the best hypothesis
-//      distinct from it, by options.uniqueness_margin of inlier ratio) and consistent (the registrations of at
-//      least options.min_support candidate keyframes reach it, and it lies within options.max_keyframe_distance
-//      of a map keyframe).
+//      distinct from it, by options.uniqueness_margin of inlier ratio) and consistent: the registrations of at
+//      least options.min_support candidate keyframes reach it, its gravity direction (ICP is free in roll and
+//      pitch) agrees with the query's within options.max_tilt_change_deg, and it lies within
+//      options.max_keyframe_distance of a map keyframe.
 //
 // Covariance (of T_map_body), from the final ICP's normal equations: information = H / sigma^2 with
 // H = sum_i w_i J_i^T J_i over the inliers (point-to-plane rows, icp.cpp) and sigma = max(rmse,
@@ -89,7 +90,9 @@ class Relocalizer {
   /// Global search with no prior position: the query's T_world_body is used only for its gravity direction
   /// (roll, pitch), as the odometry gives it in its own frame. Deterministic for the same inputs. A failed
   /// search is success == false with a reason; errors are for bad input (no cloud, no finite point,
-  /// a non-finite pose).
+  /// a non-finite pose). It reads the map only (its registration targets are its own), so several
+  /// relocalize() calls may run at once, but not alongside add_map_keyframe or set_map_keyframe_pose(s).
+  /// Cost: about 2 CPU s on a 150-keyframe map (BENCHMARK.md "Relocalisation").
   Result<RelocalizationResult> relocalize(const Keyframe& query) const;
 
   size_t size() const { return keyframes_.size(); }
@@ -112,8 +115,8 @@ class Relocalizer {
   PlaceDescriptor describe_level(const Points& points_body, const Eigen::Quaterniond& q_world_body) const;
   std::vector<Candidate> rank_candidates(const PlaceDescriptor& query) const;
   Points build_submap(size_t index) const;
-  /// The verdict over result.hypotheses (steps 4 and 5 of the header).
-  void decide(RelocalizationResult& result) const;
+  /// The verdict over result.hypotheses (step 5 of the header); query_q is the query's T_world_body rotation.
+  void decide(const Eigen::Quaterniond& query_q, RelocalizationResult& result) const;
   const Pose& pose_of(size_t index) const { return database_.at(index).T_world_body; }
 
   RelocalizationOptions options_;
