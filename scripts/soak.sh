@@ -19,7 +19,8 @@ tools=$build/tools
 mkdir -p "$out"
 seq=$out/seq_${duration}.bag
 
-. "$here/scripts/processes.sh"
+bench=soak
+source "$here/scripts/bench_processes.sh"
 
 rss_mb() { awk '/^VmRSS:/ {printf "%.1f", $2 / 1024}' "/proc/$1/status" 2>/dev/null || echo ""; }
 

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <mutex>
 #include <optional>
 #include <set>
@@ -19,11 +20,10 @@ struct LoopComponent::Impl {
   std::shared_ptr<dds::Participant> participant;
   dds::Reader<dds::KeyframeDds> keyframes;
   dds::Writer<dds::CorrectionDds> corrections;
-  std::map<uint32_t, LoopCorrector> correctors;
+  std::optional<FleetCorrector> fleet;
   std::map<uint32_t, std::set<uint64_t>> seen;
   std::optional<mapping::KeyframeStore> store;
-  std::optional<Correction> last_correction;  // of the replay
-  Time last_correction_stamp;
+  std::map<uint32_t, std::pair<Correction, Time>> last_corrections;  // per robot, of the replay (and its stamp)
   uint64_t id_base = 0;
   mutable std::mutex mutex;
   LoopComponentStats stats;
@@ -53,27 +53,19 @@ struct LoopComponent::Impl {
       note(&LoopComponentStats::bad_keyframes, decoded.error().message);
       return;
     }
-    auto correction = use(decoded->keyframe);
-    if (!correction) return;
+    auto made = use(decoded->keyframe);
+    if (!made) return;
     if (store) {
       const Status s = store->put(decoded->keyframe, decoded->keyframe.T_world_body);
       if (!s.ok()) note(&LoopComponentStats::store_errors, "loop store: " + s.error().message);
     }
-    if (*correction) publish(**correction, decoded->keyframe.stamp);
+    for (const Correction& c : *made) publish(c, decoded->keyframe.stamp);
   }
 
-  /// The keyframe through its robot's loop closer; the correction it made, if any (nothing: refused, counted).
-  std::optional<std::optional<Correction>> use(const Keyframe& keyframe) {
-    auto it = correctors.find(keyframe.robot_id);
-    if (it == correctors.end()) {
-      auto created = LoopCorrector::create(options.loop, keyframe.robot_id);
-      if (!created.ok()) {
-        note(&LoopComponentStats::bad_keyframes, created.error().message);
-        return std::nullopt;
-      }
-      it = correctors.emplace(keyframe.robot_id, std::move(*created)).first;
-    }
-    auto update = it->second.add_keyframe(keyframe);
+  /// The keyframe through the fleet's pose graph; the corrections it made, with this server's id base
+  /// (nothing: refused, counted).
+  std::optional<std::vector<Correction>> use(const Keyframe& keyframe) {
+    auto update = fleet->add_keyframe(keyframe);
     if (!update.ok()) {
       note(&LoopComponentStats::bad_keyframes, update.error().message);
       return std::nullopt;
@@ -83,18 +75,29 @@ struct LoopComponent::Impl {
       ++stats.keyframes;
       if (update->result.searched) ++stats.searched;
       stats.search_s += update->result.search_seconds;
+      if (update->relocalization) {
+        ++stats.relocalization_attempts;
+        if (update->relocalization->success) ++stats.relocalizations;
+      }
+      if (update->result.accepted) {
+        ++stats.loops;
+        for (const CandidateCheck& check : update->result.checks) {
+          if (check.in_graph && check.candidate.other_robot) ++stats.inter_robot_loops;
+        }
+      }
     }
-    if (!update->correction) return std::optional<Correction>();
-    Correction c = *update->correction;
-    c.sequence += id_base;
-    return std::optional<Correction>(std::move(c));
+    std::vector<Correction> out;
+    for (Correction c : update->corrections) {
+      c.sequence += id_base;
+      out.push_back(std::move(c));
+    }
+    return out;
   }
 
-  void publish(const Correction& c, Time stamp, bool new_loop = true) {
+  void publish(const Correction& c, Time stamp) {
     const dds::CorrectionView view(c, stamp, "map");
     const Status s = corrections.write(view.msg);
     std::lock_guard<std::mutex> lock(mutex);
-    if (new_loop) ++stats.loops;
     if (s.ok()) {
       ++stats.corrections;
     } else {
@@ -116,10 +119,9 @@ struct LoopComponent::Impl {
     for (const mapping::StoredKeyframe& k : contents.keyframes) {
       if (!wanted(k.keyframe.robot_id)) continue;
       seen[k.keyframe.robot_id].insert(k.keyframe.id);
-      auto correction = use(k.keyframe);
-      if (correction && *correction) {
-        last_correction = std::move(**correction);
-        last_correction_stamp = k.keyframe.stamp;
+      auto made = use(k.keyframe);
+      if (made) {
+        for (Correction& c : *made) last_corrections[c.robot_id] = {std::move(c), k.keyframe.stamp};
       }
       std::lock_guard<std::mutex> lock(mutex);
       ++stats.restored;
@@ -138,6 +140,8 @@ Result<std::unique_ptr<LoopComponent>> LoopComponent::create(std::shared_ptr<dds
   auto impl = std::make_unique<Impl>();
   impl->options = std::move(options);
   impl->participant = participant;
+  SLICT_ASSIGN_OR_RETURN(auto fleet, FleetCorrector::create(impl->options.loop, impl->options.anchor_robot));
+  impl->fleet.emplace(std::move(fleet));
   impl->id_base = impl->options.correction_id_base;
   if (impl->id_base == 0) {
     const auto ms = std::chrono::duration_cast<std::chrono::milliseconds>(
@@ -157,7 +161,7 @@ Result<std::unique_ptr<LoopComponent>> LoopComponent::create(std::shared_ptr<dds
                                                                  dds::QosProfile::kCorrections));
   // The restored pose graph's correction again (same id: a receiver that has it ignores it), for receivers that
   // started after the previous server stopped.
-  if (impl->last_correction) impl->publish(*impl->last_correction, impl->last_correction_stamp, false);
+  for (const auto& [robot, last] : impl->last_corrections) impl->publish(last.first, last.second);
   Impl* self = impl.get();
   SLICT_RETURN_IF_ERROR(executor.add_reader(impl->keyframes.handle(), [self] {
     self->keyframes.take([self](const dds::KeyframeDds& m) { self->on_keyframe(m); }, 1);
@@ -172,20 +176,50 @@ LoopComponentStats LoopComponent::stats() const {
 
 std::map<uint32_t, std::vector<std::pair<uint64_t, Pose>>> LoopComponent::poses() const {
   std::map<uint32_t, std::vector<std::pair<uint64_t, Pose>>> out;
-  for (const auto& [robot, c] : impl_->correctors) out[robot] = c.closer().poses();
+  const LoopCloser& closer = impl_->fleet->closer();
+  for (uint32_t robot : closer.robots()) out[robot] = closer.poses(robot);
   return out;
 }
 
-const std::map<uint32_t, LoopCorrector>& LoopComponent::correctors() const { return impl_->correctors; }
+const FleetCorrector& LoopComponent::fleet() const { return *impl_->fleet; }
+
+namespace {
+
+/// A robot's state in words, for the summary line.
+std::string robot_state(const FleetRobotStatus& r) {
+  std::ostringstream o;
+  o << "robot " << r.robot;
+  if (r.state == RobotState::kWaiting) {
+    o << " waiting for relocalisation (" << r.held << " keyframes held, " << r.attempts << " attempts";
+    if (!r.reason.empty()) o << ": " << r.reason;
+    o << ")";
+    return o.str();
+  }
+  o << " localised, " << r.keyframes << " keyframes";
+  if (r.covariance.isZero()) {
+    o << " (the anchor)";
+  } else {
+    const double sigma_t = std::sqrt(std::max(0.0, r.covariance.bottomRightCorner<3, 3>().trace()));
+    const double sigma_r = std::sqrt(std::max(0.0, r.covariance.topLeftCorner<3, 3>().trace())) * 180.0 / 3.14159265358979323846;
+    o << " (relocalised after " << r.attempts << " attempts, sigma " << sigma_t << " m, " << sigma_r << " deg)";
+  }
+  return o.str();
+}
+
+}  // namespace
 
 std::string LoopComponent::summary() const {
   const LoopComponentStats s = stats();
   std::ostringstream o;
-  o << "loop server: " << s.keyframes << " keyframes from " << impl_->correctors.size() << " robot(s), " << s.searched
-    << " searched, " << s.loops << " loops, " << s.corrections << " corrections published; " << s.bad_keyframes
-    << " bad, " << s.duplicate_keyframes << " duplicate, " << s.other_robots << " of other robots; " << s.restored
-    << " replayed from the store, " << s.store_errors << " store errors; search "
+  const auto robots = impl_->fleet->robots();
+  o << "loop server: " << s.keyframes << " keyframes from " << robots.size() << " robot(s), " << s.searched
+    << " searched, " << s.loops << " loops (" << s.inter_robot_loops << " between robots), " << s.relocalizations
+    << " relocalisations (" << s.relocalization_attempts << " attempts), " << s.corrections
+    << " corrections published; " << s.bad_keyframes << " bad, " << s.duplicate_keyframes << " duplicate, "
+    << s.other_robots << " of other robots; " << s.restored << " replayed from the store, " << s.store_errors
+    << " store errors; search "
     << s.search_s << " s";
+  for (const FleetRobotStatus& r : robots) o << "; " << robot_state(r);
   if (!s.last_error.empty()) o << "; last problem: " << s.last_error;
   return o.str();
 }

@@ -41,6 +41,8 @@ struct MapServerComponent::Impl {
   std::map<uint32_t, std::map<uint64_t, Pose>> in_map;  // robot -> keyframe id -> pose it has in the map
   std::optional<KeyframeStore> store;
   std::map<uint32_t, uint64_t> stored_per_robot;
+  /// Keyframes of robots not yet in the map frame (no correction yet), with their wire sizes, in arrival order.
+  std::map<uint32_t, std::vector<std::pair<Keyframe, size_t>>> held;
   dds::Reader<dds::KeyframeDds> keyframes;
   dds::Writer<dds::KeyframeAckDds> acks;
   dds::Reader<dds::CorrectionDds> corrections;
@@ -82,6 +84,10 @@ struct MapServerComponent::Impl {
       if (store) on_copy(m);
       return;
     }
+    if (is_held(m.robot_id, m.keyframe_id)) {  // a copy of a keyframe still waiting: not acknowledged yet
+      note(&MapServerStats::duplicate_keyframes, "");
+      return;
+    }
     auto decoded = dds::from_dds(m);
     if (!decoded.ok()) {
       note(&MapServerStats::bad_keyframes, decoded.error().message);
@@ -94,7 +100,26 @@ struct MapServerComponent::Impl {
       note(&MapServerStats::bad_keyframes, added.error().message);
       return;
     }
-    const Pose T_world_body = *t->world_pose(kf.id);
+    // A robot other than the anchor has no pose in the map frame until the loop server relocalised it (its
+    // first correction): until then its keyframes wait here.
+    if (kf.robot_id != options.anchor_robot && !t->has_correction()) {
+      held[kf.robot_id].emplace_back(std::move(kf), wire_bytes);
+      std::lock_guard<std::mutex> lock(mutex);
+      ++stats.held_keyframes;
+      return;
+    }
+    place(*t, kf, wire_bytes);
+  }
+
+  bool is_held(uint32_t robot, uint64_t id) const {
+    const auto it = held.find(robot);
+    if (it == held.end()) return false;
+    return std::any_of(it->second.begin(), it->second.end(), [id](const auto& h) { return h.first.id == id; });
+  }
+
+  /// A keyframe the tracker has, into the map at its world pose, then committed to the store and acknowledged.
+  void place(const CorrectionTracker& t, const Keyframe& kf, size_t wire_bytes) {
+    const Pose T_world_body = *t.world_pose(kf.id);
     if (!insert(kf, T_world_body)) return;
     note(&MapServerStats::keyframes);
     {
@@ -160,6 +185,19 @@ struct MapServerComponent::Impl {
       std::lock_guard<std::mutex> lock(mutex);
       stats.last_error = "keyframe acknowledgement: " + s.error().message;
     }
+  }
+
+  /// After a robot's correction: its held keyframes join the map at their poses in the map frame.
+  void release_held(const CorrectionTracker& t) {
+    const auto it = held.find(t.robot_id());
+    if (it == held.end()) return;
+    auto waiting = std::move(it->second);
+    held.erase(it);
+    {
+      std::lock_guard<std::mutex> lock(mutex);
+      stats.held_keyframes -= waiting.size();
+    }
+    for (const auto& [kf, bytes] : waiting) place(t, kf, bytes);
   }
 
   /// Start on an existing store: each robot's tracker gets its keyframes (as the odometry made them) and its
@@ -244,9 +282,12 @@ struct MapServerComponent::Impl {
       const Status s = store->update(c->robot_id, now, &*c);
       if (!s.ok()) note(&MapServerStats::store_errors, "keyframe store: " + s.error().message);
     }
-    std::lock_guard<std::mutex> lock(mutex);
-    ++stats.corrections_applied;
-    stats.keyframes_moved += moved.size();
+    {
+      std::lock_guard<std::mutex> lock(mutex);
+      ++stats.corrections_applied;
+      stats.keyframes_moved += moved.size();
+    }
+    release_held(*t);
   }
 
   void publish_snapshot() {
@@ -306,9 +347,9 @@ struct MapServerComponent::Impl {
 
   /// The map as it is now; the keyframe count from the bookkeeping (map->stats() visits every node).
   detail::MapState state() const {
-    uint64_t held = 0;
-    for (const auto& [robot, poses] : in_map) held += poses.size();
-    return {&*map, version, held};
+    uint64_t in_the_map = 0;
+    for (const auto& [robot, poses] : in_map) in_the_map += poses.size();
+    return {&*map, version, in_the_map};
   }
 
   /// After each query: counted; with the test hook, the map state it was answered from is saved once.
@@ -455,6 +496,17 @@ std::string MapServerComponent::summary() const {
     << " store errors), " << s.snapshots
     << " snapshots, " << s.requests << " requests (" << s.bad_requests << " bad); " << s.bad_keyframes << " bad keyframes, " << s.duplicate_keyframes
     << " duplicates, " << s.unknown_robot << " of unknown robots; keyframe clouds " << s.cloud_bytes << " B as received";
+  for (const auto& [robot, t] : impl_->trackers) {
+    o << "; robot " << robot;
+    if (robot == impl_->options.anchor_robot) {
+      o << " the anchor (its frame is the map frame)";
+    } else if (t.has_correction()) {
+      o << " in the map frame";
+    } else {
+      const auto h = impl_->held.find(robot);
+      o << " waiting for relocalisation (" << (h == impl_->held.end() ? 0 : h->second.size()) << " keyframes held)";
+    }
+  }
   if (!s.last_error.empty()) o << "; last problem: " << s.last_error;
   return o.str();
 }

@@ -2,6 +2,12 @@
 
 namespace slict::app {
 
+void FleetOptions::describe(FieldVisitor& v) {
+  v.field("anchor_robot", anchor_robot, Range::closed(-1, 1000000),
+          "robot whose odometry frame is the shared map frame (the others are relocalised into it); -1: the first "
+          "robot the map and loop servers serve (--robots)");
+}
+
 void SystemOptions::describe(FieldVisitor& v) {
   v.group("sensors", sensors, "lidars, IMU and their conventions");
   v.group("frontend", frontend, "synchronisation timing, IMU propagation and deskew");
@@ -9,6 +15,7 @@ void SystemOptions::describe(FieldVisitor& v) {
   v.group("odometry", odometry, "the sliding-window estimator");
   v.group("loop", loop, "loop closure: candidates, ICP, acceptance, pose graph, applying corrections");
   v.group("delivery", delivery, "keyframe acknowledgements, re-sending, the keyframe store's durability");
+  v.group("fleet", fleet, "several robots on one map");
 }
 
 odometry::ImuNoise imu_noise(const ImuOptions& imu) {

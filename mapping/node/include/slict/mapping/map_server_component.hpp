@@ -12,6 +12,12 @@
 // - Subscribes <ns>/corrected_poses: applies the newest of each robot by moving every keyframe whose world pose
 //   changed (subtract at the old pose, add at the new one; never a rebuild), all or nothing; the new world poses
 //   and the correction go to the store in one transaction.
+// - Several robots, one map: the anchor robot's odometry frame is the map frame. Another robot's keyframes are
+//   held (kept and counted, not in the map) until its first correction, the loop server's relocalisation of it
+//   (its frame's transform into the map frame); then they are inserted at their poses in the map frame, and the
+//   robot's later keyframes go straight in. A held keyframe is neither stored nor acknowledged (an odometry
+//   that waits for acknowledgements keeps re-sending it, and the copies are counted as duplicates) until it is
+//   in the map. The summary names each robot's state.
 // - Publishes <ns>/map (transient local) every `snapshot_period` when the map changed: a PointCloud2 of the
 //   surfels with N >= the association's min_points, fields x y z (mean), normal_x normal_y normal_z,
 //   planarity (float32), count (uint32), depth (uint8); frame "map".
@@ -42,6 +48,7 @@ struct MapServerOptions {
   SurfelMapOptions map;
   std::string ns = "/slict";
   std::vector<uint32_t> robots{0};
+  uint32_t anchor_robot = 0;  // its odometry frame is the map frame; others wait for their first correction
   Duration snapshot_period = Duration::seconds(5);  // 0: no snapshots
   std::string store_path;  // keyframe store (one SQLite file for every robot, keyframe_store.hpp); empty: none
   StoreSyncPolicy store_sync = StoreSyncPolicy::kFull;
@@ -66,6 +73,7 @@ struct MapServerStats {
   uint64_t restored = 0;             // keyframes rebuilt from the store at start
   uint64_t store_errors = 0;         // store writes that failed (the keyframe is then not acknowledged)
   double restore_s = 0;              // wall time of the rebuild at start
+  uint64_t held_keyframes = 0;       // now waiting for their robot's relocalisation (not in the map)
   uint64_t cloud_bytes = 0;          // cloud data of the inserted keyframes as received (compressed or not)
   std::string last_error;
 };

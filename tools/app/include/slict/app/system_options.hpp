@@ -12,6 +12,13 @@
 
 namespace slict::app {
 
+/// Several robots on one map (ARCHITECTURE.md "Several robots"): which robot's odometry frame is the map frame.
+struct FleetOptions final : Options {
+  int anchor_robot = -1;  // the map frame's robot; -1: the first of the servers' --robots (default robot 0)
+
+  void describe(FieldVisitor& v) override;
+};
+
 struct SystemOptions final : Options {
   SensorOptions sensors;
   odometry::FrontEndOptions frontend;
@@ -19,6 +26,7 @@ struct SystemOptions final : Options {
   odometry::EstimatorOptions odometry;
   loop::LoopOptions loop;
   DeliveryOptions delivery;
+  FleetOptions fleet;
 
   void describe(FieldVisitor& v) override;
 };
