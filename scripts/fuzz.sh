@@ -1,27 +1,42 @@
 #!/usr/bin/env bash
-# Builds every libFuzzer target (tools/fuzz/fuzz_*.cpp) with clang, ASan and UBSan, and runs each for
-# SECONDS seconds (default 600) on its seed corpus (tools/fuzz/corpus/<name>/, plus anything earlier
-# runs found in build-fuzz/corpus/<name>/). Crashes land in build-fuzz/crashes/<name>/.
-# usage: scripts/fuzz.sh [SECONDS] [TARGET ...]
+# Builds the libFuzzer targets (tools/fuzz/fuzz_*.cpp) with clang, ASan and UBSan, and runs them one after
+# the other. Each run resumes from its corpus: the seeds in tools/fuzz/corpus/<name>/ plus everything earlier
+# runs kept in build-fuzz/corpus/<name>/ (new units are added there). Crashes land in build-fuzz/crashes/<name>/.
+# Every run appends one line to build-fuzz/fuzz_runs.tsv: date, target, seconds, runs, new units, peak RSS (MB),
+# files in its crash folder afterwards.
+# usage: scripts/fuzz.sh [SECONDS] [TARGET[:SECONDS] ...]
+#   SECONDS: the time per target (default 600); TARGET:SECONDS gives one target its own time.
+#   No target: every one. SLICT_FUZZ_JOBS: build jobs (default nproc). Run it under `nice` on a shared machine.
 set -euo pipefail
 here=$(cd "$(dirname "$0")/.." && pwd)
-seconds=${1:-600}; shift || true
+seconds=600
+if [ $# -gt 0 ] && [[ "$1" =~ ^[0-9]+$ ]]; then seconds=$1; shift; fi
 build=${SLICT_FUZZ_BUILD:-$here/build-fuzz}
+export CCACHE_BASEDIR=${CCACHE_BASEDIR:-$here}
 CC=clang CXX=clang++ cmake -S "$here" -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
   -DSLICT_BUILD_FUZZERS=ON -DSLICT_BUILD_TESTS=OFF -DSLICT_BUILD_BENCHMARKS=OFF -DSLICT_WERROR=OFF \
   -DCMAKE_C_FLAGS="-fsanitize=address,undefined -fsanitize=fuzzer-no-link" \
   -DCMAKE_CXX_FLAGS="-fsanitize=address,undefined -fsanitize=fuzzer-no-link" >/dev/null
-targets=("$@")
-if [ ${#targets[@]} -eq 0 ]; then
-  for f in "$here"/tools/fuzz/fuzz_*.cpp; do targets+=("$(basename "$f" .cpp)"); done
+runs=("$@")
+if [ ${#runs[@]} -eq 0 ]; then
+  for f in "$here"/tools/fuzz/fuzz_*.cpp; do runs+=("$(basename "$f" .cpp)"); done
 fi
-cmake --build "$build" --target "${targets[@]}" -j"$(nproc)"
-for t in "${targets[@]}"; do
+targets=()
+for r in "${runs[@]}"; do targets+=("${r%%:*}"); done
+cmake --build "$build" --target "${targets[@]}" -j"${SLICT_FUZZ_JOBS:-$(nproc)}"
+for r in "${runs[@]}"; do
+  t=${r%%:*}; s=$seconds
+  [ "$r" != "$t" ] && s=${r#*:}
   corpus="$build/corpus/$t"; crashes="$build/crashes/$t"
   mkdir -p "$corpus" "$crashes"
   seeds=()
   [ -d "$here/tools/fuzz/corpus/$t" ] && seeds+=("$here/tools/fuzz/corpus/$t")
-  echo "fuzz: $t for ${seconds}s"
-  "$build/tools/fuzz/$t" -max_total_time="$seconds" -timeout=10 -rss_limit_mb=4096 \
-    -artifact_prefix="$crashes/" -print_final_stats=1 "$corpus" "${seeds[@]}" 2>&1 | tail -n 12
+  echo "fuzz: $t for ${s}s"
+  log="$build/fuzz_$t.log"
+  "$build/tools/fuzz/$t" -max_total_time="$s" -timeout=10 -rss_limit_mb=4096 -malloc_limit_mb=2048 \
+    -artifact_prefix="$crashes/" -print_final_stats=1 "$corpus" "${seeds[@]}" >"$log" 2>&1 || true
+  tail -n 12 "$log"
+  stat() { sed -n "s/^stat::$1: *//p" "$log" | tail -n 1; }
+  printf '%s\t%s\t%s\t%s\t%s\t%s\t%s\n' "$(date -u +%F)" "$t" "$s" "$(stat number_of_executed_units)" \
+    "$(stat new_units_added)" "$(stat peak_rss_mb)" "$(ls "$crashes" | wc -l)" >>"$build/fuzz_runs.tsv"
 done

@@ -12,6 +12,7 @@ slict_library(slict_dds
     src/executor.cpp
     src/convert.cpp
     src/keyframe_codec.cpp
+    src/cdr_sample.cpp
   PUBLIC_DEPS slict_interfaces slict_msgs slict_idl CycloneDDS::ddsc Threads::Threads
   PRIVATE_DEPS PkgConfig::ZSTD)
 set_target_properties(slict_dds PROPERTIES EXPORT_NAME dds)

@@ -1,6 +1,14 @@
 # libFuzzer targets, one per reader: tools/fuzz/fuzz_<reader>.cpp, each linking slict_io (which brings
-# slict_msgs; fuzz_map_file and fuzz_pcd_ply: slict_mapping_io). Build with clang: scripts/fuzz.sh configures a separate
+# slict_msgs; fuzz_map_file and fuzz_pcd_ply: slict_mapping_io; fuzz_dds_*: slict_dds; fuzz_map_requests: the
+# map server's handlers; fuzz_map_replies: slict_map_client's reply readers). Build with clang: scripts/fuzz.sh configures a separate
 # build folder with -DSLICT_BUILD_FUZZERS=ON.
+# slict_fuzz_seeds OUT_DIR writes the seed corpora of the DDS targets (make_seeds.cpp): samples encoded as a
+# Cyclone writer sends them and the map server's own replies. Built in every build (no libFuzzer needed).
+add_executable(slict_fuzz_seeds make_seeds.cpp)
+target_link_libraries(slict_fuzz_seeds PRIVATE slict_map_server_node)
+target_include_directories(slict_fuzz_seeds PRIVATE ${CMAKE_SOURCE_DIR}/mapping/node/src)
+slict_set_warnings(slict_fuzz_seeds)
+
 if(NOT SLICT_BUILD_FUZZERS)
   return()
 endif()
@@ -11,11 +19,21 @@ file(GLOB _fuzzers CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_*.cpp)
 foreach(_src ${_fuzzers})
   get_filename_component(_name ${_src} NAME_WE)
   add_executable(${_name} ${_src})
-  target_link_libraries(${_name} PRIVATE slict_io)
+  if(NOT _name MATCHES "^fuzz_(dds|map_re)")
+    target_link_libraries(${_name} PRIVATE slict_io)
+  endif()
   if(_name STREQUAL "fuzz_map_file")
     target_link_libraries(${_name} PRIVATE slict_mapping_io ZLIB::ZLIB)
   elseif(_name STREQUAL "fuzz_pcd_ply")
     target_link_libraries(${_name} PRIVATE slict_mapping_io)
+  elseif(_name MATCHES "^fuzz_dds_")
+    target_link_libraries(${_name} PRIVATE slict_dds)
+  elseif(_name STREQUAL "fuzz_map_requests")
+    target_link_libraries(${_name} PRIVATE slict_map_server_node)
+    target_include_directories(${_name} PRIVATE ${CMAKE_SOURCE_DIR}/mapping/node/src)
+  elseif(_name STREQUAL "fuzz_map_replies")
+    target_link_libraries(${_name} PRIVATE slict_map_client_lib)
+    target_include_directories(${_name} PRIVATE ${CMAKE_SOURCE_DIR}/tools/nodes/src)
   endif()
   target_compile_options(${_name} PRIVATE -fsanitize=fuzzer)
   target_link_options(${_name} PRIVATE -fsanitize=fuzzer)

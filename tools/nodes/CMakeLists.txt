@@ -9,9 +9,11 @@ slict_set_warnings(slict_node_common)
 foreach(_n map_server loop_server container)
   slict_executable(slict_${_n} SOURCES src/slict_${_n}_main.cpp DEPS slict_node_common)
 endforeach()
-# slict_map_client: the map server's services from the command line.
-slict_executable(slict_map_client SOURCES src/slict_map_client_main.cpp src/map_client.cpp
-  DEPS slict_node_common slict_mapping_io nlohmann_json::nlohmann_json)
+# slict_map_client: the map server's services from the command line (its reply decoding is fuzzed: tools/fuzz).
+add_library(slict_map_client_lib STATIC src/map_client.cpp)
+target_link_libraries(slict_map_client_lib PUBLIC slict_node_common slict_mapping_io nlohmann_json::nlohmann_json)
+slict_set_warnings(slict_map_client_lib)
+slict_executable(slict_map_client SOURCES src/slict_map_client_main.cpp DEPS slict_map_client_lib)
 # The library target slict_odometry exists: the executable's target has another name, the file is slict_odometry.
 slict_executable(slict_odometry_bin SOURCES src/slict_odometry_main.cpp DEPS slict_node_common)
 set_target_properties(slict_odometry_bin PROPERTIES OUTPUT_NAME slict_odometry)

@@ -74,6 +74,88 @@ msgs::PointCloud2Msg surfel_cloud(std::span<const Surfel> surfels, Time stamp) {
   return m;
 }
 
+void answer_query(const MapState& s, const dds::QuerySurfelsRequestDds& req,
+                  const std::function<void(dds::QuerySurfelsResponseDds&)>& reply) {
+  SurfelQuery q;
+  q.region = req.shape == 1 ? QueryRegion::sphere(from_dds(req.centre), req.radius)
+                            : QueryRegion::box(from_dds(req.min), from_dds(req.max));
+  if (req.shape > 1) q.region.shape = static_cast<QueryRegion::Shape>(req.shape);  // check_region names it
+  q.depth = req.depth;
+  q.min_points = req.min_points;
+  auto found = query_surfels(*s.map, q);
+  std::vector<slict_msgs_msg_dds__Surfel_> out;
+  if (found.ok()) {
+    out.reserve(found->size());
+    for (const QueriedSurfel& f : *found) out.push_back(to_dds(f.surfel));
+  }
+  dds::QuerySurfelsResponseDds r{};
+  std::string message;
+  head(r, s, found.ok() ? ok_status() : Status(found.error()), message);
+  view(r.surfels, out);
+  reply(r);
+}
+
+void answer_associate(const MapState& s, const dds::AssociateRequestDds& req,
+                      const std::function<void(dds::AssociateResponseDds&)>& reply) {
+  std::vector<Eigen::Vector3d> points(req.points._length);
+  for (uint32_t i = 0; i < req.points._length; ++i) points[i] = from_dds(req.points._buffer[i]);
+  const std::span<const double> ranges(req.ranges._buffer, req.ranges._length);
+  auto found = associate_points(*s.map, points, ranges);
+  std::vector<slict_msgs_msg_dds__SurfelAssociation_> out;
+  if (found.ok()) {
+    out.reserve(found->size());
+    for (const PointAssociation& a : *found) {
+      slict_msgs_msg_dds__SurfelAssociation_ o{};
+      if (a.matches == 0) {
+        out.push_back(o);
+        continue;
+      }
+      Surfel surfel;
+      surfel.depth = a.best.voxel.depth;
+      surfel.count = static_cast<uint32_t>(a.best.count);
+      surfel.mean = a.best.mean;
+      surfel.normal = a.best.normal;
+      surfel.planarity = a.best.planarity;
+      o.matches = a.matches;
+      o.surfel = to_dds(surfel);
+      o.residual = a.best.distance;
+      o.score = a.best.score;
+      out.push_back(o);
+    }
+  }
+  dds::AssociateResponseDds r{};
+  std::string message;
+  head(r, s, found.ok() ? ok_status() : Status(found.error()), message);
+  view(r.associations, out);
+  reply(r);
+}
+
+void answer_region(const MapState& s, const dds::GetRegionRequestDds& req,
+                   const std::function<void(dds::GetRegionResponseDds&)>& reply) {
+  SurfelQuery q;
+  q.region = QueryRegion::box(from_dds(req.min), from_dds(req.max));
+  q.depth = req.depth;
+  q.min_points = req.min_points;
+  Status status = check_depth(req.depth, s.map->options(), false);
+  std::vector<Surfel> surfels;
+  if (status.ok()) {
+    auto found = query_surfels(*s.map, q);
+    if (found.ok()) {
+      surfels.reserve(found->size());
+      for (const QueriedSurfel& f : *found) surfels.push_back(f.surfel);
+    } else {
+      status = found.error();
+    }
+  }
+  const msgs::PointCloud2Msg cloud = surfel_cloud(surfels, Time{});
+  const dds::PointCloud2View v(cloud);
+  dds::GetRegionResponseDds r{};
+  std::string message;
+  head(r, s, status, message);
+  r.cloud = v.msg();
+  reply(r);
+}
+
 struct MapServices::Impl {
   std::function<MapState()> state;
   std::function<void(const MapState&, bool)> answered;
@@ -81,89 +163,14 @@ struct MapServices::Impl {
   std::unique_ptr<AssociateServer> associate;
   std::unique_ptr<RegionServer> region;
 
-  void answer_query(const dds::QuerySurfelsRequestDds& req, const std::function<void(dds::QuerySurfelsResponseDds&)>& reply) {
+  /// Answers `req` with `answer` on the map as it is now; `answered` sees the verdict before the reply goes.
+  template <class Req, class Resp, class Answer>
+  void serve(Answer answer, const Req& req, const std::function<void(Resp&)>& reply) {
     const MapState s = state();
-    SurfelQuery q;
-    q.region = req.shape == 1 ? QueryRegion::sphere(from_dds(req.centre), req.radius)
-                              : QueryRegion::box(from_dds(req.min), from_dds(req.max));
-    if (req.shape > 1) q.region.shape = static_cast<QueryRegion::Shape>(req.shape);  // check_region names it
-    q.depth = req.depth;
-    q.min_points = req.min_points;
-    auto found = query_surfels(*s.map, q);
-    std::vector<slict_msgs_msg_dds__Surfel_> out;
-    if (found.ok()) {
-      out.reserve(found->size());
-      for (const QueriedSurfel& f : *found) out.push_back(to_dds(f.surfel));
-    }
-    dds::QuerySurfelsResponseDds r{};
-    std::string message;
-    head(r, s, found.ok() ? ok_status() : Status(found.error()), message);
-    view(r.surfels, out);
-    answered(s, found.ok());
-    reply(r);
-  }
-
-  void answer_associate(const dds::AssociateRequestDds& req, const std::function<void(dds::AssociateResponseDds&)>& reply) {
-    const MapState s = state();
-    std::vector<Eigen::Vector3d> points(req.points._length);
-    for (uint32_t i = 0; i < req.points._length; ++i) points[i] = from_dds(req.points._buffer[i]);
-    const std::span<const double> ranges(req.ranges._buffer, req.ranges._length);
-    auto found = associate_points(*s.map, points, ranges);
-    std::vector<slict_msgs_msg_dds__SurfelAssociation_> out;
-    if (found.ok()) {
-      out.reserve(found->size());
-      for (const PointAssociation& a : *found) {
-        slict_msgs_msg_dds__SurfelAssociation_ o{};
-        if (a.matches == 0) {
-          out.push_back(o);
-          continue;
-        }
-        Surfel surfel;
-        surfel.depth = a.best.voxel.depth;
-        surfel.count = static_cast<uint32_t>(a.best.count);
-        surfel.mean = a.best.mean;
-        surfel.normal = a.best.normal;
-        surfel.planarity = a.best.planarity;
-        o.matches = a.matches;
-        o.surfel = to_dds(surfel);
-        o.residual = a.best.distance;
-        o.score = a.best.score;
-        out.push_back(o);
-      }
-    }
-    dds::AssociateResponseDds r{};
-    std::string message;
-    head(r, s, found.ok() ? ok_status() : Status(found.error()), message);
-    view(r.associations, out);
-    answered(s, found.ok());
-    reply(r);
-  }
-
-  void answer_region(const dds::GetRegionRequestDds& req, const std::function<void(dds::GetRegionResponseDds&)>& reply) {
-    const MapState s = state();
-    SurfelQuery q;
-    q.region = QueryRegion::box(from_dds(req.min), from_dds(req.max));
-    q.depth = req.depth;
-    q.min_points = req.min_points;
-    Status status = check_depth(req.depth, s.map->options(), false);
-    std::vector<Surfel> surfels;
-    if (status.ok()) {
-      auto found = query_surfels(*s.map, q);
-      if (found.ok()) {
-        surfels.reserve(found->size());
-        for (const QueriedSurfel& f : *found) surfels.push_back(f.surfel);
-      } else {
-        status = found.error();
-      }
-    }
-    const msgs::PointCloud2Msg cloud = surfel_cloud(surfels, Time{});
-    const dds::PointCloud2View v(cloud);
-    dds::GetRegionResponseDds r{};
-    std::string message;
-    head(r, s, status, message);
-    r.cloud = v.msg();
-    answered(s, status.ok());
-    reply(r);
+    answer(s, req, [&](Resp& r) {
+      answered(s, r.success);
+      reply(r);
+    });
   }
 };
 
@@ -178,13 +185,13 @@ Result<std::unique_ptr<MapServices>> MapServices::create(const dds::Participant&
   impl->answered = std::move(answered);
   Impl* self = impl.get();
   SLICT_ASSIGN_OR_RETURN(impl->query, QueryServer::create(p, executor, ns + "/query_surfels", [self](const auto& q, const auto& r) {
-    self->answer_query(q, r);
+    self->serve(answer_query, q, r);
   }));
   SLICT_ASSIGN_OR_RETURN(impl->associate, AssociateServer::create(p, executor, ns + "/associate", [self](const auto& q, const auto& r) {
-    self->answer_associate(q, r);
+    self->serve(answer_associate, q, r);
   }));
   SLICT_ASSIGN_OR_RETURN(impl->region, RegionServer::create(p, executor, ns + "/get_region", [self](const auto& q, const auto& r) {
-    self->answer_region(q, r);
+    self->serve(answer_region, q, r);
   }));
   return std::unique_ptr<MapServices>(new MapServices(std::move(impl)));
 }

@@ -12,6 +12,7 @@
 
 #include "slict/dds/executor.hpp"
 #include "slict/dds/participant.hpp"
+#include "slict/dds/types.hpp"
 #include "slict/interfaces/status.hpp"
 #include "slict/msgs/ros_msgs.hpp"
 #include "slict/mapping/map_query.hpp"
@@ -28,6 +29,16 @@ struct MapState {
 /// The layout of rt/slict/map and of get_region: x y z normal_x normal_y normal_z planarity (float32),
 /// count (uint32), depth (uint8); frame "map".
 msgs::PointCloud2Msg surfel_cloud(std::span<const Surfel> surfels, Time stamp);
+
+/// The answer to one request, from the map state `s`: `reply` gets the response (its sequences and strings
+/// live while it runs), success = false with a message naming what is wrong in the request. Every request
+/// that decodes gets exactly one reply.
+void answer_query(const MapState& s, const dds::QuerySurfelsRequestDds& req,
+                  const std::function<void(dds::QuerySurfelsResponseDds&)>& reply);
+void answer_associate(const MapState& s, const dds::AssociateRequestDds& req,
+                      const std::function<void(dds::AssociateResponseDds&)>& reply);
+void answer_region(const MapState& s, const dds::GetRegionRequestDds& req,
+                   const std::function<void(dds::GetRegionResponseDds&)>& reply);
 
 class MapServices {
  public:

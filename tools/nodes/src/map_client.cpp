@@ -82,10 +82,9 @@ int call(const MapClientArgs& a, const std::string& service, const Req& request,
 }
 
 /// The reply's verdict: kAnswered, or kErrorReply with its message on stderr.
-template <class Resp>
-int verdict(const Resp& r, const std::string& message) {
+int verdict(const MapReply& r) {
   if (r.success) return kAnswered;
-  std::fprintf(stderr, "slict_map_client: the map server refused: %s\n", message.c_str());
+  std::fprintf(stderr, "slict_map_client: the map server refused: %s\n", r.message.c_str());
   return kErrorReply;
 }
 
@@ -107,7 +106,7 @@ std::string surfel_text(const slict_msgs_msg_dds__Surfel_& s) {
 void print(const MapClientArgs& a, json j, const std::vector<std::string>& text, const Latency& latency) {
   if (a.json) {
     if (a.repeat > 1) j["latency"] = latency.to_json();
-    std::cout << j.dump(2) << "\n";
+    std::cout << reply_json_text(j) << "\n";
     return;
   }
   for (const std::string& line : text) std::cout << line << "\n";
@@ -117,6 +116,107 @@ void print(const MapClientArgs& a, json j, const std::vector<std::string>& text,
 std::string state_text(uint64_t version, uint64_t keyframes) {
   return "(map version " + std::to_string(version) + ", " + std::to_string(keyframes) + " keyframes)";
 }
+
+/// The region reply's cloud (the layout of rt/slict/map) as a point table.
+mapping::PointTable region_table(const sensor_msgs_msg_dds__PointCloud2_& c) {
+  using mapping::ScalarType;
+  mapping::PointTable t;
+  const char* names[7] = {"x", "y", "z", "normal_x", "normal_y", "normal_z", "planarity"};
+  for (const char* n : names) t.fields.push_back({n, ScalarType::kFloat32, {}});
+  t.fields.push_back({"count", ScalarType::kUInt32, {}});
+  t.fields.push_back({"depth", ScalarType::kUInt8, {}});
+  // Only surfels whose bytes are all there (64-bit counts: width * height and offsets may pass 2^32).
+  const uint64_t n = uint64_t{c.width} * c.height;
+  for (uint64_t i = 0; i < n && c.point_step >= 33 && (i + 1) * c.point_step <= c.data._length; ++i) {
+    const uint8_t* p = c.data._buffer + i * c.point_step;
+    float v[7];
+    uint32_t count = 0;
+    std::memcpy(v, p, sizeof(v));
+    std::memcpy(&count, p + 28, 4);
+    for (int k = 0; k < 7; ++k) t.fields[static_cast<size_t>(k)].values.push_back(static_cast<double>(v[k]));
+    t.fields[7].values.push_back(count);
+    t.fields[8].values.push_back(p[32]);
+  }
+  return t;
+}
+
+}  // namespace
+
+std::string reply_json_text(const nlohmann::json& j) { return j.dump(2); }
+
+MapReply query_reply(const dds::QuerySurfelsResponseDds& r) {
+  MapReply o{bool(r.success), r.message ? r.message : "", {}, {}};
+  o.json = {{"success", o.success}, {"message", o.message}, {"map_version", r.map_version},
+            {"keyframes", r.keyframes}, {"surfels", json::array()}};
+  o.text = {std::to_string(r.surfels._length) + " surfels " + state_text(r.map_version, r.keyframes)};
+  for (uint32_t i = 0; i < r.surfels._length; ++i) {
+    o.json["surfels"].push_back(surfel_json(r.surfels._buffer[i]));
+    o.text.push_back(surfel_text(r.surfels._buffer[i]));
+  }
+  return o;
+}
+
+MapReply associate_reply(const dds::AssociateResponseDds& r) {
+  MapReply o{bool(r.success), r.message ? r.message : "", {}, {}};
+  o.json = {{"success", o.success}, {"message", o.message}, {"map_version", r.map_version},
+            {"keyframes", r.keyframes}, {"associations", json::array()}};
+  uint32_t matched = 0;
+  for (uint32_t i = 0; i < r.associations._length; ++i) {
+    const auto& s = r.associations._buffer[i];
+    if (s.matches == 0) {
+      o.json["associations"].push_back({{"matches", 0}});
+      o.text.push_back(std::to_string(i) + ": none");
+      continue;
+    }
+    ++matched;
+    o.json["associations"].push_back({{"matches", s.matches}, {"surfel", surfel_json(s.surfel)},
+                                      {"residual", s.residual}, {"score", s.score}});
+    char b[96];
+    std::snprintf(b, sizeof(b), ": residual %+.4f m  score %.3f  (%u passing)  ", s.residual, s.score, s.matches);
+    o.text.push_back(std::to_string(i) + b + surfel_text(s.surfel));
+  }
+  o.text.insert(o.text.begin(), std::to_string(matched) + " of " + std::to_string(r.associations._length) +
+                                    " points associated " + state_text(r.map_version, r.keyframes));
+  return o;
+}
+
+MapReply region_reply(const dds::GetRegionResponseDds& r, int depth, mapping::PointTable& table) {
+  MapReply o{bool(r.success), r.message ? r.message : "", {}, {}};
+  table = region_table(r.cloud);
+  o.json = {{"success", o.success}, {"message", o.message}, {"map_version", r.map_version},
+            {"keyframes", r.keyframes}, {"points", table.size()}};
+  o.text = {std::to_string(table.size()) + " surfels at depth " + std::to_string(depth) + " " +
+            state_text(r.map_version, r.keyframes)};
+  return o;
+}
+
+MapReply export_reply(const dds::ExportMapResponseDds& r) {
+  MapReply o{bool(r.success), r.message ? r.message : "", {}, {}};
+  o.json = {{"success", o.success}, {"message", o.message}, {"files", json::array()}};
+  for (uint32_t i = 0; i < r.files._length; ++i) {
+    const char* f = r.files._buffer[i] ? r.files._buffer[i] : "";
+    o.json["files"].push_back(f);
+    o.text.push_back(std::string("wrote ") + f);
+  }
+  return o;
+}
+
+MapReply stats_reply(const dds::GetMapStatsResponseDds& r) {
+  MapReply o{bool(r.success), r.message ? r.message : "", {}, {}};
+  std::vector<uint64_t> nodes(r.nodes_per_depth._buffer, r.nodes_per_depth._buffer + r.nodes_per_depth._length);
+  o.json = {{"success", o.success}, {"message", o.message}, {"keyframes", r.keyframes}, {"points", r.points},
+            {"robots", r.robots}, {"corrections_applied", r.corrections_applied}, {"nodes_per_depth", nodes},
+            {"memory_bytes", r.memory_bytes}, {"map_version", r.map_version}};
+  std::string per_depth;
+  for (size_t d = 0; d < nodes.size(); ++d) per_depth += " " + std::to_string(d) + ":" + std::to_string(nodes[d]);
+  o.text = {"keyframes " + std::to_string(r.keyframes) + ", points " + std::to_string(r.points) + ", robots " +
+                std::to_string(r.robots) + ", corrections applied " + std::to_string(r.corrections_applied),
+            "nodes per depth" + per_depth,
+            "memory " + std::to_string(r.memory_bytes) + " B, map version " + std::to_string(r.map_version)};
+  return o;
+}
+
+namespace {
 
 int run_query(const MapClientArgs& a) {
   if (a.box.empty() == a.sphere.empty()) return bad_input("query: give exactly one of --box and --sphere");
@@ -132,26 +232,15 @@ int run_query(const MapClientArgs& a) {
   }
   req.depth = a.depth;
   req.min_points = a.min_points;
-  json j;
-  std::vector<std::string> text;
-  int v = kAnswered;
+  MapReply reply;
   Latency latency;
   const int rc = call<dds::QuerySurfelsRequestDds, dds::QuerySurfelsResponseDds>(
       a, "/query_surfels", req,
-      [&](const dds::QuerySurfelsResponseDds& r) {
-        const std::string message = r.message ? r.message : "";
-        v = verdict(r, message);
-        j = {{"success", bool(r.success)}, {"message", message}, {"map_version", r.map_version},
-             {"keyframes", r.keyframes}, {"surfels", json::array()}};
-        text = {std::to_string(r.surfels._length) + " surfels " + state_text(r.map_version, r.keyframes)};
-        for (uint32_t i = 0; i < r.surfels._length; ++i) {
-          j["surfels"].push_back(surfel_json(r.surfels._buffer[i]));
-          text.push_back(surfel_text(r.surfels._buffer[i]));
-        }
-      },
+      [&](const dds::QuerySurfelsResponseDds& r) { reply = query_reply(r); },
       &latency);
   if (rc != kAnswered) return rc;
-  if (v == kAnswered) print(a, j, text, latency);
+  const int v = verdict(reply);
+  if (v == kAnswered) print(a, reply.json, reply.text, latency);
   return v;
 }
 
@@ -197,62 +286,16 @@ int run_associate(const MapClientArgs& a) {
   req.points._length = req.points._maximum = static_cast<uint32_t>(points.size());
   req.points._buffer = points.data();
   req.points._release = false;
-  json j;
-  std::vector<std::string> text;
-  int v = kAnswered;
+  MapReply reply;
   Latency latency;
   const int rc = call<dds::AssociateRequestDds, dds::AssociateResponseDds>(
       a, "/associate", req,
-      [&](const dds::AssociateResponseDds& r) {
-        const std::string message = r.message ? r.message : "";
-        v = verdict(r, message);
-        j = {{"success", bool(r.success)}, {"message", message}, {"map_version", r.map_version},
-             {"keyframes", r.keyframes}, {"associations", json::array()}};
-        uint32_t matched = 0;
-        text.clear();
-        for (uint32_t i = 0; i < r.associations._length; ++i) {
-          const auto& s = r.associations._buffer[i];
-          if (s.matches == 0) {
-            j["associations"].push_back({{"matches", 0}});
-            text.push_back(std::to_string(i) + ": none");
-            continue;
-          }
-          ++matched;
-          j["associations"].push_back({{"matches", s.matches}, {"surfel", surfel_json(s.surfel)},
-                                       {"residual", s.residual}, {"score", s.score}});
-          char b[96];
-          std::snprintf(b, sizeof(b), ": residual %+.4f m  score %.3f  (%u passing)  ", s.residual, s.score, s.matches);
-          text.push_back(std::to_string(i) + b + surfel_text(s.surfel));
-        }
-        text.insert(text.begin(), std::to_string(matched) + " of " + std::to_string(r.associations._length) +
-                                      " points associated " + state_text(r.map_version, r.keyframes));
-      },
+      [&](const dds::AssociateResponseDds& r) { reply = associate_reply(r); },
       &latency);
   if (rc != kAnswered) return rc;
-  if (v == kAnswered) print(a, j, text, latency);
+  const int v = verdict(reply);
+  if (v == kAnswered) print(a, reply.json, reply.text, latency);
   return v;
-}
-
-/// The region reply's cloud (the layout of rt/slict/map) as a point table.
-mapping::PointTable region_table(const sensor_msgs_msg_dds__PointCloud2_& c) {
-  using mapping::ScalarType;
-  mapping::PointTable t;
-  const char* names[7] = {"x", "y", "z", "normal_x", "normal_y", "normal_z", "planarity"};
-  for (const char* n : names) t.fields.push_back({n, ScalarType::kFloat32, {}});
-  t.fields.push_back({"count", ScalarType::kUInt32, {}});
-  t.fields.push_back({"depth", ScalarType::kUInt8, {}});
-  const uint32_t n = c.width * c.height;
-  for (uint32_t i = 0; i < n && c.point_step >= 33 && (i + 1) * c.point_step <= c.data._length; ++i) {
-    const uint8_t* p = c.data._buffer + size_t{i} * c.point_step;
-    float v[7];
-    uint32_t count = 0;
-    std::memcpy(v, p, sizeof(v));
-    std::memcpy(&count, p + 28, 4);
-    for (int k = 0; k < 7; ++k) t.fields[static_cast<size_t>(k)].values.push_back(static_cast<double>(v[k]));
-    t.fields[7].values.push_back(count);
-    t.fields[8].values.push_back(p[32]);
-  }
-  return t;
 }
 
 int run_region(const MapClientArgs& a) {
@@ -262,86 +305,52 @@ int run_region(const MapClientArgs& a) {
   req.max = point(a.box[3], a.box[4], a.box[5]);
   req.depth = a.depth;
   req.min_points = a.min_points;
-  json j;
-  std::vector<std::string> text;
-  int v = kAnswered;
+  MapReply reply;
   mapping::PointTable table;
   Latency latency;
   const int rc = call<dds::GetRegionRequestDds, dds::GetRegionResponseDds>(
       a, "/get_region", req,
-      [&](const dds::GetRegionResponseDds& r) {
-        const std::string message = r.message ? r.message : "";
-        v = verdict(r, message);
-        table = region_table(r.cloud);
-        j = {{"success", bool(r.success)}, {"message", message}, {"map_version", r.map_version},
-             {"keyframes", r.keyframes}, {"points", r.cloud.width * r.cloud.height}};
-        text = {std::to_string(r.cloud.width * r.cloud.height) + " surfels at depth " + std::to_string(a.depth) + " " +
-                state_text(r.map_version, r.keyframes)};
-      },
+      [&](const dds::GetRegionResponseDds& r) { reply = region_reply(r, a.depth, table); },
       &latency);
   if (rc != kAnswered) return rc;
-  if (v != kAnswered) return v;
+  if (const int v = verdict(reply); v != kAnswered) return v;
   if (!a.out.empty()) {
     if (const Status s = mapping::write_point_table(a.out, table); !s.ok()) return bad_input(s.error().message);
-    j["file"] = a.out;
-    text.push_back("written to " + a.out);
+    reply.json["file"] = a.out;
+    reply.text.push_back("written to " + a.out);
   }
-  print(a, j, text, latency);
-  return v;
+  print(a, reply.json, reply.text, latency);
+  return kAnswered;
 }
 
 int run_export(const MapClientArgs& a) {
   dds::ExportMapRequestDds req{};
   req.directory = const_cast<char*>(a.directory.c_str());
   req.formats = const_cast<char*>(a.formats.c_str());
-  json j;
-  std::vector<std::string> text;
-  int v = kAnswered;
+  MapReply reply;
   Latency latency;
   const int rc = call<dds::ExportMapRequestDds, dds::ExportMapResponseDds>(
       a, "/export_map", req,
-      [&](const dds::ExportMapResponseDds& r) {
-        const std::string message = r.message ? r.message : "";
-        v = verdict(r, message);
-        j = {{"success", bool(r.success)}, {"message", message}, {"files", json::array()}};
-        text.clear();
-        for (uint32_t i = 0; i < r.files._length; ++i) {
-          j["files"].push_back(r.files._buffer[i]);
-          text.push_back(std::string("wrote ") + r.files._buffer[i]);
-        }
-      },
+      [&](const dds::ExportMapResponseDds& r) { reply = export_reply(r); },
       &latency);
   if (rc != kAnswered) return rc;
-  if (v == kAnswered) print(a, j, text, latency);
+  const int v = verdict(reply);
+  if (v == kAnswered) print(a, reply.json, reply.text, latency);
   return v;
 }
 
 int run_stats(const MapClientArgs& a) {
   dds::GetMapStatsRequestDds req{};
   req.robot_id = a.robot < 0 ? 0xFFFFFFFFu : static_cast<uint32_t>(a.robot);
-  json j;
-  std::vector<std::string> text;
-  int v = kAnswered;
+  MapReply reply;
   Latency latency;
   const int rc = call<dds::GetMapStatsRequestDds, dds::GetMapStatsResponseDds>(
       a, "/get_map_stats", req,
-      [&](const dds::GetMapStatsResponseDds& r) {
-        const std::string message = r.message ? r.message : "";
-        v = verdict(r, message);
-        std::vector<uint64_t> nodes(r.nodes_per_depth._buffer, r.nodes_per_depth._buffer + r.nodes_per_depth._length);
-        j = {{"success", bool(r.success)}, {"message", message}, {"keyframes", r.keyframes}, {"points", r.points},
-             {"robots", r.robots}, {"corrections_applied", r.corrections_applied}, {"nodes_per_depth", nodes},
-             {"memory_bytes", r.memory_bytes}, {"map_version", r.map_version}};
-        std::string per_depth;
-        for (size_t d = 0; d < nodes.size(); ++d) per_depth += " " + std::to_string(d) + ":" + std::to_string(nodes[d]);
-        text = {"keyframes " + std::to_string(r.keyframes) + ", points " + std::to_string(r.points) + ", robots " +
-                    std::to_string(r.robots) + ", corrections applied " + std::to_string(r.corrections_applied),
-                "nodes per depth" + per_depth,
-                "memory " + std::to_string(r.memory_bytes) + " B, map version " + std::to_string(r.map_version)};
-      },
+      [&](const dds::GetMapStatsResponseDds& r) { reply = stats_reply(r); },
       &latency);
   if (rc != kAnswered) return rc;
-  if (v == kAnswered) print(a, j, text, latency);
+  const int v = verdict(reply);
+  if (v == kAnswered) print(a, reply.json, reply.text, latency);
   return v;
 }
 

@@ -8,6 +8,10 @@
 #include <vector>
 
 #include <CLI/CLI.hpp>
+#include <nlohmann/json.hpp>
+
+#include "slict/dds/types.hpp"
+#include "slict/mapping/pcd_ply.hpp"
 
 namespace slict::nodes {
 
@@ -33,6 +37,22 @@ struct MapClientArgs {
   // stats
   int64_t robot = -1;
 };
+
+/// A reply as slict_map_client reads it: the verdict, the server's message, and what it prints (--json, text).
+struct MapReply {
+  bool success = false;
+  std::string message;
+  nlohmann::json json;
+  std::vector<std::string> text;
+};
+/// What --json prints of a reply.
+std::string reply_json_text(const nlohmann::json& j);
+MapReply query_reply(const dds::QuerySurfelsResponseDds& r);
+MapReply associate_reply(const dds::AssociateResponseDds& r);
+/// Also the reply's cloud as a point table (the surfels whose bytes are all there).
+MapReply region_reply(const dds::GetRegionResponseDds& r, int depth, mapping::PointTable& table);
+MapReply export_reply(const dds::ExportMapResponseDds& r);
+MapReply stats_reply(const dds::GetMapStatsResponseDds& r);
 
 /// Adds the subcommands and their options to `app`.
 void add_map_client_commands(CLI::App& app, MapClientArgs& args);
