@@ -170,6 +170,7 @@ Result<std::vector<ScanReport>> Estimator::Impl::process(const ScanBundle& b) {
     ScanReport r;
     r.index = b.index;
     r.initialising = !initialized;
+    r.skipped = true;
     return std::vector<ScanReport>{r};
   }
   // A bundle without IMU while scans wait for initialisation waits with them, so that the reports stay
@@ -267,6 +268,7 @@ Result<ScanReport> Estimator::Impl::process_initialized(const ScanBundle& b) {
   const uint64_t first_state = last_id();
   if (!add_states(b, report)) {
     ++stats.skipped_scans;
+    report.skipped = true;
     return report;
   }
   WindowScan scan;

@@ -327,7 +327,9 @@ ScanBundle Synchronizer::emit(int64_t t_end_ns) {
   }
   if (!imu_newest_ns_ || *imu_newest_ns_ < t_end_ns) imu_silent_ = true;
   collect_points(t_start_ns, t_end_ns, bundle);
-  collect_imu(t_start_ns, t_end_ns, bundle);
+  // The IMU from the previous bundle's end, where the estimator's last state is: after a pause of the primary
+  // lidar (t_start later than that end) the samples of the pause carry the motion across it.
+  collect_imu(emitted_end_ns_ ? std::min(t_start_ns, *emitted_end_ns_) : t_start_ns, t_end_ns, bundle);
   emitted_end_ns_ = t_end_ns;
   pending_ends_ns_.erase(pending_ends_ns_.begin());
   ++stats_.bundles_emitted;

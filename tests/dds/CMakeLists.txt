@@ -52,3 +52,7 @@ slict_dds_process_test(test_dds_security test_security.cpp)
 target_compile_definitions(test_dds_security PRIVATE SLICT_SECURITY_PROBE_BIN="$<TARGET_FILE:security_probe>"
   SLICT_RECORD_BIN="$<TARGET_FILE:slict_record>")
 add_dependencies(test_dds_security security_probe slict_record)
+
+# Sensor faults (slict_play --fault) into slict_odometry: each counted and reported, nothing lost (domain
+# offsets 10 to 13).
+slict_dds_process_test(test_dds_faults test_faults.cpp)

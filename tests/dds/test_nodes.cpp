@@ -234,7 +234,7 @@ TEST(DdsNodes, BadSamplesOnTheWireAreCountedAndReported) {
 
   const std::string odom_log = stop(odometry);
   const std::string map_log = stop(map);
-  EXPECT_NE(odom_log.find("bad 1 clouds, 1 imu; out of order 0 clouds, 2 imu"), std::string::npos) << odom_log;
+  EXPECT_NE(odom_log.find("bad 1 clouds, 1 imu; out of order 0 clouds, 1 imu; duplicate 0 clouds, 1 imu"), std::string::npos) << odom_log;
   EXPECT_NE(odom_log.find("point_step"), std::string::npos) << odom_log;
   EXPECT_NE(map_log.find("1 keyframes from 1 robot(s)"), std::string::npos) << map_log;
   EXPECT_NE(map_log.find("1 duplicates, 1 of unknown robots"), std::string::npos) << map_log;

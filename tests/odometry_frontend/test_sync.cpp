@@ -272,6 +272,33 @@ TEST(Sync, ALidarThatStopsDoesNotStallTheOthers) {
   EXPECT_EQ(sync.statistics().bundles_incomplete, missed);
 }
 
+TEST(Sync, AfterAPauseOfThePrimaryLidarTheBundleCarriesTheImuAcrossIt) {
+  std::vector<LidarSpec> specs = two_lidars();
+  specs.resize(1);
+  std::vector<Message> ms = test::make_messages(specs, Duration::microseconds(2500), Duration::milliseconds(2300));
+  // The primary lidar sends nothing stamped in [0.8, 1.3) s (lidar clock): five scans withheld.
+  const Time pause_from = base_time() + Duration::milliseconds(800), pause_to = base_time() + Duration::milliseconds(1300);
+  std::erase_if(ms, [&](const Message& m) { return m.is_lidar && m.cloud.stamp >= pause_from && m.cloud.stamp < pause_to; });
+  Synchronizer sync = make_sync(options_for(specs));
+  const std::vector<ScanBundle> bundles = test::run_sync(sync, ms);
+  size_t after_pause = 0;
+  for (size_t i = 1; i < bundles.size(); ++i) {
+    const ScanBundle& b = bundles[i];
+    const Time previous_end = bundles[i - 1].t_end;
+    // The IMU starts at or before the previous bundle's end (where the estimator's last state is), pause or not,
+    // and has no step longer than its own period.
+    ASSERT_FALSE(b.imu.empty()) << "bundle " << b.index;
+    EXPECT_LE(b.imu.front().stamp, previous_end) << "bundle " << b.index;
+    EXPECT_GE(b.imu.back().stamp, b.t_end) << "bundle " << b.index;
+    EXPECT_FALSE(b.imu_gap) << "bundle " << b.index;
+    if (b.t_start > previous_end) {
+      ++after_pause;
+      EXPECT_GT(b.imu.size(), 200u);  // 0.6 s of samples at 400 Hz
+    }
+  }
+  EXPECT_EQ(after_pause, 1u);
+}
+
 TEST(Sync, ALidarThatNeverPublishesIsCountedInEveryBundle) {
   std::vector<LidarSpec> specs = two_lidars();
   std::vector<Message> messages = test::make_messages(specs, Duration::microseconds(2500), Duration::milliseconds(2300));

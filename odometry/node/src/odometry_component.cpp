@@ -51,6 +51,8 @@ struct OdometryComponent::Impl {
   std::unique_ptr<detail::SensorMerge> merge;
   dds::Executor* executor = nullptr;
   Eigen::Vector3d last_gyro_body = Eigen::Vector3d::Zero();
+  std::vector<std::optional<Time>> newest;    // per stream (0 the IMU, 1 + lidar index): the newest stamp
+  std::vector<std::optional<Time>> fed_scan;  // per lidar: the newest scan stamp passed to the synchroniser
   bool finished = false;
 
   mutable std::mutex mutex;  // stats (read from other threads)
@@ -103,11 +105,13 @@ struct OdometryComponent::Impl {
 
   /// Into the merge (SensorMerge: delivery order across streams), then whatever may go on to the synchroniser.
   void admit(detail::SensorEvent e, Time stamp, const std::string& topic, uint64_t OdometryComponentStats::*out_of_order) {
+    note_step(static_cast<size_t>(e.priority), stamp, topic);
     switch (merge->add(e, stamp)) {
       case detail::SensorMerge::Admit::kQueued:
         break;
       case detail::SensorMerge::Admit::kDuplicate:
-        count(out_of_order, topic + ": a second sample stamped " + stamp.to_string() + " (dropped)");
+        count(e.priority == 0 ? &OdometryComponentStats::duplicate_imu : &OdometryComponentStats::duplicate_clouds,
+              topic + ": a second sample stamped " + stamp.to_string() + " (dropped)");
         return;
       case detail::SensorMerge::Admit::kOutOfOrder:
         count(out_of_order, topic + ": sample stamped " + stamp.to_string() + " arrived after a later one (reordered)");
@@ -118,6 +122,39 @@ struct OdometryComponent::Impl {
         feed(e);
         return;
     }
+  }
+
+  /// Clock jumps, from the step between a stream's newest stamp and this one in arrival order (stream 0 the
+  /// IMU, 1 + i lidar i). A step back beyond the merge's window cannot be transport delay: the sender's clock
+  /// went back (what follows is late for the synchroniser until the stamps pass what it emitted, and counted
+  /// there). The IMU is dense: a step forward longer than kClockJumpForward is its clock, not a lost sample.
+  void note_step(size_t stream, Time stamp, const std::string& topic) {
+    if (newest.size() <= stream) newest.resize(stream + 1);
+    std::optional<Time>& last = newest[stream];
+    if (last) {
+      const Duration step = stamp - *last;
+      if (step < -options.reorder_window || (stream == 0 && step > kClockJumpForward)) {
+        count(&OdometryComponentStats::clock_jumps, topic + ": stamps jumped " + std::to_string(step.seconds()) +
+                                                        " s (from " + last->to_string() + " to " + stamp.to_string() + ")");
+        last = stamp;  // the stream's new timeline
+        return;
+      }
+    }
+    if (!last || stamp > *last) last = stamp;
+  }
+
+  /// A lidar's pause: a scan more than 2.5 sweep periods after the previous one of its lidar (two scans or more
+  /// missing), in the merge's order, so that a reordered scan is no gap (one released after its successor
+  /// leaves a step of two periods).
+  void note_lidar_gap(size_t lidar, Time stamp) {
+    if (fed_scan.size() <= lidar) fed_scan.resize(lidar + 1);
+    std::optional<Time>& last = fed_scan[lidar];
+    const LidarOptions& lo = options.sensors.lidars[lidar];
+    if (last && stamp - *last > lo.sweep_period * 5 / 2) {
+      count(&OdometryComponentStats::lidar_gaps, lo.topic + ": no scan for " + std::to_string((stamp - *last).seconds()) +
+                                                     " s before the one stamped " + stamp.to_string());
+    }
+    if (!last || stamp > *last) last = stamp;
   }
 
   /// One turn of the sensor handler: everything the sensor readers hold now goes into the merge (so that the
@@ -140,6 +177,7 @@ struct OdometryComponent::Impl {
 
   void feed(detail::SensorEvent& e) {
     if (auto* cloud = std::get_if<PointCloud>(&e.data)) {
+      note_lidar_gap(e.lidar, cloud->stamp);
       const Status s = sync->add_lidar(e.lidar, *cloud);
       if (!s.ok()) count(&OdometryComponentStats::bad_clouds, options.sensors.lidars[e.lidar].topic + ": " + s.error().message);
     } else {
@@ -175,6 +213,14 @@ struct OdometryComponent::Impl {
   }
 
   void drain() {
+    struct CopyCounts {  // the synchroniser's and the estimator's counts into stats, however drain() returns
+      Impl& m;
+      ~CopyCounts() {
+        std::lock_guard<std::mutex> lock(m.mutex);
+        m.stats.sync = m.sync->statistics();
+        m.stats.skipped_scans = m.estimator->statistics().skipped_scans;
+      }
+    } copy_counts{*this};
     while (auto bundle = sync->next_bundle()) {
       auto reports = estimator->process(*bundle);
       if (!reports.ok()) {
@@ -188,6 +234,7 @@ struct OdometryComponent::Impl {
 
   void publish(const std::vector<ScanReport>& reports) {
     for (const ScanReport& r : reports) {
+      if (r.skipped) continue;  // no state: counted (skipped_scans), nothing to publish
       const Pose T = r.state.T_world_body();
       const dds::OdometryView odom(r.state.stamp, T, r.state.v_world, last_gyro_body - r.state.bias_gyro,
                                    options.odom_frame, options.body_frame);
@@ -317,8 +364,21 @@ std::string OdometryComponent::summary() const {
     << s.corrections_applied << " corrections applied (" << s.corrections_stale << " stale, "
     << s.corrections_other_robot << " for other robots, " << s.corrections_bad << " bad); received " << s.clouds
     << " clouds, " << s.imu << " imu; bad " << s.bad_clouds << " clouds, " << s.bad_imu << " imu; out of order "
-    << s.out_of_order_clouds << " clouds, " << s.out_of_order_imu << " imu; " << s.degenerate_scans
-    << " degenerate scans";
+    << s.out_of_order_clouds << " clouds, " << s.out_of_order_imu << " imu; duplicate " << s.duplicate_clouds
+    << " clouds, " << s.duplicate_imu << " imu; " << s.lidar_gaps << " lidar gaps, " << s.sync.imu.gaps
+    << " imu gaps (longest " << s.sync.imu.longest_gap.seconds() << " s), " << s.clock_jumps << " clock jumps; "
+    << s.degenerate_scans << " degenerate scans";
+  uint64_t scans_late = 0, scans_early = 0, scans_duplicate = 0;
+  for (const LidarSyncStatistics& l : s.sync.lidars) {
+    scans_late += l.scans_late;
+    scans_early += l.scans_early;
+    scans_duplicate += l.scans_duplicate;
+  }
+  o << "; sync: " << s.sync.bundles_emitted << " bundles (" << s.sync.bundles_imu_gap << " with an imu gap, "
+    << s.sync.bundles_incomplete << " incomplete), " << s.skipped_scans << " skipped without imu; scans dropped "
+    << scans_duplicate << " duplicate, " << scans_early << " early, with late points " << scans_late
+    << "; imu dropped " << s.sync.imu.duplicate << " duplicate, " << s.sync.imu.late << " late, " << s.sync.imu.early
+    << " early, " << s.sync.imu.expired << " expired";
   if (!s.first_error.empty()) o << "; first problem: " << s.first_error;
   if (!s.last_error.empty() && s.last_error != s.first_error) o << "; last problem: " << s.last_error;
   return o.str();

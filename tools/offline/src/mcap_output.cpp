@@ -86,7 +86,7 @@ Status McapOutput::add_reports(const std::vector<odometry::ScanReport>& reports)
     if (bundles_.empty() || bundles_.front().index != r.index) {
       return make_error(ErrorCode::kFailed, "--mcap: no bundle kept for scan " + std::to_string(r.index));
     }
-    if (!r.initialising) SLICT_RETURN_IF_ERROR(write_scan(r, bundles_.front()));
+    if (!r.initialising && !r.skipped) SLICT_RETURN_IF_ERROR(write_scan(r, bundles_.front()));
     bundles_.pop_front();
   }
   return ok_status();

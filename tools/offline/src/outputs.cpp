@@ -191,7 +191,7 @@ Status write_scan_table(const fs::path& path, const std::vector<odometry::ScanRe
          "final_cost,degenerate_directions,info0,info1,info2,dx,dy,dz,keyframe\n";
   char line[1024];
   for (const odometry::ScanReport& r : reports) {
-    if (r.initialising) continue;
+    if (r.initialising || r.skipped) continue;
     const odometry::NavState& x = r.state;
     const Eigen::Vector3d& d = r.degenerate_direction;
     const Eigen::Vector3d& info = r.translation_information;

@@ -19,6 +19,7 @@
 #include "slict/io/msg_encoding.hpp"
 #include "slict/io/sensor_source.hpp"
 #include "slict/msgs/cloud_decode.hpp"
+#include "faults.hpp"
 
 namespace {
 
@@ -29,6 +30,7 @@ struct PlayArgs {
   std::string dataset, config, dds_config, qos = "playback";
   dds::SecurityOptions security;
   std::vector<OptionOverride> overrides;  // --set into --config
+  std::vector<std::string> faults;        // --fault SPEC (faults.hpp)
   uint32_t domain = 0;
   double rate = 1.0;
   uint32_t wait_for = 0;
@@ -57,6 +59,11 @@ class Publishers {
     SLICT_ASSIGN_OR_RETURN(auto* w, get(imus_, topic));
     const dds::ImuDds msg = dds::to_dds(m);
     return write(*w, msg);
+  }
+  /// One message of the fault injector (faults.hpp) onto its topic.
+  Status send(const play::PlayMessage& m) {
+    if (const auto* imu = std::get_if<msgs::ImuMsg>(&m.msg)) return this->imu(m.topic, *imu);
+    return cloud(m.topic, std::get<msgs::PointCloud2Msg>(m.msg));
   }
   /// Creates the writers up front (so subscribers can match before the first message).
   Status declare(const std::string& topic, bool is_cloud) {
@@ -115,6 +122,10 @@ class Publishers {
   std::map<std::string, dds::Writer<dds::ImuDds>> imus_;
 };
 
+play::FaultInjector::Send send_to(Publishers& pub) {
+  return [&pub](const play::PlayMessage& m) { return pub.send(m); };
+}
+
 struct Progress {
   bool quiet = false;
   uint64_t messages = 0, total = 0;
@@ -128,7 +139,8 @@ struct Progress {
   }
 };
 
-Status play_bag(io::MessageReader& reader, Publishers& pub, const PlayArgs& a, Progress& progress) {
+Status play_bag(io::MessageReader& reader, Publishers& pub, const PlayArgs& a, Progress& progress,
+                play::FaultInjector& faults) {
   std::vector<std::string> topics;
   for (const io::TopicInfo& t : reader.topics()) {
     const bool cloud = msgs::is_pointcloud2_type(t.type), imu = msgs::is_imu_type(t.type);
@@ -147,20 +159,21 @@ Status play_bag(io::MessageReader& reader, Publishers& pub, const PlayArgs& a, P
   return reader.read(topics, [&](const io::Message& m) -> Status {
     if (!t0) t0 = m.log_time;
     pace(m.log_time, *t0, start, a.rate);
+    play::PlayMessage out{m.topic->name, {}};
     if (msgs::is_pointcloud2_type(m.topic->type)) {
-      SLICT_ASSIGN_OR_RETURN(auto msg, io::decode_pointcloud2(m.data, m.topic->encoding));
-      SLICT_RETURN_IF_ERROR(pub.cloud(m.topic->name, msg));
+      SLICT_ASSIGN_OR_RETURN(out.msg, io::decode_pointcloud2(m.data, m.topic->encoding));
     } else {
-      SLICT_ASSIGN_OR_RETURN(auto msg, io::decode_imu(m.data, m.topic->encoding));
-      SLICT_RETURN_IF_ERROR(pub.imu(m.topic->name, msg));
+      SLICT_ASSIGN_OR_RETURN(out.msg, io::decode_imu(m.data, m.topic->encoding));
     }
+    SLICT_RETURN_IF_ERROR(faults.push((m.log_time - *t0).seconds(), std::move(out), send_to(pub)));
     progress.tick((m.log_time - *t0).seconds());
     return ok_status();
   });
 }
 
 /// A dataset without bag messages (KITTI raw): the reader's decoded scans and IMU samples, re-encoded.
-Status play_source(const std::string& path, Publishers& pub, const PlayArgs& a, Progress& progress) {
+Status play_source(const std::string& path, Publishers& pub, const PlayArgs& a, Progress& progress,
+                   play::FaultInjector& faults) {
   app::SystemOptions options;
   if (a.config.empty()) {
     return make_error(ErrorCode::kInvalidArgument, path + " is not a bag: give --config to name its sensors (config/kitti.yaml)");
@@ -186,12 +199,14 @@ Status play_source(const std::string& path, Publishers& pub, const PlayArgs& a, 
       PointCloud cloud = e.scan().cloud;
       cloud.stamp = cloud.stamp - lidar.time_offset;  // back to the lidar's clock: the subscriber adds it again
       layout.stamp_position = StampPosition::kStart;
-      SLICT_ASSIGN_OR_RETURN(auto msg, msgs::make_pointcloud2(cloud, layout));
-      SLICT_RETURN_IF_ERROR(pub.cloud(lidar.topic, msg));
+      play::PlayMessage out{lidar.topic, {}};
+      SLICT_ASSIGN_OR_RETURN(out.msg, msgs::make_pointcloud2(cloud, layout));
+      SLICT_RETURN_IF_ERROR(faults.push((e.stamp - *t0).seconds(), std::move(out), send_to(pub)));
     } else {
       ImuSample s = e.imu();
       s.stamp = s.stamp - options.sensors.imu.time_offset;
-      SLICT_RETURN_IF_ERROR(pub.imu(options.sensors.imu.topic, msgs::make_imu_msg(s, "imu")));
+      play::PlayMessage out{options.sensors.imu.topic, msgs::make_imu_msg(s, "imu")};
+      SLICT_RETURN_IF_ERROR(faults.push((e.stamp - *t0).seconds(), std::move(out), send_to(pub)));
     }
     progress.tick((e.stamp - *t0).seconds());
     return true;
@@ -220,7 +235,18 @@ int main(int argc, char** argv) {
   app.add_option("--security", a.security.dir, "DDS Security folder made by slict_security init (default: no security)");
   app.add_option("--identity", a.security.identity, "identity in the --security folder")->default_str("slict_play");
   app.add_flag("--quiet", a.quiet, "no progress lines");
+  app.add_option("--fault", a.faults,
+                 "inject a fault (repeatable): lidar-stop:FROM:TO, imu-gap:FROM:SECONDS, clock-jump:AT:SECONDS, "
+                 "duplicate-imu:N, duplicate-cloud:N, swap-imu:N, swap-cloud:N (s of data time; tools/play/README.md)")
+      ->check([](const std::string& spec) {
+        play::FaultPlan scratch;
+        const Status s = play::add_fault(spec, scratch);
+        return s.ok() ? std::string() : s.error().message;
+      });
   if (const auto rc = cli::parse(app, argc, argv)) return *rc;
+  play::FaultPlan plan;
+  for (const std::string& f : a.faults) (void)play::add_fault(f, plan);  // checked while parsing
+  play::FaultInjector faults(plan);
   dds::ParticipantOptions po;
   po.domain = a.domain;
   po.config_file = a.dds_config;
@@ -236,14 +262,16 @@ int main(int argc, char** argv) {
   Status played = ok_status();
   auto reader = io::open_bag(a.dataset);
   if (reader.ok()) {
-    played = play_bag(**reader, pub, a, progress);
+    played = play_bag(**reader, pub, a, progress, faults);
   } else {
-    played = play_source(a.dataset, pub, a, progress);
+    played = play_source(a.dataset, pub, a, progress, faults);
   }
+  if (played.ok()) played = faults.flush(send_to(pub));
   if (!played.ok()) return fail(played.error().message);
   pub.wait_for_acks(Duration::seconds(10));
   const double wall = std::chrono::duration<double>(Clock::now() - t_start).count();
   std::printf("slict_play: %llu messages published in %.2f s (%llu write retries)\n",
               static_cast<unsigned long long>(progress.messages), wall, static_cast<unsigned long long>(pub.retries));
+  if (!plan.empty()) std::printf("slict_play: %s\n", faults.counts().to_string().c_str());
   return cli::kExitOk;
 }

@@ -59,6 +59,7 @@ struct ScanReport {
   Eigen::Vector3d translation_information = Eigen::Vector3d::Zero();  // shares, ascending
   bool keyframe = false;           // a keyframe was made (from the scan that left the window)
   bool initialising = false;       // buffered for initialisation; no state yet
+  bool skipped = false;            // no IMU across the scan: no state was made for it (`state` is empty)
 };
 
 struct EstimatorStatistics {

@@ -130,7 +130,8 @@ struct ScanBundle {
   /// lidar_id = index of the lidar in SyncOptions::lidars.
   PointCloud points_body;
   /// Time-ordered, unique stamps: the last sample at or before t_start (or the first after it, when none
-  /// is) through the first at or after t_end (or the last one received).
+  /// is) through the first at or after t_end (or the last one received). When the primary lidar paused (t_start
+  /// after the previous bundle's end), from the last sample at or before that end: the motion across the pause.
   std::vector<ImuSample> imu;
   std::vector<LidarContribution> lidars;
   bool imu_covers_window = false;  // imu has a sample at or before t_start and one at or after t_end

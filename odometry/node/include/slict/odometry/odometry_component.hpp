@@ -51,12 +51,24 @@ struct OdometryComponentOptions {
   bool publish_path = true;
 };
 
+/// A forward step of the IMU's stamps longer than this is a clock jump (an IMU gap is a shorter step; the
+/// synchroniser counts both as gaps).
+inline constexpr Duration kClockJumpForward = Duration::milliseconds(5000);
+
 /// What the component counted; every bad input is in here, never a crash.
 struct OdometryComponentStats {
   uint64_t clouds = 0, imu = 0;              // samples received
   uint64_t bad_clouds = 0, bad_imu = 0;      // failed to decode (layout, NaN IMU values, ...)
-  uint64_t out_of_order_clouds = 0, out_of_order_imu = 0;  // duplicates (dropped), earlier stamps than the
-                                                           // stream's previous one (reordered), late (passed on)
+  uint64_t out_of_order_clouds = 0, out_of_order_imu = 0;  // earlier stamps than the stream's newest (reordered),
+                                                           // or late (passed on; the synchroniser takes or drops them)
+  uint64_t duplicate_clouds = 0, duplicate_imu = 0;        // the stream's newest stamp again: dropped
+  uint64_t lidar_gaps = 0;                   // a scan more than 2.5 sweep periods after its lidar's previous one
+                                             // (two or more missing; a reordered scan is no gap)
+  uint64_t clock_jumps = 0;                  // stamps that stepped back by more than reorder_window, or an IMU
+                                             // stamp more than kClockJumpForward past the IMU's newest
+  SyncStatistics sync;                       // the synchroniser's counts: scans and samples duplicate, late,
+                                             // early, expired; IMU gaps; bundles (sync.hpp)
+  uint64_t skipped_scans = 0;                // bundles the estimator could not use (no IMU across them)
   uint64_t scans = 0;                        // scans the estimator completed
   uint64_t keyframes = 0;                    // keyframes made (queued for publishing)
   uint64_t unpublishable_keyframes = 0;      // made but not encodable (no cloud, a point time beyond int32 ns)

@@ -1,0 +1,236 @@
+// Sensor faults over DDS: slict_play --fault (tools/play/src/faults.hpp) plays a simulated sequence into a
+// slict_odometry process with a lidar that stops and resumes, IMU gaps, clock jumps, and duplicated and
+// swapped samples. Each fault must be counted in the odometry's summary line (what a user sees when it
+// stops), in the numbers slict_play injected, with a message naming it; the processes finish within their
+// bounds; every scan is either processed (a pose in --out odometry.tum) or counted as dropped with its reason;
+// and the trajectory stays near the ground truth where the fault leaves the motion observable.
+#include <regex>
+
+#include "node_fixture.hpp"
+
+namespace slict::test {
+namespace {
+
+constexpr double kSeconds = 12.0;  // 120 scans at 10 Hz, 2401 IMU samples at 200 Hz
+constexpr long kScans = 120, kImu = 2401;
+
+/// The numbers matched by `pattern`'s groups in the first line of `log` starting with `prefix`; empty if none.
+std::vector<long> numbers(const std::string& log, const std::string& prefix, const std::string& pattern) {
+  std::istringstream in(log);
+  std::string line;
+  const std::regex re(pattern);
+  while (std::getline(in, line)) {
+    if (line.rfind(prefix, 0) != 0) continue;
+    std::smatch m;
+    if (!std::regex_search(line, m, re)) break;
+    std::vector<long> out;
+    for (size_t i = 1; i < m.size(); ++i) out.push_back(std::stol(m[i]));
+    return out;
+  }
+  ADD_FAILURE() << "no '" << pattern << "' in the line '" << prefix << "...' of\n" << log;
+  return std::vector<long>(8, -1);
+}
+
+/// What slict_play injected: {withheld, shifted, duplicated, swapped} of clouds then of IMU samples.
+struct Injected {
+  long withheld[2], shifted[2], duplicated[2], swapped[2];  // [0] clouds, [1] imu
+};
+Injected injected(const std::string& play_log) {
+  const auto v = numbers(play_log, "slict_play: faults injected:",
+                         "clouds (\\d+) withheld, (\\d+) shifted, (\\d+) duplicated, (\\d+) swapped; imu (\\d+) withheld, "
+                         "(\\d+) shifted, (\\d+) duplicated, (\\d+) swapped");
+  Injected i{};
+  for (int k = 0; k < 2; ++k) {
+    i.withheld[k] = v[size_t(4 * k)];
+    i.shifted[k] = v[size_t(4 * k + 1)];
+    i.duplicated[k] = v[size_t(4 * k + 2)];
+    i.swapped[k] = v[size_t(4 * k + 3)];
+  }
+  return i;
+}
+
+/// The odometry's counts, from its summary line.
+struct Counted {
+  long scans = 0, clouds = 0, imu = 0, out_of_order_clouds = 0, out_of_order_imu = 0, duplicate_clouds = 0,
+       duplicate_imu = 0, lidar_gaps = 0, imu_gaps = 0, clock_jumps = 0, bundles = 0, skipped = 0, scans_duplicate = 0,
+       scans_early = 0, scans_late = 0, imu_duplicate = 0, imu_late = 0, imu_early = 0, imu_expired = 0;
+};
+Counted counted(const std::string& log) {
+  const std::string p = "odometry (robot 0):";
+  Counted c;
+  c.scans = numbers(log, p, "^odometry \\(robot 0\\): (\\d+) scans")[0];
+  auto v = numbers(log, p, "received (\\d+) clouds, (\\d+) imu; bad 0 clouds, 0 imu; out of order (\\d+) clouds, (\\d+) "
+                           "imu; duplicate (\\d+) clouds, (\\d+) imu; (\\d+) lidar gaps, (\\d+) imu gaps");
+  c.clouds = v[0], c.imu = v[1], c.out_of_order_clouds = v[2], c.out_of_order_imu = v[3], c.duplicate_clouds = v[4];
+  c.duplicate_imu = v[5], c.lidar_gaps = v[6], c.imu_gaps = v[7];
+  c.clock_jumps = numbers(log, p, "(\\d+) clock jumps")[0];
+  v = numbers(log, p, "sync: (\\d+) bundles .* (\\d+) skipped without imu; scans dropped (\\d+) duplicate, (\\d+) early, "
+                      "with late points (\\d+); imu dropped (\\d+) duplicate, (\\d+) late, (\\d+) early, (\\d+) expired");
+  c.bundles = v[0], c.skipped = v[1], c.scans_duplicate = v[2], c.scans_early = v[3], c.scans_late = v[4];
+  c.imu_duplicate = v[5], c.imu_late = v[6], c.imu_early = v[7], c.imu_expired = v[8];
+  return c;
+}
+
+struct FaultRun {
+  std::string play_log, odometry_log;
+  Injected injected{};
+  Counted counted;
+  std::vector<StampedPose> poses;  // the odometry's --out odometry.tum: one pose per processed scan
+};
+
+class DdsFaults : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    dir_ = new fs::path(tmp_dir("faults"));
+    seq_ = new Sequence(simulate("urban_loop", kSeconds, *dir_));
+  }
+  static void TearDownTestSuite() {
+    delete seq_;
+    delete dir_;
+  }
+
+  /// slict_play --fault ... into slict_odometry on `domain`; both stopped within their bounds.
+  static FaultRun run(uint32_t domain, const std::string& tag, const std::vector<std::string>& faults) {
+    const fs::path dir = *dir_ / tag;
+    fs::create_directories(dir);
+    FaultRun r;
+    Listener listener(domain);
+    Child odometry(node_argv(SLICT_ODOMETRY_BIN, domain, dir / "odometry", {"--sensor-qos", "playback"}),
+                   (dir / "odometry.log").string());
+    std::vector<std::string> argv = {SLICT_PLAY_BIN, seq_->bag, "--domain", std::to_string(domain), "--rate", "2",
+                                     "--wait-for-subscribers", "1", "--quiet"};
+    for (const std::string& f : faults) {
+      argv.push_back("--fault");
+      argv.push_back(f);
+    }
+    Child play(argv, (dir / "play.log").string());
+    EXPECT_EQ(play.wait(120s).value_or(-1), 0) << play.log();
+    r.play_log = play.log();
+    listener.wait_settled(2s, 120s);
+    r.odometry_log = stop(odometry);
+    r.injected = injected(r.play_log);
+    r.counted = counted(r.odometry_log);
+    r.poses = read_tum(dir / "odometry" / "odometry.tum");
+    return r;
+  }
+
+  /// The ground truth with the fault's stamp shifts, so that it is stamped as the odometry saw the data.
+  static std::vector<StampedPose> truth(double jump_at = 0, double jump = 0) {
+    std::vector<StampedPose> gt = read_tum(seq_->gt);
+    if (jump != 0) {
+      const Time t0 = gt.front().stamp;
+      for (StampedPose& p : gt) {
+        if ((p.stamp - t0).seconds() >= jump_at - 1e-9) p.stamp = p.stamp + Duration::seconds(jump);
+      }
+    }
+    return gt;
+  }
+  static double ate_of(const std::vector<StampedPose>& est, const std::vector<StampedPose>& gt) {
+    auto e = eval::evaluate(est, gt, eval::EvalOptions{});
+    EXPECT_TRUE(e.ok()) << (e.ok() ? "" : e.error().to_string());
+    return e.ok() ? e->ate.translation_m.rmse : 1e9;
+  }
+
+  static inline fs::path* dir_ = nullptr;
+  static inline Sequence* seq_ = nullptr;
+};
+
+TEST_F(DdsFaults, ALidarThatStopsAndResumesIsCountedAndTheImuCarriesTheMotionAcross) {
+  const FaultRun r = run(test_domain(10), "lidar_stop", {"lidar-stop:4:6"});
+  EXPECT_EQ(r.injected.withheld[0], 20);
+  EXPECT_EQ(r.counted.clouds, kScans - 20);
+  EXPECT_EQ(r.counted.imu, kImu);
+  EXPECT_EQ(r.counted.lidar_gaps, 1);
+  EXPECT_NE(r.odometry_log.find("/lidar0/points: no scan for 2.1"), std::string::npos) << r.odometry_log;
+  // Every scan that arrived was processed.
+  EXPECT_EQ(r.counted.bundles, kScans - 20);
+  EXPECT_EQ(r.counted.skipped, 0);
+  EXPECT_EQ(static_cast<long>(r.poses.size()), kScans - 20);
+  const double ate = ate_of(r.poses, truth());
+  std::printf("lidar stop 4-6 s: ATE %.4f m over %zu poses\n", ate, r.poses.size());
+  EXPECT_LT(ate, 0.02);  // measured 0.0053 m (0.0035 m without the fault; 0.118 m before the IMU across a
+                        // pause went into the bundle)
+}
+
+TEST_F(DdsFaults, ImuGapsAreCountedAndScansWithoutImuAreSkippedAndCounted) {
+  const FaultRun r = run(test_domain(11), "imu_gaps", {"imu-gap:3:0.2", "imu-gap:7:2"});
+  EXPECT_EQ(r.injected.withheld[1], 40 + 400);
+  EXPECT_EQ(r.counted.imu, kImu - 440);
+  EXPECT_EQ(r.counted.clouds, kScans);
+  EXPECT_EQ(r.counted.imu_gaps, 2);
+  EXPECT_NE(r.odometry_log.find("imu gaps (longest 2.005 s)"), std::string::npos) << r.odometry_log;
+  // Every scan is processed (a pose) or skipped for want of IMU (counted), none lost.
+  EXPECT_EQ(r.counted.bundles, kScans);
+  EXPECT_GT(r.counted.skipped, 0);
+  EXPECT_EQ(static_cast<long>(r.poses.size()) + r.counted.skipped, kScans);
+  const double ate = ate_of(r.poses, truth());
+  std::printf("imu gaps 0.2 s and 2 s: ATE %.4f m over %zu poses, %ld scans skipped\n", ate, r.poses.size(),
+              r.counted.skipped);
+  EXPECT_LT(ate, 0.3);  // measured 0.132 m: the motion of the 21 skipped scans is the lidar's alone
+}
+
+TEST_F(DdsFaults, ClockJumpsForwardAndBackwardAreCountedAndNamed) {
+  {
+    const FaultRun r = run(test_domain(12), "jump_forward", {"clock-jump:5:10"});
+    EXPECT_EQ(r.injected.shifted[0], 71);  // from the cloud recorded at 5.0 s (its sweep started at 4.9 s)
+    EXPECT_EQ(r.counted.clouds, kScans);
+    EXPECT_EQ(r.counted.clock_jumps, 1);  // the IMU's; the lidar's 10.1 s step is a lidar gap
+    EXPECT_EQ(r.counted.lidar_gaps, 1);
+    EXPECT_NE(r.odometry_log.find("/imu/data: stamps jumped 10.005"), std::string::npos) << r.odometry_log;
+    // The first scan after the jump is too far ahead of the IMU (early, dropped); every other one is processed.
+    EXPECT_EQ(r.counted.scans_early, 1);
+    EXPECT_EQ(r.counted.bundles + r.counted.scans_early, kScans);
+    EXPECT_EQ(static_cast<long>(r.poses.size()) + r.counted.skipped, r.counted.bundles);
+    // Before the jump the motion is observed as usual.
+    std::vector<StampedPose> before;
+    for (const StampedPose& p : r.poses) {
+      if ((p.stamp - r.poses.front().stamp).seconds() < 4.8) before.push_back(p);
+    }
+    EXPECT_LT(ate_of(before, truth()), 0.02);
+  }
+  {
+    const FaultRun r = run(test_domain(12), "jump_backward", {"clock-jump:6:-10"});
+    EXPECT_EQ(r.injected.shifted[0], 61);
+    EXPECT_EQ(r.counted.clouds, kScans);
+    EXPECT_EQ(r.counted.clock_jumps, 2);  // the IMU's and the lidar's stamps
+    EXPECT_NE(r.odometry_log.find("/lidar0/points: stamps jumped -9.9"), std::string::npos) << r.odometry_log;
+    // What follows the jump lies in time the odometry has processed already: every later scan repeats the
+    // stamp of an earlier one (duplicate) or has only late points, each counted; the 59 scans before it are
+    // all processed.
+    EXPECT_EQ(r.counted.bundles, kScans - r.injected.shifted[0]);
+    EXPECT_EQ(static_cast<long>(r.poses.size()) + r.counted.skipped, r.counted.bundles);
+    EXPECT_EQ(r.counted.bundles + r.counted.scans_duplicate + r.counted.scans_late, kScans);
+    EXPECT_EQ(r.counted.imu_late, r.injected.shifted[1]);
+    EXPECT_LT(ate_of(r.poses, truth()), 0.02);
+  }
+}
+
+TEST_F(DdsFaults, DuplicatedAndSwappedSamplesAreCountedAndNothingIsLost) {
+  const FaultRun r =
+      run(test_domain(13), "duplicates", {"duplicate-imu:50", "duplicate-cloud:7", "swap-imu:40", "swap-cloud:9"});
+  for (int k = 0; k < 2; ++k) {
+    EXPECT_GT(r.injected.duplicated[k], 0);
+    EXPECT_GT(r.injected.swapped[k], 0);
+  }
+  EXPECT_EQ(r.counted.clouds, kScans + r.injected.duplicated[0]);
+  EXPECT_EQ(r.counted.imu, kImu + r.injected.duplicated[1]);
+  // Every extra copy is dropped as a duplicate, by the sensor merge or by the synchroniser.
+  EXPECT_EQ(r.counted.duplicate_clouds + r.counted.scans_duplicate, r.injected.duplicated[0]);
+  EXPECT_EQ(r.counted.duplicate_imu + r.counted.imu_duplicate, r.injected.duplicated[1]);
+  // Every swapped sample arrives after a later one: out of order (a copy of it as well, when it was duplicated).
+  EXPECT_GE(r.counted.out_of_order_clouds, r.injected.swapped[0]);
+  EXPECT_LE(r.counted.out_of_order_clouds, r.injected.swapped[0] + r.injected.duplicated[0]);
+  EXPECT_GE(r.counted.out_of_order_imu, r.injected.swapped[1]);
+  EXPECT_LE(r.counted.out_of_order_imu, r.injected.swapped[1] + r.injected.duplicated[1]);
+  EXPECT_NE(r.odometry_log.find("arrived after a later one (reordered)"), std::string::npos) << r.odometry_log;
+  EXPECT_EQ(r.counted.lidar_gaps, 0);  // a reordered scan leaves no gap
+  EXPECT_EQ(r.counted.clock_jumps, 0);
+  // Reordered within the merge's window: nothing late, every scan processed, the trajectory as without faults.
+  EXPECT_EQ(r.counted.scans_late + r.counted.imu_late, 0);
+  EXPECT_EQ(r.counted.bundles, kScans);
+  EXPECT_EQ(static_cast<long>(r.poses.size()), kScans);
+  EXPECT_LT(ate_of(r.poses, truth()), 0.02);
+}
+
+}  // namespace
+}  // namespace slict::test
