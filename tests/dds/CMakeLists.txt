@@ -56,3 +56,7 @@ add_dependencies(test_dds_security security_probe slict_record)
 # Sensor faults (slict_play --fault) into slict_odometry: each counted and reported, nothing lost (domain
 # offsets 10 to 13).
 slict_dds_process_test(test_dds_faults test_faults.cpp)
+
+# dds::CdrSample and encode_cdr (the DDS fuzzers' decoding) with the fuzzers' findings and seeds.
+slict_test(test_dds_cdr_sample SOURCES test_cdr_sample.cpp DEPS slict_dds LABELS dds)
+target_compile_definitions(test_dds_cdr_sample PRIVATE SLICT_SOURCE_DIR="${CMAKE_SOURCE_DIR}")

@@ -13,8 +13,8 @@ namespace {
 
 // Encapsulation identifiers (RTPS 2.3 10.5, DDS-XTypes 1.3 7.6.3.1.2), as the first two bytes read big-endian.
 constexpr uint16_t kCdrBe = 0x0000, kCdrLe = 0x0001, kCdr2Be = 0x0010, kCdr2Le = 0x0011;
-// XCDR versions as dds_stream_* take them (CDR_ENC_VERSION_1 and _2 of dds/ddsi/q_protocol.h).
-constexpr uint32_t kXcdr1 = 1, kXcdr2 = 2;
+// The XCDR version as dds_stream_* take it (CDR_ENC_VERSION_1 of dds/ddsi/q_protocol.h).
+constexpr uint32_t kXcdr1 = 1;
 
 /// The sertype Cyclone makes of an idlc descriptor for a keyless type, as far as normalising and reading
 /// a sample use it: the type's size, alignment, flags and marshalling ops. opt_size stays 0, so a sample is
@@ -40,15 +40,18 @@ bool decode_cdr(std::span<const uint8_t> cdr, const dds_topic_descriptor_t* desc
   switch (id) {
     case kCdrBe: xcdr = kXcdr1; break;
     case kCdrLe: xcdr = kXcdr1; little = true; break;
-    case kCdr2Be: xcdr = kXcdr2; break;
-    case kCdr2Le: xcdr = kXcdr2; little = true; break;
+    // XCDR2 is refused: the ROS 2 layout is plain CDR (XCDR1) only, and Cyclone 0.10.2's dds_stream_normalize
+    // read and wrote past the end of an XCDR2 big-endian sensor_msgs/Imu body (fuzz_dds_sensors, seed
+    // imu_xcdr2_big_endian; tests/dds/test_cdr_sample.cpp).
+    case kCdr2Be:
+    case kCdr2Le:
     default: return false;
   }
   const uint32_t padding = cdr[3] & 3u;
   const size_t body_size = cdr.size() - 4;
   if (padding > body_size) return false;
   // The body in its own buffer (normalising rewrites it in place), aligned as Cyclone's serdata is.
-  std::vector<uint64_t> buffer((body_size + 7) / 8);
+  std::vector<uint64_t> buffer((body_size + 7) / 8 + 1);  // never empty: Cyclone's arguments are non-null
   std::memcpy(buffer.data(), cdr.data() + 4, body_size);
   const uint32_t size = static_cast<uint32_t>(body_size - padding);
   const ddsi_sertype_default st = sertype_of(desc);

@@ -1,6 +1,7 @@
 #pragma once
 // The CDR of a sample (4-byte encapsulation header, then the body) decoded into its IDL type the way a
-// Cyclone reader does on reception: the header must name plain CDR (XCDR1) or XCDR2 in either byte order,
+// Cyclone reader does on reception: the header must name plain CDR (XCDR1, the ROS 2 layout) in either byte
+// order (XCDR2 is refused: cdr_sample.cpp says why),
 // the padding its options declare is left out, the body is checked and brought into native byte order
 // (dds_stream_normalize, which refuses lengths past the end, unterminated strings, bad booleans), then read
 // into a sample (dds_stream_read_sample) as dds_take hands it over. For the fuzzers and their regression
