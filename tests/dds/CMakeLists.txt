@@ -59,4 +59,3 @@ slict_dds_process_test(test_dds_faults test_faults.cpp)
 
 # dds::CdrSample and encode_cdr (the DDS fuzzers' decoding) with the fuzzers' findings and seeds.
 slict_test(test_dds_cdr_sample SOURCES test_cdr_sample.cpp DEPS slict_dds LABELS dds)
-target_compile_definitions(test_dds_cdr_sample PRIVATE SLICT_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
