@@ -59,3 +59,7 @@ slict_dds_process_test(test_dds_faults test_faults.cpp)
 
 # dds::CdrSample and encode_cdr (the DDS fuzzers' decoding) with the fuzzers' findings and seeds.
 slict_test(test_dds_cdr_sample SOURCES test_cdr_sample.cpp DEPS slict_dds LABELS dds)
+
+# slict_map_client's reply readers (fuzz_map_replies' findings): no DDS traffic, the readers only.
+slict_test(test_map_client_replies SOURCES test_map_client_replies.cpp DEPS slict_map_client_lib LABELS dds)
+target_include_directories(test_map_client_replies PRIVATE ${CMAKE_SOURCE_DIR}/tools/nodes/src)

@@ -142,7 +142,9 @@ mapping::PointTable region_table(const sensor_msgs_msg_dds__PointCloud2_& c) {
 
 }  // namespace
 
-std::string reply_json_text(const nlohmann::json& j) { return j.dump(2); }
+// A server's strings are bytes from the network: bytes that are not UTF-8 print as U+FFFD (dump() would
+// throw, and the client would end on an uncaught exception).
+std::string reply_json_text(const nlohmann::json& j) { return j.dump(2, ' ', false, nlohmann::json::error_handler_t::replace); }
 
 MapReply query_reply(const dds::QuerySurfelsResponseDds& r) {
   MapReply o{bool(r.success), r.message ? r.message : "", {}, {}};
