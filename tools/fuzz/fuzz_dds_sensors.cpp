@@ -40,7 +40,8 @@ void check_cloud(std::span<const uint8_t> cdr, uint8_t variant) {
   require(s.kept + s.dropped_nan + s.dropped_zero + s.dropped_range == s.input_points);
   for (const slict::Point& p : decoded->cloud.points) {
     require(std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z));
-    const double r = std::sqrt(double(p.x) * p.x + double(p.y) * p.y + double(p.z) * p.z);
+    const double x = p.x, y = p.y, z = p.z;
+    const double r = std::sqrt(x * x + y * y + z * z);
     require(r >= o.min_range * (1 - 1e-6) - 1e-6 && r <= o.max_range * (1 + 1e-6) + 1e-6);
   }
 }
