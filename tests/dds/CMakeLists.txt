@@ -62,3 +62,14 @@ add_dependencies(test_dds_security security_probe slict_record)
 # map queries while the robots run.
 slict_dds_process_test(test_dds_fleet test_fleet.cpp)
 target_link_libraries(test_dds_fleet PRIVATE slict_mapping_io slict_app slict_cli)
+
+# Sensor faults (slict_play --fault) into slict_odometry: each counted and reported, nothing lost (domain
+# offsets 10 to 13).
+slict_dds_process_test(test_dds_faults test_faults.cpp)
+
+# dds::CdrSample and encode_cdr (the DDS fuzzers' decoding) with the fuzzers' findings and seeds.
+slict_test(test_dds_cdr_sample SOURCES test_cdr_sample.cpp DEPS slict_dds LABELS dds)
+
+# slict_map_client's reply readers (fuzz_map_replies' findings): no DDS traffic, the readers only.
+slict_test(test_map_client_replies SOURCES test_map_client_replies.cpp DEPS slict_map_client_lib LABELS dds)
+target_include_directories(test_map_client_replies PRIVATE ${CMAKE_SOURCE_DIR}/tools/nodes/src)
