@@ -193,7 +193,9 @@ TEST_F(DdsFaults, ClockJumpsForwardAndBackwardAreCountedAndNamed) {
     EXPECT_EQ(r.injected.shifted[0], 61);
     EXPECT_EQ(r.counted.clouds, kScans);
     EXPECT_EQ(r.counted.clock_jumps, 2);  // the IMU's and the lidar's stamps
-    EXPECT_NE(r.odometry_log.find("/lidar0/points: stamps jumped -9.9"), std::string::npos) << r.odometry_log;
+    // The summary names the first and the last problem: which stream's jump comes first depends on the order
+    // the two streams' samples arrived in (IMU -9.995 s, lidar -9.9 s); either is named with its size.
+    EXPECT_NE(r.odometry_log.find(": stamps jumped -9.9"), std::string::npos) << r.odometry_log;
     // What follows the jump lies in time the odometry has processed already: every later scan repeats the
     // stamp of an earlier one (duplicate) or has only late points, each counted; the 59 scans before it are
     // all processed.
