@@ -125,6 +125,19 @@ TEST(SurfelMap, AddThenRemoveRestoresEveryNode) {
   expect_matches_brute_force(map, 1e-10);
 }
 
+/// The same nodes in both maps, with the same counts and moments within tol (relative to the count).
+void expect_same_nodes(const SurfelMap& got_map, const SurfelMap& want_map, double tol) {
+  const auto a = test::nodes_of(got_map), b = test::nodes_of(want_map);
+  ASSERT_EQ(a.size(), b.size());
+  for (const auto& [key, v] : b) {
+    const auto it = a.find(key);
+    ASSERT_NE(it, a.end());
+    EXPECT_EQ(it->second.moments.n, v.moments.n);
+    EXPECT_LE(test::max_abs_diff(it->second.moments.s, v.moments.s), tol * v.moments.n);
+    EXPECT_LE(test::max_abs_diff(it->second.moments.c, v.moments.c), tol * v.moments.n);
+  }
+}
+
 TEST(SurfelMap, MoveKeyframeEqualsInsertingAtTheNewPose) {
   std::mt19937 rng(14);
   auto c1 = test::cloud_of(test::plane_points(rng, 5000, 3, 3.0, 0.01));
@@ -137,14 +150,7 @@ TEST(SurfelMap, MoveKeyframeEqualsInsertingAtTheNewPose) {
   EXPECT_EQ(moved.find_keyframe(2)->T_world_body.p, new_pose.p);
   ASSERT_TRUE(direct.insert_keyframe(test::keyframe(1, Pose(), c1)).ok());
   ASSERT_TRUE(direct.insert_keyframe(test::keyframe(2, new_pose, c2)).ok());
-  const auto a = test::nodes_of(moved), b = test::nodes_of(direct);
-  ASSERT_EQ(a.size(), b.size());
-  for (const auto& [key, v] : b) {
-    const auto it = a.find(key);
-    ASSERT_NE(it, a.end());
-    EXPECT_EQ(it->second.moments.n, v.moments.n);
-    EXPECT_LT(test::max_abs_diff(it->second.moments.c, v.moments.c), 1e-10 * v.moments.n);
-  }
+  expect_same_nodes(moved, direct, 1e-10);
   expect_matches_brute_force(moved, 1e-10);
 }
 
@@ -165,15 +171,7 @@ TEST(SurfelMap, MovingKeyframesInOneBatchEqualsMovingThemOneByOne) {
   ASSERT_TRUE(batched.move_keyframes(moves).ok());
   for (const auto& [id, T] : moves) ASSERT_TRUE(single.move_keyframe(id, T).ok());
   for (const auto& [id, T] : moves) EXPECT_EQ(batched.find_keyframe(id)->T_world_body.p, T.p);
-  const auto a = test::nodes_of(batched), b = test::nodes_of(single);
-  ASSERT_EQ(a.size(), b.size());
-  for (const auto& [key, v] : b) {
-    const auto it = a.find(key);
-    ASSERT_NE(it, a.end());
-    EXPECT_EQ(it->second.moments.n, v.moments.n);
-    EXPECT_LT(test::max_abs_diff(it->second.moments.s, v.moments.s), 1e-10 * v.moments.n);
-    EXPECT_LT(test::max_abs_diff(it->second.moments.c, v.moments.c), 1e-10 * v.moments.n);
-  }
+  expect_same_nodes(batched, single, 1e-10);
   expect_matches_brute_force(batched, 1e-10);
 }
 
