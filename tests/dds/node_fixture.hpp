@@ -31,6 +31,8 @@ namespace fs = std::filesystem;
 using namespace std::chrono_literals;
 
 inline std::string config_path(const std::string& name) { return std::string(SLICT_SOURCE_DIR) + "/config/" + name; }
+/// An empty folder test_tmp/dds/TAG (emptied if it exists). ctest runs every test in a process of its own and
+/// several at once, so a TAG shared by the tests of one suite (a SetUpTestSuite folder) must carry the pid.
 inline fs::path tmp_dir(const std::string& tag) {
   const fs::path d = fs::path(SLICT_TEST_TMP_DIR) / "dds" / tag;
   fs::remove_all(d);

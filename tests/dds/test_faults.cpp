@@ -81,7 +81,9 @@ struct FaultRun {
 class DdsFaults : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
-    dir_ = new fs::path(tmp_dir("faults"));
+    // One folder per test process: ctest runs this suite's tests in parallel processes, and tmp_dir() empties
+    // the folder it makes, so a shared one lost the other process's logs mid-run.
+    dir_ = new fs::path(tmp_dir("faults_" + std::to_string(getpid())));
     seq_ = new Sequence(simulate("urban_loop", kSeconds, *dir_));
   }
   static void TearDownTestSuite() {
@@ -169,10 +171,7 @@ TEST_F(DdsFaults, ImuGapsAreCountedAndScansWithoutImuAreSkippedAndCounted) {
   EXPECT_LT(ate, 0.3);  // measured 0.132 m: the motion of the 21 skipped scans is the lidar's alone
 }
 
-// Disabled: in one of three full-suite runs the odometry's log read back empty after the forward jump although
-// the process had published 118 poses and stopped with status 0 (cause not found yet). Run it by hand with
-// --gtest_also_run_disabled_tests.
-TEST_F(DdsFaults, DISABLED_ClockJumpsForwardAndBackwardAreCountedAndNamed) {
+TEST_F(DdsFaults, ClockJumpsForwardAndBackwardAreCountedAndNamed) {
   {
     const FaultRun r = run(test_domain(12), "jump_forward", {"clock-jump:5:10"});
     EXPECT_EQ(r.injected.shifted[0], 71);  // from the cloud recorded at 5.0 s (its sweep started at 4.9 s)
