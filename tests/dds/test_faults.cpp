@@ -171,41 +171,53 @@ TEST_F(DdsFaults, ImuGapsAreCountedAndScansWithoutImuAreSkippedAndCounted) {
   EXPECT_LT(ate, 0.3);  // measured 0.132 m: the motion of the 21 skipped scans is the lidar's alone
 }
 
-TEST_F(DdsFaults, ClockJumpsForwardAndBackwardAreCountedAndNamed) {
-  {
-    const FaultRun r = run(test_domain(12), "jump_forward", {"clock-jump:5:10"});
-    EXPECT_EQ(r.injected.shifted[0], 71);  // from the cloud recorded at 5.0 s (its sweep started at 4.9 s)
+// A step of the sensors' clock (every stamp from some instant on shifted, the data itself without a break) is
+// taken out of the stamps (odometry/node/src/clock_steps.hpp): both streams' steps are counted and named, every
+// scan is processed, and the trajectory holds across the step. What the odometry publishes keeps the stamps as
+// the sensors gave them, so it is compared with the ground truth shifted the same way.
+TEST_F(DdsFaults, ClockJumpsForwardAndBackwardAreTakenOutAndNothingIsLost) {
+  struct Case {
+    const char* tag;
+    double at, jump;
+    long shifted_clouds;  // the clouds recorded at `at` s and later (a sweep ends at its cloud's record time)
+    const char* imu_step;
+    const char* lidar_step;
+  };
+  for (const Case& c : {Case{"jump_forward", 5, 10, 71, "10.005", "10.1"}, Case{"jump_backward", 6, -10, 61, "-9.995", "-9.9"}}) {
+    SCOPED_TRACE(c.tag);
+    const std::string fault = "clock-jump:" + std::to_string(int(c.at)) + ":" + std::to_string(int(c.jump));
+    const FaultRun r = run(test_domain(12), c.tag, {fault});
+    EXPECT_EQ(r.injected.shifted[0], c.shifted_clouds);
     EXPECT_EQ(r.counted.clouds, kScans);
-    EXPECT_EQ(r.counted.clock_jumps, 1);  // the IMU's; the lidar's 10.1 s step is a lidar gap
-    EXPECT_EQ(r.counted.lidar_gaps, 1);
-    EXPECT_NE(r.odometry_log.find("/imu/data: stamps jumped 10.005"), std::string::npos) << r.odometry_log;
-    // The first scan after the jump is too far ahead of the IMU (early, dropped); every other one is processed.
-    EXPECT_EQ(r.counted.scans_early, 1);
-    EXPECT_EQ(r.counted.bundles + r.counted.scans_early, kScans);
-    EXPECT_EQ(static_cast<long>(r.poses.size()) + r.counted.skipped, r.counted.bundles);
-    // Before the jump the motion is observed as usual.
-    std::vector<StampedPose> before;
-    for (const StampedPose& p : r.poses) {
-      if ((p.stamp - r.poses.front().stamp).seconds() < 4.8) before.push_back(p);
-    }
-    EXPECT_LT(ate_of(before, truth()), 0.02);
-  }
-  {
-    const FaultRun r = run(test_domain(12), "jump_backward", {"clock-jump:6:-10"});
-    EXPECT_EQ(r.injected.shifted[0], 61);
-    EXPECT_EQ(r.counted.clouds, kScans);
-    EXPECT_EQ(r.counted.clock_jumps, 2);  // the IMU's and the lidar's stamps
-    // The summary names the first and the last problem: which stream's jump comes first depends on the order
-    // the two streams' samples arrived in (IMU -9.995 s, lidar -9.9 s); either is named with its size.
-    EXPECT_NE(r.odometry_log.find(": stamps jumped -9.9"), std::string::npos) << r.odometry_log;
-    // What follows the jump lies in time the odometry has processed already: every later scan repeats the
-    // stamp of an earlier one (duplicate) or has only late points, each counted; the 59 scans before it are
-    // all processed.
-    EXPECT_EQ(r.counted.bundles, kScans - r.injected.shifted[0]);
-    EXPECT_EQ(static_cast<long>(r.poses.size()) + r.counted.skipped, r.counted.bundles);
-    EXPECT_EQ(r.counted.bundles + r.counted.scans_duplicate + r.counted.scans_late, kScans);
-    EXPECT_EQ(r.counted.imu_late, r.injected.shifted[1]);
-    EXPECT_LT(ate_of(r.poses, truth()), 0.02);
+    EXPECT_EQ(r.counted.imu, kImu);
+    EXPECT_EQ(r.counted.clock_jumps, 2);  // the IMU's step and the lidar's, each taken out
+    // The summary names the first and the last problem: the two steps, in the order their samples arrived.
+    EXPECT_NE(r.odometry_log.find(std::string("/imu/data: stamps jumped ") + c.imu_step), std::string::npos)
+        << r.odometry_log;
+    EXPECT_NE(r.odometry_log.find(std::string("/lidar0/points: stamps jumped ") + c.lidar_step), std::string::npos)
+        << r.odometry_log;
+    EXPECT_NE(r.odometry_log.find("a clock step: taken out"), std::string::npos) << r.odometry_log;
+    EXPECT_NE(r.odometry_log.find(" 0 not encodable"), std::string::npos) << r.odometry_log;  // keyframes restamped
+    // Nothing left behind: no gap, nothing early, late or duplicate; every scan a bundle with its IMU.
+    EXPECT_EQ(r.counted.lidar_gaps, 0);
+    EXPECT_EQ(r.counted.imu_gaps, 0);
+    EXPECT_EQ(r.counted.scans_early + r.counted.scans_late + r.counted.scans_duplicate, 0);
+    EXPECT_EQ(r.counted.imu_late + r.counted.imu_early + r.counted.imu_duplicate, 0);
+    EXPECT_EQ(r.counted.bundles, kScans);
+    EXPECT_EQ(r.counted.skipped, 0);
+    EXPECT_EQ(static_cast<long>(r.poses.size()), kScans);
+    // The published stamps step once, by the clock's step (to a scan period); with the step undone the poses
+    // are those of the unshifted ground truth at the right instants.
+    std::vector<StampedPose> poses = r.poses;
+    size_t k = 1;
+    while (k < poses.size() && std::abs((poses[k].stamp - poses[k - 1].stamp).seconds()) < 5) ++k;
+    ASSERT_LT(k, poses.size()) << "the published stamps do not step";
+    EXPECT_NEAR((poses[k].stamp - poses[k - 1].stamp).seconds(), c.jump + 0.1, 0.1);
+    for (size_t i = k; i < poses.size(); ++i) poses[i].stamp = poses[i].stamp - Duration::seconds(c.jump);
+    for (size_t i = k; i < poses.size(); ++i) ASSERT_GT(poses[i].stamp, poses[i - 1].stamp);
+    const double ate = ate_of(poses, truth());
+    std::printf("%s: ATE %.4f m over %zu poses\n", c.tag, ate, r.poses.size());
+    EXPECT_LT(ate, 0.02);
   }
 }
 

@@ -13,6 +13,7 @@
 #include "slict/dds/publish_queue.hpp"
 #include "slict/msgs/cloud_decode.hpp"
 #include "slict/odometry/odometry_epochs.hpp"
+#include "clock_steps.hpp"
 #include "sensor_merge.hpp"
 
 namespace slict::odometry {
@@ -62,9 +63,9 @@ struct OdometryComponent::Impl {
   std::map<uint64_t, Unacknowledged> waiting;  // by keyframe id; executor thread (and finish())
 
   std::unique_ptr<detail::SensorMerge> merge;
+  std::unique_ptr<detail::ClockSteps<detail::SensorEvent>> clock;  // ahead of the merge: clock steps taken out
   dds::Executor* executor = nullptr;
   Eigen::Vector3d last_gyro_body = Eigen::Vector3d::Zero();
-  std::vector<std::optional<Time>> newest;    // per stream (0 the IMU, 1 + lidar index): the newest stamp
   std::vector<std::optional<Time>> fed_scan;  // per lidar: the newest scan stamp passed to the synchroniser
   bool finished = false;
 
@@ -99,7 +100,7 @@ struct OdometryComponent::Impl {
     e.priority = 1 + static_cast<int>(index);
     e.lidar = index;
     e.data = std::move(decoded->cloud);
-    admit(std::move(e), stamp, lo.topic, &OdometryComponentStats::out_of_order_clouds);
+    step_clock(std::move(e), stamp);
   }
 
   void on_imu(const dds::ImuDds& m) {
@@ -113,12 +114,48 @@ struct OdometryComponent::Impl {
     e.delivery = sample->stamp;
     e.priority = 0;
     e.data = imu_in_body(*sample, options.sensors.imu.T_body_imu);
-    admit(std::move(e), sample->stamp, options.sensors.imu.topic, &OdometryComponentStats::out_of_order_imu);
+    step_clock(std::move(e), sample->stamp);
   }
+
+  const std::string& topic_of(size_t stream) const {
+    return stream == 0 ? options.sensors.imu.topic : options.sensors.lidars[stream - 1].topic;
+  }
+
+  /// Through ClockSteps (the stream's clock steps taken out: its stamps on the stream's internal timeline),
+  /// then into the merge; each step counted (a clock step) or named (a gap, counted where gaps are).
+  void step_clock(detail::SensorEvent e, Time stamp) {
+    const auto stream = static_cast<size_t>(e.priority);
+    clock->add(stream, std::move(e), stamp, restamp, [this](detail::SensorEvent ev) { pass_on(std::move(ev)); },
+               [this](const ClockStep& st) { report_step(st); });
+  }
+  using ClockStep = detail::ClockSteps<detail::SensorEvent>::Step;
+  static void restamp(detail::SensorEvent& ev, Time internal) {
+    if (auto* cloud = std::get_if<PointCloud>(&ev.data)) {
+      ev.delivery = ev.delivery + (internal - cloud->stamp);
+      cloud->stamp = internal;
+    } else {
+      std::get<ImuSample>(ev.data).stamp = internal;
+      ev.delivery = internal;
+    }
+  }
+  void pass_on(detail::SensorEvent ev) {
+    const auto s = static_cast<size_t>(ev.priority);
+    const Time own = s == 0 ? std::get<ImuSample>(ev.data).stamp : std::get<PointCloud>(ev.data).stamp;
+    admit(std::move(ev), own, topic_of(s),
+          s == 0 ? &OdometryComponentStats::out_of_order_imu : &OdometryComponentStats::out_of_order_clouds);
+  }
+  void report_step(const ClockStep& st) {
+    if (!st.clock) return;  // a gap: the synchroniser counts IMU gaps, note_lidar_gap lidar gaps
+    count(&OdometryComponentStats::clock_jumps,
+          topic_of(st.stream) + ": stamps jumped " + std::to_string(st.step.seconds()) +
+              " s, a clock step: taken out (" + std::to_string(st.offset.seconds()) +
+              " s off its stamps from here; what the odometry publishes keeps the stamps as received)");
+  }
+  /// The stamp as received of an internal stamp of the primary lidar (the scans' timeline): what is published.
+  Time received(Time internal) const { return clock->received(1 + static_cast<size_t>(options.sensors.primary_lidar), internal); }
 
   /// Into the merge (SensorMerge: delivery order across streams), then whatever may go on to the synchroniser.
   void admit(detail::SensorEvent e, Time stamp, const std::string& topic, uint64_t OdometryComponentStats::*out_of_order) {
-    note_step(static_cast<size_t>(e.priority), stamp, topic);
     switch (merge->add(e, stamp)) {
       case detail::SensorMerge::Admit::kQueued:
         break;
@@ -135,25 +172,6 @@ struct OdometryComponent::Impl {
         feed(e);
         return;
     }
-  }
-
-  /// Clock jumps, from the step between a stream's newest stamp and this one in arrival order (stream 0 the
-  /// IMU, 1 + i lidar i). A step back beyond the merge's window cannot be transport delay: the sender's clock
-  /// went back (what follows is late for the synchroniser until the stamps pass what it emitted, and counted
-  /// there). The IMU is dense: a step forward longer than kClockJumpForward is its clock, not a lost sample.
-  void note_step(size_t stream, Time stamp, const std::string& topic) {
-    if (newest.size() <= stream) newest.resize(stream + 1);
-    std::optional<Time>& last = newest[stream];
-    if (last) {
-      const Duration step = stamp - *last;
-      if (step < -options.reorder_window || (stream == 0 && step > kClockJumpForward)) {
-        count(&OdometryComponentStats::clock_jumps, topic + ": stamps jumped " + std::to_string(step.seconds()) +
-                                                        " s (from " + last->to_string() + " to " + stamp.to_string() + ")");
-        last = stamp;  // the stream's new timeline
-        return;
-      }
-    }
-    if (!last || stamp > *last) last = stamp;
   }
 
   /// A lidar's pause: a scan more than 2.5 sweep periods after the previous one of its lidar (two scans or more
@@ -249,10 +267,11 @@ struct OdometryComponent::Impl {
     for (const ScanReport& r : reports) {
       if (r.skipped) continue;  // no state: counted (skipped_scans), nothing to publish
       const Pose T = r.state.T_world_body();
-      const dds::OdometryView odom(r.state.stamp, T, r.state.v_world, last_gyro_body - r.state.bias_gyro,
+      const Time stamp = received(r.state.stamp);
+      const dds::OdometryView odom(stamp, T, r.state.v_world, last_gyro_body - r.state.bias_gyro,
                                    options.odom_frame, options.body_frame);
       (void)odometry_writer.write(odom.msg);  // keep-last: a slow reader gets the newest
-      const dds::TransformView tf(r.state.stamp, T, options.odom_frame, options.body_frame);
+      const dds::TransformView tf(stamp, T, options.odom_frame, options.body_frame);
       (void)tf_writer.write(tf.msg);
       std::lock_guard<std::mutex> lock(mutex);
       ++stats.scans;
@@ -264,7 +283,15 @@ struct OdometryComponent::Impl {
     publish_path();
   }
 
-  void queue_keyframe(const Keyframe& kf) {
+  void queue_keyframe(Keyframe kf) {
+    if (const Duration shift = received(kf.stamp) - kf.stamp; shift != Duration()) {  // after a clock step
+      kf.stamp = kf.stamp + shift;
+      if (kf.cloud_body) {
+        auto cloud = std::make_shared<PointCloud>(*kf.cloud_body);
+        cloud->stamp = cloud->stamp + shift;
+        kf.cloud_body = std::move(cloud);
+      }
+    }
     auto view = dds::KeyframeView::create(kf, options.odom_frame, options.keyframe_encoding);
     if (!view.ok()) {
       count(&OdometryComponentStats::unpublishable_keyframes, "keyframe: " + view.error().message);
@@ -338,7 +365,7 @@ struct OdometryComponent::Impl {
     if (!options.publish_path) return;
     std::vector<StampedPose> poses;
     for (const Keyframe& kf : epochs.corrected_keyframes(estimator->keyframes())) {
-      poses.push_back(StampedPose{kf.stamp, kf.T_world_body});
+      poses.push_back(StampedPose{received(kf.stamp), kf.T_world_body});
     }
     const dds::PathView path(poses, "map");
     (void)path_writer.write(path.msg);
@@ -366,6 +393,9 @@ Result<std::unique_ptr<OdometryComponent>> OdometryComponent::create(std::shared
   m.estimator->set_keyframe_sink(&m.epochs);
   const dds::Participant& p = *participant;
   m.merge = std::make_unique<detail::SensorMerge>(o.sensors.lidars.size(), o.reorder_window);
+  std::vector<Duration> periods{Duration::seconds(1.0 / o.sensors.imu.rate_hz)};
+  for (const LidarOptions& lo : o.sensors.lidars) periods.push_back(lo.sweep_period);
+  m.clock = std::make_unique<detail::ClockSteps<detail::SensorEvent>>(periods, kClockJumpForward, o.reorder_window);
   for (const LidarOptions& lo : o.sensors.lidars) {
     SLICT_ASSIGN_OR_RETURN(auto r, dds::Reader<dds::PointCloud2Dds>::create(p, dds::ros_topic(lo.topic), o.sensor_qos));
     m.lidars.push_back(std::move(r));
@@ -409,6 +439,8 @@ Status OdometryComponent::finish(Duration flush) {
   m.finished = true;
   // What the readers still hold was delivered before the stop: it goes through the pipeline like the rest.
   m.take_all();
+  m.clock->flush(Impl::restamp, [&m](detail::SensorEvent ev) { m.pass_on(std::move(ev)); },
+                 [&m](const Impl::ClockStep& st) { m.report_step(st); });
   m.release(true);
   m.sync->finish();
   m.drain();
@@ -433,6 +465,8 @@ OdometryComponentStats OdometryComponent::stats() const {
   s.publish_retries = q.retries;
   return s;
 }
+
+Time OdometryComponent::received_stamp(Time internal) const { return impl_->received(internal); }
 
 const std::vector<NavState>& OdometryComponent::latest_states() const { return impl_->estimator->latest_states(); }
 const Estimator& OdometryComponent::estimator() const { return *impl_->estimator; }

@@ -166,7 +166,7 @@ std::vector<StampedPose> keyframe_poses(const std::vector<Keyframe>& keyframes) 
 Status write_odometry_outputs(const odometry::OdometryComponent& c, const std::string& dir) {
   SLICT_RETURN_IF_ERROR(make_dir(dir));
   std::vector<StampedPose> poses;
-  for (const auto& s : c.latest_states()) poses.push_back(StampedPose{s.stamp, s.T_world_body()});
+  for (const auto& s : c.latest_states()) poses.push_back(StampedPose{c.received_stamp(s.stamp), s.T_world_body()});
   return write_trajectory((fs::path(dir) / "odometry.tum").string(), poses, TrajectoryFormat::kTum);
 }
 

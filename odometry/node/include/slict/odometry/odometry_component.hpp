@@ -57,8 +57,10 @@ struct OdometryComponentOptions {
   DeliveryOptions delivery;          // acknowledgements and re-sending (keep_until_acknowledged and below)
 };
 
-/// A forward step of the IMU's stamps longer than this is a clock jump (an IMU gap is a shorter step; the
-/// synchroniser counts both as gaps).
+/// A forward step of a stream's stamps longer than this may be a step of its clock (clock_steps.hpp: it is
+/// one when no other stream's samples went on through it); a step back by more than reorder_window always is.
+/// A clock step is taken out of the stream's stamps, so that its data goes on where it was; a shorter step is
+/// a gap (the synchroniser counts IMU gaps, the component lidar gaps).
 inline constexpr Duration kClockJumpForward = Duration::milliseconds(5000);
 
 /// What the component counted; every bad input is in here, never a crash.
@@ -70,8 +72,9 @@ struct OdometryComponentStats {
   uint64_t duplicate_clouds = 0, duplicate_imu = 0;        // the stream's newest stamp again: dropped
   uint64_t lidar_gaps = 0;                   // a scan more than 2.5 sweep periods after its lidar's previous one
                                              // (two or more missing; a reordered scan is no gap)
-  uint64_t clock_jumps = 0;                  // stamps that stepped back by more than reorder_window, or an IMU
-                                             // stamp more than kClockJumpForward past the IMU's newest
+  uint64_t clock_jumps = 0;                  // clock steps taken out of a stream's stamps: back by more than
+                                             // reorder_window, or forward by more than kClockJumpForward with
+                                             // no other stream's samples inside the step
   SyncStatistics sync;                       // the synchroniser's counts: scans and samples duplicate, late,
                                              // early, expired; IMU gaps; bundles (sync.hpp)
   uint64_t skipped_scans = 0;                // bundles the estimator could not use (no IMU across them)
@@ -104,7 +107,10 @@ class OdometryComponent {
 
   OdometryComponentStats stats() const;
   /// The latest estimate of each scan (what <ns>/odometry published), and the estimator (after finish()).
+  /// Their stamps are internal: a stream's clock steps taken out (kClockJumpForward); received_stamp() gives
+  /// the stamp as the sensors gave it, which is what the component publishes.
   const std::vector<NavState>& latest_states() const;
+  Time received_stamp(Time internal) const;
   const Estimator& estimator() const;
   /// "odometry: 600 scans, 60 keyframes (60 published), 1 correction applied; bad: 0 clouds, 0 imu; ..."
   std::string summary() const;

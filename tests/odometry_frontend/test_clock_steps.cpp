@@ -1,0 +1,174 @@
+// ClockSteps (odometry/node/src/clock_steps.hpp): steps of a sensor clock taken out of the stamps, gaps left as
+// they are. Streams as slict_odometry has them: 0 the IMU at 200 Hz, 1 a lidar at 10 Hz, fed in arrival order.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <vector>
+
+#include "clock_steps.hpp"
+
+namespace slict::odometry::detail {
+namespace {
+
+struct Sample {
+  size_t stream = 0;
+  Time stamp;  // as given; restamped to the internal timeline
+};
+
+const Duration kImu = Duration::milliseconds(5), kLidar = Duration::milliseconds(100);
+
+class ClockStepsTest : public ::testing::Test {
+ protected:
+  ClockSteps<Sample> clock{{kImu, kLidar}, Duration::seconds(5), Duration::seconds(2)};
+  std::vector<Sample> out;  // what went on, in order, with internal stamps
+  std::vector<ClockSteps<Sample>::Step> steps;
+
+  void add(size_t stream, double t) {
+    const Time stamp = Time::from_seconds(t);
+    clock.add(stream, Sample{stream, stamp}, stamp, [](Sample& s, Time internal) { s.stamp = internal; },
+              [this](Sample s) { out.push_back(s); }, [this](const ClockSteps<Sample>::Step& s) { steps.push_back(s); });
+  }
+  /// Both streams from `from` to `to` (seconds, IMU every 5 ms, a scan every 100 ms), `shift` added to the
+  /// stamps of `shifted` streams (bit 0 the IMU, bit 1 the lidar); a scan arrives after the IMU of its time.
+  void run(double from, double to, double shift = 0, int shifted = 3, bool imu = true, bool lidar = true) {
+    for (long k = std::lround(from * 200); k < std::lround(to * 200); ++k) {
+      const double t = static_cast<double>(k) / 200.0;
+      if (imu) add(0, t + ((shifted & 1) ? shift : 0));
+      if (lidar && k % 20 == 0) add(1, t + ((shifted & 2) ? shift : 0));
+    }
+  }
+  std::vector<double> internal(size_t stream) const {
+    std::vector<double> v;
+    for (const Sample& s : out) {
+      if (s.stream == stream) v.push_back(s.stamp.seconds());
+    }
+    return v;
+  }
+  /// Largest step between consecutive internal stamps of a stream.
+  double largest_step(size_t stream) const {
+    const auto v = internal(stream);
+    double m = 0;
+    for (size_t i = 1; i < v.size(); ++i) m = std::max(m, std::abs(v[i] - v[i - 1]));
+    return m;
+  }
+};
+
+TEST_F(ClockStepsTest, AForwardStepOfEveryStreamIsTakenOutAndMappedBack) {
+  run(0, 5);
+  run(5, 10, 10.0);
+  ASSERT_EQ(steps.size(), 2u);
+  for (const auto& s : steps) {
+    EXPECT_TRUE(s.clock);
+    EXPECT_EQ(s.offset, Duration::seconds(10));
+  }
+  EXPECT_EQ(out.size(), 2000u + 100u);
+  EXPECT_NEAR(largest_step(0), 0.005, 1e-9);
+  EXPECT_NEAR(largest_step(1), 0.1, 1e-9);
+  EXPECT_EQ(clock.held(), 0u);
+  // The lidar's internal 7.3 s was given as 17.3 s; its 4.9 s as 4.9 s.
+  EXPECT_EQ(clock.received(1, Time::from_seconds(7.3)), Time::from_seconds(17.3));
+  EXPECT_EQ(clock.received(1, Time::from_seconds(4.9)), Time::from_seconds(4.9));
+}
+
+TEST_F(ClockStepsTest, ABackwardStepIsTakenOutSoNothingLiesInThePast) {
+  run(0, 6);
+  run(6, 10, -10.0);
+  ASSERT_EQ(steps.size(), 2u);
+  EXPECT_EQ(steps[0].offset, Duration::seconds(-10));
+  EXPECT_EQ(steps[1].offset, Duration::seconds(-10));
+  EXPECT_NEAR(largest_step(0), 0.005, 1e-9);
+  EXPECT_NEAR(largest_step(1), 0.1, 1e-9);
+}
+
+TEST_F(ClockStepsTest, TheStreamsOfOneClockTakeTheSameOffsetThoughTheirStepsDiffer) {
+  run(0, 5);
+  run(5, 10, 10.0 + 0.003);  // jittered lidar stamps would make the lidar's own estimate differ by ms
+  ASSERT_EQ(steps.size(), 2u);
+  EXPECT_EQ(steps[0].offset, steps[1].offset);
+}
+
+TEST_F(ClockStepsTest, AStepOfTheImuClockAloneLeavesTheLidarAsItIsAndALaterLidarStopIsStillAGap) {
+  run(0, 5);
+  run(5, 10, 10.0, 1);  // the IMU's clock steps, the lidar's (another clock) does not
+  ASSERT_EQ(steps.size(), 1u);
+  EXPECT_EQ(steps[0].stream, 0u);
+  EXPECT_NEAR(largest_step(0), 0.005, 1e-9);
+  EXPECT_NEAR(largest_step(1), 0.1, 1e-9);
+  // 10 s on, a lidar stop of the IMU's step's size: the lidar's next scan overtakes the IMU of those 10 s.
+  add(1, 20.0);
+  run(10, 20, 10.0, 1, true, false);
+  ASSERT_EQ(steps.size(), 2u);
+  EXPECT_FALSE(steps[1].clock);
+  EXPECT_EQ(internal(1).back(), 20.0);
+}
+
+TEST_F(ClockStepsTest, ALidarThatStopsWhileTheImuGoesOnIsAGapNotAClockStep) {
+  run(0, 5);
+  run(5, 15, 0, 3, true, false);  // 10 s of IMU only
+  run(15, 20);
+  ASSERT_EQ(steps.size(), 1u);
+  EXPECT_FALSE(steps[0].clock);
+  EXPECT_EQ(steps[0].stream, 1u);
+  EXPECT_NEAR(largest_step(1), 10.1, 1e-9);  // left as it is: the lidar gap
+  EXPECT_EQ(clock.received(1, Time::from_seconds(16)), Time::from_seconds(16));
+}
+
+TEST_F(ClockStepsTest, AnImuOutageWhileTheLidarGoesOnIsAGap) {
+  run(0, 5);
+  run(5, 15, 0, 3, false, true);
+  run(15, 20);
+  ASSERT_EQ(steps.size(), 1u);
+  EXPECT_FALSE(steps[0].clock);
+  EXPECT_EQ(steps[0].stream, 0u);
+  EXPECT_NEAR(largest_step(0), 10.005, 1e-9);
+}
+
+TEST_F(ClockStepsTest, ALidarScanThatArrivesBeforeTheImuIsHeldUntilTheImuDecides) {
+  run(0, 5);
+  // The lidar's first stepped scans arrive before any stepped IMU sample: clock step or lidar stop, it cannot
+  // tell yet.
+  add(1, 15.0);
+  add(1, 15.1);
+  EXPECT_EQ(clock.held(), 2u);
+  EXPECT_TRUE(steps.empty());
+  run(5, 5.2, 10.0, 1, true, false);  // the IMU steps as well: a clock step
+  run(5.2, 10, 10.0);                 // and both go on on the new timeline
+  ASSERT_EQ(steps.size(), 2u);
+  EXPECT_TRUE(steps[0].clock && steps[1].clock);
+  EXPECT_EQ(clock.held(), 0u);
+  EXPECT_EQ(internal(1)[50], 5.0);
+  EXPECT_EQ(internal(1)[51], 5.1);
+}
+
+TEST_F(ClockStepsTest, AHeldScanIsAGapWhenTheImuGoesOnWithoutAStep) {
+  run(0, 5);
+  add(1, 15.0);  // a lidar stop of 10 s whose next scan overtook the IMU samples of those 10 s
+  run(5, 15, 0, 3, true, false);
+  ASSERT_EQ(steps.size(), 1u);
+  EXPECT_FALSE(steps[0].clock);
+  EXPECT_EQ(clock.held(), 0u);
+  EXPECT_EQ(internal(1).back(), 15.0);
+}
+
+TEST_F(ClockStepsTest, HeldScansAreBoundedAndFlushedAtTheEnd) {
+  ClockSteps<Sample> small{{kImu, kLidar}, Duration::seconds(5), Duration::seconds(2), 4};
+  size_t passed = 0;
+  auto restamp = [](Sample& s, Time internal) { s.stamp = internal; };
+  auto pass = [&](Sample) { ++passed; };
+  auto report = [](const ClockSteps<Sample>::Step&) {};
+  small.add(0, Sample{}, Time::from_seconds(1), restamp, pass, report);
+  small.add(1, Sample{}, Time::from_seconds(1), restamp, pass, report);
+  for (int k = 0; k < 4; ++k) small.add(1, Sample{}, Time::from_seconds(20 + k * 0.1), restamp, pass, report);
+  EXPECT_EQ(small.held(), 4u);
+  small.add(1, Sample{}, Time::from_seconds(20.4), restamp, pass, report);  // a fifth: they go on as a gap
+  EXPECT_EQ(small.held(), 0u);
+  EXPECT_EQ(passed, 7u);
+  small.add(1, Sample{}, Time::from_seconds(40), restamp, pass, report);
+  EXPECT_EQ(small.held(), 1u);
+  small.flush(restamp, pass, report);
+  EXPECT_EQ(small.held(), 0u);
+  EXPECT_EQ(passed, 8u);
+}
+
+}  // namespace
+}  // namespace slict::odometry::detail
