@@ -1,22 +1,21 @@
 #!/usr/bin/env bash
 # Builds the libFuzzer targets (tools/fuzz/fuzz_*.cpp) with clang, ASan and UBSan, and runs them one after
 # the other. Each run resumes from its corpus: the seeds in tools/fuzz/corpus/<name>/ plus everything earlier
-# runs kept in build-fuzz/corpus/<name>/ (new units are added there). Crashes land in build-fuzz/crashes/<name>/.
-# Every run appends one line to build-fuzz/fuzz_runs.tsv: date, target, seconds, runs, new units, peak RSS (MB),
+# runs kept in build-asan/corpus/<name>/ (new units are added there). Crashes land in build-asan/crashes/<name>/.
+# The folder is scripts/sanitize.sh's (scripts/sanitize/configure.sh), so the libraries build once for both.
+# Every run appends one line to build-asan/fuzz_runs.tsv: date, target, seconds, runs, new units, peak RSS (MB),
 # files in its crash folder afterwards.
 # usage: scripts/fuzz.sh [SECONDS] [TARGET[:SECONDS] ...]
 #   SECONDS: the time per target (default 600); TARGET:SECONDS gives one target its own time.
-#   No target: every one. SLICT_FUZZ_JOBS: build jobs (default nproc). Run it under `nice` on a shared machine.
+#   No target: every one. SLICT_FUZZ_JOBS: build jobs (default nproc); SLICT_FUZZ_BUILD: the folder. Run it under `nice` on a shared machine.
 set -euo pipefail
 here=$(cd "$(dirname "$0")/.." && pwd)
 seconds=600
 if [ $# -gt 0 ] && [[ "$1" =~ ^[0-9]+$ ]]; then seconds=$1; shift; fi
-build=${SLICT_FUZZ_BUILD:-$here/build-fuzz}
+build=${SLICT_FUZZ_BUILD:-$here/build-asan}
 export CCACHE_BASEDIR=${CCACHE_BASEDIR:-$here}
-CC=clang CXX=clang++ cmake -S "$here" -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
-  -DSLICT_BUILD_FUZZERS=ON -DSLICT_BUILD_TESTS=OFF -DSLICT_BUILD_BENCHMARKS=OFF -DSLICT_WERROR=OFF \
-  -DCMAKE_C_FLAGS="-fsanitize=address,undefined -fsanitize=fuzzer-no-link" \
-  -DCMAKE_CXX_FLAGS="-fsanitize=address,undefined -fsanitize=fuzzer-no-link" >/dev/null
+source "$here/scripts/sanitize/configure.sh"
+slict_configure_asan "$build"
 runs=("$@")
 if [ ${#runs[@]} -eq 0 ]; then
   for f in "$here"/tools/fuzz/fuzz_*.cpp; do runs+=("$(basename "$f" .cpp)"); done

@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
-# Builds slict and its tests with AddressSanitizer + UndefinedBehaviorSanitizer (gcc; LeakSanitizer on, so a
-# leak fails the process that leaks it) in its own folder, and runs the unit and integration tests with ctest:
+# Builds slict and its tests with AddressSanitizer + UndefinedBehaviorSanitizer (clang; LeakSanitizer on, so a
+# leak fails the process that leaks it) in the folder scripts/fuzz.sh uses too (scripts/sanitize/configure.sh), and runs the unit and integration tests with ctest:
 # the executables the multi-process tests start (slict_odometry, slict_map_server, ...) are the sanitized
 # ones, so their leaks and UB count too. Any report stops the process with a non-zero status: the test fails.
 # With --tsan it then builds the DDS tests with ThreadSanitizer in a second folder and runs the tests labelled
@@ -39,7 +39,8 @@ configure() {  # folder, sanitizer flags
 status=0
 if [ "$asan" = 1 ]; then
   build=${SLICT_ASAN_BUILD:-$here/build-asan}
-  configure "$build" "-fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer"
+  source "$here/scripts/sanitize/configure.sh"
+  slict_configure_asan "$build"
   cmake --build "$build" -j"$jobs" ${SLICT_SANITIZE_TARGETS:+--target $SLICT_SANITIZE_TARGETS}
   export ASAN_OPTIONS="detect_leaks=1:abort_on_error=0:exitcode=86:detect_stack_use_after_return=1:check_initialization_order=1"
   export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1:exitcode=87"
