@@ -72,6 +72,23 @@ TEST(SurfelMap, MomentsEqualBruteForceOnPlanes) {
   expect_matches_brute_force(map, 1e-10);
 }
 
+/// The same nodes in both node sets, with the same counts and moments within tol (relative to the count; 0:
+/// equal).
+void expect_same_nodes(const std::map<test::KeyTuple, NodeView>& a,
+                       const std::map<test::KeyTuple, NodeView>& b, double tol) {
+  ASSERT_EQ(a.size(), b.size());
+  for (const auto& [key, v] : b) {
+    const auto it = a.find(key);
+    ASSERT_NE(it, a.end());
+    EXPECT_EQ(it->second.moments.n, v.moments.n);
+    EXPECT_LE(test::max_abs_diff(it->second.moments.s, v.moments.s), tol * v.moments.n);
+    EXPECT_LE(test::max_abs_diff(it->second.moments.c, v.moments.c), tol * v.moments.n);
+  }
+}
+void expect_same_nodes(const SurfelMap& got_map, const SurfelMap& want_map, double tol) {
+  expect_same_nodes(test::nodes_of(got_map), test::nodes_of(want_map), tol);
+}
+
 TEST(SurfelMap, InsertionOrderDoesNotMatter) {
   std::mt19937 rng(12);
   std::vector<Keyframe> kfs;
@@ -82,15 +99,7 @@ TEST(SurfelMap, InsertionOrderDoesNotMatter) {
   SurfelMap a = make_map(0.05, 6, false), b = make_map(0.05, 6, false);
   for (const auto& kf : kfs) ASSERT_TRUE(a.insert_keyframe(kf).ok());
   for (auto it = kfs.rbegin(); it != kfs.rend(); ++it) ASSERT_TRUE(b.insert_keyframe(*it).ok());
-  const auto na = test::nodes_of(a), nb = test::nodes_of(b);
-  ASSERT_EQ(na.size(), nb.size());
-  for (const auto& [key, va] : na) {
-    const auto it = nb.find(key);
-    ASSERT_NE(it, nb.end());
-    EXPECT_EQ(va.moments.n, it->second.moments.n);
-    EXPECT_LT(test::max_abs_diff(va.moments.s, it->second.moments.s), 1e-10 * va.moments.n);
-    EXPECT_LT(test::max_abs_diff(va.moments.c, it->second.moments.c), 1e-10 * va.moments.n);
-  }
+  expect_same_nodes(a, b, 1e-10);
 }
 
 TEST(SurfelMap, AddThenRemoveRestoresEveryNode) {
@@ -106,15 +115,7 @@ TEST(SurfelMap, AddThenRemoveRestoresEveryNode) {
                   .ok());
   EXPECT_GT(test::nodes_of(map).size(), before.size());
   ASSERT_TRUE(map.remove_keyframe(2).ok());
-  const auto after = test::nodes_of(map);
-  ASSERT_EQ(after.size(), before.size());
-  for (const auto& [key, v] : before) {
-    const auto it = after.find(key);
-    ASSERT_NE(it, after.end());
-    EXPECT_EQ(it->second.moments.n, v.moments.n);
-    EXPECT_LT(test::max_abs_diff(it->second.moments.s, v.moments.s), 1e-11 * v.moments.n);
-    EXPECT_LT(test::max_abs_diff(it->second.moments.c, v.moments.c), 1e-11 * v.moments.n);
-  }
+  expect_same_nodes(test::nodes_of(map), before, 1e-11);
   ASSERT_TRUE(map.remove_keyframe(1).ok());
   EXPECT_TRUE(test::nodes_of(map).empty());
   EXPECT_EQ(map.stats().points, 0u);
@@ -123,19 +124,6 @@ TEST(SurfelMap, AddThenRemoveRestoresEveryNode) {
                                                  test::cloud_of(test::plane_points(rng, 600, 3, 3.0, 0.01))))
                   .ok());
   expect_matches_brute_force(map, 1e-10);
-}
-
-/// The same nodes in both maps, with the same counts and moments within tol (relative to the count).
-void expect_same_nodes(const SurfelMap& got_map, const SurfelMap& want_map, double tol) {
-  const auto a = test::nodes_of(got_map), b = test::nodes_of(want_map);
-  ASSERT_EQ(a.size(), b.size());
-  for (const auto& [key, v] : b) {
-    const auto it = a.find(key);
-    ASSERT_NE(it, a.end());
-    EXPECT_EQ(it->second.moments.n, v.moments.n);
-    EXPECT_LE(test::max_abs_diff(it->second.moments.s, v.moments.s), tol * v.moments.n);
-    EXPECT_LE(test::max_abs_diff(it->second.moments.c, v.moments.c), tol * v.moments.n);
-  }
 }
 
 TEST(SurfelMap, MoveKeyframeEqualsInsertingAtTheNewPose) {
@@ -196,14 +184,7 @@ TEST(SurfelMap, MovingKeyframesIsAllOrNothing) {
   EXPECT_NE(out_of_range.error().message.find("cloud 1 of the batch"), std::string::npos) << out_of_range.error().message;
   EXPECT_TRUE(map.move_keyframes(Moves{}).ok());
   for (uint64_t id = 1; id <= 3; ++id) EXPECT_EQ(map.find_keyframe(id)->T_world_body.p, Eigen::Vector3d::Zero());
-  const auto after = test::nodes_of(map);
-  ASSERT_EQ(after.size(), before.size());
-  for (const auto& [key, v] : before) {
-    const auto it = after.find(key);
-    ASSERT_NE(it, after.end());
-    EXPECT_EQ(it->second.moments.n, v.moments.n);
-    EXPECT_EQ(test::max_abs_diff(it->second.moments.c, v.moments.c), 0.0);
-  }
+  expect_same_nodes(test::nodes_of(map), before, 0.0);  // untouched: equal
 }
 
 TEST(SurfelMap, FarFromTheOriginGivesTheSameSurfels) {
