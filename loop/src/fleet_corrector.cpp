@@ -121,10 +121,14 @@ Status FleetCorrector::relocalize(Robot& robot, FleetUpdate& update) {
     status.reason = "no map keyframe yet (waiting for the anchor robot " + std::to_string(anchor_) + ")";
     return ok_status();
   }
-  SLICT_RETURN_IF_ERROR(sync_relocalizer());
   const Keyframe& query = robot.held.back();
   Keyframe levelled = query;
   levelled.T_world_body = query.frame.T_first_epoch * query.T_world_body;
+  // Keyframes a few metres apart see the same place: a search that failed fails again until the robot moved.
+  const double spacing = closer_.options().relocalization.retry_distance;
+  if (robot.last_tried && (levelled.T_world_body.p - *robot.last_tried).norm() < spacing) return ok_status();
+  robot.last_tried = levelled.T_world_body.p;
+  SLICT_RETURN_IF_ERROR(sync_relocalizer());
   SLICT_ASSIGN_OR_RETURN(RelocalizationResult found, relocalizer_.relocalize(levelled));
   ++status.attempts;
   status.reason = found.reason;

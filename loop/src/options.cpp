@@ -293,6 +293,9 @@ void RelocalizationOptions::describe(FieldVisitor& v) {
           "the IMU gives");
   v.field("max_keyframe_distance", max_keyframe_distance, Range::positive(),
           "m; the found pose must lie this close to a map keyframe");
+  v.field("retry_distance", retry_distance, Range::closed(0.0, 1e6),
+          "m; a robot waiting to be relocalised is tried again once its held keyframes are this far (in its own "
+          "odometry frame) from the one last tried (0: every held keyframe is tried)");
 }
 
 Status RelocalizationOptions::validate() const {

@@ -117,6 +117,38 @@ TEST(FleetCorrector, ARobotIsHeldThenRelocalisedIntoTheAnchorsMapAndALoopBetween
   EXPECT_EQ(relocalization_edges, 1u);
 }
 
+TEST(FleetCorrector, AWaitingRobotIsTriedAgainOnlyOnceItMovedRetryDistance) {
+  // A fitness no registration reaches: every attempt fails, so each held keyframe may be one.
+  for (const double retry : {0.0, 1.5}) {
+    LoopOptions options;
+    options.relocalization.max_fitness = 1e-9;
+    options.relocalization.max_candidates = 1;  // one registration an attempt: the test is about when
+    options.relocalization.yaw_seeds = 1;
+    options.relocalization.retry_distance = retry;
+    auto fleet = FleetCorrector::create(options, 0);
+    ASSERT_TRUE(fleet.ok()) << fleet.error().to_string();
+    for (int i = 0; i < 40; ++i) ASSERT_TRUE(fleet->add_keyframe(keyframe(0, static_cast<uint64_t>(i), i, truth_pose(i))).ok());
+    std::vector<int> tried;
+    for (int k = 0; k < 6; ++k) {  // 1 m apart, along one side of the rectangle
+      auto u = fleet->add_keyframe(keyframe(1, static_cast<uint64_t>(k), 22 + k, robot1_odometry(k)));
+      ASSERT_TRUE(u.ok()) << u.error().to_string();
+      if (u->relocalization) {
+        EXPECT_FALSE(u->relocalization->success);
+        tried.push_back(k);
+      }
+    }
+    const auto status = fleet->robots();
+    EXPECT_EQ(status[1].state, RobotState::kWaiting);
+    EXPECT_EQ(status[1].held, 6u);
+    EXPECT_EQ(status[1].attempts, tried.size());
+    if (retry == 0) {
+      EXPECT_EQ(tried, (std::vector<int>{0, 1, 2, 3, 4, 5}));
+    } else {
+      EXPECT_EQ(tried, (std::vector<int>{0, 2, 4}));  // 2 m from the last one tried, never 1 m
+    }
+  }
+}
+
 TEST(FleetCorrector, BadKeyframesAreErrorsThatChangeNothing) {
   auto fleet = FleetCorrector::create(LoopOptions{}, 0);
   ASSERT_TRUE(fleet.ok());

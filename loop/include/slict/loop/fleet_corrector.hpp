@@ -37,7 +37,7 @@ struct FleetRobotStatus {
   RobotState state = RobotState::kWaiting;  // the anchor is localised from its first keyframe
   size_t keyframes = 0;                     // in the pose graph
   size_t held = 0;                          // waiting for the robot's relocalisation
-  size_t attempts = 0;                      // relocalisations tried
+  size_t attempts = 0;                      // relocalisations tried (loop.relocalization.retry_distance apart)
   Pose T_map_first;                         // the robot's odometry frame 0 in the map frame (when localised)
   /// Of the relocalised pose (relocalizer.hpp: [phi; rho], body frame); zero for the anchor.
   Matrix6d covariance = Matrix6d::Zero();
@@ -80,6 +80,7 @@ class FleetCorrector {
     FleetRobotStatus status;
     OdometryFrame newest;
     std::vector<Keyframe> held;
+    std::optional<Eigen::Vector3d> last_tried;  // position of the last relocalisation query (its odometry frame)
   };
 
   FleetCorrector(LoopCloser closer, Relocalizer relocalizer, uint32_t anchor)

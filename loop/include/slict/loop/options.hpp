@@ -138,6 +138,8 @@ struct RelocalizationOptions final : Options {
   int min_support = 1;                               // candidate keyframes whose hypotheses reach the best pose
   double max_tilt_change_deg = 1.0;                  // deg between the found roll/pitch and the query's (IMU)
   double max_keyframe_distance = 15.0;               // m from the found pose to the nearest map keyframe
+  // When to try (FleetCorrector: a waiting robot's held keyframes).
+  double retry_distance = 2.0;                       // m the robot moves between two attempts, at least (0: every keyframe)
 
   void describe(FieldVisitor& v) override;
   Status validate() const override;
