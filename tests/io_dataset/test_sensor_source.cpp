@@ -2,6 +2,7 @@
 // time order, reorder buffer, duplicates, late events, receive stamps, errors.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <filesystem>
 
 #include "kitti_fixture.hpp"
@@ -271,6 +272,36 @@ TEST(SensorSourceKitti, SyntheticDriveInTimeOrder) {
   ASSERT_TRUE(src.ok());
   const Collected d = collect(**src);
   EXPECT_EQ(d.events[1].scan().cloud.stamp, t0 + Duration::milliseconds(3));
+}
+
+TEST(SensorSourceKitti, MissingTimeSaysWhatTheScansGet) {
+  const testing::KittiFixture f = testing::KittiFixture::write("source_kitti_times");
+  const auto scan_dts = [&](MissingPointTime m, std::vector<std::string>* warnings) {
+    SensorOptions o;
+    o.lidars[0].missing_time = m;
+    Result<std::unique_ptr<SensorSource>> src = open_sensor_source(f.root.string(), o);
+    EXPECT_TRUE(src.ok());
+    *warnings = (*src)->info().warnings;
+    std::vector<int32_t> dts;
+    for (const SensorEvent& e : collect(**src).events) {
+      if (!e.is_scan()) continue;
+      for (const Point& p : e.scan().cloud.points) dts.push_back(p.dt_ns);
+    }
+    return dts;
+  };
+  std::vector<std::string> w;
+  const auto has = [&](const std::string& part) {
+    return std::any_of(w.begin(), w.end(), [&](const std::string& s) { return s.find(part) != std::string::npos; });
+  };
+  const auto instant = scan_dts(MissingPointTime::kInstantaneous, &w);
+  ASSERT_FALSE(instant.empty());
+  EXPECT_TRUE(std::all_of(instant.begin(), instant.end(), [](int32_t d) { return d == 0; }));
+  EXPECT_FALSE(has("missing_time"));
+  const auto azimuth = scan_dts(MissingPointTime::kAzimuth, &w);
+  EXPECT_GT(*std::max_element(azimuth.begin(), azimuth.end()), 90000000);  // across the 0.1 s sweep
+  EXPECT_FALSE(has("missing_time"));
+  EXPECT_EQ(scan_dts(MissingPointTime::kError, &w), azimuth);  // read from the azimuth, and said so
+  EXPECT_TRUE(has("missing_time is error, but KITTI raw scans carry no per-point time"));
 }
 
 }  // namespace

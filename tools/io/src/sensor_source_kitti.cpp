@@ -35,6 +35,9 @@ KittiSensorSource::KittiSensorSource(KittiRawDataset dataset, const SensorOption
   const LidarOptions& lidar = options.lidars[0];
   scan_options_ = source_options.kitti;
   scan_options_.time_offset = lidar.time_offset;
+  // KITTI raw scans carry no per-point time: missing_time says what they get.
+  if (lidar.missing_time == MissingPointTime::kInstantaneous) scan_options_.azimuth_times = false;
+  if (lidar.missing_time == MissingPointTime::kAzimuth) scan_options_.azimuth_times = true;
   scan_options_.min_range = lidar.min_range;
   scan_options_.max_range = lidar.max_range;
   imu_time_offset_ = options.imu.time_offset;
@@ -69,6 +72,10 @@ void KittiSensorSource::add_warnings(const LidarOptions& lidar) {
   }
   if (lidar.sweep_period != k.sweep_period) {
     info_.warnings.push_back("lidar 0 sweep_period is not used for KITTI raw; the scans are read as " + k.to_string());
+  }
+  if (lidar.missing_time == MissingPointTime::kError) {
+    info_.warnings.push_back("lidar 0 missing_time is error, but KITTI raw scans carry no per-point time: read as " +
+                             k.to_string() + " (set missing_time to azimuth or instantaneous)");
   }
 }
 
