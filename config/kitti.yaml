@@ -25,6 +25,10 @@ sensors:
       min_range: 2.5                      # the car's roof and the sensor mount
       max_range: 120.0
       rings: 64
+      # KITTI's Velodyne data (every drive, raw and odometry) has each ray 0.205 deg too low: an error of its
+      # HDL-64E intrinsic calibration found by IMLS-SLAM (Deschaud, ICRA 2018) and corrected the same way by
+      # CT-ICP and KISS-ICP. BENCHMARK.md "KITTI: where the error comes from" has the effect on frames 0-76.
+      elevation_correction_deg: 0.205
   imu:
     topic: /kitti/oxts/imu
     rate_hz: 10.0                         # the sync product has one OXTS record per scan

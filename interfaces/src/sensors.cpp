@@ -22,6 +22,9 @@ void LidarOptions::describe(FieldVisitor& v) {
   v.field("min_range", min_range, Range::non_negative(), "m; closer returns are dropped (and counted)");
   v.field("max_range", max_range, Range::positive(), "m; farther returns are dropped (and counted)");
   v.field("rings", rings, Range::closed(0, 1024), "number of rings (0 = unknown)");
+  v.field("elevation_correction_deg", elevation_correction_deg, Range::closed(-5.0, 5.0),
+          "deg added to every point's elevation (lidar frame; range and azimuth kept): a calibration error of all "
+          "rings, e.g. 0.205 for KITTI's Velodyne data");
 }
 
 Status LidarOptions::validate() const {

@@ -97,6 +97,10 @@ Synchronizer::Chunk Synchronizer::make_chunk(size_t lidar_index, const PointClou
   const Eigen::Matrix3d R_body_lidar = options_.lidars[lidar_index].T_body_lidar.R();
   const Eigen::Vector3d p_body_lidar = options_.lidars[lidar_index].T_body_lidar.p;
   const auto lidar_id = static_cast<uint8_t>(lidar_index);
+  // Elevation raised by delta about the horizontal axis across each ray: r_xy' = r_xy cos - z sin,
+  // z' = z cos + r_xy sin, the azimuth kept.
+  const double delta = options_.lidars[lidar_index].elevation_correction_deg * M_PI / 180.0;
+  const double cos_d = std::cos(delta), sin_d = std::sin(delta);
   Chunk chunk;
   chunk.points.reserve(cloud.size());
   bool any_late = false;
@@ -111,7 +115,16 @@ Synchronizer::Chunk Synchronizer::make_chunk(size_t lidar_index, const PointClou
       any_late = true;
       continue;
     }
-    const Eigen::Vector3d p_body = R_body_lidar * p.xyz_d() + p_body_lidar;
+    Eigen::Vector3d p_lidar = p.xyz_d();
+    if (delta != 0) {
+      const double r_xy = p_lidar.head<2>().norm();
+      if (r_xy > 0) {
+        const double z = p_lidar.z();
+        p_lidar.head<2>() *= (r_xy * cos_d - z * sin_d) / r_xy;
+        p_lidar.z() = z * cos_d + r_xy * sin_d;
+      }
+    }
+    const Eigen::Vector3d p_body = R_body_lidar * p_lidar + p_body_lidar;
     Point q = p;
     q.x = static_cast<float>(p_body.x());
     q.y = static_cast<float>(p_body.y());

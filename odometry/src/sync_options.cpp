@@ -22,6 +22,8 @@ void LidarStreamOptions::describe(FieldVisitor& v) {
           "seconds added to this lidar's cloud stamps (0 when the clouds are already in the body clock)");
   v.field("sweep_period", sweep_period, Range::closed(1e-3, 2.0),
           "seconds one scan of this lidar spans: a scan stamped s means the stream has reached s + sweep_period");
+  v.field("elevation_correction_deg", elevation_correction_deg, Range::closed(-5.0, 5.0),
+          "deg added to every point's elevation in the lidar frame, before the extrinsic");
 }
 
 void SyncOptions::describe(FieldVisitor& v) {
@@ -88,6 +90,7 @@ SyncOptions sync_options_from_sensors(const SensorOptions& sensors, bool apply_t
     options.lidars[i].T_body_lidar = sensors.lidars[i].T_body_lidar;
     options.lidars[i].time_offset = apply_time_offsets ? sensors.lidars[i].time_offset : Duration();
     options.lidars[i].sweep_period = sensors.lidars[i].sweep_period;
+    options.lidars[i].elevation_correction_deg = sensors.lidars[i].elevation_correction_deg;
   }
   options.primary_lidar = sensors.primary_lidar;
   const size_t primary = static_cast<size_t>(sensors.primary_lidar);

@@ -463,6 +463,37 @@ TEST(Sync, OptionsAreValidated) {
   EXPECT_FALSE(bad.validate().ok());
 }
 
+TEST(Sync, AnElevationCorrectionRaisesEveryPointOfItsLidarKeepingRangeAndAzimuth) {
+  const std::vector<LidarSpec> specs = two_lidars();
+  const std::vector<Message> messages = test::make_messages(specs, Duration::microseconds(2500), Duration::milliseconds(1000));
+  SyncOptions o = options_for(specs);
+  constexpr double kDelta = 0.205 * M_PI / 180.0;  // KITTI's HDL-64E correction
+  o.lidars[1].elevation_correction_deg = 0.205;
+  Synchronizer sync = make_sync(o);
+  const std::vector<ScanBundle> bundles = test::run_sync(sync, messages);
+  ASSERT_GE(bundles.size(), 8u);
+  size_t checked[2] = {0, 0};
+  for (const ScanBundle& b : bundles) {
+    const PointCloud& c = b.points_body;
+    for (size_t i = 0; i < c.size(); ++i) {
+      const Point& p = c.points[i];
+      const Eigen::Vector3d got = specs[p.lidar_id].T_body_lidar.inverse() * p.xyz_d();
+      const Eigen::Vector3d f = test::lidar_point_at(c.point_time(i), p.lidar_id);
+      if (p.lidar_id == 0) {
+        ASSERT_LT((got - f).norm(), 1e-4);  // the other lidar untouched
+      } else {
+        const double elevation = std::atan2(f.z(), f.head<2>().norm());
+        ASSERT_NEAR(got.norm(), f.norm(), 1e-4);
+        ASSERT_NEAR(std::atan2(got.y(), got.x()), std::atan2(f.y(), f.x()), 1e-5);
+        ASSERT_NEAR(std::atan2(got.z(), got.head<2>().norm()), elevation + kDelta, 1e-5);
+      }
+      ++checked[p.lidar_id];
+    }
+  }
+  EXPECT_GT(checked[0], 5000u);
+  EXPECT_GT(checked[1], 3000u);
+}
+
 TEST(Sync, OptionsFromSensors) {
   SensorOptions sensors;
   sensors.lidars.resize(2);
@@ -470,6 +501,7 @@ TEST(Sync, OptionsFromSensors) {
   sensors.lidars[1].time_offset = Duration::milliseconds(-7);
   sensors.lidars[1].sweep_period = Duration::milliseconds(50);
   sensors.lidars[1].T_body_lidar = pose(0.5, Eigen::Vector3d::UnitX(), {1, 2, 3});
+  sensors.lidars[1].elevation_correction_deg = 0.205;
   sensors.primary_lidar = 1;
   sensors.imu.max_gap = Duration::milliseconds(40);
   const SyncOptions with = sync_options_from_sensors(sensors, true);
@@ -482,6 +514,8 @@ TEST(Sync, OptionsFromSensors) {
   EXPECT_EQ(with.primary_lidar, 1);
   EXPECT_EQ(with.imu_max_gap, Duration::milliseconds(40));
   EXPECT_LT((with.lidars[1].T_body_lidar.p - Eigen::Vector3d(1, 2, 3)).norm(), 1e-15);
+  EXPECT_EQ(with.lidars[1].elevation_correction_deg, 0.205);
+  EXPECT_EQ(with.lidars[0].elevation_correction_deg, 0.0);
 }
 
 }  // namespace

@@ -41,6 +41,9 @@ struct LidarOptions final : Options {
   double min_range = 0.5;            // m; closer returns (and zero points) are dropped and counted
   double max_range = 200.0;          // m
   int rings = 0;                     // 0 = unknown / not needed
+  /// deg added to every point's elevation in the lidar frame (a rotation about the horizontal axis across the
+  /// ray, range and azimuth kept): a ring calibration error common to the lasers, such as KITTI's HDL-64E data.
+  double elevation_correction_deg = 0;
 
   void describe(FieldVisitor& v) override;
   Status validate() const override;

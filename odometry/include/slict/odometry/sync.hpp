@@ -47,6 +47,7 @@ struct LidarStreamOptions final : Options {
   Pose T_body_lidar;                                  // p_body = T_body_lidar p_lidar
   Duration time_offset;                               // t_body = cloud.stamp + time_offset + dt_ns
   Duration sweep_period = Duration::milliseconds(100);  // a scan stamped s says the stream reached s + this
+  double elevation_correction_deg = 0;                // added to each point's elevation before T_body_lidar
 
   void describe(FieldVisitor& v) override;
 };
