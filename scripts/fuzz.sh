@@ -7,22 +7,26 @@
 # files in its crash folder afterwards.
 # usage: scripts/fuzz.sh [SECONDS] [TARGET[:SECONDS] ...]
 #   SECONDS: the time per target (default 600); TARGET:SECONDS gives one target its own time.
-#   No target: every one. SLICT_FUZZ_JOBS: build jobs (default nproc); SLICT_FUZZ_BUILD: the folder. Run it under `nice` on a shared machine.
+#   No target: every one. SLICT_FUZZ_JOBS: build jobs (default nproc); SLICT_FUZZ_BUILD: the folder;
+#   SLICT_FUZZ_NO_BUILD=1: run the targets as built (while another build runs in the folder).
+#   Run it under `nice` on a shared machine.
 set -euo pipefail
 here=$(cd "$(dirname "$0")/.." && pwd)
 seconds=600
 if [ $# -gt 0 ] && [[ "$1" =~ ^[0-9]+$ ]]; then seconds=$1; shift; fi
 build=${SLICT_FUZZ_BUILD:-$here/build-asan}
 export CCACHE_BASEDIR=${CCACHE_BASEDIR:-$here}
-source "$here/scripts/sanitize/configure.sh"
-slict_configure_asan "$build"
+if [ -z "${SLICT_FUZZ_NO_BUILD:-}" ]; then
+  source "$here/scripts/sanitize/configure.sh"
+  slict_configure_asan "$build"
+fi
 runs=("$@")
 if [ ${#runs[@]} -eq 0 ]; then
   for f in "$here"/tools/fuzz/fuzz_*.cpp; do runs+=("$(basename "$f" .cpp)"); done
 fi
 targets=()
 for r in "${runs[@]}"; do targets+=("${r%%:*}"); done
-cmake --build "$build" --target "${targets[@]}" -j"${SLICT_FUZZ_JOBS:-$(nproc)}"
+[ -n "${SLICT_FUZZ_NO_BUILD:-}" ] || cmake --build "$build" --target "${targets[@]}" -j"${SLICT_FUZZ_JOBS:-$(nproc)}"
 for r in "${runs[@]}"; do
   t=${r%%:*}; s=$seconds
   [ "$r" != "$t" ] && s=${r#*:}
