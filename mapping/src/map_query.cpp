@@ -160,6 +160,11 @@ Status check_association_points(std::span<const Eigen::Vector3d> points, std::sp
   }
   for (size_t i = 0; i < ranges.size(); ++i) {
     if (!std::isfinite(ranges[i])) return invalid("range " + std::to_string(i) + " is not finite");
+    // The score divides by the range: a tiny one makes it infinite (fuzz_map_requests found a denormal one).
+    if (ranges[i] != 0 && !(ranges[i] >= kMinAssociationRange)) {
+      return invalid("range " + std::to_string(i) + " is " + std::to_string(ranges[i]) +
+                     " m: give 0 (no range weighting) or at least 1 mm");
+    }
   }
   return ok_status();
 }

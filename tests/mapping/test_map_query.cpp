@@ -207,6 +207,15 @@ TEST(MapQuery, BadRequestsNameTheProblem) {
   a = associate_points(map, points, two_ranges);
   ASSERT_FALSE(a.ok());
   EXPECT_NE(a.error().message.find("2 ranges for 3 points"), std::string::npos) << a.error().message;
+  // fuzz_map_requests: a denormal range made the score -inf in the reply. 0 is "no range".
+  for (const double bad : {4.9e-324, 1e-9, -1.0}) {
+    const std::vector<double> ranges{1, 0, bad};
+    a = associate_points(map, points, ranges);
+    ASSERT_FALSE(a.ok()) << bad;
+    EXPECT_NE(a.error().message.find("range 2 is"), std::string::npos) << a.error().message;
+  }
+  const std::vector<double> fine{1, 0, 1e-3};
+  EXPECT_TRUE(associate_points(map, points, fine).ok());
   const std::vector<Eigen::Vector3d> many(static_cast<size_t>(map.options().server.max_points) + 1, Eigen::Vector3d::Zero());
   a = associate_points(map, many, {});
   ASSERT_FALSE(a.ok());

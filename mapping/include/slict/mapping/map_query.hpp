@@ -64,8 +64,10 @@ struct PointAssociation {
   SurfelMatch best;      // meaningful when matches > 0; best.distance is the residual n^T (f - mu)
 };
 
+/// Smallest range (m) an association request may give a point: 0 means none (no range weighting).
+inline constexpr double kMinAssociationRange = 1e-3;
 /// Errors: more points than map.options().server.max_points, a non-finite point (naming its index),
-/// `ranges` neither empty nor one per point, a non-finite range.
+/// `ranges` neither empty nor one per point, a range that is not finite, negative or in (0, 1 mm).
 Status check_association_points(std::span<const Eigen::Vector3d> points, std::span<const double> ranges,
                                 const MapServiceOptions& options);
 /// Checks, then associates with map.options().association through SurfelMap::associate_batch.
