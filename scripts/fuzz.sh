@@ -3,7 +3,7 @@
 # the other. Each run resumes from its corpus: the seeds in tools/fuzz/corpus/<name>/ plus everything earlier
 # runs kept in build-asan/corpus/<name>/ (new units are added there). Crashes land in build-asan/crashes/<name>/.
 # The folder is scripts/sanitize.sh's (scripts/sanitize/configure.sh), so the libraries build once for both.
-# Every run appends one line to build-asan/fuzz_runs.tsv: date, target, seconds, runs, new units, peak RSS (MB),
+# Every run appends one line to build-asan/fuzz_runs.tsv: date, target, seconds run, runs, new units, peak RSS (MB),
 # files in its crash folder afterwards.
 # usage: scripts/fuzz.sh [SECONDS] [TARGET[:SECONDS] ...]
 #   SECONDS: the time per target (default 600); TARGET:SECONDS gives one target its own time.
@@ -36,10 +36,12 @@ for r in "${runs[@]}"; do
   [ -d "$here/tools/fuzz/corpus/$t" ] && seeds+=("$here/tools/fuzz/corpus/$t")
   echo "fuzz: $t for ${s}s"
   log="$build/fuzz_$t.log"
+  started=$(date +%s)
   "$build/tools/fuzz/$t" -max_total_time="$s" -timeout=10 -rss_limit_mb=4096 -malloc_limit_mb=2048 \
     -artifact_prefix="$crashes/" -print_final_stats=1 "$corpus" "${seeds[@]}" >"$log" 2>&1 || true
   tail -n 12 "$log"
   stat() { sed -n "s/^stat::$1: *//p" "$log" | tail -n 1; }
-  printf '%s\t%s\t%s\t%s\t%s\t%s\t%s\n' "$(date -u +%F)" "$t" "$s" "$(stat number_of_executed_units)" \
+  # The seconds it ran (a crash or a signal ends a run before its time).
+  printf '%s\t%s\t%s\t%s\t%s\t%s\t%s\n' "$(date -u +%F)" "$t" "$(($(date +%s) - started))" "$(stat number_of_executed_units)" \
     "$(stat new_units_added)" "$(stat peak_rss_mb)" "$(ls "$crashes" | wc -l)" >>"$build/fuzz_runs.tsv"
 done
