@@ -326,6 +326,7 @@ void read(const In& in, slict_msgs_msg_dds__KeyframeAck_& out) {
   SLICT_READ(robot_id);
   SLICT_READ(keyframe_id);
   SLICT_READ(stored);
+  SLICT_READ(acknowledger);
   o.end();
 }
 void read(const In& in, slict_msgs_msg_dds__Correction_& out) {

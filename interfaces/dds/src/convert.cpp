@@ -146,6 +146,25 @@ OdometryView::OdometryView(Time stamp, const Pose& T_odom_body, const Eigen::Vec
   msg.twist.twist.angular = {w_body.x(), w_body.y(), w_body.z()};
 }
 
+std::string to_string(Acknowledger a) {
+  switch (a) {
+    case Acknowledger::kMapServer:
+      return "map server";
+    case Acknowledger::kLoopServer:
+      return "loop server";
+  }
+  return "acknowledger " + std::to_string(static_cast<unsigned>(a));
+}
+
+KeyframeAckDds keyframe_ack(uint32_t robot, uint64_t keyframe_id, uint64_t stored, Acknowledger by) {
+  KeyframeAckDds a{};
+  a.robot_id = robot;
+  a.keyframe_id = keyframe_id;
+  a.stored = stored;
+  a.acknowledger = static_cast<uint8_t>(by);
+  return a;
+}
+
 Result<StampedPose> odometry_pose(const OdometryDds& msg) {
   SLICT_ASSIGN_OR_RETURN(Pose T, from_dds(msg.pose.pose, "odometry"));
   return StampedPose{from_dds(msg.header.stamp), T};

@@ -1,8 +1,10 @@
 #pragma once
-// How keyframes reach the map server durably (config group `delivery`): the map server acknowledges every
-// keyframe it has committed to its keyframe store (rt/slict/keyframe_acks); with keep_until_acknowledged the
-// odometry keeps each keyframe until then and re-sends the unacknowledged ones, so a map server that was down,
-// unreachable or restarted loses nothing.
+// How keyframes reach the servers durably (config group `delivery`): the map server acknowledges every
+// keyframe it has committed to its keyframe store, the loop server every keyframe it has committed to its store
+// (without a store: taken into its pose graph), both on rt/slict/keyframe_acks, each naming itself; with
+// keep_until_acknowledged the odometry keeps each keyframe until every server of acknowledged_by has
+// acknowledged it and re-sends it until then, so a server that was down, unreachable, frozen or restarted loses
+// nothing.
 #include "slict/interfaces/options.hpp"
 
 namespace slict {
@@ -10,16 +12,33 @@ namespace slict {
 /// The keyframe store's SQLite synchronous policy (mapping/io keyframe_store.hpp says what each survives).
 enum class StoreSyncPolicy { kFull = 0, kNormal = 1 };
 
+/// The servers whose acknowledgements an odometry waits for (delivery.acknowledged_by).
+enum class AcknowledgedBy { kMapServer = 0, kLoopServer = 1, kBoth = 2 };
+
 struct DeliveryOptions final : Options {
   bool keep_until_acknowledged = false;
   Duration resend_interval = Duration::seconds(2);  // an unacknowledged keyframe is sent again this long after
   int max_unacknowledged = 100000;                  // keyframes kept waiting; past it the oldest is dropped, counted
+  // The map server alone by default: a setup without a loop server (or whose loop server has no reason to
+  // be waited for) keeps working as before, and keyframes do not pile up waiting for a server that never runs.
+  AcknowledgedBy acknowledged_by = AcknowledgedBy::kMapServer;
+  Duration gap_wait = Duration::seconds(10);  // loop server: how long a keyframe waits for lower ids missing
   StoreSyncPolicy store_sync = StoreSyncPolicy::kFull;
 
   void describe(FieldVisitor& v) override {
     v.field("keep_until_acknowledged", keep_until_acknowledged,
-            "odometry: keep every keyframe until the map server acknowledges it is in its store, and re-send the "
+            "odometry: keep every keyframe until every server of acknowledged_by acknowledges it, and re-send the "
             "unacknowledged ones every resend_interval");
+    v.choice_enum("acknowledged_by", acknowledged_by, {"map_server", "loop_server", "both"},
+                  "odometry with keep_until_acknowledged: the servers that must acknowledge a keyframe before it is "
+                  "forgotten (map_server: committed to its store; loop_server: committed to its store, or in its "
+                  "pose graph without one; both). Waiting for a server that is not running keeps every keyframe "
+                  "until max_unacknowledged");
+    v.field("gap_wait", gap_wait, Range::closed(0, 3600),
+            "s, loop server: a keyframe that arrives before a lower id of its robot waits this long for the "
+            "missing ones (an odometry that waits for the loop server re-sends them) so that the pose graph takes "
+            "keyframes in the order they were made; after it, the held ones go in and a missing one that comes "
+            "later goes in late (counted)");
     v.field("resend_interval", resend_interval, Range::closed(0.05, 3600),
             "s: an unacknowledged keyframe is sent again this long after it was last sent");
     v.field("max_unacknowledged", max_unacknowledged, Range::closed(1, 10000000),

@@ -61,6 +61,14 @@ struct OdometryView {
 /// The pose of an Odometry message (errors on non-finite values).
 Result<StampedPose> odometry_pose(const OdometryDds& msg);
 
+/// KeyframeAck_::acknowledger: the server that acknowledged a keyframe (0 is no server: a sample whose sender
+/// did not say).
+enum class Acknowledger : uint8_t { kMapServer = 1, kLoopServer = 2 };
+/// "map server" or "loop server"; "acknowledger <n>" for another value.
+std::string to_string(Acknowledger a);
+/// A keyframe acknowledgement: `stored` keyframes of `robot` held by `by` (slict_msgs.idl, KeyframeAck_).
+KeyframeAckDds keyframe_ack(uint32_t robot, uint64_t keyframe_id, uint64_t stored, Acknowledger by);
+
 /// tf2_msgs/TFMessage with one transform parent -> child.
 struct TransformView {
   TransformView(Time stamp, const Pose& T_parent_child, std::string parent, std::string child);
