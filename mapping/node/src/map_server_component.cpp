@@ -174,11 +174,7 @@ struct MapServerComponent::Impl {
   }
 
   void acknowledge(uint32_t robot, uint64_t id) {
-    dds::KeyframeAckDds a{};
-    a.robot_id = robot;
-    a.keyframe_id = id;
-    a.stored = stored_per_robot[robot];
-    const Status s = acks.write(a);  // a lost acknowledgement costs a re-send, which is acknowledged again
+    const Status s = acks.write(dds::keyframe_ack(robot, id, stored_per_robot[robot], dds::Acknowledger::kMapServer));  // a lost acknowledgement costs a re-send, which is acknowledged again
     if (s.ok()) {
       note(&MapServerStats::acks);
     } else {

@@ -27,6 +27,21 @@ ImuSample imu_in_body(const ImuSample& s, const Pose& T_body_imu) {
   return b;
 }
 
+/// The acknowledgers (bits 1 << dds::Acknowledger) a keyframe waits for under delivery.acknowledged_by.
+uint8_t owed_acks(AcknowledgedBy by) {
+  constexpr uint8_t kMap = 1u << static_cast<unsigned>(dds::Acknowledger::kMapServer);
+  constexpr uint8_t kLoop = 1u << static_cast<unsigned>(dds::Acknowledger::kLoopServer);
+  switch (by) {
+    case AcknowledgedBy::kMapServer:
+      return kMap;
+    case AcknowledgedBy::kLoopServer:
+      return kLoop;
+    case AcknowledgedBy::kBoth:
+      return kMap | kLoop;
+  }
+  return kMap;
+}
+
 /// Collects the tagged keyframes OdometryEpochs forwards while Estimator::process() runs.
 class KeyframeCollector final : public KeyframeSink {
  public:
@@ -59,6 +74,7 @@ struct OdometryComponent::Impl {
     std::shared_ptr<dds::KeyframeView> view;
     std::chrono::steady_clock::time_point sent;
     std::shared_ptr<std::atomic<bool>> queued;  // a publication of it waits in keyframe_queue
+    uint8_t owed = 0;                            // acknowledgers still to acknowledge it (owed_acks bits)
   };
   std::map<uint64_t, Unacknowledged> waiting;  // by keyframe id; executor thread (and finish())
 
@@ -298,7 +314,8 @@ struct OdometryComponent::Impl {
       return;
     }
     count(&OdometryComponentStats::keyframes);
-    Unacknowledged u{std::shared_ptr<dds::KeyframeView>(std::move(*view)), {}, std::make_shared<std::atomic<bool>>(false)};
+    Unacknowledged u{std::shared_ptr<dds::KeyframeView>(std::move(*view)), {}, std::make_shared<std::atomic<bool>>(false),
+                     owed_acks(options.delivery.acknowledged_by)};
     send(u);
     if (!options.delivery.keep_until_acknowledged) return;
     waiting.emplace(kf.id, std::move(u));
@@ -326,12 +343,21 @@ struct OdometryComponent::Impl {
     });
   }
 
+  /// An acknowledgement from a server the keyframe waits for; the keyframe is forgotten once every one of
+  /// delivery.acknowledged_by has acknowledged it. Others (another robot's, a server not waited for, a copy's
+  /// acknowledgement, a dropped keyframe's) change nothing.
   void on_ack(const dds::KeyframeAckDds& a) {
-    if (a.robot_id != options.robot_id) return;
+    if (a.robot_id != options.robot_id || a.acknowledger >= 8) return;
     const auto it = waiting.find(a.keyframe_id);
-    if (it == waiting.end()) return;  // acknowledged before (a copy's acknowledgement), or dropped
-    waiting.erase(it);
+    if (it == waiting.end()) return;
+    const auto bit = static_cast<uint8_t>(1u << a.acknowledger);
+    if ((it->second.owed & bit) == 0) return;
+    it->second.owed = static_cast<uint8_t>(it->second.owed & ~bit);
     std::lock_guard<std::mutex> lock(mutex);
+    const bool by_map = a.acknowledger == static_cast<uint8_t>(dds::Acknowledger::kMapServer);
+    ++(by_map ? stats.acknowledged_by_map_server : stats.acknowledged_by_loop_server);
+    if (it->second.owed != 0) return;
+    waiting.erase(it);
     ++stats.keyframes_acknowledged;
     stats.keyframes_unacknowledged = waiting.size();
   }
@@ -478,7 +504,8 @@ std::string OdometryComponent::summary() const {
     << " keyframes (" << s.keyframes_published << " published, " << s.unpublishable_keyframes << " not encodable, "
     << s.publish_retries << " write retries";
   if (impl_->options.delivery.keep_until_acknowledged) {
-    o << "; " << s.keyframes_acknowledged << " acknowledged, " << s.keyframes_resent << " re-sent, "
+    o << "; " << s.keyframes_acknowledged << " acknowledged (" << s.acknowledged_by_map_server << " by the map server, "
+      << s.acknowledged_by_loop_server << " by the loop server), " << s.keyframes_resent << " re-sent, "
       << s.keyframes_unacknowledged << " unacknowledged, at most " << s.max_unacknowledged << " waiting, "
       << s.keyframes_lost << " lost";
   }

@@ -9,10 +9,12 @@
 //                   correction
 //   <ns>/keyframes  slict_msgs/Keyframe of every keyframe, tagged with the robot id and its odometry frame
 // and applies the corrections on <ns>/corrected_poses of its robot whenever they arrive (between two scans).
-// With delivery.keep_until_acknowledged it keeps every keyframe it published until the map server acknowledges
-// it on <ns>/keyframe_acks (committed to its store), and publishes again every one not acknowledged within
-// delivery.resend_interval; at most delivery.max_unacknowledged wait (one more drops the oldest: counted as
-// lost). A map server that is down, unreachable or restarting therefore gets every keyframe once it is back.
+// With delivery.keep_until_acknowledged it keeps every keyframe it published until every server of
+// delivery.acknowledged_by (the map server, the loop server, or both) acknowledged it on <ns>/keyframe_acks
+// (committed to its store; the loop server without a store: in its pose graph), and publishes again every
+// one not acknowledged by all of them within delivery.resend_interval; at most delivery.max_unacknowledged
+// wait (one more drops the oldest: counted as lost). A server waited for that is down, unreachable, frozen or
+// restarting therefore gets every keyframe once it is back.
 // Constructed from a participant, an executor and options: no main, no globals; several can share a process.
 #include <memory>
 #include <string>
@@ -84,7 +86,9 @@ struct OdometryComponentStats {
   uint64_t keyframes_published = 0;
   uint64_t publish_retries = 0;
   // With delivery.keep_until_acknowledged:
-  uint64_t keyframes_acknowledged = 0;       // by the map server (each keyframe once)
+  uint64_t keyframes_acknowledged = 0;       // by every server of delivery.acknowledged_by (each keyframe once)
+  uint64_t acknowledged_by_map_server = 0;   // first acknowledgements of a waiting keyframe by each server waited
+  uint64_t acknowledged_by_loop_server = 0;  // for (copies' acknowledgements are not counted)
   uint64_t keyframes_resent = 0;             // publications after the first
   uint64_t keyframes_unacknowledged = 0;     // waiting now
   uint64_t max_unacknowledged = 0;           // the most that waited at once
