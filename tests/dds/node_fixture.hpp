@@ -130,7 +130,7 @@ class Listener {
     EXPECT_TRUE(executor_->add_reader(acks_.handle(), [this] {
       acks_.take([this](const dds::KeyframeAckDds& a) {
         std::lock_guard<std::mutex> lock(mutex_);
-        acked_ids_.insert(a.keyframe_id);
+        acked_ids_[a.acknowledger].insert(a.keyframe_id);
       });
     }).ok());
     EXPECT_TRUE(executor_->start().ok());
@@ -146,14 +146,15 @@ class Listener {
   }
   /// Keyframe samples heard (copies included).
   size_t keyframe_count() const { return keyframe_count_; }
-  /// Ids of the keyframes heard, and of those a map server acknowledged (rt/slict/keyframe_acks).
+  /// Ids of the keyframes heard, and of those a map server (or `by`) acknowledged (rt/slict/keyframe_acks).
   std::set<uint64_t> keyframe_ids() const {
     std::lock_guard<std::mutex> lock(mutex_);
     return keyframe_ids_;
   }
-  std::set<uint64_t> acked_ids() const {
+  std::set<uint64_t> acked_ids(dds::Acknowledger by = dds::Acknowledger::kMapServer) const {
     std::lock_guard<std::mutex> lock(mutex_);
-    return acked_ids_;
+    const auto it = acked_ids_.find(static_cast<uint8_t>(by));
+    return it == acked_ids_.end() ? std::set<uint64_t>{} : it->second;
   }
   /// Waits (bounded) until `pred()` holds; false on timeout.
   template <class F>
@@ -222,7 +223,8 @@ class Listener {
   dds::Reader<dds::KeyframeAckDds> acks_;
   mutable std::mutex mutex_;
   std::vector<StampedPose> poses_;
-  std::set<uint64_t> keyframe_ids_, acked_ids_;
+  std::set<uint64_t> keyframe_ids_;
+  std::map<uint8_t, std::set<uint64_t>> acked_ids_;  // by KeyframeAck_::acknowledger
   std::atomic<size_t> keyframe_count_{0};
 };
 

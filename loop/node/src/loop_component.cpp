@@ -20,8 +20,21 @@ struct LoopComponent::Impl {
   std::shared_ptr<dds::Participant> participant;
   dds::Reader<dds::KeyframeDds> keyframes;
   dds::Writer<dds::CorrectionDds> corrections;
+  dds::Writer<dds::KeyframeAckDds> acks;
   std::optional<FleetCorrector> fleet;
-  std::map<uint32_t, std::set<uint64_t>> seen;
+  std::map<uint32_t, std::set<uint64_t>> seen;  // per robot: every id received (or replayed)
+  // Per robot: the ids acknowledged (in the store; without one, in the pose graph), and those in the pose graph
+  // whose store commit failed (stored, then acknowledged, when a copy arrives).
+  std::map<uint32_t, std::set<uint64_t>> acknowledged, unstored;
+
+  /// A robot's keyframes into the pose graph in the order they were made (ids count up from 0): `next` is the
+  /// id due; one with a higher id waits in `early` (empty: it could not be decoded, and only takes its place)
+  /// until the ones below it came, or until the lowest waiting one waited options.gap_wait.
+  struct Order {
+    uint64_t next = 0;
+    std::map<uint64_t, std::pair<std::optional<Keyframe>, std::chrono::steady_clock::time_point>> early;
+  };
+  std::map<uint32_t, Order> order;
   std::optional<mapping::KeyframeStore> store;
   std::map<uint32_t, std::pair<Correction, Time>> last_corrections;  // per robot, of the replay (and its stamp)
   uint64_t id_base = 0;
@@ -44,22 +57,114 @@ struct LoopComponent::Impl {
       return;
     }
     if (!seen[m.robot_id].insert(m.keyframe_id).second) {
-      note(&LoopComponentStats::duplicate_keyframes, "keyframe " + std::to_string(m.keyframe_id) + " of robot " +
-                                                          std::to_string(m.robot_id) + " received twice");
+      on_copy(m);
       return;
     }
+    std::optional<Keyframe> keyframe;
     auto decoded = dds::from_dds(m);
-    if (!decoded.ok()) {
+    if (decoded.ok()) {
+      keyframe = std::move(decoded->keyframe);
+    } else {
       note(&LoopComponentStats::bad_keyframes, decoded.error().message);
+    }
+    Order& o = order[m.robot_id];
+    if (m.keyframe_id < o.next) {  // its place was given up (gap_wait): in now, out of order
+      note(&LoopComponentStats::late_keyframes, "keyframe " + std::to_string(m.keyframe_id) + " of robot " +
+                                                     std::to_string(m.robot_id) + " arrived after its successors went in");
+      take(keyframe);
       return;
     }
-    auto made = use(decoded->keyframe);
+    if (m.keyframe_id > o.next && options.gap_wait > Duration()) {
+      o.early.emplace(m.keyframe_id, std::make_pair(std::move(keyframe), std::chrono::steady_clock::now()));
+      std::lock_guard<std::mutex> lock(mutex);
+      ++stats.waiting;
+      return;
+    }
+    take(keyframe);
+    o.next = m.keyframe_id + 1;
+    release(o);
+  }
+
+  /// The waiting keyframes that are due now (each one's predecessor went in), in id order.
+  void release(Order& o) {
+    while (!o.early.empty() && o.early.begin()->first == o.next) {
+      take(o.early.begin()->second.first);
+      o.early.erase(o.early.begin());
+      ++o.next;
+      std::lock_guard<std::mutex> lock(mutex);
+      --stats.waiting;
+    }
+  }
+
+  /// Timer: a robot whose lowest waiting keyframe waited gap_wait gives up the ids missing below it.
+  void give_up_gaps() {
+    const auto now = std::chrono::steady_clock::now();
+    const auto wait = std::chrono::nanoseconds(options.gap_wait.ns());
+    for (auto& [robot, o] : order) {
+      while (!o.early.empty() && now - o.early.begin()->second.second >= wait) {
+        const uint64_t first = o.early.begin()->first;
+        {
+          std::lock_guard<std::mutex> lock(mutex);
+          stats.ids_given_up += first - o.next;
+          stats.last_error = "robot " + std::to_string(robot) + ": keyframes " + std::to_string(o.next) + " to " +
+                             std::to_string(first - 1) + " did not come within delivery.gap_wait (" +
+                             std::to_string(options.gap_wait.seconds()) + " s); went on without them";
+        }
+        o.next = first;
+        release(o);
+      }
+    }
+  }
+
+  /// A keyframe into the pose graph, then into the store, then acknowledged; then its corrections published.
+  /// Nothing for one that could not be decoded (counted when it arrived).
+  void take(const std::optional<Keyframe>& keyframe) {
+    if (!keyframe) return;
+    auto made = use(*keyframe);
     if (!made) return;
     if (store) {
-      const Status s = store->put(decoded->keyframe, decoded->keyframe.T_world_body);
-      if (!s.ok()) note(&LoopComponentStats::store_errors, "loop store: " + s.error().message);
+      store_and_acknowledge(*keyframe);
+    } else {
+      acknowledge(keyframe->robot_id, keyframe->id);
     }
-    for (const Correction& c : *made) publish(c, decoded->keyframe.stamp);
+    for (const Correction& c : *made) publish(c, keyframe->stamp);
+  }
+
+  /// Committed to the store, then acknowledged; a failed commit is not acknowledged (a copy stores it).
+  void store_and_acknowledge(const Keyframe& keyframe) {
+    const Status s = store->put(keyframe, keyframe.T_world_body);
+    if (!s.ok()) {
+      unstored[keyframe.robot_id].insert(keyframe.id);
+      note(&LoopComponentStats::store_errors, "loop store: " + s.error().message);
+      return;
+    }
+    unstored[keyframe.robot_id].erase(keyframe.id);
+    acknowledge(keyframe.robot_id, keyframe.id);
+  }
+
+  /// A keyframe received before: acknowledged again once it is taken (stored first if its commit failed);
+  /// one still waiting for lower ids, or one refused, only counted.
+  void on_copy(const dds::KeyframeDds& m) {
+    note(&LoopComponentStats::duplicate_keyframes, "");
+    if (acknowledged[m.robot_id].count(m.keyframe_id) != 0) {
+      acknowledge(m.robot_id, m.keyframe_id);
+      return;
+    }
+    if (!store || unstored[m.robot_id].count(m.keyframe_id) == 0) return;
+    auto decoded = dds::from_dds(m);
+    if (decoded.ok()) store_and_acknowledge(decoded->keyframe);
+  }
+
+  void acknowledge(uint32_t robot, uint64_t id) {
+    std::set<uint64_t>& done = acknowledged[robot];
+    done.insert(id);
+    const Status s = acks.write(dds::keyframe_ack(robot, id, done.size(), dds::Acknowledger::kLoopServer));
+    std::lock_guard<std::mutex> lock(mutex);
+    if (s.ok()) {
+      ++stats.acks;
+    } else {  // a lost acknowledgement costs a re-send, which is acknowledged again
+      stats.last_error = "keyframe acknowledgement: " + s.error().message;
+    }
   }
 
   /// The keyframe through the fleet's pose graph; the corrections it made, with this server's id base
@@ -119,6 +224,9 @@ struct LoopComponent::Impl {
     for (const mapping::StoredKeyframe& k : contents.keyframes) {
       if (!wanted(k.keyframe.robot_id)) continue;
       seen[k.keyframe.robot_id].insert(k.keyframe.id);
+      acknowledged[k.keyframe.robot_id].insert(k.keyframe.id);
+      Order& o = order[k.keyframe.robot_id];
+      o.next = std::max(o.next, k.keyframe.id + 1);
       auto made = use(k.keyframe);
       if (made) {
         for (Correction& c : *made) last_corrections[c.robot_id] = {std::move(c), k.keyframe.stamp};
@@ -159,6 +267,8 @@ Result<std::unique_ptr<LoopComponent>> LoopComponent::create(std::shared_ptr<dds
   SLICT_ASSIGN_OR_RETURN(impl->corrections,
                          dds::Writer<dds::CorrectionDds>::create(*participant, dds::ros_topic(ns + "/corrected_poses"),
                                                                  dds::QosProfile::kCorrections));
+  SLICT_ASSIGN_OR_RETURN(impl->acks, dds::Writer<dds::KeyframeAckDds>::create(
+                                         *participant, dds::ros_topic(ns + "/keyframe_acks"), dds::QosProfile::kKeyframes));
   // The restored pose graph's correction again (same id: a receiver that has it ignores it), for receivers that
   // started after the previous server stopped.
   for (const auto& [robot, last] : impl->last_corrections) impl->publish(last.first, last.second);
@@ -166,6 +276,10 @@ Result<std::unique_ptr<LoopComponent>> LoopComponent::create(std::shared_ptr<dds
   SLICT_RETURN_IF_ERROR(executor.add_reader(impl->keyframes.handle(), [self] {
     self->keyframes.take([self](const dds::KeyframeDds& m) { self->on_keyframe(m); }, 1);
   }));
+  if (impl->options.gap_wait > Duration()) {
+    const int64_t period = std::clamp<int64_t>(impl->options.gap_wait.ns() / 4, 10000000, 1000000000);
+    executor.add_timer(Duration::nanoseconds(period), [self] { self->give_up_gaps(); });
+  }
   return std::unique_ptr<LoopComponent>(new LoopComponent(std::move(impl)));
 }
 
@@ -216,7 +330,8 @@ std::string LoopComponent::summary() const {
     << " searched, " << s.loops << " loops (" << s.inter_robot_loops << " between robots), " << s.relocalizations
     << " relocalisations (" << s.relocalization_attempts << " attempts), " << s.corrections
     << " corrections published; " << s.bad_keyframes << " bad, " << s.duplicate_keyframes << " duplicate, "
-    << s.other_robots << " of other robots; " << s.restored << " replayed from the store, " << s.store_errors
+    << s.other_robots << " of other robots; " << s.acks << " acknowledgements, " << s.waiting
+    << " waiting for lower ids, " << s.late_keyframes << " late, " << s.ids_given_up << " ids given up; " << s.restored << " replayed from the store, " << s.store_errors
     << " store errors; search "
     << s.search_s << " s";
   for (const FleetRobotStatus& r : robots) o << "; " << robot_state(r);

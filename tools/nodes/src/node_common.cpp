@@ -143,6 +143,7 @@ Result<loop::LoopComponentOptions> loop_options(const app::SystemOptions& o, con
   l.robots = args.robots;
   l.store_path = args.store;
   l.store_sync = o.delivery.store_sync;
+  l.gap_wait = o.delivery.gap_wait;
   return l;
 }
 

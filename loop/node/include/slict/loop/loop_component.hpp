@@ -14,6 +14,15 @@
 // graph, the same sequence numbers), keeps the id base, and republishes each robot's last correction; so its next
 // correction continues its predecessor's world alignment and numbering. Without a store a restarted server
 // starts a new pose graph from the keyframes it receives from then on.
+// Acknowledgements: each keyframe, once committed to the store (without a store: once in the pose graph, or
+// held by it for a robot's relocalisation), is acknowledged on <ns>/keyframe_acks as the loop server's
+// (KeyframeAck_ acknowledger 2), and again for each copy that arrives after; an odometry that waits for the
+// loop server (delivery.acknowledged_by) re-sends it until then. A copy is never used twice (ids are kept).
+// Order: a robot's keyframes go into the pose graph in id order (the order the odometry made them), as a
+// server that never stopped received them: a keyframe that arrives before a lower id (re-sent copies of the
+// ones a frozen or restarted server missed come after newer ones) waits for it, at most gap_wait; then the
+// missing ids are given up and one that comes later goes in late (counted). So a loop server that was away
+// while keyframes were made ends with the pose graph and corrections of one that never stopped.
 #include <cstdint>
 #include <map>
 #include <memory>
@@ -41,6 +50,9 @@ struct LoopComponentOptions {
   uint64_t correction_id_base = 0;
   std::string store_path;  // keyframe store (empty: none, nothing persists)
   StoreSyncPolicy store_sync = StoreSyncPolicy::kFull;
+  /// How long a keyframe that arrived before a lower id of its robot waits for it (delivery.gap_wait; zero:
+  /// keyframes go in as they arrive).
+  Duration gap_wait = DeliveryOptions{}.gap_wait;
 };
 
 struct LoopComponentStats {
@@ -53,6 +65,10 @@ struct LoopComponentStats {
   uint64_t relocalization_attempts = 0, relocalizations = 0;
   uint64_t restored = 0;           // keyframes replayed from the store at start
   uint64_t store_errors = 0;       // keyframes that could not be stored
+  uint64_t acks = 0;               // acknowledgements sent (taken keyframes, and again for their copies)
+  uint64_t waiting = 0;            // keyframes waiting now for a lower id of their robot
+  uint64_t late_keyframes = 0;     // taken after higher ids of their robot (their wait was given up)
+  uint64_t ids_given_up = 0;       // ids whose wait (gap_wait) ran out before they came
   double search_s = 0;
   std::string last_error;
 };
