@@ -96,8 +96,11 @@ struct LoopComponent::Impl {
     }
   }
 
-  /// Timer: a robot whose lowest waiting keyframe waited gap_wait gives up the ids missing below it.
+  /// Timer: a robot whose lowest waiting keyframe waited gap_wait gives up the ids missing below it. What the
+  /// reader holds is taken first: a missing keyframe that arrived while the server was busy (catching up after
+  /// an outage, behind re-sent copies) is no gap.
   void give_up_gaps() {
+    keyframes.take([this](const dds::KeyframeDds& m) { on_keyframe(m); });
     const auto now = std::chrono::steady_clock::now();
     const auto wait = std::chrono::nanoseconds(options.gap_wait.ns());
     for (auto& [robot, o] : order) {
