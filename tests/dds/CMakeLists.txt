@@ -25,6 +25,10 @@ slict_dds_process_test(test_dds_netns test_netns.cpp)
 # for 30 s, the loop server restarted on its store, stores that are not stores (domain offsets 5 to 9).
 slict_dds_process_test(test_dds_persist test_persist.cpp)
 target_link_libraries(test_dds_persist PRIVATE slict_mapping_io slict_app slict_loop_node)
+# The loop server's acknowledgements: held stopped, or killed and restarted on its store, during a run; its
+# pose graph and corrections afterwards against a loop server that never stopped (domain offsets 28 to 30, 48).
+slict_dds_process_test(test_dds_loop_delivery test_loop_delivery.cpp)
+target_link_libraries(test_dds_loop_delivery PRIVATE slict_mapping_io slict_app slict_loop_node)
 target_link_libraries(test_dds_netns PRIVATE slict_mapping_io)
 # The map server's query services: in-process answers over the same keyframes, bad requests, and queries
 # while slict_play + slict_odometry feed the server (checked against the states its test hook saves).
@@ -69,6 +73,9 @@ slict_dds_process_test(test_dds_faults test_faults.cpp)
 
 # dds::CdrSample and encode_cdr (the DDS fuzzers' decoding) with the fuzzers' findings and seeds.
 slict_test(test_dds_cdr_sample SOURCES test_cdr_sample.cpp DEPS slict_dds LABELS dds)
+# The bounded-allocation tests answer an association request with the map server's own handler.
+target_link_libraries(test_dds_cdr_sample PRIVATE slict_map_server_node)
+target_include_directories(test_dds_cdr_sample PRIVATE ${CMAKE_SOURCE_DIR}/mapping/node/src)
 
 # slict_map_client's reply readers (fuzz_map_replies' findings): no DDS traffic, the readers only.
 slict_test(test_map_client_replies SOURCES test_map_client_replies.cpp DEPS slict_map_client_lib LABELS dds)

@@ -1,0 +1,202 @@
+// The loop server's own acknowledgements: slict_play -> slict_odometry (keeping each keyframe until both the
+// map server and the loop server acknowledged it, delivery.acknowledged_by = both) -> slict_map_server and
+// slict_loop_server, each on a keyframe store. The loop server is held stopped (SIGSTOP: alive, deaf and
+// silent; its DDS lease runs out) for 25 s while keyframes are made, or killed and restarted on its store,
+// while the odometry and the map server go on. Afterwards its store holds every keyframe the odometry made
+// (0 lost), in the order they were made, and the corrections it published are those of a loop server that
+// never stopped: an in-process loop component fed the same keyframes (the map server's store) one at a time
+// in id order (loop_runs.hpp). Each test starts and stops its own processes (bounded waits; Child kills what
+// is left).
+#include <algorithm>
+
+#include "loop_runs.hpp"
+#include "slict/mapping/keyframe_store.hpp"
+
+namespace slict::test {
+namespace {
+
+/// Every correction heard on rt/slict/corrected_poses of a domain, by id (on its own executor thread).
+class CorrectionLog {
+ public:
+  explicit CorrectionLog(uint32_t domain) {
+    dds::ParticipantOptions o;
+    o.domain = domain;
+    o.name = "test_corrections";
+    auto p = dds::Participant::create(o);
+    EXPECT_TRUE(p.ok());
+    participant_ = *p;
+    auto r = dds::Reader<dds::CorrectionDds>::create(*participant_, "rt/slict/corrected_poses",
+                                                     dds::QosProfile::kCorrections);
+    EXPECT_TRUE(r.ok());
+    reader_ = std::move(*r);
+    auto e = dds::Executor::create(participant_);
+    EXPECT_TRUE(e.ok());
+    executor_ = std::move(*e);
+    EXPECT_TRUE(executor_->add_reader(reader_.handle(), [this] {
+      reader_.take([this](const dds::CorrectionDds& m) {
+        auto c = dds::from_dds(m);
+        EXPECT_TRUE(c.ok());
+        std::lock_guard<std::mutex> lock(mutex_);
+        if (c.ok()) corrections_[c->sequence] = *c;
+      });
+    }).ok());
+    EXPECT_TRUE(executor_->start().ok());
+  }
+  ~CorrectionLog() { executor_->stop(); }
+  std::map<uint64_t, Correction> corrections() const {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return corrections_;
+  }
+
+ private:
+  std::shared_ptr<dds::Participant> participant_;
+  dds::Reader<dds::CorrectionDds> reader_;
+  std::unique_ptr<dds::Executor> executor_;
+  mutable std::mutex mutex_;
+  std::map<uint64_t, Correction> corrections_;
+};
+
+/// A store's keyframes in the order they were stored, and its correction id base (0 when it has none).
+struct StoreRead {
+  std::vector<Keyframe> keyframes;
+  uint64_t id_base = 0;
+};
+StoreRead read_store(const std::string& path) {
+  StoreRead out;
+  auto c = mapping::read_keyframe_store(path);
+  EXPECT_TRUE(c.ok()) << (c.ok() ? "" : c.error().to_string());
+  if (!c.ok()) return out;
+  EXPECT_TRUE(c->problems.empty()) << c->problems.front();
+  for (const auto& k : c->keyframes) out.keyframes.push_back(k.keyframe);
+  const auto base = c->meta.find("correction_id_base");
+  if (base != c->meta.end()) out.id_base = static_cast<uint64_t>(base->second);
+  return out;
+}
+
+std::vector<uint64_t> ids_of(const std::vector<Keyframe>& keyframes) {
+  std::vector<uint64_t> ids;
+  for (const Keyframe& k : keyframes) ids.push_back(k.id);
+  return ids;
+}
+
+/// The live loop server's corrections (ids from `live_base`) against the reference's (ids from `ref_base`):
+/// the same ones, poses within 1 um.
+void expect_same_corrections(const std::map<uint64_t, Correction>& live, uint64_t live_base,
+                             const std::map<uint64_t, Correction>& ref, uint64_t ref_base) {
+  std::map<uint64_t, const Correction*> a, b;
+  for (const auto& [id, c] : live) a[id - live_base] = &c;
+  for (const auto& [id, c] : ref) b[id - ref_base] = &c;
+  ASSERT_EQ(a.size(), b.size()) << "corrections published live vs by the loop server that never stopped";
+  for (const auto& [seq, r] : b) {
+    ASSERT_EQ(a.count(seq), 1u) << "correction " << seq << " of the reference was not published live";
+    const Correction& l = *a.at(seq);
+    ASSERT_EQ(l.poses.size(), r->poses.size()) << "correction " << seq;
+    for (size_t i = 0; i < r->poses.size(); ++i) {
+      EXPECT_EQ(l.poses[i].id, r->poses[i].id) << "correction " << seq;
+      EXPECT_LT((l.poses[i].T_world_body.p - r->poses[i].T_world_body.p).norm(), 1e-6) << "correction " << seq;
+    }
+    EXPECT_LT((l.T_world_epoch.p - r->T_world_epoch.p).norm(), 1e-6) << "correction " << seq;
+    EXPECT_EQ(l.epoch, r->epoch) << "correction " << seq;
+  }
+}
+
+enum class Outage { kFrozen, kRestarted };
+
+/// One run with the loop server away for `away` mid-run; every check of the header comment.
+void run_with_loop_outage(uint32_t domain, uint32_t reference_domain, const std::string& tag, Outage outage,
+                          std::chrono::seconds away) {
+  const fs::path dir = tmp_dir(tag);
+  const Sequence seq = simulate(block_loop_scenario(dir), 40.0, dir);
+  const std::string map_store = (dir / "map.db").string(), loop_store = (dir / "loop.db").string();
+  Listener listener(domain);
+  CorrectionLog corrections(domain);
+  Child odometry(node_argv(SLICT_ODOMETRY_BIN, domain, {},
+                           {"--sensor-qos", "playback", "--set", "delivery.keep_until_acknowledged=true", "--set",
+                            "delivery.acknowledged_by=both", "--set", "delivery.resend_interval=1"}),
+                 (dir / "odometry.log").string());
+  Child map(node_argv(SLICT_MAP_SERVER_BIN, domain, {}, {"--store", map_store, "--snapshot-period", "0"}),
+            (dir / "map.log").string());
+  auto loop_server = [&](int run) {
+    return Child(node_argv(SLICT_LOOP_SERVER_BIN, domain, {}, {"--store", loop_store}),
+                 (dir / ("loop_" + std::to_string(run) + ".log")).string());
+  };
+  Child loop = loop_server(0);
+  Child play({SLICT_PLAY_BIN, seq.bag, "--domain", std::to_string(domain), "--rate", "1", "--wait-for-subscribers",
+              "1", "--quiet"},
+             (dir / "play.log").string());
+  const auto loop_acked = [&] { return listener.acked_ids(dds::Acknowledger::kLoopServer); };
+  ASSERT_TRUE(Listener::wait_until([&] { return loop_acked().size() >= 3; }, 120s)) << odometry.log() << loop.log();
+
+  const size_t made_before = listener.keyframe_ids().size();
+  if (outage == Outage::kFrozen) {
+    loop.signal(SIGSTOP);
+    const size_t acked_before = loop_acked().size();
+    std::this_thread::sleep_for(away);
+    EXPECT_EQ(loop_acked().size(), acked_before) << "the stopped loop server acknowledged";
+    loop.signal(SIGCONT);
+  } else {
+    loop.signal(SIGKILL);
+    ASSERT_TRUE(loop.wait(5s).has_value()) << "the killed loop server did not exit";
+    std::this_thread::sleep_for(away);
+    loop = loop_server(1);
+  }
+  const size_t made_meanwhile = listener.keyframe_ids().size() - made_before;
+  ASSERT_EQ(play.wait(180s).value_or(-1), 0) << play.log();
+
+  // Both servers acknowledge every keyframe; then the loop server's last corrections arrive (bounded pause).
+  auto caught_up = [&] {
+    const auto sent = listener.keyframe_ids();
+    return !sent.empty() && loop_acked() == sent && listener.acked_ids() == sent;
+  };
+  ASSERT_TRUE(Listener::wait_until(caught_up, 120s))
+      << loop_acked().size() << " (loop server) and " << listener.acked_ids().size() << " (map server) of "
+      << listener.keyframe_ids().size() << " keyframes acknowledged\n" << odometry.log() << loop.log();
+  std::this_thread::sleep_for(2s);
+  const std::string odometry_log = stop(odometry, 12000ms);
+  const std::string loop_log = stop(loop, 5000ms);
+  stop(map, 5000ms);
+  std::printf("loop server %s for %lld s: %zu keyframes made meanwhile\n%s\n%s\n",
+              outage == Outage::kFrozen ? "stopped" : "killed and restarted", static_cast<long long>(away.count()),
+              made_meanwhile, odometry_log.substr(odometry_log.find("odometry (robot 0):")).c_str(),
+              loop_log.substr(loop_log.find("loop server:")).c_str());
+  EXPECT_GT(made_meanwhile, 10u);
+  EXPECT_EQ(summary_number(odometry_log, "odometry (robot 0):", "lost"), 0) << odometry_log;
+  EXPECT_EQ(summary_number(odometry_log, "odometry (robot 0):", "unacknowledged"), 0) << odometry_log;
+  EXPECT_GT(summary_number(odometry_log, "odometry (robot 0):", "re-sent"), 0) << odometry_log;
+  EXPECT_EQ(summary_number(loop_log, "loop server:", "late"), 0) << loop_log;
+  EXPECT_EQ(summary_number(loop_log, "loop server:", "ids given up"), 0) << loop_log;
+  const long made = summary_number(odometry_log, "odometry (robot 0):", "keyframes");
+
+  // The loop server's store: every keyframe, once, in the order the odometry made them.
+  const StoreRead live = read_store(loop_store);
+  const std::vector<uint64_t> live_ids = ids_of(live.keyframes);
+  EXPECT_EQ(static_cast<long>(live_ids.size()), made) << "keyframes made by the odometry vs in the loop store";
+  EXPECT_TRUE(std::is_sorted(live_ids.begin(), live_ids.end())) << "the pose graph took keyframes out of order";
+  EXPECT_EQ(std::set<uint64_t>(live_ids.begin(), live_ids.end()), listener.keyframe_ids());
+
+  // The reference: the keyframes as the map server stored them, in id order, through a loop server that never
+  // stopped.
+  StoreRead from_map = read_store(map_store);
+  std::sort(from_map.keyframes.begin(), from_map.keyframes.end(),
+            [](const Keyframe& a, const Keyframe& b) { return a.id < b.id; });
+  ASSERT_EQ(ids_of(from_map.keyframes), live_ids);
+  LoopRun reference;
+  run_loop(reference_domain, from_map.keyframes, (dir / "reference.db").string(), 0, reference);
+  if (::testing::Test::HasFatalFailure()) return;
+  const auto live_corrections = corrections.corrections();
+  std::printf("%zu corrections published live, %zu by the loop server that never stopped\n", live_corrections.size(),
+              reference.corrections.size());
+  ASSERT_GE(reference.corrections.size(), 1u) << "the sequence must close a loop";
+  expect_same_corrections(live_corrections, live.id_base, reference.corrections, 5000);
+}
+
+TEST(DdsLoopDelivery, LoopServerStoppedFor25sEndsAsOneThatNeverStopped) {
+  run_with_loop_outage(test_domain(28), test_domain(29), "loop_frozen", Outage::kFrozen, 25s);
+}
+
+TEST(DdsLoopDelivery, LoopServerKilledAndRestartedOnItsStoreEndsAsOneThatNeverStopped) {
+  run_with_loop_outage(test_domain(30), test_domain(48), "loop_killed", Outage::kRestarted, 10s);
+}
+
+}  // namespace
+}  // namespace slict::test
