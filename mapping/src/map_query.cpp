@@ -145,16 +145,21 @@ std::vector<QueriedSurfel> query_surfels_exhaustive(const SurfelMap& map, const 
   return collect(q, SIZE_MAX, &matched, [&](const auto& visit) { map.for_each_node(visit); });
 }
 
-Status check_association_points(std::span<const Eigen::Vector3d> points, std::span<const double> ranges,
-                                const MapServiceOptions& o) {
-  if (points.size() > static_cast<size_t>(o.max_points)) {
-    return invalid(std::to_string(points.size()) + " points exceed map.server.max_points (" +
-                   std::to_string(o.max_points) + ")");
+Status check_association_counts(size_t points, size_t ranges, const MapServiceOptions& o) {
+  if (points > static_cast<size_t>(o.max_points)) {
+    return invalid(std::to_string(points) + " points exceed map.server.max_points (" + std::to_string(o.max_points) +
+                   ")");
   }
-  if (!ranges.empty() && ranges.size() != points.size()) {
-    return invalid(std::to_string(ranges.size()) + " ranges for " + std::to_string(points.size()) +
+  if (ranges != 0 && ranges != points) {
+    return invalid(std::to_string(ranges) + " ranges for " + std::to_string(points) +
                    " points (give none or one per point)");
   }
+  return ok_status();
+}
+
+Status check_association_points(std::span<const Eigen::Vector3d> points, std::span<const double> ranges,
+                                const MapServiceOptions& o) {
+  SLICT_RETURN_IF_ERROR(check_association_counts(points.size(), ranges.size(), o));
   for (size_t i = 0; i < points.size(); ++i) {
     if (!points[i].allFinite()) return invalid("point " + std::to_string(i) + " is not finite");
   }

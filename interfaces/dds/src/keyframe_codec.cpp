@@ -63,6 +63,13 @@ Result<std::vector<uint8_t>> dequantize(const uint8_t* data, size_t size, uint32
     return make_error(ErrorCode::kCorrupt, "keyframe: compressed cloud does not hold " + std::to_string(points) +
                                                " points (zstd frame size " + std::to_string(content) + ")");
   }
+  // Checked before the buffer is made: a few bytes claiming a huge frame allocate nothing.
+  if (content > kMaxZstdRatio * uint64_t{size}) {
+    return make_error(ErrorCode::kCorrupt, "keyframe: " + std::to_string(size) + " compressed bytes cannot hold " +
+                                               std::to_string(points) + " points (" + std::to_string(content) +
+                                               " bytes): more than zstd's largest ratio, " +
+                                               std::to_string(kMaxZstdRatio) + ":1");
+  }
   std::vector<uint8_t> raw(expected);
   const size_t got = ZSTD_decompress(raw.data(), raw.size(), data, size);
   if (ZSTD_isError(got) || got != expected) {
@@ -180,12 +187,17 @@ Result<DecodedKeyframe> from_dds(const KeyframeDds& m) {
   std::span<const uint8_t> bytes = cloud_bytes(m.cloud);  // decoded where the sample holds them
   std::vector<uint8_t> dequantized;
   out.wire_bytes = bytes.size();
+  const uint64_t points = uint64_t{cloud.width} * cloud.height;
+  if (points > kMaxKeyframePoints) {
+    return make_error(ErrorCode::kCorrupt, what + ": claims " + std::to_string(points) + " points (width " +
+                                               std::to_string(cloud.width) + " x height " +
+                                               std::to_string(cloud.height) + "), more than a keyframe may hold (" +
+                                               std::to_string(kMaxKeyframePoints) + ", dds::kMaxKeyframePoints)");
+  }
   if (m.cloud_encoding == static_cast<uint8_t>(KeyframeCloudEncoding::kQuantizedZstd)) {
-    const uint64_t points = uint64_t{cloud.width} * cloud.height;
-    if (cloud.point_step != kStep || points > (uint64_t{1} << 26)) {
+    if (cloud.point_step != kStep) {
       return make_error(ErrorCode::kCorrupt, what + ": compressed cloud with point_step " +
-                                                 std::to_string(cloud.point_step) + " and " + std::to_string(points) +
-                                                 " points (expected point_step 24, at most 2^26 points)");
+                                                 std::to_string(cloud.point_step) + " (expected 24)");
     }
     SLICT_ASSIGN_OR_RETURN(dequantized, dequantize(bytes.data(), bytes.size(), static_cast<uint32_t>(points)));
     bytes = dequantized;

@@ -44,6 +44,14 @@ void head(Resp& r, const MapState& s, const Status& status, std::string& message
   r.keyframes = s.keyframes;
 }
 
+/// The request's counts are checked before its points are copied: a refused request allocates nothing for them.
+Result<std::vector<PointAssociation>> associate_request(const SurfelMap& map, const dds::AssociateRequestDds& req) {
+  SLICT_RETURN_IF_ERROR(check_association_counts(req.points._length, req.ranges._length, map.options().server));
+  std::vector<Eigen::Vector3d> points(req.points._length);
+  for (uint32_t i = 0; i < req.points._length; ++i) points[i] = from_dds(req.points._buffer[i]);
+  return associate_points(map, points, std::span<const double>(req.ranges._buffer, req.ranges._length));
+}
+
 }  // namespace
 
 msgs::PointCloud2Msg surfel_cloud(std::span<const Surfel> surfels, Time stamp) {
@@ -97,10 +105,7 @@ void answer_query(const MapState& s, const dds::QuerySurfelsRequestDds& req,
 
 void answer_associate(const MapState& s, const dds::AssociateRequestDds& req,
                       const std::function<void(dds::AssociateResponseDds&)>& reply) {
-  std::vector<Eigen::Vector3d> points(req.points._length);
-  for (uint32_t i = 0; i < req.points._length; ++i) points[i] = from_dds(req.points._buffer[i]);
-  const std::span<const double> ranges(req.ranges._buffer, req.ranges._length);
-  auto found = associate_points(*s.map, points, ranges);
+  auto found = associate_request(*s.map, req);
   std::vector<slict_msgs_msg_dds__SurfelAssociation_> out;
   if (found.ok()) {
     out.reserve(found->size());

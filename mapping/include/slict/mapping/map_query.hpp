@@ -64,8 +64,10 @@ struct PointAssociation {
   SurfelMatch best;      // meaningful when matches > 0; best.distance is the residual n^T (f - mu)
 };
 
-/// Errors: more points than map.options().server.max_points, a non-finite point (naming its index),
-/// `ranges` neither empty nor one per point, a non-finite range.
+/// Errors: more points than options.max_points, `ranges` neither empty nor one per point. Only the counts: a
+/// request's sizes are checked with it before anything is allocated for its points.
+Status check_association_counts(size_t points, size_t ranges, const MapServiceOptions& options);
+/// Errors: check_association_counts', a non-finite point (naming its index), a non-finite range.
 Status check_association_points(std::span<const Eigen::Vector3d> points, std::span<const double> ranges,
                                 const MapServiceOptions& options);
 /// Checks, then associates with map.options().association through SurfelMap::associate_batch.

@@ -20,6 +20,21 @@ namespace slict::dds {
 
 enum class KeyframeCloudEncoding : uint8_t { kPlain = 0, kQuantizedZstd = 1 };
 
+/// The most points a received keyframe may hold (width x height), in either encoding: 2^21 = 2097152, eight
+/// times a 128-beam lidar's 2048 x 128 scan. Decoded, that is 50 MB in the plain layout (38 MB before the
+/// dequantisation); a keyframe claiming more is refused before anything is allocated for it.
+inline constexpr uint64_t kMaxKeyframePoints = uint64_t{1} << 21;
+
+/// The most bytes a zstd frame can decompress to per byte of it: a block regenerates at most 128 KiB
+/// (Block_Maximum_Size, RFC 8878 3.1.1.2.3) and takes at least 4 bytes (a 3-byte block header and the one
+/// byte an RLE block repeats), so no frame exceeds 131072 / 4 = 32768:1, whatever level or encoder made it.
+/// The quantised layout comes within 3 % of it: a cloud of points at the origin (zero intensity, time and
+/// ring) is zero bytes but for its 8-byte head, and slict's encoder (zstd level 3) makes 2^21 of them,
+/// 37748744 bytes, into 1182 (31936:1; levels 1 to 22 gave 1181 or 1182 bytes, measured with libzstd 1.5.4;
+/// test_cdr_sample checks it). A compressed keyframe whose frame claims more than this times its size is
+/// refused before its buffer is allocated.
+inline constexpr uint64_t kMaxZstdRatio = 131072 / 4;
+
 struct KeyframeView {
   static Result<std::unique_ptr<KeyframeView>> create(const Keyframe& keyframe, const std::string& odom_frame,
                                                       KeyframeCloudEncoding encoding = KeyframeCloudEncoding::kPlain);
