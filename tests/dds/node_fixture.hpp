@@ -93,7 +93,8 @@ inline long summary_number(const std::string& log, const std::string& prefix, co
   return -1;
 }
 
-/// Subscribes to the components' outputs on a domain and counts / keeps them (on its own executor thread).
+/// Subscribes to the components' outputs on a domain (odometry, keyframes, acknowledgements, corrections) and
+/// counts / keeps them (on its own executor thread).
 class Listener {
  public:
   explicit Listener(uint32_t domain) {
@@ -109,10 +110,13 @@ class Listener {
     auto odom = dds::Reader<dds::OdometryDds>::create(*participant_, "rt/slict/odometry", dds::QosProfile::kKeyframes);
     auto kf = dds::Reader<dds::KeyframeDds>::create(*participant_, "rt/slict/keyframes", dds::QosProfile::kKeyframes);
     auto ack = dds::Reader<dds::KeyframeAckDds>::create(*participant_, "rt/slict/keyframe_acks", dds::QosProfile::kKeyframes);
-    EXPECT_TRUE(odom.ok() && kf.ok() && ack.ok());
+    auto corr = dds::Reader<dds::CorrectionDds>::create(*participant_, "rt/slict/corrected_poses",
+                                                        dds::QosProfile::kCorrections);
+    EXPECT_TRUE(odom.ok() && kf.ok() && ack.ok() && corr.ok());
     odometry_ = std::move(*odom);
     keyframes_ = std::move(*kf);
     acks_ = std::move(*ack);
+    corrections_ = std::move(*corr);
     EXPECT_TRUE(executor_->add_reader(odometry_.handle(), [this] {
       odometry_.take([this](const dds::OdometryDds& m) {
         auto pose = dds::odometry_pose(m);
@@ -131,6 +135,14 @@ class Listener {
       acks_.take([this](const dds::KeyframeAckDds& a) {
         std::lock_guard<std::mutex> lock(mutex_);
         acked_ids_[a.acknowledger].insert(a.keyframe_id);
+      });
+    }).ok());
+    EXPECT_TRUE(executor_->add_reader(corrections_.handle(), [this] {
+      corrections_.take([this](const dds::CorrectionDds& m) {
+        auto c = dds::from_dds(m);
+        EXPECT_TRUE(c.ok());
+        std::lock_guard<std::mutex> lock(mutex_);
+        if (c.ok()) corrections_by_id_[c->sequence] = *c;
       });
     }).ok());
     EXPECT_TRUE(executor_->start().ok());
@@ -155,6 +167,11 @@ class Listener {
     std::lock_guard<std::mutex> lock(mutex_);
     const auto it = acked_ids_.find(static_cast<uint8_t>(by));
     return it == acked_ids_.end() ? std::set<uint64_t>{} : it->second;
+  }
+  /// Every correction heard on rt/slict/corrected_poses, by id.
+  std::map<uint64_t, Correction> corrections() const {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return corrections_by_id_;
   }
   /// Waits (bounded) until `pred()` holds; false on timeout.
   template <class F>
@@ -221,10 +238,12 @@ class Listener {
   dds::Reader<dds::OdometryDds> odometry_;
   dds::Reader<dds::KeyframeDds> keyframes_;
   dds::Reader<dds::KeyframeAckDds> acks_;
+  dds::Reader<dds::CorrectionDds> corrections_;
   mutable std::mutex mutex_;
   std::vector<StampedPose> poses_;
   std::set<uint64_t> keyframe_ids_;
   std::map<uint8_t, std::set<uint64_t>> acked_ids_;  // by KeyframeAck_::acknowledger
+  std::map<uint64_t, Correction> corrections_by_id_;
   std::atomic<size_t> keyframe_count_{0};
 };
 

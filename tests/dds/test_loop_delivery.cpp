@@ -15,47 +15,6 @@
 namespace slict::test {
 namespace {
 
-/// Every correction heard on rt/slict/corrected_poses of a domain, by id (on its own executor thread).
-class CorrectionLog {
- public:
-  explicit CorrectionLog(uint32_t domain) {
-    dds::ParticipantOptions o;
-    o.domain = domain;
-    o.name = "test_corrections";
-    auto p = dds::Participant::create(o);
-    EXPECT_TRUE(p.ok());
-    participant_ = *p;
-    auto r = dds::Reader<dds::CorrectionDds>::create(*participant_, "rt/slict/corrected_poses",
-                                                     dds::QosProfile::kCorrections);
-    EXPECT_TRUE(r.ok());
-    reader_ = std::move(*r);
-    auto e = dds::Executor::create(participant_);
-    EXPECT_TRUE(e.ok());
-    executor_ = std::move(*e);
-    EXPECT_TRUE(executor_->add_reader(reader_.handle(), [this] {
-      reader_.take([this](const dds::CorrectionDds& m) {
-        auto c = dds::from_dds(m);
-        EXPECT_TRUE(c.ok());
-        std::lock_guard<std::mutex> lock(mutex_);
-        if (c.ok()) corrections_[c->sequence] = *c;
-      });
-    }).ok());
-    EXPECT_TRUE(executor_->start().ok());
-  }
-  ~CorrectionLog() { executor_->stop(); }
-  std::map<uint64_t, Correction> corrections() const {
-    std::lock_guard<std::mutex> lock(mutex_);
-    return corrections_;
-  }
-
- private:
-  std::shared_ptr<dds::Participant> participant_;
-  dds::Reader<dds::CorrectionDds> reader_;
-  std::unique_ptr<dds::Executor> executor_;
-  mutable std::mutex mutex_;
-  std::map<uint64_t, Correction> corrections_;
-};
-
 /// A store's keyframes in the order they were stored, and its correction id base (0 when it has none).
 struct StoreRead {
   std::vector<Keyframe> keyframes;
@@ -109,7 +68,6 @@ void run_with_loop_outage(uint32_t domain, uint32_t reference_domain, const std:
   const Sequence seq = simulate(block_loop_scenario(dir), 40.0, dir);
   const std::string map_store = (dir / "map.db").string(), loop_store = (dir / "loop.db").string();
   Listener listener(domain);
-  CorrectionLog corrections(domain);
   Child odometry(node_argv(SLICT_ODOMETRY_BIN, domain, {},
                            {"--sensor-qos", "playback", "--set", "delivery.keep_until_acknowledged=true", "--set",
                             "delivery.acknowledged_by=both", "--set", "delivery.resend_interval=1"}),
@@ -183,7 +141,7 @@ void run_with_loop_outage(uint32_t domain, uint32_t reference_domain, const std:
   LoopRun reference;
   run_loop(reference_domain, from_map.keyframes, (dir / "reference.db").string(), 0, reference);
   if (::testing::Test::HasFatalFailure()) return;
-  const auto live_corrections = corrections.corrections();
+  const auto live_corrections = listener.corrections();
   std::printf("%zu corrections published live, %zu by the loop server that never stopped\n", live_corrections.size(),
               reference.corrections.size());
   ASSERT_GE(reference.corrections.size(), 1u) << "the sequence must close a loop";
