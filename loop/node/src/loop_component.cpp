@@ -29,10 +29,13 @@ struct LoopComponent::Impl {
 
   /// A robot's keyframes into the pose graph in the order they were made (ids count up from 0): `next` is the
   /// id due; one with a higher id waits in `early` (empty: it could not be decoded, and only takes its place)
-  /// until the ones below it came, or until the lowest waiting one waited options.gap_wait.
+  /// until the ones below it came, or until `next` has been due for options.gap_wait (`due_since`: when it
+  /// became due with keyframes waiting). The clock runs for the id that holds the others up, not for each
+  /// waiting keyframe: one that waited long while the server caught up on lower ids has not waited for it.
   struct Order {
     uint64_t next = 0;
-    std::map<uint64_t, std::pair<std::optional<Keyframe>, std::chrono::steady_clock::time_point>> early;
+    std::map<uint64_t, std::optional<Keyframe>> early;
+    std::chrono::steady_clock::time_point due_since;
   };
   std::map<uint32_t, Order> order;
   std::optional<mapping::KeyframeStore> store;
@@ -75,7 +78,8 @@ struct LoopComponent::Impl {
       return;
     }
     if (m.keyframe_id > o.next && options.gap_wait > Duration()) {
-      o.early.emplace(m.keyframe_id, std::make_pair(std::move(keyframe), std::chrono::steady_clock::now()));
+      if (o.early.empty()) o.due_since = std::chrono::steady_clock::now();
+      o.early.emplace(m.keyframe_id, std::move(keyframe));
       std::lock_guard<std::mutex> lock(mutex);
       ++stats.waiting;
       return;
@@ -85,26 +89,27 @@ struct LoopComponent::Impl {
     release(o);
   }
 
-  /// The waiting keyframes that are due now (each one's predecessor went in), in id order.
+  /// After `next` moved: the waiting keyframes that are due now (each one's predecessor went in), in id
+  /// order; the id due after them starts its clock.
   void release(Order& o) {
     while (!o.early.empty() && o.early.begin()->first == o.next) {
-      take(o.early.begin()->second.first);
+      take(o.early.begin()->second);
       o.early.erase(o.early.begin());
       ++o.next;
       std::lock_guard<std::mutex> lock(mutex);
       --stats.waiting;
     }
+    o.due_since = std::chrono::steady_clock::now();
   }
 
-  /// Timer: a robot whose lowest waiting keyframe waited gap_wait gives up the ids missing below it. What the
-  /// reader holds is taken first: a missing keyframe that arrived while the server was busy (catching up after
-  /// an outage, behind re-sent copies) is no gap.
+  /// Timer: a robot whose due id has been due for gap_wait while keyframes wait gives up the ids missing below
+  /// the lowest waiting one. What the reader holds is taken first: a missing keyframe that arrived while the
+  /// server was busy (catching up after an outage, behind re-sent copies) is no gap.
   void give_up_gaps() {
     keyframes.take([this](const dds::KeyframeDds& m) { on_keyframe(m); });
-    const auto now = std::chrono::steady_clock::now();
     const auto wait = std::chrono::nanoseconds(options.gap_wait.ns());
     for (auto& [robot, o] : order) {
-      while (!o.early.empty() && now - o.early.begin()->second.second >= wait) {
+      if (!o.early.empty() && std::chrono::steady_clock::now() - o.due_since >= wait) {
         const uint64_t first = o.early.begin()->first;
         {
           std::lock_guard<std::mutex> lock(mutex);

@@ -22,7 +22,7 @@ struct DeliveryOptions final : Options {
   // The map server alone by default: a setup without a loop server (or whose loop server has no reason to
   // be waited for) keeps working as before, and keyframes do not pile up waiting for a server that never runs.
   AcknowledgedBy acknowledged_by = AcknowledgedBy::kMapServer;
-  Duration gap_wait = Duration::seconds(10);  // loop server: how long a keyframe waits for lower ids missing
+  Duration gap_wait = Duration::seconds(10);  // loop server: how long a missing id may hold up the later ones
   StoreSyncPolicy store_sync = StoreSyncPolicy::kFull;
 
   void describe(FieldVisitor& v) override {
@@ -35,10 +35,11 @@ struct DeliveryOptions final : Options {
                   "pose graph without one; both). Waiting for a server that is not running keeps every keyframe "
                   "until max_unacknowledged");
     v.field("gap_wait", gap_wait, Range::closed(0, 3600),
-            "s, loop server: a keyframe that arrives before a lower id of its robot waits this long for the "
-            "missing ones (an odometry that waits for the loop server re-sends them) so that the pose graph takes "
-            "keyframes in the order they were made; after it, the held ones go in and a missing one that comes "
-            "later goes in late (counted)");
+            "s, loop server: keyframes that arrive before a lower id of their robot wait for it (an odometry that "
+            "waits for the loop server re-sends it) so that the pose graph takes keyframes in the order they were "
+            "made, until that id has been due this long with nothing more received (the clock restarts whenever "
+            "an id goes in); then it is given up, and if it comes later it goes in late (both counted); 0: no "
+            "waiting");
     v.field("resend_interval", resend_interval, Range::closed(0.05, 3600),
             "s: an unacknowledged keyframe is sent again this long after it was last sent");
     v.field("max_unacknowledged", max_unacknowledged, Range::closed(1, 10000000),

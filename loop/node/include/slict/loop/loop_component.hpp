@@ -20,8 +20,9 @@
 // loop server (delivery.acknowledged_by) re-sends it until then. A copy is never used twice (ids are kept).
 // Order: a robot's keyframes go into the pose graph in id order (the order the odometry made them), as a
 // server that never stopped received them: a keyframe that arrives before a lower id (re-sent copies of the
-// ones a frozen or restarted server missed come after newer ones) waits for it, at most gap_wait; then the
-// missing ids are given up and one that comes later goes in late (counted). So a loop server that was away
+// ones a frozen or restarted server missed come after newer ones) waits for it; once the id due has been due
+// gap_wait (the clock restarts whenever an id goes in) and the reader holds nothing more, the missing ids
+// are given up and one that comes later goes in late (counted). So a loop server that was away
 // while keyframes were made ends with the pose graph and corrections of one that never stopped.
 #include <cstdint>
 #include <map>
