@@ -101,14 +101,14 @@ void run_with_loop_outage(uint32_t domain, uint32_t reference_domain, const std:
   const size_t made_meanwhile = listener.keyframe_ids().size() - made_before;
   ASSERT_EQ(play.wait(180s).value_or(-1), 0) << play.log();
 
-  // Both servers acknowledge every keyframe; then the loop server's last corrections arrive (bounded pause).
-  auto caught_up = [&] {
-    const auto sent = listener.keyframe_ids();
-    return !sent.empty() && loop_acked() == sent && listener.acked_ids() == sent;
-  };
-  ASSERT_TRUE(Listener::wait_until(caught_up, 120s))
-      << loop_acked().size() << " (loop server) and " << listener.acked_ids().size() << " (map server) of "
-      << listener.keyframe_ids().size() << " keyframes acknowledged\n" << odometry.log() << loop.log();
+  // The odometry stops re-sending once both servers acknowledged every keyframe: no keyframe for 4 s (four
+  // re-send intervals) after the playback. Its summary then says whether any still waits. The listener's own
+  // view of the loop server's acknowledgements may miss one sent while it and the thawed server had not found
+  // each other again (volatile), which the odometry, had it missed it too, would have had re-sent.
+  ASSERT_TRUE(Listener::wait_until([&] { return listener.acked_ids() == listener.keyframe_ids(); }, 180s))
+      << listener.acked_ids().size() << " of " << listener.keyframe_ids().size()
+      << " keyframes acknowledged by the map server\n" << odometry.log();
+  listener.wait_settled(4s, 240s);
   std::this_thread::sleep_for(2s);
   const std::string odometry_log = stop(odometry, 12000ms);
   const std::string loop_log = stop(loop, 5000ms);
@@ -121,9 +121,13 @@ void run_with_loop_outage(uint32_t domain, uint32_t reference_domain, const std:
   EXPECT_EQ(summary_number(odometry_log, "odometry (robot 0):", "lost"), 0) << odometry_log;
   EXPECT_EQ(summary_number(odometry_log, "odometry (robot 0):", "unacknowledged"), 0) << odometry_log;
   EXPECT_GT(summary_number(odometry_log, "odometry (robot 0):", "re-sent"), 0) << odometry_log;
+  const long made_by_odometry = summary_number(odometry_log, "odometry (robot 0):", "keyframes");
+  EXPECT_EQ(summary_number(odometry_log, "odometry (robot 0):", "by the loop server"), made_by_odometry);
+  EXPECT_EQ(summary_number(odometry_log, "odometry (robot 0):", "by the map server"), made_by_odometry);
+  std::printf("the listener heard %zu of the loop server's acknowledgements\n", loop_acked().size());
   EXPECT_EQ(summary_number(loop_log, "loop server:", "late"), 0) << loop_log;
   EXPECT_EQ(summary_number(loop_log, "loop server:", "ids given up"), 0) << loop_log;
-  const long made = summary_number(odometry_log, "odometry (robot 0):", "keyframes");
+  const long made = made_by_odometry;
 
   // The loop server's store: every keyframe, once, in the order the odometry made them.
   const StoreRead live = read_store(loop_store);
