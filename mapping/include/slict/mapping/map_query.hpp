@@ -66,8 +66,11 @@ struct PointAssociation {
 
 /// Smallest range (m) an association request may give a point: 0 means none (no range weighting).
 inline constexpr double kMinAssociationRange = 1e-3;
-/// Errors: more points than map.options().server.max_points, a non-finite point (naming its index),
-/// `ranges` neither empty nor one per point, a range that is not finite, negative or in (0, 1 mm).
+/// Errors: more points than options.max_points, `ranges` neither empty nor one per point. Only the counts: a
+/// request's sizes are checked with it before anything is allocated for its points.
+Status check_association_counts(size_t points, size_t ranges, const MapServiceOptions& options);
+/// Errors: check_association_counts', a non-finite point (naming its index), a range that is not finite,
+/// negative or in (0, 1 mm).
 Status check_association_points(std::span<const Eigen::Vector3d> points, std::span<const double> ranges,
                                 const MapServiceOptions& options);
 /// Checks, then associates with map.options().association through SurfelMap::associate_batch.
