@@ -12,6 +12,7 @@ struct SurfelMap::Impl {
   SurfelMapOptions options;
   detail::NodeStore store;
   std::map<uint64_t, Keyframe> keyframes;
+  std::map<uint64_t, size_t> released;  // keyframes without their cloud in memory -> that cloud's point count
   uint64_t points = 0;
   detail::Batch batch;       // scratch for the keyframe being added or removed
   detail::Batch batch_move;  // scratch for the new pose of a moved keyframe

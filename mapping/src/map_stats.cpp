@@ -51,7 +51,7 @@ MapStats SurfelMap::stats() const {
   });
   s.node_bytes = store.bytes();
   for (const auto& [id, kf] : impl_->keyframes) {
-    s.keyframe_bytes += sizeof(Keyframe) + kf.cloud_body->points.capacity() * sizeof(Point);
+    s.keyframe_bytes += sizeof(Keyframe) + (kf.cloud_body ? kf.cloud_body->points.capacity() * sizeof(Point) : 0);
   }
   return s;
 }

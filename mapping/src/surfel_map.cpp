@@ -32,6 +32,10 @@ namespace {
 
 std::string kf_name(uint64_t id) { return "keyframe " + std::to_string(id); }
 
+Error no_cloud(uint64_t id) {
+  return make_error(ErrorCode::kInvalidArgument, kf_name(id) + ": its cloud is not in memory (released)");
+}
+
 }  // namespace
 
 Status SurfelMap::insert_keyframe(const Keyframe& keyframe) {
@@ -52,6 +56,7 @@ Status SurfelMap::move_keyframe(uint64_t id, const Pose& T_world_body) {
   Impl& m = *impl_;
   const auto it = m.keyframes.find(id);
   if (it == m.keyframes.end()) return make_error(ErrorCode::kNotFound, kf_name(id) + " is not in the map");
+  if (!it->second.cloud_body) return no_cloud(id);
   const auto wrap = [&](const Error& e) { return e.wrap(kf_name(id)); };
   const PointCloud& cloud = *it->second.cloud_body;
   // Build both batches first: a new pose out of range leaves the map untouched.
@@ -75,6 +80,7 @@ Status SurfelMap::move_keyframes(std::span<const std::pair<uint64_t, Pose>> move
     const auto it = m.keyframes.find(id);
     if (it == m.keyframes.end()) return make_error(ErrorCode::kNotFound, kf_name(id) + " is not in the map");
     if (!seen.insert(id).second) return make_error(ErrorCode::kInvalidArgument, kf_name(id) + " is moved twice");
+    if (!it->second.cloud_body) return no_cloud(id);
     before.push_back({it->second.cloud_body.get(), it->second.T_world_body});
     after.push_back({it->second.cloud_body.get(), T_world_body});
     moved.push_back(&it->second);
@@ -96,11 +102,13 @@ Status SurfelMap::remove_keyframe(uint64_t id) {
   Impl& m = *impl_;
   const auto it = m.keyframes.find(id);
   if (it == m.keyframes.end()) return make_error(ErrorCode::kNotFound, kf_name(id) + " is not in the map");
+  if (!it->second.cloud_body) return no_cloud(id);
   const auto wrap = [&](const Error& e) { return e.wrap(kf_name(id)); };
   if (Status s = m.batch.build(m.store, *it->second.cloud_body, it->second.T_world_body); !s) return wrap(s.error());
   if (Status s = detail::apply_subtract(m.store, m.batch); !s) return wrap(s.error());
   m.points -= m.batch.points();
   m.keyframes.erase(it);
+  m.released.erase(id);
   return ok_status();
 }
 
@@ -108,6 +116,34 @@ const Keyframe* SurfelMap::find_keyframe(uint64_t id) const {
   const auto it = impl_->keyframes.find(id);
   return it == impl_->keyframes.end() ? nullptr : &it->second;
 }
+
+Status SurfelMap::release_cloud(uint64_t id) {
+  Impl& m = *impl_;
+  const auto it = m.keyframes.find(id);
+  if (it == m.keyframes.end()) return make_error(ErrorCode::kNotFound, kf_name(id) + " is not in the map");
+  if (!it->second.cloud_body) return ok_status();
+  m.released[id] = it->second.cloud_body->size();
+  it->second.cloud_body.reset();
+  return ok_status();
+}
+
+Status SurfelMap::attach_cloud(uint64_t id, std::shared_ptr<const PointCloud> cloud) {
+  Impl& m = *impl_;
+  const auto it = m.keyframes.find(id);
+  if (it == m.keyframes.end()) return make_error(ErrorCode::kNotFound, kf_name(id) + " is not in the map");
+  const auto r = m.released.find(id);
+  if (r == m.released.end()) return ok_status();  // its cloud is here
+  if (!cloud || cloud->size() != r->second) {
+    return make_error(ErrorCode::kInvalidArgument, kf_name(id) + ": the cloud given back has " +
+                                                       std::to_string(cloud ? cloud->size() : 0) + " points, it had " +
+                                                       std::to_string(r->second));
+  }
+  it->second.cloud_body = std::move(cloud);
+  m.released.erase(r);
+  return ok_status();
+}
+
+size_t SurfelMap::clouds_in_memory() const { return impl_->keyframes.size() - impl_->released.size(); }
 
 std::vector<uint64_t> SurfelMap::keyframe_ids() const {
   std::vector<uint64_t> ids;

@@ -6,7 +6,9 @@
 // live server holds equals the map rebuilt from the store (node for node; N exact, S and C within 1e-9 of
 // their scale). A loop server restarted on its store rebuilds the pose graph of one that never stopped: the
 // same corrections (ids and poses) after the restart. A map server held stopped for 30 s gets every keyframe
-// afterwards. A server refuses a store that is not one, and leaves the file alone. Each test starts and stops
+// afterwards. A server refuses a store that is not one, and leaves the file alone. A map server that keeps at most
+// 2 keyframe clouds in memory (the others read back from its store when corrections move them) holds the same
+// map as one that keeps them all, and never more than 2 clouds. Each test starts and stops
 // its own processes (bounded waits; Child kills what is left).
 #include <unistd.h>
 
@@ -16,6 +18,7 @@
 #include "slict/app/system_options.hpp"
 #include "slict/interfaces/options_yaml.hpp"
 #include "slict/loop/loop_component.hpp"
+#include "slict/mapping/map_server_component.hpp"
 #include "slict/mapping/keyframe_store.hpp"
 #include "slict/mapping/map_file.hpp"
 #include "slict/mapping/surfel_map.hpp"
@@ -340,6 +343,146 @@ TEST(DdsPersist, RestartedLoopServerKeepsItsPoseGraph) {
   for (size_t i = 0; i < once.graph.size(); ++i) {
     EXPECT_LT((restarted.graph[i].second.p - once.graph[i].second.p).norm(), 1e-6) << "graph pose " << i;
   }
+}
+
+/// Keyframes on the walls and floor of a 12 m x 8 m room along a path, and corrections that move all of them.
+std::vector<Keyframe> room_keyframes(size_t n, std::mt19937& rng) {
+  std::uniform_real_distribution<double> u(0, 1);
+  std::normal_distribution<double> noise(0, 0.01);
+  std::vector<Keyframe> out;
+  for (size_t i = 0; i < n; ++i) {
+    Keyframe kf;
+    kf.id = i;
+    kf.stamp = Time::from_ns(static_cast<int64_t>(1 + i) * 500'000'000);
+    kf.T_world_body.p = {0.2 * static_cast<double>(i), 0.05 * static_cast<double>(i % 3), 0};
+    kf.T_world_body.q = Eigen::Quaterniond(Eigen::AngleAxisd(0.02 * static_cast<double>(i), Eigen::Vector3d::UnitZ()));
+    auto cloud = std::make_shared<PointCloud>();
+    cloud->stamp = kf.stamp;
+    cloud->frame_id = "body";
+    for (int k = 0; k < 3000; ++k) {
+      Eigen::Vector3d w;
+      const double a = u(rng), b = u(rng);
+      switch (k % 3) {
+        case 0: w = {12 * a - 2, 8 * b - 4, -1.5 + noise(rng)}; break;  // floor
+        case 1: w = {10 + noise(rng), 8 * a - 4, 3 * b - 1.5}; break;   // wall ahead
+        default: w = {12 * a - 2, 4 + noise(rng), 3 * b - 1.5}; break;  // wall on the left
+      }
+      const Eigen::Vector3d body = kf.T_world_body.inverse() * w;
+      Point p;
+      p.x = static_cast<float>(body.x());
+      p.y = static_cast<float>(body.y());
+      p.z = static_cast<float>(body.z());
+      p.intensity = static_cast<float>(k % 100);
+      p.dt_ns = k * 1000;
+      cloud->points.push_back(p);
+    }
+    kf.cloud_body = std::move(cloud);
+    out.push_back(std::move(kf));
+  }
+  return out;
+}
+
+TEST(DdsPersist, MapServerWithTwoCloudsInMemoryHoldsTheMapOfOneWithAll) {
+  constexpr uint32_t kDomain = test_domain(14);
+  constexpr size_t kKeyframes = 40, kCacheSize = 2;
+  const fs::path dir = tmp_dir("persist_cloud_cache");
+  std::mt19937 rng(1224);
+  const std::vector<Keyframe> keyframes = room_keyframes(kKeyframes, rng);
+  dds::ParticipantOptions po;
+  po.domain = kDomain;
+  po.name = "cloud_cache_test";
+  auto participant = dds::Participant::create(po);
+  ASSERT_TRUE(participant.ok());
+  auto executor = dds::Executor::create(*participant);
+  ASSERT_TRUE(executor.ok());
+  app::SystemOptions options;
+  ASSERT_TRUE(load_options_from_file(config_path("sim.yaml"), options).ok());
+  auto server = [&](const std::string& store, size_t cache) {
+    mapping::MapServerOptions mo;
+    mo.map = options.map;
+    mo.snapshot_period = Duration::seconds(0);
+    mo.store_path = (dir / store).string();
+    mo.cached_clouds = cache;
+    auto c = mapping::MapServerComponent::create(*participant, **executor, mo);
+    EXPECT_TRUE(c.ok()) << c.error().to_string();
+    return c.ok() ? std::move(*c) : nullptr;
+  };
+  auto small = server("small.db", kCacheSize);
+  auto full = server("full.db", 0);
+  ASSERT_TRUE(small && full);
+  auto keyframe_writer = dds::Writer<dds::KeyframeDds>::create(**participant, "rt/slict/keyframes", dds::QosProfile::kKeyframes);
+  auto correction_writer = dds::Writer<dds::CorrectionDds>::create(**participant, "rt/slict/corrected_poses",
+                                                                   dds::QosProfile::kCorrections);
+  ASSERT_TRUE(keyframe_writer.ok() && correction_writer.ok());
+  ASSERT_TRUE((*executor)->start().ok());
+  ASSERT_TRUE(keyframe_writer->wait_for_readers(2, Duration::seconds(30)));
+  ASSERT_TRUE(correction_writer->wait_for_readers(2, Duration::seconds(30)));
+
+  uint64_t most_in_memory = 0, corrections = 0;
+  auto both = [&](const std::function<bool(const mapping::MapServerStats&)>& done) {
+    return Listener::wait_until([&] {
+      const auto a = small->stats(), b = full->stats();
+      most_in_memory = std::max(most_in_memory, a.clouds_in_memory);
+      return done(a) && done(b);
+    }, 60s);
+  };
+  std::normal_distribution<double> shift(0, 0.05);
+  for (size_t i = 0; i < kKeyframes; ++i) {
+    auto view = dds::KeyframeView::create(keyframes[i], "odom");
+    ASSERT_TRUE(view.ok());
+    ASSERT_TRUE(keyframe_writer->write((*view)->msg).ok());
+    ASSERT_TRUE(both([&](const auto& s) { return s.stored == i + 1; })) << small->summary() << "\n" << full->summary();
+    if (i % 8 != 7) continue;
+    // A correction moving every keyframe so far (a loop closed): most of them are no longer in the small cache.
+    Correction c;
+    c.sequence = ++corrections;
+    c.T_world_epoch.p = {shift(rng), shift(rng), 0};
+    for (size_t k = 0; k <= i; ++k) {
+      Pose T = keyframes[k].T_world_body;
+      T.p += Eigen::Vector3d(shift(rng), shift(rng), 0.2 * shift(rng));
+      T.q = (T.q * Eigen::Quaterniond(Eigen::AngleAxisd(0.1 * shift(rng), Eigen::Vector3d::UnitZ()))).normalized();
+      c.poses.push_back({keyframes[k].id, T});
+    }
+    const dds::CorrectionView cv(c, keyframes[i].stamp, "map");
+    ASSERT_TRUE(correction_writer->write(cv.msg).ok());
+    ASSERT_TRUE(both([&](const auto& s) { return s.corrections_applied == corrections; }))
+        << small->summary() << "\n" << full->summary();
+  }
+  (*executor)->stop();
+  const mapping::MapServerStats a = small->stats(), b = full->stats();
+  std::printf("%s\n%s\n", small->summary().c_str(), full->summary().c_str());
+  EXPECT_EQ(a.corrections_bad + b.corrections_bad + a.store_errors + b.store_errors, 0u) << a.last_error << b.last_error;
+  EXPECT_EQ(a.keyframes_moved, b.keyframes_moved);
+  EXPECT_GE(a.keyframes_moved, 3 * kKeyframes);
+  EXPECT_LE(most_in_memory, kCacheSize);
+  EXPECT_LE(a.clouds_in_memory_peak, kCacheSize);
+  EXPECT_GE(a.clouds_read, a.keyframes_moved - kCacheSize * corrections);  // all but the cached ones read back
+  EXPECT_EQ(b.clouds_in_memory, kKeyframes);
+  EXPECT_EQ(b.clouds_read, 0u);
+  EXPECT_GT(expect_same_map(small->map(), full->map(), options.map.leaf_size), 1000u);
+  // The poses and (read back from the store) the clouds of every keyframe are those of the server with all.
+  const auto ka = small->keyframes(0, true), kb = full->keyframes(0);
+  ASSERT_EQ(ka.size(), kb.size());
+  for (size_t k = 0; k < ka.size(); ++k) {
+    EXPECT_EQ(ka[k].T_world_body.p, kb[k].T_world_body.p);
+    ASSERT_TRUE(ka[k].cloud_body && kb[k].cloud_body);
+    ASSERT_EQ(ka[k].cloud_body->size(), kb[k].cloud_body->size());
+    EXPECT_EQ(ka[k].cloud_body->points.back().x, kb[k].cloud_body->points.back().x);
+  }
+  // Restarted on its store, it rebuilds the same map with at most 2 clouds in memory.
+  small.reset();
+  auto executor2 = dds::Executor::create(*participant);
+  ASSERT_TRUE(executor2.ok());
+  mapping::MapServerOptions mo;
+  mo.map = options.map;
+  mo.snapshot_period = Duration::seconds(0);
+  mo.store_path = (dir / "small.db").string();
+  mo.cached_clouds = kCacheSize;
+  auto restarted = mapping::MapServerComponent::create(*participant, **executor2, mo);
+  ASSERT_TRUE(restarted.ok()) << restarted.error().to_string();
+  EXPECT_EQ((*restarted)->stats().restored, kKeyframes);
+  EXPECT_LE((*restarted)->stats().clouds_in_memory_peak, kCacheSize);
+  EXPECT_GT(expect_same_map((*restarted)->map(), full->map(), options.map.leaf_size), 1000u);
 }
 
 }  // namespace

@@ -403,7 +403,7 @@ struct KeyframeStore::Impl {
   std::string path;
   WriterLock lock;  // released after the database is closed (members go in reverse order)
   Db db;
-  Stmt insert, update_world, put_correction, put_meta;
+  Stmt insert, update_world, put_correction, put_meta, select_cloud;
   std::set<std::pair<uint32_t, uint64_t>> ids;
 
   Status step(sqlite3_stmt* s, const std::string& what) {
@@ -453,6 +453,9 @@ Result<KeyframeStore> KeyframeStore::open(const std::string& path, StoreSyncPoli
   SLICT_ASSIGN_OR_RETURN(impl->put_correction,
                          prepare(d, path, "INSERT OR REPLACE INTO corrections(robot, sequence, data, crc) VALUES(?,?,?,?)"));
   SLICT_ASSIGN_OR_RETURN(impl->put_meta, prepare(d, path, "INSERT OR REPLACE INTO meta(key, value) VALUES(?,?)"));
+  SLICT_ASSIGN_OR_RETURN(impl->select_cloud,
+                         prepare(d, path, "SELECT stamp_ns, epoch, first_epoch, pose, points, cloud, crc FROM keyframes"
+                                          " WHERE robot = ? AND id = ?"));
   SLICT_ASSIGN_OR_RETURN(Stmt ids, prepare(d, path, "SELECT robot, id FROM keyframes"));
   int rc = 0;
   while ((rc = sqlite3_step(ids.get())) == SQLITE_ROW) {
@@ -531,6 +534,44 @@ Status KeyframeStore::update(uint32_t robot, const std::vector<KeyframePose>& wo
     return s;
   }
   return exec(d, m.path, "COMMIT");
+}
+
+Result<std::vector<std::shared_ptr<const PointCloud>>> KeyframeStore::clouds(uint32_t robot,
+                                                                             std::span<const uint64_t> ids) const {
+  Impl& m = *impl_;
+  sqlite3* d = m.db.get();
+  std::vector<std::shared_ptr<const PointCloud>> out;
+  out.reserve(ids.size());
+  SLICT_RETURN_IF_ERROR(exec(d, m.path, "BEGIN"));  // one read transaction: one snapshot, one lock
+  sqlite3_stmt* st = m.select_cloud.get();
+  Status s = ok_status();
+  for (const uint64_t id : ids) {
+    const std::string which = m.path + ": keyframe " + std::to_string(id) + " of robot " + std::to_string(robot);
+    sqlite3_bind_int64(st, 1, robot);
+    sqlite3_bind_int64(st, 2, static_cast<int64_t>(id));
+    const int rc = sqlite3_step(st);
+    if (rc == SQLITE_ROW) {
+      const int64_t stamp_ns = sqlite3_column_int64(st, 0), epoch = sqlite3_column_int64(st, 1);
+      const std::string first = blob(st, 2), pose = blob(st, 3), cloud = blob(st, 5);
+      const auto points = static_cast<uint64_t>(sqlite3_column_int64(st, 4));
+      if (cloud.size() != points * kPointBytes ||
+          keyframe_crc(stamp_ns, epoch, first, pose, cloud) != static_cast<uint32_t>(sqlite3_column_int64(st, 6))) {
+        s = make_error(ErrorCode::kCorrupt, which + ": checksum or length mismatch");
+      } else {
+        out.push_back(std::make_shared<const PointCloud>(decode_cloud(cloud.data(), points, Time::from_ns(stamp_ns))));
+      }
+    } else if (rc == SQLITE_DONE) {
+      s = make_error(ErrorCode::kNotFound, which + " is not stored");
+    } else {
+      s = db_error(d, m.path, "cannot read keyframe " + std::to_string(id));
+    }
+    sqlite3_reset(st);
+    sqlite3_clear_bindings(st);
+    if (!s.ok()) break;
+  }
+  (void)exec(d, m.path, "COMMIT");
+  if (!s.ok()) return s.error();
+  return out;
 }
 
 Status KeyframeStore::set_meta(const std::string& key, int64_t value) {

@@ -26,7 +26,12 @@ Status write_map_points(const SurfelMap& map, const std::string& path, const Poi
   size_t n = 0;
   bool small_ids = true;
   for (uint64_t id : ids) {
-    n += map.find_keyframe(id)->cloud_body->size();
+    const Keyframe& kf = *map.find_keyframe(id);
+    if (!kf.cloud_body) {
+      return make_error(ErrorCode::kInvalidArgument, path + ": keyframe " + std::to_string(id) +
+                                                         " has no cloud in memory (released): attach it first");
+    }
+    n += kf.cloud_body->size();
     small_ids = small_ids && id <= std::numeric_limits<uint32_t>::max();
   }
   PointTable t;

@@ -79,9 +79,15 @@ void put_keyframe(Writer& w, const Keyframe& kf) {
 }  // namespace
 
 Status save_map(const SurfelMap& map, const std::string& path) {
+  const MapSnapshot snap = map.snapshot();
+  for (const Keyframe& kf : snap.keyframes) {
+    if (!kf.cloud_body) {
+      return make_error(ErrorCode::kInvalidArgument, path + ": keyframe " + std::to_string(kf.id) +
+                                                         " has no cloud in memory (released): attach it first");
+    }
+  }
   Writer w(path);
   if (!w.is_open()) return make_error(ErrorCode::kIo, path + ": cannot open for writing");
-  const MapSnapshot snap = map.snapshot();
   w.bytes(kMagic, sizeof(kMagic));
   w.put(kVersion);
   w.put(snap.leaf_size);

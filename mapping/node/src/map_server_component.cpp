@@ -5,10 +5,14 @@
 #include <cmath>
 #include <cstring>
 #include <filesystem>
+#include <functional>
+#include <list>
 #include <map>
 #include <mutex>
 #include <optional>
+#include <span>
 #include <sstream>
+#include <unordered_map>
 
 #include "slict/dds/convert.hpp"
 #include "slict/dds/endpoint.hpp"
@@ -41,6 +45,10 @@ struct MapServerComponent::Impl {
   std::map<uint32_t, std::map<uint64_t, Pose>> in_map;  // robot -> keyframe id -> pose it has in the map
   std::optional<KeyframeStore> store;
   std::map<uint32_t, uint64_t> stored_per_robot;
+  /// Map keys of the stored keyframes whose cloud is in memory, most recently used first (with a store and
+  /// options.cached_clouds > 0; a keyframe whose commit failed keeps its cloud and is not listed).
+  std::list<uint64_t> cached;
+  std::unordered_map<uint64_t, std::list<uint64_t>::iterator> cached_at;
   /// Keyframes of robots not yet in the map frame (no correction yet), with their wire sizes, in arrival order.
   std::map<uint32_t, std::vector<std::pair<Keyframe, size_t>>> held;
   dds::Reader<dds::KeyframeDds> keyframes;
@@ -120,6 +128,7 @@ struct MapServerComponent::Impl {
   /// A keyframe the tracker has, into the map at its world pose, then committed to the store and acknowledged.
   void place(const CorrectionTracker& t, const Keyframe& kf, size_t wire_bytes) {
     const Pose T_world_body = *t.world_pose(kf.id);
+    trim_clouds(1);  // room for its cloud
     if (!insert(kf, T_world_body)) return;
     note(&MapServerStats::keyframes);
     {
@@ -140,6 +149,7 @@ struct MapServerComponent::Impl {
       return false;
     }
     in_map[kf.robot_id][kf.id] = T_world_body;
+    count_clouds();
     ++version;
     newest_stamp = std::max(newest_stamp, kf.stamp);
     changed = true;
@@ -156,7 +166,94 @@ struct MapServerComponent::Impl {
     }
     note(&MapServerStats::stored);
     ++stored_per_robot[kf.robot_id];
+    keep_cloud(map_key(kf.robot_id, kf.id));
+    trim_clouds(0);
     acknowledge(kf.robot_id, kf.id);
+  }
+
+  // ---- keyframe clouds in memory (options.cached_clouds) ----
+
+  bool bounded() const { return store.has_value() && options.cached_clouds > 0; }
+
+  void count_clouds() {
+    std::lock_guard<std::mutex> lock(mutex);
+    stats.clouds_in_memory = map->clouds_in_memory();
+    stats.clouds_in_memory_peak = std::max(stats.clouds_in_memory_peak, stats.clouds_in_memory);
+  }
+
+  /// A stored keyframe whose cloud is in memory, as the most recently used.
+  void keep_cloud(uint64_t key) {
+    if (!bounded()) return;
+    if (const auto it = cached_at.find(key); it != cached_at.end()) cached.erase(it->second);
+    cached.push_front(key);
+    cached_at[key] = cached.begin();
+  }
+
+  /// Releases the least recently used clouds until `room` more fit within options.cached_clouds.
+  void trim_clouds(size_t room) {
+    if (bounded()) {
+      while (!cached.empty() && cached.size() + room > options.cached_clouds) {
+        (void)map->release_cloud(cached.back());  // in the map: the cache lists only keyframes of the map
+        cached_at.erase(cached.back());
+        cached.pop_back();
+      }
+    }
+    count_clouds();
+  }
+
+  /// Reads the released clouds among keyframes `ids` of `robot` back from the store (one batch), first
+  /// releasing others so that the cache keeps its bound when ids.size() <= options.cached_clouds.
+  Status load_clouds(uint32_t robot, std::span<const uint64_t> ids) {
+    if (!store) return ok_status();
+    std::vector<uint64_t> missing;
+    for (const uint64_t id : ids) {
+      const Keyframe* kf = map->find_keyframe(map_key(robot, id));
+      if (kf == nullptr) return make_error(ErrorCode::kNotFound, "keyframe " + std::to_string(id) + " is not in the map");
+      if (kf->cloud_body) {
+        if (cached_at.count(map_key(robot, id)) != 0) keep_cloud(map_key(robot, id));
+      } else {
+        missing.push_back(id);
+      }
+    }
+    if (missing.empty()) return ok_status();
+    trim_clouds(missing.size());
+    SLICT_ASSIGN_OR_RETURN(auto clouds, store->clouds(robot, missing));
+    for (size_t k = 0; k < missing.size(); ++k) {
+      SLICT_RETURN_IF_ERROR(map->attach_cloud(map_key(robot, missing[k]), std::move(clouds[k])));
+      keep_cloud(map_key(robot, missing[k]));
+    }
+    {
+      std::lock_guard<std::mutex> lock(mutex);
+      stats.clouds_read += missing.size();
+      ++stats.cloud_reads;
+    }
+    count_clouds();
+    return ok_status();
+  }
+
+  /// fn(id) for each of `ids` of `robot` in order, with its cloud in memory: released clouds are read back in
+  /// batches of at most options.cached_clouds, so what is in memory stays within the bound.
+  Status with_clouds(uint32_t robot, const std::vector<uint64_t>& ids, const std::function<Status(uint64_t)>& fn) {
+    const size_t batch = bounded() ? options.cached_clouds : std::max<size_t>(ids.size(), 1);
+    for (size_t b = 0; b < ids.size(); b += batch) {
+      const std::span<const uint64_t> part(ids.data() + b, std::min(batch, ids.size() - b));
+      SLICT_RETURN_IF_ERROR(load_clouds(robot, part));
+      for (const uint64_t id : part) SLICT_RETURN_IF_ERROR(fn(id));
+    }
+    return ok_status();
+  }
+
+  /// Every released cloud back in memory (exports and the query dump write the points), then the bound again.
+  Status with_all_clouds(const std::function<Status()>& fn) {
+    Status s = ok_status();
+    for (const auto& [robot, poses] : in_map) {
+      std::vector<uint64_t> ids;
+      for (const auto& [id, pose] : poses) ids.push_back(id);
+      if (!(s = load_clouds(robot, ids)).ok()) break;
+    }
+    if (s.ok()) s = fn();
+    trim_clouds(0);
+    return s;
   }
 
   /// A keyframe the map holds already: stored now if an earlier commit failed, and acknowledged (again).
@@ -219,7 +316,10 @@ struct MapServerComponent::Impl {
     }
     for (const StoredKeyframe& k : contents.keyframes) {
       if (tracker(k.keyframe.robot_id) == nullptr) continue;
+      trim_clouds(1);
       if (!insert(k.keyframe, k.T_world_body)) return make_error(ErrorCode::kCorrupt, stats.last_error);
+      keep_cloud(map_key(k.keyframe.robot_id, k.keyframe.id));
+      trim_clouds(0);
       ++stored_per_robot[k.keyframe.robot_id];
       note(&MapServerStats::restored);
     }
@@ -257,22 +357,32 @@ struct MapServerComponent::Impl {
       return;
     }
     auto& poses = in_map[c->robot_id];
+    std::vector<uint64_t> to_move;
+    for (const auto& [id, pose] : poses) {
+      if (moves(pose, *t->world_pose(id))) to_move.push_back(id);
+    }
     std::vector<std::pair<uint64_t, Pose>> moved;  // id, old pose
-    for (auto& [id, pose] : poses) {
+    const Status applied = with_clouds(c->robot_id, to_move, [&](uint64_t id) -> Status {
       const Pose target = *t->world_pose(id);
-      if (!moves(pose, target)) continue;
-      const Status s = map->move_keyframe(map_key(c->robot_id, id), target);
-      if (!s.ok()) {
-        for (auto it = moved.rbegin(); it != moved.rend(); ++it) {
-          (void)map->move_keyframe(map_key(c->robot_id, it->first), it->second);
-          poses[it->first] = it->second;
-        }
-        *t = std::move(before);
-        note(&MapServerStats::corrections_bad, "correction " + std::to_string(c->sequence) + ": " + s.error().message);
-        return;
-      }
-      moved.emplace_back(id, pose);
-      pose = target;
+      SLICT_RETURN_IF_ERROR(map->move_keyframe(map_key(c->robot_id, id), target));
+      moved.emplace_back(id, poses[id]);
+      poses[id] = target;
+      return ok_status();
+    });
+    if (!applied.ok()) {
+      std::vector<uint64_t> back;
+      for (auto it = moved.rbegin(); it != moved.rend(); ++it) back.push_back(it->first);
+      size_t k = moved.size();
+      const Status undone = with_clouds(c->robot_id, back, [&](uint64_t id) {
+        --k;
+        (void)map->move_keyframe(map_key(c->robot_id, id), moved[k].second);
+        poses[id] = moved[k].second;
+        return ok_status();
+      });
+      *t = std::move(before);
+      note(&MapServerStats::corrections_bad, "correction " + std::to_string(c->sequence) + ": " + applied.error().message +
+                                                 (undone.ok() ? "" : "; undoing it: " + undone.error().message));
+      return;
     }
     changed = changed || !moved.empty();
     if (!moved.empty()) ++version;
@@ -359,7 +469,7 @@ struct MapServerComponent::Impl {
     if (options.query_dump_dir.empty() || s.version == dumped_version) return;
     const std::string path = options.query_dump_dir + "/map_v" + std::to_string(s.version) + ".slictmap";
     // Written beside and renamed: a reader never sees a half-written file.
-    Status saved = save_map(*map, path + ".part");
+    Status saved = with_all_clouds([&] { return save_map(*map, path + ".part"); });
     std::error_code ec;
     if (saved.ok()) std::filesystem::rename(path + ".part", path, ec);
     if (ec) saved = make_error(ErrorCode::kIo, "cannot rename to '" + path + "': " + ec.message());
@@ -383,11 +493,14 @@ struct MapServerComponent::Impl {
     } else if (!set.ok()) {
       message = "export_map: " + set.error().message;
     } else {
-      auto written = write_map_exports(*map, dir, *set);
+      const Status written = with_all_clouds([&]() -> Status {
+        SLICT_ASSIGN_OR_RETURN(files, write_map_exports(*map, dir, *set));
+        return ok_status();
+      });
       if (written.ok()) {
-        files = std::move(*written);
         r.success = true;
       } else {
+        files.clear();
         message = "export_map: " + written.error().message;
       }
     }
@@ -420,9 +533,9 @@ Result<std::unique_ptr<MapServerComponent>> MapServerComponent::create(std::shar
     const auto start = std::chrono::steady_clock::now();
     SLICT_ASSIGN_OR_RETURN(auto store, KeyframeStore::open(m.options.store_path, m.options.store_sync));
     SLICT_ASSIGN_OR_RETURN(const StoreContents contents, store.load());
+    m.store.emplace(std::move(store));  // first: the rebuild keeps only options.cached_clouds clouds in memory
     const Status restored = m.restore(contents);
     if (!restored.ok()) return restored.error().wrap("map server: rebuilding the map from " + m.options.store_path);
-    m.store.emplace(std::move(store));
     m.stats.restore_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   }
   const dds::Participant& p = *participant;
@@ -471,17 +584,27 @@ MapServerStats MapServerComponent::stats() const {
 
 const SurfelMap& MapServerComponent::map() const { return *impl_->map; }
 
-std::vector<Keyframe> MapServerComponent::keyframes(uint32_t robot) const {
+std::vector<Keyframe> MapServerComponent::keyframes(uint32_t robot, bool with_clouds) const {
   std::vector<Keyframe> out;
   auto it = impl_->in_map.find(robot);
   if (it == impl_->in_map.end()) return out;
+  std::vector<uint64_t> released;
   for (const auto& [id, pose] : it->second) {
     const Keyframe* kf = impl_->map->find_keyframe(map_key(robot, id));
     if (kf == nullptr) continue;
     Keyframe k = *kf;
     k.id = id;
     k.T_world_body = pose;
+    if (!k.cloud_body) released.push_back(out.size());
     out.push_back(std::move(k));
+  }
+  if (with_clouds && !released.empty() && impl_->store) {
+    std::vector<uint64_t> ids;
+    for (const size_t i : released) ids.push_back(out[i].id);
+    auto clouds = impl_->store->clouds(robot, ids);
+    if (clouds.ok()) {
+      for (size_t k = 0; k < released.size(); ++k) out[released[k]].cloud_body = std::move((*clouds)[k]);
+    }
   }
   return out;
 }
@@ -495,7 +618,9 @@ std::string MapServerComponent::summary() const {
     << " rebuilt from the store in " << s.restore_s << " s, " << s.acks << " acknowledgements, " << s.store_errors
     << " store errors), " << s.snapshots
     << " snapshots, " << s.requests << " requests (" << s.bad_requests << " bad); " << s.bad_keyframes << " bad keyframes, " << s.duplicate_keyframes
-    << " duplicates, " << s.unknown_robot << " of unknown robots; keyframe clouds " << s.cloud_bytes << " B as received";
+    << " duplicates, " << s.unknown_robot << " of unknown robots; keyframe clouds " << s.cloud_bytes
+    << " B as received, " << s.clouds_in_memory << " in memory (at most " << s.clouds_in_memory_peak << ", "
+    << s.clouds_read << " read back from the store in " << s.cloud_reads << " batches)";
   for (const auto& [robot, t] : impl_->trackers) {
     o << "; robot " << robot;
     if (robot == impl_->options.anchor_robot) {

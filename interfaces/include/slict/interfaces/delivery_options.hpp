@@ -7,6 +7,10 @@
 
 namespace slict {
 
+/// Keyframe clouds the map and the loop server keep in memory when they have a store (delivery.cached_clouds;
+/// config/README.md says why 100).
+inline constexpr int kDefaultCachedClouds = 100;
+
 /// The keyframe store's SQLite synchronous policy (mapping/io keyframe_store.hpp says what each survives).
 enum class StoreSyncPolicy { kFull = 0, kNormal = 1 };
 
@@ -15,6 +19,7 @@ struct DeliveryOptions final : Options {
   Duration resend_interval = Duration::seconds(2);  // an unacknowledged keyframe is sent again this long after
   int max_unacknowledged = 100000;                  // keyframes kept waiting; past it the oldest is dropped, counted
   StoreSyncPolicy store_sync = StoreSyncPolicy::kFull;
+  int cached_clouds = kDefaultCachedClouds;
 
   void describe(FieldVisitor& v) override {
     v.field("keep_until_acknowledged", keep_until_acknowledged,
@@ -28,6 +33,10 @@ struct DeliveryOptions final : Options {
     v.choice_enum("store_sync", store_sync, {"full", "normal"},
                   "map and loop server store: full: an acknowledged keyframe survives a power loss (fsync per "
                   "keyframe); normal: it survives a process crash, the last ones may be lost with the power");
+    v.field("cached_clouds", cached_clouds, Range::closed(0, 10000000),
+            "map and loop server with a store: most keyframe clouds each keeps in memory (the most recently used); "
+            "the others are read back from its store when a correction moves them (map) or a registration needs "
+            "them (loop). 0: all stay in memory, as without a store");
   }
 };
 

@@ -114,6 +114,15 @@ class SurfelMap {
   Status remove_keyframe(uint64_t id);
   const Keyframe* find_keyframe(uint64_t id) const;
   std::vector<uint64_t> keyframe_ids() const;  // ascending
+  /// Drops a keyframe's cloud from memory, for an owner that keeps the clouds elsewhere (the map server's
+  /// keyframe store): its pose and its points in the nodes stay, find_keyframe() then has a null cloud_body.
+  /// Moving or removing it, snapshot() and save_map() need the cloud back first (attach_cloud()); without it
+  /// they fail naming the keyframe (snapshot() leaves the cloud null).
+  Status release_cloud(uint64_t id);
+  /// Gives a released keyframe its cloud back: it must have the point count of the cloud it was inserted with.
+  Status attach_cloud(uint64_t id, std::shared_ptr<const PointCloud> cloud);
+  /// Keyframes whose cloud is in memory (not released).
+  size_t clouds_in_memory() const;
 
   // --- Association (METHOD.md step 4). Const: safe from many threads, not during an update. ---
   /// Matches of point f_world (world frame); `range` is |f_body| for the score (<= 0: unknown).

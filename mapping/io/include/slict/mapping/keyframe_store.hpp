@@ -28,6 +28,7 @@
 #include <map>
 #include <memory>
 #include <optional>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -72,6 +73,10 @@ class KeyframeStore {
   /// New world poses of keyframes of `robot` and (when given) the correction that moved them, in one transaction:
   /// a crash leaves either all of it or none. An id not stored is an error and changes nothing.
   Status update(uint32_t robot, const std::vector<KeyframePose>& world_poses, const Correction* correction);
+  /// The clouds of keyframes `ids` of `robot` as put() stored them (body frame, frame_id "body"), in the order
+  /// of `ids`, read in one transaction (one batch for the many keyframes a correction moves); each row's
+  /// checksum is checked. An id not stored, or a damaged row, is an error naming it.
+  Result<std::vector<std::shared_ptr<const PointCloud>>> clouds(uint32_t robot, std::span<const uint64_t> ids) const;
   Status set_meta(const std::string& key, int64_t value);
   /// Everything stored (as read_keyframe_store()).
   Result<StoreContents> load() const;

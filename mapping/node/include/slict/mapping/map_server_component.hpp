@@ -52,6 +52,11 @@ struct MapServerOptions {
   Duration snapshot_period = Duration::seconds(5);  // 0: no snapshots
   std::string store_path;  // keyframe store (one SQLite file for every robot, keyframe_store.hpp); empty: none
   StoreSyncPolicy store_sync = StoreSyncPolicy::kFull;
+  /// With a store: at most this many keyframe clouds stay in memory (the most recently inserted or moved);
+  /// the others are released and read back from the store, in batches of at most this many, when a correction
+  /// moves them. 0: every cloud stays in memory. Without a store every cloud stays in memory whatever it says
+  /// (delivery.cached_clouds in config/README.md).
+  size_t cached_clouds = static_cast<size_t>(kDefaultCachedClouds);
   /// A keyframe whose world pose changes by less than both is not moved (as the odometry's CorrectionOptions).
   double min_translation = 0;    // m
   double min_rotation_deg = 0;   // deg
@@ -75,6 +80,10 @@ struct MapServerStats {
   double restore_s = 0;              // wall time of the rebuild at start
   uint64_t held_keyframes = 0;       // now waiting for their robot's relocalisation (not in the map)
   uint64_t cloud_bytes = 0;          // cloud data of the inserted keyframes as received (compressed or not)
+  uint64_t clouds_in_memory = 0;     // keyframes of the map whose cloud is in memory now
+  uint64_t clouds_in_memory_peak = 0;  // the most there ever were (after every insert and every batch read)
+  uint64_t clouds_read = 0;          // clouds read back from the store (for corrections and exports)
+  uint64_t cloud_reads = 0;          // the batches they were read in
   std::string last_error;
 };
 
@@ -94,9 +103,10 @@ class MapServerComponent {
   MapServerStats stats() const;
   std::string summary() const;
   /// The map and the keyframes of `robot` with their current world poses, in id order (after the executor
-  /// stopped, or from the executor thread).
+  /// stopped, or from the executor thread). A keyframe whose cloud was released (cached_clouds) has a null
+  /// cloud_body; with `with_clouds` those are read back from the store.
   const SurfelMap& map() const;
-  std::vector<Keyframe> keyframes(uint32_t robot) const;
+  std::vector<Keyframe> keyframes(uint32_t robot, bool with_clouds = false) const;
 
  private:
   struct Impl;
