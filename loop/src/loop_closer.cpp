@@ -151,11 +151,11 @@ Status LoopCloser::insert(uint32_t robot, uint64_t id, Time stamp, const Pose& T
   chain.last_T_odom_body = T_odom_body;
   chain_position_.push_back(chain.indices.size());
   chain.indices.push_back(database_.size() - 1);
-  clouds_.push_back(voxel_downsample(points_body, options_.submap.keyframe_voxel_size));
+  clouds_.add(key, voxel_downsample(points_body, options_.submap.keyframe_voxel_size));
   return ok_status();
 }
 
-Points LoopCloser::build_submap(size_t candidate_index, size_t query_index) const {
+Result<Points> LoopCloser::build_submap(size_t candidate_index, size_t query_index) const {
   // The candidate's neighbours along its own robot's chain.
   const KeyframeEntry& candidate = database_.at(candidate_index);
   const std::vector<size_t>& chain = chains_.at(candidate.robot).indices;
@@ -164,15 +164,19 @@ Points LoopCloser::build_submap(size_t candidate_index, size_t query_index) cons
   const size_t lo = at >= n ? at - n : 0;
   const size_t hi = std::min(chain.size() - 1, at + n);
   const KeyframeEntry& query = database_.at(query_index);
-  Points merged;
+  std::vector<size_t> used;
   for (size_t k = lo; k <= hi; ++k) {
-    const size_t i = chain[k];
-    const KeyframeEntry& e = database_.at(i);
+    const KeyframeEntry& e = database_.at(chain[k]);
     // Keyframes near the query along its own path would let it register against itself.
     if (e.robot == query.robot && std::abs(e.path_length - query.path_length) < options_.candidates.min_path_separation) {
       continue;
     }
-    const Points world = transform_points(clouds_[i], e.T_world_body);
+    used.push_back(chain[k]);
+  }
+  SLICT_ASSIGN_OR_RETURN(const auto clouds, clouds_.get(used));
+  Points merged;
+  for (size_t k = 0; k < used.size(); ++k) {
+    const Points world = transform_points(*clouds[k], database_.at(used[k]).T_world_body);
     merged.insert(merged.end(), world.begin(), world.end());
   }
   return voxel_downsample(merged, options_.submap.voxel_size);
@@ -181,13 +185,20 @@ Points LoopCloser::build_submap(size_t candidate_index, size_t query_index) cons
 CandidateCheck LoopCloser::check_candidate(const LoopCandidate& candidate, size_t query_index) const {
   CandidateCheck check;
   check.candidate = candidate;
-  auto target = IcpTarget::build(build_submap(candidate.index, query_index), options_.icp);
+  auto submap = build_submap(candidate.index, query_index);
+  auto query = clouds_.get(query_index);
+  if (!submap.ok() || !query.ok()) {
+    check.reason = "points of keyframe " + std::to_string(candidate.id) + "'s submap or of the query: " +
+                   (submap.ok() ? query.error().message : submap.error().message);
+    return check;
+  }
+  auto target = IcpTarget::build(std::move(*submap), options_.icp);
   if (!target.ok()) {
     check.reason = "submap of keyframe " + std::to_string(candidate.id) + ": " + target.error().message;
     return check;
   }
   const Pose& guess = database_.at(query_index).T_world_body;
-  auto icp = register_point_to_plane(clouds_[query_index], *target, guess, options_.icp);
+  auto icp = register_point_to_plane(**query, *target, guess, options_.icp);
   if (!icp.ok()) {
     check.reason = icp.error().message;
     return check;

@@ -11,6 +11,7 @@
 
 #include "slict/interfaces/lie.hpp"
 #include "slict/loop/acceptance.hpp"
+#include "slict/loop/loop_closer.hpp"
 
 namespace slict::loop {
 namespace {
@@ -43,7 +44,8 @@ std::optional<Matrix6d> covariance_of(const Matrix6d& information) {
 
 }  // namespace
 
-Relocalizer::Relocalizer(const RelocalizationOptions& options) : options_(options) {}
+Relocalizer::Relocalizer(const RelocalizationOptions& options)
+    : options_(options), points_(options.keyframe_voxel_size) {}
 
 Result<Relocalizer> Relocalizer::create(const RelocalizationOptions& options) {
   SLICT_RETURN_IF_ERROR(options.validate());
@@ -71,13 +73,14 @@ Status Relocalizer::add_map_keyframe(const Keyframe& keyframe) {
   MapKeyframe kf;
   kf.robot_id = keyframe.robot_id;
   kf.id = keyframe.id;
-  kf.points_body = voxel_downsample(to_points(*keyframe.cloud_body), options_.keyframe_voxel_size);
-  if (kf.points_body.empty()) return make_error(ErrorCode::kInvalidArgument, what + " has no finite point");
-  kf.descriptor = describe_level(kf.points_body, keyframe.T_world_body.q);
+  Points points_body = voxel_downsample(to_points(*keyframe.cloud_body), options_.keyframe_voxel_size);
+  if (points_body.empty()) return make_error(ErrorCode::kInvalidArgument, what + " has no finite point");
+  kf.descriptor = describe_level(points_body, keyframe.T_world_body.q);
   const size_t index = keyframes_.size();
   SLICT_RETURN_IF_ERROR(database_.add(index, keyframe.stamp, keyframe.T_world_body));
   index_of_[keyframe.robot_id][keyframe.id] = index;
   keyframes_.push_back(std::move(kf));
+  points_.add(fleet_key(keyframe.robot_id, keyframe.id), std::move(points_body));
   return ok_status();
 }
 
@@ -97,11 +100,19 @@ Status Relocalizer::set_map_keyframe_poses(uint32_t robot_id, const std::vector<
     if (!finite(pose)) return make_error(ErrorCode::kInvalidArgument, what + ": the new pose is not finite");
     by_index.emplace_back(robot->second.at(id), pose);
   }
-  SLICT_RETURN_IF_ERROR(database_.update_poses(by_index));
-  for (const auto& [index, pose] : by_index) {
-    MapKeyframe& kf = keyframes_[index];
-    kf.descriptor = describe_level(kf.points_body, pose.q);
+  // The points in batches (dropped ones are made again; a batch is what may be in memory at once), then the
+  // poses: an error leaves the map as it was.
+  constexpr size_t kBatch = 64;
+  std::vector<PlaceDescriptor> descriptors;
+  descriptors.reserve(by_index.size());
+  for (size_t b = 0; b < by_index.size(); b += kBatch) {
+    std::vector<size_t> indices;
+    for (size_t k = b; k < std::min(by_index.size(), b + kBatch); ++k) indices.push_back(by_index[k].first);
+    SLICT_ASSIGN_OR_RETURN(const auto points, points_.get(indices));
+    for (size_t k = 0; k < indices.size(); ++k) descriptors.push_back(describe_level(*points[k], by_index[b + k].second.q));
   }
+  SLICT_RETURN_IF_ERROR(database_.update_poses(by_index));
+  for (size_t k = 0; k < by_index.size(); ++k) keyframes_[by_index[k].first].descriptor = std::move(descriptors[k]);
   return ok_status();
 }
 
@@ -126,12 +137,16 @@ std::vector<Relocalizer::Candidate> Relocalizer::rank_candidates(const PlaceDesc
   return ranked;
 }
 
-Points Relocalizer::build_submap(size_t index) const {
+Result<Points> Relocalizer::build_submap(size_t index) const {
   const Eigen::Vector3d& center = pose_of(index).p;
-  Points merged;
+  std::vector<size_t> used;
   for (size_t i : database_.k_nearest(center, static_cast<size_t>(options_.submap_keyframes))) {
-    if ((pose_of(i).p - center).norm() > options_.submap_radius) continue;
-    const Points world = transform_points(keyframes_[i].points_body, pose_of(i));
+    if ((pose_of(i).p - center).norm() <= options_.submap_radius) used.push_back(i);
+  }
+  SLICT_ASSIGN_OR_RETURN(const auto points, points_.get(used));
+  Points merged;
+  for (size_t k = 0; k < used.size(); ++k) {
+    const Points world = transform_points(*points[k], pose_of(used[k]));
     merged.insert(merged.end(), world.begin(), world.end());
   }
   return voxel_downsample(merged, options_.submap_voxel_size);
@@ -156,7 +171,8 @@ Result<RelocalizationResult> Relocalizer::relocalize(const Keyframe& query) cons
   for (const Candidate& c : ranked) {
     if (tried++ == static_cast<size_t>(options_.max_candidates)) break;
     if (c.alignments.front().distance > options_.max_descriptor_distance) break;
-    auto target = IcpTarget::build(build_submap(c.index), options_.icp);
+    SLICT_ASSIGN_OR_RETURN(Points submap, build_submap(c.index));
+    auto target = IcpTarget::build(std::move(submap), options_.icp);
     for (const DescriptorMatch& m : c.alignments) {
       if (m.distance > options_.max_descriptor_distance) continue;
       RelocalizationHypothesis h;

@@ -245,13 +245,15 @@ struct LoopRun {
   std::map<uint64_t, Correction> corrections;
   std::vector<std::pair<uint64_t, Pose>> graph;
   uint64_t restored = 0;
+  size_t most_points_in_memory = 0;  // keyframes' points in the loop closer or the relocaliser, after any keyframe
+  uint64_t points_made_again = 0;
 };
 
 /// Feeds `keyframes` one at a time (each used before the next is sent) to an in-process loop component on
 /// `store`; with `restart_at`, the component is destroyed after that many and a new one made on the same store
-/// (its correction id base then comes from the store).
+/// (its correction id base then comes from the store). `cached_clouds` as LoopComponentOptions.
 void run_loop(uint32_t domain, const std::vector<Keyframe>& keyframes, const std::string& store, size_t restart_at,
-              LoopRun& out) {
+              LoopRun& out, size_t cached_clouds = static_cast<size_t>(kDefaultCachedClouds)) {
   dds::ParticipantOptions po;
   po.domain = domain;
   po.name = "test_loop_restart";
@@ -277,6 +279,7 @@ void run_loop(uint32_t domain, const std::vector<Keyframe>& keyframes, const std
     lo.loop = options.loop;
     lo.store_path = store;
     lo.correction_id_base = base;
+    lo.cached_clouds = cached_clouds;
     auto e = dds::Executor::create(*participant);
     ASSERT_TRUE(e.ok());
     executor = std::move(*e);
@@ -293,6 +296,9 @@ void run_loop(uint32_t domain, const std::vector<Keyframe>& keyframes, const std
     ASSERT_TRUE(writer->write((*view)->msg).ok());
     ASSERT_TRUE(Listener::wait_until([&] { return component->stats().keyframes == i + 1; }, 60s))
         << "keyframe " << i << ": " << component->summary();
+    const loop::FleetCorrector& fleet = component->fleet();
+    out.most_points_in_memory = std::max({out.most_points_in_memory, fleet.closer().points().in_memory(),
+                                          fleet.relocalizer().points().in_memory()});
     collect();
     if (i + 1 == restart_at) {
       executor->stop();
@@ -304,6 +310,25 @@ void run_loop(uint32_t domain, const std::vector<Keyframe>& keyframes, const std
   Listener::wait_until([&] { collect(); return false; }, 500ms);
   executor->stop();
   out.graph = component->poses()[0];
+  out.points_made_again = component->fleet().closer().points().reloaded();
+}
+
+/// The same corrections (ids, poses) and pose graph from both runs.
+void expect_same_corrections(const LoopRun& got, const LoopRun& want, double tol) {
+  ASSERT_EQ(got.corrections.size(), want.corrections.size());
+  for (const auto& [id, c] : want.corrections) {
+    ASSERT_EQ(got.corrections.count(id), 1u) << "correction " << id;
+    const Correction& r = got.corrections.at(id);
+    ASSERT_EQ(r.poses.size(), c.poses.size());
+    for (size_t i = 0; i < c.poses.size(); ++i) {
+      EXPECT_LT((r.poses[i].T_world_body.p - c.poses[i].T_world_body.p).norm(), tol) << "correction " << id;
+    }
+    EXPECT_LT((r.T_world_epoch.p - c.T_world_epoch.p).norm(), tol);
+  }
+  ASSERT_EQ(got.graph.size(), want.graph.size());
+  for (size_t i = 0; i < want.graph.size(); ++i) {
+    EXPECT_LT((got.graph[i].second.p - want.graph[i].second.p).norm(), tol) << "graph pose " << i;
+  }
 }
 
 TEST(DdsPersist, RestartedLoopServerKeepsItsPoseGraph) {
@@ -329,20 +354,35 @@ TEST(DdsPersist, RestartedLoopServerKeepsItsPoseGraph) {
               keyframes.size(), restart_at, once.corrections.size(), after_restart);
   ASSERT_GE(after_restart, 1u) << "the sequence must close a loop after the restart";
   // The same corrections, ids included: the restarted server took its id base and pose graph from the store.
-  ASSERT_EQ(restarted.corrections.size(), once.corrections.size());
-  for (const auto& [id, c] : once.corrections) {
-    ASSERT_EQ(restarted.corrections.count(id), 1u) << "correction " << id;
-    const Correction& r = restarted.corrections.at(id);
-    ASSERT_EQ(r.poses.size(), c.poses.size());
-    for (size_t i = 0; i < c.poses.size(); ++i) {
-      EXPECT_LT((r.poses[i].T_world_body.p - c.poses[i].T_world_body.p).norm(), 1e-6) << "correction " << id;
-    }
-    EXPECT_LT((r.T_world_epoch.p - c.T_world_epoch.p).norm(), 1e-6);
-  }
-  ASSERT_EQ(restarted.graph.size(), once.graph.size());
-  for (size_t i = 0; i < once.graph.size(); ++i) {
-    EXPECT_LT((restarted.graph[i].second.p - once.graph[i].second.p).norm(), 1e-6) << "graph pose " << i;
-  }
+  expect_same_corrections(restarted, once, 1e-6);
+}
+
+TEST(DdsPersist, LoopServerWithThreeKeyframesInMemoryMakesTheSameCorrections) {
+  // Registration targets made again from the store's clouds are the points that were dropped: the same loops,
+  // the same corrections, while at most 3 keyframes' points are in memory.
+  constexpr uint32_t kDomainA = test_domain(15), kDomainB = test_domain(16);
+  constexpr size_t kInMemory = 3;
+  const fs::path dir = tmp_dir("persist_loop_points");
+  const Sequence seq = simulate(block_loop_scenario(dir), 40.0, dir);
+  run_offline(seq, dir / "offline", {"--no-loop"});
+  auto stored = mapping::read_keyframe_store((dir / "offline" / "keyframes.db").string());
+  ASSERT_TRUE(stored.ok()) << stored.error().to_string();
+  std::vector<Keyframe> keyframes;
+  for (const auto& k : stored->keyframes) keyframes.push_back(k.keyframe);
+  LoopRun every, few;
+  run_loop(kDomainA, keyframes, (dir / "loop_all.db").string(), 0, every, 0);
+  run_loop(kDomainB, keyframes, (dir / "loop_few.db").string(), 0, few, kInMemory);
+  if (HasFatalFailure()) return;
+  std::printf("loop server: %zu keyframes, %zu corrections; at most %zu keyframes' points in memory with the bound "
+              "(%zu without), %llu made again from the store\n", keyframes.size(), every.corrections.size(),
+              few.most_points_in_memory, every.most_points_in_memory,
+              static_cast<unsigned long long>(few.points_made_again));
+  ASSERT_GE(every.corrections.size(), 1u) << "the sequence must close a loop";
+  EXPECT_LE(few.most_points_in_memory, kInMemory);
+  EXPECT_EQ(every.most_points_in_memory, keyframes.size());
+  EXPECT_GT(few.points_made_again, 0u);
+  EXPECT_EQ(every.points_made_again, 0u);
+  expect_same_corrections(few, every, 1e-12);
 }
 
 /// Keyframes on the walls and floor of a 12 m x 8 m room along a path, and corrections that move all of them.

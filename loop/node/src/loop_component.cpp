@@ -6,6 +6,7 @@
 #include <mutex>
 #include <optional>
 #include <set>
+#include <span>
 #include <sstream>
 
 #include "slict/dds/convert.hpp"
@@ -53,12 +54,13 @@ struct LoopComponent::Impl {
       note(&LoopComponentStats::bad_keyframes, decoded.error().message);
       return;
     }
-    auto made = use(decoded->keyframe);
-    if (!made) return;
+    // Stored first: a registration may read its cloud back (options.cached_clouds).
     if (store) {
       const Status s = store->put(decoded->keyframe, decoded->keyframe.T_world_body);
       if (!s.ok()) note(&LoopComponentStats::store_errors, "loop store: " + s.error().message);
     }
+    auto made = use(decoded->keyframe);
+    if (!made) return;
     for (const Correction& c : *made) publish(c, decoded->keyframe.stamp);
   }
 
@@ -105,10 +107,27 @@ struct LoopComponent::Impl {
     }
   }
 
+  /// The body-frame points of keyframes (fleet keys) from their clouds in the store, one read per robot.
+  Result<std::vector<Points>> stored_points(std::span<const uint64_t> keys) const {
+    std::map<uint32_t, std::vector<size_t>> by_robot;  // robot -> positions in keys
+    for (size_t k = 0; k < keys.size(); ++k) by_robot[fleet_key_robot(keys[k])].push_back(k);
+    std::vector<Points> out(keys.size());
+    for (const auto& [robot, at] : by_robot) {
+      std::vector<uint64_t> ids;
+      for (const size_t k : at) ids.push_back(fleet_key_id(keys[k]));
+      SLICT_ASSIGN_OR_RETURN(const auto clouds, store->clouds(robot, ids));
+      for (size_t j = 0; j < at.size(); ++j) out[at[j]] = to_points(*clouds[j]);
+    }
+    return out;
+  }
+
   /// Start on a store: the id base it keeps (a new one is stored), then every stored keyframe replayed.
   Status restore() {
     SLICT_ASSIGN_OR_RETURN(auto opened, mapping::KeyframeStore::open(options.store_path, options.store_sync));
     store.emplace(std::move(opened));
+    if (options.cached_clouds > 0) {
+      fleet->bound_points([this](std::span<const uint64_t> keys) { return stored_points(keys); }, options.cached_clouds);
+    }
     SLICT_ASSIGN_OR_RETURN(const mapping::StoreContents contents, store->load());
     const auto base = contents.meta.find("correction_id_base");
     if (base != contents.meta.end() && options.correction_id_base == 0) {
@@ -218,7 +237,10 @@ std::string LoopComponent::summary() const {
     << " corrections published; " << s.bad_keyframes << " bad, " << s.duplicate_keyframes << " duplicate, "
     << s.other_robots << " of other robots; " << s.restored << " replayed from the store, " << s.store_errors
     << " store errors; search "
-    << s.search_s << " s";
+    << s.search_s << " s; keyframe points in memory: " << impl_->fleet->closer().points().in_memory()
+    << " (loop closer), " << impl_->fleet->relocalizer().points().in_memory() << " (relocaliser), "
+    << impl_->fleet->closer().points().reloaded() + impl_->fleet->relocalizer().points().reloaded()
+    << " made again from the store";
   for (const FleetRobotStatus& r : robots) o << "; " << robot_state(r);
   if (!s.last_error.empty()) o << "; last problem: " << s.last_error;
   return o.str();

@@ -130,6 +130,7 @@ Result<mapping::MapServerOptions> map_server_options(const app::SystemOptions& o
   m.store_path = args.store;
   if (m.store_path.empty() && !args.out.empty()) m.store_path = (fs::path(args.out) / "keyframes.db").string();
   m.store_sync = o.delivery.store_sync;
+  m.cached_clouds = static_cast<size_t>(o.delivery.cached_clouds);
   m.min_translation = o.loop.apply.min_translation;
   m.min_rotation_deg = o.loop.apply.min_rotation_deg;
   m.query_dump_dir = args.query_dump_dir;
@@ -143,6 +144,7 @@ Result<loop::LoopComponentOptions> loop_options(const app::SystemOptions& o, con
   l.robots = args.robots;
   l.store_path = args.store;
   l.store_sync = o.delivery.store_sync;
+  l.cached_clouds = static_cast<size_t>(o.delivery.cached_clouds);
   return l;
 }
 

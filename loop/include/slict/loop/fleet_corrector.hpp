@@ -72,6 +72,13 @@ class FleetCorrector {
   /// Every robot heard of, in id order.
   std::vector<FleetRobotStatus> robots() const;
   const LoopCloser& closer() const { return closer_; }
+  const Relocalizer& relocalizer() const { return relocalizer_; }
+  /// At most `max_in_memory` keyframes' points in memory in the loop closer and as many in the relocaliser
+  /// (0: all); the others are made again from `loader` (keys: fleet_key(robot, id)) when needed.
+  void bound_points(const PointsLoader& loader, size_t max_in_memory) {
+    closer_.bound_points(loader, max_in_memory);
+    relocalizer_.bound_points(loader, max_in_memory);
+  }
   /// Every relocalisation edge and accepted loop edge, in the order they were added.
   const std::vector<FleetEdge>& edges() const { return edges_; }
 

@@ -33,6 +33,7 @@
 #include "slict/loop/icp.hpp"
 #include "slict/loop/keyframe_database.hpp"
 #include "slict/loop/options.hpp"
+#include "slict/loop/points_cache.hpp"
 #include "slict/loop/pose_graph.hpp"
 
 namespace slict::loop {
@@ -109,12 +110,18 @@ class LoopCloser {
   size_t loops_accepted() const { return loops_accepted_; }
   /// Accepted loop edges between keyframes of two robots (counted in loops_accepted() too).
   size_t inter_robot_loops() const { return inter_robot_loops_; }
-  /// The body-frame points kept for keyframe `index` (downsampled by submap.keyframe_voxel_size).
-  const Points& keyframe_points(size_t index) const { return clouds_[index]; }
+  /// The body-frame points kept for keyframe `index` (downsampled by submap.keyframe_voxel_size); made again
+  /// from the loader when they were dropped (bound_points()).
+  Result<std::shared_ptr<const Points>> keyframe_points(size_t index) const { return clouds_.get(index); }
+  /// At most `max_in_memory` keyframes' points stay in memory (0: all); the others are dropped and made again
+  /// from `loader` (their clouds as first given) when a registration needs them: the same points, the same
+  /// results.
+  void bound_points(PointsLoader loader, size_t max_in_memory) { clouds_.bound(std::move(loader), max_in_memory); }
+  const PointsCache& points() const { return clouds_; }
 
   /// The registration target around candidate `candidate_index` for the query `query_index`: the
   /// candidate and its neighbours (not within min_path_separation of the query) in the world frame.
-  Points build_submap(size_t candidate_index, size_t query_index) const;
+  Result<Points> build_submap(size_t candidate_index, size_t query_index) const;
 
  private:
   /// One robot's chain of keyframes: its frame, its newest odometry pose, its search state.
@@ -126,7 +133,7 @@ class LoopCloser {
     double last_search_path = -1;  // path length of the robot's last searched keyframe (< 0: none yet)
   };
 
-  explicit LoopCloser(const LoopOptions& options) : options_(options) {}
+  explicit LoopCloser(const LoopOptions& options) : options_(options), clouds_(options.submap.keyframe_voxel_size) {}
   Status insert(uint32_t robot, uint64_t id, Time stamp, const Pose& T_odom_body, Points points_body);
   CandidateCheck check_candidate(const LoopCandidate& candidate, size_t query_index) const;
   Status close_loops(LoopResult& result);
@@ -136,7 +143,7 @@ class LoopCloser {
   LoopOptions options_;
   KeyframeDatabase database_;
   PoseGraph graph_;
-  std::vector<Points> clouds_;  // body frame, by database index
+  PointsCache clouds_;  // body frame, by database index
   std::vector<size_t> chain_position_;  // by database index: its place in its robot's chain
   std::map<uint32_t, Chain> chains_;
   std::optional<uint32_t> first_robot_;

@@ -44,6 +44,7 @@
 #include "slict/loop/keyframe_database.hpp"
 #include "slict/loop/options.hpp"
 #include "slict/loop/place_descriptor.hpp"
+#include "slict/loop/points_cache.hpp"
 
 namespace slict::loop {
 
@@ -95,6 +96,11 @@ class Relocalizer {
   /// Cost: about 2 CPU s on a 150-keyframe map (BENCHMARK.md "Relocalisation").
   Result<RelocalizationResult> relocalize(const Keyframe& query) const;
 
+  /// At most `max_in_memory` map keyframes' points stay in memory (0: all); the others are made again from
+  /// `loader` (keys: fleet_key(robot_id, id)) when a search or a new pose needs them. Same points, same results.
+  void bound_points(PointsLoader loader, size_t max_in_memory) { points_.bound(std::move(loader), max_in_memory); }
+  const PointsCache& points() const { return points_; }
+
   size_t size() const { return keyframes_.size(); }
   const RelocalizationOptions& options() const { return options_; }
 
@@ -102,8 +108,7 @@ class Relocalizer {
   struct MapKeyframe {
     uint32_t robot_id = 0;
     uint64_t id = 0;
-    Points points_body;          // downsampled by options.keyframe_voxel_size
-    PlaceDescriptor descriptor;  // of points_body levelled by the pose's roll and pitch
+    PlaceDescriptor descriptor;  // of its points (points_) levelled by the pose's roll and pitch
   };
   struct Candidate {
     size_t index = 0;
@@ -114,13 +119,14 @@ class Relocalizer {
   PlaceDescriptorParams descriptor_params() const;
   PlaceDescriptor describe_level(const Points& points_body, const Eigen::Quaterniond& q_world_body) const;
   std::vector<Candidate> rank_candidates(const PlaceDescriptor& query) const;
-  Points build_submap(size_t index) const;
+  Result<Points> build_submap(size_t index) const;
   /// The verdict over result.hypotheses (step 5 of the header); query_q is the query's T_world_body rotation.
   void decide(const Eigen::Quaterniond& query_q, RelocalizationResult& result) const;
   const Pose& pose_of(size_t index) const { return database_.at(index).T_world_body; }
 
   RelocalizationOptions options_;
   std::vector<MapKeyframe> keyframes_;
+  PointsCache points_;         // body frame, downsampled by options.keyframe_voxel_size; by index into keyframes_
   KeyframeDatabase database_;  // poses and the position index; its ids are indices into keyframes_
   std::unordered_map<uint32_t, std::unordered_map<uint64_t, size_t>> index_of_;  // robot -> keyframe id -> index
 };

@@ -41,6 +41,10 @@ struct LoopComponentOptions {
   uint64_t correction_id_base = 0;
   std::string store_path;  // keyframe store (empty: none, nothing persists)
   StoreSyncPolicy store_sync = StoreSyncPolicy::kFull;
+  /// With a store: at most this many keyframes' points in memory in the loop closer and as many in the
+  /// relocaliser (the most recently used); the others are made again from the clouds in the store when a
+  /// registration needs them. 0: all stay in memory; without a store all stay in memory whatever it says.
+  size_t cached_clouds = static_cast<size_t>(kDefaultCachedClouds);
 };
 
 struct LoopComponentStats {
