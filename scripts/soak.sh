@@ -1,11 +1,17 @@
 #!/usr/bin/env bash
 # Soak: a long simulated sequence played through slict_odometry, slict_map_server and slict_loop_server (three
 # processes, each with its keyframe store, acknowledgements on), sampling every process's resident memory
-# (VmRSS from /proc/PID/status) into a CSV: seconds since the playback started, then one column per process in
-# MB. At the end it prints each process's summary line and the first, middle and last samples.
-# usage: scripts/soak.sh [BUILD_DIR] [OUT_DIR] [DURATION_S] [RATE] [DOMAIN] [PERIOD_S]
-#        defaults: build/, BUILD_DIR/soak/, 3600 s of data, played at 10x, DDS domain 9, a sample every 5 s
-# The sequence (slict_sim --scenario urban_loop --duration DURATION_S --seed 1) is made when missing.
+# (VmRSS from /proc/PID/status) into a CSV: seconds since the playback started, one column per process in MB,
+# then the keyframes in the map server's store and the seconds of data played so far. At the end it prints each
+# process's summary line, slict_play's lines and the first, middle and last samples.
+# usage: scripts/soak.sh [BUILD_DIR] [OUT_DIR] [DURATION_S] [RATE] [DOMAIN] [PERIOD_S] [MAX_LEAD_S] [MAX_WALL_S]
+#        defaults: build/, BUILD_DIR/soak/, 3600 s of data, played at 10x, DDS domain 9, a sample every 5 s,
+#        at most 10 s of data ahead of the odometry, no wall-clock limit
+# The sequence (slict_sim --scenario urban_loop --duration DURATION_S --seed 1, MCAP with zstd chunks: 2.3 MB per
+# second of data, 8.6 GB for an hour) is made when missing. RATE is an upper bound: slict_play --max-lead keeps
+# the playback at most MAX_LEAD_S seconds of data ahead of the newest pose the odometry published, so what the
+# odometry holds unprocessed stays bounded and its memory is not the backlog's (BENCHMARK.md "Soak"). With
+# MAX_WALL_S > 0 the playback stops (SIGINT) after that many wall seconds; the data played is in play.log.
 set -euo pipefail
 here=$(cd "$(dirname "$0")/.." && pwd)
 build=${1:-$here/build}
@@ -14,39 +20,49 @@ duration=${3:-3600}
 rate=${4:-10}
 domain=${5:-9}
 period=${6:-5}
+max_lead=${7:-10}
+max_wall=${8:-0}
 config=$here/config/sim.yaml
 tools=$build/tools
 mkdir -p "$out"
-seq=$out/seq_${duration}.bag
+seq=$out/seq_${duration}.mcap
 
 bench=soak
 source "$here/scripts/bench_processes.sh"
 
 rss_mb() { awk '/^VmRSS:/ {printf "%.1f", $2 / 1024}' "/proc/$1/status" 2>/dev/null || echo ""; }
+stored() { sqlite3 -readonly "$out/map.db" "SELECT count(*) FROM keyframes" 2>/dev/null || echo ""; }
+data_s() { grep -o "[0-9.]* s of data" "$out/play.err" 2>/dev/null | tail -1 | cut -d' ' -f1 || echo ""; }
 
-[ -f "$seq" ] || "$tools/sim/slict_sim" --quiet --scenario urban_loop --duration "$duration" --seed 1 --out "$seq" \
-  --gt "$out/seq_${duration}.gt.tum"
+[ -f "$seq" ] || "$tools/sim/slict_sim" --quiet --scenario urban_loop --duration "$duration" --seed 1 --format mcap \
+  --compression zstd --out "$seq" --gt "$out/seq_${duration}.gt.tum"
 rm -f "$out"/map.db* "$out"/loop.db*
 common=(--config "$config" --domain "$domain" --set delivery.keep_until_acknowledged=true)
+for kv in ${SOAK_SET:-}; do common+=(--set "$kv"); done  # e.g. SOAK_SET="delivery.cached_clouds=20"
 "$tools/nodes/slict_map_server" "${common[@]}" --store "$out/map.db" --snapshot-period 0 > "$out/map.log" 2>&1 &
 map=$!; pids+=("$map")
 "$tools/nodes/slict_loop_server" "${common[@]}" --store "$out/loop.db" > "$out/loop.log" 2>&1 &
 loop=$!; pids+=("$loop")
 "$tools/nodes/slict_odometry" "${common[@]}" --sensor-qos playback > "$out/odometry.log" 2>&1 &
 odom=$!; pids+=("$odom")
-"$tools/play/slict_play" "$seq" --domain "$domain" --rate "$rate" --wait-for-subscribers 1 --quiet > "$out/play.log" 2>&1 &
+"$tools/play/slict_play" "$seq" --domain "$domain" --rate "$rate" --wait-for-subscribers 1 --max-lead "$max_lead" \
+  --wait-timeout 300 > "$out/play.log" 2> "$out/play.err" &
 play=$!; pids+=("$play")
 
 csv=$out/rss.csv
-echo "t_s,odometry_mb,map_server_mb,loop_server_mb" > "$csv"
+echo "t_s,odometry_mb,map_server_mb,loop_server_mb,stored_keyframes,data_s" > "$csv"
 start=$(date +%s.%N)
-sample() {
-  local t
-  t=$(awk -v s="$start" -v n="$(date +%s.%N)" 'BEGIN {printf "%.1f", n - s}')
-  echo "$t,$(rss_mb "$odom"),$(rss_mb "$map"),$(rss_mb "$loop")" >> "$csv"
-}
-while kill -0 "$play" 2>/dev/null; do sample; sleep "$period"; done
-wait "$play" || { echo "soak: slict_play failed (see $out/play.log)" >&2; exit 1; }
+elapsed() { awk -v s="$start" -v n="$(date +%s.%N)" 'BEGIN {printf "%.1f", n - s}'; }
+sample() { echo "$(elapsed),$(rss_mb "$odom"),$(rss_mb "$map"),$(rss_mb "$loop"),$(stored),$(data_s)" >> "$csv"; }
+while kill -0 "$play" 2>/dev/null; do
+  sample
+  if [ "$max_wall" != 0 ] && awk -v e="$(elapsed)" -v m="$max_wall" 'BEGIN {exit !(e >= m)}'; then
+    kill -INT "$play" 2>/dev/null || true
+    max_wall=0
+  fi
+  sleep "$period"
+done
+wait "$play" || { echo "soak: slict_play failed (see $out/play.log, $out/play.err)" >&2; exit 1; }
 # The odometry works off what it holds; then it stops (its last keyframes wait for their acknowledgements).
 last=""
 while :; do
@@ -59,6 +75,7 @@ done
 for p in "$odom" "$loop" "$map"; do kill -INT "$p"; wait "$p" || true; done
 pids=()
 grep -h "^odometry (robot\|^map server:\|^loop server:" "$out/odometry.log" "$out/map.log" "$out/loop.log"
+cat "$out/play.log"
 n=$(($(wc -l < "$csv") - 1))
 echo "samples (of $n): $(sed -n 2p "$csv") | $(sed -n "$((n / 2 + 1))p" "$csv") | $(tail -1 "$csv")"
 echo "csv: $csv"

@@ -2,11 +2,17 @@
 // topic of a ROS 1 bag, a ROS 2 bag (.db3 or MCAP) or slict_sim output under its own name (rt/<topic>), with
 // the messages' own header stamps and fields (nothing is decoded into points on the way); a KITTI raw folder
 // through the dataset reader, on the topics its configuration names. Paced by the recording's clock times
-// --rate (0: as fast as reliable delivery allows).
+// --rate (0: as fast as reliable delivery allows); with --max-lead never more than that many seconds of data
+// ahead of what the pipeline has worked off (the stamps on --lead-topic), so that a slow subscriber's backlog
+// stays bounded.
+#include <algorithm>
+#include <atomic>
 #include <chrono>
+#include <csignal>
 #include <cstdio>
 #include <map>
 #include <memory>
+#include <optional>
 #include <string>
 #include <thread>
 
@@ -34,6 +40,8 @@ struct PlayArgs {
   std::vector<std::string> faults;        // --fault SPEC (faults.hpp)
   uint32_t domain = 0;
   double rate = 1.0;
+  double max_lead = 0;  // s of data; 0: no bound
+  std::string lead_topic = "/slict/odometry";
   uint32_t wait_for = 0;
   double wait_timeout = 30.0;
   bool quiet = false;
@@ -41,12 +49,86 @@ struct PlayArgs {
 
 int fail(const std::string& m) { return cli::fail("slict_play", m); }
 
-/// Sleeps until the recording's time `t` is due at `rate` (t0: the first message's time, at `start`).
-void pace(Time t, Time t0, Clock::time_point start, double rate) {
-  if (rate <= 0) return;
-  const auto due = start + std::chrono::nanoseconds(static_cast<int64_t>(static_cast<double>((t - t0).ns()) / rate));
-  std::this_thread::sleep_until(due);
-}
+/// SIGINT or SIGTERM: the playback stops before the next message (what was written is delivered, as at the end).
+std::atomic<bool> g_stop{false};
+void on_stop_signal(int) { g_stop = true; }
+const char* const kStopped = "stopped by a signal";
+
+/// The pace of the playback: message time `t` is due at start + (t - t0) / rate; with --max-lead it also waits
+/// until the newest stamp on the lead topic is at most max_lead s of data behind `t` (the first message's time
+/// stands in until one arrives), and the schedule then moves by the time it waited (no burst to catch up).
+class Pacer {
+ public:
+  Pacer(const PlayArgs& a, const dds::Participant& p) : a_(a) {
+    if (a.max_lead <= 0) return;
+    auto r = dds::Reader<dds::OdometryDds>::create(p, dds::ros_topic(a.lead_topic), dds::QosProfile::kOdometry);
+    if (r.ok()) {
+      lead_.emplace(std::move(*r));
+    } else {
+      error_ = r.error().message;
+    }
+  }
+  const std::string& error() const { return error_; }
+
+  Status wait(Time t) {
+    if (!t0_) {
+      t0_ = t;
+      start_ = Clock::now();
+    }
+    if (a_.rate > 0) {
+      const auto due = start_ + std::chrono::nanoseconds(static_cast<int64_t>(static_cast<double>((t - *t0_).ns()) / a_.rate));
+      while (!g_stop && Clock::now() < due) std::this_thread::sleep_for(std::min<Clock::duration>(due - Clock::now(), std::chrono::milliseconds(50)));
+    }
+    if (g_stop) return make_error(ErrorCode::kFailed, kStopped);
+    played_ = t - *t0_;
+    if (!lead_) return ok_status();
+    const auto began = Clock::now();
+    auto progress = began;
+    for (;;) {
+      const size_t got = lead_->take([this](const dds::OdometryDds& m) {
+        if (auto pose = dds::odometry_pose(m); pose.ok()) newest_ = std::max(newest_.value_or(pose->stamp), pose->stamp);
+      });
+      if (got > 0) progress = Clock::now();
+      const double lead = (t - std::max(newest_.value_or(*t0_), *t0_)).seconds();
+      max_lead_seen_ = std::max(max_lead_seen_, std::min(lead, a_.max_lead));
+      if (lead <= a_.max_lead) break;
+      if (g_stop) return make_error(ErrorCode::kFailed, kStopped);
+      if (Clock::now() - progress > std::chrono::duration<double>(a_.wait_timeout)) {
+        return make_error(ErrorCode::kFailed, "--max-lead: nothing new on " + a_.lead_topic + " for " +
+                                                  std::to_string(a_.wait_timeout) + " s while the playback was " +
+                                                  std::to_string(lead) + " s of data ahead of it");
+      }
+      std::this_thread::sleep_for(std::chrono::milliseconds(2));
+    }
+    const auto waited = Clock::now() - began;
+    if (waited > std::chrono::milliseconds(1)) {
+      ++waits_;
+      waited_s_ += std::chrono::duration<double>(waited).count();
+      start_ += waited;
+    }
+    return ok_status();
+  }
+
+  double played_s() const { return played_.seconds(); }
+  std::string summary() const {
+    if (!lead_) return "";
+    char line[200];
+    std::snprintf(line, sizeof(line), "slict_play: held back %llu times for %.1f s in all, to stay within %.1f s of data "
+                  "ahead of %s (the most: %.2f s)", static_cast<unsigned long long>(waits_), waited_s_, a_.max_lead,
+                  a_.lead_topic.c_str(), max_lead_seen_);
+    return line;
+  }
+
+ private:
+  const PlayArgs& a_;
+  std::optional<dds::Reader<dds::OdometryDds>> lead_;
+  std::string error_;
+  std::optional<Time> t0_, newest_;
+  Duration played_;
+  Clock::time_point start_;
+  uint64_t waits_ = 0;
+  double waited_s_ = 0, max_lead_seen_ = 0;
+};
 
 class Publishers {
  public:
@@ -141,7 +223,7 @@ struct Progress {
   }
 };
 
-Status play_bag(io::MessageReader& reader, Publishers& pub, const PlayArgs& a, Progress& progress,
+Status play_bag(io::MessageReader& reader, Publishers& pub, const PlayArgs& a, Pacer& pacer, Progress& progress,
                 play::FaultInjector& faults) {
   std::vector<std::string> topics;
   for (const io::TopicInfo& t : reader.topics()) {
@@ -156,11 +238,10 @@ Status play_bag(io::MessageReader& reader, Publishers& pub, const PlayArgs& a, P
     return make_error(ErrorCode::kFailed, "fewer than " + std::to_string(a.wait_for) + " subscribers on every topic after " +
                                               std::to_string(a.wait_timeout) + " s");
   }
-  const auto start = Clock::now();
   std::optional<Time> t0;
   return reader.read(topics, [&](const io::Message& m) -> Status {
     if (!t0) t0 = m.log_time;
-    pace(m.log_time, *t0, start, a.rate);
+    SLICT_RETURN_IF_ERROR(pacer.wait(m.log_time));
     play::PlayMessage out{m.topic->name, {}};
     if (msgs::is_pointcloud2_type(m.topic->type)) {
       SLICT_ASSIGN_OR_RETURN(out.msg, io::decode_pointcloud2(m.data, m.topic->encoding));
@@ -174,7 +255,7 @@ Status play_bag(io::MessageReader& reader, Publishers& pub, const PlayArgs& a, P
 }
 
 /// A dataset without bag messages (KITTI raw): the reader's decoded scans and IMU samples, re-encoded.
-Status play_source(const std::string& path, Publishers& pub, const PlayArgs& a, Progress& progress,
+Status play_source(const std::string& path, Publishers& pub, const PlayArgs& a, Pacer& pacer, Progress& progress,
                    play::FaultInjector& faults) {
   app::SystemOptions options;
   if (a.config.empty()) {
@@ -189,11 +270,10 @@ Status play_source(const std::string& path, Publishers& pub, const PlayArgs& a, 
     return make_error(ErrorCode::kFailed, "fewer than " + std::to_string(a.wait_for) + " subscribers after " +
                                               std::to_string(a.wait_timeout) + " s");
   }
-  const auto start = Clock::now();
   std::optional<Time> t0;
   return source->read([&](io::SensorEvent& e) -> Result<bool> {
     if (!t0) t0 = e.stamp;
-    pace(e.stamp, *t0, start, a.rate);
+    SLICT_RETURN_IF_ERROR(pacer.wait(e.stamp));
     if (e.is_scan()) {
       const auto& lidar = options.sensors.lidars[static_cast<size_t>(e.scan().lidar_index)];
       msgs::CloudLayout layout;
@@ -225,6 +305,13 @@ int main(int argc, char** argv) {
       ->required();
   app.add_option("--rate", a.rate, "play at this multiple of the recording's clock (0: as fast as delivery allows)")
       ->check(CLI::Range(0.0, 1000.0));
+  app.add_option("--max-lead", a.max_lead,
+                 "s of data: never play more than this far ahead of the newest stamp on --lead-topic (what the "
+                 "pipeline has worked off), so a slow subscriber's backlog stays bounded; waits count into --wait-timeout "
+                 "without progress (0: no bound)")
+      ->check(CLI::Range(0.0, 3600.0));
+  app.add_option("--lead-topic", a.lead_topic, "nav_msgs/Odometry topic that --max-lead follows")
+      ->default_str("/slict/odometry");
   app.add_option("--wait-for-subscribers", a.wait_for, "wait until every topic has N subscribers before playing");
   app.add_option("--wait-timeout", a.wait_timeout, "s to wait for the subscribers (then fail)")->check(CLI::Range(0.0, 3600.0));
   app.add_option("--qos", a.qos, "playback (reliable, nothing dropped) or sensor_data (best effort, as live drivers)")
@@ -264,16 +351,22 @@ int main(int argc, char** argv) {
   auto participant = dds::Participant::create(po);
   if (!participant.ok()) return fail(participant.error().message);
   Publishers pub(**participant, a.qos == "playback" ? dds::QosProfile::kPlayback : dds::QosProfile::kSensorData, a.ns);
+  std::signal(SIGINT, on_stop_signal);
+  std::signal(SIGTERM, on_stop_signal);
+  Pacer pacer(a, **participant);
+  if (!pacer.error().empty()) return fail(pacer.error());
   Progress progress;
   progress.quiet = a.quiet;
   const auto t_start = Clock::now();
   Status played = ok_status();
   auto reader = io::open_bag(a.dataset);
   if (reader.ok()) {
-    played = play_bag(**reader, pub, a, progress, faults);
+    played = play_bag(**reader, pub, a, pacer, progress, faults);
   } else {
-    played = play_source(a.dataset, pub, a, progress, faults);
+    played = play_source(a.dataset, pub, a, pacer, progress, faults);
   }
+  const bool stopped = !played.ok() && played.error().message == kStopped;
+  if (stopped) played = ok_status();
   if (played.ok()) played = faults.flush(send_to(pub));
   if (!played.ok()) return fail(played.error().message);
   pub.wait_for_acks(Duration::seconds(10));
@@ -281,5 +374,7 @@ int main(int argc, char** argv) {
   std::printf("slict_play: %llu messages published in %.2f s (%llu write retries)\n",
               static_cast<unsigned long long>(progress.messages), wall, static_cast<unsigned long long>(pub.retries));
   if (!plan.empty()) std::printf("slict_play: %s\n", faults.counts().to_string().c_str());
+  std::printf("slict_play: %.1f s of data played%s\n", pacer.played_s(), stopped ? " (stopped by a signal)" : "");
+  if (const std::string held = pacer.summary(); !held.empty()) std::printf("%s\n", held.c_str());
   return cli::kExitOk;
 }
