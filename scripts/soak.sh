@@ -63,12 +63,14 @@ while kill -0 "$play" 2>/dev/null; do
   sleep "$period"
 done
 wait "$play" || { echo "soak: slict_play failed (see $out/play.log, $out/play.err)" >&2; exit 1; }
-# The odometry works off what it holds; then it stops (its last keyframes wait for their acknowledgements).
+# The odometry works off what it holds (idle: under 5 % of a CPU over a period; its timers keep it above 0),
+# for 600 s at most; then it stops (its last keyframes wait for their acknowledgements).
 last=""
-while :; do
+ticks=$(getconf CLK_TCK)
+for _ in $(seq $((600 / period + 1))); do
   sample
   now=$(awk '{print $14 + $15}' "/proc/$odom/stat")
-  [ "$now" = "$last" ] && break
+  [ -n "$last" ] && [ $((now - last)) -lt $((period * ticks / 20)) ] && break
   last=$now
   sleep "$period"
 done

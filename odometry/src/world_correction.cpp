@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <span>
 #include <string>
 #include <unordered_map>
 #include <utility>
@@ -64,8 +65,24 @@ Status move_keyframes(const std::vector<KeyframePose>& poses, const CorrectionOp
   std::vector<std::pair<uint64_t, Pose>> targets;
   targets.reserve(moves.size());
   for (const Move& m : moves) targets.emplace_back(keyframes[m.index].id, m.after);
-  // One batch for all of them (all or nothing: a failure leaves the map as it was).
-  if (Status s = map.move_keyframes(targets); !s) return s.error().wrap("correction");
+  // In batches of kMoveBatch keyframes: a batch's scratch holds every point it moves twice (old and new
+  // pose), so one batch for a correction that moves the whole trajectory grows with the map (1.4 GB of 1.9 GB
+  // of heap at 423 keyframes, BENCHMARK.md "Soak"). All or nothing: a failed batch is undone, then the ones
+  // before it, and the map is as it was.
+  constexpr size_t kMoveBatch = 32;
+  for (size_t b = 0; b < targets.size(); b += kMoveBatch) {
+    const size_t n = std::min(kMoveBatch, targets.size() - b);
+    if (Status s = map.move_keyframes(std::span(targets).subspan(b, n)); !s) {
+      for (size_t u = b; u > 0;) {
+        const size_t m = std::min(kMoveBatch, u);
+        u -= m;
+        std::vector<std::pair<uint64_t, Pose>> back;
+        for (size_t k = u; k < u + m; ++k) back.emplace_back(targets[k].first, moves[k].before);
+        (void)map.move_keyframes(back);  // to where their points were: in range
+      }
+      return s.error().wrap("correction");
+    }
+  }
   outcome.map_update_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   for (const Move& m : moves) {
     keyframes[m.index].T_world_body = m.after;
