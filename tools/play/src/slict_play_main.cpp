@@ -49,9 +49,17 @@ struct PlayArgs {
 
 int fail(const std::string& m) { return cli::fail("slict_play", m); }
 
-/// SIGINT or SIGTERM: the playback stops before the next message (what was written is delivered, as at the end).
-std::atomic<bool> g_stop{false};
-void on_stop_signal(int) { g_stop = true; }
+/// SIGINT or SIGTERM once the playback started: it stops before the next message (what was written is delivered,
+/// as at the end); before (waiting for subscribers), the signal ends the process as it would without a handler.
+std::atomic<bool> g_stop{false}, g_playing{false};
+void on_stop_signal(int sig) {
+  if (!g_playing) {
+    std::signal(sig, SIG_DFL);
+    std::raise(sig);
+    return;
+  }
+  g_stop = true;
+}
 const char* const kStopped = "stopped by a signal";
 
 /// The pace of the playback: message time `t` is due at start + (t - t0) / rate; with --max-lead it also waits
@@ -74,6 +82,7 @@ class Pacer {
     if (!t0_) {
       t0_ = t;
       start_ = Clock::now();
+      g_playing = true;
     }
     if (a_.rate > 0) {
       const auto due = start_ + std::chrono::nanoseconds(static_cast<int64_t>(static_cast<double>((t - *t0_).ns()) / a_.rate));
@@ -365,7 +374,7 @@ int main(int argc, char** argv) {
   } else {
     played = play_source(a.dataset, pub, a, pacer, progress, faults);
   }
-  const bool stopped = !played.ok() && played.error().message == kStopped;
+  const bool stopped = !played.ok() && g_stop;  // the readers wrap the error, so the flag says it
   if (stopped) played = ok_status();
   if (played.ok()) played = faults.flush(send_to(pub));
   if (!played.ok()) return fail(played.error().message);
