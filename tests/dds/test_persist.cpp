@@ -523,6 +523,32 @@ TEST(DdsPersist, MapServerWithTwoCloudsInMemoryHoldsTheMapOfOneWithAll) {
   EXPECT_EQ((*restarted)->stats().restored, kKeyframes);
   EXPECT_LE((*restarted)->stats().clouds_in_memory_peak, kCacheSize);
   EXPECT_GT(expect_same_map((*restarted)->map(), full->map(), options.map.leaf_size), 1000u);
+  // Its export (native map and points) reads the released clouds back for the while, then releases them again.
+  ASSERT_TRUE((*executor2)->start().ok());
+  const fs::path exported = dir / "export";
+  fs::create_directories(exported);
+  using ExportClient = dds::ServiceClient<dds::ExportMapRequestDds, dds::ExportMapResponseDds>;
+  auto client = ExportClient::create(**participant, "/slict/export_map");
+  ASSERT_TRUE(client.ok());
+  ASSERT_TRUE((*client)->wait_for_service(Duration::seconds(30)));
+  const std::string folder = exported.string();
+  dds::ExportMapRequestDds req{};
+  req.directory = const_cast<char*>(folder.c_str());
+  req.formats = const_cast<char*>("native,ply_points");
+  bool exported_ok = false;
+  std::string message;
+  const Status called = (*client)->call(req, [&](const dds::ExportMapResponseDds& r) {
+    exported_ok = r.success;
+    message = r.message ? r.message : "";
+  }, Duration::seconds(60));
+  (*executor2)->stop();
+  ASSERT_TRUE(called.ok() && exported_ok) << message;
+  EXPECT_EQ((*restarted)->stats().clouds_in_memory, kCacheSize);
+  EXPECT_EQ((*restarted)->stats().clouds_read, kKeyframes - kCacheSize);
+  auto saved = mapping::load_map((exported / "map.slictmap").string());
+  ASSERT_TRUE(saved.ok()) << saved.error().to_string();
+  EXPECT_EQ(saved->keyframe_ids().size(), kKeyframes);
+  EXPECT_GT(expect_same_map(*saved, full->map(), options.map.leaf_size), 1000u);
 }
 
 }  // namespace

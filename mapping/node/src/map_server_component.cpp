@@ -201,9 +201,9 @@ struct MapServerComponent::Impl {
     count_clouds();
   }
 
-  /// Reads the released clouds among keyframes `ids` of `robot` back from the store (one batch), first
-  /// releasing others so that the cache keeps its bound when ids.size() <= options.cached_clouds.
-  Status load_clouds(uint32_t robot, std::span<const uint64_t> ids) {
+  /// Reads the released clouds among keyframes `ids` of `robot` back from the store (one batch); with `bound`,
+  /// first releasing others so that the cache keeps its bound when ids.size() <= options.cached_clouds.
+  Status load_clouds(uint32_t robot, std::span<const uint64_t> ids, bool bound = true) {
     if (!store) return ok_status();
     std::vector<uint64_t> missing;
     for (const uint64_t id : ids) {
@@ -216,7 +216,7 @@ struct MapServerComponent::Impl {
       }
     }
     if (missing.empty()) return ok_status();
-    trim_clouds(missing.size());
+    if (bound) trim_clouds(missing.size());
     SLICT_ASSIGN_OR_RETURN(auto clouds, store->clouds(robot, missing));
     for (size_t k = 0; k < missing.size(); ++k) {
       SLICT_RETURN_IF_ERROR(map->attach_cloud(map_key(robot, missing[k]), std::move(clouds[k])));
@@ -249,7 +249,7 @@ struct MapServerComponent::Impl {
     for (const auto& [robot, poses] : in_map) {
       std::vector<uint64_t> ids;
       for (const auto& [id, pose] : poses) ids.push_back(id);
-      if (!(s = load_clouds(robot, ids)).ok()) break;
+      if (!(s = load_clouds(robot, ids, false)).ok()) break;
     }
     if (s.ok()) s = fn();
     trim_clouds(0);
