@@ -22,8 +22,9 @@ endfunction()
 slict_dds_process_test(test_dds_nodes test_nodes.cpp)
 slict_dds_process_test(test_dds_netns test_netns.cpp)
 # Crash recovery: the map server SIGKILLed and restarted on its keyframe store during a run, held stopped
-# for 30 s, the loop server restarted on its store, stores that are not stores (domain offsets 5 to 9); a map server
-# with 2 keyframe clouds in memory against one with all (offset 14, in process).
+# for 30 s, the loop server restarted on its store, stores that are not stores (domain offsets 5 to 9); in process,
+# a map server with 2 keyframe clouds in memory against one with all (offset 14) and a loop server with 3
+# keyframes' points in memory against one with all (15 and 16).
 slict_dds_process_test(test_dds_persist test_persist.cpp)
 target_link_libraries(test_dds_persist PRIVATE slict_mapping_io slict_app slict_loop_node slict_map_server_node)
 target_link_libraries(test_dds_netns PRIVATE slict_mapping_io)
