@@ -51,6 +51,28 @@ mapping::SurfelMap rebuild(const std::string& store, const mapping::SurfelMapOpt
   return std::move(*map);
 }
 
+/// Asks the map server on the participant's domain to export `formats` into `folder` (made here); the error
+/// (empty: exported).
+std::string export_map(const dds::Participant& participant, const fs::path& folder, const char* formats) {
+  fs::create_directories(folder);
+  using ExportClient = dds::ServiceClient<dds::ExportMapRequestDds, dds::ExportMapResponseDds>;
+  auto client = ExportClient::create(participant, "/slict/export_map");
+  if (!client.ok()) return client.error().to_string();
+  if (!(*client)->wait_for_service(Duration::seconds(30))) return "no export service within 30 s";
+  const std::string dir = folder.string();
+  dds::ExportMapRequestDds req{};
+  req.directory = const_cast<char*>(dir.c_str());
+  req.formats = const_cast<char*>(formats);
+  bool exported = false;
+  std::string message;
+  const Status called = (*client)->call(req, [&](const dds::ExportMapResponseDds& r) {
+    exported = r.success;
+    message = r.message ? r.message : "";
+  }, Duration::seconds(60));
+  if (!called.ok()) return called.error().to_string();
+  return exported ? "" : "export failed: " + message;
+}
+
 /// Node for node: the same nodes, N exact, S within 1e-9 of max(|S|, N h) and C within 1e-9 of max(|C|, N h^2)
 /// (h: the node's edge). Returns the number of nodes compared.
 size_t expect_same_map(const mapping::SurfelMap& live, const mapping::SurfelMap& rebuilt, double leaf) {
@@ -145,24 +167,8 @@ TEST(DdsPersist, KilledMapServerLosesNoAcknowledgedKeyframe) {
   std::this_thread::sleep_for(2s);
   // The live server's map, then its stop; then the map a restart would build from the store.
   const fs::path exported = dir / "export";
-  fs::create_directories(exported);
-  {
-    using ExportClient = dds::ServiceClient<dds::ExportMapRequestDds, dds::ExportMapResponseDds>;
-    auto client = ExportClient::create(listener.participant(), "/slict/export_map");
-    ASSERT_TRUE(client.ok());
-    ASSERT_TRUE((*client)->wait_for_service(Duration::seconds(30)));
-    const std::string folder = exported.string();
-    dds::ExportMapRequestDds req{};
-    req.directory = const_cast<char*>(folder.c_str());
-    req.formats = const_cast<char*>("native");
-    bool exported_ok = false;
-    std::string message;
-    const Status called = (*client)->call(req, [&](const dds::ExportMapResponseDds& r) {
-      exported_ok = r.success;
-      message = r.message ? r.message : "";
-    }, Duration::seconds(60));
-    ASSERT_TRUE(called.ok() && exported_ok) << message;
-  }
+  const std::string export_error = export_map(listener.participant(), exported, "native");
+  ASSERT_TRUE(export_error.empty()) << export_error;
   const std::string map_log = stop(map, 5000ms);
   EXPECT_GT(summary_number(map_log, "map server:", "rebuilt from the store"), 0) << map_log;
 
@@ -526,23 +532,9 @@ TEST(DdsPersist, MapServerWithTwoCloudsInMemoryHoldsTheMapOfOneWithAll) {
   // Its export (native map and points) reads the released clouds back for the while, then releases them again.
   ASSERT_TRUE((*executor2)->start().ok());
   const fs::path exported = dir / "export";
-  fs::create_directories(exported);
-  using ExportClient = dds::ServiceClient<dds::ExportMapRequestDds, dds::ExportMapResponseDds>;
-  auto client = ExportClient::create(**participant, "/slict/export_map");
-  ASSERT_TRUE(client.ok());
-  ASSERT_TRUE((*client)->wait_for_service(Duration::seconds(30)));
-  const std::string folder = exported.string();
-  dds::ExportMapRequestDds req{};
-  req.directory = const_cast<char*>(folder.c_str());
-  req.formats = const_cast<char*>("native,ply_points");
-  bool exported_ok = false;
-  std::string message;
-  const Status called = (*client)->call(req, [&](const dds::ExportMapResponseDds& r) {
-    exported_ok = r.success;
-    message = r.message ? r.message : "";
-  }, Duration::seconds(60));
+  const std::string export_error = export_map(**participant, exported, "native,ply_points");
   (*executor2)->stop();
-  ASSERT_TRUE(called.ok() && exported_ok) << message;
+  ASSERT_TRUE(export_error.empty()) << export_error;
   EXPECT_EQ((*restarted)->stats().clouds_in_memory, kCacheSize);
   EXPECT_EQ((*restarted)->stats().clouds_read, kKeyframes - kCacheSize);
   auto saved = mapping::load_map((exported / "map.slictmap").string());
