@@ -243,6 +243,38 @@ TEST(KeyframeStore, AFlippedCloudByteSkipsThatRowOnly) {
   auto loaded = store->load();
   ASSERT_FALSE(loaded.ok());
   EXPECT_NE(loaded.error().message.find("checksum mismatch"), std::string::npos);
+  // A batch of clouds read back names the damaged keyframe too; one without it reads.
+  const std::vector<uint64_t> damaged{0, 1, 2}, sound{1, 2};
+  auto clouds = store->clouds(0, damaged);
+  ASSERT_FALSE(clouds.ok());
+  EXPECT_NE(clouds.error().message.find("keyframe 0 of robot 0: checksum or length mismatch"), std::string::npos)
+      << clouds.error().message;
+  EXPECT_TRUE(store->clouds(0, sound).ok());
+}
+
+TEST(KeyframeStore, CloudsAreReadBackInTheOrderAsked) {
+  const std::string path = make_store("clouds", 4);
+  auto store = KeyframeStore::open(path);
+  ASSERT_TRUE(store.ok()) << store.error().message;
+  const std::vector<uint64_t> ids{3, 0, 2};
+  auto clouds = store->clouds(0, ids);
+  ASSERT_TRUE(clouds.ok()) << clouds.error().message;
+  ASSERT_EQ(clouds->size(), ids.size());
+  for (size_t k = 0; k < ids.size(); ++k) {
+    Keyframe got = make_keyframe(0, ids[k], 2000);
+    got.cloud_body = (*clouds)[k];
+    expect_same_keyframe(got, make_keyframe(0, ids[k], 2000));
+    EXPECT_EQ((*clouds)[k]->stamp, got.stamp);
+  }
+  EXPECT_TRUE(store->clouds(0, std::vector<uint64_t>{}).ok());
+  // An id (or a robot) not stored is an error naming it, and the batch gives nothing.
+  const std::vector<uint64_t> unknown{1, 7};
+  auto missing = store->clouds(0, unknown);
+  ASSERT_FALSE(missing.ok());
+  EXPECT_EQ(missing.error().code, ErrorCode::kNotFound);
+  EXPECT_NE(missing.error().message.find("keyframe 7 of robot 0 is not stored"), std::string::npos)
+      << missing.error().message;
+  EXPECT_FALSE(store->clouds(5, std::vector<uint64_t>{0}).ok());
 }
 
 }  // namespace
