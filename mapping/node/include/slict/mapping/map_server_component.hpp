@@ -6,6 +6,10 @@
 //   put it. With a keyframe store (store_path), each keyframe is committed to it, then acknowledged on
 //   <ns>/keyframe_acks (KeyframeAck); a keyframe already in the map (an odometry re-sending one whose
 //   acknowledgement it missed) is not inserted again, only acknowledged again.
+// - Memory: with a store, only the `cached_clouds` most recently inserted or moved keyframes keep their cloud in
+//   memory; a correction reads the others back from the store in batches of at most that many (so at most that
+//   many are in memory at any time), an export or the query dump reads them all back while it writes. Without a
+//   store every cloud stays in memory and the server grows with the map.
 // - Restart: created on an existing store, the server first rebuilds its map from it: every stored keyframe at
 //   its stored world pose, each robot's last correction back in its tracker, so the map and the poses are those
 //   the server had when it stopped (or was killed) after its last commit.
