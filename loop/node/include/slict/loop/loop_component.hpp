@@ -8,8 +8,10 @@
 // Correction ids. A correction's id is the closer's sequence number plus a base taken from the wall clock
 // when the component first starts (milliseconds << 20), so the corrections of a restarted loop server supersede
 // those of the one before it.
-// Persistence (store_path): every keyframe used is committed to a keyframe store (keyframe_store.hpp) with the
-// id base in its meta table. Created on an existing store, the component replays the stored keyframes through
+// Persistence (store_path): every keyframe received is committed to a keyframe store (keyframe_store.hpp), before
+// it is used, with the id base in its meta table; at most `cached_clouds` keyframes' points then stay in memory
+// in the loop closer and as many in the relocaliser, the others made again from the store's clouds when needed
+// (points_cache.hpp). Created on an existing store, the component replays the stored keyframes through
 // a fresh pose graph in the order they arrived (the closer is deterministic: the same loops, the same pose
 // graph, the same sequence numbers), keeps the id base, and republishes each robot's last correction; so its next
 // correction continues its predecessor's world alignment and numbering. Without a store a restarted server
