@@ -14,13 +14,15 @@ struct LoopRun {
   std::map<uint64_t, Correction> corrections;
   std::vector<std::pair<uint64_t, Pose>> graph;
   uint64_t restored = 0;
+  size_t most_points_in_memory = 0;  // keyframes' points in the loop closer or the relocaliser, after any keyframe
+  uint64_t points_made_again = 0;
 };
 
 /// Feeds `keyframes` one at a time (each used before the next is sent) to an in-process loop component on
 /// `store`; with `restart_at`, the component is destroyed after that many and a new one made on the same store
-/// (its correction id base then comes from the store).
+/// (its correction id base then comes from the store). `cached_clouds` as LoopComponentOptions.
 inline void run_loop(uint32_t domain, const std::vector<Keyframe>& keyframes, const std::string& store, size_t restart_at,
-              LoopRun& out) {
+                     LoopRun& out, size_t cached_clouds = static_cast<size_t>(kDefaultCachedClouds)) {
   dds::ParticipantOptions po;
   po.domain = domain;
   po.name = "test_loop_restart";
@@ -46,6 +48,7 @@ inline void run_loop(uint32_t domain, const std::vector<Keyframe>& keyframes, co
     lo.loop = options.loop;
     lo.store_path = store;
     lo.correction_id_base = base;
+    lo.cached_clouds = cached_clouds;
     auto e = dds::Executor::create(*participant);
     ASSERT_TRUE(e.ok());
     executor = std::move(*e);
@@ -62,6 +65,9 @@ inline void run_loop(uint32_t domain, const std::vector<Keyframe>& keyframes, co
     ASSERT_TRUE(writer->write((*view)->msg).ok());
     ASSERT_TRUE(Listener::wait_until([&] { return component->stats().keyframes == i + 1; }, 60s))
         << "keyframe " << i << ": " << component->summary();
+    const loop::FleetCorrector& fleet = component->fleet();
+    out.most_points_in_memory = std::max({out.most_points_in_memory, fleet.closer().points().in_memory(),
+                                          fleet.relocalizer().points().in_memory()});
     collect();
     if (i + 1 == restart_at) {
       executor->stop();
@@ -73,6 +79,7 @@ inline void run_loop(uint32_t domain, const std::vector<Keyframe>& keyframes, co
   Listener::wait_until([&] { collect(); return false; }, 500ms);
   executor->stop();
   out.graph = component->poses()[0];
+  out.points_made_again = component->fleet().closer().points().reloaded();
 }
 
 }  // namespace slict::test

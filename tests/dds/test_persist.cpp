@@ -6,7 +6,9 @@
 // live server holds equals the map rebuilt from the store (node for node; N exact, S and C within 1e-9 of
 // their scale). A loop server restarted on its store rebuilds the pose graph of one that never stopped: the
 // same corrections (ids and poses) after the restart. A map server held stopped for 30 s gets every keyframe
-// afterwards. A server refuses a store that is not one, and leaves the file alone. Each test starts and stops
+// afterwards. A server refuses a store that is not one, and leaves the file alone. A map server that keeps at most
+// 2 keyframe clouds in memory (the others read back from its store when corrections move them) holds the same
+// map as one that keeps them all, and never more than 2 clouds. Each test starts and stops
 // its own processes (bounded waits; Child kills what is left).
 #include <unistd.h>
 
@@ -16,6 +18,8 @@
 #include "node_fixture.hpp"
 #include "slict/app/system_options.hpp"
 #include "slict/interfaces/options_yaml.hpp"
+#include "slict/loop/loop_component.hpp"
+#include "slict/mapping/map_server_component.hpp"
 #include "slict/mapping/keyframe_store.hpp"
 #include "slict/mapping/map_file.hpp"
 #include "slict/mapping/surfel_map.hpp"
@@ -46,6 +50,28 @@ mapping::SurfelMap rebuild(const std::string& store, const mapping::SurfelMapOpt
     EXPECT_TRUE(map->insert_keyframe(kf).ok());
   }
   return std::move(*map);
+}
+
+/// Asks the map server on the participant's domain to export `formats` into `folder` (made here); the error
+/// (empty: exported).
+std::string export_map(const dds::Participant& participant, const fs::path& folder, const char* formats) {
+  fs::create_directories(folder);
+  using ExportClient = dds::ServiceClient<dds::ExportMapRequestDds, dds::ExportMapResponseDds>;
+  auto client = ExportClient::create(participant, "/slict/export_map");
+  if (!client.ok()) return client.error().to_string();
+  if (!(*client)->wait_for_service(Duration::seconds(30))) return "no export service within 30 s";
+  const std::string dir = folder.string();
+  dds::ExportMapRequestDds req{};
+  req.directory = const_cast<char*>(dir.c_str());
+  req.formats = const_cast<char*>(formats);
+  bool exported = false;
+  std::string message;
+  const Status called = (*client)->call(req, [&](const dds::ExportMapResponseDds& r) {
+    exported = r.success;
+    message = r.message ? r.message : "";
+  }, Duration::seconds(60));
+  if (!called.ok()) return called.error().to_string();
+  return exported ? "" : "export failed: " + message;
 }
 
 /// Node for node: the same nodes, N exact, S within 1e-9 of max(|S|, N h) and C within 1e-9 of max(|C|, N h^2)
@@ -142,24 +168,8 @@ TEST(DdsPersist, KilledMapServerLosesNoAcknowledgedKeyframe) {
   std::this_thread::sleep_for(2s);
   // The live server's map, then its stop; then the map a restart would build from the store.
   const fs::path exported = dir / "export";
-  fs::create_directories(exported);
-  {
-    using ExportClient = dds::ServiceClient<dds::ExportMapRequestDds, dds::ExportMapResponseDds>;
-    auto client = ExportClient::create(listener.participant(), "/slict/export_map");
-    ASSERT_TRUE(client.ok());
-    ASSERT_TRUE((*client)->wait_for_service(Duration::seconds(30)));
-    const std::string folder = exported.string();
-    dds::ExportMapRequestDds req{};
-    req.directory = const_cast<char*>(folder.c_str());
-    req.formats = const_cast<char*>("native");
-    bool exported_ok = false;
-    std::string message;
-    const Status called = (*client)->call(req, [&](const dds::ExportMapResponseDds& r) {
-      exported_ok = r.success;
-      message = r.message ? r.message : "";
-    }, Duration::seconds(60));
-    ASSERT_TRUE(called.ok() && exported_ok) << message;
-  }
+  const std::string export_error = export_map(listener.participant(), exported, "native");
+  ASSERT_TRUE(export_error.empty()) << export_error;
   const std::string map_log = stop(map, 5000ms);
   EXPECT_GT(summary_number(map_log, "map server:", "rebuilt from the store"), 0) << map_log;
 
@@ -237,6 +247,24 @@ TEST(DdsPersist, ServersRefuseAStoreThatIsNotOneAndLeaveItAlone) {
   }
 }
 
+/// The same corrections (ids, poses) and pose graph from both runs.
+void expect_same_corrections(const LoopRun& got, const LoopRun& want, double tol) {
+  ASSERT_EQ(got.corrections.size(), want.corrections.size());
+  for (const auto& [id, c] : want.corrections) {
+    ASSERT_EQ(got.corrections.count(id), 1u) << "correction " << id;
+    const Correction& r = got.corrections.at(id);
+    ASSERT_EQ(r.poses.size(), c.poses.size());
+    for (size_t i = 0; i < c.poses.size(); ++i) {
+      EXPECT_LT((r.poses[i].T_world_body.p - c.poses[i].T_world_body.p).norm(), tol) << "correction " << id;
+    }
+    EXPECT_LT((r.T_world_epoch.p - c.T_world_epoch.p).norm(), tol);
+  }
+  ASSERT_EQ(got.graph.size(), want.graph.size());
+  for (size_t i = 0; i < want.graph.size(); ++i) {
+    EXPECT_LT((got.graph[i].second.p - want.graph[i].second.p).norm(), tol) << "graph pose " << i;
+  }
+}
+
 TEST(DdsPersist, RestartedLoopServerKeepsItsPoseGraph) {
   constexpr uint32_t kDomainA = test_domain(6), kDomainB = test_domain(7);
   const fs::path dir = tmp_dir("persist_loop");
@@ -260,20 +288,187 @@ TEST(DdsPersist, RestartedLoopServerKeepsItsPoseGraph) {
               keyframes.size(), restart_at, once.corrections.size(), after_restart);
   ASSERT_GE(after_restart, 1u) << "the sequence must close a loop after the restart";
   // The same corrections, ids included: the restarted server took its id base and pose graph from the store.
-  ASSERT_EQ(restarted.corrections.size(), once.corrections.size());
-  for (const auto& [id, c] : once.corrections) {
-    ASSERT_EQ(restarted.corrections.count(id), 1u) << "correction " << id;
-    const Correction& r = restarted.corrections.at(id);
-    ASSERT_EQ(r.poses.size(), c.poses.size());
-    for (size_t i = 0; i < c.poses.size(); ++i) {
-      EXPECT_LT((r.poses[i].T_world_body.p - c.poses[i].T_world_body.p).norm(), 1e-6) << "correction " << id;
+  expect_same_corrections(restarted, once, 1e-6);
+}
+
+TEST(DdsPersist, LoopServerWithThreeKeyframesInMemoryMakesTheSameCorrections) {
+  // Registration targets made again from the store's clouds are the points that were dropped: the same loops,
+  // the same corrections, while at most 3 keyframes' points are in memory.
+  constexpr uint32_t kDomainA = test_domain(15), kDomainB = test_domain(16);
+  constexpr size_t kInMemory = 3;
+  const fs::path dir = tmp_dir("persist_loop_points");
+  const Sequence seq = simulate(block_loop_scenario(dir), 40.0, dir);
+  run_offline(seq, dir / "offline", {"--no-loop"});
+  auto stored = mapping::read_keyframe_store((dir / "offline" / "keyframes.db").string());
+  ASSERT_TRUE(stored.ok()) << stored.error().to_string();
+  std::vector<Keyframe> keyframes;
+  for (const auto& k : stored->keyframes) keyframes.push_back(k.keyframe);
+  LoopRun every, few;
+  run_loop(kDomainA, keyframes, (dir / "loop_all.db").string(), 0, every, 0);
+  run_loop(kDomainB, keyframes, (dir / "loop_few.db").string(), 0, few, kInMemory);
+  if (HasFatalFailure()) return;
+  std::printf("loop server: %zu keyframes, %zu corrections; at most %zu keyframes' points in memory with the bound "
+              "(%zu without), %llu made again from the store\n", keyframes.size(), every.corrections.size(),
+              few.most_points_in_memory, every.most_points_in_memory,
+              static_cast<unsigned long long>(few.points_made_again));
+  ASSERT_GE(every.corrections.size(), 1u) << "the sequence must close a loop";
+  EXPECT_LE(few.most_points_in_memory, kInMemory);
+  EXPECT_EQ(every.most_points_in_memory, keyframes.size());
+  EXPECT_GT(few.points_made_again, 0u);
+  EXPECT_EQ(every.points_made_again, 0u);
+  expect_same_corrections(few, every, 1e-12);
+}
+
+/// Keyframes on the walls and floor of a 12 m x 8 m room along a path, and corrections that move all of them.
+std::vector<Keyframe> room_keyframes(size_t n, std::mt19937& rng) {
+  std::uniform_real_distribution<double> u(0, 1);
+  std::normal_distribution<double> noise(0, 0.01);
+  std::vector<Keyframe> out;
+  for (size_t i = 0; i < n; ++i) {
+    Keyframe kf;
+    kf.id = i;
+    kf.stamp = Time::from_ns(static_cast<int64_t>(1 + i) * 500'000'000);
+    kf.T_world_body.p = {0.2 * static_cast<double>(i), 0.05 * static_cast<double>(i % 3), 0};
+    kf.T_world_body.q = Eigen::Quaterniond(Eigen::AngleAxisd(0.02 * static_cast<double>(i), Eigen::Vector3d::UnitZ()));
+    auto cloud = std::make_shared<PointCloud>();
+    cloud->stamp = kf.stamp;
+    cloud->frame_id = "body";
+    for (int k = 0; k < 3000; ++k) {
+      Eigen::Vector3d w;
+      const double a = u(rng), b = u(rng);
+      switch (k % 3) {
+        case 0: w = {12 * a - 2, 8 * b - 4, -1.5 + noise(rng)}; break;  // floor
+        case 1: w = {10 + noise(rng), 8 * a - 4, 3 * b - 1.5}; break;   // wall ahead
+        default: w = {12 * a - 2, 4 + noise(rng), 3 * b - 1.5}; break;  // wall on the left
+      }
+      const Eigen::Vector3d body = kf.T_world_body.inverse() * w;
+      Point p;
+      p.x = static_cast<float>(body.x());
+      p.y = static_cast<float>(body.y());
+      p.z = static_cast<float>(body.z());
+      p.intensity = static_cast<float>(k % 100);
+      p.dt_ns = k * 1000;
+      cloud->points.push_back(p);
     }
-    EXPECT_LT((r.T_world_epoch.p - c.T_world_epoch.p).norm(), 1e-6);
+    kf.cloud_body = std::move(cloud);
+    out.push_back(std::move(kf));
   }
-  ASSERT_EQ(restarted.graph.size(), once.graph.size());
-  for (size_t i = 0; i < once.graph.size(); ++i) {
-    EXPECT_LT((restarted.graph[i].second.p - once.graph[i].second.p).norm(), 1e-6) << "graph pose " << i;
+  return out;
+}
+
+TEST(DdsPersist, MapServerWithTwoCloudsInMemoryHoldsTheMapOfOneWithAll) {
+  constexpr uint32_t kDomain = test_domain(14);
+  constexpr size_t kKeyframes = 40, kCacheSize = 2;
+  const fs::path dir = tmp_dir("persist_cloud_cache");
+  std::mt19937 rng(1224);
+  const std::vector<Keyframe> keyframes = room_keyframes(kKeyframes, rng);
+  dds::ParticipantOptions po;
+  po.domain = kDomain;
+  po.name = "cloud_cache_test";
+  auto participant = dds::Participant::create(po);
+  ASSERT_TRUE(participant.ok());
+  auto executor = dds::Executor::create(*participant);
+  ASSERT_TRUE(executor.ok());
+  app::SystemOptions options;
+  ASSERT_TRUE(load_options_from_file(config_path("sim.yaml"), options).ok());
+  auto server = [&](const std::string& store, size_t cache) {
+    mapping::MapServerOptions mo;
+    mo.map = options.map;
+    mo.snapshot_period = Duration::seconds(0);
+    mo.store_path = (dir / store).string();
+    mo.cached_clouds = cache;
+    auto c = mapping::MapServerComponent::create(*participant, **executor, mo);
+    EXPECT_TRUE(c.ok()) << c.error().to_string();
+    return c.ok() ? std::move(*c) : nullptr;
+  };
+  auto small = server("small.db", kCacheSize);
+  auto full = server("full.db", 0);
+  ASSERT_TRUE(small && full);
+  auto keyframe_writer = dds::Writer<dds::KeyframeDds>::create(**participant, "rt/slict/keyframes", dds::QosProfile::kKeyframes);
+  auto correction_writer = dds::Writer<dds::CorrectionDds>::create(**participant, "rt/slict/corrected_poses",
+                                                                   dds::QosProfile::kCorrections);
+  ASSERT_TRUE(keyframe_writer.ok() && correction_writer.ok());
+  ASSERT_TRUE((*executor)->start().ok());
+  ASSERT_TRUE(keyframe_writer->wait_for_readers(2, Duration::seconds(30)));
+  ASSERT_TRUE(correction_writer->wait_for_readers(2, Duration::seconds(30)));
+
+  uint64_t most_in_memory = 0, corrections = 0;
+  auto both = [&](const std::function<bool(const mapping::MapServerStats&)>& done) {
+    return Listener::wait_until([&] {
+      const auto a = small->stats(), b = full->stats();
+      most_in_memory = std::max(most_in_memory, a.clouds_in_memory);
+      return done(a) && done(b);
+    }, 60s);
+  };
+  std::normal_distribution<double> shift(0, 0.05);
+  for (size_t i = 0; i < kKeyframes; ++i) {
+    auto view = dds::KeyframeView::create(keyframes[i], "odom");
+    ASSERT_TRUE(view.ok());
+    ASSERT_TRUE(keyframe_writer->write((*view)->msg).ok());
+    ASSERT_TRUE(both([&](const auto& s) { return s.stored == i + 1; })) << small->summary() << "\n" << full->summary();
+    if (i % 8 != 7) continue;
+    // A correction moving every keyframe so far (a loop closed): most of them are no longer in the small cache.
+    Correction c;
+    c.sequence = ++corrections;
+    c.T_world_epoch.p = {shift(rng), shift(rng), 0};
+    for (size_t k = 0; k <= i; ++k) {
+      Pose T = keyframes[k].T_world_body;
+      T.p += Eigen::Vector3d(shift(rng), shift(rng), 0.2 * shift(rng));
+      T.q = (T.q * Eigen::Quaterniond(Eigen::AngleAxisd(0.1 * shift(rng), Eigen::Vector3d::UnitZ()))).normalized();
+      c.poses.push_back({keyframes[k].id, T});
+    }
+    const dds::CorrectionView cv(c, keyframes[i].stamp, "map");
+    ASSERT_TRUE(correction_writer->write(cv.msg).ok());
+    ASSERT_TRUE(both([&](const auto& s) { return s.corrections_applied == corrections; }))
+        << small->summary() << "\n" << full->summary();
   }
+  (*executor)->stop();
+  const mapping::MapServerStats a = small->stats(), b = full->stats();
+  std::printf("%s\n%s\n", small->summary().c_str(), full->summary().c_str());
+  EXPECT_EQ(a.corrections_bad + b.corrections_bad + a.store_errors + b.store_errors, 0u) << a.last_error << b.last_error;
+  EXPECT_EQ(a.keyframes_moved, b.keyframes_moved);
+  EXPECT_GE(a.keyframes_moved, 3 * kKeyframes);
+  EXPECT_LE(most_in_memory, kCacheSize);
+  EXPECT_LE(a.clouds_in_memory_peak, kCacheSize);
+  EXPECT_GE(a.clouds_read, a.keyframes_moved - kCacheSize * corrections);  // all but the cached ones read back
+  EXPECT_EQ(b.clouds_in_memory, kKeyframes);
+  EXPECT_EQ(b.clouds_read, 0u);
+  EXPECT_GT(expect_same_map(small->map(), full->map(), options.map.leaf_size), 1000u);
+  // The poses and (read back from the store) the clouds of every keyframe are those of the server with all.
+  const auto ka = small->keyframes(0, true), kb = full->keyframes(0);
+  ASSERT_EQ(ka.size(), kb.size());
+  for (size_t k = 0; k < ka.size(); ++k) {
+    EXPECT_EQ(ka[k].T_world_body.p, kb[k].T_world_body.p);
+    ASSERT_TRUE(ka[k].cloud_body && kb[k].cloud_body);
+    ASSERT_EQ(ka[k].cloud_body->size(), kb[k].cloud_body->size());
+    EXPECT_EQ(ka[k].cloud_body->points.back().x, kb[k].cloud_body->points.back().x);
+  }
+  // Restarted on its store, it rebuilds the same map with at most 2 clouds in memory.
+  small.reset();
+  auto executor2 = dds::Executor::create(*participant);
+  ASSERT_TRUE(executor2.ok());
+  mapping::MapServerOptions mo;
+  mo.map = options.map;
+  mo.snapshot_period = Duration::seconds(0);
+  mo.store_path = (dir / "small.db").string();
+  mo.cached_clouds = kCacheSize;
+  auto restarted = mapping::MapServerComponent::create(*participant, **executor2, mo);
+  ASSERT_TRUE(restarted.ok()) << restarted.error().to_string();
+  EXPECT_EQ((*restarted)->stats().restored, kKeyframes);
+  EXPECT_LE((*restarted)->stats().clouds_in_memory_peak, kCacheSize);
+  EXPECT_GT(expect_same_map((*restarted)->map(), full->map(), options.map.leaf_size), 1000u);
+  // Its export (native map and points) reads the released clouds back for the while, then releases them again.
+  ASSERT_TRUE((*executor2)->start().ok());
+  const fs::path exported = dir / "export";
+  const std::string export_error = export_map(**participant, exported, "native,ply_points");
+  (*executor2)->stop();
+  ASSERT_TRUE(export_error.empty()) << export_error;
+  EXPECT_EQ((*restarted)->stats().clouds_in_memory, kCacheSize);
+  EXPECT_EQ((*restarted)->stats().clouds_read, kKeyframes - kCacheSize);
+  auto saved = mapping::load_map((exported / "map.slictmap").string());
+  ASSERT_TRUE(saved.ok()) << saved.error().to_string();
+  EXPECT_EQ(saved->keyframe_ids().size(), kKeyframes);
+  EXPECT_GT(expect_same_map(*saved, full->map(), options.map.leaf_size), 1000u);
 }
 
 }  // namespace
