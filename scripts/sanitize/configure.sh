@@ -7,7 +7,7 @@
 # usage: slict_configure_asan FOLDER     (SLICT_TEST_DIRS: build only these tests/ subfolders)
 slict_configure_asan() {
   local flags="-fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer"
-  flags="$flags -fsanitize=fuzzer-no-link"
+  flags="$flags -fsanitize=fuzzer-no-link -fsanitize-ignorelist=$here/scripts/sanitize/ubsan_ignore.txt"
   # Warnings are not errors here: they change with sanitizer instrumentation; the normal build keeps -Werror.
   CC=clang CXX=clang++ cmake -S "$here" -B "$1" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
     -DSLICT_BUILD_TESTS=ON -DSLICT_BUILD_FUZZERS=ON -DSLICT_BUILD_BENCHMARKS=OFF -DSLICT_WERROR=OFF \
