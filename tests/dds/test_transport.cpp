@@ -312,6 +312,59 @@ TEST(DdsService, RepliesReachOnlyTheClientThatAsked) {
   EXPECT_NE(late.error().message.find("/test/get_map_stats"), std::string::npos);
 }
 
+TEST(DdsService, ARequestSentBeforeTheServerKnowsTheClientsReplyReaderIsStillAnswered) {
+  auto p = participant(slict::test::test_domain(49));
+  auto e = Executor::create(p);
+  ASSERT_TRUE(e.ok());
+  using Server = ServiceServer<GetMapStatsRequestDds, GetMapStatsResponseDds>;
+  auto server = Server::create(*p, **e, "/test/early", [](const auto& req, const auto& reply) {
+    GetMapStatsResponseDds r{};
+    r.success = true;
+    r.keyframes = req.robot_id;
+    std::string empty;
+    r.message = empty.data();
+    reply(r);
+  });
+  ASSERT_TRUE(server.ok()) << server.error().to_string();
+  ASSERT_TRUE((*e)->start().ok());
+  // A client whose reply reader comes 200 ms after its request (what a discovery that matched the request
+  // path first looks like to the server).
+  auto requests = Writer<GetMapStatsRequestDds>::create(*p, request_topic("/test/early"), QosProfile::kServices);
+  ASSERT_TRUE(requests.ok());
+  ASSERT_TRUE(requests->wait_for_readers(1, Duration::seconds(5)));
+  GetMapStatsRequestDds req{};
+  req.client_guid = 42;
+  req.sequence_number = 7;
+  req.robot_id = 1234;
+  ASSERT_TRUE(requests->write(req).ok());
+  std::this_thread::sleep_for(std::chrono::milliseconds(200));
+  auto replies = Reader<GetMapStatsResponseDds>::create(*p, reply_topic("/test/early"), QosProfile::kServices);
+  ASSERT_TRUE(replies.ok());
+  uint64_t got = 0;
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(10);
+  while (got == 0 && std::chrono::steady_clock::now() < deadline) {
+    replies->take([&](const GetMapStatsResponseDds& r) {
+      if (r.client_guid == 42 && r.sequence_number == 7) got = r.keyframes;
+    });
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+  EXPECT_EQ(got, 1234u);
+  // A requester that never reads replies is answered all the same (after a bounded wait, once): the server goes on.
+  replies = Reader<GetMapStatsResponseDds>();
+  auto other = participant(slict::test::test_domain(49));
+  auto deaf = Writer<GetMapStatsRequestDds>::create(*other, request_topic("/test/early"), QosProfile::kServices);
+  ASSERT_TRUE(deaf.ok());
+  ASSERT_TRUE(deaf->wait_for_readers(1, Duration::seconds(5)));
+  ASSERT_TRUE(deaf->write(req).ok());
+  ASSERT_TRUE(deaf->write(req).ok());
+  const auto bound = std::chrono::steady_clock::now() + std::chrono::seconds(20);
+  while ((*server)->served() < 3 && std::chrono::steady_clock::now() < bound) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  EXPECT_EQ((*server)->served(), 3u);
+  (*e)->stop();
+}
+
 TEST(DdsPublishQueue, AWriteThatFailsIsRetriedUntilItSucceeds) {
   PublishQueue q("test", Duration::milliseconds(5));
   std::atomic<int> attempts{0};

@@ -16,6 +16,7 @@ struct Sample {
 };
 
 const Duration kImu = Duration::milliseconds(5), kLidar = Duration::milliseconds(100);
+using Kind = ClockSteps<Sample>::Kind;
 
 class ClockStepsTest : public ::testing::Test {
  protected:
@@ -58,7 +59,7 @@ TEST_F(ClockStepsTest, AForwardStepOfEveryStreamIsTakenOutAndMappedBack) {
   run(5, 10, 10.0);
   ASSERT_EQ(steps.size(), 2u);
   for (const auto& s : steps) {
-    EXPECT_TRUE(s.clock);
+    EXPECT_EQ(s.kind, Kind::kClock);
     EXPECT_EQ(s.offset, Duration::seconds(10));
   }
   EXPECT_EQ(out.size(), 2000u + 100u);
@@ -98,7 +99,7 @@ TEST_F(ClockStepsTest, AStepOfTheImuClockAloneLeavesTheLidarAsItIsAndALaterLidar
   add(1, 20.0);
   run(10, 20, 10.0, 1, true, false);
   ASSERT_EQ(steps.size(), 2u);
-  EXPECT_FALSE(steps[1].clock);
+  EXPECT_EQ(steps[1].kind, Kind::kGap);
   EXPECT_EQ(internal(1).back(), 20.0);
 }
 
@@ -107,7 +108,7 @@ TEST_F(ClockStepsTest, ALidarThatStopsWhileTheImuGoesOnIsAGapNotAClockStep) {
   run(5, 15, 0, 3, true, false);  // 10 s of IMU only
   run(15, 20);
   ASSERT_EQ(steps.size(), 1u);
-  EXPECT_FALSE(steps[0].clock);
+  EXPECT_EQ(steps[0].kind, Kind::kGap);
   EXPECT_EQ(steps[0].stream, 1u);
   EXPECT_NEAR(largest_step(1), 10.1, 1e-9);  // left as it is: the lidar gap
   EXPECT_EQ(clock.received(1, Time::from_seconds(16)), Time::from_seconds(16));
@@ -118,7 +119,7 @@ TEST_F(ClockStepsTest, AnImuOutageWhileTheLidarGoesOnIsAGap) {
   run(5, 15, 0, 3, false, true);
   run(15, 20);
   ASSERT_EQ(steps.size(), 1u);
-  EXPECT_FALSE(steps[0].clock);
+  EXPECT_EQ(steps[0].kind, Kind::kGap);
   EXPECT_EQ(steps[0].stream, 0u);
   EXPECT_NEAR(largest_step(0), 10.005, 1e-9);
 }
@@ -134,7 +135,8 @@ TEST_F(ClockStepsTest, ALidarScanThatArrivesBeforeTheImuIsHeldUntilTheImuDecides
   run(5, 5.2, 10.0, 1, true, false);  // the IMU steps as well: a clock step
   run(5.2, 10, 10.0);                 // and both go on on the new timeline
   ASSERT_EQ(steps.size(), 2u);
-  EXPECT_TRUE(steps[0].clock && steps[1].clock);
+  EXPECT_EQ(steps[0].kind, Kind::kClock);
+  EXPECT_EQ(steps[1].kind, Kind::kClock);
   EXPECT_EQ(clock.held(), 0u);
   EXPECT_EQ(internal(1)[50], 5.0);
   EXPECT_EQ(internal(1)[51], 5.1);
@@ -145,9 +147,73 @@ TEST_F(ClockStepsTest, AHeldScanIsAGapWhenTheImuGoesOnWithoutAStep) {
   add(1, 15.0);  // a lidar stop of 10 s whose next scan overtook the IMU samples of those 10 s
   run(5, 15, 0, 3, true, false);
   ASSERT_EQ(steps.size(), 1u);
-  EXPECT_FALSE(steps[0].clock);
+  EXPECT_EQ(steps[0].kind, Kind::kGap);
   EXPECT_EQ(clock.held(), 0u);
   EXPECT_EQ(internal(1).back(), 15.0);
+}
+
+TEST_F(ClockStepsTest, ASecondImuPublisherOnItsOwnClockIsDroppedAndNeverTakenForAStep) {
+  // Samples 1.0 + 0.05 i s interleaved, at 20 Hz, with the IMU's own at 200 Hz stamped from 1000 s: each
+  // stray is followed by a sample on the stream's clock.
+  int stray = 0;
+  for (long k = 0; k < 2000; ++k) {
+    const double t = 1000.0 + static_cast<double>(k) / 200.0;
+    add(0, t);
+    if (k % 20 == 0) add(1, t);
+    if (k % 10 == 5) add(0, 1.0 + 0.05 * stray++);
+  }
+  ASSERT_EQ(steps.size(), static_cast<size_t>(stray));
+  for (const auto& s : steps) {
+    EXPECT_EQ(s.kind, Kind::kStray);
+    EXPECT_EQ(s.dropped, 1u);
+    EXPECT_EQ(s.offset, Duration());
+  }
+  EXPECT_EQ(internal(0).size(), 2000u);  // every sample of the stream's own, none of the strays
+  EXPECT_EQ(internal(1).size(), 100u);
+  EXPECT_NEAR(largest_step(0), 0.005, 1e-9);
+  EXPECT_EQ(clock.held(), 0u);
+}
+
+TEST_F(ClockStepsTest, ASecondImuPublisherThatStartedBeforeTheDataDoesNotMakeTheDataAStepOfItsClock) {
+  // The stray publisher's samples come first: what the stream's clock is cannot be told until the lidar
+  // delivers; from then on the strays are dropped.
+  int stray = 0;
+  for (int i = 0; i < 5; ++i) add(0, 1.0 + 0.05 * stray++);
+  for (long k = 0; k < 400; ++k) {
+    const double t = 1000.0 + static_cast<double>(k) / 200.0;
+    add(0, t);
+    if (k % 20 == 19) add(1, t);  // the first scan arrives at the end of its sweep
+    if (k % 10 == 5) add(0, 1.0 + 0.05 * stray++);
+  }
+  for (const auto& s : steps) EXPECT_EQ(s.kind, Kind::kStray);
+  EXPECT_GE(steps.size(), 35u);  // every stray after the first scan
+  const auto imu = internal(0);
+  ASSERT_GE(imu.size(), 400u);
+  EXPECT_EQ(imu.size(), 400u + 5u + 40u - steps.size());  // the strays before the first scan went on as they were
+  EXPECT_EQ(imu.back(), 1000.0 + 399.0 / 200.0);           // the data keeps its stamps
+  EXPECT_EQ(internal(1).back(), 1000.0 + 399.0 / 200.0);
+}
+
+TEST_F(ClockStepsTest, TwoWildStampsInARowAreDroppedAndAThirdClockIsNotConfirmedByThem) {
+  run(0, 5);
+  add(0, 5.0);
+  add(0, 50000.0);  // a wild stamp forward, then one back: neither on the stream's clock nor on each other's
+  add(0, -300.0);
+  add(0, 5.005);
+  add(1, 5.0);      // a lidar scan stamped far back alone, between scans on the lidar's clock
+  add(1, -40.0);
+  add(1, 5.1);
+  ASSERT_EQ(steps.size(), 3u);
+  for (const auto& s : steps) EXPECT_EQ(s.kind, Kind::kStray);
+  EXPECT_EQ(steps[2].stream, 1u);
+  EXPECT_NEAR(largest_step(0), 0.005, 1e-9);
+  EXPECT_NEAR(largest_step(1), 0.1, 1e-9);
+  // Samples that stay on a new clock are a step: confirmed after ClockSteps::kConfirm of them.
+  steps.clear();
+  run(5.01, 5.5, -100.0, 1, true, false);
+  ASSERT_EQ(steps.size(), 1u);
+  EXPECT_EQ(steps[0].kind, Kind::kClock);
+  EXPECT_NEAR(largest_step(0), 0.005, 1e-9);
 }
 
 TEST_F(ClockStepsTest, HeldScansAreBoundedAndFlushedAtTheEnd) {

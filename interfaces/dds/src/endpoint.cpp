@@ -1,7 +1,9 @@
 #include "slict/dds/endpoint.hpp"
 
 #include <chrono>
+#include <cstring>
 #include <thread>
+#include <vector>
 
 namespace slict::dds {
 
@@ -76,6 +78,35 @@ bool wait_matched(dds_entity_t entity, bool writer, uint32_t n, Duration timeout
     if (std::chrono::steady_clock::now() >= deadline) return false;
     std::this_thread::sleep_for(std::chrono::milliseconds(10));
   }
+}
+
+std::optional<dds_guid_t> publisher_participant(dds_entity_t reader, dds_instance_handle_t publication) {
+  dds_builtintopic_endpoint_t* ep = dds_get_matched_publication_data(reader, publication);
+  if (ep == nullptr) return std::nullopt;
+  const dds_guid_t key = ep->participant_key;
+  dds_builtintopic_free_endpoint(ep);
+  return key;
+}
+
+bool has_reader_of(dds_entity_t writer, const dds_guid_t& participant) {
+  std::vector<dds_instance_handle_t> handles(16);
+  for (;;) {
+    const dds_return_t n = dds_get_matched_subscriptions(writer, handles.data(), handles.size());
+    if (n < 0) return false;
+    if (static_cast<size_t>(n) <= handles.size()) {
+      handles.resize(static_cast<size_t>(n));
+      break;
+    }
+    handles.resize(static_cast<size_t>(n));  // more matched than room: the call says how many
+  }
+  for (const dds_instance_handle_t h : handles) {
+    dds_builtintopic_endpoint_t* ep = dds_get_matched_subscription_data(writer, h);
+    if (ep == nullptr) continue;
+    const bool same = std::memcmp(ep->participant_key.v, participant.v, sizeof(participant.v)) == 0;
+    dds_builtintopic_free_endpoint(ep);
+    if (same) return true;
+  }
+  return false;
 }
 
 }  // namespace detail

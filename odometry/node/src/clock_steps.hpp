@@ -8,16 +8,22 @@
 // to the stamps it was given, for what the odometry publishes.
 //
 // When a step is the clock's and when it is a gap:
-// - Back by more than `backward`: always the clock (no transport reorders that much: SensorMerge's window).
+// - Back by more than `backward`: the clock (no transport reorders that much: SensorMerge's window).
 // - Forward by more than `forward`: a gap if another stream's samples went on through it (its newest internal
 //   stamp lies past the middle of the step: the IMU during a lidar stop, the lidars during an IMU outage).
-//   Otherwise the clock. The IMU decides at once (it is dense: a lidar that kept running has delivered scans
+//   Otherwise the clock. The IMU decides by itself (it is dense: a lidar that kept running has delivered scans
 //   stamped inside the step by then); a lidar's scan waits (held, with the lidar's later scans) until the IMU
 //   decides it: by stepping as well (the clock), or by passing the middle of the step (a gap: the lidar
 //   stopped). A stop of every sensor at once looks like a clock step and is taken for one.
 // - Streams on one clock step by the same amount: a step within a period (+ 10 ms) of one another stream took
 //   near the same instant takes exactly that offset, so the streams stay aligned with each other to the
 //   nanosecond. A stream on another clock that does not step is left as it is.
+// - Until another stream has delivered a sample a jump is left as it is (nothing to tell it by).
+// - A step is the clock's only once the stream stays on the new clock: the IMU's stepped samples wait until
+//   `kConfirm` of them in a row are on it; a lidar's wait until the IMU steps the same way, or (back) until
+//   `kConfirm` scans in a row are on it. A sample on the stream's old clock meanwhile shows the waiting ones
+//   were strays (a second publisher on the topic with its own clock, one wild stamp): they are dropped and
+//   reported, never taken as a step, so two clocks interleaved on one topic cannot make the offset flip.
 #include <algorithm>
 #include <cstddef>
 #include <cstdint>
@@ -35,12 +41,16 @@ template <class Event>
 class ClockSteps {
  public:
   /// What happened to one stream's step, for the caller's counts and messages.
+  enum class Kind { kClock, kGap, kStray };
   struct Step {
     size_t stream = 0;
-    Duration step;      // internal stamp of the sample minus the stream's newest before it
-    bool clock = true;  // a clock step (taken out) or a gap (left as it is)
+    Duration step;      // internal stamp of the (first) sample minus the stream's newest before it
+    Kind kind = Kind::kClock;  // a clock step (taken out), a gap (left as it is), strays (dropped)
     Duration offset;    // the stream's offset after it (subtracted from its stamps)
+    size_t dropped = 0; // kStray: how many samples were dropped
   };
+  /// Samples in a row on a stream's new clock that make its step the clock's.
+  static constexpr size_t kConfirm = 3;
 
   /// periods[s]: stream s's nominal sample period (the IMU's 1/rate, a lidar's sweep period).
   ClockSteps(std::vector<Duration> periods, Duration forward, Duration backward, size_t max_held = 64)
@@ -53,10 +63,20 @@ class ClockSteps {
   template <class Restamp, class Pass, class Report>
   void add(size_t stream, Event e, Time stamp, Restamp&& restamp, Pass&& pass, Report&& report) {
     Stream& st = streams_[stream];
-    if (st.held) {  // behind an undecided scan of its own lidar: in order after it
-      st.held->events.emplace_back(std::move(e), stamp);
-      if (st.held->events.size() > max_held_) resolve(stream, false, restamp, pass, report);
-      return;
+    if (st.held) {
+      if (continues(st, stamp - st.offset)) {
+        drop_held(stream, report);  // the old clock goes on: what waited was stray; this one goes on below
+      } else if (!st.held->continues(stamp, forward_, backward_)) {
+        drop_held(stream, report);  // a third clock: what waited was stray; this one may be a step below
+      } else {
+        st.held->events.emplace_back(std::move(e), stamp);
+        if (confirmed(stream)) {
+          resolve(stream, true, restamp, pass, report);
+        } else if (st.held->events.size() > max_held_) {
+          resolve(stream, false, restamp, pass, report);
+        }
+        return;
+      }
     }
     const Time t = stamp - st.offset;
     if (!st.newest) {
@@ -64,16 +84,14 @@ class ClockSteps {
       return;
     }
     const Duration step = t - *st.newest;
-    if (step < -backward_) {
-      take_clock_step(stream, step, report);
-      go(stream, std::move(e), stamp - st.offset, restamp, pass);
+    if (!others_started(stream)) {  // nothing to tell a clock step from a gap or a stray by: as it is
+      go(stream, std::move(e), t, restamp, pass);
       return;
     }
-    if (step > forward_) {
-      if (covered(stream, *st.newest + step / 2)) {
-        report(Step{stream, step, false, st.offset});
-        go(stream, std::move(e), t, restamp, pass);
-      } else if (stream == 0 || matching(stream, step)) {
+    if (step > forward_ && covered(stream, *st.newest + step / 2)) {
+      report(Step{stream, step, Kind::kGap, st.offset});
+    } else if (step > forward_ || step < -backward_) {
+      if (matching(stream, step)) {
         take_clock_step(stream, step, report);
         go(stream, std::move(e), stamp - st.offset, restamp, pass);
         if (stream == 0) decide_held(restamp, pass, report);
@@ -96,11 +114,12 @@ class ClockSteps {
     return internal;
   }
 
-  /// Every held scan goes on (the stream's end: no IMU will decide them): as a gap, reported.
+  /// Everything held goes on (the streams' end: nothing more will decide it): a forward step of a lidar as a
+  /// gap, the others as clock steps (the samples are kept either way), reported.
   template <class Restamp, class Pass, class Report>
   void flush(Restamp&& restamp, Pass&& pass, Report&& report) {
     for (size_t s = 0; s < streams_.size(); ++s) {
-      if (streams_[s].held) resolve(s, false, restamp, pass, report);
+      if (streams_[s].held) resolve(s, s == 0 || streams_[s].held->step < Duration(), restamp, pass, report);
     }
   }
 
@@ -112,8 +131,13 @@ class ClockSteps {
 
  private:
   struct Held {
-    Duration step;                                // the first held scan's step
-    std::deque<std::pair<Event, Time>> events;    // the scans, with their stamps as received
+    Duration step;                                // the first held sample's step
+    std::deque<std::pair<Event, Time>> events;    // the samples, with their stamps as received
+    /// `stamp` (as received) follows the newest held one within the thresholds: on the held samples' clock.
+    bool continues(Time stamp, Duration forward, Duration backward) const {
+      const Duration d = stamp - events.back().second;
+      return d >= -backward && d <= forward;
+    }
   };
   struct Stream {
     Duration period;
@@ -137,6 +161,35 @@ class ClockSteps {
     if (!st.newest || internal > *st.newest) st.newest = internal;
     restamp(e, internal);
     pass(std::move(e));
+  }
+
+  /// Internal stamp `t` follows the stream's newest within the thresholds: its clock as it was goes on.
+  bool continues(const Stream& st, Time t) const {
+    const Duration d = t - *st.newest;
+    return d >= -backward_ && d <= forward_;
+  }
+
+  /// The held samples' step is the clock's by themselves: kConfirm in a row on the new clock (the IMU, or a
+  /// lidar's step back; a lidar's step forward waits for the IMU, which tells a step from a stop).
+  bool confirmed(size_t stream) const {
+    const Held& h = *streams_[stream].held;
+    return (stream == 0 || h.step < Duration()) && h.events.size() >= kConfirm;
+  }
+
+  template <class Report>
+  void drop_held(size_t stream, Report& report) {
+    Stream& st = streams_[stream];
+    report(Step{stream, st.held->step, Kind::kStray, st.offset, st.held->events.size()});
+    st.held.reset();
+  }
+
+  /// Some other stream has delivered a sample (before, a stream's jump is left as it is: a second publisher
+  /// that started before the data would otherwise make the data's start look like a step of its clock).
+  bool others_started(size_t stream) const {
+    for (size_t s = 0; s < streams_.size(); ++s) {
+      if (s != stream && streams_[s].newest) return true;
+    }
+    return false;
   }
 
   /// Another stream's samples went past `t` (internal time).
@@ -174,7 +227,7 @@ class ClockSteps {
     if (taken_.size() > 8) taken_.erase(taken_.begin());  // steps no other stream followed
     st.offset = st.offset + change;
     st.history.emplace_back(*st.newest + (step - change), st.offset);
-    report(Step{stream, step, true, st.offset});
+    report(Step{stream, step, Kind::kClock, st.offset});
   }
 
   /// After an IMU sample: each held lidar whose step the IMU has now passed the middle of (a gap), or has
@@ -186,7 +239,7 @@ class ClockSteps {
       if (!st.held) continue;
       if (matching(s, st.held->step)) {
         resolve(s, true, restamp, pass, report);
-      } else if (covered(s, *st.newest + st.held->step / 2)) {
+      } else if (st.held->step > Duration() && covered(s, *st.newest + st.held->step / 2)) {
         resolve(s, false, restamp, pass, report);
       }
     }
@@ -200,9 +253,10 @@ class ClockSteps {
     if (clock) {
       take_clock_step(stream, held.step, report);
     } else {
-      report(Step{stream, held.step, false, st.offset});
+      report(Step{stream, held.step, Kind::kGap, st.offset});
     }
     for (auto& [e, stamp] : held.events) go(stream, std::move(e), stamp - st.offset, restamp, pass);
+    if (stream == 0) decide_held(restamp, pass, report);
   }
 
   std::vector<Stream> streams_;

@@ -161,7 +161,20 @@ struct OdometryComponent::Impl {
           s == 0 ? &OdometryComponentStats::out_of_order_imu : &OdometryComponentStats::out_of_order_clouds);
   }
   void report_step(const ClockStep& st) {
-    if (!st.clock) return;  // a gap: the synchroniser counts IMU gaps, note_lidar_gap lidar gaps
+    using Kind = detail::ClockSteps<detail::SensorEvent>::Kind;
+    if (st.kind == Kind::kGap) return;  // the synchroniser counts IMU gaps, note_lidar_gap lidar gaps
+    if (st.kind == Kind::kStray) {
+      {
+        std::lock_guard<std::mutex> lock(mutex);
+        (st.stream == 0 ? stats.stray_imu : stats.stray_clouds) += st.dropped - 1;  // count() adds the last one
+      }
+      count(st.stream == 0 ? &OdometryComponentStats::stray_imu : &OdometryComponentStats::stray_clouds,
+            topic_of(st.stream) + ": " + std::to_string(st.dropped) + " sample(s) stamped " +
+                std::to_string(st.step.seconds()) +
+                " s off the stream's clock between samples on it: dropped (a second publisher on the topic with "
+                "its own clock, or a wild stamp)");
+      return;
+    }
     count(&OdometryComponentStats::clock_jumps,
           topic_of(st.stream) + ": stamps jumped " + std::to_string(st.step.seconds()) +
               " s, a clock step: taken out (" + std::to_string(st.offset.seconds()) +
@@ -515,8 +528,8 @@ std::string OdometryComponent::summary() const {
     << " clouds, " << s.imu << " imu; bad " << s.bad_clouds << " clouds, " << s.bad_imu << " imu; out of order "
     << s.out_of_order_clouds << " clouds, " << s.out_of_order_imu << " imu; duplicate " << s.duplicate_clouds
     << " clouds, " << s.duplicate_imu << " imu; " << s.lidar_gaps << " lidar gaps, " << s.sync.imu.gaps
-    << " imu gaps (longest " << s.sync.imu.longest_gap.seconds() << " s), " << s.clock_jumps << " clock jumps; "
-    << s.degenerate_scans << " degenerate scans";
+    << " imu gaps (longest " << s.sync.imu.longest_gap.seconds() << " s), " << s.clock_jumps << " clock jumps, stray "
+    << s.stray_clouds << " clouds, " << s.stray_imu << " imu; " << s.degenerate_scans << " degenerate scans";
   uint64_t scans_late = 0, scans_early = 0, scans_duplicate = 0;
   for (const LidarSyncStatistics& l : s.sync.lidars) {
     scans_late += l.scans_late;

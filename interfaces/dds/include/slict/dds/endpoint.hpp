@@ -4,7 +4,9 @@
 // delete their DDS entities when destroyed.
 #include <algorithm>
 #include <cstdint>
+#include <optional>
 #include <string>
+#include <type_traits>
 #include <utility>
 
 #include <dds/dds.h>
@@ -54,6 +56,10 @@ uint32_t publication_matched(dds_entity_t writer);
 uint32_t subscription_matched(dds_entity_t reader);
 /// Waits (polling every 10 ms, at most `timeout`) until `matched()` >= n.
 bool wait_matched(dds_entity_t entity, bool writer, uint32_t n, Duration timeout);
+/// The participant GUID of `publication`, a writer matched with `reader`; nullopt if it is not (or no longer).
+std::optional<dds_guid_t> publisher_participant(dds_entity_t reader, dds_instance_handle_t publication);
+/// `writer` has a matched reader of `participant`.
+bool has_reader_of(dds_entity_t writer, const dds_guid_t& participant);
 
 }  // namespace detail
 
@@ -96,8 +102,9 @@ class Reader {
     return out;
   }
   /// Takes the samples available now (at most `max`), in arrival order, and calls f(const T&) on each valid
-  /// one while it is loaned. Returns how many were taken. A handler that takes a few at a time lets its
-  /// executor stop promptly however long the backlog (the rest trigger the handler again).
+  /// one while it is loaned (or f(const T&, const dds_sample_info_t&), for who sent it). Returns how many were
+  /// taken. A handler that takes a few at a time lets its executor stop promptly however long the backlog (the
+  /// rest trigger the handler again).
   template <class F>
   size_t take(F&& f, size_t max = SIZE_MAX) const {
     constexpr size_t kBatch = 16;
@@ -109,7 +116,12 @@ class Reader {
       const dds_return_t n = dds_take(reader_.get(), samples, infos, want, static_cast<uint32_t>(want));
       if (n <= 0) break;
       for (int i = 0; i < n; ++i) {
-        if (infos[i].valid_data) f(*static_cast<const T*>(samples[i]));
+        if (!infos[i].valid_data) continue;
+        if constexpr (std::is_invocable_v<F&, const T&, const dds_sample_info_t&>) {
+          f(*static_cast<const T*>(samples[i]), infos[i]);
+        } else {
+          f(*static_cast<const T*>(samples[i]));
+        }
       }
       dds_return_loan(reader_.get(), samples, n);
       taken += static_cast<size_t>(n);

@@ -4,12 +4,16 @@
 // members `uint64 client_guid; int64 sequence_number;` (rmw_cyclonedds' 16-byte header): the client sets
 // them (its request writer's instance handle, a per-process counter), the server copies them into the reply,
 // and the client keeps only the reply carrying its own pair.
+#include <algorithm>
 #include <atomic>
 #include <chrono>
+#include <cstring>
+#include <optional>
 #include <functional>
 #include <memory>
 #include <string>
 #include <thread>
+#include <vector>
 
 #include "slict/dds/endpoint.hpp"
 #include "slict/dds/executor.hpp"
@@ -44,7 +48,8 @@ class ServiceServer {
  private:
   ServiceServer() = default;
   void serve() {
-    requests_.take([this](const Req& request) {
+    requests_.take([this](const Req& request, const dds_sample_info_t& info) {
+      await_reply_reader(info.publication_handle);
       handler_(request, [this, &request](Resp& response) {
         response.client_guid = request.client_guid;
         response.sequence_number = request.sequence_number;
@@ -53,10 +58,33 @@ class ServiceServer {
       ++served_;
     });
   }
+  /// Discovery is per endpoint: the client may see this server's reply writer (its wait_for_service) and send
+  /// before the writer has matched the client's reply reader, and a reply written then reaches no one. So a
+  /// request waits (at most kReplyReaderWait) for a reply reader of the requester's participant. A participant
+  /// that never showed one within that is not waited for again (a client that does not read replies costs the
+  /// server one wait, not one per request).
+  void await_reply_reader(dds_instance_handle_t publication) {
+    const std::optional<dds_guid_t> who = detail::publisher_participant(requests_.handle(), publication);
+    if (!who) return;
+    const auto same = [&](const dds_guid_t& g) { return std::memcmp(g.v, who->v, sizeof(g.v)) == 0; };
+    if (std::any_of(not_waited_for_.begin(), not_waited_for_.end(), same)) return;
+    const auto deadline = std::chrono::steady_clock::now() + kReplyReaderWait;
+    while (!detail::has_reader_of(replies_.handle(), *who)) {
+      if (std::chrono::steady_clock::now() >= deadline) {
+        if (not_waited_for_.size() >= 64) not_waited_for_.erase(not_waited_for_.begin());
+        not_waited_for_.push_back(*who);
+        return;
+      }
+      std::this_thread::sleep_for(std::chrono::milliseconds(2));
+    }
+  }
+  static constexpr std::chrono::seconds kReplyReaderWait{2};
+
   Reader<Req> requests_;
   Writer<Resp> replies_;
   Handler handler_;
   uint64_t served_ = 0;
+  std::vector<dds_guid_t> not_waited_for_;
 };
 
 template <class Req, class Resp>

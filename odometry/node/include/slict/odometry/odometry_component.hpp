@@ -77,6 +77,8 @@ struct OdometryComponentStats {
   uint64_t clock_jumps = 0;                  // clock steps taken out of a stream's stamps: back by more than
                                              // reorder_window, or forward by more than kClockJumpForward with
                                              // no other stream's samples inside the step
+  uint64_t stray_clouds = 0, stray_imu = 0;  // stamped off their stream's clock between samples on it (a second
+                                             // publisher, a wild stamp): dropped, never taken as a clock step
   SyncStatistics sync;                       // the synchroniser's counts: scans and samples duplicate, late,
                                              // early, expired; IMU gaps; bundles (sync.hpp)
   uint64_t skipped_scans = 0;                // bundles the estimator could not use (no IMU across them)
