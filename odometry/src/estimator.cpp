@@ -118,7 +118,8 @@ struct Estimator::Impl {
   bool initialized = false;
   std::vector<ScanBundle> pending;  // bundles buffered until initialisation
   std::vector<NavState> final_states, latest_states;
-  std::vector<Keyframe> keyframes;
+  std::vector<Keyframe> keyframes;   // every keyframe made; those that left the map have no cloud
+  size_t keyframes_in_map = 0;
   KeyframeSink* sink = nullptr;
   EstimatorStatistics stats;
   Time last_keyframe_time;
@@ -169,6 +170,8 @@ struct Estimator::Impl {
   void report_degeneracy(ScanReport& report) const;
   void slide(ScanReport& report);
   void make_keyframe_if_needed(const WindowScan& scan, ScanReport& report, bool force);
+  /// Keyframes leave the map, the farthest from `p_robot` first, until at most keyframes.max_in_map are in it.
+  void evict_far_keyframes(const Eigen::Vector3d& p_robot);
   Pose pose_at(const WindowScan& scan, const FactorPoint& p);
   std::shared_ptr<PointCloud> deskew_to_end(const WindowScan& scan);
 };
@@ -520,9 +523,10 @@ void Estimator::Impl::make_keyframe_if_needed(const WindowScan& scan, ScanReport
   bool make = force || keyframes.empty();
   if (!make) {
     // Far enough from the nearest keyframes (by position), in distance or angle; or the time bound.
+    // Only keyframes in the map count: a revisit of where keyframes left the map makes new ones there.
     std::vector<std::pair<double, size_t>> near;
     for (size_t i = 0; i < keyframes.size(); ++i) {
-      near.emplace_back((keyframes[i].T_world_body.p - x.p_world_body).norm(), i);
+      if (keyframes[i].cloud_body) near.emplace_back((keyframes[i].T_world_body.p - x.p_world_body).norm(), i);
     }
     const size_t k = std::min(near.size(), static_cast<size_t>(opt.keyframes.neighbours));
     std::partial_sort(near.begin(), near.begin() + static_cast<std::ptrdiff_t>(k), near.end());
@@ -545,11 +549,33 @@ void Estimator::Impl::make_keyframe_if_needed(const WindowScan& scan, ScanReport
   arena.run([&] { s = map.insert_keyframe(kf); });
   if (!s.ok()) return;  // a cloud outside the map's range: the keyframe is not made
   keyframes.push_back(kf);
+  ++keyframes_in_map;
   last_keyframe_time = x.stamp;
   ++stats.keyframes;
   report.keyframe = true;
   if (sink) sink->on_keyframe(kf);
+  evict_far_keyframes(x.p_world_body);
   lap.add(&StageTimes::map_update, report);
+}
+
+void Estimator::Impl::evict_far_keyframes(const Eigen::Vector3d& p_robot) {
+  const auto max = static_cast<size_t>(opt.keyframes.max_in_map);
+  while (max > 0 && keyframes_in_map > max) {
+    size_t far = keyframes.size();
+    double far_d = -1;
+    for (size_t i = 0; i + 1 < keyframes.size(); ++i) {  // never the newest
+      if (!keyframes[i].cloud_body) continue;
+      const double d = (keyframes[i].T_world_body.p - p_robot).squaredNorm();
+      if (d > far_d) far_d = d, far = i;
+    }
+    if (far == keyframes.size()) return;
+    Status s = ok_status();
+    arena.run([&] { s = map.remove_keyframe(keyframes[far].id); });
+    if (!s.ok()) return;  // not in the map: cannot happen for a keyframe with its cloud
+    keyframes[far].cloud_body.reset();
+    --keyframes_in_map;
+    ++stats.keyframes_evicted;
+  }
 }
 
 void Estimator::Impl::slide(ScanReport& report) {

@@ -7,6 +7,8 @@ void KeyframeOptions::describe(FieldVisitor& v) {
   v.field("min_angle_deg", min_angle_deg, Range::closed(0, 180), "degrees to the nearest keyframes for a new keyframe");
   v.field("neighbours", neighbours, Range::closed(1, 100), "nearest keyframes compared");
   v.field("max_interval", max_interval, Range::closed(0.1, 1e6), "s: a keyframe at least this often while moving");
+  v.field("max_in_map", max_in_map, Range::closed(0, 100000000),
+          "keyframes whose points stay in the odometry's map, the farthest leaving first (0: every keyframe)");
 }
 
 void InitOptions::describe(FieldVisitor& v) {

@@ -62,9 +62,16 @@ Status move_keyframes(const std::vector<KeyframePose>& poses, const CorrectionOp
     moves.push_back(Move{it->second, before, kp.T_world_body});
   }
   const auto t0 = std::chrono::steady_clock::now();
+  // Keyframes that left the map (EstimatorOptions keyframes.max_in_map) have no points in it: their poses
+  // alone move.
   std::vector<std::pair<uint64_t, Pose>> targets;
+  std::vector<Pose> befores;
   targets.reserve(moves.size());
-  for (const Move& m : moves) targets.emplace_back(keyframes[m.index].id, m.after);
+  for (const Move& m : moves) {
+    if (!keyframes[m.index].cloud_body) continue;
+    targets.emplace_back(keyframes[m.index].id, m.after);
+    befores.push_back(m.before);
+  }
   // In batches of kMoveBatch keyframes: a batch's scratch holds every point it moves twice (old and new
   // pose), so one batch for a correction that moves the whole trajectory grows with the map (1.4 GB of 1.9 GB
   // of heap at 423 keyframes, BENCHMARK.md "Soak"). All or nothing: a failed batch is undone, then the ones
@@ -77,7 +84,7 @@ Status move_keyframes(const std::vector<KeyframePose>& poses, const CorrectionOp
         const size_t m = std::min(kMoveBatch, u);
         u -= m;
         std::vector<std::pair<uint64_t, Pose>> back;
-        for (size_t k = u; k < u + m; ++k) back.emplace_back(targets[k].first, moves[k].before);
+        for (size_t k = u; k < u + m; ++k) back.emplace_back(targets[k].first, befores[k]);
         (void)map.move_keyframes(back);  // to where their points were: in range
       }
       return s.error().wrap("correction");

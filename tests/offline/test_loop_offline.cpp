@@ -55,8 +55,8 @@ using AfterScan = std::function<void(size_t scan, odometry::Estimator&)>;
 /// The bag through the synchroniser into a new estimator, as slict_offline does; `after` runs after
 /// every processed scan. Keyframes go to `sink` when there is one.
 std::unique_ptr<odometry::Estimator> run_estimator(const std::string& bag, const AfterScan& after,
-                                                   odometry::KeyframeSink* sink = nullptr) {
-  const app::SystemOptions o = sim_options();
+                                                   odometry::KeyframeSink* sink = nullptr,
+                                                   const app::SystemOptions& o = sim_options()) {
   auto source = io::open_sensor_source(bag, o.sensors);
   auto sync = odometry::Synchronizer::create(o.frontend.sync_options(o.sensors, false));
   auto estimator = odometry::Estimator::create(o.odometry, o.map, app::imu_noise(o.sensors.imu), o.sensors.imu.gravity);
@@ -137,6 +137,59 @@ TEST(EstimatorCorrection, MovedMapEqualsAMapBuiltAtTheCorrectedPoses) {
   });
   EXPECT_EQ(nodes, fresh_nodes);
   EXPECT_EQ(moved.stats().points, fresh->stats().points);
+}
+
+TEST(EstimatorCorrection, KeyframesBeyondTheBoundLeaveTheMapAndCorrectionsStillMoveThem) {
+  const Sequence seq = simulate("urban_loop", 6.0, "correction_bounded");
+  app::SystemOptions o = sim_options();
+  constexpr size_t kInMap = 4;
+  o.odometry.keyframes.max_in_map = static_cast<int>(kInMap);
+  std::vector<KeyframePose> poses;
+  size_t most_in_map = 0;
+  auto estimator = run_estimator(seq.bag, [&](size_t scan, odometry::Estimator& e) {
+    most_in_map = std::max(most_in_map, e.map().stats().keyframes);
+    size_t with_cloud = 0;
+    for (const Keyframe& kf : e.keyframes()) with_cloud += kf.cloud_body ? 1u : 0u;
+    ASSERT_EQ(with_cloud, e.map().stats().keyframes) << "scan " << scan;
+    if (scan != 45) return;
+    for (const Keyframe& kf : e.keyframes()) {  // every keyframe, those that left the map too
+      const double i = static_cast<double>(kf.id);
+      const Pose C(lie::exp_quat(Eigen::Vector3d(0.001 * i, -0.002 * i, 0.01 * i)),
+                   Eigen::Vector3d(0.02 * i, -0.01 * i, 0.004 * i));
+      poses.push_back({kf.id, C * kf.T_world_body});
+    }
+    auto applied = e.apply_keyframe_corrections(poses);
+    ASSERT_TRUE(applied.ok()) << applied.error().to_string();
+    EXPECT_GE(applied->keyframes_moved + 1, poses.size());
+    for (size_t k = 0; k < poses.size(); ++k) {
+      EXPECT_LT((e.keyframes()[k].T_world_body.p - poses[k].T_world_body.p).norm(), 1e-12) << k;
+    }
+  }, nullptr, o);
+  ASSERT_NE(estimator, nullptr);
+  ASSERT_GT(poses.size(), kInMap + 3);  // some had left the map when the correction came
+  EXPECT_EQ(most_in_map, kInMap);
+  const auto& stats = estimator->statistics();
+  EXPECT_EQ(stats.keyframes_evicted + kInMap, estimator->keyframes().size());
+  // The map holds exactly the keyframes still in it, at the poses the estimator has for them.
+  const mapping::SurfelMap& bounded = estimator->map();
+  auto fresh = mapping::SurfelMap::create(bounded.options());
+  ASSERT_TRUE(fresh.ok());
+  for (const Keyframe& kf : estimator->keyframes()) {
+    if (kf.cloud_body) {
+      ASSERT_TRUE(fresh->insert_keyframe(kf).ok());
+    }
+  }
+  size_t nodes = 0, fresh_nodes = 0;
+  bounded.for_each_node([&](const mapping::NodeView&) { ++nodes; });
+  fresh->for_each_node([&](const mapping::NodeView& a) {
+    ++fresh_nodes;
+    const auto b = bounded.find_node(a.key);
+    ASSERT_TRUE(b.has_value()) << "depth " << a.key.depth;
+    ASSERT_EQ(a.moments.n, b->moments.n);
+    ASSERT_LT((a.moments.s - b->moments.s).norm(), 1e-7 * (1.0 + a.moments.n));
+  });
+  EXPECT_EQ(nodes, fresh_nodes);  // the nodes of the keyframes that left were freed
+  EXPECT_EQ(bounded.stats().points, fresh->stats().points);
 }
 
 TEST(EstimatorCorrection, AfterARigidCorrectionTheEstimatesFollowInTheCorrectedFrame) {

@@ -305,6 +305,7 @@ struct OdometryComponent::Impl {
       std::lock_guard<std::mutex> lock(mutex);
       ++stats.scans;
       if (r.degenerate) ++stats.degenerate_scans;
+      stats.keyframes_evicted = estimator->statistics().keyframes_evicted;
     }
     if (collector.pending.empty()) return;
     for (const Keyframe& kf : collector.pending) queue_keyframe(kf);
@@ -515,7 +516,7 @@ std::string OdometryComponent::summary() const {
   std::ostringstream o;
   o << "odometry (robot " << impl_->options.robot_id << "): " << s.scans << " scans, " << s.keyframes
     << " keyframes (" << s.keyframes_published << " published, " << s.unpublishable_keyframes << " not encodable, "
-    << s.publish_retries << " write retries";
+    << s.publish_retries << " write retries, " << s.keyframes_evicted << " left the odometry's map";
   if (impl_->options.delivery.keep_until_acknowledged) {
     o << "; " << s.keyframes_acknowledged << " acknowledged (" << s.acknowledged_by_map_server << " by the map server, "
       << s.acknowledged_by_loop_server << " by the loop server), " << s.keyframes_resent << " re-sent, "

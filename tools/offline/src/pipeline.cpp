@@ -106,6 +106,9 @@ Result<OfflineSummary> run_offline(const OfflineRequest& req) {
 
   SLICT_ASSIGN_OR_RETURN(auto source, io::open_sensor_source(req.input, options.sensors));
   SLICT_ASSIGN_OR_RETURN(auto sync, odometry::Synchronizer::create(options.frontend.sync_options(options.sensors, false)));
+  // Every keyframe stays in the odometry's map here (keyframes.max_in_map is for a live run's memory): the
+  // outputs, the loop closure and the re-mapping need every cloud.
+  options.odometry.keyframes.max_in_map = 0;
   SLICT_ASSIGN_OR_RETURN(auto estimator, odometry::Estimator::create(options.odometry, options.map,
                                                                      app::imu_noise(options.sensors.imu),
                                                                      options.sensors.imu.gravity));

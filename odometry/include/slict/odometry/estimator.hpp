@@ -65,6 +65,7 @@ struct ScanReport {
 struct EstimatorStatistics {
   uint64_t scans = 0;
   uint64_t keyframes = 0;
+  uint64_t keyframes_evicted = 0;  // left the map (keyframes.max_in_map): pose kept, cloud released
   uint64_t degenerate_scans = 0;
   uint64_t imu_gap_scans = 0;
   uint64_t skipped_scans = 0;      // scans without usable IMU

@@ -11,6 +11,12 @@ struct KeyframeOptions final : Options {
   double min_angle_deg = 10.0;     // (ref) degrees to the nearest keyframes
   int neighbours = 5;              // (ref) nearest keyframes compared
   Duration max_interval = Duration::seconds(10.0);  // a keyframe at least this often while moving
+  // Keyframes whose points stay in the odometry's own map (0: every keyframe). Beyond it the keyframe
+  // farthest from the robot leaves the map (its points subtracted, its cloud released; its pose stays and
+  // corrections still move it), so a long run's memory is bounded by this, not by its length. The map
+  // server keeps every keyframe. slict_offline keeps every keyframe whatever this says: its loop closure
+  // and re-mapping need every cloud.
+  int max_in_map = 1000;
 
   void describe(FieldVisitor& v) override;
 };

@@ -47,7 +47,7 @@ struct CorrectionOptions {
 };
 
 struct CorrectionOutcome {
-  size_t keyframes_moved = 0;      // moved in the map and given their new pose
+  size_t keyframes_moved = 0;      // given their new pose (and moved in the map, those in it)
   size_t keyframes_unchanged = 0;  // listed, but within CorrectionOptions' bounds
   std::optional<uint64_t> reference_id;  // the newest moved keyframe, whose correction moved the window
   Pose T_new_old;                  // the rigid transform applied to the window and the prior

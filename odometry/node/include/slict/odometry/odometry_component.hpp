@@ -84,6 +84,7 @@ struct OdometryComponentStats {
   uint64_t skipped_scans = 0;                // bundles the estimator could not use (no IMU across them)
   uint64_t scans = 0;                        // scans the estimator completed
   uint64_t keyframes = 0;                    // keyframes made (queued for publishing)
+  uint64_t keyframes_evicted = 0;            // of those, left the odometry's own map (keyframes.max_in_map)
   uint64_t unpublishable_keyframes = 0;      // made but not encodable (no cloud, a point time beyond int32 ns)
   uint64_t keyframes_published = 0;
   uint64_t publish_retries = 0;
