@@ -3,7 +3,8 @@
 # processes, each with its keyframe store, acknowledgements on), sampling every process's resident memory
 # (VmRSS from /proc/PID/status) into a CSV: seconds since the playback started, one column per process in MB,
 # then the keyframes in the map server's store and the seconds of data played so far. At the end it prints each
-# process's summary line, slict_play's lines and the first, middle and last samples.
+# process's summary line, slict_play's lines, the first, middle and last samples, and the ATE of the odometry's
+# published poses and of the map server's final keyframe poses against the simulator's ground truth.
 # usage: scripts/soak.sh [BUILD_DIR] [OUT_DIR] [DURATION_S] [RATE] [DOMAIN] [PERIOD_S] [MAX_LEAD_S] [MAX_WALL_S]
 #        defaults: build/, BUILD_DIR/soak/, 3600 s of data, played at 10x, DDS domain 9, a sample every 5 s,
 #        at most 10 s of data ahead of the odometry, no wall-clock limit
@@ -39,11 +40,12 @@ data_s() { grep -o "[0-9.]* s of data" "$out/play.err" 2>/dev/null | tail -1 | c
 rm -f "$out"/map.db* "$out"/loop.db*
 common=(--config "$config" --domain "$domain" --set delivery.keep_until_acknowledged=true)
 for kv in ${SOAK_SET:-}; do common+=(--set "$kv"); done  # e.g. SOAK_SET="delivery.cached_clouds=20"
-"$tools/nodes/slict_map_server" "${common[@]}" --store "$out/map.db" --snapshot-period 0 > "$out/map.log" 2>&1 &
+"$tools/nodes/slict_map_server" "${common[@]}" --store "$out/map.db" --snapshot-period 0 --out "$out/map" \
+  > "$out/map.log" 2>&1 &
 map=$!; pids+=("$map")
 "$tools/nodes/slict_loop_server" "${common[@]}" --store "$out/loop.db" > "$out/loop.log" 2>&1 &
 loop=$!; pids+=("$loop")
-"$tools/nodes/slict_odometry" "${common[@]}" --sensor-qos playback > "$out/odometry.log" 2>&1 &
+"$tools/nodes/slict_odometry" "${common[@]}" --sensor-qos playback --out "$out/odometry" > "$out/odometry.log" 2>&1 &
 odom=$!; pids+=("$odom")
 "$tools/play/slict_play" "$seq" --domain "$domain" --rate "$rate" --wait-for-subscribers 1 --max-lead "$max_lead" \
   --wait-timeout 300 > "$out/play.log" 2> "$out/play.err" &
@@ -81,3 +83,9 @@ cat "$out/play.log"
 n=$(($(wc -l < "$csv") - 1))
 echo "samples (of $n): $(sed -n 2p "$csv") | $(sed -n "$((n / 2 + 1))p" "$csv") | $(tail -1 "$csv")"
 echo "csv: $csv"
+# Accuracy over the run: the odometry's poses as it published them (each in the frame of its corrections so far),
+# and the keyframe poses the map server ended with (every correction applied), against the simulator's truth.
+for est in "$out/odometry/odometry.tum" "$out/map/keyframes.tum"; do
+  [ -f "$est" ] && "$build/tools/eval/slict_eval" --est "$est" --ref "$out/seq_${duration}.gt.tum" 2>&1 | \
+    sed "s|^|$(basename "$est"): |" | head -4
+done
