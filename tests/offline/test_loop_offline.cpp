@@ -91,20 +91,42 @@ double angle_deg(const Eigen::Quaterniond& a, const Eigen::Quaterniond& b) {
   return lie::log_quat(a.conjugate() * b).norm() / kDeg;
 }
 
+/// Every keyframe its own correction (a pose graph moves each one differently).
+std::vector<KeyframePose> each_its_own_correction(const std::vector<Keyframe>& keyframes) {
+  std::vector<KeyframePose> poses;
+  for (const Keyframe& kf : keyframes) {
+    const double i = static_cast<double>(kf.id);
+    const Pose C(lie::exp_quat(Eigen::Vector3d(0.001 * i, -0.002 * i, 0.01 * i)),
+                 Eigen::Vector3d(0.02 * i, -0.01 * i, 0.004 * i));
+    poses.push_back({kf.id, C * kf.T_world_body});
+  }
+  return poses;
+}
+
+/// `got` has exactly `want`'s nodes, with its moments (to rounding).
+void expect_same_map(const mapping::SurfelMap& got, const mapping::SurfelMap& want) {
+  size_t nodes = 0, want_nodes = 0;
+  got.for_each_node([&](const mapping::NodeView&) { ++nodes; });
+  want.for_each_node([&](const mapping::NodeView& a) {
+    ++want_nodes;
+    const auto b = got.find_node(a.key);
+    ASSERT_TRUE(b.has_value()) << "depth " << a.key.depth;
+    ASSERT_EQ(a.moments.n, b->moments.n);
+    ASSERT_LT((a.centre - b->centre).norm(), 1e-12);
+    ASSERT_LT((a.moments.s - b->moments.s).norm(), 1e-7 * (1.0 + a.moments.n));
+    ASSERT_LT((a.moments.c - b->moments.c).norm(), 1e-7 * (1.0 + a.moments.c.norm()));
+  });
+  EXPECT_EQ(nodes, want_nodes);
+  EXPECT_EQ(got.stats().points, want.stats().points);
+}
+
 TEST(EstimatorCorrection, MovedMapEqualsAMapBuiltAtTheCorrectedPoses) {
   const Sequence seq = simulate("urban_loop", 6.0, "correction_map");
   std::vector<Keyframe> corrected;
   odometry::CorrectionOutcome outcome;
   auto estimator = run_estimator(seq.bag, [&](size_t scan, odometry::Estimator& e) {
     if (scan != 45) return;
-    // Every keyframe gets its own correction (a pose graph moves each one differently).
-    std::vector<KeyframePose> poses;
-    for (const Keyframe& kf : e.keyframes()) {
-      const double i = static_cast<double>(kf.id);
-      const Pose C(lie::exp_quat(Eigen::Vector3d(0.001 * i, -0.002 * i, 0.01 * i)),
-                   Eigen::Vector3d(0.02 * i, -0.01 * i, 0.004 * i));
-      poses.push_back({kf.id, C * kf.T_world_body});
-    }
+    const std::vector<KeyframePose> poses = each_its_own_correction(e.keyframes());
     auto applied = e.apply_keyframe_corrections(poses);
     ASSERT_TRUE(applied.ok()) << applied.error().to_string();
     outcome = *applied;
@@ -124,19 +146,7 @@ TEST(EstimatorCorrection, MovedMapEqualsAMapBuiltAtTheCorrectedPoses) {
   ASSERT_TRUE(fresh.ok());
   for (const Keyframe& kf : estimator->keyframes()) ASSERT_TRUE(fresh->insert_keyframe(kf).ok());
   EXPECT_GT(estimator->keyframes().size(), corrected.size());
-  size_t nodes = 0, fresh_nodes = 0;
-  moved.for_each_node([&](const mapping::NodeView&) { ++nodes; });
-  fresh->for_each_node([&](const mapping::NodeView& a) {
-    ++fresh_nodes;
-    const auto b = moved.find_node(a.key);
-    ASSERT_TRUE(b.has_value()) << "depth " << a.key.depth;
-    ASSERT_EQ(a.moments.n, b->moments.n);
-    ASSERT_LT((a.centre - b->centre).norm(), 1e-12);
-    ASSERT_LT((a.moments.s - b->moments.s).norm(), 1e-7 * (1.0 + a.moments.n));
-    ASSERT_LT((a.moments.c - b->moments.c).norm(), 1e-7 * (1.0 + a.moments.c.norm()));
-  });
-  EXPECT_EQ(nodes, fresh_nodes);
-  EXPECT_EQ(moved.stats().points, fresh->stats().points);
+  expect_same_map(moved, *fresh);
 }
 
 TEST(EstimatorCorrection, KeyframesBeyondTheBoundLeaveTheMapAndCorrectionsStillMoveThem) {
@@ -152,12 +162,7 @@ TEST(EstimatorCorrection, KeyframesBeyondTheBoundLeaveTheMapAndCorrectionsStillM
     for (const Keyframe& kf : e.keyframes()) with_cloud += kf.cloud_body ? 1u : 0u;
     ASSERT_EQ(with_cloud, e.map().stats().keyframes) << "scan " << scan;
     if (scan != 45) return;
-    for (const Keyframe& kf : e.keyframes()) {  // every keyframe, those that left the map too
-      const double i = static_cast<double>(kf.id);
-      const Pose C(lie::exp_quat(Eigen::Vector3d(0.001 * i, -0.002 * i, 0.01 * i)),
-                   Eigen::Vector3d(0.02 * i, -0.01 * i, 0.004 * i));
-      poses.push_back({kf.id, C * kf.T_world_body});
-    }
+    poses = each_its_own_correction(e.keyframes());  // every keyframe, those that left the map too
     auto applied = e.apply_keyframe_corrections(poses);
     ASSERT_TRUE(applied.ok()) << applied.error().to_string();
     EXPECT_GE(applied->keyframes_moved + 1, poses.size());
@@ -179,17 +184,7 @@ TEST(EstimatorCorrection, KeyframesBeyondTheBoundLeaveTheMapAndCorrectionsStillM
       ASSERT_TRUE(fresh->insert_keyframe(kf).ok());
     }
   }
-  size_t nodes = 0, fresh_nodes = 0;
-  bounded.for_each_node([&](const mapping::NodeView&) { ++nodes; });
-  fresh->for_each_node([&](const mapping::NodeView& a) {
-    ++fresh_nodes;
-    const auto b = bounded.find_node(a.key);
-    ASSERT_TRUE(b.has_value()) << "depth " << a.key.depth;
-    ASSERT_EQ(a.moments.n, b->moments.n);
-    ASSERT_LT((a.moments.s - b->moments.s).norm(), 1e-7 * (1.0 + a.moments.n));
-  });
-  EXPECT_EQ(nodes, fresh_nodes);  // the nodes of the keyframes that left were freed
-  EXPECT_EQ(bounded.stats().points, fresh->stats().points);
+  expect_same_map(bounded, *fresh);  // the same nodes: those of the keyframes that left were freed
 }
 
 TEST(EstimatorCorrection, AfterARigidCorrectionTheEstimatesFollowInTheCorrectedFrame) {
