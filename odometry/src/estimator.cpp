@@ -120,6 +120,8 @@ struct Estimator::Impl {
   std::vector<NavState> final_states, latest_states;
   std::vector<Keyframe> keyframes;   // every keyframe made; those that left the map have no cloud
   size_t keyframes_in_map = 0;
+  std::deque<uint64_t> superseded;   // ids of in-map keyframes a newer one made close to them, oldest first
+  std::vector<bool> is_superseded;   // by keyframe id (an index into keyframes)
   KeyframeSink* sink = nullptr;
   EstimatorStatistics stats;
   Time last_keyframe_time;
@@ -170,7 +172,8 @@ struct Estimator::Impl {
   void report_degeneracy(ScanReport& report) const;
   void slide(ScanReport& report);
   void make_keyframe_if_needed(const WindowScan& scan, ScanReport& report, bool force);
-  /// Keyframes leave the map, the farthest from `p_robot` first, until at most keyframes.max_in_map are in it.
+  /// Keyframes leave the map until at most keyframes.max_in_map are in it: superseded ones first, then the
+  /// farthest from `p_robot`.
   void evict_far_keyframes(const Eigen::Vector3d& p_robot);
   Pose pose_at(const WindowScan& scan, const FactorPoint& p);
   std::shared_ptr<PointCloud> deskew_to_end(const WindowScan& scan);
@@ -548,6 +551,20 @@ void Estimator::Impl::make_keyframe_if_needed(const WindowScan& scan, ScanReport
   Status s = ok_status();
   arena.run([&] { s = map.insert_keyframe(kf); });
   if (!s.ok()) return;  // a cloud outside the map's range: the keyframe is not made
+  // In-map keyframes within min_distance and min_angle_deg of the new one are superseded by it: they leave
+  // first when the map is full, and the place stays covered (a revisit's keyframes replace the old ones
+  // instead of the map losing a far place that the next revisit must map again).
+  if (opt.keyframes.max_in_map > 0) {
+    for (const Keyframe& old : keyframes) {
+      if (old.cloud_body && !is_superseded[old.id] &&
+          (old.T_world_body.p - kf.T_world_body.p).norm() < opt.keyframes.min_distance &&
+          quat_angle_deg(old.T_world_body.q, kf.T_world_body.q) < opt.keyframes.min_angle_deg) {
+        superseded.push_back(old.id);
+        is_superseded[old.id] = true;
+      }
+    }
+  }
+  is_superseded.push_back(false);
   keyframes.push_back(kf);
   ++keyframes_in_map;
   last_keyframe_time = x.stamp;
@@ -562,11 +579,18 @@ void Estimator::Impl::evict_far_keyframes(const Eigen::Vector3d& p_robot) {
   const auto max = static_cast<size_t>(opt.keyframes.max_in_map);
   while (max > 0 && keyframes_in_map > max) {
     size_t far = keyframes.size();
-    double far_d = -1;
-    for (size_t i = 0; i + 1 < keyframes.size(); ++i) {  // never the newest
-      if (!keyframes[i].cloud_body) continue;
-      const double d = (keyframes[i].T_world_body.p - p_robot).squaredNorm();
-      if (d > far_d) far_d = d, far = i;
+    while (!superseded.empty() && far == keyframes.size()) {  // a superseded one first (ids are indices)
+      const auto i = static_cast<size_t>(superseded.front());
+      superseded.pop_front();
+      if (keyframes[i].cloud_body) far = i;
+    }
+    if (far == keyframes.size()) {  // else the farthest from the robot, never the newest
+      double far_d = -1;
+      for (size_t j = 0; j + 1 < keyframes.size(); ++j) {
+        if (!keyframes[j].cloud_body) continue;
+        const double d = (keyframes[j].T_world_body.p - p_robot).squaredNorm();
+        if (d > far_d) far_d = d, far = j;
+      }
     }
     if (far == keyframes.size()) return;
     Status s = ok_status();

@@ -8,7 +8,8 @@ void KeyframeOptions::describe(FieldVisitor& v) {
   v.field("neighbours", neighbours, Range::closed(1, 100), "nearest keyframes compared");
   v.field("max_interval", max_interval, Range::closed(0.1, 1e6), "s: a keyframe at least this often while moving");
   v.field("max_in_map", max_in_map, Range::closed(0, 100000000),
-          "keyframes whose points stay in the odometry's map, the farthest leaving first (0: every keyframe)");
+          "keyframes whose points stay in the odometry's map; beyond it the oldest superseded one (a later keyframe "
+          "was made close to it) leaves, else the farthest from the robot (0: every keyframe)");
 }
 
 void InitOptions::describe(FieldVisitor& v) {

@@ -14,6 +14,7 @@
 #include "slict/msgs/cloud_decode.hpp"
 #include "slict/odometry/odometry_epochs.hpp"
 #include "clock_steps.hpp"
+#include "resend_policy.hpp"
 #include "sensor_merge.hpp"
 
 namespace slict::odometry {
@@ -72,11 +73,11 @@ struct OdometryComponent::Impl {
   /// A keyframe published and not yet acknowledged (delivery.keep_until_acknowledged).
   struct Unacknowledged {
     std::shared_ptr<dds::KeyframeView> view;
-    std::chrono::steady_clock::time_point sent;
     std::shared_ptr<std::atomic<bool>> queued;  // a publication of it waits in keyframe_queue
-    uint8_t owed = 0;                            // acknowledgers still to acknowledge it (owed_acks bits)
+    detail::Publications pub;                    // when it was sent; acknowledgers still owed (owed_acks bits)
   };
   std::map<uint64_t, Unacknowledged> waiting;  // by keyframe id; executor thread (and finish())
+  detail::AckOrder ack_order;                  // resend_policy.hpp
 
   std::unique_ptr<detail::SensorMerge> merge;
   std::unique_ptr<detail::ClockSteps<detail::SensorEvent>> clock;  // ahead of the merge: clock steps taken out
@@ -328,9 +329,10 @@ struct OdometryComponent::Impl {
       return;
     }
     count(&OdometryComponentStats::keyframes);
-    Unacknowledged u{std::shared_ptr<dds::KeyframeView>(std::move(*view)), {}, std::make_shared<std::atomic<bool>>(false),
-                     owed_acks(options.delivery.acknowledged_by)};
+    Unacknowledged u{std::shared_ptr<dds::KeyframeView>(std::move(*view)), std::make_shared<std::atomic<bool>>(false), {}};
+    u.pub.owed = owed_acks(options.delivery.acknowledged_by);
     send(u);
+    u.pub.first_sent = u.pub.sent;
     if (!options.delivery.keep_until_acknowledged) return;
     waiting.emplace(kf.id, std::move(u));
     std::lock_guard<std::mutex> lock(mutex);
@@ -347,7 +349,7 @@ struct OdometryComponent::Impl {
   }
 
   void send(Unacknowledged& u) {
-    u.sent = std::chrono::steady_clock::now();
+    u.pub.sent = std::chrono::steady_clock::now();
     u.queued->store(true);
     auto writer = keyframe_writer;
     keyframe_queue->push([writer, view = u.view, queued = u.queued]() {
@@ -365,30 +367,41 @@ struct OdometryComponent::Impl {
     const auto it = waiting.find(a.keyframe_id);
     if (it == waiting.end()) return;
     const auto bit = static_cast<uint8_t>(1u << a.acknowledger);
-    if ((it->second.owed & bit) == 0) return;
-    it->second.owed = static_cast<uint8_t>(it->second.owed & ~bit);
+    detail::Publications& pub = it->second.pub;
+    if ((pub.owed & bit) == 0) return;
+    pub.owed = static_cast<uint8_t>(pub.owed & ~bit);
+    ack_order.acknowledged(a.acknowledger, pub);
     std::lock_guard<std::mutex> lock(mutex);
     const bool by_map = a.acknowledger == static_cast<uint8_t>(dds::Acknowledger::kMapServer);
     ++(by_map ? stats.acknowledged_by_map_server : stats.acknowledged_by_loop_server);
-    if (it->second.owed != 0) return;
+    if (pub.owed != 0) return;
     waiting.erase(it);
     ++stats.keyframes_acknowledged;
     stats.keyframes_unacknowledged = waiting.size();
   }
 
-  /// Every keyframe not acknowledged within resend_interval of its last publication, and not waiting in the
-  /// queue already (a map server that is away makes the queue no longer), is published again.
+  /// Every waiting keyframe that is due (resend_policy.hpp: lost, or silent for its backed-off interval) and
+  /// not waiting in the queue already (a map server that is away makes the queue no longer) is published again.
   void resend() {
     const auto now = std::chrono::steady_clock::now();
     const auto interval = std::chrono::nanoseconds(options.delivery.resend_interval.ns());
-    uint64_t resent = 0;
+    uint64_t lost = 0, silent = 0;
     for (auto& [id, u] : waiting) {
-      if (u.queued->load() || now - u.sent < interval) continue;
+      if (u.queued->load()) continue;
+      const detail::Resend why = detail::resend_due(u.pub, ack_order, now, interval);
+      if (why == detail::Resend::kNo) continue;
       send(u);
-      ++resent;
+      if (why == detail::Resend::kLost) {
+        u.pub.silent_resends = 0;
+        ++lost;
+      } else {
+        ++u.pub.silent_resends;
+        ++silent;
+      }
     }
     std::lock_guard<std::mutex> lock(mutex);
-    stats.keyframes_resent += resent;
+    stats.keyframes_resent += lost + silent;
+    stats.keyframes_resent_lost += lost;
   }
 
   /// finish(): acknowledgements (and re-sends) until none waits or `flush` passed.
@@ -519,7 +532,8 @@ std::string OdometryComponent::summary() const {
     << s.publish_retries << " write retries, " << s.keyframes_evicted << " left the odometry's map";
   if (impl_->options.delivery.keep_until_acknowledged) {
     o << "; " << s.keyframes_acknowledged << " acknowledged (" << s.acknowledged_by_map_server << " by the map server, "
-      << s.acknowledged_by_loop_server << " by the loop server), " << s.keyframes_resent << " re-sent, "
+      << s.acknowledged_by_loop_server << " by the loop server), " << s.keyframes_resent << " re-sent ("
+      << s.keyframes_resent_lost << " after a later one was acknowledged), "
       << s.keyframes_unacknowledged << " unacknowledged, at most " << s.max_unacknowledged << " waiting, "
       << s.keyframes_lost << " lost";
   }

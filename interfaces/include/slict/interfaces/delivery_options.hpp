@@ -22,6 +22,7 @@ enum class AcknowledgedBy { kMapServer = 0, kLoopServer = 1, kBoth = 2 };
 struct DeliveryOptions final : Options {
   bool keep_until_acknowledged = false;
   Duration resend_interval = Duration::seconds(2);  // an unacknowledged keyframe is sent again this long after
+                                                    // (doubling per re-send; odometry resend_policy.hpp)
   int max_unacknowledged = 100000;                  // keyframes kept waiting; past it the oldest is dropped, counted
   // The map server alone by default: a setup without a loop server (or whose loop server has no reason to
   // be waited for) keeps working as before, and keyframes do not pile up waiting for a server that never runs.
@@ -46,7 +47,9 @@ struct DeliveryOptions final : Options {
             "an id goes in); then it is given up, and if it comes later it goes in late (both counted); 0: no "
             "waiting");
     v.field("resend_interval", resend_interval, Range::closed(0.05, 3600),
-            "s: an unacknowledged keyframe is sent again this long after it was last sent");
+            "s: an unacknowledged keyframe is sent again this long after it was last sent, each such re-send "
+            "doubling the wait (to 32x at most); one sent before a keyframe a server then acknowledged is sent "
+            "again at once (its copy was lost)");
     v.field("max_unacknowledged", max_unacknowledged, Range::closed(1, 10000000),
             "most keyframes the odometry keeps waiting for an acknowledgement; one more drops the oldest (counted "
             "as lost and reported)");

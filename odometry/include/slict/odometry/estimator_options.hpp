@@ -11,11 +11,12 @@ struct KeyframeOptions final : Options {
   double min_angle_deg = 10.0;     // (ref) degrees to the nearest keyframes
   int neighbours = 5;              // (ref) nearest keyframes compared
   Duration max_interval = Duration::seconds(10.0);  // a keyframe at least this often while moving
-  // Keyframes whose points stay in the odometry's own map (0: every keyframe). Beyond it the keyframe
-  // farthest from the robot leaves the map (its points subtracted, its cloud released; its pose stays and
-  // corrections still move it), so a long run's memory is bounded by this, not by its length. The map
-  // server keeps every keyframe. slict_offline keeps every keyframe whatever this says: its loop closure
-  // and re-mapping need every cloud.
+  // Keyframes whose points stay in the odometry's own map (0: every keyframe). Beyond it one leaves the map
+  // (its points subtracted, its cloud released; its pose stays and corrections still move it): the oldest
+  // superseded one (a later keyframe was made within min_distance and min_angle_deg of it, as a revisit
+  // makes them every max_interval), else the one farthest from the robot. So a long run's memory is bounded
+  // by this, not by its length, and revisited places stay mapped. The map server keeps every keyframe.
+  // slict_offline keeps every keyframe whatever this says: its loop closure and re-mapping need every cloud.
   int max_in_map = 1000;
 
   void describe(FieldVisitor& v) override;

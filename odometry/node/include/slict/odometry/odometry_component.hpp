@@ -92,7 +92,8 @@ struct OdometryComponentStats {
   uint64_t keyframes_acknowledged = 0;       // by every server of delivery.acknowledged_by (each keyframe once)
   uint64_t acknowledged_by_map_server = 0;   // first acknowledgements of a waiting keyframe by each server waited
   uint64_t acknowledged_by_loop_server = 0;  // for (copies' acknowledgements are not counted)
-  uint64_t keyframes_resent = 0;             // publications after the first
+  uint64_t keyframes_resent = 0;             // publications after the first (resend_policy.hpp says when)
+  uint64_t keyframes_resent_lost = 0;        // of those, because a server acknowledged a later keyframe
   uint64_t keyframes_unacknowledged = 0;     // waiting now
   uint64_t max_unacknowledged = 0;           // the most that waited at once
   uint64_t keyframes_lost = 0;               // dropped unacknowledged (more than max_unacknowledged waited)

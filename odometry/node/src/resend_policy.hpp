@@ -1,0 +1,62 @@
+#pragma once
+// When the odometry publishes a keyframe that waits for acknowledgements again (delivery.keep_until_acknowledged).
+// DDS delivers a reliable writer's samples in order to a reader that stays matched, so a re-send helps only a
+// server that lost what it was sent: one that restarted, or that was away long enough to be unmatched. A server
+// that is alive but slow (busy applying a correction, committing to its store) gets nothing from re-sends but
+// more of the same work, and every copy waits in its reader's history: re-sending all that waits every
+// resend_interval to a server 60 s behind sent each keyframe 30 times, and the servers' memory went from
+// 0.4 to 6 GB in ten minutes (BENCHMARK.md "Soak"). So:
+// - Lost: a server acknowledged a keyframe whose first publication came after this one's last; in order, this
+//   one would have come first, so that copy is gone. It is sent again at once.
+// - Silence: not acknowledged within resend_interval of its last publication; each such re-send doubles the
+//   wait before the next (up to kMaxBackoff doublings), so a dead server costs a few copies, not one per
+//   interval; a server that comes back acknowledges the newer keyframes, which makes the older ones lost.
+#include <algorithm>
+#include <array>
+#include <chrono>
+#include <cstdint>
+
+namespace slict::odometry::detail {
+
+using SteadyTime = std::chrono::steady_clock::time_point;
+
+/// Doublings of the wait of a keyframe re-sent for silence: resend_interval x 32 at most.
+inline constexpr int kMaxBackoff = 5;
+
+/// One waiting keyframe's publications.
+struct Publications {
+  SteadyTime first_sent, sent;  // its first and its latest publication
+  int silent_resends = 0;       // re-sends for silence since the last one for loss
+  uint8_t owed = 0;             // bits of the acknowledgers still to acknowledge it
+};
+
+/// Per acknowledger (a bit of `owed`): the latest first publication of a keyframe it acknowledged.
+class AckOrder {
+ public:
+  void acknowledged(int acknowledger, const Publications& p) {
+    SteadyTime& t = newest_[static_cast<size_t>(acknowledger)];
+    t = std::max(t, p.first_sent);
+  }
+  /// A server that `p` waits for acknowledged a keyframe first published after p's latest publication.
+  bool lost(const Publications& p) const {
+    for (size_t b = 0; b < newest_.size(); ++b) {
+      if ((p.owed >> b) & 1u && newest_[b] > p.sent) return true;
+    }
+    return false;
+  }
+
+ private:
+  std::array<SteadyTime, 8> newest_{};
+};
+
+enum class Resend { kNo, kLost, kSilence };
+
+/// Whether `p` is published again now.
+inline Resend resend_due(const Publications& p, const AckOrder& order, SteadyTime now,
+                         std::chrono::nanoseconds interval) {
+  if (order.lost(p)) return Resend::kLost;
+  const auto wait = interval * (int64_t{1} << std::min(p.silent_resends, kMaxBackoff));
+  return now - p.sent >= wait ? Resend::kSilence : Resend::kNo;
+}
+
+}  // namespace slict::odometry::detail

@@ -1,0 +1,81 @@
+// The odometry's re-sends of keyframes that wait for acknowledgements (odometry/node/src/resend_policy.hpp):
+// at once when a server acknowledged a later keyframe (this one's copy is gone), else after resend_interval
+// of silence, doubling per silent re-send up to 32 intervals.
+#include <gtest/gtest.h>
+
+#include "resend_policy.hpp"
+
+namespace slict::odometry::detail {
+namespace {
+
+using std::chrono::seconds;
+const SteadyTime t0{};
+constexpr auto kInterval = std::chrono::nanoseconds(seconds(2));
+
+Publications sent_at(SteadyTime t, uint8_t owed = 1) {
+  Publications p;
+  p.first_sent = p.sent = t;
+  p.owed = owed;
+  return p;
+}
+
+TEST(ResendPolicy, SilenceDoublesTheWaitUpToThirtyTwoIntervals) {
+  AckOrder order;
+  Publications p = sent_at(t0);
+  EXPECT_EQ(resend_due(p, order, t0 + seconds(1), kInterval), Resend::kNo);
+  // A dead server: the re-sends come 2, 4, 8, 16, 32, 64, 64 ... s apart.
+  SteadyTime t = t0;
+  std::vector<int64_t> gaps;
+  for (int k = 0; k < 8; ++k) {
+    SteadyTime next = t;
+    while (resend_due(p, order, next, kInterval) == Resend::kNo) next += seconds(1);
+    EXPECT_EQ(resend_due(p, order, next, kInterval), Resend::kSilence);
+    gaps.push_back(std::chrono::duration_cast<seconds>(next - t).count());
+    p.sent = t = next;
+    ++p.silent_resends;
+  }
+  EXPECT_EQ(gaps, (std::vector<int64_t>{2, 4, 8, 16, 32, 64, 64, 64}));
+}
+
+TEST(ResendPolicy, AKeyframeSentBeforeOneTheServerAcknowledgedIsLostAndGoesAtOnce) {
+  AckOrder order;
+  const Publications early = sent_at(t0), later = sent_at(t0 + seconds(1));
+  Publications in_flight = sent_at(t0 + seconds(1));
+  in_flight.sent = t0 + seconds(3);  // re-sent after `later` was first sent
+  order.acknowledged(0, later);
+  EXPECT_EQ(resend_due(early, order, t0 + seconds(1), kInterval), Resend::kLost);
+  EXPECT_EQ(resend_due(in_flight, order, t0 + seconds(3), kInterval), Resend::kNo);  // may still arrive
+  // Only the servers it waits for: an acknowledgement by the loop server (bit 1) says nothing of a keyframe
+  // that waits for the map server alone.
+  AckOrder loop_only;
+  loop_only.acknowledged(1, later);
+  EXPECT_EQ(resend_due(early, loop_only, t0 + seconds(1), kInterval), Resend::kNo);
+  EXPECT_EQ(resend_due(sent_at(t0, 0b11), loop_only, t0 + seconds(1), kInterval), Resend::kLost);
+}
+
+TEST(ResendPolicy, AServerThatIsBehindButInOrderGetsTwoCopiesOfEachInsteadOfFive) {
+  // Keyframes every 0.1 s; the server acknowledges each 10 s after it was made, in order. None is lost; each
+  // is re-sent for silence after 2 and 2 + 4 s (a re-send every 2 s would have sent it 5 times).
+  AckOrder order;
+  std::vector<Publications> sent;
+  int lost = 0, silent = 0;
+  constexpr int kBehind = 100, kKeyframes = 600;
+  for (int k = 0; k < kKeyframes; ++k) {
+    const SteadyTime now = t0 + std::chrono::milliseconds(100 * k);
+    sent.push_back(sent_at(now));
+    if (k >= kBehind) order.acknowledged(0, sent[static_cast<size_t>(k - kBehind)]);
+    for (size_t i = k >= kBehind ? static_cast<size_t>(k - kBehind + 1) : 0; i < sent.size(); ++i) {
+      const Resend why = resend_due(sent[i], order, now, kInterval);
+      if (why == Resend::kNo) continue;
+      (why == Resend::kLost ? lost : silent) += 1;
+      sent[i].sent = now;
+      ++sent[i].silent_resends;
+    }
+  }
+  EXPECT_EQ(lost, 0);
+  // Two each for those made at least 6 s before the end (540), one for those made 2 to 6 s before it (40).
+  EXPECT_EQ(silent, 2 * 540 + 40);
+}
+
+}  // namespace
+}  // namespace slict::odometry::detail
