@@ -3,7 +3,11 @@
 // as the reference, a listener for the components' outputs, and the summary lines the executables print.
 #include <gtest/gtest.h>
 
+#include <unistd.h>
+
 #include <atomic>
+#include <cerrno>
+#include <csignal>
 #include <chrono>
 #include <filesystem>
 #include <fstream>
@@ -38,6 +42,22 @@ inline fs::path tmp_dir(const std::string& tag) {
   fs::remove_all(d);
   fs::create_directories(d);
   return d;
+}
+
+/// tmp_dir(TAG_PID) for this process; the TAG_N folders of processes no longer running are removed first, so
+/// repeated runs do not pile them up on the disk (a fleet run leaves more than 1 GB).
+inline fs::path process_tmp_dir(const std::string& tag) {
+  const fs::path root = fs::path(SLICT_TEST_TMP_DIR) / "dds";
+  std::error_code ec;
+  for (const auto& e : fs::directory_iterator(root, ec)) {
+    const std::string name = e.path().filename().string();
+    if (name.size() <= tag.size() + 1 || name.compare(0, tag.size() + 1, tag + "_") != 0) continue;
+    const std::string n = name.substr(tag.size() + 1);
+    if (n.empty() || n.find_first_not_of("0123456789") != std::string::npos || n.size() > 9) continue;
+    const auto pid = static_cast<pid_t>(std::stol(n));
+    if (pid != getpid() && ::kill(pid, 0) != 0 && errno == ESRCH) fs::remove_all(e.path(), ec);
+  }
+  return tmp_dir(tag + "_" + std::to_string(getpid()));
 }
 
 struct Sequence {

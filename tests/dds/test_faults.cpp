@@ -83,7 +83,7 @@ class DdsFaults : public ::testing::Test {
   static void SetUpTestSuite() {
     // One folder per test process: ctest runs this suite's tests in parallel processes, and tmp_dir() empties
     // the folder it makes, so a shared one lost the other process's logs mid-run.
-    dir_ = new fs::path(tmp_dir("faults_" + std::to_string(getpid())));
+    dir_ = new fs::path(process_tmp_dir("faults"));
     seq_ = new Sequence(simulate("urban_loop", kSeconds, *dir_));
   }
   static void TearDownTestSuite() {

@@ -87,7 +87,7 @@ std::pair<double, double> fleet_ate(const std::vector<StampedPose>& est0, const 
 
 TEST(DdsFleet, TwoRobotsShareOneMapAndLoopsBetweenThemCorrectBoth) {
   constexpr uint32_t kDomain = slict::test::test_domain(27);
-  const fs::path dir = tmp_dir("fleet_" + std::to_string(getpid()));
+  const fs::path dir = process_tmp_dir("fleet");
   const fs::path dumps = dir / "states";
   fs::create_directories(dumps);
   const std::string sim = std::string(SLICT_SIM_BIN) + " --quiet --robots 2 --duration 20 --out " + (dir / "sim").string();

@@ -100,7 +100,7 @@ class DdsLoop : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
     // ctest runs each test of this suite in its own process, maybe two at once: each has its own folder.
-    dir_ = new fs::path(tmp_dir("loop_" + std::to_string(getpid())));
+    dir_ = new fs::path(process_tmp_dir("loop"));
     seq_ = new Sequence(simulate(block_loop_scenario(*dir_), 40.0, *dir_));
     run_offline(*seq_, *dir_ / "offline", {});
     offline_ate_ = ate(read_tum(*dir_ / "offline" / "keyframes.tum"), seq_->gt);

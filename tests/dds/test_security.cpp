@@ -343,7 +343,7 @@ long received_sensor_messages(const std::string& odometry_log) {
 }
 
 TEST(SecurityNodes, TheSecuredRunWorksShutsOutStrangersAndEncryptsTheTraffic) {
-  const fs::path dir = tmp_dir("security_run_" + std::to_string(getpid()));
+  const fs::path dir = process_tmp_dir("security_run");
   const Sequence seq = marked_sequence(dir);
   const fs::path sec = dir / "sec", other = dir / "other";
   init_security(sec, "--robots 1");
