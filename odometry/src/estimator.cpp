@@ -172,6 +172,11 @@ struct Estimator::Impl {
   void report_degeneracy(ScanReport& report) const;
   void slide(ScanReport& report);
   void make_keyframe_if_needed(const WindowScan& scan, ScanReport& report, bool force);
+  /// `kf` lies within keyframes.min_distance and min_angle_deg of pose `T` (no new keyframe is needed there).
+  bool near_keyframe(const Keyframe& kf, const Pose& T) const {
+    return (kf.T_world_body.p - T.p).norm() < opt.keyframes.min_distance &&
+           quat_angle_deg(kf.T_world_body.q, T.q) < opt.keyframes.min_angle_deg;
+  }
   /// Keyframes leave the map until at most keyframes.max_in_map are in it: superseded ones first, then the
   /// farthest from `p_robot`.
   void evict_far_keyframes(const Eigen::Vector3d& p_robot);
@@ -535,9 +540,7 @@ void Estimator::Impl::make_keyframe_if_needed(const WindowScan& scan, ScanReport
     std::partial_sort(near.begin(), near.begin() + static_cast<std::ptrdiff_t>(k), near.end());
     bool close = false;
     for (size_t i = 0; i < k && !close; ++i) {
-      const Keyframe& kf = keyframes[near[i].second];
-      close = near[i].first < opt.keyframes.min_distance &&
-              quat_angle_deg(kf.T_world_body.q, x.q_world_body) < opt.keyframes.min_angle_deg;
+      close = near_keyframe(keyframes[near[i].second], x.T_world_body());
     }
     const bool moved = (keyframes.back().T_world_body.p - x.p_world_body).norm() > 0.1 * opt.keyframes.min_distance;
     make = !close || (moved && x.stamp - last_keyframe_time > opt.keyframes.max_interval);
@@ -556,9 +559,7 @@ void Estimator::Impl::make_keyframe_if_needed(const WindowScan& scan, ScanReport
   // instead of the map losing a far place that the next revisit must map again).
   if (opt.keyframes.max_in_map > 0) {
     for (const Keyframe& old : keyframes) {
-      if (old.cloud_body && !is_superseded[old.id] &&
-          (old.T_world_body.p - kf.T_world_body.p).norm() < opt.keyframes.min_distance &&
-          quat_angle_deg(old.T_world_body.q, kf.T_world_body.q) < opt.keyframes.min_angle_deg) {
+      if (old.cloud_body && !is_superseded[old.id] && near_keyframe(old, kf.T_world_body)) {
         superseded.push_back(old.id);
         is_superseded[old.id] = true;
       }
