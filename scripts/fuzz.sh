@@ -4,7 +4,8 @@
 # runs kept in build-asan/corpus/<name>/ (new units are added there). Crashes land in build-asan/crashes/<name>/.
 # The folder is scripts/sanitize.sh's (scripts/sanitize/configure.sh), so the libraries build once for both.
 # Every run appends one line to build-asan/fuzz_runs.tsv: date, target, seconds run, runs, new units, peak RSS (MB),
-# files in its crash folder afterwards.
+# files in its crash folder afterwards, and the CPU seconds (user + sys) the fuzzer used (what a run under `nice`
+# on a busy machine got; empty without /usr/bin/time).
 # usage: scripts/fuzz.sh [SECONDS] [TARGET[:SECONDS] ...]
 #   SECONDS: the time per target (default 600); TARGET:SECONDS gives one target its own time.
 #   No target: every one. SLICT_FUZZ_JOBS: build jobs (default nproc); SLICT_FUZZ_BUILD: the folder;
@@ -37,11 +38,16 @@ for r in "${runs[@]}"; do
   echo "fuzz: $t for ${s}s"
   log="$build/fuzz_$t.log"
   started=$(date +%s)
-  "$build/tools/fuzz/$t" -max_total_time="$s" -timeout=10 -rss_limit_mb=4096 -malloc_limit_mb=2048 \
+  cpu="$build/fuzz_$t.cpu"; rm -f "$cpu"
+  timer=()
+  [ -x /usr/bin/time ] && timer=(/usr/bin/time -f "%U %S" -o "$cpu")
+  "${timer[@]}" "$build/tools/fuzz/$t" -max_total_time="$s" -timeout=10 -rss_limit_mb=4096 -malloc_limit_mb=2048 \
     -artifact_prefix="$crashes/" -print_final_stats=1 "$corpus" "${seeds[@]}" >"$log" 2>&1 || true
   tail -n 12 "$log"
   stat() { sed -n "s/^stat::$1: *//p" "$log" | tail -n 1; }
   # The seconds it ran (a crash or a signal ends a run before its time).
-  printf '%s\t%s\t%s\t%s\t%s\t%s\t%s\n' "$(date -u +%F)" "$t" "$(($(date +%s) - started))" "$(stat number_of_executed_units)" \
-    "$(stat new_units_added)" "$(stat peak_rss_mb)" "$(ls "$crashes" | wc -l)" >>"$build/fuzz_runs.tsv"
+  cpu_s=
+  [ -s "$cpu" ] && cpu_s=$(awk 'NF == 2 && $1 ~ /^[0-9.]+$/ { printf "%.0f", $1 + $2 }' "$cpu")
+  printf '%s\t%s\t%s\t%s\t%s\t%s\t%s\t%s\n' "$(date -u +%F)" "$t" "$(($(date +%s) - started))" "$(stat number_of_executed_units)" \
+    "$(stat new_units_added)" "$(stat peak_rss_mb)" "$(ls "$crashes" | wc -l)" "$cpu_s" >>"$build/fuzz_runs.tsv"
 done
