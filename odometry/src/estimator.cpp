@@ -179,7 +179,7 @@ struct Estimator::Impl {
   }
   /// Keyframes leave the map until at most keyframes.max_in_map are in it: superseded ones first, then the
   /// farthest from `p_robot`.
-  void evict_far_keyframes(const Eigen::Vector3d& p_robot);
+  void bound_map_keyframes(const Eigen::Vector3d& p_robot);
   Pose pose_at(const WindowScan& scan, const FactorPoint& p);
   std::shared_ptr<PointCloud> deskew_to_end(const WindowScan& scan);
 };
@@ -572,11 +572,13 @@ void Estimator::Impl::make_keyframe_if_needed(const WindowScan& scan, ScanReport
   ++stats.keyframes;
   report.keyframe = true;
   if (sink) sink->on_keyframe(kf);
-  evict_far_keyframes(x.p_world_body);
+  bound_map_keyframes(x.p_world_body);
   lap.add(&StageTimes::map_update, report);
 }
 
-void Estimator::Impl::evict_far_keyframes(const Eigen::Vector3d& p_robot) {
+/// keyframes.max_in_map: while more keyframes are in the map, the oldest superseded one leaves it, else the one
+/// farthest from the robot (never the newest).
+void Estimator::Impl::bound_map_keyframes(const Eigen::Vector3d& p_robot) {
   const auto max = static_cast<size_t>(opt.keyframes.max_in_map);
   while (max > 0 && keyframes_in_map > max) {
     size_t far = keyframes.size();
