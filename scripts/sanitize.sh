@@ -28,18 +28,11 @@ jobs=${SLICT_SANITIZE_JOBS:-$(nproc)}
 export CCACHE_BASEDIR=${CCACHE_BASEDIR:-$here}
 supp="$here/scripts/sanitize"
 
-configure() {  # folder, sanitizer flags
-  # Warnings are not errors here: gcc's warnings change with sanitizer instrumentation (false -Wmaybe-uninitialized
-  # and -Warray-bounds); the normal build keeps -Werror.
-  cmake -S "$here" -B "$1" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DSLICT_BUILD_TESTS=ON \
-    -DSLICT_BUILD_BENCHMARKS=OFF -DSLICT_WERROR=OFF ${SLICT_TEST_DIRS:+-DSLICT_TEST_DIRS="$SLICT_TEST_DIRS"} \
-    -DCMAKE_C_FLAGS="$2" -DCMAKE_CXX_FLAGS="$2" -DCMAKE_EXE_LINKER_FLAGS="$2" -DCMAKE_SHARED_LINKER_FLAGS="$2" >/dev/null
-}
+source "$here/scripts/sanitize/configure.sh"
 
 status=0
 if [ "$asan" = 1 ]; then
   build=${SLICT_ASAN_BUILD:-$here/build-asan}
-  source "$here/scripts/sanitize/configure.sh"
   slict_configure_asan "$build"
   cmake --build "$build" -j"$jobs" ${SLICT_SANITIZE_TARGETS:+--target $SLICT_SANITIZE_TARGETS}
   export ASAN_OPTIONS="detect_leaks=1:abort_on_error=0:exitcode=86:detect_stack_use_after_return=1:check_initialization_order=1"
@@ -51,7 +44,7 @@ if [ "$asan" = 1 ]; then
 fi
 if [ "$tsan" = 1 ]; then
   build=${SLICT_TSAN_BUILD:-$here/build-tsan}
-  SLICT_TEST_DIRS=${SLICT_TEST_DIRS:-dds} configure "$build" "-fsanitize=thread -fno-omit-frame-pointer"
+  slict_configure_tsan "$build"
   cmake --build "$build" -j"$jobs" ${SLICT_SANITIZE_TARGETS:+--target $SLICT_SANITIZE_TARGETS}
   export TSAN_OPTIONS="suppressions=$supp/tsan.supp:halt_on_error=1:exitcode=89:second_deadlock_stack=1"
   echo "sanitize.sh: ctest -L dds under TSan in $build"
