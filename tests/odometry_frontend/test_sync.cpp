@@ -161,6 +161,40 @@ size_t find_lidar(const std::vector<Message>& ms, size_t lidar, size_t scan) {
   return ms.size();
 }
 
+// A spinning lidar's scan comes ring by ring (KITTI's HDL-64E: 64 rings of increasing azimuth time), and
+// several rings fire at the same instant: the bundle holds the points in time order, and points of one
+// instant in the order they came (what a stable sort by time gives).
+TEST(Sync, RingOrderedScansComeOutInTimeOrderWithTiesInArrivalOrder) {
+  const LidarSpec spec{Duration::milliseconds(100), Duration(), Duration(), Pose(), 6000, Duration::milliseconds(800)};
+  std::vector<Message> messages = test::make_messages({spec}, Duration::microseconds(2500), Duration::milliseconds(1000));
+  std::vector<std::vector<Point>> expected;  // per scan
+  for (Message& m : messages) {
+    if (!m.is_lidar) continue;
+    std::vector<Point>& pts = m.cloud.points;
+    for (size_t i = 0; i < pts.size(); ++i) pts[i].dt_ns = pts[i - i % 4].dt_ns;  // 4 rings per instant
+    std::stable_sort(pts.begin(), pts.end(), [](const Point& a, const Point& b) { return a.ring < b.ring; });
+    std::vector<Point> sorted = pts;
+    std::stable_sort(sorted.begin(), sorted.end(), [](const Point& a, const Point& b) { return a.dt_ns < b.dt_ns; });
+    expected.push_back(std::move(sorted));
+  }
+  SyncOptions o = options_for({spec});
+  Synchronizer sync = make_sync(o);
+  const auto bundles = test::run_sync(sync, messages);
+  ASSERT_EQ(bundles.size(), expected.size());
+  for (size_t k = 0; k < bundles.size(); ++k) {
+    const std::vector<Point>& got = bundles[k].points_body.points;
+    ASSERT_EQ(got.size(), expected[k].size()) << "scan " << k;
+    ASSERT_EQ(bundles[k].t_start, base_time() + spec.period * static_cast<int64_t>(k));
+    for (size_t i = 0; i < got.size(); ++i) {
+      const Point& e = expected[k][i];
+      ASSERT_EQ(got[i].dt_ns, e.dt_ns) << "scan " << k << " point " << i;
+      ASSERT_EQ(got[i].ring, e.ring) << "scan " << k << " point " << i;
+      ASSERT_EQ(got[i].x, e.x) << "scan " << k << " point " << i;
+      ASSERT_EQ(got[i].y, e.y) << "scan " << k << " point " << i;
+    }
+  }
+}
+
 TEST(Sync, DuplicatedReorderedAndLateMessagesAreHandledAndCounted) {
   const std::vector<LidarSpec> specs = two_lidars();
   const std::vector<Message> clean = test::make_messages(specs, Duration::microseconds(2500), Duration::milliseconds(2300));
