@@ -247,6 +247,23 @@ TEST(PcdPlyFuzzFindings, PlyElementsWithoutPropertiesHoldNothing) {
   }
 }
 
+/// fuzz_pcd_ply: an ASCII list length far beyond any integer (6.9e59) was converted to one before it was compared
+/// with the values left on the line (UBSan: float-cast-overflow; under scripts/sanitize.sh this test stops there
+/// without the fix). It is refused by that bound now, like a fractional, negative or not-a-number length.
+TEST(PcdPlyFuzzFindings, AsciiListLengthsBeyondAnyIntegerAreRefused) {
+  const std::string head = "ply\nformat ascii 1.0\nelement vertex 1\nproperty float x\n"
+                           "property list uchar int idx\nend_header\n";
+  for (const char* length : {"688888888888888888888888888888888888888888888888888888888888", "1.5", "-1", "nan", "3"}) {
+    const auto t = parse_ply(head + "1 " + length + " 5 6\n", "lists.ply");
+    ASSERT_FALSE(t.ok()) << length;
+    EXPECT_EQ(t.error().code, ErrorCode::kCorrupt) << length;
+    EXPECT_NE(t.error().message.find("list length"), std::string::npos) << length << ": " << t.error().message;
+  }
+  const auto ok = parse_ply(head + "1 2 5 6\n", "lists.ply");
+  ASSERT_TRUE(ok.ok()) << ok.error().to_string();
+  EXPECT_EQ(ok->find("x")->values, (std::vector<double>{1}));
+}
+
 /// "_" is PCD's name for padding, which readers drop: the writer refuses a column of that name instead
 /// of writing a file that reads back without it.
 TEST(PcdPlyFuzzFindings, PcdWriterRefusesThePaddingName) {

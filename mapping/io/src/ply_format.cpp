@@ -1,6 +1,7 @@
 // PLY (paulbourke.net/dataformats/ply): header of elements and properties, then the elements in order,
 // as ascii (one element per line) or binary (little- or big-endian). The vertex element's scalar
 // properties become the table; list properties and the other elements are skipped.
+#include <cmath>
 #include <string>
 
 #include "pcd_ply_detail.hpp"
@@ -199,7 +200,8 @@ class BodyReader {
       if (k >= w.size()) return bad(e.name + " " + std::to_string(i) + " has too few values");
       if (!point_file::parse_number(w[k++], v)) return bad(quote(w[k - 1]) + " is not a number");
       if (prop.is_list) {
-        if (v < 0 || v != static_cast<double>(static_cast<uint64_t>(v)) || v > double(w.size() - k)) {
+        // The bound first: a count beyond it (6.9e59, say) is no integer type's value to convert.
+        if (!(v >= 0 && v <= static_cast<double>(w.size() - k)) || v != std::floor(v)) {
           return bad("list length " + quote(w[k - 1]) + " does not fit the line");
         }
         k += static_cast<size_t>(v);
