@@ -38,6 +38,22 @@
 
 #include "nav_msgsPubSubTypes.h"
 #include "sensor_msgsPubSubTypes.h"
+
+// Under AddressSanitizer (scripts/sanitize.sh): when a participant is torn down, Debian's Fast DDS 2.9 deletes an
+// object its StatisticsReaderImpl constructor allocated (64 bytes) from RTPSReader's destructor as a 56-byte type,
+// which ASan reports as new-delete-type-mismatch inside libfastrtps. That one check is off for this peer
+// executable only; slict's own executables keep it.
+#if defined(__has_feature)
+#if __has_feature(address_sanitizer)
+#define SLICT_PEER_UNDER_ASAN 1
+#endif
+#endif
+#if defined(__SANITIZE_ADDRESS__) && !defined(SLICT_PEER_UNDER_ASAN)
+#define SLICT_PEER_UNDER_ASAN 1
+#endif
+#ifdef SLICT_PEER_UNDER_ASAN
+extern "C" const char* __asan_default_options() { return "new_delete_type_mismatch=0"; }
+#endif
 #include "slict/interfaces/trajectory_io.hpp"
 #include "slict/io/message_reader.hpp"
 #include "slict/io/msg_encoding.hpp"
