@@ -4,6 +4,7 @@
 // and a loop between the two robots re-solves the one graph and corrects both.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <memory>
 
@@ -37,7 +38,9 @@ Keyframe keyframe(uint32_t robot, uint64_t id, int place, const Pose& T_odom_bod
   Keyframe k;
   k.id = id;
   k.robot_id = robot;
-  k.stamp = Time::from_ns(static_cast<int64_t>(1000 * robot + id + 1) * 1000000000);
+  // One second per keyframe; ids beyond 2^30 (the test of a keyframe id no robot can reach) share the last stamp
+  // rather than overflow the nanoseconds.
+  k.stamp = Time::from_ns(static_cast<int64_t>(std::min<uint64_t>(1000 * robot + id + 1, uint64_t{1} << 30)) * 1000000000);
   k.T_world_body = T_odom_body;
   k.cloud_body = cloud;
   return k;
