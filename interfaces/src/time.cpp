@@ -16,17 +16,11 @@ Time Time::from_seconds(double s) {
 }
 
 std::string Time::to_string() const {
+  // The magnitude as unsigned: -INT64_MIN is no int64.
+  const uint64_t mag = ns_ < 0 ? uint64_t{0} - static_cast<uint64_t>(ns_) : static_cast<uint64_t>(ns_);
   char buf[40];
-  const int64_t sec = sec_part();
-  const int64_t nsec = nsec_part();
-  if (sec < 0 && nsec > 0) {
-    // -0.5 s is sec -1 + 0.5e9 ns: print as a negative decimal.
-    const int64_t neg = -ns_;
-    std::snprintf(buf, sizeof(buf), "-%lld.%09lld", static_cast<long long>(neg / 1000000000),
-                  static_cast<long long>(neg % 1000000000));
-  } else {
-    std::snprintf(buf, sizeof(buf), "%lld.%09lld", static_cast<long long>(sec), static_cast<long long>(nsec));
-  }
+  std::snprintf(buf, sizeof(buf), "%s%llu.%09llu", ns_ < 0 ? "-" : "", static_cast<unsigned long long>(mag / 1000000000),
+                static_cast<unsigned long long>(mag % 1000000000));
   return buf;
 }
 

@@ -1,5 +1,8 @@
 #include <gtest/gtest.h>
 
+#include <cstdint>
+#include <limits>
+
 #include "slict/interfaces/status.hpp"
 #include "slict/interfaces/time.hpp"
 
@@ -22,6 +25,18 @@ TEST(Time, NegativeTimesPrintAndSplit) {
   EXPECT_EQ(t.sec_part(), -2);
   EXPECT_EQ(t.nsec_part(), 500000000);
   EXPECT_EQ(t.to_string(), "-1.500000000");
+}
+
+// fuzz_cloud_decode: a cloud stamped 298 ns above INT64_MIN made to_string() overflow (UBSan, in sec_part():
+// -ns + 999999999) while the decoder's error message printed the stamp. It prints every int64 exactly now.
+TEST(Time, ExtremeStampsPrintWithoutOverflow) {
+  const int64_t lo = std::numeric_limits<int64_t>::min(), hi = std::numeric_limits<int64_t>::max();
+  EXPECT_EQ(Time::from_ns(lo).to_string(), "-9223372036.854775808");
+  EXPECT_EQ(Time::from_ns(lo + 298).to_string(), "-9223372036.854775510");
+  EXPECT_EQ(Time::from_ns(hi).to_string(), "9223372036.854775807");
+  EXPECT_EQ(Time::from_ns(-500000000).to_string(), "-0.500000000");
+  EXPECT_EQ(Time::from_ns(-2000000000).to_string(), "-2.000000000");
+  EXPECT_EQ(Time::from_ns(0).to_string(), "0.000000000");
 }
 
 TEST(Time, FromSecondsKeepsMicrosecondsOfUnixTimes) {
