@@ -4,7 +4,8 @@
 # simulator (matched), and with all four (gyro, accel, both bias random walks) 3x and 1/3 of them in the
 # configuration. Prints one row per sequence: the SE(3) ATE of each run, the ratio of the mismatched runs to the
 # matched one, the degenerate scans and the CPU per second of data; then the worst of each column.
-# Sequences and runs already in OUT_DIR are reused (delete a run's folder to redo it).
+# Sequences and runs already in OUT_DIR are reused (delete a run's folder to redo it). The 30 sequences take about
+# 13 GB; each run keeps its trajectories, eval and report (its keyframe store is removed).
 #
 # usage: scripts/sweep_seeds.sh [options]
 #   --build DIR        build folder [build]
@@ -103,6 +104,8 @@ run_one() {
     --no-map "${sets[@]}" "${extra[@]}" >"$dir.log" 2>&1; then
     echo "sweep_seeds: $name $noise failed (see $dir.log)" >&2
   fi
+  # The keyframe store (every keyframe cloud, about 190 MB a run) is for slict_remap; the table needs none of it.
+  rm -f "$dir"/keyframes.db "$dir"/keyframes.db-*
 }
 export -f run_one noise_sets noise_dir die
 export out tag duration sim offline config
