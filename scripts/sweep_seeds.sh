@@ -105,7 +105,7 @@ run_one() {
     echo "sweep_seeds: $name $noise failed (see $dir.log)" >&2
   fi
   # The keyframe store (every keyframe cloud, about 190 MB a run) is for slict_remap; the table needs none of it.
-  rm -f "$dir"/keyframes.db "$dir"/keyframes.db-*
+  rm -f "$dir"/keyframes.db "$dir"/keyframes.db-* "$dir"/keyframes.db.lock
 }
 export -f run_one noise_sets noise_dir die
 export out tag duration sim offline config
