@@ -38,6 +38,10 @@
 
 #include "nav_msgsPubSubTypes.h"
 #include "sensor_msgsPubSubTypes.h"
+#include "slict/interfaces/trajectory_io.hpp"
+#include "slict/io/message_reader.hpp"
+#include "slict/io/msg_encoding.hpp"
+#include "slict_msgsPubSubTypes.h"
 
 // Under AddressSanitizer (scripts/sanitize.sh): when a participant is torn down, Debian's Fast DDS 2.9 deletes an
 // object its StatisticsReaderImpl constructor allocated (64 bytes) from RTPSReader's destructor as a 56-byte type,
@@ -54,10 +58,6 @@
 #ifdef SLICT_PEER_UNDER_ASAN
 extern "C" const char* __asan_default_options() { return "new_delete_type_mismatch=0"; }
 #endif
-#include "slict/interfaces/trajectory_io.hpp"
-#include "slict/io/message_reader.hpp"
-#include "slict/io/msg_encoding.hpp"
-#include "slict_msgsPubSubTypes.h"
 
 namespace {
 
