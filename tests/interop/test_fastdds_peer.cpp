@@ -91,6 +91,10 @@ std::vector<std::string> peer_argv(const Sequence& seq, uint32_t domain, const f
           (dir / "calls.txt").string(),
           "--quiet",
           "3",
+          // Heartbeats before the first message (fastdds_peer.cpp announce_writers): the peer's default 1 s lost
+          // the first scan once with other tests running beside it (119 of 120 clouds reached the odometry).
+          "--settle",
+          "3",
           "--timeout",
           "400"};
 }
