@@ -15,6 +15,7 @@
 #include <chrono>
 #include <csignal>
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
 #include <map>
 #include <memory>
@@ -71,7 +72,7 @@ std::atomic<bool> g_stop{false};
 void on_signal(int) { g_stop = true; }
 
 struct Args {
-  std::string bag, odometry_out, calls_out;
+  std::string bag, odometry_out, calls_out, start_file;
   uint32_t domain = 0;
   double rate = 1.0, quiet_s = 3.0, timeout_s = 300.0, settle_s = 1.0;
 };
@@ -186,7 +187,10 @@ bool wait_matched(E* e, double timeout_s) {
 /// handle_Heartbeat). Fast DDS sends its first heartbeat when it matches the reader, which may be before the
 /// Cyclone side has matched the writer (then it is dropped), and the next only once samples are unacknowledged,
 /// so the first samples would be lost (they were: the first scan and a few IMU samples). Before the first write
-/// every writer therefore sends heartbeats (a manual-liveliness assertion carries one) for `seconds`.
+/// every writer therefore sends heartbeats (a manual-liveliness assertion carries one) for `seconds`. Whether the
+/// Cyclone side has matched the writers by then only the subscriber knows: a loaded machine once took longer
+/// than 1 s. --start-file holds the heartbeats back until the subscriber's side says so (slict_odometry prints
+/// "<topic> has 1 publisher"), so that the first one finds the writer matched.
 void announce_writers(const std::vector<DataWriter*>& writers, double seconds) {
   const auto end = Clock::now() + std::chrono::duration<double>(seconds);
   while (Clock::now() < end && !g_stop) {
@@ -319,6 +323,15 @@ Result<std::map<std::string, uint64_t>> publish_bag(io::MessageReader& reader,
     if (!wait_matched(w, 30.0)) return make_error(ErrorCode::kFailed, "no subscriber on rt" + name + " within 30 s");
     topics.push_back(name);
     all.push_back(w);
+  }
+  if (!a.start_file.empty()) {
+    std::printf("slict_fastdds_peer: writers matched; waiting for %s\n", a.start_file.c_str());
+    std::fflush(stdout);
+    const auto deadline = Clock::now() + std::chrono::seconds(60);
+    while (!std::filesystem::exists(a.start_file)) {
+      if (Clock::now() >= deadline || g_stop) return make_error(ErrorCode::kFailed, a.start_file + " not made within 60 s");
+      std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    }
   }
   announce_writers(all, a.settle_s);
   const auto start = Clock::now();
@@ -497,6 +510,9 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(0.1, 600.0));
   app.add_option("--settle", a.settle_s, "s of heartbeats between matching the subscribers and the first message")
       ->check(CLI::Range(0.0, 60.0));
+  app.add_option("--start-file", a.start_file,
+                 "wait (at most 60 s) for this file before the heartbeats and the first message: made by whoever knows "
+                 "that the subscribers have matched the writers (Fast DDS cannot tell)");
   app.add_option("--timeout", a.timeout_s, "s after the start at which it gives up (exit 1)")
       ->check(CLI::Range(1.0, 3600.0));
   try {

@@ -91,12 +91,27 @@ std::vector<std::string> peer_argv(const Sequence& seq, uint32_t domain, const f
           (dir / "calls.txt").string(),
           "--quiet",
           "3",
-          // Heartbeats before the first message (fastdds_peer.cpp announce_writers): the peer's default 1 s lost
-          // the first scan once with other tests running beside it (119 of 120 clouds reached the odometry).
-          "--settle",
-          "3",
+          // No message before the odometry has matched the peer's writers (fastdds_peer.cpp announce_writers):
+          // 1 s of heartbeats alone lost the first scan once with other tests running beside it.
+          "--start-file",
+          (dir / "odometry_matched").string(),
           "--timeout",
           "400"};
+}
+
+/// Makes the peer's --start-file once slict_odometry reports a publisher on each of its sensor topics (the
+/// peer's writers, matched on the Cyclone side); false if that does not happen within 60 s.
+bool start_when_matched(Child& odometry, Child& peer, const fs::path& dir) {
+  const bool matched = Listener::wait_until(
+      [&] {
+        const std::string log = odometry.log();
+        return (log.find("rt/lidar0/points has 1 publisher\n") != std::string::npos &&
+                log.find("rt/imu/data has 1 publisher\n") != std::string::npos) ||
+               !peer.running();
+      },
+      60s);
+  std::ofstream(dir / "odometry_matched") << "matched\n";
+  return matched && peer.running();
 }
 
 bool wait_for_calls(Child& peer) {
@@ -117,6 +132,7 @@ TEST(FastDdsPeer, FeedsTheOdometryAndCallsTheMapServerAsARos2NodeWould) {
   Child odometry(node_argv(SLICT_ODOMETRY_BIN, kDomain, dir / "odometry", {"--sensor-qos", "playback"}),
                  (dir / "odometry.log").string());
   Child peer(peer_argv(seq, kDomain, dir, 2.0), (dir / "peer.log").string());
+  ASSERT_TRUE(start_when_matched(odometry, peer, dir)) << odometry.log() << peer.log();
   ASSERT_TRUE(wait_for_calls(peer)) << peer.log();
   ASSERT_TRUE(peer.running()) << peer.log();
   // slict's own client, asked right after the peer (nothing is made meanwhile: the odometry waits for data).
@@ -208,6 +224,7 @@ TEST(FastDdsPeer, StaysOnLoopback) {
   Child odometry(node_argv(SLICT_ODOMETRY_BIN, kDomain, dir / "odometry", {"--sensor-qos", "playback"}),
                  (dir / "odometry.log").string());
   Child peer(peer_argv(seq, kDomain, dir, 4.0), (dir / "peer.log").string());
+  ASSERT_TRUE(start_when_matched(odometry, peer, dir)) << odometry.log() << peer.log();
   ASSERT_TRUE(wait_for_calls(peer)) << peer.log();
   finish(odometry);
   peer.signal(SIGINT);

@@ -7,6 +7,7 @@
 #include <optional>
 #include <sstream>
 #include <thread>
+#include <utility>
 
 #include "slict/dds/convert.hpp"
 #include "slict/dds/endpoint.hpp"
@@ -62,6 +63,7 @@ struct OdometryComponent::Impl {
 
   std::vector<dds::Reader<dds::PointCloud2Dds>> lidars;
   dds::Reader<dds::ImuDds> imu;
+  std::vector<std::pair<std::string, uint32_t>> sensor_publishers;  // topic, matched publishers last reported
   dds::Reader<dds::CorrectionDds> corrections;
   dds::Writer<dds::OdometryDds> odometry_writer;
   dds::Writer<dds::TFMessageDds> tf_writer;
@@ -161,6 +163,17 @@ struct OdometryComponent::Impl {
     admit(std::move(ev), own, topic_of(s),
           s == 0 ? &OdometryComponentStats::out_of_order_imu : &OdometryComponentStats::out_of_order_clouds);
   }
+  /// options.on_sensor_publishers for every sensor reader whose matched publishers changed (the lidars', then
+  /// the IMU's: the order of sensor_publishers).
+  void check_sensor_publishers() {
+    for (size_t i = 0; i < sensor_publishers.size(); ++i) {
+      const uint32_t now = i < lidars.size() ? lidars[i].matched() : imu.matched();
+      if (now == sensor_publishers[i].second) continue;
+      sensor_publishers[i].second = now;
+      options.on_sensor_publishers(sensor_publishers[i].first, now);
+    }
+  }
+
   void report_step(const ClockStep& st) {
     using Kind = detail::ClockSteps<detail::SensorEvent>::Kind;
     if (st.kind == Kind::kGap) return;  // the synchroniser counts IMU gaps, note_lidar_gap lidar gaps
@@ -480,6 +493,11 @@ Result<std::unique_ptr<OdometryComponent>> OdometryComponent::create(std::shared
     SLICT_RETURN_IF_ERROR(executor.add_reader(m.lidars[i].handle(), [self] { self->sensor_turn(); }));
   }
   SLICT_RETURN_IF_ERROR(executor.add_reader(m.imu.handle(), [self] { self->sensor_turn(); }));
+  if (o.on_sensor_publishers) {
+    for (const LidarOptions& lo : o.sensors.lidars) m.sensor_publishers.emplace_back(dds::ros_topic(lo.topic), 0);
+    m.sensor_publishers.emplace_back(dds::ros_topic(o.sensors.imu.topic), 0);
+    executor.add_timer(Duration::milliseconds(100), [self] { self->check_sensor_publishers(); });
+  }
   SLICT_RETURN_IF_ERROR(executor.add_reader(m.corrections.handle(), [self] {
     self->corrections.take([self](const dds::CorrectionDds& msg) { self->on_correction(msg); }, 1);
   }));

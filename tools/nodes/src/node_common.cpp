@@ -333,6 +333,11 @@ int run_components(const std::string& program, const NodeArgs& args, const Compo
     if (choice.odometry) {
       SLICT_ASSIGN_OR_RETURN(auto* e, executor());
       SLICT_ASSIGN_OR_RETURN(auto o, odometry_options(*options, args));
+      o.on_sensor_publishers = [program](const std::string& topic, uint32_t publishers) {
+        std::printf("%s: %s has %u publisher%s\n", program.c_str(), topic.c_str(), publishers,
+                    publishers == 1 ? "" : "s");
+        std::fflush(stdout);
+      };
       SLICT_ASSIGN_OR_RETURN(odom, odometry::OdometryComponent::create(*participant, *e, std::move(o)));
     }
     for (auto& e : executors) SLICT_RETURN_IF_ERROR(e->start());

@@ -16,6 +16,7 @@
 // wait (one more drops the oldest: counted as lost). A server waited for that is down, unreachable, frozen or
 // restarting therefore gets every keyframe once it is back.
 // Constructed from a participant, an executor and options: no main, no globals; several can share a process.
+#include <functional>
 #include <memory>
 #include <string>
 #include <vector>
@@ -57,6 +58,10 @@ struct OdometryComponentOptions {
   Duration reorder_window = Duration::seconds(2);
   bool publish_path = true;
   DeliveryOptions delivery;          // acknowledgements and re-sending (keep_until_acknowledged and below)
+  /// Called (on the executor's thread) whenever the number of publishers a sensor reader is matched with
+  /// changes, with its topic (rt/...) and the new number: a driver seen, gone, or a second publisher. Checked
+  /// every 100 ms. What a user needs to tell "no driver discovered" (a QoS or domain mismatch) from "no data".
+  std::function<void(const std::string& topic, uint32_t publishers)> on_sensor_publishers;
 };
 
 /// A forward step of a stream's stamps longer than this may be a step of its clock (clock_steps.hpp: it is
