@@ -60,9 +60,18 @@ void add_options(CLI::App& app, CliArgs& a) {
   app.add_option("--kitti-times-ref", a.kitti_times_ref, "times of a KITTI reference");
   app.add_option_function<std::string>(
          "--associate",
-         [&a](const std::string& v) { a.association = v == "time" ? AssociationMode::kTime : AssociationMode::kIndex; },
-         "time or index; default: time, or index when a KITTI input has no times")
-      ->check(CLI::IsMember({"time", "index"}));
+         [&a](const std::string& v) {
+           a.association = v == "time"    ? AssociationMode::kTime
+                           : v == "index" ? AssociationMode::kIndex
+                                          : AssociationMode::kInterpolate;
+         },
+         "time, index or interpolate (at the sparser trajectory's stamps, the other interpolated there across at "
+         "most --max-gap); default: time, or index when a KITTI input has no times")
+      ->check(CLI::IsMember({"time", "index", "interpolate"}));
+  app.add_option_function<double>(
+         "--max-gap", [&a](double s) { a.options.max_interpolation_gap = Duration::seconds(s); },
+         "--associate interpolate: largest time between the two poses interpolated between, s (default 0.2)")
+      ->check(CLI::NonNegativeNumber);
   app.add_option_function<double>(
          "--tolerance", [&a](double s) { a.options.tolerance = Duration::seconds(s); },
          "largest |t_est - t_ref| of a pair in s (default 0.01)")

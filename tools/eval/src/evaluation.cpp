@@ -23,10 +23,20 @@ Status check_inputs(const std::vector<StampedPose>& est, const std::vector<Stamp
   return ok_status();
 }
 
-Association associate(const std::vector<StampedPose>& est, const std::vector<StampedPose>& ref,
+PairedPoses associate(const std::vector<StampedPose>& est, const std::vector<StampedPose>& ref,
                       const EvalOptions& options) {
-  if (options.association == AssociationMode::kIndex) return associate_by_index(est.size(), ref.size());
-  return associate_by_time(est, ref, options.tolerance);
+  if (options.association == AssociationMode::kInterpolate) {
+    return associate_interpolated(est, ref, options.tolerance, options.max_interpolation_gap);
+  }
+  PairedPoses out;
+  out.association = options.association == AssociationMode::kIndex ? associate_by_index(est.size(), ref.size())
+                                                                   : associate_by_time(est, ref, options.tolerance);
+  for (const PosePair& p : out.association.pairs) {
+    out.stamps.push_back(ref[p.ref].stamp);
+    out.ref.push_back(ref[p.ref].pose);
+    out.est.push_back(est[p.est].pose);
+  }
+  return out;
 }
 
 Status align(Evaluation& ev, const std::vector<Pose>& est_pairs, const EvalOptions& options) {
@@ -61,17 +71,15 @@ Result<Evaluation> evaluate(const std::vector<StampedPose>& est, const std::vect
   ev.options = options;
   ev.est_poses = est.size();
   ev.ref_poses = ref.size();
-  ev.association = associate(est, ref, options);
+  PairedPoses paired = associate(est, ref, options);
+  ev.association = std::move(paired.association);
   if (ev.association.pairs.empty()) {
     return make_error(ErrorCode::kFailed, "no estimate pose has a reference pose within the tolerance (estimate " +
                                               time_range(est) + ", reference " + time_range(ref) + ")");
   }
-  std::vector<Pose> est_pairs;
-  for (const PosePair& p : ev.association.pairs) {
-    ev.stamps.push_back(ref[p.ref].stamp);
-    ev.ref.push_back(ref[p.ref].pose);
-    est_pairs.push_back(est[p.est].pose);
-  }
+  ev.stamps = std::move(paired.stamps);
+  ev.ref = std::move(paired.ref);
+  const std::vector<Pose> est_pairs = std::move(paired.est);
   SLICT_RETURN_IF_ERROR(align(ev, est_pairs, options));
   const Similarity& S = ev.alignment.S_ref_est;
   for (const Pose& T : est_pairs) ev.est_aligned.push_back(S.apply(T));

@@ -24,7 +24,9 @@ Json association_json(const Evaluation& ev) {
           {"pairs", ev.association.pairs.size()},
           {"unmatched_estimate", ev.association.unmatched_est},
           {"unmatched_reference", ev.association.unmatched_ref},
-          {"max_abs_dt_s", ev.association.max_abs_dt.seconds()}};
+          {"max_abs_dt_s", ev.association.max_abs_dt.seconds()},
+          {"interpolated", ev.association.interpolated},
+          {"max_interpolation_gap_s", ev.options.max_interpolation_gap.seconds()}};
 }
 
 Json alignment_json(const Evaluation& ev) {

@@ -7,9 +7,12 @@
 namespace slict::eval {
 
 void EvalOptions::describe(FieldVisitor& v) {
-  v.choice_enum("association", association, {"time", "index"},
-                "time: nearest reference stamp within the tolerance; index: i-th estimate with i-th reference");
+  v.choice_enum("association", association, {"time", "index", "interpolate"},
+                "time: nearest reference stamp within the tolerance; index: i-th estimate with i-th reference; "
+                "interpolate: at the sparser trajectory's stamps, the other interpolated there");
   v.field("tolerance", tolerance, Range::non_negative(), "largest |t_est - t_ref| of an associated pair, s");
+  v.field("max_interpolation_gap", max_interpolation_gap, Range::non_negative(),
+          "interpolate: largest time between the two poses interpolated between, s");
   v.choice_enum("align", align, {"none", "se3", "sim3"}, "Umeyama alignment of the estimate onto the reference");
   v.field("align_first_n", align_first_n, Range::non_negative(), "align on the first N pairs only; 0 = all");
   v.numbers("segment_lengths", segment_lengths_m, 0,
@@ -26,6 +29,9 @@ Status EvalOptions::validate() const {
     }
   }
   if (tolerance.ns() < 0) return make_error(ErrorCode::kInvalidArgument, "tolerance: must not be negative");
+  if (max_interpolation_gap.ns() < 0) {
+    return make_error(ErrorCode::kInvalidArgument, "max_interpolation_gap: must not be negative");
+  }
   if (segment_step < 1) return make_error(ErrorCode::kInvalidArgument, "segment_step: must be >= 1");
   if (delta_frames < 1) return make_error(ErrorCode::kInvalidArgument, "delta_frames: must be >= 1");
   if (align_first_n < 0) return make_error(ErrorCode::kInvalidArgument, "align_first_n: must be >= 0");
@@ -63,7 +69,14 @@ const char* to_string(SegmentLengths source) {
   return "?";
 }
 
-const char* to_string(AssociationMode mode) { return mode == AssociationMode::kTime ? "time" : "index"; }
+const char* to_string(AssociationMode mode) {
+  switch (mode) {
+    case AssociationMode::kTime: return "time";
+    case AssociationMode::kIndex: return "index";
+    case AssociationMode::kInterpolate: break;
+  }
+  return "interpolate";
+}
 
 Result<AlignMode> parse_align_mode(const std::string& text) {
   if (text == "none") return AlignMode::kNone;

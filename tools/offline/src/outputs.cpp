@@ -121,6 +121,10 @@ Result<EvalNumbers> evaluate(const OfflineRequest& req, const std::vector<Stampe
   SLICT_ASSIGN_OR_RETURN(auto ref, read_trajectory(req.ground_truth, format));
   eval::EvalOptions se3;
   se3.align = eval::AlignMode::kSe3;
+  // trajectory.tum holds the window's states, which need not fall on the reference's stamps (KITTI: the sweep's
+  // start and middle, up to 5 ms from the GPS/INS stamps); between states the motion is slict's own model
+  // (linear position, slerp), so the estimate is compared where the reference is.
+  se3.association = eval::AssociationMode::kInterpolate;
   se3.tolerance = Duration::milliseconds(20);
   SLICT_ASSIGN_OR_RETURN(auto ev, eval::evaluate(est, ref, se3));
   eval::EvalOptions sim3 = se3;

@@ -17,7 +17,16 @@ struct Association {
   std::vector<PosePair> pairs;  // ascending in estimate time
   size_t unmatched_est = 0;
   size_t unmatched_ref = 0;
-  Duration max_abs_dt;          // largest |t_est - t_ref| among the pairs
+  Duration max_abs_dt;          // largest |t_est - t_ref| among the pairs (interpolated: to the nearer of
+                                // the two poses interpolated between)
+  size_t interpolated = 0;      // pairs whose pose on one side is interpolated (associate_interpolated)
+};
+
+/// Pairs with their poses: the stamp of each, the estimate's pose and the reference's pose there.
+struct PairedPoses {
+  Association association;
+  std::vector<Time> stamps;
+  std::vector<Pose> est, ref;
 };
 
 /// Nearest-neighbour association by stamp: every estimate pose is paired with a reference pose at most
@@ -27,6 +36,16 @@ struct Association {
 /// Neither input needs to be sorted.
 Association associate_by_time(const std::vector<StampedPose>& est, const std::vector<StampedPose>& ref,
                               Duration tolerance);
+/// Pairs at the stamps of whichever trajectory has fewer poses in the two's common time span (the estimate
+/// on a tie), with the other trajectory interpolated there between its poses just before and just after
+/// (position linearly, rotation by slerp: slict's model of the motion between two states), when those two are
+/// at most `max_gap` apart. A stamp without such a bracket takes the other's nearest pose within `tolerance`,
+/// or no pair. So a continuous-time estimate whose states do not fall on the reference's stamps is compared
+/// where the reference is, not up to `tolerance` away; one pair per pose of the sparser trajectory, so the
+/// per-frame RPE stays per frame of it. Pairs' indices name the nearest pose on each side. Poses of either
+/// trajectory more than `tolerance` outside the other's time span count as unmatched.
+PairedPoses associate_interpolated(const std::vector<StampedPose>& est, const std::vector<StampedPose>& ref,
+                                   Duration tolerance, Duration max_gap);
 /// i <-> i for i < min(sizes).
 Association associate_by_index(size_t n_est, size_t n_ref);
 

@@ -17,8 +17,8 @@ struct Evaluation {
   Association association;
   AlignmentResult alignment;
   size_t alignment_pairs = 0;              // pairs the alignment was computed from
-  std::vector<Time> stamps;                // reference stamp of each pair
-  std::vector<Pose> ref;                   // reference pose of each pair
+  std::vector<Time> stamps;                // stamp of each pair (the reference's; interpolate: the sparser's)
+  std::vector<Pose> ref;                   // reference pose of each pair (interpolate: maybe interpolated)
   std::vector<Pose> est_aligned;           // S_ref_est applied to the estimate pose of each pair
   std::vector<StampedPose> ref_all;        // the whole reference, time order (for plots)
   std::vector<StampedPose> est_all_aligned;  // the whole estimate, aligned, time order

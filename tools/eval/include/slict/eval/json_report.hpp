@@ -3,7 +3,8 @@
 // {
 //   "schema": "slict_eval/1",
 //   "estimate":  {"path", "format", "poses"},  "reference": {"path", "format", "poses"},
-//   "association": {"mode", "tolerance_s", "pairs", "unmatched_estimate", "unmatched_reference", "max_abs_dt_s"},
+//   "association": {"mode", "tolerance_s", "pairs", "unmatched_estimate", "unmatched_reference", "max_abs_dt_s",
+//                   "interpolated", "max_interpolation_gap_s"},
 //   "alignment": {"mode", "pairs_used", "scale", "rotation" (3x3 rows), "translation_m" [3], "rotation_ambiguous"},
 //   "ate": {"translation_m": Stats, "rotation_deg": Stats, "per_axis_m": {"x"|"y"|"z": {"rmse", "mean", "max_abs"}}},
 //   "rpe_frames": {"delta", "translation_m": Stats, "rotation_deg": Stats},

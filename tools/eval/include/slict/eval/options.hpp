@@ -8,13 +8,17 @@
 
 namespace slict::eval {
 
-enum class AssociationMode { kTime, kIndex };
+enum class AssociationMode { kTime, kIndex, kInterpolate };
 enum class AlignMode { kNone, kSe3, kSim3 };
 
 struct EvalOptions : Options {
   /// kTime: nearest reference stamp within `tolerance`, each reference used once. kIndex: i <-> i.
+  /// kInterpolate: at the stamps of the sparser trajectory, the other interpolated between its poses around
+  /// each when they are at most `max_interpolation_gap` apart, else its nearest within `tolerance`
+  /// (associate_interpolated).
   AssociationMode association = AssociationMode::kTime;
   Duration tolerance = Duration::milliseconds(10);
+  Duration max_interpolation_gap = Duration::milliseconds(200);
   /// Umeyama alignment of the estimate onto the reference (SE(3) or Sim(3)), or none.
   AlignMode align = AlignMode::kSe3;
   /// Align on the first N associated poses only; 0 = all.
