@@ -1,8 +1,12 @@
 # find_package(slict) works after install: install into a scratch prefix, then configure and build a
-# small consumer project against it, and run it.
+# small consumer project against it, and run it. The consumer is compiled and linked as this build was (its
+# compiler and flags): static libraries built with a sanitizer (scripts/sanitize.sh) need its runtime.
 add_test(NAME package_find_package_after_install
   COMMAND ${CMAKE_COMMAND}
     -DBUILD_DIR=${CMAKE_BINARY_DIR}
+    "-DCONSUMER_CXX=${CMAKE_CXX_COMPILER}"
+    "-DCONSUMER_CXX_FLAGS=${CMAKE_CXX_FLAGS}"
+    "-DCONSUMER_LINKER_FLAGS=${CMAKE_EXE_LINKER_FLAGS}"
     -DCONSUMER_SRC=${CMAKE_CURRENT_SOURCE_DIR}/consumer
     -DWORK=${CMAKE_BINARY_DIR}/test_tmp/package
     -P ${CMAKE_CURRENT_SOURCE_DIR}/check_package.cmake)
