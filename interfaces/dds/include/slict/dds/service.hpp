@@ -43,7 +43,8 @@ class ServiceServer {
     SLICT_RETURN_IF_ERROR(executor.add_reader(s->requests_.handle(), [self] { self->serve(); }));
     return s;
   }
-  uint64_t served() const { return served_; }
+  /// Requests answered so far (any thread may ask while the executor serves).
+  uint64_t served() const { return served_.load(std::memory_order_relaxed); }
 
  private:
   ServiceServer() = default;
@@ -83,7 +84,7 @@ class ServiceServer {
   Reader<Req> requests_;
   Writer<Resp> replies_;
   Handler handler_;
-  uint64_t served_ = 0;
+  std::atomic<uint64_t> served_{0};  // written on the executor's thread, read by any
   std::vector<dds_guid_t> not_waited_for_;
 };
 
