@@ -47,7 +47,11 @@ if [ "$tsan" = 1 ]; then
   slict_configure_tsan "$build"
   cmake --build "$build" -j"$jobs" ${SLICT_SANITIZE_TARGETS:+--target $SLICT_SANITIZE_TARGETS}
   export TSAN_OPTIONS="suppressions=$supp/tsan.supp:halt_on_error=1:exitcode=89:second_deadlock_stack=1"
-  echo "sanitize.sh: ctest -L dds under TSan in $build"
-  (cd "$build" && ctest --output-on-failure --timeout 2700 -L dds "${ctest_args[@]}") || status=1
+  # On one CPU: oneTBB (uninstrumented) then runs every parallel_for on the calling thread, whose hand-offs TSan
+  # cannot see (tsan.supp says why); DDS's and slict's own threads still interleave.
+  one_cpu=()
+  command -v taskset >/dev/null && one_cpu=(taskset -c 0)
+  echo "sanitize.sh: ctest -L dds under TSan in $build${one_cpu:+ (one CPU)}"
+  (cd "$build" && "${one_cpu[@]}" ctest --output-on-failure --timeout 2700 -L dds "${ctest_args[@]}") || status=1
 fi
 exit $status
