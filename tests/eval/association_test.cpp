@@ -81,13 +81,8 @@ std::vector<StampedPose> uniform_motion_at(double first_s, double step_s, int n)
   return out;
 }
 
-double largest_difference(const std::vector<Pose>& a, const std::vector<Pose>& b) {
-  double worst = 0;
-  for (size_t i = 0; i < a.size(); ++i) {
-    worst = std::max({worst, (a[i].p - b[i].p).norm(), a[i].q.angularDistance(b[i].q)});
-  }
-  return worst;
-}
+/// The larger of the position difference (m) and the rotation difference (rad).
+double difference(const Pose& a, const Pose& b) { return std::max((a.p - b.p).norm(), a.q.angularDistance(b.q)); }
 
 TEST(AssociationInterpolated, ASparseReferenceGetsTheEstimateInterpolatedAtItsStamps) {
   // Reference at 10 Hz from 0 s; estimate states every 25 ms from 5 ms, off every reference stamp (slict's
@@ -103,8 +98,8 @@ TEST(AssociationInterpolated, ASparseReferenceGetsTheEstimateInterpolatedAtItsSt
   EXPECT_EQ(p.stamps.front(), ref.front().stamp);
   EXPECT_EQ(p.stamps[5], ref[5].stamp);
   for (size_t i = 1; i + 1 < p.ref.size(); ++i) {
-    EXPECT_LT(largest_difference({p.est[i]}, {p.ref[i]}), 1e-9) << i;
-    EXPECT_LT(largest_difference({p.ref[i]}, {ref[i].pose}), 1e-12) << i;
+    EXPECT_LT(difference(p.est[i], p.ref[i]), 1e-9) << i;
+    EXPECT_LT(difference(p.ref[i], ref[i].pose), 1e-12) << i;
   }
   EXPECT_EQ(p.association.pairs[1].ref, 1u);
   EXPECT_EQ(p.association.pairs[1].est, 4u);  // 0.080 and 0.105 s (estimate 3 and 4) around 0.1 s: 4 is nearer
@@ -129,7 +124,7 @@ TEST(AssociationInterpolated, ADenseReferenceIsInterpolatedAtTheEstimatesStamps)
   for (size_t i = 0; i < p.est.size(); ++i) {
     EXPECT_EQ(p.stamps[i], est[i].stamp);
     EXPECT_EQ(p.association.pairs[i].est, i);
-    EXPECT_LT(largest_difference({p.est[i]}, {p.ref[i]}), 1e-9) << i;
+    EXPECT_LT(difference(p.est[i], p.ref[i]), 1e-9) << i;
   }
   // The reference poses outside the estimate's span by more than the tolerance (0.9575 .. 1.0 s: 0.9625 on).
   EXPECT_EQ(p.association.unmatched_ref, 8u);

@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "slict/msgs/cloud_decode.hpp"
 #include "slict/msgs/ros_msgs.hpp"
 
 namespace slict::msgs::testing {
@@ -50,7 +51,7 @@ class CloudBuilder {
     for (size_t i = 0; i < points_.size(); ++i) {
       for (size_t f = 0; f < m.fields.size() && f < points_[i].size(); ++f) {
         // A field reaching past point_step (a bad layout the decoder must refuse) has no bytes to write.
-        if (size_t{m.fields[f].offset} + size_of(m.fields[f].datatype) > m.point_step) continue;
+        if (size_t{m.fields[f].offset} + datatype_size(m.fields[f].datatype) > m.point_step) continue;
         write(m.data.data() + i * m.point_step + m.fields[f].offset, m.fields[f].datatype, points_[i][f], m.is_bigendian);
       }
     }
@@ -63,16 +64,6 @@ class CloudBuilder {
     uint8_t b[sizeof(T)];
     std::memcpy(b, &v, sizeof(T));
     for (size_t i = 0; i < sizeof(T); ++i) p[i] = big ? b[sizeof(T) - 1 - i] : b[i];  // host is little-endian
-  }
-  static size_t size_of(uint8_t type) {
-    switch (type) {
-      case PointFieldMsg::kInt8:
-      case PointFieldMsg::kUint8: return 1;
-      case PointFieldMsg::kInt16:
-      case PointFieldMsg::kUint16: return 2;
-      case PointFieldMsg::kFloat64: return 8;
-      default: return 4;
-    }
   }
   static void write(uint8_t* p, uint8_t type, double v, bool big) {
     switch (type) {
