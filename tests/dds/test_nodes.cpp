@@ -3,6 +3,8 @@
 // waits; the Child destructor kills what is left).
 #include <unistd.h>
 
+#include <map>
+
 #include "node_fixture.hpp"
 
 namespace slict::test {
@@ -52,6 +54,8 @@ TEST(DdsNodes, TheOdometryProcessPublishesSlictOfflinesPosesPoseForPose) {
 
 struct ThreeProcessRun {
   double ate = 0;
+  double largest_move_left = 0;  // m: the map server's keyframes against the loop server's final pose graph
+  size_t compared_with_graph = 0;
   long odometry_corrections = 0, map_corrections = 0, map_keyframes = 0, odometry_keyframes = 0;
 };
 
@@ -89,10 +93,23 @@ ThreeProcessRun run_three(const Sequence& seq, const fs::path& dir, uint32_t dom
   out.map_corrections = summary_number(logs, "map server:", "corrections applied");
   out.map_keyframes = summary_number(logs, "map server:", "keyframes");
   const fs::path map_dir = dir / (container ? "container" : "map");
-  out.ate = ate(read_tum(map_dir / "keyframes.tum"), seq.gt);
-  std::printf("%s: %ld keyframes in the map (%ld made), corrections %ld (odometry) / %ld (map server), ATE %.4f m\n",
+  const auto map_keyframes = read_tum(map_dir / "keyframes.tum");
+  out.ate = ate(map_keyframes, seq.gt);
+  // The loop server's final pose graph, keyframe by keyframe (the same stamps: one robot).
+  const auto graph = read_tum(dir / (container ? "container" : "loop") / "pose_graph.tum");
+  std::map<int64_t, Eigen::Vector3d> graph_at;
+  for (const StampedPose& g : graph) graph_at[g.stamp.ns()] = g.pose.p;
+  for (const StampedPose& k : map_keyframes) {
+    const auto it = graph_at.find(k.stamp.ns());
+    if (it == graph_at.end()) continue;
+    ++out.compared_with_graph;
+    out.largest_move_left = std::max(out.largest_move_left, (k.pose.p - it->second).norm());
+  }
+  std::printf("%s: %ld keyframes in the map (%ld made), corrections %ld (odometry) / %ld (map server), ATE %.4f m; "
+              "%zu keyframes within %.4f m of the loop server's pose graph\n",
               container ? "container" : "three processes", out.map_keyframes, out.odometry_keyframes,
-              out.odometry_corrections, out.map_corrections, out.ate);
+              out.odometry_corrections, out.map_corrections, out.ate, out.compared_with_graph,
+              out.largest_move_left);
   return out;
 }
 
@@ -118,15 +135,27 @@ fs::path* DdsLoop::dir_ = nullptr;
 Sequence* DdsLoop::seq_ = nullptr;
 double DdsLoop::offline_ate_ = 0;
 
-/// Corrections reached the odometry and the map server, no keyframe was lost, and the map server's final
-/// keyframe poses have an ATE at most 1.3 x slict_offline's on the same bag and configuration. (The bar was
-/// 1.2 x while slict_offline gave 3.2 mm here; since the odometry estimates gravity's direction it gives
-/// 2.3 mm, and the asynchronous run, whose corrections arrive keyframes later, 2.8 mm as before.)
+/// Corrections reached the odometry and the map server, no keyframe was lost, the map server holds the loop
+/// server's corrected poses, and its keyframe ATE is near slict_offline's on the same bag and configuration.
+///
+/// The map against the pose graph does not depend on timing: a correction carries every keyframe's pose and
+/// the map server moves a keyframe once its pose differs by loop.apply.min_translation (2 mm, the default sim.yaml keeps) or
+/// more, so every keyframe ends within that of the graph's final pose (corrections here move keyframes by up to
+/// 3.4 cm: one the map server missed shows). The ATE does depend on timing: over DDS a correction reaches the
+/// odometry keyframes after the loop it closes, and the keyframes made meanwhile move rigidly with their frame
+/// (odometry_epochs.hpp). slict_offline runs lock step (2.3 mm here); the in-process model of that delay
+/// (tests/offline LoopAsync) gives 2.6-2.9 mm for delays of 1 to 40 keyframes, and this run measured 2.4 mm on
+/// an idle machine and 3.1-3.2 mm beside a second DDS test (ctest -j2) or two busy loops. Without loop closure
+/// the odometry gives 2.8 mm on this short loop: the ATE bar (1.6 x, over the 1.39 x measured beside another test)
+/// bounds the cost of the delay; the graph
+/// comparison is what shows the corrections arrived.
 void expect_like_offline(const ThreeProcessRun& r, double offline_ate) {
   EXPECT_GE(r.odometry_corrections, 1);
   EXPECT_GE(r.map_corrections, 1);
   EXPECT_EQ(r.map_keyframes, r.odometry_keyframes);
-  EXPECT_LE(r.ate, 1.3 * offline_ate) << "offline " << offline_ate;
+  EXPECT_EQ(r.compared_with_graph, static_cast<size_t>(r.map_keyframes));
+  EXPECT_LE(r.largest_move_left, 0.002 + 1e-6);
+  EXPECT_LE(r.ate, 1.6 * offline_ate) << "offline " << offline_ate;
 }
 
 TEST_F(DdsLoop, ThreeProcessesCorrectTheMapLikeSlictOffline) {
