@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "clock_steps.hpp"
+#include "publication_order.hpp"
 
 namespace slict::odometry::detail {
 namespace {
@@ -234,6 +235,91 @@ TEST_F(ClockStepsTest, HeldScansAreBoundedAndFlushedAtTheEnd) {
   small.flush(restamp, pass, report);
   EXPECT_EQ(small.held(), 0u);
   EXPECT_EQ(passed, 8u);
+}
+
+// PublicationOrder (odometry/node/src/publication_order.hpp): one turn's samples, taken reader by reader,
+// go into ClockSteps in the order they were published.
+
+/// 12 s of both streams with every stamp from 5 s on shifted by `jump`, published at their data time, taken in
+/// turns of `turn` s the way slict_odometry takes its readers (every scan of the turn, then every IMU sample),
+/// into ClockSteps directly or through PublicationOrder; `timed`: the samples carry their source timestamps.
+std::vector<ClockSteps<Sample>::Step> steps_of_backlog(double turn, double jump, bool ordered, bool timed = true) {
+  ClockSteps<Sample> clock{{kImu, kLidar}, Duration::seconds(5), Duration::seconds(2)};
+  PublicationOrder<Sample> order(2);
+  std::vector<ClockSteps<Sample>::Step> steps;
+  auto into_clock = [&](Sample s, Time stamp) {
+    clock.add(s.stream, s, stamp, [](Sample& x, Time internal) { x.stamp = internal; }, [](Sample) {},
+              [&](const ClockSteps<Sample>::Step& x) { steps.push_back(x); });
+  };
+  auto take = [&](size_t stream, long k) {  // sample k (a 5 ms tick) of `stream`
+    const double t = static_cast<double>(k) / 200.0;
+    const Time stamp = Time::from_seconds(t + (t >= 5 ? jump : 0.0));
+    const int64_t published = timed ? Time::from_seconds(t).ns() : -1;
+    if (ordered) {
+      order.add(stream, Sample{stream, stamp}, stamp, published);
+    } else {
+      into_clock(Sample{stream, stamp}, stamp);
+    }
+  };
+  const long per_turn = std::lround(turn * 200);
+  for (long first = 0; first < 12 * 200; first += per_turn) {
+    const long last = std::min<long>(12 * 200, first + per_turn);
+    for (long k = first; k < last; ++k) {
+      if (k % 20 == 0) take(1, k);
+    }
+    for (long k = first; k < last; ++k) take(0, k);
+    order.release(into_clock);
+  }
+  return steps;
+}
+
+TEST(PublicationOrder, ABacklogTakenReaderByReaderStillShowsAClockStepOfEveryStreamAsOne) {
+  for (const double jump : {10.0, -10.0}) {
+    for (const double turn : {0.05, 1.0, 6.0, 12.0}) {
+      SCOPED_TRACE("turn " + std::to_string(turn) + " s, jump " + std::to_string(jump) + " s");
+      const auto steps = steps_of_backlog(turn, jump, true);
+      ASSERT_EQ(steps.size(), 2u);
+      EXPECT_EQ(steps[0].stream, 0u);  // the IMU's sample after the step was published first
+      for (const auto& s : steps) {
+        EXPECT_EQ(s.kind, Kind::kClock);
+        EXPECT_NEAR(s.offset.seconds(), jump, 1e-9);
+      }
+    }
+  }
+  // What reader order alone made of it once a turn held more than the 5 s forward threshold: a gap.
+  const auto unordered = steps_of_backlog(6.0, 10.0, false);
+  ASSERT_FALSE(unordered.empty());
+  EXPECT_EQ(unordered[0].kind, Kind::kGap);
+  // Without source timestamps the reader order stays (a short turn: still one clock step per stream).
+  const auto untimed = steps_of_backlog(0.05, 10.0, true, false);
+  ASSERT_EQ(untimed.size(), 2u);
+  EXPECT_EQ(untimed[0].kind, Kind::kClock);
+}
+
+TEST(PublicationOrder, EachStreamKeepsItsOwnOrderAndTheStreamsMergeBySourceTime) {
+  PublicationOrder<Sample> order(3);
+  // Stream 2's publisher clock steps back within the turn: its samples keep their order all the same.
+  order.add(2, Sample{2, Time::from_seconds(1)}, Time::from_seconds(1), 300);
+  order.add(2, Sample{2, Time::from_seconds(2)}, Time::from_seconds(2), 100);
+  order.add(1, Sample{1, Time::from_seconds(3)}, Time::from_seconds(3), 200);
+  order.add(0, Sample{0, Time::from_seconds(4)}, Time::from_seconds(4), 200);
+  order.add(0, Sample{0, Time::from_seconds(5)}, Time::from_seconds(5), 400);
+  EXPECT_EQ(order.size(), 5u);
+  std::vector<double> got;
+  order.release([&](Sample s, Time stamp) {
+    EXPECT_EQ(s.stamp, stamp);
+    got.push_back(stamp.seconds());
+  });
+  // 0@200 and 1@200 tie: the lower stream first; 2's first (300) holds its second (100) behind it.
+  EXPECT_EQ(got, (std::vector<double>{4, 3, 1, 2, 5}));
+  EXPECT_EQ(order.size(), 0u);
+  // A sample without a source timestamp: one stream after the other, each in its order.
+  order.add(1, Sample{1, Time::from_seconds(1)}, Time::from_seconds(1), 5);
+  order.add(0, Sample{0, Time::from_seconds(2)}, Time::from_seconds(2), -1);
+  order.add(1, Sample{1, Time::from_seconds(3)}, Time::from_seconds(3), 1);
+  got.clear();
+  order.release([&](Sample, Time stamp) { got.push_back(stamp.seconds()); });
+  EXPECT_EQ(got, (std::vector<double>{2, 1, 3}));
 }
 
 }  // namespace

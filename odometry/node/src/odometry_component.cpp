@@ -15,6 +15,7 @@
 #include "slict/msgs/cloud_decode.hpp"
 #include "slict/odometry/odometry_epochs.hpp"
 #include "clock_steps.hpp"
+#include "publication_order.hpp"
 #include "resend_policy.hpp"
 #include "sensor_merge.hpp"
 
@@ -83,6 +84,7 @@ struct OdometryComponent::Impl {
 
   std::unique_ptr<detail::SensorMerge> merge;
   std::unique_ptr<detail::ClockSteps<detail::SensorEvent>> clock;  // ahead of the merge: clock steps taken out
+  std::unique_ptr<detail::PublicationOrder<detail::SensorEvent>> taken_order;  // one take_all()'s samples
   dds::Executor* executor = nullptr;
   Eigen::Vector3d last_gyro_body = Eigen::Vector3d::Zero();
   std::vector<std::optional<Time>> fed_scan;  // per lidar: the newest scan stamp passed to the synchroniser
@@ -105,7 +107,7 @@ struct OdometryComponent::Impl {
     }
   }
 
-  void on_cloud(size_t index, const dds::PointCloud2Dds& m) {
+  void on_cloud(size_t index, const dds::PointCloud2Dds& m, int64_t source_ns) {
     count(&OdometryComponentStats::clouds);
     const LidarOptions& lo = options.sensors.lidars[index];
     auto decoded = msgs::decode_cloud(dds::layout_of(m), dds::cloud_bytes(m), lo, static_cast<uint8_t>(index));
@@ -119,10 +121,10 @@ struct OdometryComponent::Impl {
     e.priority = 1 + static_cast<int>(index);
     e.lidar = index;
     e.data = std::move(decoded->cloud);
-    step_clock(std::move(e), stamp);
+    taken_order->add(1 + index, std::move(e), stamp, source_ns);
   }
 
-  void on_imu(const dds::ImuDds& m) {
+  void on_imu(const dds::ImuDds& m, int64_t source_ns) {
     count(&OdometryComponentStats::imu);
     auto sample = msgs::decode_imu_sample(dds::from_dds(m), options.sensors.imu);
     if (!sample.ok()) {
@@ -133,7 +135,7 @@ struct OdometryComponent::Impl {
     e.delivery = sample->stamp;
     e.priority = 0;
     e.data = imu_in_body(*sample, options.sensors.imu.T_body_imu);
-    step_clock(std::move(e), sample->stamp);
+    taken_order->add(0, std::move(e), sample->stamp, source_ns);
   }
 
   const std::string& topic_of(size_t stream) const {
@@ -240,9 +242,15 @@ struct OdometryComponent::Impl {
   }
   static constexpr size_t kEventsPerTurn = 400;
 
+  /// What the readers hold now, into ClockSteps in the order it was published (publication_order.hpp).
   void take_all() {
-    for (size_t i = 0; i < lidars.size(); ++i) lidars[i].take([this, i](const dds::PointCloud2Dds& msg) { on_cloud(i, msg); });
-    imu.take([this](const dds::ImuDds& msg) { on_imu(msg); });
+    for (size_t i = 0; i < lidars.size(); ++i) {
+      lidars[i].take([this, i](const dds::PointCloud2Dds& msg, const dds_sample_info_t& info) {
+        on_cloud(i, msg, info.source_timestamp);
+      });
+    }
+    imu.take([this](const dds::ImuDds& msg, const dds_sample_info_t& info) { on_imu(msg, info.source_timestamp); });
+    taken_order->release([this](detail::SensorEvent e, Time stamp) { step_clock(std::move(e), stamp); });
   }
 
   bool release(bool flush, size_t max = SIZE_MAX) {
@@ -462,6 +470,7 @@ Result<std::unique_ptr<OdometryComponent>> OdometryComponent::create(std::shared
   std::vector<Duration> periods{Duration::seconds(1.0 / o.sensors.imu.rate_hz)};
   for (const LidarOptions& lo : o.sensors.lidars) periods.push_back(lo.sweep_period);
   m.clock = std::make_unique<detail::ClockSteps<detail::SensorEvent>>(periods, kClockJumpForward, o.reorder_window);
+  m.taken_order = std::make_unique<detail::PublicationOrder<detail::SensorEvent>>(periods.size());
   for (const LidarOptions& lo : o.sensors.lidars) {
     SLICT_ASSIGN_OR_RETURN(auto r, dds::Reader<dds::PointCloud2Dds>::create(p, dds::ros_topic(lo.topic), o.sensor_qos));
     m.lidars.push_back(std::move(r));
