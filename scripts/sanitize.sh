@@ -38,15 +38,20 @@ if [ "$asan" = 1 ]; then
   export ASAN_OPTIONS="detect_leaks=1:abort_on_error=0:exitcode=86:detect_stack_use_after_return=1:check_initialization_order=1"
   export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1:exitcode=87"
   export LSAN_OPTIONS="suppressions=$supp/lsan.supp:print_suppressions=0:exitcode=88"
+  # The multi-process tests' stop bounds are the normal build's; under ASan the odometry runs 6.7x slower
+  # (README "Sanitizers"), so they are scaled (tests/dds/node_fixture.hpp, time_scale()).
+  export SLICT_TEST_TIME_SCALE=7
   echo "sanitize.sh: ctest under ASan + UBSan + LSan in $build"
   (cd "$build" && ctest --output-on-failure --timeout 2700 "${ctest_args[@]}") || status=1
-  unset ASAN_OPTIONS UBSAN_OPTIONS LSAN_OPTIONS
+  unset ASAN_OPTIONS UBSAN_OPTIONS LSAN_OPTIONS SLICT_TEST_TIME_SCALE
 fi
 if [ "$tsan" = 1 ]; then
   build=${SLICT_TSAN_BUILD:-$here/build-tsan}
   slict_configure_tsan "$build"
   cmake --build "$build" -j"$jobs" ${SLICT_SANITIZE_TARGETS:+--target $SLICT_SANITIZE_TARGETS}
   export TSAN_OPTIONS="suppressions=$supp/tsan.supp:halt_on_error=1:exitcode=89:second_deadlock_stack=1"
+  # TSan on one CPU: the stops measured 3-7x the normal build's bounds (README "Sanitizers").
+  export SLICT_TEST_TIME_SCALE=10
   # On one CPU: oneTBB (uninstrumented) then runs every parallel_for on the calling thread, whose hand-offs TSan
   # cannot see (tsan.supp says why); DDS's and slict's own threads still interleave.
   one_cpu=()

@@ -9,6 +9,9 @@
 #include <cerrno>
 #include <csignal>
 #include <chrono>
+#include <cmath>
+#include <cstdint>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -279,8 +282,24 @@ inline std::vector<std::string> node_argv(const char* bin, uint32_t domain, cons
   return a;
 }
 
-/// SIGINT, then the exit within `bound`; returns the log.
+/// How much slower than the normal build the processes run: SLICT_TEST_TIME_SCALE (a number >= 1; unset: 1).
+/// scripts/sanitize.sh sets it for the sanitizer builds, whose every process runs several times slower, so that
+/// the stop bounds below, which hold the normal build to a prompt stop, mean the same there.
+inline double time_scale() {
+  const char* v = std::getenv("SLICT_TEST_TIME_SCALE");
+  if (v == nullptr || *v == '\0') return 1.0;
+  char* end = nullptr;
+  const double s = std::strtod(v, &end);
+  if (end == v || *end != '\0' || !std::isfinite(s) || s < 1.0) {
+    ADD_FAILURE() << "SLICT_TEST_TIME_SCALE='" << v << "' is not a number >= 1";
+    return 1.0;
+  }
+  return s;
+}
+
+/// SIGINT, then the exit within `bound` (times time_scale()); returns the log.
 inline std::string stop(Child& c, std::chrono::milliseconds bound = 2500ms) {
+  bound = std::chrono::milliseconds(static_cast<int64_t>(static_cast<double>(bound.count()) * time_scale()));
   const auto t0 = std::chrono::steady_clock::now();
   c.signal(SIGINT);
   const auto rc = c.wait(bound + 5000ms);
