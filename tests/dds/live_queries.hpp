@@ -88,12 +88,15 @@ void copy_reply_header(Copy& out, const Reply& r) {
   out.keyframes = r.keyframes;
 }
 
+/// How long a reply may take while the map server takes keyframes in (time_scale(): sanitizer builds).
+inline Duration reply_bound() { return Duration::seconds(20.0 * time_scale()); }
+
 inline SurfelReply query(QueryClient& c, const dds::QuerySurfelsRequestDds& req) {
   SurfelReply out;
   const Status s = c.call(req, [&](const dds::QuerySurfelsResponseDds& r) {
     copy_reply_header(out, r);
     for (uint32_t i = 0; i < r.surfels._length; ++i) out.surfels.push_back(from_dds(r.surfels._buffer[i]));
-  }, Duration::seconds(20));
+  }, reply_bound());
   EXPECT_TRUE(s.ok()) << s.error().message;
   return out;
 }
@@ -106,7 +109,7 @@ inline AssociateReply associate(AssociateClient& c, std::vector<geometry_msgs_ms
   const Status s = c.call(req, [&](const dds::AssociateResponseDds& r) {
     copy_reply_header(out, r);
     out.associations.assign(r.associations._buffer, r.associations._buffer + r.associations._length);
-  }, Duration::seconds(20));
+  }, reply_bound());
   EXPECT_TRUE(s.ok()) << s.error().message;
   return out;
 }
