@@ -74,8 +74,11 @@ void run_with_loop_outage(uint32_t domain, uint32_t reference_domain, const std:
                  (dir / "odometry.log").string());
   Child map(node_argv(SLICT_MAP_SERVER_BIN, domain, {}, {"--store", map_store, "--snapshot-period", "0"}),
             (dir / "map.log").string());
+  // delivery.gap_wait (10 s) is the loop server's own wall-clock bound on a missing id: in a sanitizer build,
+  // where the odometry's re-sends come several times slower, it scales with the tests' bounds (time_scale()).
+  const std::string gap_wait = "delivery.gap_wait=" + std::to_string(10.0 * time_scale());
   auto loop_server = [&](int run) {
-    return Child(node_argv(SLICT_LOOP_SERVER_BIN, domain, {}, {"--store", loop_store}),
+    return Child(node_argv(SLICT_LOOP_SERVER_BIN, domain, {}, {"--store", loop_store, "--set", gap_wait}),
                  (dir / ("loop_" + std::to_string(run) + ".log")).string());
   };
   Child loop = loop_server(0);
