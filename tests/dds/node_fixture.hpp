@@ -103,6 +103,13 @@ inline double ate(const std::vector<StampedPose>& est, const std::string& gt) {
   return e.ok() ? e->ate.translation_m.rmse : 1e9;
 }
 
+/// The log from its summary line (the line starting with `prefix`) on, or a note that it has none.
+inline std::string summary_of(const std::string& log, const std::string& prefix) {
+  const size_t at = log.rfind("\n" + prefix);
+  if (at != std::string::npos) return log.substr(at + 1);
+  return log.rfind(prefix, 0) == 0 ? log : "(no line starting with '" + prefix + "' in the log)";
+}
+
 /// The first number after `key` in the line starting with `prefix`, e.g. ("map server:", "corrections applied").
 inline long summary_number(const std::string& log, const std::string& prefix, const std::string& before_key) {
   std::istringstream in(log);

@@ -118,8 +118,8 @@ void run_with_loop_outage(uint32_t domain, uint32_t reference_domain, const std:
   stop(map, 5000ms);
   std::printf("loop server %s for %lld s: %zu keyframes made meanwhile\n%s\n%s\n",
               outage == Outage::kFrozen ? "stopped" : "killed and restarted", static_cast<long long>(away.count()),
-              made_meanwhile, odometry_log.substr(odometry_log.find("odometry (robot 0):")).c_str(),
-              loop_log.substr(loop_log.find("loop server:")).c_str());
+              made_meanwhile, summary_of(odometry_log, "odometry (robot 0):").c_str(),
+              summary_of(loop_log, "loop server:").c_str());
   EXPECT_GT(made_meanwhile, 10u);
   EXPECT_EQ(summary_number(odometry_log, "odometry (robot 0):", "lost"), 0) << odometry_log;
   EXPECT_EQ(summary_number(odometry_log, "odometry (robot 0):", "unacknowledged"), 0) << odometry_log;
