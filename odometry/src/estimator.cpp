@@ -368,7 +368,9 @@ void Estimator::Impl::associate(ScanReport& report, bool all_scans) {
   lap_deskew.add(&StageTimes::deskew, report);
   const Lap lap_associate;
   mapping::AssociationBatch batch;
-  arena.run([&] { map.associate_batch(world, ranges, map.options().association, batch); });
+  mapping::AssociationOptions association = map.options().association;
+  if (opt.degenerate_keep_all && degeneracy.degenerate()) association.keep = mapping::AssociationKeep::kAll;
+  arena.run([&] { map.associate_batch(world, ranges, association, batch); });
   lap_associate.add(&StageTimes::associate, report);
   report.associated = batch.associated_points();
   report.associations_per_depth.assign(static_cast<size_t>(map.options().depth_max + 1), 0);

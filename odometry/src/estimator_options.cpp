@@ -51,6 +51,9 @@ void EstimatorOptions::describe(FieldVisitor& v) {
   v.field("degeneracy_remap", degeneracy_remap,
           "degenerate directions are left to the IMU (lidar factors projected off them, accelerometer bias held "
           "along them); else only reported");
+  v.field("degenerate_keep_all", degenerate_keep_all,
+          "while the window's last analysis found a degenerate direction, associate every passing scale "
+          "(map.association.keep: all) instead of the configured keep");
   v.field("gravity_tilt_sigma", gravity_tilt_sigma, Range::closed(0.0, 0.5),
           "rad, prior standard deviation of gravity's direction in the map frame at the start, which is then "
           "estimated (0: gravity held along the map's -z)");

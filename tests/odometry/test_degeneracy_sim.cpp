@@ -12,6 +12,7 @@
 #include <sstream>
 
 #include <Eigen/Core>
+#include <nlohmann/json.hpp>
 
 #include "slict/interfaces/options_yaml.hpp"
 #include "slict/offline/pipeline.hpp"
@@ -87,6 +88,33 @@ TEST(DegeneracySim, CorridorIsReportedAlongItsAxisAndTheImuCarriesIt) {
   // Measured (8 s, 6.8 m walked): 0.022 m with the handling and gravity from the whole 2 s still span;
   // 0.09 m with the handling and a 0.3 s initialisation, 0.39 m when the degeneracy is only reported.
   EXPECT_LT(run.summary.ate_rmse_m, 0.05);
+}
+
+/// Surfel associations of the run (every depth), from its report.json.
+long associations(const std::string& tag) {
+  std::ifstream in(fs::path(SLICT_TEST_TMP_DIR) / "degeneracy" / tag / "run" / "report.json");
+  const nlohmann::json report = nlohmann::json::parse(in, nullptr, false);
+  if (report.is_discarded() || !report.contains("associations_per_depth")) return -1;
+  long n = 0;
+  for (const auto& v : report["associations_per_depth"]) n += v.get<long>();
+  return n;
+}
+
+TEST(DegeneracySim, InACorridorEveryPassingScaleHoldsTheWeakDirectionsBetterThanTheFinestAlone) {
+  // odometry.degenerate_keep_all (on in every shipped configuration): while the window is degenerate the
+  // association keeps every passing scale, not only the finest (config/sim.yaml's keep: finest). Measured on
+  // this 12 s corridor: ATE 0.059 m against 0.108 m, 5.3x the associations; 60 s: 0.67 m against 3.59 m.
+  const SimRun all = simulate_and_run("corridor", 12.0, "corridor12_all");
+  const SimRun finest = simulate_and_run("corridor", 12.0, "corridor12_finest", "", {"odometry.degenerate_keep_all=false"});
+  ASSERT_TRUE(all.summary.evaluated && finest.summary.evaluated);
+  EXPECT_GT(all.summary.degenerate_scans, 100u);
+  EXPECT_EQ(all.summary.degenerate_scans, finest.summary.degenerate_scans);
+  const long n_all = associations("corridor12_all"), n_finest = associations("corridor12_finest");
+  std::printf("corridor 12 s: every scale while degenerate ATE %.4f m (%ld associations), finest %.4f m (%ld)\n",
+              all.summary.ate_rmse_m, n_all, finest.summary.ate_rmse_m, n_finest);
+  EXPECT_GT(n_finest, 0);
+  EXPECT_GT(n_all, 3 * n_finest);
+  EXPECT_LT(all.summary.ate_rmse_m, 0.75 * finest.summary.ate_rmse_m);
 }
 
 TEST(DegeneracySim, UrbanLoopIsNotDegenerate) {

@@ -67,6 +67,11 @@ struct EstimatorOptions final : Options {
   // the accelerometer bias along it is held at its last well-observed value.
   double degeneracy_min_eigenvalue = 0.02;
   bool degeneracy_remap = true;      // handle degenerate directions (else only report them)
+  // While the last analysis found a degenerate direction, the association keeps every passing scale
+  // (mapping::AssociationKeep::kAll, the paper's multi-scale factors) whatever map.association.keep says, until
+  // an analysis finds none: in the simulated corridors the coarse scales hold the weak directions far better
+  // (BENCHMARK.md "Degenerate geometry"), while elsewhere the finest scale alone is the more accurate.
+  bool degenerate_keep_all = true;
   // Gravity's direction in the map frame is estimated (two tilt angles, factors.hpp) with this prior
   // standard deviation at the start, in rad; 0: held along the map's -z. A static start takes the first
   // attitude from the mean specific force, so a horizontal accelerometer bias b tilts it (and the map made
