@@ -313,13 +313,14 @@ TEST(PublicationOrder, EachStreamKeepsItsOwnOrderAndTheStreamsMergeBySourceTime)
   // 0@200 and 1@200 tie: the lower stream first; 2's first (300) holds its second (100) behind it.
   EXPECT_EQ(got, (std::vector<double>{4, 3, 1, 2, 5}));
   EXPECT_EQ(order.size(), 0u);
-  // A sample without a source timestamp: one stream after the other, each in its order.
+  // A sample without a source timestamp: the readers' order, the lidars' streams first, each in its order.
   order.add(1, Sample{1, Time::from_seconds(1)}, Time::from_seconds(1), 5);
   order.add(0, Sample{0, Time::from_seconds(2)}, Time::from_seconds(2), -1);
+  order.add(2, Sample{2, Time::from_seconds(4)}, Time::from_seconds(4), 0);
   order.add(1, Sample{1, Time::from_seconds(3)}, Time::from_seconds(3), 1);
   got.clear();
   order.release([&](Sample, Time stamp) { got.push_back(stamp.seconds()); });
-  EXPECT_EQ(got, (std::vector<double>{2, 1, 3}));
+  EXPECT_EQ(got, (std::vector<double>{1, 3, 4, 2}));
 }
 
 }  // namespace

@@ -9,7 +9,8 @@
 // other. PublicationOrder holds one turn's samples and hands them on ordered by their DDS source timestamps
 // (the writers' clocks when they wrote them: the order they were sent in, whatever their stamps say), each
 // stream's own order kept (a publisher's clock may step too). Without a source timestamp on every sample of the
-// turn the reader order stays.
+// turn the readers' order stays (no fixed order of whole streams is right for every case: the IMU's samples
+// first would make an IMU outage during which the lidar went on look like a clock step).
 #include <cstddef>
 #include <cstdint>
 #include <utility>
@@ -32,25 +33,26 @@ class PublicationOrder {
   }
 
   /// Every held sample to f(Event, Time), each stream's in the order it was taken, the streams merged by source
-  /// timestamp (the lower stream first on a tie; one stream after the other when some sample has none); then
-  /// empty.
+  /// timestamp (the lower stream first on a tie); when some sample has none, in the readers' order: streams
+  /// 1.. (the lidars) one after the other, then stream 0 (the IMU). Then empty.
   template <class F>
   void release(F&& f) {
-    std::vector<size_t> next(held_.size(), 0);
-    for (;;) {
-      size_t pick = held_.size();
-      for (size_t s = 0; s < held_.size(); ++s) {
-        if (next[s] == held_[s].size()) continue;
-        if (pick == held_.size()) {
-          pick = s;
-          if (!all_timed_) break;
-        } else if (held_[s][next[s]].source_ns < held_[pick][next[pick]].source_ns) {
-          pick = s;
-        }
+    if (!all_timed_) {
+      for (size_t k = 1; k <= held_.size(); ++k) {
+        for (Held& h : held_[k % held_.size()]) f(std::move(h.event), h.stamp);
       }
-      if (pick == held_.size()) break;
-      Held& h = held_[pick][next[pick]++];
-      f(std::move(h.event), h.stamp);
+    } else {
+      std::vector<size_t> next(held_.size(), 0);
+      for (;;) {
+        size_t pick = held_.size();
+        for (size_t s = 0; s < held_.size(); ++s) {
+          if (next[s] == held_[s].size()) continue;
+          if (pick == held_.size() || held_[s][next[s]].source_ns < held_[pick][next[pick]].source_ns) pick = s;
+        }
+        if (pick == held_.size()) break;
+        Held& h = held_[pick][next[pick]++];
+        f(std::move(h.event), h.stamp);
+      }
     }
     for (auto& h : held_) h.clear();
     all_timed_ = true;
