@@ -70,7 +70,7 @@ struct EstimatorOptions final : Options {
   // While the last analysis found a degenerate direction, the association keeps every passing scale
   // (mapping::AssociationKeep::kAll, the paper's multi-scale factors) whatever map.association.keep says, until
   // an analysis finds none: in the simulated corridors the coarse scales hold the weak directions far better
-  // (BENCHMARK.md "Degenerate geometry"), while elsewhere the finest scale alone is the more accurate.
+  // (BENCHMARK.md "Every scale while degenerate"), while elsewhere the finest scale alone is the more accurate.
   bool degenerate_keep_all = true;
   // Gravity's direction in the map frame is estimated (two tilt angles, factors.hpp) with this prior
   // standard deviation at the start, in rad; 0: held along the map's -z. A static start takes the first
