@@ -242,6 +242,7 @@ Result<std::vector<ScanReport>> Estimator::Impl::initialize_and_replay(Time t1) 
   slot->x = init.state;
   slot->to_blocks_();
   states.push_back(std::move(slot));
+  accel_bias_hold = init.state.bias_accel;  // what the IMU knows until the lidar observes every direction
   base_id = 0;
   // Gauge: the first pose is fixed by a strong prior; velocity and biases by what initialisation knows.
   prior = std::make_shared<Prior>();

@@ -97,7 +97,10 @@ InitResult initialize_from_imu(const std::vector<ImuSample>& imu, Time t0, Time 
   r.is_static = is_static_start(imu, t0, options, gravity);
   // The specific force of a body at rest points up: R_world_body a_body = +z.
   r.state.q_world_body = Eigen::Quaterniond::FromTwoVectors(r.mean_accel.normalized(), Eigen::Vector3d::UnitZ());
-  if (r.is_static) r.state.bias_gyro = r.mean_gyro;
+  if (r.is_static) {
+    r.state.bias_gyro = r.mean_gyro;
+    r.state.bias_accel = r.mean_accel.normalized() * (r.mean_accel.norm() - gravity);
+  }
   return r;
 }
 

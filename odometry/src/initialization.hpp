@@ -41,8 +41,10 @@ StillSpan still_span(const std::vector<ImuSample>& imu, Time t0, Duration interv
                      const ImuNoise& noise);
 
 /// Averages the samples in [t0, t1]. A static start (is_static_start over the first options.duration)
-/// also gives the gyro bias (the mean rate). A moving start takes gravity from the mean specific force
-/// (good while accelerations average out) and zero biases.
+/// also gives the gyro bias (the mean rate) and the accelerometer bias along gravity (the mean specific
+/// force's norm minus `gravity`; across gravity the bias cannot be told from a tilt and stays zero). A
+/// moving start takes gravity from the mean specific force (good while accelerations average out) and zero
+/// biases.
 InitResult initialize_from_imu(const std::vector<ImuSample>& imu, Time t0, Time t1, const InitOptions& options,
                                double gravity);
 

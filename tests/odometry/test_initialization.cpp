@@ -1,6 +1,7 @@
 // Initialisation from the IMU (odometry/src/initialization.hpp): a static start's still span ends where
-// the body starts to move, and gravity and the gyro bias from that span are as accurate as the noise
-// densities allow (against the analytic standard deviation of a mean of white noise).
+// the body starts to move, and gravity, the gyro bias and the accelerometer bias along gravity from that span
+// are as accurate as the noise densities allow (against the analytic standard deviation of a mean of white
+// noise).
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -159,6 +160,35 @@ TEST(Initialization, GravityAndGyroBiasFromTheStillSpanAreAsGoodAsTheNoiseAllows
   }
 }
 
+TEST(Initialization, AStaticStartMeasuresTheAccelerometerBiasAlongGravity) {
+  // At rest the specific force is R^T g + b_a: its norm minus g gives b_a along gravity; across gravity
+  // b_a is one with a tilt and stays zero (the tilt takes it). Over many seeds the error along gravity
+  // follows sigma_a / sqrt(T), one component of the mean.
+  const ImuNoise noise;
+  const InitOptions opt;
+  const Vector3d bias_accel(0.03, -0.02, 0.04);  // body frame
+  const double span_s = 1.9;
+  double along2 = 0;
+  const int runs = 40;
+  for (int k = 0; k < runs; ++k) {
+    auto imu = at_rest(2.0, static_cast<uint32_t>(300 + k));
+    for (auto& m : imu) m.accel += bias_accel;
+    const InitResult r = initialize_from_imu(imu, kT0, kT0 + Duration::seconds(span_s), opt, kG);
+    ASSERT_TRUE(r.is_static);
+    const Vector3d up_body = r.state.q_world_body.conjugate() * Vector3d::UnitZ();
+    // The estimate lies along the measured gravity, and the specific force less it is g exactly.
+    EXPECT_LT(r.state.bias_accel.cross(up_body).norm(), 1e-12);
+    EXPECT_NEAR((r.mean_accel - r.state.bias_accel).norm(), kG, 1e-9);
+    const Vector3d true_up = kTilt.conjugate() * Vector3d::UnitZ();
+    along2 += std::pow(r.state.bias_accel.dot(up_body) - bias_accel.dot(true_up), 2);
+  }
+  const double T = span_s + 1.0 / 200;
+  const double along_rms = noise.accel_noise / std::sqrt(T);
+  EXPECT_NEAR(std::sqrt(along2 / runs), along_rms, 0.3 * along_rms);
+  // Without the estimate the error would be the bias along gravity itself, about 28 sigma here.
+  EXPECT_GT(std::abs(bias_accel.dot(kTilt.conjugate() * Vector3d::UnitZ())), 20 * along_rms);
+}
+
 TEST(Initialization, AMovingStartIsNotStatic) {
   const ImuNoise noise;
   InitOptions opt;
@@ -173,6 +203,7 @@ TEST(Initialization, AMovingStartIsNotStatic) {
   const InitResult r = initialize_from_imu(imu, kT0, kT0 + opt.duration, opt, kG);
   EXPECT_FALSE(r.is_static);
   EXPECT_EQ(r.state.bias_gyro, Vector3d::Zero());
+  EXPECT_EQ(r.state.bias_accel, Vector3d::Zero());
 }
 
 TEST(Initialization, StillSpanOptionsAreChecked) {
