@@ -85,11 +85,12 @@ run_one() {
   local scenario=$1 seed=$2 noise=$3
   local name=${scenario}_s${seed}
   local bag=$out/seq/$name.bag dir=$out/$tag/$name.$(noise_dir "$noise")
-  if [[ ! -s $bag.done ]]; then
+  # A sequence counts when its marker and its bag are there (the bags may have been deleted to free the disk).
+  if [[ ! -s $bag.done || ! -s $bag ]]; then
     # Several jobs may want the same sequence: the first one to take the lock makes it.
     (
       flock 9
-      if [[ ! -s $bag.done ]]; then
+      if [[ ! -s $bag.done || ! -s $bag ]]; then
         "$sim" --quiet --threads 1 --scenario "$scenario" --seed "$seed" --duration "$duration" --out "$bag" \
           --gt "$out/seq/$name.gt.tum" >"$out/seq/$name.log" 2>&1
         echo ok >"$bag.done"
