@@ -39,6 +39,36 @@ TEST(Time, ExtremeStampsPrintWithoutOverflow) {
   EXPECT_EQ(Time::from_ns(0).to_string(), "0.000000000");
 }
 
+// The split into (sec, nsec) is a floor division over the whole int64 range, nsec in [0, 1e9): near INT64_MIN
+// both the negation in the old sec_part() and nsec_part()'s sec * 1e9 overflowed.
+TEST(Time, ExtremeStampsSplitWithoutOverflow) {
+  const int64_t lo = std::numeric_limits<int64_t>::min(), hi = std::numeric_limits<int64_t>::max();
+  struct Split {
+    int64_t ns, sec, nsec;
+  };
+  // Expected values: Python's floor division and modulo, which are exact on big integers.
+  const Split cases[] = {
+      {lo, -9223372037, 145224192},
+      {lo + 1, -9223372037, 145224193},
+      {lo + 298, -9223372037, 145224490},
+      {lo + 854775808, -9223372036, 0},
+      {int64_t{-1000000001}, -2, 999999999},
+      {int64_t{-1000000000}, -1, 0},
+      {int64_t{-999999999}, -1, 1},
+      {int64_t{-1}, -1, 999999999},
+      {int64_t{0}, 0, 0},
+      {int64_t{1}, 0, 1},
+      {int64_t{999999999}, 0, 999999999},
+      {int64_t{1000000000}, 1, 0},
+      {hi - 1, 9223372036, 854775806},
+      {hi, 9223372036, 854775807}};
+  for (const Split& c : cases) {
+    const Time t = Time::from_ns(c.ns);
+    EXPECT_EQ(t.sec_part(), c.sec) << c.ns;
+    EXPECT_EQ(t.nsec_part(), c.nsec) << c.ns;
+  }
+}
+
 TEST(Time, FromSecondsKeepsMicrosecondsOfUnixTimes) {
   const Time t = Time::from_seconds(1630577758.569490);
   EXPECT_NEAR(static_cast<double>(t.ns() - 1630577758569490000LL), 0.0, 1000.0);

@@ -46,8 +46,12 @@ class Time {
 
   constexpr int64_t ns() const { return ns_; }
   constexpr double seconds() const { return static_cast<double>(ns_) / 1e9; }
-  constexpr int64_t sec_part() const { return ns_ >= 0 ? ns_ / 1000000000 : -((-ns_ + 999999999) / 1000000000); }
-  constexpr int64_t nsec_part() const { return ns_ - sec_part() * 1000000000; }
+  /// Floor division into whole seconds and nanoseconds in [0, 1e9), without overflow over the whole range.
+  constexpr int64_t sec_part() const { return ns_ / 1000000000 - (ns_ % 1000000000 < 0 ? 1 : 0); }
+  constexpr int64_t nsec_part() const {
+    const int64_t r = ns_ % 1000000000;
+    return r < 0 ? r + 1000000000 : r;
+  }
 
   constexpr Time operator+(Duration d) const { return Time(ns_ + d.ns()); }
   constexpr Time operator-(Duration d) const { return Time(ns_ - d.ns()); }
