@@ -356,6 +356,55 @@ std::vector<Keyframe> room_keyframes(size_t n, std::mt19937& rng) {
   return out;
 }
 
+TEST(DdsPersist, AStoppedLoopServerTakesWhatItsReaderStillHolds) {
+  // The executor never runs: the keyframes wait in the component's reader, as the last ones do when a stop
+  // signal comes while the server is busy. finish() takes them: stored and acknowledged, none lost.
+  constexpr uint32_t kDomain = test_domain(17);
+  constexpr size_t kKeyframes = 5;
+  const fs::path dir = tmp_dir("persist_loop_finish");
+  std::mt19937 rng(17);
+  const std::vector<Keyframe> keyframes = room_keyframes(kKeyframes, rng);
+  dds::ParticipantOptions po;
+  po.domain = kDomain;
+  po.name = "test_loop_finish";
+  auto participant = dds::Participant::create(po);
+  ASSERT_TRUE(participant.ok()) << participant.error().to_string();
+  app::SystemOptions options;
+  ASSERT_TRUE(load_options_from_file(config_path("sim.yaml"), options).ok());
+  auto executor = dds::Executor::create(*participant);
+  ASSERT_TRUE(executor.ok());
+  loop::LoopComponentOptions lo;
+  lo.loop = options.loop;
+  lo.store_path = (dir / "loop.db").string();
+  auto component = loop::LoopComponent::create(*participant, **executor, lo);
+  ASSERT_TRUE(component.ok()) << component.error().to_string();
+  auto writer = dds::Writer<dds::KeyframeDds>::create(**participant, "rt/slict/keyframes", dds::QosProfile::kKeyframes);
+  auto witness = dds::Reader<dds::KeyframeDds>::create(**participant, "rt/slict/keyframes", dds::QosProfile::kKeyframes);
+  ASSERT_TRUE(writer.ok() && witness.ok());
+  ASSERT_TRUE(writer->wait_for_readers(2, Duration::seconds(30)));
+  for (const Keyframe& k : keyframes) {
+    auto view = dds::KeyframeView::create(k, "odom");
+    ASSERT_TRUE(view.ok());
+    ASSERT_TRUE(writer->write((*view)->msg).ok());
+  }
+  // Delivered: the second reader of the same participant has them all.
+  size_t seen = 0;
+  ASSERT_TRUE(Listener::wait_until([&] {
+    witness->take([&](const dds::KeyframeDds&) { ++seen; });
+    return seen == kKeyframes;
+  }, 30s)) << seen;
+  EXPECT_EQ((*component)->stats().keyframes, 0u);
+  (*component)->finish();
+  const loop::LoopComponentStats st = (*component)->stats();
+  EXPECT_EQ(st.keyframes, kKeyframes) << (*component)->summary();
+  EXPECT_EQ(st.acks, kKeyframes);
+  EXPECT_EQ(st.store_errors, 0u);
+  component->reset();
+  auto stored = mapping::read_keyframe_store((dir / "loop.db").string());
+  ASSERT_TRUE(stored.ok()) << stored.error().to_string();
+  EXPECT_EQ(stored->keyframes.size(), kKeyframes);
+}
+
 TEST(DdsPersist, MapServerWithTwoCloudsInMemoryHoldsTheMapOfOneWithAll) {
   constexpr uint32_t kDomain = test_domain(14);
   constexpr size_t kKeyframes = 40, kCacheSize = 2;

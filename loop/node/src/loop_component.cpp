@@ -310,6 +310,11 @@ Result<std::unique_ptr<LoopComponent>> LoopComponent::create(std::shared_ptr<dds
   return std::unique_ptr<LoopComponent>(new LoopComponent(std::move(impl)));
 }
 
+void LoopComponent::finish() {
+  Impl& m = *impl_;
+  m.keyframes.take([&m](const dds::KeyframeDds& k) { m.on_keyframe(k); });
+}
+
 LoopComponentStats LoopComponent::stats() const {
   std::lock_guard<std::mutex> lock(impl_->mutex);
   return impl_->stats;

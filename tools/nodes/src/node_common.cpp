@@ -358,7 +358,10 @@ int run_components(const std::string& program, const NodeArgs& args, const Compo
                                                                             : Duration::milliseconds(1000));
     if (!s.ok()) rc = fail(program, s.error().message);
   }
-  if (map) map->finish();  // after the odometry's: in a container its last keyframes are in the reader by now
+  // After the odometry's: in a container its last keyframes are in the readers by now. The loop server's
+  // first, so that a container's map server also takes the corrections of those last keyframes.
+  if (loop) loop->finish();
+  if (map) map->finish();
   if (!args.out.empty()) {
     Status s = ok_status();
     if (odom && s.ok()) s = write_odometry_outputs(*odom, args.out);

@@ -86,6 +86,10 @@ class LoopComponent {
                                                        dds::Executor& executor, LoopComponentOptions options);
   ~LoopComponent();
 
+  /// After the executor stopped: takes what the keyframe reader still holds, as if it had just arrived (each
+  /// goes into the pose graph and the store, is acknowledged, and its corrections are published), so a
+  /// stopped server has every keyframe delivered to it before the stop.
+  void finish();
   LoopComponentStats stats() const;
   /// Per robot: every keyframe's pose-graph pose (in insertion order). Call after the executor stopped.
   std::map<uint32_t, std::vector<std::pair<uint64_t, Pose>>> poses() const;
