@@ -150,6 +150,32 @@ TEST(CdrSample, TheSeedsOfTheDdsFuzzersDecode) {
   EXPECT_EQ(cloud.get().width, 96u);
 }
 
+TEST(CdrSample, TheWidthZeroCloudsTheFuzzersTimedOutOnDecodeToNothing) {
+  // fuzz_dds_sensors and fuzz_dds_keyframe (session 9): clouds of width 0 and billions of rows of row_step 0,
+  // a consistent empty layout, whose every empty row the decoder visited (28 s and 24 s under ASan). They
+  // stay in the fuzzers' corpus, where a libFuzzer timeout would show a relapse.
+  CdrSample<PointCloud2Dds> cloud;
+  ASSERT_TRUE(cloud.decode(corpus_file("fuzz_dds_sensors", "cloud_width0_many_rows")).ok());
+  EXPECT_EQ(cloud.get().width, 0u);
+  EXPECT_GT(cloud.get().height, 1000000u);
+  LidarOptions o;
+  o.time_field = "none";
+  o.missing_time = MissingPointTime::kAzimuth;  // the sample's selector byte (fuzz_dds_sensors.cpp)
+  auto d = msgs::decode_cloud(layout_of(cloud.get()), cloud_bytes(cloud.get()), o);
+  ASSERT_TRUE(d.ok()) << d.error().to_string();
+  EXPECT_TRUE(d->cloud.empty());
+  for (const char* name : {"keyframe_width0_many_rows", "keyframe_width0_many_rows_2"}) {
+    CdrSample<KeyframeDds> kf;
+    ASSERT_TRUE(kf.decode(corpus_file("fuzz_dds_keyframe", name)).ok()) << name;
+    EXPECT_EQ(kf.get().cloud.width, 0u) << name;
+    EXPECT_GT(kf.get().cloud.height, 1000000u) << name;
+    auto k = from_dds(kf.get());
+    if (k.ok()) {
+      EXPECT_TRUE(k->keyframe.cloud_body == nullptr || k->keyframe.cloud_body->empty()) << name;
+    }
+  }
+}
+
 /// A 50-point keyframe in `encoding` whose cloud then claims `width` points over `data` (width x 24 bytes of
 /// row_step), through CDR as a reader gets it.
 void claim(CdrSample<KeyframeDds>& out, KeyframeCloudEncoding encoding, uint32_t width, std::vector<uint8_t>& data) {

@@ -490,6 +490,18 @@ TEST(CloudDecode, EmptyCloudsDecodeToNothing) {
   const Result<DecodedCloud> b = decode_cloud(ouster_builder().build(), open_range());  // fields, no points
   ASSERT_TRUE(b.ok());
   EXPECT_EQ(b->stats.input_points, 0u);
+  // fuzz_dds_sensors: width 0 with 4 G rows of row_step 0 is a consistent empty layout; the decoder used to
+  // visit every empty row (28 s under ASan for a 203-byte sample; the seed is in tools/fuzz/corpus). Only
+  // the result can be checked here: nothing, and no error.
+  PointCloud2Msg rows = ouster_builder().build();
+  rows.width = 0;
+  rows.height = std::numeric_limits<uint32_t>::max();
+  rows.row_step = 0;
+  rows.data.clear();
+  const Result<DecodedCloud> c = decode_cloud(rows, open_range());
+  ASSERT_TRUE(c.ok()) << c.error().to_string();
+  EXPECT_TRUE(c->cloud.empty());
+  EXPECT_EQ(c->stats.input_points, 0u);
 }
 
 TEST(CloudDecode, ImuSample) {

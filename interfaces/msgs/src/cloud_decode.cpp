@@ -294,7 +294,10 @@ Status read_points(const PointCloud2Msg& msg, std::span<const uint8_t> bytes, co
   const bool timed = plan.source == PointTimeSource::kField;
   const uint32_t ot = plan.field.offset;
   const TimeConverter tc = conv;
-  const uint32_t height = msg.height, width = msg.width, step = msg.point_step, row_step = msg.row_step;
+  // A cloud of width 0 has no point in any row however many rows it claims (row_step and the data may then
+  // be 0 with any height): no row is visited, else 4 G empty rows take seconds.
+  const uint32_t height = msg.width == 0 ? 0 : msg.height, width = msg.width, step = msg.point_step,
+                 row_step = msg.row_step;
   const uint8_t* data = bytes.data();
   uint64_t dropped_nan = 0, dropped_zero = 0, dropped_range = 0, bad_ring = 0;
   uint64_t index = 0;
