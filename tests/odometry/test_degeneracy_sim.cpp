@@ -15,6 +15,7 @@
 #include <nlohmann/json.hpp>
 
 #include "slict/interfaces/options_yaml.hpp"
+#include "slict/interfaces/trajectory_io.hpp"
 #include "slict/offline/pipeline.hpp"
 
 namespace slict {
@@ -25,6 +26,7 @@ namespace fs = std::filesystem;
 struct SimRun {
   offline::OfflineSummary summary;
   std::vector<std::vector<std::string>> scans;  // scans.csv rows (header first)
+  std::vector<StampedPose> truth;               // the simulator's body trajectory
 };
 
 SimRun simulate_and_run(const std::string& scenario, double seconds, const std::string& tag,
@@ -49,6 +51,9 @@ SimRun simulate_and_run(const std::string& scenario, double seconds, const std::
     EXPECT_TRUE(parsed.ok()) << o;
     if (parsed.ok()) r.overrides.push_back(*parsed);
   }
+  auto truth = read_trajectory(gt, TrajectoryFormat::kTum);
+  EXPECT_TRUE(truth.ok()) << gt;
+  if (truth.ok()) run.truth = *truth;
   auto summary = offline::run_offline(r);
   EXPECT_TRUE(summary.ok()) << summary.error().to_string();
   if (!summary.ok()) return run;
@@ -68,6 +73,26 @@ size_t column(const SimRun& run, const std::string& name) {
   return static_cast<size_t>(std::find(header.begin(), header.end(), name) - header.begin());
 }
 
+/// The largest error of the scans' positions against the truth in y and z (the corridor's lateral and vertical
+/// directions), both taken from their first pose: the estimate starts at the origin, the truth where the
+/// simulator put the body.
+Eigen::Vector2d largest_lateral_vertical_error(const SimRun& run) {
+  const size_t t = column(run, "t"), px = column(run, "px");
+  Eigen::Vector2d worst = Eigen::Vector2d::Zero();
+  const Eigen::Vector3d truth0 = run.truth.front().pose.p;
+  for (size_t i = 1; i < run.scans.size(); ++i) {
+    const Time stamp = Time::from_seconds(std::stod(run.scans[i][t]));
+    const auto it = std::lower_bound(run.truth.begin(), run.truth.end(), stamp,
+                                     [](const StampedPose& a, Time b) { return a.stamp < b; });
+    if (it == run.truth.end()) continue;
+    const Eigen::Vector3d est(std::stod(run.scans[i][px]), std::stod(run.scans[i][px + 1]),
+                              std::stod(run.scans[i][px + 2]));
+    const Eigen::Vector3d err = est - (it->pose.p - truth0);
+    worst = worst.cwiseMax(Eigen::Vector2d(std::abs(err.y()), std::abs(err.z())));
+  }
+  return worst;
+}
+
 TEST(DegeneracySim, CorridorIsReportedAlongItsAxisAndTheImuCarriesIt) {
   const SimRun run = simulate_and_run("corridor", 8.0, "corridor8");
   ASSERT_TRUE(run.summary.evaluated);
@@ -85,9 +110,16 @@ TEST(DegeneracySim, CorridorIsReportedAlongItsAxisAndTheImuCarriesIt) {
   }
   EXPECT_GT(static_cast<double>(along_x), 0.9 * static_cast<double>(run.scans.size() - 2));
   EXPECT_GE(run.summary.degenerate_scans, run.scans.size() - 2);
-  // Measured (8 s, 6.8 m walked): 0.022 m with the handling and gravity from the whole 2 s still span;
-  // 0.09 m with the handling and a 0.3 s initialisation, 0.39 m when the degeneracy is only reported.
-  EXPECT_LT(run.summary.ate_rmse_m, 0.05);
+  // The observed directions hold: measured (8 s, 6.8 m walked) 3 mm laterally and 21 mm vertically; 67 mm
+  // vertically without the static start's accelerometer bias along gravity (initialization.hpp).
+  const Eigen::Vector2d yz = largest_lateral_vertical_error(run);
+  std::printf("corridor 8 s: ATE %.4f m, largest lateral error %.4f m, vertical %.4f m\n", run.summary.ate_rmse_m,
+              yz.x(), yz.y());
+  EXPECT_LT(yz.x(), 0.02);
+  EXPECT_LT(yz.y(), 0.045);
+  // Along the axis the IMU dead-reckons, and its error over 6 s of walking is chance: ATE 0.022-0.057 m in the
+  // versions measured; 0.39 m when the degeneracy is only reported.
+  EXPECT_LT(run.summary.ate_rmse_m, 0.1);
 }
 
 /// Surfel associations of the run (every depth), from its report.json.
