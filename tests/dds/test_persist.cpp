@@ -319,6 +319,13 @@ TEST(DdsPersist, LoopServerWithThreeKeyframesInMemoryMakesTheSameCorrections) {
   expect_same_corrections(few, every, 1e-12);
 }
 
+Result<std::shared_ptr<dds::Participant>> participant_on(uint32_t domain, const std::string& name) {
+  dds::ParticipantOptions po;
+  po.domain = domain;
+  po.name = name;
+  return dds::Participant::create(po);
+}
+
 /// Keyframes on the walls and floor of a 12 m x 8 m room along a path, and corrections that move all of them.
 std::vector<Keyframe> room_keyframes(size_t n, std::mt19937& rng) {
   std::uniform_real_distribution<double> u(0, 1);
@@ -364,10 +371,7 @@ TEST(DdsPersist, AStoppedLoopServerTakesWhatItsReaderStillHolds) {
   const fs::path dir = tmp_dir("persist_loop_finish");
   std::mt19937 rng(17);
   const std::vector<Keyframe> keyframes = room_keyframes(kKeyframes, rng);
-  dds::ParticipantOptions po;
-  po.domain = kDomain;
-  po.name = "test_loop_finish";
-  auto participant = dds::Participant::create(po);
+  auto participant = participant_on(kDomain, "test_loop_finish");
   ASSERT_TRUE(participant.ok()) << participant.error().to_string();
   app::SystemOptions options;
   ASSERT_TRUE(load_options_from_file(config_path("sim.yaml"), options).ok());
@@ -411,10 +415,7 @@ TEST(DdsPersist, MapServerWithTwoCloudsInMemoryHoldsTheMapOfOneWithAll) {
   const fs::path dir = tmp_dir("persist_cloud_cache");
   std::mt19937 rng(1224);
   const std::vector<Keyframe> keyframes = room_keyframes(kKeyframes, rng);
-  dds::ParticipantOptions po;
-  po.domain = kDomain;
-  po.name = "cloud_cache_test";
-  auto participant = dds::Participant::create(po);
+  auto participant = participant_on(kDomain, "cloud_cache_test");
   ASSERT_TRUE(participant.ok());
   auto executor = dds::Executor::create(*participant);
   ASSERT_TRUE(executor.ok());
