@@ -82,36 +82,43 @@ void run_with_loop_outage(uint32_t domain, uint32_t reference_domain, const std:
                  (dir / ("loop_" + std::to_string(run) + ".log")).string());
   };
   Child loop = loop_server(0);
-  Child play({SLICT_PLAY_BIN, seq.bag, "--domain", std::to_string(domain), "--rate", "1", "--wait-for-subscribers",
-              "1", "--quiet"},
+  // The data comes at 1/time_scale() of real time, and the waits and the outage stretch by time_scale(): an
+  // odometry several times slower (a sanitizer build) then keeps up with the data as the normal build does at 1x,
+  // and the outage spans as much data.
+  const double scale = time_scale();
+  const auto scaled = [scale](std::chrono::milliseconds d) {
+    return std::chrono::milliseconds(static_cast<int64_t>(static_cast<double>(d.count()) * scale));
+  };
+  Child play({SLICT_PLAY_BIN, seq.bag, "--domain", std::to_string(domain), "--rate", std::to_string(1.0 / scale),
+              "--wait-for-subscribers", "1", "--quiet"},
              (dir / "play.log").string());
   const auto loop_acked = [&] { return listener.acked_ids(dds::Acknowledger::kLoopServer); };
-  ASSERT_TRUE(Listener::wait_until([&] { return loop_acked().size() >= 3; }, 120s)) << odometry.log() << loop.log();
+  ASSERT_TRUE(Listener::wait_until([&] { return loop_acked().size() >= 3; }, scaled(120s))) << odometry.log() << loop.log();
 
   const size_t made_before = listener.keyframe_ids().size();
   if (outage == Outage::kFrozen) {
     loop.signal(SIGSTOP);
     const size_t acked_before = loop_acked().size();
-    std::this_thread::sleep_for(away);
+    std::this_thread::sleep_for(scaled(away));
     EXPECT_EQ(loop_acked().size(), acked_before) << "the stopped loop server acknowledged";
     loop.signal(SIGCONT);
   } else {
     loop.signal(SIGKILL);
     ASSERT_TRUE(loop.wait(5s).has_value()) << "the killed loop server did not exit";
-    std::this_thread::sleep_for(away);
+    std::this_thread::sleep_for(scaled(away));
     loop = loop_server(1);
   }
   const size_t made_meanwhile = listener.keyframe_ids().size() - made_before;
-  ASSERT_EQ(play.wait(180s).value_or(-1), 0) << play.log();
+  ASSERT_EQ(play.wait(scaled(180s)).value_or(-1), 0) << play.log();
 
   // The odometry stops re-sending once both servers acknowledged every keyframe: no keyframe for 4 s (four
   // re-send intervals) after the playback. Its summary then says whether any still waits. The listener's own
   // view of the loop server's acknowledgements may miss one sent while it and the thawed server had not found
   // each other again (volatile), which the odometry, had it missed it too, would have had re-sent.
-  ASSERT_TRUE(Listener::wait_until([&] { return listener.acked_ids() == listener.keyframe_ids(); }, 180s))
+  ASSERT_TRUE(Listener::wait_until([&] { return listener.acked_ids() == listener.keyframe_ids(); }, scaled(180s)))
       << listener.acked_ids().size() << " of " << listener.keyframe_ids().size()
       << " keyframes acknowledged by the map server\n" << odometry.log();
-  listener.wait_settled(4s, 240s);
+  listener.wait_settled(4s, scaled(240s));
   std::this_thread::sleep_for(2s);
   const std::string odometry_log = stop(odometry, 12000ms);
   const std::string loop_log = stop(loop, 5000ms);
