@@ -115,10 +115,15 @@ Result<int64_t> resolve_unit(const PointCloud2Msg& msg, const FieldAccess& f, Po
                                ") has no known unit convention; set time_unit");
 }
 
+/// The rows a decoder visits: none when the cloud has width 0, whatever its height says (with row_step and the
+/// data 0 any height is a consistent empty layout, and 4 G empty rows take seconds: the fuzzers' timeouts).
+uint32_t rows_with_points(const PointCloud2Msg& msg) { return msg.width == 0 ? 0 : msg.height; }
+
 /// The largest |value| of the time field, in seconds.
 double max_abs_seconds(const PointCloud2Msg& msg, std::span<const uint8_t> bytes, const FieldAccess& f, int64_t unit_ns) {
   double max_abs = 0;
-  for (uint32_t r = 0; r < msg.height; ++r) {
+  const uint32_t height = rows_with_points(msg);
+  for (uint32_t r = 0; r < height; ++r) {
     const uint8_t* row = bytes.data() + uint64_t{r} * msg.row_step;
     for (uint32_t c = 0; c < msg.width; ++c) {
       const double v = std::fabs(f.read_double(row + uint64_t{c} * msg.point_step));
@@ -294,10 +299,7 @@ Status read_points(const PointCloud2Msg& msg, std::span<const uint8_t> bytes, co
   const bool timed = plan.source == PointTimeSource::kField;
   const uint32_t ot = plan.field.offset;
   const TimeConverter tc = conv;
-  // A cloud of width 0 has no point in any row however many rows it claims (row_step and the data may then
-  // be 0 with any height): no row is visited, else 4 G empty rows take seconds.
-  const uint32_t height = msg.width == 0 ? 0 : msg.height, width = msg.width, step = msg.point_step,
-                 row_step = msg.row_step;
+  const uint32_t height = rows_with_points(msg), width = msg.width, step = msg.point_step, row_step = msg.row_step;
   const uint8_t* data = bytes.data();
   uint64_t dropped_nan = 0, dropped_zero = 0, dropped_range = 0, bad_ring = 0;
   uint64_t index = 0;
