@@ -304,9 +304,14 @@ inline double time_scale() {
   return s;
 }
 
+/// `d` stretched by time_scale(): a wall-clock bound that means in a sanitizer build what `d` means in the normal one.
+inline std::chrono::milliseconds scaled(std::chrono::milliseconds d) {
+  return std::chrono::milliseconds(static_cast<int64_t>(static_cast<double>(d.count()) * time_scale()));
+}
+
 /// SIGINT, then the exit within `bound` (times time_scale()); returns the log.
 inline std::string stop(Child& c, std::chrono::milliseconds bound = 2500ms) {
-  bound = std::chrono::milliseconds(static_cast<int64_t>(static_cast<double>(bound.count()) * time_scale()));
+  bound = scaled(bound);
   const auto t0 = std::chrono::steady_clock::now();
   c.signal(SIGINT);
   const auto rc = c.wait(bound + 5000ms);

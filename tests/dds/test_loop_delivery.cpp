@@ -85,11 +85,7 @@ void run_with_loop_outage(uint32_t domain, uint32_t reference_domain, const std:
   // The data comes at 1/time_scale() of real time, and the waits and the outage stretch by time_scale(): an
   // odometry several times slower (a sanitizer build) then keeps up with the data as the normal build does at 1x,
   // and the outage spans as much data.
-  const double scale = time_scale();
-  const auto scaled = [scale](std::chrono::milliseconds d) {
-    return std::chrono::milliseconds(static_cast<int64_t>(static_cast<double>(d.count()) * scale));
-  };
-  Child play({SLICT_PLAY_BIN, seq.bag, "--domain", std::to_string(domain), "--rate", std::to_string(1.0 / scale),
+  Child play({SLICT_PLAY_BIN, seq.bag, "--domain", std::to_string(domain), "--rate", std::to_string(1.0 / time_scale()),
               "--wait-for-subscribers", "1", "--quiet"},
              (dir / "play.log").string());
   const auto loop_acked = [&] { return listener.acked_ids(dds::Acknowledger::kLoopServer); };
