@@ -135,7 +135,8 @@ long associations(const std::string& tag) {
 TEST(DegeneracySim, InACorridorEveryPassingScaleHoldsTheWeakDirectionsBetterThanTheFinestAlone) {
   // odometry.degenerate_keep_all (on in every shipped configuration): while the window is degenerate the
   // association keeps every passing scale, not only the finest (config/sim.yaml's keep: finest). Measured on
-  // this 12 s corridor: ATE 0.059 m against 0.108 m, 5.3x the associations; 60 s: 0.67 m against 3.59 m.
+  // this 12 s corridor: ATE 0.151 m against 0.439 m, 5.2x the associations (session 8, before the static
+  // start's accelerometer bias: 0.059 against 0.108 m).
   const SimRun all = simulate_and_run("corridor", 12.0, "corridor12_all");
   const SimRun finest = simulate_and_run("corridor", 12.0, "corridor12_finest", "", {"odometry.degenerate_keep_all=false"});
   ASSERT_TRUE(all.summary.evaluated && finest.summary.evaluated);
