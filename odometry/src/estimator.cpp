@@ -227,7 +227,10 @@ std::optional<Time> Estimator::Impl::init_span_end(bool end_of_data) const {
   // A static start: keep buffering while the IMU stays still, judged per scan interval, bounded by the
   // IMU's and the lidar's clocks (an IMU that stops publishing does not keep the scans buffered).
   const Time cap = t0 + opt.init.max_still_duration;
-  const StillSpan span = still_span(imu, t0, pending.front().t_end - pending.front().t_start, opt.init, noise);
+  // The still span's tolerances come from the noise densities, so a configured density the first samples
+  // at rest contradict would end it at the first interval (InitOptions::noise_floor_ratio).
+  const ImuNoise floored = with_noise_floor(noise, noise_at_rest(imu, t0, t0 + opt.init.duration), opt.init.noise_floor_ratio);
+  const StillSpan span = still_span(imu, t0, pending.front().t_end - pending.front().t_start, opt.init, floored);
   if (!end_of_data && !span.final() && newest < cap && pending.back().t_end < cap) return std::nullopt;
   return std::min({span.end, cap, newest});
 }
@@ -238,6 +241,15 @@ Result<std::vector<ScanReport>> Estimator::Impl::initialize_and_replay(Time t1) 
   stats.initialized = true;
   stats.static_start = init.is_static;
   stats.init_span_s = (init.span_end - t0).seconds();
+  // A configured white noise the IMU at rest contradicts is replaced before any preintegration uses it.
+  stats.gyro_noise_at_rest = init.gyro_noise_at_rest;
+  stats.accel_noise_at_rest = init.accel_noise_at_rest;
+  const ImuNoise floored = with_noise_floor(noise, {init.gyro_noise_at_rest, init.accel_noise_at_rest}, opt.init.noise_floor_ratio);
+  stats.gyro_noise_raised = floored.gyro_noise != noise.gyro_noise;
+  stats.accel_noise_raised = floored.accel_noise != noise.accel_noise;
+  noise = floored;
+  stats.gyro_noise_used = noise.gyro_noise;
+  stats.accel_noise_used = noise.accel_noise;
   auto slot = std::make_unique<StateSlot>();
   slot->x = init.state;
   slot->to_blocks_();

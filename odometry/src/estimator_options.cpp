@@ -20,12 +20,20 @@ void InitOptions::describe(FieldVisitor& v) {
           "s: a static start averages gravity and gyro bias while the IMU stays still, up to this long");
   v.field("still_sigmas", still_sigmas, Range::closed(1.0, 1000.0),
           "a scan interval whose mean IMU reading moves this many noise sigmas ends the still span");
+  v.field("noise_floor_ratio", noise_floor_ratio, Range::closed(0.0, 100.0),
+          "a static start measures the IMU's white noise; a configured density below the measured one over "
+          "this ratio is replaced by the measured (0: off)");
 }
 
 Status InitOptions::validate() const {
   if (max_still_duration > Duration::seconds(0.0) && max_still_duration < duration) {
     return make_error(ErrorCode::kInvalidArgument,
                       "max_still_duration must be 0 or at least duration");
+  }
+  if (noise_floor_ratio > 0.0 && noise_floor_ratio < 1.0) {
+    return make_error(ErrorCode::kInvalidArgument,
+                      "noise_floor_ratio must be 0 (off) or at least 1 (a ratio below 1 would replace densities "
+                      "larger than the measured ones)");
   }
   return ok_status();
 }

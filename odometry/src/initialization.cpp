@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <iterator>
 
 namespace slict::odometry {
 namespace {
@@ -34,6 +35,42 @@ Moments moments(const std::vector<ImuSample>& imu, Time t0, Time t1) {
 }
 
 }  // namespace
+
+double noise_density_at_rest(const std::vector<Eigen::Vector3d>& samples, double span_seconds) {
+  const size_t n = samples.size();
+  if (n < kMinNoiseSamples || !(span_seconds > 0)) return 0.0;
+  Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+  for (const Eigen::Vector3d& s : samples) mean += s;
+  mean /= static_cast<double>(n);
+  double sum_sq = 0;  // over the three axes
+  for (const Eigen::Vector3d& s : samples) sum_sq += (s - mean).squaredNorm();
+  const double variance = sum_sq / (3.0 * static_cast<double>(n - 1));
+  const double dt = span_seconds / static_cast<double>(n - 1);
+  return std::sqrt(variance * dt);
+}
+
+NoiseAtRest noise_at_rest(const std::vector<ImuSample>& imu, Time t0, Time t1) {
+  NoiseAtRest out;
+  auto first = std::lower_bound(imu.begin(), imu.end(), t0, [](const ImuSample& s, Time t) { return s.stamp < t; });
+  auto last = std::upper_bound(first, imu.end(), t1, [](Time t, const ImuSample& s) { return t < s.stamp; });
+  if (last - first < 2) return out;
+  std::vector<Eigen::Vector3d> gyro, accel;
+  for (auto it = first; it != last; ++it) {
+    gyro.push_back(it->gyro);
+    accel.push_back(it->accel);
+  }
+  const double span = (std::prev(last)->stamp - first->stamp).seconds();
+  out.gyro = noise_density_at_rest(gyro, span);
+  out.accel = noise_density_at_rest(accel, span);
+  return out;
+}
+
+ImuNoise with_noise_floor(const ImuNoise& configured, const NoiseAtRest& at_rest, double ratio) {
+  ImuNoise out = configured;
+  if (ratio > 0.0 && at_rest.gyro > ratio * configured.gyro_noise) out.gyro_noise = at_rest.gyro;
+  if (ratio > 0.0 && at_rest.accel > ratio * configured.accel_noise) out.accel_noise = at_rest.accel;
+  return out;
+}
 
 bool is_static_start(const std::vector<ImuSample>& imu, Time t0, const InitOptions& options, double gravity) {
   const Moments m = moments(imu, t0, t0 + options.duration);
@@ -100,6 +137,9 @@ InitResult initialize_from_imu(const std::vector<ImuSample>& imu, Time t0, Time 
   if (r.is_static) {
     r.state.bias_gyro = r.mean_gyro;
     r.state.bias_accel = r.mean_accel.normalized() * (r.mean_accel.norm() - gravity);
+    const NoiseAtRest at_rest = noise_at_rest(imu, t0, t1);
+    r.gyro_noise_at_rest = at_rest.gyro;
+    r.accel_noise_at_rest = at_rest.accel;
   }
   return r;
 }

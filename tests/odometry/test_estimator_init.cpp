@@ -1,10 +1,12 @@
 // The estimator's initialisation buffer (odometry/src/estimator.cpp): scans wait while a static start's
 // IMU stays still, and never longer than init.max_still_duration by the lidar's clock, even when the IMU
-// stops; every buffered scan is reported once, in order. And odometry.threads: the parallel stages' thread
+// stops; every buffered scan is reported once, in order; a configured IMU white noise the still span
+// contradicts is replaced by the measured one. And odometry.threads: the parallel stages' thread
 // count, which leaves the result bit for bit.
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <random>
 #include <thread>
 
 #include "slict/mapping/surfel_map.hpp"
@@ -57,11 +59,11 @@ ScanBundle bundle(uint64_t k, double imu_until_s) {
   return b;
 }
 
-std::unique_ptr<Estimator> make_estimator(int threads = 0) {
+std::unique_ptr<Estimator> make_estimator(int threads = 0, const ImuNoise& noise = ImuNoise{}) {
   EstimatorOptions o;
   o.threads = threads;
   mapping::SurfelMapOptions m;
-  auto e = Estimator::create(o, m, ImuNoise{}, 9.81);
+  auto e = Estimator::create(o, m, noise, 9.81);
   EXPECT_TRUE(e.ok());
   return e.ok() ? std::move(e).value() : nullptr;
 }
@@ -108,6 +110,53 @@ TEST(EstimatorInit, AStillStartInitialisesAfterTheLongestSpanAndReportsEveryScan
   ASSERT_TRUE(f->process(bundle(0, 1e9)).ok());
   ASSERT_TRUE(f->process(bundle(1, 1e9)).ok());
   EXPECT_FALSE(f->process(bundle(0, 1e9)).ok());
+}
+
+TEST(EstimatorInit, AConfiguredWhiteNoiseBelowWhatTheImuAtRestShowsIsReplacedByTheMeasuredOne) {
+  // 3 s at rest with the default densities as white noise, then the run goes on still. Configured as they
+  // are, nothing changes; configured at a third of them, the estimator uses what the still span measured.
+  const ImuNoise truth;
+  std::mt19937 rng(7);
+  std::normal_distribution<double> n01;
+  std::vector<ScanBundle> bundles;
+  for (uint64_t k = 0; k < 40; ++k) {
+    ScanBundle b = bundle(k, 1e9);
+    for (ImuSample& s : b.imu) {
+      s.gyro += truth.gyro_noise * std::sqrt(200.0) * Eigen::Vector3d(n01(rng), n01(rng), n01(rng));
+      s.accel += truth.accel_noise * std::sqrt(200.0) * Eigen::Vector3d(n01(rng), n01(rng), n01(rng));
+    }
+    bundles.push_back(std::move(b));
+  }
+  // Consecutive bundles share their boundary sample: give both the same (the first) reading.
+  for (size_t k = 1; k < bundles.size(); ++k) bundles[k].imu.front() = bundles[k - 1].imu.back();
+  const auto run = [&](const ImuNoise& configured) {
+    auto e = make_estimator(0, configured);
+    EXPECT_NE(e, nullptr);
+    for (const ScanBundle& b : bundles) EXPECT_TRUE(e->process(b).ok());
+    EXPECT_TRUE(e->finish().ok());
+    return e->statistics();
+  };
+  const EstimatorStatistics matched = run(truth);
+  ASSERT_TRUE(matched.static_start);
+  EXPECT_FALSE(matched.gyro_noise_raised);
+  EXPECT_FALSE(matched.accel_noise_raised);
+  EXPECT_EQ(matched.gyro_noise_used, truth.gyro_noise);
+  EXPECT_EQ(matched.accel_noise_used, truth.accel_noise);
+  EXPECT_NEAR(matched.gyro_noise_at_rest, truth.gyro_noise, 0.1 * truth.gyro_noise);
+  EXPECT_NEAR(matched.accel_noise_at_rest, truth.accel_noise, 0.1 * truth.accel_noise);
+  ImuNoise third = truth;
+  third.gyro_noise /= 3;
+  third.accel_noise /= 3;
+  const EstimatorStatistics low = run(third);
+  ASSERT_TRUE(low.static_start);
+  EXPECT_TRUE(low.gyro_noise_raised);
+  EXPECT_TRUE(low.accel_noise_raised);
+  EXPECT_EQ(low.gyro_noise_used, low.gyro_noise_at_rest);
+  EXPECT_EQ(low.accel_noise_used, low.accel_noise_at_rest);
+  EXPECT_NEAR(low.gyro_noise_used, truth.gyro_noise, 0.1 * truth.gyro_noise);
+  EXPECT_NEAR(low.accel_noise_used, truth.accel_noise, 0.1 * truth.accel_noise);
+  // The still span was judged with the floored densities, so it is as long as the matched run's.
+  EXPECT_NEAR(low.init_span_s, matched.init_span_s, 0.11);
 }
 
 TEST(EstimatorThreads, TheThreadCountBoundsTheParallelStagesAndLeavesTheResultBitForBit) {

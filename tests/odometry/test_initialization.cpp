@@ -1,7 +1,7 @@
 // Initialisation from the IMU (odometry/src/initialization.hpp): a static start's still span ends where
 // the body starts to move, and gravity, the gyro bias and the accelerometer bias along gravity from that span
 // are as accurate as the noise densities allow (against the analytic standard deviation of a mean of white
-// noise).
+// noise), and so are the white-noise densities it measures, which floor the configured ones.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -189,6 +189,86 @@ TEST(Initialization, AStaticStartMeasuresTheAccelerometerBiasAlongGravity) {
   EXPECT_GT(std::abs(bias_accel.dot(kTilt.conjugate() * Vector3d::UnitZ())), 20 * along_rms);
 }
 
+TEST(Initialization, AStaticStartMeasuresTheWhiteNoiseDensities) {
+  // At rest the samples are a constant plus white noise: their spread gives the densities. Over many seeds
+  // the relative error of the estimate follows 1 / sqrt(6 (n - 1)) (the standard error of a standard
+  // deviation from n samples, averaged over three axes), 2.2 % for the 1.9 s span at 200 Hz.
+  const InitOptions opt;
+  const double span_s = 1.9;
+  for (const double scale : {0.5, 1.0, 2.0}) {  // the default densities, half and twice them
+    ImuNoise noise;
+    noise.gyro_noise *= scale;
+    noise.accel_noise *= scale;
+    double gyro2 = 0, accel2 = 0;
+    const int runs = 40;
+    size_t n = 0;
+    for (int k = 0; k < runs; ++k) {
+      const auto imu = imu_run(200, 2.0, kTilt, kBiasGyro, 1e9, [](double) { return 0.0; }, noise,
+                               static_cast<uint32_t>(500 + k));
+      const InitResult r = initialize_from_imu(imu, kT0, kT0 + Duration::seconds(span_s), opt, kG);
+      ASSERT_TRUE(r.is_static);
+      n = r.samples;
+      gyro2 += std::pow(r.gyro_noise_at_rest / noise.gyro_noise - 1, 2);
+      accel2 += std::pow(r.accel_noise_at_rest / noise.accel_noise - 1, 2);
+    }
+    const double rel_rms = 1.0 / std::sqrt(6.0 * static_cast<double>(n - 1));
+    EXPECT_NEAR(std::sqrt(gyro2 / runs), rel_rms, 0.3 * rel_rms) << scale;
+    EXPECT_NEAR(std::sqrt(accel2 / runs), rel_rms, 0.3 * rel_rms) << scale;
+  }
+  // Noise-free samples measure 0; too few samples, or a moving start, measure nothing.
+  ImuNoise none;
+  none.gyro_noise = none.accel_noise = 0;
+  const auto quiet = imu_run(200, 2.0, kTilt, kBiasGyro, 1e9, [](double) { return 0.0; }, none, 1);
+  const InitResult q = initialize_from_imu(quiet, kT0, kT0 + Duration::seconds(1.0), opt, kG);
+  EXPECT_LT(q.gyro_noise_at_rest, 1e-12);
+  EXPECT_LT(q.accel_noise_at_rest, 1e-12);
+  std::vector<Vector3d> few(kMinNoiseSamples - 1, Vector3d::Ones());
+  few[0] = Vector3d::Zero();
+  EXPECT_EQ(noise_density_at_rest(few, 1.0), 0.0);
+  auto moving = imu_run(200, 1.0, kTilt, kBiasGyro, 0.0, [](double t) { return std::sin(4 * M_PI * t); }, ImuNoise{}, 2);
+  const InitResult m = initialize_from_imu(moving, kT0, kT0 + opt.duration, opt, kG);
+  ASSERT_FALSE(m.is_static);
+  EXPECT_EQ(m.gyro_noise_at_rest, 0.0);
+  EXPECT_EQ(m.accel_noise_at_rest, 0.0);
+}
+
+TEST(Initialization, AConfiguredNoiseTheImuAtRestContradictsIsRaisedToTheMeasuredOne) {
+  ImuNoise configured;
+  configured.gyro_noise = 1e-4;
+  configured.accel_noise = 2e-3;
+  configured.gyro_bias_random_walk = 3e-6;
+  configured.accel_bias_random_walk = 4e-5;
+  // The gyro measured at 3x its configured density is raised; the accelerometer at 1.2x is kept (within the
+  // ratio 1.5), and a measurement below the configured value never lowers it.
+  const ImuNoise a = with_noise_floor(configured, {3e-4, 2.4e-3}, 1.5);
+  EXPECT_EQ(a.gyro_noise, 3e-4);
+  EXPECT_EQ(a.accel_noise, 2e-3);
+  EXPECT_EQ(a.gyro_bias_random_walk, 3e-6);  // the random walks are not measurable at rest
+  EXPECT_EQ(a.accel_bias_random_walk, 4e-5);
+  const ImuNoise b = with_noise_floor(configured, {0.5e-4, 0.1e-3}, 1.5);
+  EXPECT_EQ(b.gyro_noise, 1e-4);
+  EXPECT_EQ(b.accel_noise, 2e-3);
+  const ImuNoise off = with_noise_floor(configured, {3e-4, 9e-3}, 0.0);
+  EXPECT_EQ(off.gyro_noise, 1e-4);
+  EXPECT_EQ(off.accel_noise, 2e-3);
+  // The still span is judged with the floored densities: with a configured noise a third of the truth, the
+  // unfloored tolerances are 2 true sigmas and end the span of a body at rest early.
+  ImuNoise third;
+  third.gyro_noise /= 3;
+  third.accel_noise /= 3;
+  const auto imu = at_rest(5.0, 21);
+  const InitOptions opt;
+  const StillSpan unfloored = still_span(imu, kT0, Duration::milliseconds(100), opt, third);
+  const ImuNoise floored = with_noise_floor(third, noise_at_rest(imu, kT0, kT0 + opt.duration), opt.noise_floor_ratio);
+  EXPECT_NEAR(floored.gyro_noise, ImuNoise{}.gyro_noise, 0.2 * ImuNoise{}.gyro_noise);
+  EXPECT_NEAR(floored.accel_noise, ImuNoise{}.accel_noise, 0.2 * ImuNoise{}.accel_noise);
+  const StillSpan span = still_span(imu, kT0, Duration::milliseconds(100), opt, floored);
+  EXPECT_TRUE(unfloored.moved);
+  EXPECT_LT((unfloored.end - kT0).seconds(), 2.0);
+  EXPECT_FALSE(span.moved);
+  EXPECT_GT((span.end - kT0).seconds(), 4.5);
+}
+
 TEST(Initialization, AMovingStartIsNotStatic) {
   const ImuNoise noise;
   InitOptions opt;
@@ -214,6 +294,12 @@ TEST(Initialization, StillSpanOptionsAreChecked) {
   ASSERT_FALSE(s.ok());
   EXPECT_NE(s.error().message.find("max_still_duration"), std::string::npos);
   opt.max_still_duration = Duration::seconds(0.0);  // off
+  EXPECT_TRUE(opt.validate().ok());
+  opt.noise_floor_ratio = 0.5;  // would replace densities above the measured ones
+  const Status r = opt.validate();
+  ASSERT_FALSE(r.ok());
+  EXPECT_NE(r.error().message.find("noise_floor_ratio"), std::string::npos);
+  opt.noise_floor_ratio = 0.0;  // off
   EXPECT_TRUE(opt.validate().ok());
 }
 

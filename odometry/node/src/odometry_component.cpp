@@ -300,7 +300,10 @@ struct OdometryComponent::Impl {
       ~CopyCounts() {
         std::lock_guard<std::mutex> lock(m.mutex);
         m.stats.sync = m.sync->statistics();
-        m.stats.skipped_scans = m.estimator->statistics().skipped_scans;
+        const EstimatorStatistics& e = m.estimator->statistics();
+        m.stats.skipped_scans = e.skipped_scans;
+        m.stats.gyro_noise_raised_to = e.gyro_noise_raised ? e.gyro_noise_used : 0.0;
+        m.stats.accel_noise_raised_to = e.accel_noise_raised ? e.accel_noise_used : 0.0;
       }
     } copy_counts{*this};
     while (auto bundle = sync->next_bundle()) {
@@ -583,6 +586,11 @@ std::string OdometryComponent::summary() const {
     << scans_duplicate << " duplicate, " << scans_early << " early, with late points " << scans_late
     << "; imu dropped " << s.sync.imu.duplicate << " duplicate, " << s.sync.imu.late << " late, " << s.sync.imu.early
     << " early, " << s.sync.imu.expired << " expired";
+  if (s.gyro_noise_raised_to > 0 || s.accel_noise_raised_to > 0) {
+    o << "; IMU white noise below what the static start measured, the measured used:";
+    if (s.gyro_noise_raised_to > 0) o << " gyro " << s.gyro_noise_raised_to << " rad/s/sqrt(Hz)";
+    if (s.accel_noise_raised_to > 0) o << " accel " << s.accel_noise_raised_to << " m/s^2/sqrt(Hz)";
+  }
   if (!s.first_error.empty()) o << "; first problem: " << s.first_error;
   if (!s.last_error.empty() && s.last_error != s.first_error) o << "; last problem: " << s.last_error;
   return o.str();

@@ -159,6 +159,9 @@ std::string report_json(const OfflineRequest& req, const OfflineSummary& summary
   j["cpu_real_time_factor"] = summary.cpu_real_time_factor;
   j["static_start"] = stats.static_start;
   j["init_span_s"] = stats.init_span_s;
+  j["imu_noise"] = {{"gyro_at_rest", stats.gyro_noise_at_rest},   {"accel_at_rest", stats.accel_noise_at_rest},
+                    {"gyro_used", stats.gyro_noise_used},         {"accel_used", stats.accel_noise_used},
+                    {"gyro_raised", stats.gyro_noise_raised},     {"accel_raised", stats.accel_noise_raised}};
   j["degenerate_scans"] = stats.degenerate_scans;
   j["imu_gap_scans"] = stats.imu_gap_scans;
   j["skipped_scans"] = stats.skipped_scans;
@@ -239,6 +242,17 @@ Result<OfflineSummary> write_outputs(const OfflineRequest& req, app::SystemOptio
   summary.initialized = estimator.statistics().initialized;
   summary.static_start = estimator.statistics().static_start;
   summary.init_span_s = estimator.statistics().init_span_s;
+  {
+    const auto& st = estimator.statistics();
+    const auto raised = [](const char* what, double at_rest, double configured) {
+      char buf[200];
+      std::snprintf(buf, sizeof(buf), "%s white noise measured at rest %.3g, above the configured %.3g: the measured is used",
+                    what, at_rest, configured);
+      return std::string(buf);
+    };
+    if (st.gyro_noise_raised) summary.noise_warnings.push_back(raised("gyro", st.gyro_noise_at_rest, options.sensors.imu.gyro_noise));
+    if (st.accel_noise_raised) summary.noise_warnings.push_back(raised("accelerometer", st.accel_noise_at_rest, options.sensors.imu.accel_noise));
+  }
   if (record.loop) summary.loop = record.loop->summary();
   SLICT_RETURN_IF_ERROR(write_map_picture(estimates, summary.loop, dir / "map_top.png"));
 

@@ -58,6 +58,7 @@ int main(int argc, char** argv) {
               s.cpu_real_time_factor);
   if (s.initialized) {
     std::printf("%s start, initialised from %.2f s of IMU\n", s.static_start ? "static" : "moving", s.init_span_s);
+    for (const std::string& w : s.noise_warnings) std::printf("warning: %s\n", w.c_str());
   } else {
     std::printf("not initialised: no scan had IMU data\n");
   }

@@ -72,6 +72,12 @@ struct EstimatorStatistics {
   bool initialized = false;        // a first state exists (there was IMU data)
   bool static_start = false;
   double init_span_s = 0;          // s of IMU averaged by the initialisation (the still span if static)
+  // The white-noise densities a static start measured (0: not measured) and those the estimator uses: the
+  // configured ones, or a measured one where the configured is below it by more than
+  // InitOptions::noise_floor_ratio (then *_noise_raised).
+  double gyro_noise_at_rest = 0, accel_noise_at_rest = 0;
+  double gyro_noise_used = 0, accel_noise_used = 0;
+  bool gyro_noise_raised = false, accel_noise_raised = false;
   StageTimes total_times;
   StageTimes total_cpu_times;
   std::vector<uint64_t> associations_per_depth;

@@ -36,6 +36,12 @@ struct InitOptions final : Options {
   // mean so far by more than this many standard deviations of that interval's mean (from the IMU noise
   // densities), or whose samples spread beyond static_gyro_max / static_accel_max.
   double still_sigmas = 6.0;
+  // A static start measures the IMU's white-noise densities from the spread of its still span (at rest the
+  // samples hold nothing else; moving adds vibration, so the IMU is never quieter than this). A configured
+  // gyro_noise or accel_noise below the measured one divided by this ratio cannot be right, and the
+  // estimator uses the measured density instead (EstimatorStatistics says so). 0: off (the configuration
+  // is used as given). The measurement's own error is a few per cent (1 / sqrt(6 (n - 1)) for n samples).
+  double noise_floor_ratio = 1.5;
   void describe(FieldVisitor& v) override;
   Status validate() const override;
 };

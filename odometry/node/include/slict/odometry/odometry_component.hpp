@@ -104,6 +104,9 @@ struct OdometryComponentStats {
   uint64_t keyframes_lost = 0;               // dropped unacknowledged (more than max_unacknowledged waited)
   uint64_t corrections_applied = 0, corrections_stale = 0, corrections_other_robot = 0, corrections_bad = 0;
   uint64_t degenerate_scans = 0;
+  // A static start measured the IMU's white noise above the configured densities (InitOptions::
+  // noise_floor_ratio): the densities the estimator uses instead (0: the configured ones are used).
+  double gyro_noise_raised_to = 0, accel_noise_raised_to = 0;
   std::string first_error, last_error;       // the first and the latest bad sample or failure, in words
 };
 

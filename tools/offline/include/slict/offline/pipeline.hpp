@@ -72,6 +72,9 @@ struct OfflineSummary {
   bool initialized = false;                // the odometry had IMU data to start from
   double init_span_s = 0;                  // IMU averaged by the initialisation
   bool static_start = false;
+  // A configured IMU white noise the static start's samples contradicted (InitOptions::noise_floor_ratio),
+  // one line each: what was measured and what is used.
+  std::vector<std::string> noise_warnings;
   LoopSummary loop;
   std::string eval_error;                  // why the evaluation failed (the run's other outputs are written)
   std::string report_path;
