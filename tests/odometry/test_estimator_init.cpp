@@ -136,25 +136,25 @@ TEST(EstimatorInit, AConfiguredWhiteNoiseBelowWhatTheImuAtRestShowsIsReplacedByT
     EXPECT_TRUE(e->finish().ok());
     return e->statistics();
   };
+  // Both runs measure the same still span; only the low configuration is contradicted by it.
+  const auto expect_measured = [&](const EstimatorStatistics& st, bool raised) {
+    EXPECT_TRUE(st.static_start);
+    EXPECT_EQ(st.gyro_noise_raised, raised);
+    EXPECT_EQ(st.accel_noise_raised, raised);
+    EXPECT_NEAR(st.gyro_noise_at_rest, truth.gyro_noise, 0.1 * truth.gyro_noise);
+    EXPECT_NEAR(st.accel_noise_at_rest, truth.accel_noise, 0.1 * truth.accel_noise);
+  };
   const EstimatorStatistics matched = run(truth);
-  ASSERT_TRUE(matched.static_start);
-  EXPECT_FALSE(matched.gyro_noise_raised);
-  EXPECT_FALSE(matched.accel_noise_raised);
+  expect_measured(matched, false);
   EXPECT_EQ(matched.gyro_noise_used, truth.gyro_noise);
   EXPECT_EQ(matched.accel_noise_used, truth.accel_noise);
-  EXPECT_NEAR(matched.gyro_noise_at_rest, truth.gyro_noise, 0.1 * truth.gyro_noise);
-  EXPECT_NEAR(matched.accel_noise_at_rest, truth.accel_noise, 0.1 * truth.accel_noise);
   ImuNoise third = truth;
   third.gyro_noise /= 3;
   third.accel_noise /= 3;
   const EstimatorStatistics low = run(third);
-  ASSERT_TRUE(low.static_start);
-  EXPECT_TRUE(low.gyro_noise_raised);
-  EXPECT_TRUE(low.accel_noise_raised);
+  expect_measured(low, true);
   EXPECT_EQ(low.gyro_noise_used, low.gyro_noise_at_rest);
   EXPECT_EQ(low.accel_noise_used, low.accel_noise_at_rest);
-  EXPECT_NEAR(low.gyro_noise_used, truth.gyro_noise, 0.1 * truth.gyro_noise);
-  EXPECT_NEAR(low.accel_noise_used, truth.accel_noise, 0.1 * truth.accel_noise);
   // The still span was judged with the floored densities, so it is as long as the matched run's.
   EXPECT_NEAR(low.init_span_s, matched.init_span_s, 0.11);
 }
