@@ -10,10 +10,15 @@
 #   SECONDS: the time per target (default 600); TARGET:SECONDS gives one target its own time.
 #   No target: every one. SLICT_FUZZ_JOBS: build jobs (default nproc); SLICT_FUZZ_BUILD: the folder;
 #   SLICT_FUZZ_NO_BUILD=1: run the targets as built (while another build runs in the folder).
-#   Run it under `nice` on a shared machine.
+#   SLICT_FUZZ_TIMEOUT: the seconds one input may take before it counts as a finding (default 10). libFuzzer
+#   measures it in wall time, so a fuzzer under `nice` beside a busier job on its CPU can report a timeout for an
+#   input that takes milliseconds: rerun such a unit alone before taking it for a finding.
+#   Run it under `nice` on a shared machine, best pinned to a CPU of its own (taskset -c N).
 set -euo pipefail
 here=$(cd "$(dirname "$0")/.." && pwd)
 seconds=600
+timeout=${SLICT_FUZZ_TIMEOUT:-10}
+[[ "$timeout" =~ ^[1-9][0-9]*$ ]] || { echo "fuzz.sh: SLICT_FUZZ_TIMEOUT='$timeout' is not a whole number of seconds >= 1" >&2; exit 2; }
 if [ $# -gt 0 ] && [[ "$1" =~ ^[0-9]+$ ]]; then seconds=$1; shift; fi
 build=${SLICT_FUZZ_BUILD:-$here/build-asan}
 export CCACHE_BASEDIR=${CCACHE_BASEDIR:-$here}
@@ -41,7 +46,7 @@ for r in "${runs[@]}"; do
   cpu="$build/fuzz_$t.cpu"; rm -f "$cpu"
   timer=()
   [ -x /usr/bin/time ] && timer=(/usr/bin/time -f "%U %S" -o "$cpu")
-  "${timer[@]}" "$build/tools/fuzz/$t" -max_total_time="$s" -timeout=10 -rss_limit_mb=4096 -malloc_limit_mb=2048 \
+  "${timer[@]}" "$build/tools/fuzz/$t" -max_total_time="$s" -timeout="$timeout" -rss_limit_mb=4096 -malloc_limit_mb=2048 \
     -artifact_prefix="$crashes/" -print_final_stats=1 "$corpus" "${seeds[@]}" >"$log" 2>&1 || true
   tail -n 12 "$log"
   stat() { sed -n "s/^stat::$1: *//p" "$log" | tail -n 1; }
