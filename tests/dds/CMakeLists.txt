@@ -61,8 +61,8 @@ target_link_libraries(security_probe PRIVATE slict_dds)
 slict_set_warnings(security_probe)
 slict_dds_process_test(test_dds_security test_security.cpp)
 target_compile_definitions(test_dds_security PRIVATE SLICT_SECURITY_PROBE_BIN="$<TARGET_FILE:security_probe>"
-  SLICT_RECORD_BIN="$<TARGET_FILE:slict_record>")
-add_dependencies(test_dds_security security_probe slict_record)
+  SLICT_RECORD_BIN="$<TARGET_FILE:slict_record>" SLICT_MAP_CLIENT_BIN="$<TARGET_FILE:slict_map_client>")
+add_dependencies(test_dds_security security_probe slict_record slict_map_client)
 
 # Several robots on one map: two slict_play + two slict_odometry + slict_map_server + slict_loop_server, and
 # map queries while the robots run.

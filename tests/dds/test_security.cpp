@@ -234,19 +234,29 @@ std::string unhex(const std::string& h) {
   return out;
 }
 
+/// slict_map_client stats: its exit status (0 answered, 3 no map server or no reply) and the keyframes it reported.
+struct MapClientRun {
+  int rc = -1;
+  long keyframes = -1;
+  std::string log;
+};
+
 struct SecureRun {
   std::string odometry_log, map_log, loop_log, record_log;
   long played = -1;
   std::map<std::string, ProbeCounts> probes;
   bool captured = false;
   size_t capture_bytes = 0, marker_hits = 0, needles = 0, needle_hits = 0;
+  std::map<std::string, MapClientRun> clients;
 };
 
 /// slict_play -> slict_odometry (robot 1) -> slict_map_server and slict_loop_server, and slict_record, on `domain`, secured by `sec` (empty: not), with
 /// the probes given by name -> extra arguments, under a tcpdump of the domain's ports when tcpdump runs here.
-/// The probe named "needles" writes the needles the capture is searched for.
+/// The probe named "needles" writes the needles the capture is searched for. After the playback, with every
+/// keyframe in the map server, `slict_map_client stats` runs once per entry of `clients` (name -> extra arguments).
 SecureRun run_pipeline(const Sequence& seq, const fs::path& dir, uint32_t domain, const fs::path& sec,
-                       const std::map<std::string, std::vector<std::string>>& probes) {
+                       const std::map<std::string, std::vector<std::string>>& probes,
+                       const std::map<std::string, std::vector<std::string>>& clients = {}) {
   SecureRun out;
   std::vector<std::string> secured;
   if (!sec.empty()) secured = {"--security", sec.string()};
@@ -297,6 +307,22 @@ SecureRun run_pipeline(const Sequence& seq, const fs::path& dir, uint32_t domain
     const size_t at = l.rfind("probe stats: ");
     return at != std::string::npos && std::stol(l.substr(at + 13)) >= made;
   }, 30s);
+  // The map clients at once (a stranger waits its whole --timeout for a map server it never finds).
+  std::map<std::string, Child> client_children;
+  for (const auto& [name, args] : clients) {
+    std::vector<std::string> argv{SLICT_MAP_CLIENT_BIN, "stats", "--json", "--domain", std::to_string(domain), "--timeout", "10"};
+    argv.insert(argv.end(), args.begin(), args.end());
+    client_children.emplace(std::piecewise_construct, std::forward_as_tuple(name),
+                            std::forward_as_tuple(argv, (dir / ("map_client_" + name + ".log")).string()));
+  }
+  for (auto& [name, c] : client_children) {
+    MapClientRun& r = out.clients[name];
+    r.rc = c.wait(scaled(60s)).value_or(-1);
+    r.log = c.log();
+    const std::regex keyframes_re("\"keyframes\": *(\\d+)");
+    std::smatch km;
+    if (std::regex_search(r.log, km, keyframes_re)) r.keyframes = std::stol(km[1]);
+  }
   for (auto& [name, c] : probe_children) out.probes[name] = probe_counts(stop(c));
   out.map_log = stop(map, 5000ms);
   out.loop_log = stop(loop, 5000ms);
@@ -316,6 +342,9 @@ SecureRun run_pipeline(const Sequence& seq, const fs::path& dir, uint32_t domain
   std::printf("%s run: %ld messages played; capture %zu B, marker found %zu times, %zu of %zu keyframe needles found\n",
               sec.empty() ? "unsecured" : "secured", out.played, out.capture_bytes, out.marker_hits, out.needle_hits,
               out.needles);
+  for (const auto& [name, c] : out.clients) {
+    std::printf("  slict_map_client %s: exit %d, %ld keyframes\n", name.c_str(), c.rc, c.keyframes);
+  }
   for (const auto& [name, c] : out.probes) {
     std::printf("  probe %s: %ld keyframes, %ld odometry, %ld stats replies; published %ld imu, %ld keyframes\n",
                 name.c_str(), c.keyframes, c.odometry, c.replies, c.imu_published, c.keyframes_published);
@@ -358,7 +387,10 @@ TEST(SecurityNodes, TheSecuredRunWorksShutsOutStrangersAndEncryptsTheTraffic) {
   std::vector<std::string> foreign_args{"--security", other.string(), "--identity", "slict_map_client"};
   foreign_args.insert(foreign_args.end(), publish.begin(), publish.end());
   const SecureRun s = run_pipeline(seq, secured_dir, slict::test::test_domain(46), sec,
-                                   {{"a_friend", friend_args}, {"plain", publish}, {"foreign", foreign_args}});
+                                   {{"a_friend", friend_args}, {"plain", publish}, {"foreign", foreign_args}},
+                                   {{"secured", {"--security", sec.string()}},
+                                    {"plain", {}},
+                                    {"foreign", {"--security", other.string()}}});
   // The secured pipeline works end to end.
   const long published = summary_number(s.odometry_log, "odometry (robot 1):", "published");
   EXPECT_GT(published, 3) << s.odometry_log;
@@ -379,6 +411,14 @@ TEST(SecurityNodes, TheSecuredRunWorksShutsOutStrangersAndEncryptsTheTraffic) {
   }
   EXPECT_EQ(summary_number(s.map_log, "map server:", "of unknown robots"), 0) << s.map_log;
   EXPECT_EQ(summary_number(s.map_log, "map server:", "bad keyframes"), 0) << s.map_log;
+  // slict_map_client with the folder (its own identity) is answered; without it, or with the other CA's, it
+  // finds no map server (exit 3).
+  EXPECT_EQ(s.clients.at("secured").rc, 0) << s.clients.at("secured").log;
+  EXPECT_EQ(s.clients.at("secured").keyframes, published) << s.clients.at("secured").log;
+  for (const std::string name : {"plain", "foreign"}) {
+    EXPECT_EQ(s.clients.at(name).rc, 3) << name << ": " << s.clients.at(name).log;
+    EXPECT_EQ(s.clients.at(name).keyframes, -1) << name << ": " << s.clients.at(name).log;
+  }
   // The loop server and slict_record, secured too, have every keyframe (and nothing of robot 77).
   EXPECT_EQ(summary_number(s.loop_log, "loop server:", "keyframes"), published) << s.loop_log;
   EXPECT_EQ(summary_number(s.loop_log, "loop server:", "of other robots"), 0) << s.loop_log;
@@ -390,7 +430,10 @@ TEST(SecurityNodes, TheSecuredRunWorksShutsOutStrangersAndEncryptsTheTraffic) {
   fs::create_directories(plain_dir);
   std::vector<std::string> plain_args = publish;
   plain_args.insert(plain_args.end(), {"--needles", (plain_dir / "needles.txt").string()});
-  const SecureRun u = run_pipeline(seq, plain_dir, slict::test::test_domain(47), {}, {{"plain", plain_args}});
+  const SecureRun u = run_pipeline(seq, plain_dir, slict::test::test_domain(47), {}, {{"plain", plain_args}},
+                                   {{"plain", {}}});
+  EXPECT_EQ(u.clients.at("plain").rc, 0) << u.clients.at("plain").log;
+  EXPECT_GT(u.clients.at("plain").keyframes, 3) << u.clients.at("plain").log;
   const ProbeCounts& p = u.probes.at("plain");
   EXPECT_GT(p.keyframes, 3);
   EXPECT_GT(p.odometry, 10);
@@ -398,6 +441,9 @@ TEST(SecurityNodes, TheSecuredRunWorksShutsOutStrangersAndEncryptsTheTraffic) {
   EXPECT_GT(summary_number(u.map_log, "map server:", "of unknown robots"), 0) << u.map_log;
   EXPECT_GT(summary_number(u.loop_log, "loop server:", "of other robots"), 0) << u.loop_log;
   EXPECT_GT(received_sensor_messages(u.odometry_log), u.played) << u.odometry_log;
+  // The lidar never paused in either run, whatever the stranger's IMU samples on another clock did.
+  EXPECT_EQ(summary_number(s.odometry_log, "odometry (robot 1):", "lidar gaps"), 0) << s.odometry_log;
+  EXPECT_EQ(summary_number(u.odometry_log, "odometry (robot 1):", "lidar gaps"), 0) << u.odometry_log;
 
   if (!s.captured || !u.captured) {
     GTEST_SKIP() << "tcpdump cannot capture on lo here (needs root or CAP_NET_RAW): the capture checks did not run";

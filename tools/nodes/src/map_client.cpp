@@ -57,6 +57,8 @@ int call(const MapClientArgs& a, const std::string& service, const Req& request,
   po.domain = a.domain;
   po.config_file = a.dds_config;
   po.name = "slict_map_client";
+  po.security = a.security;
+  if (po.security.enabled() && po.security.identity.empty()) po.security.identity = "slict_map_client";
   auto participant = dds::Participant::create(po);
   if (!participant.ok()) return bad_input(participant.error().message);
   auto client = dds::ServiceClient<Req, Resp>::create(**participant, a.ns + service);
@@ -360,6 +362,8 @@ void add_common(CLI::App& c, MapClientArgs& a) {
   c.add_option("--domain", a.domain, "DDS domain id")->check(CLI::Range(0, 232));
   c.add_option("--dds-config", a.dds_config, "Cyclone DDS XML (default: the built-in loopback configuration)")
       ->check(CLI::ExistingFile);
+  c.add_option("--security", a.security.dir, "DDS Security folder made by slict_security init (default: no security)");
+  c.add_option("--identity", a.security.identity, "identity in the --security folder")->default_str("slict_map_client");
   c.add_option("--ns", a.ns, "the map server's namespace");
   c.add_option("--timeout", a.timeout, "s to wait for the map server and for each reply")->check(CLI::Range(0.01, 3600.0));
   c.add_flag("--json", a.json, "print JSON instead of text");

@@ -10,6 +10,7 @@
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
 
+#include "slict/dds/security.hpp"
 #include "slict/dds/types.hpp"
 #include "slict/mapping/pcd_ply.hpp"
 
@@ -18,6 +19,7 @@ namespace slict::nodes {
 struct MapClientArgs {
   uint32_t domain = 0;
   std::string dds_config;
+  dds::SecurityOptions security;  // identity empty: slict_map_client
   std::string ns = "/slict";
   double timeout = 10;  // s, for the service to appear and for each reply
   bool json = false;
