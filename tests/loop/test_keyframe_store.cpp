@@ -187,6 +187,51 @@ TEST(KeyframeStore, NotAStoreIsRefusedAndLeftAlone) {
   EXPECT_TRUE(fs::exists(other));
 }
 
+/// remove_keyframe_store(path, mark) fails with an error naming the file and `what`, and the file stays as it was.
+void expect_not_removed(const std::string& path, const std::string& mark, const std::string& what) {
+  const std::string before = bytes_of(path);
+  const Status removed = remove_keyframe_store(path, mark);
+  ASSERT_FALSE(removed.ok());
+  EXPECT_NE(removed.error().message.find(path), std::string::npos) << removed.error().message;
+  EXPECT_NE(removed.error().message.find(what), std::string::npos) << removed.error().message;
+  ASSERT_TRUE(fs::exists(path));
+  EXPECT_EQ(bytes_of(path), before) << "the store was changed";
+}
+
+TEST(KeyframeStore, OnlyAnIntactUnusedStoreWithTheRequiredMarkIsRemoved) {
+  // Open in another writer (a running server): refused, and still whole.
+  const std::string busy = make_store("remove_busy", 3);
+  {
+    auto writer = KeyframeStore::open(busy);
+    ASSERT_TRUE(writer.ok()) << writer.error().message;
+    EXPECT_FALSE(remove_keyframe_store(busy).ok());
+    ASSERT_TRUE(fs::exists(busy));
+    EXPECT_EQ(writer->size(), 3u);
+  }
+  EXPECT_EQ(read_keyframe_store(busy)->keyframes.size(), 3u);
+  // Damaged (half of it cut off): refused, so that what is intact can still be read.
+  const std::string cut = make_store("remove_cut", 40);
+  fs::resize_file(cut, fs::file_size(cut) / 2);
+  expect_not_removed(cut, "", "damaged");
+  // Intact and unused, but without the mark the caller asks for (another program wrote it): refused.
+  const std::string unmarked = make_store("remove_unmarked", 2);
+  expect_not_removed(unmarked, "written_by_test", "no 'written_by_test' mark");
+  // With the mark, and without one asked for: removed with its side files.
+  {
+    auto store = KeyframeStore::open(unmarked);
+    ASSERT_TRUE(store.ok());
+    ASSERT_TRUE(store->set_meta("written_by_test", 1).ok());
+  }
+  EXPECT_TRUE(remove_keyframe_store(unmarked, "written_by_test").ok());
+  const std::string plain = make_store("remove_plain", 2);
+  EXPECT_TRUE(remove_keyframe_store(plain).ok());
+  for (const std::string& p : {unmarked, plain}) {
+    for (const std::string& f : {p, p + "-wal", p + "-shm", p + ".lock"}) EXPECT_FALSE(fs::exists(f)) << f;
+  }
+  // Nothing there: nothing to remove.
+  EXPECT_TRUE(remove_keyframe_store(fresh("remove_absent"), "written_by_test").ok());
+}
+
 TEST(KeyframeStore, AnotherSchemaVersionIsRefused) {
   const std::string path = make_store("version", 2);
   sql(path, "PRAGMA user_version = 2");

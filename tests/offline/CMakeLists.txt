@@ -1,4 +1,4 @@
-slict_test(test_offline SOURCES test_offline.cpp DEPS slict_offline_lib slict_io slict_eval_lib PkgConfig::CAIRO)
+slict_test(test_offline SOURCES test_offline.cpp DEPS slict_offline_lib slict_io slict_eval_lib slict_mapping_io PkgConfig::CAIRO)
 target_compile_definitions(test_offline PRIVATE SLICT_SIM_BIN="$<TARGET_FILE:slict_sim>")
 add_dependencies(test_offline slict_sim)
 

@@ -12,6 +12,7 @@
 #include "sim_sequence.hpp"
 #include "slict/eval/plot.hpp"
 #include "slict/interfaces/options_yaml.hpp"
+#include "slict/mapping/keyframe_store.hpp"
 #include "slict/offline/pipeline.hpp"
 
 namespace slict {
@@ -162,6 +163,29 @@ TEST(Offline, ARunIntoTheFolderOfAnEarlierRunReplacesItsOutputs) {
   ASSERT_FALSE(refused.ok());
   EXPECT_NE(refused.error().to_string().find("not a slict keyframe store"), std::string::npos) << refused.error().to_string();
   EXPECT_TRUE(fs::exists(fs::path(other.out_dir) / "keyframes.db"));
+  // Nor is a keyframe store slict_offline did not write (a map server's --out folder holds one of that name).
+  const fs::path server_store = fs::path(other.out_dir) / "keyframes.db";
+  fs::remove(server_store);
+  {
+    auto store = mapping::KeyframeStore::open(server_store.string());
+    ASSERT_TRUE(store.ok()) << store.error().message;
+    auto cloud = std::make_shared<PointCloud>();
+    Point p;
+    p.x = 1;
+    p.y = 2;
+    p.z = 3;
+    cloud->points.push_back(p);
+    Keyframe kf;
+    kf.id = 4;
+    kf.cloud_body = cloud;
+    ASSERT_TRUE(store->put(kf, kf.T_world_body).ok());
+  }
+  auto kept = offline::run_offline(other);
+  ASSERT_FALSE(kept.ok());
+  EXPECT_NE(kept.error().to_string().find("another program wrote it"), std::string::npos) << kept.error().to_string();
+  auto contents = mapping::read_keyframe_store(server_store.string());
+  ASSERT_TRUE(contents.ok()) << contents.error().message;
+  EXPECT_EQ(contents->keyframes.size(), 1u);
 }
 
 TEST(Offline, BadInputsGiveErrorsNamingTheProblem) {

@@ -614,8 +614,21 @@ Status check_keyframe_store(const std::string& path) {
   return check_identity(path);
 }
 
-Status remove_keyframe_store(const std::string& path) {
+Status remove_keyframe_store(const std::string& path, const std::string& required_meta) {
   SLICT_RETURN_IF_ERROR(check_keyframe_store(path));
+  WriterLock lock;  // held while the files go: no writer can open the store in between
+  if (!is_empty_file(path)) {
+    SLICT_ASSIGN_OR_RETURN(lock, WriterLock::take(path));
+    SLICT_ASSIGN_OR_RETURN(StoreContents contents, read_keyframe_store(path));
+    if (!contents.problems.empty()) {
+      return make_error(ErrorCode::kCorrupt, path + ": the store is damaged (" + contents.problems.front() +
+                                                 "): not removed; read_keyframe_store() reads its intact rows");
+    }
+    if (!required_meta.empty() && contents.meta.count(required_meta) == 0) {
+      return make_error(ErrorCode::kUnsupported,
+                        path + ": the store has no '" + required_meta + "' mark, so another program wrote it: not removed");
+    }
+  }
   std::error_code ec;
   for (const std::string& f : {path, path + "-wal", path + "-shm", path + ".lock"}) {
     fs::remove(f, ec);

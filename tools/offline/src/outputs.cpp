@@ -57,6 +57,7 @@ struct EvalNumbers {
 Status write_map_outputs(const OfflineRequest& req, const std::vector<Keyframe>& keyframes,
                          const mapping::SurfelMap& map, const fs::path& dir) {
   SLICT_ASSIGN_OR_RETURN(auto store, mapping::KeyframeStore::open((dir / "keyframes.db").string()));
+  SLICT_RETURN_IF_ERROR(store.set_meta(kOfflineStoreMark, 1));
   for (const Keyframe& kf : keyframes) SLICT_RETURN_IF_ERROR(store.put(kf, kf.T_world_body));
   if (!req.write_map) return ok_status();
   SLICT_RETURN_IF_ERROR(mapping::write_map_exports(map, dir.string()));

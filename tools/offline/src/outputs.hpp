@@ -24,6 +24,10 @@ struct RunRecord {
   const LoopReport* loop = nullptr;  // when loop closure ran
 };
 
+/// The meta key of the keyframes.db slict_offline writes (value 1): a later run into the same folder replaces
+/// only a store that has it.
+inline constexpr const char* kOfflineStoreMark = "written_by_slict_offline";
+
 /// Writes trajectory.tum / trajectory.kitti (final window estimates; loop-corrected when loop closure ran),
 /// odometry.tum (the estimate when each scan was processed, as a live system would have published it),
 /// keyframes.tum and keyframes.db (a keyframe store; pose-graph poses when loop closure ran), with loop

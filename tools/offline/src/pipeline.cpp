@@ -40,10 +40,11 @@ size_t primary_scan_count(const io::SourceInfo& info, int primary) {
 }
 
 /// A run into the folder of an earlier one replaces its outputs; the keyframe store is the one output that
-/// is appended to, so the old one is removed first (checked up front, not after the whole run). A file of
-/// that name that is not a keyframe store is left alone and reported.
+/// is appended to, so the old one is removed first (checked up front, not after the whole run). Only a store an
+/// earlier slict_offline wrote (its kOfflineStoreMark), intact and not open in another process, is removed; any
+/// other file of that name (a map server's store, a damaged one, not a store) is left alone and reported.
 Status clear_previous_keyframes(const fs::path& path) {
-  const Status removed = mapping::remove_keyframe_store(path.string());
+  const Status removed = mapping::remove_keyframe_store(path.string(), kOfflineStoreMark);
   if (!removed.ok()) return removed.error().wrap("choose another --out folder");
   return ok_status();
 }

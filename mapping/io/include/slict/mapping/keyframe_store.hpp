@@ -99,7 +99,10 @@ Result<uint64_t> stored_keyframe_count(const std::string& path);
 /// Ok when FILE is a slict keyframe store of this version (or does not exist); the error names what it is not.
 Status check_keyframe_store(const std::string& path);
 
-/// Removes a store (FILE, FILE-wal, FILE-shm, FILE.lock) after check_keyframe_store() said it is one; nothing else is removed.
-Status remove_keyframe_store(const std::string& path);
+/// Removes a store (FILE, FILE-wal, FILE-shm, FILE.lock) when check_keyframe_store() says it is one, no process
+/// has it open for writing (its lock), read_keyframe_store() finds no damage and, with `required_meta`, its meta
+/// table has that key (the mark of the program that may replace it). Otherwise the error says which and nothing
+/// is removed: a store is never deleted unseen.
+Status remove_keyframe_store(const std::string& path, const std::string& required_meta = "");
 
 }  // namespace slict::mapping
