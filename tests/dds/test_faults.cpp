@@ -154,6 +154,24 @@ TEST_F(DdsFaults, ALidarThatStopsAndResumesIsCountedAndTheImuCarriesTheMotionAcr
                         // pause went into the bundle)
 }
 
+TEST_F(DdsFaults, ALidarThatStopsForGoodIsCountedAtTheEnd) {
+  // No scan from 8 s on while the IMU goes on to 12 s: no later scan shows the pause, the stop does.
+  const FaultRun r = run(test_domain(18), "lidar_stops_for_good", {"lidar-stop:8:100"});
+  const long withheld = r.injected.withheld[0];
+  EXPECT_GE(withheld, 40);  // every scan from 8 s of data on
+  EXPECT_EQ(r.counted.clouds, kScans - withheld);
+  EXPECT_EQ(r.counted.imu, kImu);
+  EXPECT_EQ(r.counted.lidar_gaps, 1);
+  EXPECT_NE(r.odometry_log.find("/lidar0/points: no scan for 4."), std::string::npos) << r.odometry_log;
+  EXPECT_NE(r.odometry_log.find("to the end of the IMU data (the lidar stopped)"), std::string::npos) << r.odometry_log;
+  // Every scan that arrived was processed.
+  EXPECT_EQ(r.counted.bundles, kScans - withheld);
+  EXPECT_EQ(r.counted.skipped, 0);
+  EXPECT_EQ(static_cast<long>(r.poses.size()), kScans - withheld);
+  // A run whose lidar goes on to the end counts none at the end (the clock-jump and duplicate runs below
+  // expect 0 lidar gaps).
+}
+
 TEST_F(DdsFaults, ImuGapsAreCountedAndScansWithoutImuAreSkippedAndCounted) {
   const FaultRun r = run(test_domain(11), "imu_gaps", {"imu-gap:3:0.2", "imu-gap:7:2"});
   EXPECT_EQ(r.injected.withheld[1], 40 + 400);

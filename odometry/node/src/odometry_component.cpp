@@ -1,5 +1,6 @@
 #include "slict/odometry/odometry_component.hpp"
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <map>
@@ -88,6 +89,9 @@ struct OdometryComponent::Impl {
   dds::Executor* executor = nullptr;
   Eigen::Vector3d last_gyro_body = Eigen::Vector3d::Zero();
   std::vector<std::optional<Time>> fed_scan;  // per lidar: the newest scan stamp passed to the synchroniser
+  std::optional<Time> fed_first_imu, fed_imu;  // the first and the newest IMU stamp passed to the synchroniser
+  uint64_t imu_clock_steps = 0;                // the IMU's clock steps taken so far
+  std::vector<uint64_t> imu_steps_at_scan;     // per lidar: imu_clock_steps when its newest scan was fed
   bool finished = false;
 
   mutable std::mutex mutex;  // stats (read from other threads)
@@ -191,6 +195,7 @@ struct OdometryComponent::Impl {
                 "its own clock, or a wild stamp)");
       return;
     }
+    if (st.stream == 0) ++imu_clock_steps;
     count(&OdometryComponentStats::clock_jumps,
           topic_of(st.stream) + ": stamps jumped " + std::to_string(st.step.seconds()) +
               " s, a clock step: taken out (" + std::to_string(st.offset.seconds()) +
@@ -231,6 +236,34 @@ struct OdometryComponent::Impl {
                                                      " s before the one stamped " + stamp.to_string());
     }
     if (!last || stamp > *last) last = stamp;
+    if (imu_steps_at_scan.size() <= lidar) imu_steps_at_scan.resize(lidar + 1, 0);
+    imu_steps_at_scan[lidar] = imu_clock_steps;
+  }
+
+  /// A lidar that stopped for good: at the end, the IMU's data went on more than 2.5 sweep periods after the
+  /// lidar's last scan (or the lidar gave none at all while the IMU gave that much). No later scan shows such a
+  /// pause, so finish() counts it here, once per lidar.
+  /// When the IMU's clock stepped after the lidar's last scan, the lidar may have stopped or merely not shown
+  /// the step (another publisher on the IMU topic, with its own clock, going on after the data ended looks
+  /// like that): not counted.
+  void note_lidar_silence_at_end() {
+    if (!fed_imu) return;
+    const size_t n = options.sensors.lidars.size();
+    fed_scan.resize(std::max(fed_scan.size(), n));
+    imu_steps_at_scan.resize(std::max(imu_steps_at_scan.size(), n), 0);
+    for (size_t l = 0; l < n; ++l) {
+      const LidarOptions& lo = options.sensors.lidars[l];
+      const std::optional<Time>& last = fed_scan[l];
+      if (imu_steps_at_scan[l] != imu_clock_steps) continue;
+      if (last && *fed_imu - *last > lo.sweep_period * 5 / 2) {
+        count(&OdometryComponentStats::lidar_gaps, lo.topic + ": no scan for " + std::to_string((*fed_imu - *last).seconds()) +
+                                                       " s after the one stamped " + last->to_string() +
+                                                       " to the end of the IMU data (the lidar stopped)");
+      } else if (!last && fed_first_imu && *fed_imu - *fed_first_imu > lo.sweep_period * 5 / 2) {
+        count(&OdometryComponentStats::lidar_gaps, lo.topic + ": no scan at all in " +
+                                                       std::to_string((*fed_imu - *fed_first_imu).seconds()) + " s of IMU data");
+      }
+    }
   }
 
   /// One turn of the sensor handler: everything the sensor readers hold now goes into the merge (so that the
@@ -265,6 +298,8 @@ struct OdometryComponent::Impl {
     } else {
       const ImuSample& body = std::get<ImuSample>(e.data);
       last_gyro_body = body.gyro;
+      if (!fed_first_imu) fed_first_imu = body.stamp;
+      if (!fed_imu || body.stamp > *fed_imu) fed_imu = body.stamp;
       sync->add_imu(body);
     }
     drain();
@@ -525,6 +560,7 @@ Status OdometryComponent::finish(Duration flush) {
   m.clock->flush(Impl::restamp, [&m](detail::SensorEvent ev) { m.pass_on(std::move(ev)); },
                  [&m](const Impl::ClockStep& st) { m.report_step(st); });
   m.release(true);
+  m.note_lidar_silence_at_end();
   m.sync->finish();
   m.drain();
   SLICT_ASSIGN_OR_RETURN(auto reports, m.estimator->finish());

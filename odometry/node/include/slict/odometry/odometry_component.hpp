@@ -77,7 +77,8 @@ struct OdometryComponentStats {
   uint64_t out_of_order_clouds = 0, out_of_order_imu = 0;  // earlier stamps than the stream's newest (reordered),
                                                            // or late (passed on; the synchroniser takes or drops them)
   uint64_t duplicate_clouds = 0, duplicate_imu = 0;        // the stream's newest stamp again: dropped
-  uint64_t lidar_gaps = 0;                   // a scan more than 2.5 sweep periods after its lidar's previous one
+  uint64_t lidar_gaps = 0;                   // a scan more than 2.5 sweep periods after its lidar's previous one,
+                                             // or, at the end, the IMU's data that long after its lidar's last scan
                                              // (two or more missing; a reordered scan is no gap)
   uint64_t clock_jumps = 0;                  // clock steps taken out of a stream's stamps: back by more than
                                              // reorder_window, or forward by more than kClockJumpForward with
