@@ -232,6 +232,81 @@ TEST(KeyframeStore, OnlyAnIntactUnusedStoreWithTheRequiredMarkIsRemoved) {
   EXPECT_TRUE(remove_keyframe_store(fresh("remove_absent"), "written_by_test").ok());
 }
 
+TEST(KeyframeStore, ASalvageCopiesWhatIsIntactIntoANewStoreAServerCanStartOn) {
+  // A store with a correction and a meta value, then half of it cut off.
+  const std::string damaged = make_store("salvage_damaged", 40);
+  Correction c;
+  c.robot_id = 0;
+  c.sequence = 5;
+  c.poses = {{2, Pose()}};
+  {
+    auto store = KeyframeStore::open(damaged);
+    ASSERT_TRUE(store.ok());
+    ASSERT_TRUE(store->update(0, c.poses, &c).ok());
+    ASSERT_TRUE(store->set_meta("correction_id_base", 77).ok());
+  }
+  const auto intact = read_keyframe_store(damaged);
+  ASSERT_TRUE(intact.ok() && intact->problems.empty());
+  fs::resize_file(damaged, fs::file_size(damaged) / 2);
+  const std::string before = bytes_of(damaged);
+  const auto read = read_keyframe_store(damaged);
+  ASSERT_TRUE(read.ok()) << read.error().message;
+  ASSERT_FALSE(read->problems.empty());
+
+  const std::string out = fresh("salvaged");
+  auto saved = salvage_keyframe_store(damaged, out);
+  ASSERT_TRUE(saved.ok()) << saved.error().message;
+  EXPECT_EQ(saved->keyframes, read->keyframes.size());
+  EXPECT_GT(saved->keyframes, 0u);
+  EXPECT_LT(saved->keyframes, 40u);
+  EXPECT_EQ(saved->corrections, read->corrections.size());
+  EXPECT_EQ(saved->meta, read->meta.size());
+  EXPECT_EQ(saved->problems, read->problems);
+  EXPECT_EQ(bytes_of(damaged), before) << "the damaged store was written";
+  // The new store is sound: a writer opens it and loads every salvaged row, the same as the damaged file's.
+  auto store = KeyframeStore::open(out);
+  ASSERT_TRUE(store.ok()) << store.error().message;
+  auto loaded = store->load();
+  ASSERT_TRUE(loaded.ok()) << loaded.error().message;
+  EXPECT_TRUE(loaded->problems.empty());
+  ASSERT_EQ(loaded->keyframes.size(), read->keyframes.size());
+  for (size_t i = 0; i < loaded->keyframes.size(); ++i) {
+    expect_same_keyframe(loaded->keyframes[i].keyframe, read->keyframes[i].keyframe);
+    expect_same_pose(loaded->keyframes[i].T_world_body, read->keyframes[i].T_world_body);
+  }
+  EXPECT_EQ(loaded->meta, read->meta);
+  ASSERT_EQ(loaded->corrections.size(), read->corrections.size());
+  for (const auto& [robot, corr] : read->corrections) EXPECT_EQ(loaded->corrections.at(robot).sequence, corr.sequence);
+
+  // An intact store salvages whole: keyframes, the correction and the meta value.
+  const std::string whole = make_store("salvage_whole", 3);
+  {
+    auto w = KeyframeStore::open(whole);
+    ASSERT_TRUE(w.ok());
+    ASSERT_TRUE(w->update(0, c.poses, &c).ok());
+    ASSERT_TRUE(w->set_meta("correction_id_base", 77).ok());
+  }
+  const std::string whole_out = fresh("salvaged_whole");
+  auto all = salvage_keyframe_store(whole, whole_out);
+  ASSERT_TRUE(all.ok()) << all.error().message;
+  EXPECT_EQ(all->keyframes, 3u);
+  EXPECT_EQ(all->corrections, 1u);
+  EXPECT_EQ(all->meta, 1u);
+  EXPECT_TRUE(all->problems.empty());
+  auto back = read_keyframe_store(whole_out);
+  ASSERT_TRUE(back.ok());
+  EXPECT_EQ(back->corrections.at(0).sequence, 5u);
+  EXPECT_EQ(back->meta.at("correction_id_base"), 77);
+
+  // Never onto an existing file, nor onto the damaged one itself.
+  const std::string taken = bytes_of(out);
+  EXPECT_FALSE(salvage_keyframe_store(damaged, out).ok());
+  EXPECT_EQ(bytes_of(out), taken);
+  auto self = salvage_keyframe_store(damaged, damaged);
+  ASSERT_FALSE(self.ok());
+  EXPECT_EQ(bytes_of(damaged), before);
+}
+
 TEST(KeyframeStore, AnotherSchemaVersionIsRefused) {
   const std::string path = make_store("version", 2);
   sql(path, "PRAGMA user_version = 2");

@@ -4,4 +4,4 @@ target_include_directories(slict_remap_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/in
 target_link_libraries(slict_remap_lib PUBLIC slict_mapping slict_interfaces PRIVATE slict_mapping_io)
 slict_set_warnings(slict_remap_lib)
 
-slict_executable(slict_remap SOURCES src/slict_remap_main.cpp DEPS slict_remap_lib slict_cli)
+slict_executable(slict_remap SOURCES src/slict_remap_main.cpp DEPS slict_remap_lib slict_mapping_io slict_cli)

@@ -433,7 +433,7 @@ Result<KeyframeStore> KeyframeStore::open(const std::string& path, StoreSyncPoli
     const auto problems = quick_check(d, path);
     if (!problems.empty()) {
       return make_error(ErrorCode::kCorrupt, path + ": the keyframe store is damaged (" + problems.front() +
-                                                 "); it is left as it is: read_keyframe_store() recovers its intact rows");
+                                                 "); it is left as it is: slict_remap --keyframes FILE --salvage NEW copies its intact rows into a new store");
     }
   }
   {
@@ -609,6 +609,33 @@ Result<uint64_t> stored_keyframe_count(const std::string& path) {
   return static_cast<uint64_t>(sqlite3_column_int64(s.get(), 0));
 }
 
+Result<SalvageSummary> salvage_keyframe_store(const std::string& damaged, const std::string& out) {
+  std::error_code ec;
+  if (fs::exists(out, ec) && fs::exists(damaged, ec) && fs::equivalent(out, damaged, ec)) {
+    return make_error(ErrorCode::kInvalidArgument, out + ": the salvaged store must be another file than " + damaged);
+  }
+  if (!is_empty_file(out)) {
+    return make_error(ErrorCode::kInvalidArgument, out + ": exists and is not empty: not overwritten (give a new file)");
+  }
+  SLICT_ASSIGN_OR_RETURN(StoreContents contents, read_keyframe_store(damaged));
+  SLICT_ASSIGN_OR_RETURN(KeyframeStore store, KeyframeStore::open(out));
+  SalvageSummary summary;
+  for (const StoredKeyframe& k : contents.keyframes) {
+    SLICT_RETURN_IF_ERROR(store.put(k.keyframe, k.T_world_body));
+    ++summary.keyframes;
+  }
+  for (const auto& [robot, correction] : contents.corrections) {
+    SLICT_RETURN_IF_ERROR(store.update(robot, {}, &correction));
+    ++summary.corrections;
+  }
+  for (const auto& [key, value] : contents.meta) {
+    SLICT_RETURN_IF_ERROR(store.set_meta(key, value));
+    ++summary.meta;
+  }
+  summary.problems = std::move(contents.problems);
+  return summary;
+}
+
 Status check_keyframe_store(const std::string& path) {
   if (is_empty_file(path)) return ok_status();
   return check_identity(path);
@@ -622,7 +649,7 @@ Status remove_keyframe_store(const std::string& path, const std::string& require
     SLICT_ASSIGN_OR_RETURN(StoreContents contents, read_keyframe_store(path));
     if (!contents.problems.empty()) {
       return make_error(ErrorCode::kCorrupt, path + ": the store is damaged (" + contents.problems.front() +
-                                                 "): not removed; read_keyframe_store() reads its intact rows");
+                                                 "): not removed; slict_remap --keyframes FILE --salvage NEW copies its intact rows into a new store");
     }
     if (!required_meta.empty() && contents.meta.count(required_meta) == 0) {
       return make_error(ErrorCode::kUnsupported,

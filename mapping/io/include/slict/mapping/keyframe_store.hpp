@@ -93,6 +93,18 @@ class KeyframeStore {
 /// far as SQLite can: the intact rows are returned and every problem is listed in `problems`.
 Result<StoreContents> read_keyframe_store(const std::string& path);
 
+/// What salvage_keyframe_store() copied, and what it could not.
+struct SalvageSummary {
+  size_t keyframes = 0, corrections = 0, meta = 0;
+  std::vector<std::string> problems;  // read_keyframe_store()'s: the rows lost
+};
+
+/// Copies what read_keyframe_store(damaged) reads (every intact keyframe at its stored world pose, in the order
+/// stored; each robot's correction; the meta values) into a new store `out` (absent or empty; an existing store
+/// or any other file is an error and is not touched). `damaged` is only read. A server or slict_remap can then
+/// start on `out`; `problems` says what is missing from it.
+Result<SalvageSummary> salvage_keyframe_store(const std::string& damaged, const std::string& out);
+
 /// How many keyframes FILE holds (read-only; works while a writer has it open).
 Result<uint64_t> stored_keyframe_count(const std::string& path);
 
