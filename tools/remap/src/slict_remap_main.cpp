@@ -39,7 +39,8 @@ int main(int argc, char** argv) {
     return slict::cli::kExitOk;
   }
   if (request.poses.empty() || request.out.empty()) {
-    return slict::cli::fail("slict_remap", "give --poses FILE and --out DIR (or --salvage FILE)");
+    std::fprintf(stderr, "slict_remap: give --poses FILE and --out DIR (or --salvage FILE)\n");
+    return slict::cli::kExitUsage;  // a bad command line, as slict::cli::parse reports one
   }
   auto summary = slict::remap::remap(request);
   if (!summary.ok()) return slict::cli::fail("slict_remap", summary.error().to_string());
