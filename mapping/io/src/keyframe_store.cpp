@@ -610,11 +610,7 @@ Result<uint64_t> stored_keyframe_count(const std::string& path) {
 }
 
 Result<SalvageSummary> salvage_keyframe_store(const std::string& damaged, const std::string& out) {
-  std::error_code ec;
-  if (fs::exists(out, ec) && fs::exists(damaged, ec) && fs::equivalent(out, damaged, ec)) {
-    return make_error(ErrorCode::kInvalidArgument, out + ": the salvaged store must be another file than " + damaged);
-  }
-  if (!is_empty_file(out)) {
+  if (!is_empty_file(out)) {  // the damaged file itself too
     return make_error(ErrorCode::kInvalidArgument, out + ": exists and is not empty: not overwritten (give a new file)");
   }
   SLICT_ASSIGN_OR_RETURN(StoreContents contents, read_keyframe_store(damaged));
