@@ -296,8 +296,9 @@ void scan(sqlite3* db, const std::string& path, const char* sql, const char* wha
   if (rc != SQLITE_DONE) problems.push_back(path + ": reading " + what + " stopped: " + sqlite3_errmsg(db));
 }
 
-/// One keyframe row; nothing (and a problem listed) when its checksum or layout is wrong.
-std::optional<StoredKeyframe> keyframe_row(sqlite3_stmt* st, std::vector<std::string>& problems) {
+/// One keyframe row; nothing (and a problem listed) when its checksum or layout is wrong. With `decode` false the
+/// row is only checked (nothing is returned for an intact one either): what a check of a whole store needs.
+std::optional<StoredKeyframe> keyframe_row(sqlite3_stmt* st, std::vector<std::string>& problems, bool decode = true) {
   const auto robot = static_cast<uint32_t>(sqlite3_column_int64(st, 0));
   const auto id = static_cast<uint64_t>(sqlite3_column_int64(st, 1));
   const int64_t stamp_ns = sqlite3_column_int64(st, 2), epoch = sqlite3_column_int64(st, 3);
@@ -315,6 +316,7 @@ std::optional<StoredKeyframe> keyframe_row(sqlite3_stmt* st, std::vector<std::st
     problems.push_back(which + ": checksum mismatch (skipped)");
     return std::nullopt;
   }
+  if (!decode) return std::nullopt;
   StoredKeyframe k;
   k.keyframe.id = id;
   k.keyframe.robot_id = robot;
@@ -328,13 +330,13 @@ std::optional<StoredKeyframe> keyframe_row(sqlite3_stmt* st, std::vector<std::st
 }
 
 /// Every keyframe row SQLite can read, in key order (no sort: a damaged page stops the scan, not the whole read),
-/// then ordered by arrival.
-void read_keyframes(sqlite3* db, const std::string& path, StoreContents& out) {
+/// then ordered by arrival. With `keep` false the rows are checked only (out.keyframes stays empty).
+void read_keyframes(sqlite3* db, const std::string& path, StoreContents& out, bool keep) {
   std::vector<std::pair<int64_t, StoredKeyframe>> rows;  // arrival, keyframe
   scan(db, path,
        "SELECT robot, id, stamp_ns, epoch, first_epoch, pose, world, points, cloud, crc, world_crc, arrival FROM keyframes",
        "keyframes", out.problems, [&](sqlite3_stmt* st) {
-         if (auto k = keyframe_row(st, out.problems)) rows.emplace_back(sqlite3_column_int64(st, 11), std::move(*k));
+         if (auto k = keyframe_row(st, out.problems, keep)) rows.emplace_back(sqlite3_column_int64(st, 11), std::move(*k));
        });
   std::stable_sort(rows.begin(), rows.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
   for (auto& [arrival, k] : rows) out.keyframes.push_back(std::move(k));
@@ -361,9 +363,9 @@ void read_meta(sqlite3* db, const std::string& path, StoreContents& out) {
   });
 }
 
-StoreContents read_all(sqlite3* db, const std::string& path) {
+StoreContents read_all(sqlite3* db, const std::string& path, bool keyframes = true) {
   StoreContents out;
-  read_keyframes(db, path, out);
+  read_keyframes(db, path, out, keyframes);
   read_corrections(db, path, out);
   read_meta(db, path, out);
   return out;
@@ -587,7 +589,11 @@ Result<StoreContents> KeyframeStore::load() const {
   return c;
 }
 
-Result<StoreContents> read_keyframe_store(const std::string& path) {
+namespace {
+
+/// read_keyframe_store(); with `keyframes` false every row is checked but no keyframe is kept (a check of a
+/// store of any size in little memory).
+Result<StoreContents> read_store(const std::string& path, bool keyframes) {
   std::error_code ec;
   if (!fs::exists(path, ec)) return make_error(ErrorCode::kNotFound, path + ": no keyframe store there");
   SLICT_RETURN_IF_ERROR(check_identity(path));
@@ -596,10 +602,14 @@ Result<StoreContents> read_keyframe_store(const std::string& path) {
   // pages the file has); the connection is read-only, so nothing can be written either way.
   (void)exec(db.get(), path, "PRAGMA writable_schema = ON");
   std::vector<std::string> damage = quick_check(db.get(), path);
-  StoreContents c = read_all(db.get(), path);
+  StoreContents c = read_all(db.get(), path, keyframes);
   for (std::string& d : damage) c.problems.insert(c.problems.begin(), path + ": " + d);
   return c;
 }
+
+}  // namespace
+
+Result<StoreContents> read_keyframe_store(const std::string& path) { return read_store(path, true); }
 
 Result<uint64_t> stored_keyframe_count(const std::string& path) {
   SLICT_RETURN_IF_ERROR(check_identity(path));
@@ -642,7 +652,7 @@ Status remove_keyframe_store(const std::string& path, const std::string& require
   WriterLock lock;  // held while the files go: no writer can open the store in between
   if (!is_empty_file(path)) {
     SLICT_ASSIGN_OR_RETURN(lock, WriterLock::take(path));
-    SLICT_ASSIGN_OR_RETURN(StoreContents contents, read_keyframe_store(path));
+    SLICT_ASSIGN_OR_RETURN(StoreContents contents, read_store(path, /*keyframes=*/false));
     if (!contents.problems.empty()) {
       return make_error(ErrorCode::kCorrupt, path + ": the store is damaged (" + contents.problems.front() +
                                                  "): not removed; slict_remap --keyframes FILE --salvage NEW copies its intact rows into a new store");
