@@ -1,13 +1,16 @@
 // The loop server's own acknowledgements: slict_play -> slict_odometry (keeping each keyframe until both the
 // map server and the loop server acknowledged it, delivery.acknowledged_by = both) -> slict_map_server and
 // slict_loop_server, each on a keyframe store. The loop server is held stopped (SIGSTOP: alive, deaf and
-// silent; its DDS lease runs out) for 25 s while keyframes are made, or killed and restarted on its store,
-// while the odometry and the map server go on. Afterwards its store holds every keyframe the odometry made
-// (0 lost), in the order they were made, and the corrections it published are those of a loop server that
-// never stopped: an in-process loop component fed the same keyframes (the map server's store) one at a time
-// in id order (loop_runs.hpp). Each test starts and stops its own processes (bounded waits; Child kills what
+// silent; its DDS lease runs out) for 25 s while keyframes are made, killed and restarted on its store once, or
+// SIGKILLed at 20 random moments (seeded) and restarted on its store each time, while the odometry and the map
+// server go on. After every kill each keyframe the loop server had acknowledged is in its store. Afterwards its
+// store holds every keyframe the odometry made (0 lost), in the order they were made; the corrections it
+// published are those of a loop server that never stopped (an in-process loop component fed the same keyframes,
+// the map server's store, one at a time in id order: loop_runs.hpp), and the pose graph a loop server restores
+// from its store is that one's. Each test starts and stops its own processes (bounded waits; Child kills what
 // is left).
 #include <algorithm>
+#include <random>
 
 #include "loop_runs.hpp"
 #include "slict/mapping/keyframe_store.hpp"
@@ -59,7 +62,32 @@ void expect_same_corrections(const std::map<uint64_t, Correction>& live, uint64_
   }
 }
 
-enum class Outage { kFrozen, kRestarted };
+enum class Outage { kFrozen, kRestarted, kKilledRandomly };
+constexpr int kRandomKills = 20;
+
+/// The pose graph (robot 0) a loop server restores from `store`: a component made on it, on its own domain.
+std::vector<std::pair<uint64_t, Pose>> restored_graph(uint32_t domain, const std::string& store) {
+  dds::ParticipantOptions po;
+  po.domain = domain;
+  po.name = "test_loop_restore";
+  auto participant = dds::Participant::create(po);
+  EXPECT_TRUE(participant.ok());
+  if (!participant.ok()) return {};
+  auto executor = dds::Executor::create(*participant);
+  EXPECT_TRUE(executor.ok());
+  if (!executor.ok()) return {};
+  app::SystemOptions options;
+  EXPECT_TRUE(load_options_from_file(config_path("sim.yaml"), options).ok());
+  loop::LoopComponentOptions lo;
+  lo.loop = options.loop;
+  lo.store_path = store;
+  auto component = loop::LoopComponent::create(*participant, **executor, lo);
+  EXPECT_TRUE(component.ok()) << component.error().to_string();
+  if (!component.ok()) return {};
+  const auto poses = (*component)->poses();
+  const auto robot0 = poses.find(0);
+  return robot0 == poses.end() ? std::vector<std::pair<uint64_t, Pose>>{} : robot0->second;
+}
 
 /// One run with the loop server away for `away` mid-run; every check of the header comment.
 void run_with_loop_outage(uint32_t domain, uint32_t reference_domain, const std::string& tag, Outage outage,
@@ -98,6 +126,29 @@ void run_with_loop_outage(uint32_t domain, uint32_t reference_domain, const std:
     std::this_thread::sleep_for(scaled(away));
     EXPECT_EQ(loop_acked().size(), acked_before) << "the stopped loop server acknowledged";
     loop.signal(SIGCONT);
+  } else if (outage == Outage::kKilledRandomly) {
+    // Each trial kills the server at a random moment (seeded) after it acknowledged a keyframe it had not
+    // before (or everything is acknowledged): while keyframes go into its store and its pose graph.
+    std::mt19937 rng(20261225);
+    std::uniform_int_distribution<int> pause_ms(0, 800);
+    size_t checked = 0;
+    for (int kill = 1; kill <= kRandomKills; ++kill) {
+      const size_t before = loop_acked().size();
+      Listener::wait_until([&] { return loop_acked().size() > before || loop_acked() == listener.keyframe_ids(); },
+                           scaled(30s));
+      std::this_thread::sleep_for(std::chrono::milliseconds(pause_ms(rng)));
+      loop.signal(SIGKILL);
+      ASSERT_TRUE(loop.wait(5s).has_value()) << "the killed loop server did not exit";
+      // Everything acknowledged until now was committed by the processes that are gone.
+      const std::set<uint64_t> acked = loop_acked();
+      const std::vector<uint64_t> stored = ids_of(read_store(loop_store).keyframes);
+      const std::set<uint64_t> in_store(stored.begin(), stored.end());
+      for (uint64_t id : acked) EXPECT_TRUE(in_store.count(id)) << "acknowledged keyframe " << id << " is not in the store";
+      checked += acked.size();
+      loop = loop_server(kill);
+    }
+    std::printf("%d kills; %zu acknowledgements checked against the loop store after the kills\n", kRandomKills,
+                checked);
   } else {
     loop.signal(SIGKILL);
     ASSERT_TRUE(loop.wait(5s).has_value()) << "the killed loop server did not exit";
@@ -119,14 +170,19 @@ void run_with_loop_outage(uint32_t domain, uint32_t reference_domain, const std:
   const std::string odometry_log = stop(odometry, 12000ms);
   const std::string loop_log = stop(loop, 5000ms);
   stop(map, 5000ms);
-  std::printf("loop server %s for %lld s: %zu keyframes made meanwhile\n%s\n%s\n",
-              outage == Outage::kFrozen ? "stopped" : "killed and restarted", static_cast<long long>(away.count()),
-              made_meanwhile, summary_of(odometry_log, "odometry (robot 0):").c_str(),
+  const std::string what = outage == Outage::kFrozen      ? "stopped for " + std::to_string(away.count()) + " s"
+                           : outage == Outage::kRestarted ? "killed and restarted after " + std::to_string(away.count()) + " s"
+                                                          : "killed " + std::to_string(kRandomKills) + " times";
+  std::printf("loop server %s: %zu keyframes made meanwhile\n%s\n%s\n", what.c_str(), made_meanwhile, summary_of(odometry_log, "odometry (robot 0):").c_str(),
               summary_of(loop_log, "loop server:").c_str());
   EXPECT_GT(made_meanwhile, 10u);
   EXPECT_EQ(summary_number(odometry_log, "odometry (robot 0):", "lost"), 0) << odometry_log;
   EXPECT_EQ(summary_number(odometry_log, "odometry (robot 0):", "unacknowledged"), 0) << odometry_log;
   EXPECT_GT(summary_number(odometry_log, "odometry (robot 0):", "re-sent"), 0) << odometry_log;
+  // A restarted server is a new reader: what waits goes to it at once (odometry/node/src/resend_policy.hpp).
+  if (outage != Outage::kFrozen) {
+    EXPECT_GT(summary_number(odometry_log, "odometry (robot 0):", "to a new reader"), 0) << odometry_log;
+  }
   const long made_by_odometry = summary_number(odometry_log, "odometry (robot 0):", "keyframes");
   EXPECT_EQ(summary_number(odometry_log, "odometry (robot 0):", "by the loop server"), made_by_odometry);
   EXPECT_EQ(summary_number(odometry_log, "odometry (robot 0):", "by the map server"), made_by_odometry);
@@ -156,6 +212,18 @@ void run_with_loop_outage(uint32_t domain, uint32_t reference_domain, const std:
               reference.corrections.size());
   ASSERT_GE(reference.corrections.size(), 1u) << "the sequence must close a loop";
   expect_same_corrections(live_corrections, live.id_base, reference.corrections, 5000);
+
+  // The pose graph a loop server restores from the live store is the one that never stopped had.
+  const auto graph = restored_graph(reference_domain, loop_store);
+  ASSERT_EQ(graph.size(), reference.graph.size());
+  double worst = 0;
+  for (size_t i = 0; i < graph.size(); ++i) {
+    EXPECT_EQ(graph[i].first, reference.graph[i].first) << "graph pose " << i;
+    worst = std::max(worst, (graph[i].second.p - reference.graph[i].second.p).norm());
+  }
+  EXPECT_LT(worst, 1e-6) << "largest position difference of the restored pose graph";
+  std::printf("pose graph restored from the loop store: %zu poses, largest position difference %.3g m\n",
+              graph.size(), worst);
 }
 
 TEST(DdsLoopDelivery, LoopServerStoppedFor25sEndsAsOneThatNeverStopped) {
@@ -164,6 +232,10 @@ TEST(DdsLoopDelivery, LoopServerStoppedFor25sEndsAsOneThatNeverStopped) {
 
 TEST(DdsLoopDelivery, LoopServerKilledAndRestartedOnItsStoreEndsAsOneThatNeverStopped) {
   run_with_loop_outage(test_domain(30), test_domain(48), "loop_killed", Outage::kRestarted, 10s);
+}
+
+TEST(DdsLoopDelivery, LoopServerKilled20TimesAtRandomLosesNoAcknowledgedKeyframe) {
+  run_with_loop_outage(test_domain(19), test_domain(20), "loop_killed_randomly", Outage::kKilledRandomly, 0s);
 }
 
 }  // namespace

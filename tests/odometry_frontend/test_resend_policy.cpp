@@ -1,6 +1,7 @@
 // The odometry's re-sends of keyframes that wait for acknowledgements (odometry/node/src/resend_policy.hpp):
-// at once when a server acknowledged a later keyframe (this one's copy is gone), else after resend_interval
-// of silence, doubling per silent re-send up to 32 intervals.
+// at once when the writer matched a new reader (a server restarted) or a server acknowledged a later keyframe
+// (this one's copy is gone), else after resend_interval of silence, doubling per silent re-send up to 32
+// intervals.
 #include <gtest/gtest.h>
 
 #include "resend_policy.hpp"
@@ -22,14 +23,14 @@ Publications sent_at(SteadyTime t, uint8_t owed = 1) {
 TEST(ResendPolicy, SilenceDoublesTheWaitUpToThirtyTwoIntervals) {
   AckOrder order;
   Publications p = sent_at(t0);
-  EXPECT_EQ(resend_due(p, order, t0 + seconds(1), kInterval), Resend::kNo);
+  EXPECT_EQ(resend_due(p, order, t0 + seconds(1), kInterval, false), Resend::kNo);
   // A dead server: the re-sends come 2, 4, 8, 16, 32, 64, 64 ... s apart.
   SteadyTime t = t0;
   std::vector<int64_t> gaps;
   for (int k = 0; k < 8; ++k) {
     SteadyTime next = t;
-    while (resend_due(p, order, next, kInterval) == Resend::kNo) next += seconds(1);
-    EXPECT_EQ(resend_due(p, order, next, kInterval), Resend::kSilence);
+    while (resend_due(p, order, next, kInterval, false) == Resend::kNo) next += seconds(1);
+    EXPECT_EQ(resend_due(p, order, next, kInterval, false), Resend::kSilence);
     gaps.push_back(std::chrono::duration_cast<seconds>(next - t).count());
     p.sent = t = next;
     ++p.silent_resends;
@@ -43,14 +44,28 @@ TEST(ResendPolicy, AKeyframeSentBeforeOneTheServerAcknowledgedIsLostAndGoesAtOnc
   Publications in_flight = sent_at(t0 + seconds(1));
   in_flight.sent = t0 + seconds(3);  // re-sent after `later` was first sent
   order.acknowledged(0, later);
-  EXPECT_EQ(resend_due(early, order, t0 + seconds(1), kInterval), Resend::kLost);
-  EXPECT_EQ(resend_due(in_flight, order, t0 + seconds(3), kInterval), Resend::kNo);  // may still arrive
+  EXPECT_EQ(resend_due(early, order, t0 + seconds(1), kInterval, false), Resend::kLost);
+  EXPECT_EQ(resend_due(in_flight, order, t0 + seconds(3), kInterval, false), Resend::kNo);  // may still arrive
   // Only the servers it waits for: an acknowledgement by the loop server (bit 1) says nothing of a keyframe
   // that waits for the map server alone.
   AckOrder loop_only;
   loop_only.acknowledged(1, later);
-  EXPECT_EQ(resend_due(early, loop_only, t0 + seconds(1), kInterval), Resend::kNo);
-  EXPECT_EQ(resend_due(sent_at(t0, 0b11), loop_only, t0 + seconds(1), kInterval), Resend::kLost);
+  EXPECT_EQ(resend_due(early, loop_only, t0 + seconds(1), kInterval, false), Resend::kNo);
+  EXPECT_EQ(resend_due(sent_at(t0, 0b11), loop_only, t0 + seconds(1), kInterval, false), Resend::kLost);
+}
+
+TEST(ResendPolicy, ANewReaderGetsEveryWaitingKeyframeAtOnceWhateverItsBackoff) {
+  // A loop server restarted: it acknowledges none of the keyframes after a gap until the gap is filled, so no
+  // later acknowledgement shows the gap lost. The match itself sends it, just sent or long backed off.
+  AckOrder order;
+  Publications just_sent = sent_at(t0 + seconds(100));
+  Publications backed_off = sent_at(t0);
+  backed_off.silent_resends = kMaxBackoff;
+  backed_off.sent = t0 + seconds(90);
+  EXPECT_EQ(resend_due(just_sent, order, t0 + seconds(100), kInterval, false), Resend::kNo);
+  EXPECT_EQ(resend_due(backed_off, order, t0 + seconds(100), kInterval, false), Resend::kNo);
+  EXPECT_EQ(resend_due(just_sent, order, t0 + seconds(100), kInterval, true), Resend::kNewReader);
+  EXPECT_EQ(resend_due(backed_off, order, t0 + seconds(100), kInterval, true), Resend::kNewReader);
 }
 
 TEST(ResendPolicy, AServerThatIsBehindButInOrderGetsTwoCopiesOfEachInsteadOfFive) {
@@ -65,7 +80,7 @@ TEST(ResendPolicy, AServerThatIsBehindButInOrderGetsTwoCopiesOfEachInsteadOfFive
     sent.push_back(sent_at(now));
     if (k >= kBehind) order.acknowledged(0, sent[static_cast<size_t>(k - kBehind)]);
     for (size_t i = k >= kBehind ? static_cast<size_t>(k - kBehind + 1) : 0; i < sent.size(); ++i) {
-      const Resend why = resend_due(sent[i], order, now, kInterval);
+      const Resend why = resend_due(sent[i], order, now, kInterval, false);
       if (why == Resend::kNo) continue;
       (why == Resend::kLost ? lost : silent) += 1;
       sent[i].sent = now;

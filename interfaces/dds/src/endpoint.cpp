@@ -64,6 +64,12 @@ uint32_t publication_matched(dds_entity_t writer) {
   return s.current_count;
 }
 
+uint32_t publication_matches_total(dds_entity_t writer) {
+  dds_publication_matched_status_t s{};
+  if (dds_get_publication_matched_status(writer, &s) < 0) return 0;
+  return s.total_count;
+}
+
 uint32_t subscription_matched(dds_entity_t reader) {
   dds_subscription_matched_status_t s{};
   if (dds_get_subscription_matched_status(reader, &s) < 0) return 0;

@@ -82,6 +82,7 @@ struct OdometryComponent::Impl {
   };
   std::map<uint64_t, Unacknowledged> waiting;  // by keyframe id; executor thread (and finish())
   detail::AckOrder ack_order;                  // resend_policy.hpp
+  uint32_t readers_matched = 0;                // the keyframe writer's matches (total) at the last resend()
 
   std::unique_ptr<detail::SensorMerge> merge;
   std::unique_ptr<detail::ClockSteps<detail::SensorEvent>> clock;  // ahead of the merge: clock steps taken out
@@ -439,28 +440,33 @@ struct OdometryComponent::Impl {
     stats.keyframes_unacknowledged = waiting.size();
   }
 
-  /// Every waiting keyframe that is due (resend_policy.hpp: lost, or silent for its backed-off interval) and
-  /// not waiting in the queue already (a map server that is away makes the queue no longer) is published again.
+  /// Every waiting keyframe that is due (resend_policy.hpp: a reader matched since the last look, lost, or
+  /// silent for its backed-off interval) and not waiting in the queue already (a map server that is away makes
+  /// the queue no longer; one in the queue goes to the new reader too) is published again.
   void resend() {
     const auto now = std::chrono::steady_clock::now();
     const auto interval = std::chrono::nanoseconds(options.delivery.resend_interval.ns());
-    uint64_t lost = 0, silent = 0;
+    const uint32_t matches = keyframe_writer->matches_total();
+    const bool new_reader = matches != readers_matched;
+    readers_matched = matches;
+    uint64_t lost = 0, silent = 0, rejoined = 0;
     for (auto& [id, u] : waiting) {
       if (u.queued->load()) continue;
-      const detail::Resend why = detail::resend_due(u.pub, ack_order, now, interval);
+      const detail::Resend why = detail::resend_due(u.pub, ack_order, now, interval, new_reader);
       if (why == detail::Resend::kNo) continue;
       send(u);
-      if (why == detail::Resend::kLost) {
+      if (why == detail::Resend::kLost || why == detail::Resend::kNewReader) {
         u.pub.silent_resends = 0;
-        ++lost;
+        ++(why == detail::Resend::kLost ? lost : rejoined);
       } else {
         ++u.pub.silent_resends;
         ++silent;
       }
     }
     std::lock_guard<std::mutex> lock(mutex);
-    stats.keyframes_resent += lost + silent;
+    stats.keyframes_resent += lost + silent + rejoined;
     stats.keyframes_resent_lost += lost;
+    stats.keyframes_resent_new_reader += rejoined;
   }
 
   /// finish(): acknowledgements (and re-sends) until none waits or `flush` passed.
@@ -599,7 +605,8 @@ std::string OdometryComponent::summary() const {
   if (impl_->options.delivery.keep_until_acknowledged) {
     o << "; " << s.keyframes_acknowledged << " acknowledged (" << s.acknowledged_by_map_server << " by the map server, "
       << s.acknowledged_by_loop_server << " by the loop server), " << s.keyframes_resent << " re-sent ("
-      << s.keyframes_resent_lost << " after a later one was acknowledged), "
+      << s.keyframes_resent_lost << " after a later one was acknowledged, " << s.keyframes_resent_new_reader
+      << " to a new reader), "
       << s.keyframes_unacknowledged << " unacknowledged, at most " << s.max_unacknowledged << " waiting, "
       << s.keyframes_lost << " lost";
   }

@@ -8,6 +8,12 @@
 // 0.4 to 6 GB in ten minutes (BENCHMARK.md "Soak"). So:
 // - Lost: a server acknowledged a keyframe whose first publication came after this one's last; in order, this
 //   one would have come first, so that copy is gone. It is sent again at once.
+// - A new reader: the keyframe writer matched a reader it had not (a server restarted, or back after it was
+//   unmatched). A volatile reader gets nothing published before it matched, so every waiting keyframe goes to
+//   it at once and its backoff starts again. Waiting for "lost" is not enough: a loop server takes a robot's
+//   keyframes in id order and acknowledges none of the ones after a gap until the gap is filled, so the odometry
+//   would see no later acknowledgement and re-send the gap only after its backed-off silence (up to 32
+//   intervals), by which time the loop server's delivery.gap_wait had given the gap up.
 // - Silence: not acknowledged within resend_interval of its last publication; each such re-send doubles the
 //   wait before the next (up to kMaxBackoff doublings), so a dead server costs a few copies, not one per
 //   interval; a server that comes back acknowledges the newer keyframes, which makes the older ones lost.
@@ -49,11 +55,12 @@ class AckOrder {
   std::array<SteadyTime, 8> newest_{};
 };
 
-enum class Resend { kNo, kLost, kSilence };
+enum class Resend { kNo, kNewReader, kLost, kSilence };
 
-/// Whether `p` is published again now.
+/// Whether `p` is published again now; `new_reader`: the writer matched a reader since the last look.
 inline Resend resend_due(const Publications& p, const AckOrder& order, SteadyTime now,
-                         std::chrono::nanoseconds interval) {
+                         std::chrono::nanoseconds interval, bool new_reader) {
+  if (new_reader) return Resend::kNewReader;
   if (order.lost(p)) return Resend::kLost;
   const auto wait = interval * (int64_t{1} << std::min(p.silent_resends, kMaxBackoff));
   return now - p.sent >= wait ? Resend::kSilence : Resend::kNo;

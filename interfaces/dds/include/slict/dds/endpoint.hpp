@@ -53,6 +53,8 @@ Result<Entity> create_reader(const Participant& p, const dds_topic_descriptor_t*
                              QosProfile profile);
 Status write_sample(dds_entity_t writer, const void* sample, const std::string& topic);
 uint32_t publication_matched(dds_entity_t writer);
+/// Every reader `writer` ever matched (a reader that left and came back counts again).
+uint32_t publication_matches_total(dds_entity_t writer);
 uint32_t subscription_matched(dds_entity_t reader);
 /// Waits (polling every 10 ms, at most `timeout`) until `matched()` >= n.
 bool wait_matched(dds_entity_t entity, bool writer, uint32_t n, Duration timeout);
@@ -79,6 +81,7 @@ class Writer {
   /// an error (nothing was sent; the caller may retry).
   Status write(const T& sample) const { return detail::write_sample(writer_.get(), &sample, topic_); }
   uint32_t matched() const { return detail::publication_matched(writer_.get()); }
+  uint32_t matches_total() const { return detail::publication_matches_total(writer_.get()); }
   bool wait_for_readers(uint32_t n, Duration timeout) const {
     return detail::wait_matched(writer_.get(), true, n, timeout);
   }

@@ -100,6 +100,7 @@ struct OdometryComponentStats {
   uint64_t acknowledged_by_loop_server = 0;  // for (copies' acknowledgements are not counted)
   uint64_t keyframes_resent = 0;             // publications after the first (resend_policy.hpp says when)
   uint64_t keyframes_resent_lost = 0;        // of those, because a server acknowledged a later keyframe
+  uint64_t keyframes_resent_new_reader = 0;  // of those, because a reader (a server restarted) matched
   uint64_t keyframes_unacknowledged = 0;     // waiting now
   uint64_t max_unacknowledged = 0;           // the most that waited at once
   uint64_t keyframes_lost = 0;               // dropped unacknowledged (more than max_unacknowledged waited)
