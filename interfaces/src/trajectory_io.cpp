@@ -321,6 +321,34 @@ Status write_trajectory(const std::string& path, const std::vector<StampedPose>&
   return ok_status();
 }
 
+Result<TrajectoryStream> TrajectoryStream::open(const std::string& path, TrajectoryFormat format) {
+  TrajectoryStream s;
+  s.file_.reset(std::fopen(path.c_str(), "wb"));
+  if (!s.file_) return make_error(ErrorCode::kIo, path + ": cannot open for writing");
+  s.path_ = path;
+  s.format_ = format;
+  return s;
+}
+
+Status TrajectoryStream::append(const StampedPose& pose) {
+  if (!file_) return make_error(ErrorCode::kIo, "trajectory stream: not open");
+  if (!pose_is_finite(pose.pose)) {
+    return make_error(ErrorCode::kInvalidArgument,
+                      path_ + ": the pose stamped " + pose.stamp.to_string() + " has a non-finite value; left out");
+  }
+  std::string line;
+  if (format_ == TrajectoryFormat::kTum) {
+    append_tum_line(line, pose);
+  } else {
+    append_kitti_line(line, pose);
+  }
+  if (std::fwrite(line.data(), 1, line.size(), file_.get()) != line.size() || std::fflush(file_.get()) != 0) {
+    return make_error(ErrorCode::kIo, path_ + ": write failed");
+  }
+  ++written_;
+  return ok_status();
+}
+
 Result<TrajectoryFormat> parse_trajectory_format(const std::string& name) {
   if (name == "tum") return TrajectoryFormat::kTum;
   if (name == "kitti") return TrajectoryFormat::kKitti;

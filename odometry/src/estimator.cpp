@@ -118,6 +118,8 @@ struct Estimator::Impl {
   bool initialized = false;
   std::vector<ScanBundle> pending;  // bundles buffered until initialisation
   std::vector<NavState> final_states, latest_states;
+  size_t final_states_forgotten = 0;   // forget_states()
+  std::optional<Time> latest_end;      // the newest latest state's stamp (kept when the states are forgotten)
   std::vector<Keyframe> keyframes;   // every keyframe made; those that left the map have no cloud
   size_t keyframes_in_map = 0;
   std::deque<uint64_t> superseded;   // ids of in-map keyframes a newer one made close to them, oldest first
@@ -187,9 +189,9 @@ struct Estimator::Impl {
 // ---------------------------------------------------------------------------------------------------
 
 Result<std::vector<ScanReport>> Estimator::Impl::process(const ScanBundle& b) {
-  const Time* previous_end = !latest_states.empty() ? &latest_states.back().stamp
-                             : !pending.empty()     ? &pending.back().t_end
-                                                    : nullptr;
+  const Time* previous_end = latest_end          ? &*latest_end
+                             : !pending.empty() ? &pending.back().t_end
+                                                : nullptr;
   if (previous_end != nullptr && b.t_start < *previous_end - Duration::nanoseconds(1)) {
     return make_error(ErrorCode::kInvalidArgument, "estimator: bundle " + std::to_string(b.index) +
                                                        " starts before the previous one ended");
@@ -340,6 +342,7 @@ Result<ScanReport> Estimator::Impl::process_initialized(const ScanBundle& b) {
   slide(report);
   report.state = states.back()->x;
   latest_states.push_back(report.state);
+  latest_end = report.state.stamp;
   lap_total.add(&StageTimes::total, report);
   ++stats.scans;
   accumulate(stats.total_times, report.times);
@@ -717,6 +720,12 @@ Result<std::vector<ScanReport>> Estimator::finish() {
 
 const std::vector<NavState>& Estimator::final_states() const { return impl_->final_states; }
 const std::vector<NavState>& Estimator::latest_states() const { return impl_->latest_states; }
+size_t Estimator::final_state_count() const { return impl_->final_states_forgotten + impl_->final_states.size(); }
+void Estimator::forget_states() {
+  impl_->final_states_forgotten += impl_->final_states.size();
+  impl_->final_states = {};
+  impl_->latest_states = {};
+}
 const mapping::SurfelMap& Estimator::map() const { return impl_->map; }
 const std::vector<Keyframe>& Estimator::keyframes() const { return impl_->keyframes; }
 const EstimatorStatistics& Estimator::statistics() const {

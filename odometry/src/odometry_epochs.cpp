@@ -68,7 +68,7 @@ Result<std::optional<CorrectionOutcome>> OdometryEpochs::apply(const Correction&
     // The window moved by G = T_new_old: frame e+1 = G (frame e), so T_first_{e+1} = T_first_e * G^-1.
     ++frame_.epoch;
     frame_.T_first_epoch = frame_.T_first_epoch * outcome->T_new_old.inverse();
-    epochs_.push_back(Epoch{frame_.T_first_epoch, estimator.final_states().size()});
+    epochs_.push_back(Epoch{frame_.T_first_epoch, estimator.final_state_count()});
   }
   return std::optional<CorrectionOutcome>(*outcome);
 }

@@ -27,8 +27,9 @@ slict_dds_process_test(test_dds_netns test_netns.cpp)
 # keyframes' points in memory against one with all (15 and 16).
 slict_dds_process_test(test_dds_persist test_persist.cpp)
 target_link_libraries(test_dds_persist PRIVATE slict_mapping_io slict_app slict_loop_node slict_map_server_node)
-# The loop server's acknowledgements: held stopped, or killed and restarted on its store, during a run; its
-# pose graph and corrections afterwards against a loop server that never stopped (domain offsets 28 to 30, 48).
+# The loop server's acknowledgements: held stopped, killed and restarted on its store once or 20 times at random,
+# during a run; its pose graph and corrections afterwards against a loop server that never stopped (domain
+# offsets 19, 20, 28 to 30, 48).
 slict_dds_process_test(test_dds_loop_delivery test_loop_delivery.cpp)
 target_link_libraries(test_dds_loop_delivery PRIVATE slict_mapping_io slict_app slict_loop_node)
 target_link_libraries(test_dds_netns PRIVATE slict_mapping_io)
@@ -69,9 +70,10 @@ add_dependencies(test_dds_security security_probe slict_record slict_map_client)
 slict_dds_process_test(test_dds_fleet test_fleet.cpp)
 target_link_libraries(test_dds_fleet PRIVATE slict_mapping_io slict_app slict_cli)
 
-# Sensor faults (slict_play --fault) into slict_odometry: each counted and reported, nothing lost (domain
-# offsets 10 to 13).
+# Sensor faults (slict_play --fault) into slict_odometry and a slict_map_server with a store: each counted and
+# reported, nothing lost up to the store (domain offsets 10 to 13 and 18).
 slict_dds_process_test(test_dds_faults test_faults.cpp)
+target_link_libraries(test_dds_faults PRIVATE slict_mapping_io)
 
 # dds::CdrSample and encode_cdr (the DDS fuzzers' decoding) with the fuzzers' findings and seeds.
 slict_test(test_dds_cdr_sample SOURCES test_cdr_sample.cpp DEPS slict_dds LABELS dds)

@@ -159,6 +159,7 @@ class Listener {
         ++keyframe_count_;
         std::lock_guard<std::mutex> lock(mutex_);
         keyframe_ids_.insert(m.keyframe_id);
+        keyframe_keys_.insert({m.robot_id, m.keyframe_id});
       });
     }).ok());
     EXPECT_TRUE(executor_->add_reader(acks_.handle(), [this] {
@@ -188,6 +189,11 @@ class Listener {
   }
   /// Keyframe samples heard (copies included).
   size_t keyframe_count() const { return keyframe_count_; }
+  /// Keyframes heard (robot and id; a re-sent copy counts once).
+  size_t distinct_keyframes() const {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return keyframe_keys_.size();
+  }
   /// Ids of the keyframes heard, and of those a map server (or `by`) acknowledged (rt/slict/keyframe_acks).
   std::set<uint64_t> keyframe_ids() const {
     std::lock_guard<std::mutex> lock(mutex_);
@@ -249,7 +255,7 @@ class Listener {
         keyframes = r.keyframes;
         corrections = r.corrections_applied;
       }, Duration::seconds(5));
-      if (s.ok() && keyframes >= keyframe_count()) {
+      if (s.ok() && keyframes >= distinct_keyframes()) {
         if (static_cast<long>(corrections) != last) {
           last = static_cast<long>(corrections);
           since = std::chrono::steady_clock::now();
@@ -272,6 +278,7 @@ class Listener {
   mutable std::mutex mutex_;
   std::vector<StampedPose> poses_;
   std::set<uint64_t> keyframe_ids_;
+  std::set<std::pair<uint32_t, uint64_t>> keyframe_keys_;  // robot, id
   std::map<uint8_t, std::set<uint64_t>> acked_ids_;  // by KeyframeAck_::acknowledger
   std::map<uint64_t, Correction> corrections_by_id_;
   std::atomic<size_t> keyframe_count_{0};

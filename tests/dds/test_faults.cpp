@@ -3,10 +3,13 @@
 // swapped samples. Each fault must be counted in the odometry's summary line (what a user sees when it
 // stops), in the numbers slict_play injected, with a message naming it; the processes finish within their
 // bounds; every scan is either processed (a pose in --out odometry.tum) or counted as dropped with its reason;
-// and the trajectory stays near the ground truth where the fault leaves the motion observable.
+// every keyframe the odometry made is in the store of the slict_map_server beside it (the default delivery:
+// kept until acknowledged), none lost or unacknowledged; and the trajectory stays near the ground truth where
+// the fault leaves the motion observable.
 #include <regex>
 
 #include "node_fixture.hpp"
+#include "slict/mapping/keyframe_store.hpp"
 
 namespace slict::test {
 namespace {
@@ -76,6 +79,8 @@ struct FaultRun {
   Injected injected{};
   Counted counted;
   std::vector<StampedPose> poses;  // the odometry's --out odometry.tum: one pose per processed scan
+  long keyframes = 0;              // made by the odometry (its summary)
+  std::set<uint64_t> stored;       // the ids in the map server's store afterwards
 };
 
 class DdsFaults : public ::testing::Test {
@@ -91,12 +96,16 @@ class DdsFaults : public ::testing::Test {
     delete dir_;
   }
 
-  /// slict_play --fault ... into slict_odometry on `domain`; both stopped within their bounds.
+  /// slict_play --fault ... into slict_odometry and a slict_map_server with a store on `domain`; all stopped
+  /// within their bounds; every keyframe made is stored, none lost or left unacknowledged.
   static FaultRun run(uint32_t domain, const std::string& tag, const std::vector<std::string>& faults) {
     const fs::path dir = *dir_ / tag;
     fs::create_directories(dir);
     FaultRun r;
     Listener listener(domain);
+    const std::string store = (dir / "map.db").string();
+    Child map(node_argv(SLICT_MAP_SERVER_BIN, domain, {}, {"--store", store, "--snapshot-period", "0"}),
+              (dir / "map.log").string());
     Child odometry(node_argv(SLICT_ODOMETRY_BIN, domain, dir / "odometry", {"--sensor-qos", "playback"}),
                    (dir / "odometry.log").string());
     std::vector<std::string> argv = {SLICT_PLAY_BIN, seq_->bag, "--domain", std::to_string(domain), "--rate", "2",
@@ -110,9 +119,25 @@ class DdsFaults : public ::testing::Test {
     r.play_log = play.log();
     listener.wait_settled(2s, 120s);
     r.odometry_log = stop(odometry);
+    const std::string map_log = stop(map);
     r.injected = injected(r.play_log);
     r.counted = counted(r.odometry_log);
     r.poses = read_tum(dir / "odometry" / "odometry.tum");
+    // Nothing lost up to the store: every keyframe made is in it.
+    r.keyframes = summary_number(r.odometry_log, "odometry (robot 0):", "keyframes");
+    EXPECT_GT(r.keyframes, 0) << r.odometry_log;
+    EXPECT_EQ(summary_number(r.odometry_log, "odometry (robot 0):", "lost"), 0) << r.odometry_log;
+    EXPECT_EQ(summary_number(r.odometry_log, "odometry (robot 0):", "unacknowledged"), 0) << r.odometry_log;
+    EXPECT_EQ(summary_number(map_log, "map server:", "bad keyframes"), 0) << map_log;
+    auto contents = mapping::read_keyframe_store(store);
+    EXPECT_TRUE(contents.ok()) << (contents.ok() ? "" : contents.error().to_string());
+    if (contents.ok()) {
+      EXPECT_TRUE(contents->problems.empty()) << contents->problems.front();
+      for (const auto& k : contents->keyframes) r.stored.insert(k.keyframe.id);
+    }
+    EXPECT_EQ(static_cast<long>(r.stored.size()), r.keyframes) << "keyframes made vs stored";
+    EXPECT_EQ(r.stored, listener.keyframe_ids());
+    std::printf("%s: %ld keyframes made, %zu in the map server's store\n", tag.c_str(), r.keyframes, r.stored.size());
     return r;
   }
 

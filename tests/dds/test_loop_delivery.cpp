@@ -128,14 +128,17 @@ void run_with_loop_outage(uint32_t domain, uint32_t reference_domain, const std:
     loop.signal(SIGCONT);
   } else if (outage == Outage::kKilledRandomly) {
     // Each trial kills the server at a random moment (seeded) after it acknowledged a keyframe it had not
-    // before (or everything is acknowledged): while keyframes go into its store and its pose graph.
+    // before (or, once the playback ended, everything is acknowledged): while keyframes go into its store and
+    // its pose graph. Not "everything is acknowledged" alone: while the robot stands still at the start no
+    // keyframe comes, and the kills would all fall there.
     std::mt19937 rng(20261225);
     std::uniform_int_distribution<int> pause_ms(0, 800);
     size_t checked = 0;
     for (int kill = 1; kill <= kRandomKills; ++kill) {
       const size_t before = loop_acked().size();
-      Listener::wait_until([&] { return loop_acked().size() > before || loop_acked() == listener.keyframe_ids(); },
-                           scaled(30s));
+      Listener::wait_until([&] {
+        return loop_acked().size() > before || (!play.running() && loop_acked() == listener.keyframe_ids());
+      }, scaled(30s));
       std::this_thread::sleep_for(std::chrono::milliseconds(pause_ms(rng)));
       loop.signal(SIGKILL);
       ASSERT_TRUE(loop.wait(5s).has_value()) << "the killed loop server did not exit";

@@ -198,8 +198,12 @@ TEST_F(DdsLoop, AKilledLoopServerCostsNoKeyframeAndARestartedOneResumes) {
   const long resumed = summary_number(loop_log, "loop server:", "keyframes");
   std::printf("loop server killed after %zu keyframes: %ld made, %ld published, %ld in the map, %ld in the restarted loop server\n",
               at_kill, made, published, in_map, resumed);
+  // Every keyframe once, and the re-sends of those the map server had not acknowledged yet (the default
+  // delivery keeps them until it does; a restarted loop server is a new reader and gets the waiting ones).
+  const long resent = summary_number(odom_log, "odometry (robot 0):", "re-sent");
   EXPECT_GT(made, 30);
-  EXPECT_EQ(published, made);
+  EXPECT_EQ(published, made + resent);
+  EXPECT_EQ(summary_number(odom_log, "odometry (robot 0):", "lost"), 0) << odom_log;
   EXPECT_EQ(in_map, made);
   EXPECT_GT(resumed, 0);
   EXPECT_LT(resumed, made);

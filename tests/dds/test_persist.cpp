@@ -128,13 +128,15 @@ TEST(DdsPersist, KilledMapServerLosesNoAcknowledgedKeyframe) {
   ASSERT_TRUE(Listener::wait_until([&] { return !listener.acked_ids().empty(); }, 120s)) << odometry.log() << map.log();
 
   // Each trial kills the server at a random moment (seeded) after it acknowledged a keyframe it had not
-  // before (or everything is acknowledged), i.e. while keyframes are being stored.
+  // before (or, once the playback ended, everything is acknowledged), i.e. while keyframes are being stored.
   std::mt19937 rng(20261224);
   std::uniform_int_distribution<int> pause_ms(0, 800);
   size_t checked = 0;
   for (int kill = 1; kill <= kKills; ++kill) {
     const size_t before = listener.acked_ids().size();
-    Listener::wait_until([&] { return listener.acked_ids().size() > before || listener.acked_ids() == listener.keyframe_ids(); }, 30s);
+    Listener::wait_until([&] {
+      return listener.acked_ids().size() > before || (!play.running() && listener.acked_ids() == listener.keyframe_ids());
+    }, 30s);
     std::this_thread::sleep_for(std::chrono::milliseconds(pause_ms(rng)));
     map.signal(SIGKILL);
     ASSERT_TRUE(map.wait(5s).has_value()) << "the killed map server did not exit";

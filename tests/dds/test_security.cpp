@@ -299,8 +299,8 @@ SecureRun run_pipeline(const Sequence& seq, const fs::path& dir, uint32_t domain
   if (std::regex_search(play_log, m, played_re)) out.played = std::stol(m[1]);
 
   out.odometry_log = stop(odometry, 5000ms);
-  const long made = summary_number(out.odometry_log, "odometry (robot 1):", "published");
-  // The map server has every keyframe the odometry published (bounded).
+  const long made = summary_number(out.odometry_log, "odometry (robot 1):", "keyframes");
+  // The map server has every keyframe the odometry made (bounded).
   const auto& watcher = probe_children.begin()->second;
   Listener::wait_until([&] {
     const std::string l = watcher.log();
@@ -391,10 +391,14 @@ TEST(SecurityNodes, TheSecuredRunWorksShutsOutStrangersAndEncryptsTheTraffic) {
                                    {{"secured", {"--security", sec.string()}},
                                     {"plain", {}},
                                     {"foreign", {"--security", other.string()}}});
-  // The secured pipeline works end to end.
+  // The secured pipeline works end to end. Publications: every keyframe once, and any re-sent before the map
+  // server acknowledged it (the friend hears each publication).
+  const long made = summary_number(s.odometry_log, "odometry (robot 1):", "keyframes");
   const long published = summary_number(s.odometry_log, "odometry (robot 1):", "published");
-  EXPECT_GT(published, 3) << s.odometry_log;
-  EXPECT_EQ(summary_number(s.map_log, "map server:", "keyframes"), published) << s.map_log;
+  EXPECT_GT(made, 3) << s.odometry_log;
+  EXPECT_EQ(published, made + summary_number(s.odometry_log, "odometry (robot 1):", "re-sent")) << s.odometry_log;
+  EXPECT_EQ(summary_number(s.odometry_log, "odometry (robot 1):", "lost"), 0) << s.odometry_log;
+  EXPECT_EQ(summary_number(s.map_log, "map server:", "keyframes"), made) << s.map_log;
   EXPECT_EQ(received_sensor_messages(s.odometry_log), s.played) << s.odometry_log;
   const ProbeCounts& f = s.probes.at("a_friend");
   EXPECT_EQ(f.keyframes, published);
@@ -414,13 +418,13 @@ TEST(SecurityNodes, TheSecuredRunWorksShutsOutStrangersAndEncryptsTheTraffic) {
   // slict_map_client with the folder (its own identity) is answered; without it, or with the other CA's, it
   // finds no map server (exit 3).
   EXPECT_EQ(s.clients.at("secured").rc, 0) << s.clients.at("secured").log;
-  EXPECT_EQ(s.clients.at("secured").keyframes, published) << s.clients.at("secured").log;
+  EXPECT_EQ(s.clients.at("secured").keyframes, made) << s.clients.at("secured").log;
   for (const std::string name : {"plain", "foreign"}) {
     EXPECT_EQ(s.clients.at(name).rc, 3) << name << ": " << s.clients.at(name).log;
     EXPECT_EQ(s.clients.at(name).keyframes, -1) << name << ": " << s.clients.at(name).log;
   }
   // The loop server and slict_record, secured too, have every keyframe (and nothing of robot 77).
-  EXPECT_EQ(summary_number(s.loop_log, "loop server:", "keyframes"), published) << s.loop_log;
+  EXPECT_EQ(summary_number(s.loop_log, "loop server:", "keyframes"), made) << s.loop_log;
   EXPECT_EQ(summary_number(s.loop_log, "loop server:", "of other robots"), 0) << s.loop_log;
   EXPECT_NE(s.record_log.find("/slict/keyframes " + std::to_string(published)), std::string::npos) << s.record_log;
 

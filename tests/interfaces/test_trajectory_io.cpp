@@ -1,5 +1,6 @@
 // TUM/KITTI trajectory files: exact stamps, round trips, and errors that name the file and line.
 #include <fstream>
+#include <sstream>
 
 #include <gtest/gtest.h>
 
@@ -127,6 +128,52 @@ TEST(TrajectoryIo, FileErrorsAndFormatNames) {
   const auto written = write_trajectory(tmp_path("nan.tum"), bad, TrajectoryFormat::kTum);
   ASSERT_FALSE(written.ok());
   EXPECT_NE(written.error().message.find("pose 1"), std::string::npos);
+}
+
+std::string file_text(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::ostringstream text;
+  text << in.rdbuf();
+  return text.str();
+}
+
+TEST(TrajectoryIo, AStreamWritesWhatWriteTrajectoryWritesAndIsWholeAfterEveryPose) {
+  std::vector<StampedPose> poses = curve(20, 1317042272.0);
+  const std::string path = tmp_path("stream.tum"), whole = tmp_path("whole.tum");
+  std::vector<StampedPose> good;
+  {
+    auto stream = TrajectoryStream::open(path, TrajectoryFormat::kTum);
+    ASSERT_TRUE(stream.ok()) << stream.error().message;
+    for (size_t i = 0; i < poses.size(); ++i) {
+      StampedPose p = poses[i];
+      if (i == 7) p.pose.q.w() = std::nan("");
+      const Status s = stream->append(p);
+      if (i == 7) {  // left out, named, and the stream goes on
+        ASSERT_FALSE(s.ok());
+        EXPECT_NE(s.error().message.find("stream.tum: the pose stamped " + p.stamp.to_string()), std::string::npos)
+            << s.error().message;
+        continue;
+      }
+      ASSERT_TRUE(s.ok()) << s.error().message;
+      good.push_back(p);
+      // Before any close: the file holds every pose appended so far (what a killed process leaves).
+      const auto back = read_trajectory(path, TrajectoryFormat::kTum);
+      ASSERT_TRUE(back.ok()) << back.error().message;
+      ASSERT_EQ(back->size(), good.size());
+    }
+    EXPECT_EQ(stream->written(), poses.size() - 1);
+  }
+  ASSERT_TRUE(write_trajectory(whole, good, TrajectoryFormat::kTum).ok());
+  EXPECT_EQ(file_text(path), file_text(whole));
+  // KITTI too; a file that cannot be made is an error naming it.
+  auto kitti = TrajectoryStream::open(tmp_path("stream.kitti"), TrajectoryFormat::kKitti);
+  ASSERT_TRUE(kitti.ok());
+  for (const StampedPose& p : good) ASSERT_TRUE(kitti->append(p).ok());
+  ASSERT_TRUE(write_trajectory(whole, good, TrajectoryFormat::kKitti).ok());
+  EXPECT_EQ(file_text(tmp_path("stream.kitti")), file_text(whole));
+  const auto nowhere = TrajectoryStream::open(tmp_path("no_such_folder/x.tum"), TrajectoryFormat::kTum);
+  ASSERT_FALSE(nowhere.ok());
+  EXPECT_NE(nowhere.error().message.find("no_such_folder/x.tum: cannot open"), std::string::npos);
 }
 
 TEST(TrajectoryIo, TimeListAcceptsScientificNotation) {

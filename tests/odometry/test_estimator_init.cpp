@@ -182,6 +182,27 @@ TEST(EstimatorThreads, TheThreadCountBoundsTheParallelStagesAndLeavesTheResultBi
     EXPECT_EQ(runs[0][i].p_world_body, runs[1][i].p_world_body) << i;
     EXPECT_EQ(runs[0][i].q_world_body.coeffs(), runs[1][i].q_world_body.coeffs()) << i;
   }
+  // States forgotten as they come (the DDS component: it published them) change nothing of the estimate,
+  // and the count of final states goes on.
+  auto forgetting = make_estimator(1);
+  ASSERT_NE(forgetting, nullptr);
+  std::vector<NavState> taken;
+  size_t latest = 0;
+  for (uint64_t k = 0; k < 70; ++k) {
+    ASSERT_TRUE(forgetting->process(bundle(k, 1e9)).ok());
+    latest += forgetting->latest_states().size();
+    taken.insert(taken.end(), forgetting->final_states().begin(), forgetting->final_states().end());
+    forgetting->forget_states();
+    EXPECT_TRUE(forgetting->final_states().empty() && forgetting->latest_states().empty());
+    EXPECT_EQ(forgetting->final_state_count(), taken.size());
+  }
+  // A bundle that starts before the forgotten latest state ended is still refused.
+  EXPECT_FALSE(forgetting->process(bundle(60, 1e9)).ok());
+  ASSERT_TRUE(forgetting->finish().ok());
+  taken.insert(taken.end(), forgetting->final_states().begin(), forgetting->final_states().end());
+  EXPECT_EQ(latest, 70u);
+  ASSERT_EQ(taken.size(), runs[0].size());
+  for (size_t i = 0; i < taken.size(); ++i) EXPECT_EQ(taken[i].p_world_body, runs[0][i].p_world_body) << i;
   // 0: every core TBB offers.
   auto all = make_estimator(0);
   ASSERT_NE(all, nullptr);

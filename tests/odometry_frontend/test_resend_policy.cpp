@@ -1,7 +1,7 @@
 // The odometry's re-sends of keyframes that wait for acknowledgements (odometry/node/src/resend_policy.hpp):
 // at once when the writer matched a new reader (a server restarted) or a server acknowledged a later keyframe
 // (this one's copy is gone), else after resend_interval of silence, doubling per silent re-send up to 32
-// intervals.
+// intervals, and never for silence while no server it waits for was heard from.
 #include <gtest/gtest.h>
 
 #include "resend_policy.hpp"
@@ -12,6 +12,7 @@ namespace {
 using std::chrono::seconds;
 const SteadyTime t0{};
 constexpr auto kInterval = std::chrono::nanoseconds(seconds(2));
+constexpr uint8_t kHeard = 0xff;  // every server has acknowledged something
 
 Publications sent_at(SteadyTime t, uint8_t owed = 1) {
   Publications p;
@@ -23,14 +24,14 @@ Publications sent_at(SteadyTime t, uint8_t owed = 1) {
 TEST(ResendPolicy, SilenceDoublesTheWaitUpToThirtyTwoIntervals) {
   AckOrder order;
   Publications p = sent_at(t0);
-  EXPECT_EQ(resend_due(p, order, t0 + seconds(1), kInterval, false), Resend::kNo);
+  EXPECT_EQ(resend_due(p, order, t0 + seconds(1), kInterval, false, kHeard), Resend::kNo);
   // A dead server: the re-sends come 2, 4, 8, 16, 32, 64, 64 ... s apart.
   SteadyTime t = t0;
   std::vector<int64_t> gaps;
   for (int k = 0; k < 8; ++k) {
     SteadyTime next = t;
-    while (resend_due(p, order, next, kInterval, false) == Resend::kNo) next += seconds(1);
-    EXPECT_EQ(resend_due(p, order, next, kInterval, false), Resend::kSilence);
+    while (resend_due(p, order, next, kInterval, false, kHeard) == Resend::kNo) next += seconds(1);
+    EXPECT_EQ(resend_due(p, order, next, kInterval, false, kHeard), Resend::kSilence);
     gaps.push_back(std::chrono::duration_cast<seconds>(next - t).count());
     p.sent = t = next;
     ++p.silent_resends;
@@ -44,14 +45,14 @@ TEST(ResendPolicy, AKeyframeSentBeforeOneTheServerAcknowledgedIsLostAndGoesAtOnc
   Publications in_flight = sent_at(t0 + seconds(1));
   in_flight.sent = t0 + seconds(3);  // re-sent after `later` was first sent
   order.acknowledged(0, later);
-  EXPECT_EQ(resend_due(early, order, t0 + seconds(1), kInterval, false), Resend::kLost);
-  EXPECT_EQ(resend_due(in_flight, order, t0 + seconds(3), kInterval, false), Resend::kNo);  // may still arrive
+  EXPECT_EQ(resend_due(early, order, t0 + seconds(1), kInterval, false, kHeard), Resend::kLost);
+  EXPECT_EQ(resend_due(in_flight, order, t0 + seconds(3), kInterval, false, kHeard), Resend::kNo);  // may still arrive
   // Only the servers it waits for: an acknowledgement by the loop server (bit 1) says nothing of a keyframe
   // that waits for the map server alone.
   AckOrder loop_only;
   loop_only.acknowledged(1, later);
-  EXPECT_EQ(resend_due(early, loop_only, t0 + seconds(1), kInterval, false), Resend::kNo);
-  EXPECT_EQ(resend_due(sent_at(t0, 0b11), loop_only, t0 + seconds(1), kInterval, false), Resend::kLost);
+  EXPECT_EQ(resend_due(early, loop_only, t0 + seconds(1), kInterval, false, kHeard), Resend::kNo);
+  EXPECT_EQ(resend_due(sent_at(t0, 0b11), loop_only, t0 + seconds(1), kInterval, false, kHeard), Resend::kLost);
 }
 
 TEST(ResendPolicy, ANewReaderGetsEveryWaitingKeyframeAtOnceWhateverItsBackoff) {
@@ -62,10 +63,20 @@ TEST(ResendPolicy, ANewReaderGetsEveryWaitingKeyframeAtOnceWhateverItsBackoff) {
   Publications backed_off = sent_at(t0);
   backed_off.silent_resends = kMaxBackoff;
   backed_off.sent = t0 + seconds(90);
-  EXPECT_EQ(resend_due(just_sent, order, t0 + seconds(100), kInterval, false), Resend::kNo);
-  EXPECT_EQ(resend_due(backed_off, order, t0 + seconds(100), kInterval, false), Resend::kNo);
-  EXPECT_EQ(resend_due(just_sent, order, t0 + seconds(100), kInterval, true), Resend::kNewReader);
-  EXPECT_EQ(resend_due(backed_off, order, t0 + seconds(100), kInterval, true), Resend::kNewReader);
+  EXPECT_EQ(resend_due(just_sent, order, t0 + seconds(100), kInterval, false, kHeard), Resend::kNo);
+  EXPECT_EQ(resend_due(backed_off, order, t0 + seconds(100), kInterval, false, kHeard), Resend::kNo);
+  EXPECT_EQ(resend_due(just_sent, order, t0 + seconds(100), kInterval, true, kHeard), Resend::kNewReader);
+  EXPECT_EQ(resend_due(backed_off, order, t0 + seconds(100), kInterval, true, kHeard), Resend::kNewReader);
+}
+
+TEST(ResendPolicy, NothingGoesForSilenceWhileNoServerItWaitsForWasHeardFrom) {
+  AckOrder order;
+  const Publications for_map = sent_at(t0, 0b01);
+  EXPECT_EQ(resend_due(for_map, order, t0 + seconds(1000), kInterval, false, 0), Resend::kNo);
+  EXPECT_EQ(resend_due(for_map, order, t0 + seconds(1000), kInterval, false, 0b10), Resend::kNo);  // loop server only
+  EXPECT_EQ(resend_due(for_map, order, t0 + seconds(1000), kInterval, false, 0b01), Resend::kSilence);
+  // A server that starts later is a new reader: it gets the keyframe at once.
+  EXPECT_EQ(resend_due(for_map, order, t0 + seconds(1000), kInterval, true, 0), Resend::kNewReader);
 }
 
 TEST(ResendPolicy, AServerThatIsBehindButInOrderGetsTwoCopiesOfEachInsteadOfFive) {
@@ -80,7 +91,7 @@ TEST(ResendPolicy, AServerThatIsBehindButInOrderGetsTwoCopiesOfEachInsteadOfFive
     sent.push_back(sent_at(now));
     if (k >= kBehind) order.acknowledged(0, sent[static_cast<size_t>(k - kBehind)]);
     for (size_t i = k >= kBehind ? static_cast<size_t>(k - kBehind + 1) : 0; i < sent.size(); ++i) {
-      const Resend why = resend_due(sent[i], order, now, kInterval, false);
+      const Resend why = resend_due(sent[i], order, now, kInterval, false, kHeard);
       if (why == Resend::kNo) continue;
       (why == Resend::kLost ? lost : silent) += 1;
       sent[i].sent = now;

@@ -13,6 +13,7 @@
 #include "slict/dds/convert.hpp"
 #include "slict/dds/endpoint.hpp"
 #include "slict/dds/publish_queue.hpp"
+#include "slict/interfaces/trajectory_io.hpp"
 #include "slict/msgs/cloud_decode.hpp"
 #include "slict/odometry/odometry_epochs.hpp"
 #include "clock_steps.hpp"
@@ -79,10 +80,14 @@ struct OdometryComponent::Impl {
     std::shared_ptr<dds::KeyframeView> view;
     std::shared_ptr<std::atomic<bool>> queued;  // a publication of it waits in keyframe_queue
     detail::Publications pub;                    // when it was sent; acknowledgers still owed (owed_acks bits)
+    size_t bytes = 0;                            // its cloud's
   };
   std::map<uint64_t, Unacknowledged> waiting;  // by keyframe id; executor thread (and finish())
   detail::AckOrder ack_order;                  // resend_policy.hpp
   uint32_t readers_matched = 0;                // the keyframe writer's matches (total) at the last resend()
+  uint8_t heard = 0;                           // acknowledgers (bits) that acknowledged any keyframe of this robot
+  size_t waiting_bytes = 0;                    // of the waiting keyframes' clouds
+  std::optional<TrajectoryStream> trajectory;  // options.trajectory_path
 
   std::unique_ptr<detail::SensorMerge> merge;
   std::unique_ptr<detail::ClockSteps<detail::SensorEvent>> clock;  // ahead of the merge: clock steps taken out
@@ -363,11 +368,20 @@ struct OdometryComponent::Impl {
       (void)odometry_writer.write(odom.msg);  // keep-last: a slow reader gets the newest
       const dds::TransformView tf(stamp, T, options.odom_frame, options.body_frame);
       (void)tf_writer.write(tf.msg);
+      Status written = ok_status();
+      if (trajectory) written = trajectory->append(StampedPose{stamp, T});
       std::lock_guard<std::mutex> lock(mutex);
+      if (!written.ok()) {
+        ++stats.trajectory_errors;
+        if (stats.trajectory_error.empty()) stats.trajectory_error = written.error().message;
+        stats.last_error = written.error().message;
+        if (stats.first_error.empty()) stats.first_error = stats.last_error;
+      }
       ++stats.scans;
       if (r.degenerate) ++stats.degenerate_scans;
       stats.keyframes_evicted = estimator->statistics().keyframes_evicted;
     }
+    estimator->forget_states();  // published (and written): an hour would otherwise keep 72000 states
     if (collector.pending.empty()) return;
     for (const Keyframe& kf : collector.pending) queue_keyframe(kf);
     collector.pending.clear();
@@ -391,18 +405,26 @@ struct OdometryComponent::Impl {
     count(&OdometryComponentStats::keyframes);
     Unacknowledged u{std::shared_ptr<dds::KeyframeView>(std::move(*view)), std::make_shared<std::atomic<bool>>(false), {}};
     u.pub.owed = owed_acks(options.delivery.acknowledged_by);
+    u.bytes = u.view->cloud.data.size();
     send(u);
     u.pub.first_sent = u.pub.sent;
     if (!options.delivery.keep_until_acknowledged) return;
+    waiting_bytes += u.bytes;
     waiting.emplace(kf.id, std::move(u));
     std::lock_guard<std::mutex> lock(mutex);
-    if (waiting.size() > static_cast<size_t>(options.delivery.max_unacknowledged)) {
-      const uint64_t oldest = waiting.begin()->first;
-      waiting.erase(waiting.begin());
-      ++stats.keyframes_lost;
-      stats.last_error = "keyframe " + std::to_string(oldest) + " dropped unacknowledged: more than " +
-                         "delivery.max_unacknowledged (" + std::to_string(options.delivery.max_unacknowledged) + ") waited";
+    const size_t max_bytes = static_cast<size_t>(options.delivery.max_unacknowledged_mb) << 20;
+    while (waiting.size() > 1 && (waiting.size() > static_cast<size_t>(options.delivery.max_unacknowledged) ||
+                                  waiting_bytes > max_bytes)) {
+      const auto oldest = waiting.begin();
+      stats.last_error = "keyframe " + std::to_string(oldest->first) + " dropped unacknowledged: more than " +
+                         (waiting_bytes > max_bytes
+                              ? "delivery.max_unacknowledged_mb (" + std::to_string(options.delivery.max_unacknowledged_mb) + " MiB)"
+                              : "delivery.max_unacknowledged (" + std::to_string(options.delivery.max_unacknowledged) + ")") +
+                         " waited";
       if (stats.first_error.empty()) stats.first_error = stats.last_error;
+      waiting_bytes -= oldest->second.bytes;
+      waiting.erase(oldest);
+      ++stats.keyframes_lost;
     }
     stats.keyframes_unacknowledged = waiting.size();
     stats.max_unacknowledged = std::max<uint64_t>(stats.max_unacknowledged, waiting.size());
@@ -424,9 +446,10 @@ struct OdometryComponent::Impl {
   /// acknowledgement, a dropped keyframe's) change nothing.
   void on_ack(const dds::KeyframeAckDds& a) {
     if (a.robot_id != options.robot_id || a.acknowledger >= 8) return;
+    const auto bit = static_cast<uint8_t>(1u << a.acknowledger);
+    heard = static_cast<uint8_t>(heard | bit);
     const auto it = waiting.find(a.keyframe_id);
     if (it == waiting.end()) return;
-    const auto bit = static_cast<uint8_t>(1u << a.acknowledger);
     detail::Publications& pub = it->second.pub;
     if ((pub.owed & bit) == 0) return;
     pub.owed = static_cast<uint8_t>(pub.owed & ~bit);
@@ -435,6 +458,7 @@ struct OdometryComponent::Impl {
     const bool by_map = a.acknowledger == static_cast<uint8_t>(dds::Acknowledger::kMapServer);
     ++(by_map ? stats.acknowledged_by_map_server : stats.acknowledged_by_loop_server);
     if (pub.owed != 0) return;
+    waiting_bytes -= it->second.bytes;
     waiting.erase(it);
     ++stats.keyframes_acknowledged;
     stats.keyframes_unacknowledged = waiting.size();
@@ -452,7 +476,7 @@ struct OdometryComponent::Impl {
     uint64_t lost = 0, silent = 0, rejoined = 0;
     for (auto& [id, u] : waiting) {
       if (u.queued->load()) continue;
-      const detail::Resend why = detail::resend_due(u.pub, ack_order, now, interval, new_reader);
+      const detail::Resend why = detail::resend_due(u.pub, ack_order, now, interval, new_reader, heard);
       if (why == detail::Resend::kNo) continue;
       send(u);
       if (why == detail::Resend::kLost || why == detail::Resend::kNewReader) {
@@ -469,10 +493,17 @@ struct OdometryComponent::Impl {
     stats.keyframes_resent_new_reader += rejoined;
   }
 
-  /// finish(): acknowledgements (and re-sends) until none waits or `flush` passed.
+  /// A waiting keyframe is owed by a server this odometry heard from.
+  bool owed_to_one_heard() const {
+    return std::any_of(waiting.begin(), waiting.end(), [this](const auto& w) { return (w.second.pub.owed & heard) != 0; });
+  }
+
+  /// finish(): acknowledgements (and re-sends) until no keyframe waits for a server heard from, or `flush`
+  /// passed. One that waits only for servers never heard from (none runs) does not hold the stop up.
   void wait_for_acks(Duration flush) {
     const auto deadline = std::chrono::steady_clock::now() + std::chrono::nanoseconds(flush.ns());
-    while (!waiting.empty() && std::chrono::steady_clock::now() < deadline) {
+    acks.take([this](const dds::KeyframeAckDds& a) { on_ack(a); });
+    while (owed_to_one_heard() && std::chrono::steady_clock::now() < deadline) {
       acks.take([this](const dds::KeyframeAckDds& a) { on_ack(a); });
       resend();
       std::this_thread::sleep_for(std::chrono::milliseconds(10));
@@ -507,6 +538,10 @@ Result<std::unique_ptr<OdometryComponent>> OdometryComponent::create(std::shared
   SLICT_ASSIGN_OR_RETURN(auto sync, Synchronizer::create(o.sync));
   m.sync.emplace(std::move(sync));
   SLICT_ASSIGN_OR_RETURN(m.estimator, Estimator::create(o.estimator, o.map, o.imu_noise, o.gravity));
+  if (!o.trajectory_path.empty()) {
+    SLICT_ASSIGN_OR_RETURN(auto t, TrajectoryStream::open(o.trajectory_path, TrajectoryFormat::kTum));
+    m.trajectory.emplace(std::move(t));
+  }
   m.epochs.set_downstream(&m.collector);
   m.estimator->set_keyframe_sink(&m.epochs);
   const dds::Participant& p = *participant;
@@ -593,7 +628,6 @@ OdometryComponentStats OdometryComponent::stats() const {
 
 Time OdometryComponent::received_stamp(Time internal) const { return impl_->received(internal); }
 
-const std::vector<NavState>& OdometryComponent::latest_states() const { return impl_->estimator->latest_states(); }
 const Estimator& OdometryComponent::estimator() const { return *impl_->estimator; }
 
 std::string OdometryComponent::summary() const {
@@ -618,6 +652,7 @@ std::string OdometryComponent::summary() const {
     << " clouds, " << s.duplicate_imu << " imu; " << s.lidar_gaps << " lidar gaps, " << s.sync.imu.gaps
     << " imu gaps (longest " << s.sync.imu.longest_gap.seconds() << " s), " << s.clock_jumps << " clock jumps, stray "
     << s.stray_clouds << " clouds, " << s.stray_imu << " imu; " << s.degenerate_scans << " degenerate scans";
+  if (s.trajectory_errors > 0) o << "; " << s.trajectory_errors << " states not written to " << impl_->options.trajectory_path;
   uint64_t scans_late = 0, scans_early = 0, scans_duplicate = 0;
   for (const LidarSyncStatistics& l : s.sync.lidars) {
     scans_late += l.scans_late;

@@ -14,9 +14,12 @@
 //   keyframes in id order and acknowledges none of the ones after a gap until the gap is filled, so the odometry
 //   would see no later acknowledgement and re-send the gap only after its backed-off silence (up to 32
 //   intervals), by which time the loop server's delivery.gap_wait had given the gap up.
-// - Silence: not acknowledged within resend_interval of its last publication; each such re-send doubles the
-//   wait before the next (up to kMaxBackoff doublings), so a dead server costs a few copies, not one per
-//   interval; a server that comes back acknowledges the newer keyframes, which makes the older ones lost.
+// - Silence: not acknowledged within resend_interval of its last publication by a server it waits for that
+//   has acknowledged anything (`heard`); each such re-send doubles the wait before the next (up to kMaxBackoff
+//   doublings), so a dead server costs a few copies, not one per interval; a server that comes back
+//   acknowledges the newer keyframes, which makes the older ones lost. Nothing is re-sent for silence while
+//   no server it waits for was ever heard from (none runs): other readers of the topic, a recorder, would get
+//   copies for nothing; a server that starts later is a new reader.
 #include <algorithm>
 #include <array>
 #include <chrono>
@@ -57,11 +60,13 @@ class AckOrder {
 
 enum class Resend { kNo, kNewReader, kLost, kSilence };
 
-/// Whether `p` is published again now; `new_reader`: the writer matched a reader since the last look.
+/// Whether `p` is published again now; `new_reader`: the writer matched a reader since the last look;
+/// `heard`: the acknowledgers (bits, as Publications::owed) that acknowledged anything so far.
 inline Resend resend_due(const Publications& p, const AckOrder& order, SteadyTime now,
-                         std::chrono::nanoseconds interval, bool new_reader) {
+                         std::chrono::nanoseconds interval, bool new_reader, uint8_t heard) {
   if (new_reader) return Resend::kNewReader;
   if (order.lost(p)) return Resend::kLost;
+  if ((p.owed & heard) == 0) return Resend::kNo;
   const auto wait = interval * (int64_t{1} << std::min(p.silent_resends, kMaxBackoff));
   return now - p.sent >= wait ? Resend::kSilence : Resend::kNo;
 }

@@ -166,13 +166,6 @@ std::vector<StampedPose> keyframe_poses(const std::vector<Keyframe>& keyframes) 
 
 }  // namespace
 
-Status write_odometry_outputs(const odometry::OdometryComponent& c, const std::string& dir) {
-  SLICT_RETURN_IF_ERROR(make_dir(dir));
-  std::vector<StampedPose> poses;
-  for (const auto& s : c.latest_states()) poses.push_back(StampedPose{c.received_stamp(s.stamp), s.T_world_body()});
-  return write_trajectory((fs::path(dir) / "odometry.tum").string(), poses, TrajectoryFormat::kTum);
-}
-
 Status write_map_server_outputs(const mapping::MapServerComponent& c, const std::vector<uint32_t>& robots,
                                 const std::string& dir) {
   SLICT_RETURN_IF_ERROR(make_dir(dir));
@@ -333,6 +326,7 @@ int run_components(const std::string& program, const NodeArgs& args, const Compo
     if (choice.odometry) {
       SLICT_ASSIGN_OR_RETURN(auto* e, executor());
       SLICT_ASSIGN_OR_RETURN(auto o, odometry_options(*options, args));
+      if (!args.out.empty()) o.trajectory_path = (fs::path(args.out) / "odometry.tum").string();  // as it goes
       o.on_sensor_publishers = [program](const std::string& topic, uint32_t publishers) {
         std::printf("%s: %s has %u publisher%s\n", program.c_str(), topic.c_str(), publishers,
                     publishers == 1 ? "" : "s");
@@ -364,7 +358,10 @@ int run_components(const std::string& program, const NodeArgs& args, const Compo
   if (map) map->finish();
   if (!args.out.empty()) {
     Status s = ok_status();
-    if (odom && s.ok()) s = write_odometry_outputs(*odom, args.out);
+    if (const auto st = odom ? odom->stats() : odometry::OdometryComponentStats{}; st.trajectory_errors > 0) {
+      s = make_error(ErrorCode::kIo, std::to_string(st.trajectory_errors) + " states not written; the first: " +
+                                         st.trajectory_error);
+    }
     if (map && s.ok()) s = write_map_server_outputs(*map, args.robots, args.out);
     if (loop && s.ok()) s = write_loop_outputs(*loop, args.out);
     if (!s.ok()) rc = fail(program, "writing " + args.out + ": " + s.error().message);

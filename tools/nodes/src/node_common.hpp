@@ -58,11 +58,11 @@ Result<odometry::OdometryComponentOptions> odometry_options(const app::SystemOpt
 Result<mapping::MapServerOptions> map_server_options(const app::SystemOptions& o, const NodeArgs& args);
 Result<loop::LoopComponentOptions> loop_options(const app::SystemOptions& o, const NodeArgs& args);
 
-/// --out files: the odometry's odometry.tum (every scan's latest estimate); the map server's keyframes.tum
+/// --out files: the odometry's odometry.tum (every scan's latest estimate, written as it is published:
+/// OdometryComponentOptions::trajectory_path); the map server's keyframes.tum
 /// (final corrected keyframe poses of robot 0; keyframes_robot<r>.tum for others), map_surfels.ply and map.vdb
 /// (the keyframe store is written while running; the export_map service writes the points and the native map);
 /// the loop server's pose_graph.tum per robot and loop_report.json.
-Status write_odometry_outputs(const odometry::OdometryComponent& c, const std::string& dir);
 Status write_map_server_outputs(const mapping::MapServerComponent& c, const std::vector<uint32_t>& robots,
                                 const std::string& dir);
 Status write_loop_outputs(const loop::LoopComponent& c, const std::string& dir);

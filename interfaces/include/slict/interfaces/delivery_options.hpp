@@ -20,10 +20,11 @@ enum class StoreSyncPolicy { kFull = 0, kNormal = 1 };
 enum class AcknowledgedBy { kMapServer = 0, kLoopServer = 1, kBoth = 2 };
 
 struct DeliveryOptions final : Options {
-  bool keep_until_acknowledged = false;
+  bool keep_until_acknowledged = true;
   Duration resend_interval = Duration::seconds(2);  // an unacknowledged keyframe is sent again this long after
                                                     // (doubling per re-send; odometry resend_policy.hpp)
   int max_unacknowledged = 100000;                  // keyframes kept waiting; past it the oldest is dropped, counted
+  int max_unacknowledged_mb = 512;                  // their clouds' bytes (MiB) too
   // The map server alone by default: a setup without a loop server (or whose loop server has no reason to
   // be waited for) keeps working as before, and keyframes do not pile up waiting for a server that never runs.
   AcknowledgedBy acknowledged_by = AcknowledgedBy::kMapServer;
@@ -34,12 +35,14 @@ struct DeliveryOptions final : Options {
   void describe(FieldVisitor& v) override {
     v.field("keep_until_acknowledged", keep_until_acknowledged,
             "odometry: keep every keyframe until every server of acknowledged_by acknowledges it, and re-send the "
-            "unacknowledged ones every resend_interval");
+            "unacknowledged ones (to a server that (re)joined at once; after resend_interval of silence to one it "
+            "heard from), so that a server restart loses nothing; its stop waits (bounded) for the servers it heard "
+            "from. false: each keyframe is published once");
     v.choice_enum("acknowledged_by", acknowledged_by, {"map_server", "loop_server", "both"},
                   "odometry with keep_until_acknowledged: the servers that must acknowledge a keyframe before it is "
                   "forgotten (map_server: committed to its store; loop_server: committed to its store, or in its "
                   "pose graph without one; both). Waiting for a server that is not running keeps every keyframe "
-                  "until max_unacknowledged");
+                  "until max_unacknowledged or max_unacknowledged_mb");
     v.field("gap_wait", gap_wait, Range::closed(0, 3600),
             "s, loop server: keyframes that arrive before a lower id of their robot wait for it (an odometry that "
             "waits for the loop server re-sends it) so that the pose graph takes keyframes in the order they were "
@@ -53,6 +56,9 @@ struct DeliveryOptions final : Options {
     v.field("max_unacknowledged", max_unacknowledged, Range::closed(1, 10000000),
             "most keyframes the odometry keeps waiting for an acknowledgement; one more drops the oldest (counted "
             "as lost and reported)");
+    v.field("max_unacknowledged_mb", max_unacknowledged_mb, Range::closed(1, 10000000),
+            "MiB: most bytes of keyframe clouds the odometry keeps waiting for an acknowledgement (with no server "
+            "running, what it holds for one that may still come); past it the oldest is dropped as above");
     v.choice_enum("store_sync", store_sync, {"full", "normal"},
                   "map and loop server store: full: an acknowledged keyframe survives a power loss (fsync per "
                   "keyframe); normal: it survives a process crash, the last ones may be lost with the power");

@@ -8,6 +8,8 @@
 // text exactly (no double in between), so nanosecond stamps survive a round trip.
 // Writing: TUM stamps as integer seconds and nine decimals taken from the integer ns; every other
 // number as the shortest text that reads back to the same double.
+#include <cstdio>
+#include <memory>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -31,6 +33,27 @@ Result<std::vector<StampedPose>> parse_trajectory(std::string_view text, Traject
 Status write_trajectory(const std::string& path, const std::vector<StampedPose>& poses, TrajectoryFormat format);
 /// The text write_trajectory puts in a file; an error names the first non-finite pose.
 Result<std::string> format_trajectory(const std::vector<StampedPose>& poses, TrajectoryFormat format);
+/// A trajectory file written as the poses come: each one appended (the text write_trajectory writes) and
+/// flushed to the file, so a process that is killed leaves every pose before its last append.
+class TrajectoryStream {
+ public:
+  /// Creates (or empties) the file.
+  static Result<TrajectoryStream> open(const std::string& path, TrajectoryFormat format);
+  /// Appends one pose; an error (nothing written) for a non-finite pose or a failed write, naming the file.
+  Status append(const StampedPose& pose);
+  size_t written() const { return written_; }
+  const std::string& path() const { return path_; }
+
+ private:
+  struct Close {
+    void operator()(std::FILE* f) const { std::fclose(f); }
+  };
+  std::unique_ptr<std::FILE, Close> file_;
+  std::string path_;
+  TrajectoryFormat format_ = TrajectoryFormat::kTum;
+  size_t written_ = 0;
+};
+
 /// "tum" -> kTum, "kitti" -> kKitti; otherwise an error naming the text.
 Result<TrajectoryFormat> parse_trajectory_format(const std::string& name);
 /// Guesses from the first data line: 8 numbers TUM, 12 numbers KITTI.

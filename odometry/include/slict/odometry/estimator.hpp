@@ -107,6 +107,12 @@ class Estimator {
   const std::vector<NavState>& final_states() const;
   /// The latest estimate of each scan's end state, as reported when the scan was processed.
   const std::vector<NavState>& latest_states() const;
+  /// Every final state so far, those forgotten included.
+  size_t final_state_count() const;
+  /// Drops the states final_states() and latest_states() hold (they then hold what comes after), for a
+  /// caller that took them as they came (every scan's report has its state): a run of hours otherwise keeps
+  /// two states per scan. final_state_count() goes on counting.
+  void forget_states();
   const mapping::SurfelMap& map() const;
   const std::vector<Keyframe>& keyframes() const;
   const EstimatorStatistics& statistics() const;

@@ -9,12 +9,14 @@
 //                   correction
 //   <ns>/keyframes  slict_msgs/Keyframe of every keyframe, tagged with the robot id and its odometry frame
 // and applies the corrections on <ns>/corrected_poses of its robot whenever they arrive (between two scans).
-// With delivery.keep_until_acknowledged it keeps every keyframe it published until every server of
-// delivery.acknowledged_by (the map server, the loop server, or both) acknowledged it on <ns>/keyframe_acks
-// (committed to its store; the loop server without a store: in its pose graph), and publishes again every
-// one not acknowledged by all of them within delivery.resend_interval; at most delivery.max_unacknowledged
-// wait (one more drops the oldest: counted as lost). A server waited for that is down, unreachable, frozen or
-// restarting therefore gets every keyframe once it is back.
+// With delivery.keep_until_acknowledged (the default) it keeps every keyframe it published until every server
+// of delivery.acknowledged_by (the map server, the loop server, or both) acknowledged it on <ns>/keyframe_acks
+// (committed to its store; the loop server without a store: in its pose graph), and publishes the waiting ones
+// again: all of them when a reader of <ns>/keyframes matched (a server started or restarted), one that a
+// server it heard from did not acknowledge within delivery.resend_interval (resend_policy.hpp); at most
+// delivery.max_unacknowledged keyframes and max_unacknowledged_mb MiB of clouds wait (past either the oldest
+// is dropped: counted as lost). A server waited for that is down, unreachable, frozen or restarting therefore
+// gets every keyframe once it is back. Its stop waits (bounded) only for the servers it heard from.
 // Constructed from a participant, an executor and options: no main, no globals; several can share a process.
 #include <functional>
 #include <memory>
@@ -57,6 +59,10 @@ struct OdometryComponentOptions {
   /// lidar whose large messages lag the IMU's in transport).
   Duration reorder_window = Duration::seconds(2);
   bool publish_path = true;
+  /// When set: every published state (the stamp as the sensors gave it, the pose as <ns>/odometry has it) is
+  /// appended to this TUM file as it is published (slict_odometry --out DIR: DIR/odometry.tum). The
+  /// component keeps no state once it is published, with or without a file.
+  std::string trajectory_path;
   DeliveryOptions delivery;          // acknowledgements and re-sending (keep_until_acknowledged and below)
   /// Called (on the executor's thread) whenever the number of publishers a sensor reader is matched with
   /// changes, with its topic (rt/...) and the new number: a driver seen, gone, or a second publisher. Checked
@@ -106,6 +112,8 @@ struct OdometryComponentStats {
   uint64_t keyframes_lost = 0;               // dropped unacknowledged (more than max_unacknowledged waited)
   uint64_t corrections_applied = 0, corrections_stale = 0, corrections_other_robot = 0, corrections_bad = 0;
   uint64_t degenerate_scans = 0;
+  uint64_t trajectory_errors = 0;           // states not written to trajectory_path (non-finite, failed write)
+  std::string trajectory_error;             // the first of those, in words
   // A static start measured the IMU's white noise above the configured densities (InitOptions::
   // noise_floor_ratio): the densities the estimator uses instead (0: the configured ones are used).
   double gyro_noise_raised_to = 0, accel_noise_raised_to = 0;
@@ -124,10 +132,9 @@ class OdometryComponent {
   Status finish(Duration flush = Duration::seconds(2));
 
   OdometryComponentStats stats() const;
-  /// The latest estimate of each scan (what <ns>/odometry published), and the estimator (after finish()).
-  /// Their stamps are internal: a stream's clock steps taken out (kClockJumpForward); received_stamp() gives
-  /// the stamp as the sensors gave it, which is what the component publishes.
-  const std::vector<NavState>& latest_states() const;
+  /// The estimator (after finish()). Its stamps are internal: a stream's clock steps taken out
+  /// (kClockJumpForward); received_stamp() gives the stamp as the sensors gave it, which is what the component
+  /// publishes. Its final and latest states are forgotten as they are published (Estimator::forget_states()).
   Time received_stamp(Time internal) const;
   const Estimator& estimator() const;
   /// "odometry: 600 scans, 60 keyframes (60 published), 1 correction applied; bad: 0 clouds, 0 imu; ..."
