@@ -2,7 +2,9 @@
 // one, the map and loop servers in the other, with a DDS configuration naming the veth interfaces and peers
 // (no multicast). The result must be the run's on loopback. Needs root to make namespaces: says so and skips
 // otherwise. The namespaces are this test's own (named after its pid) and are removed at the end; traffic
-// goes only over the veth pair.
+// goes only over the veth pair. A second run cuts the link for 30 s (the map server's side of the veth pair
+// down: unreachable, as a network outage makes it) while keyframes are made: the run ends with every keyframe
+// in the map server's store, none lost, the outage's backlog re-sent.
 #include <unistd.h>
 
 #include "node_fixture.hpp"
@@ -137,6 +139,61 @@ TEST(DdsNetns, OdometryAndServersOnTwoHostsGiveTheLoopbackResult) {
   std::printf("across the veth pair: %zu poses (largest difference %.3g m), %zu keyframes (%.3g m)\n", odom.size(), worst,
               keyframes.size(), kf_worst);
   EXPECT_LT(kf_worst, 1e-3);
+}
+
+TEST(DdsNetns, AMapServerCutOffFor30sGetsEveryKeyframeAfterwards) {
+  NetnsPair net;
+  if (!net.ok()) GTEST_SKIP() << "several-machines test skipped: " << net.why();
+  constexpr uint32_t kDomain = slict::test::test_domain(34);
+  const fs::path dir = tmp_dir("netns_cut");
+  const Sequence seq = simulate("urban_loop", 40.0, dir);
+  const std::string cfg_a = dds_config(dir / "a.xml", net.veth_a(), "10.231.0.1", "10.231.0.2");
+  const std::string cfg_b = dds_config(dir / "b.xml", net.veth_b(), "10.231.0.2", "10.231.0.1");
+  const fs::path store = dir / "map.db";
+  Child map(in_ns(net.b(), node_argv(SLICT_MAP_SERVER_BIN, kDomain, {},
+                                     {"--dds-config", cfg_b, "--store", store.string(), "--snapshot-period", "0"})),
+            (dir / "map.log").string());
+  Child odometry(in_ns(net.a(), node_argv(SLICT_ODOMETRY_BIN, kDomain, {},
+                                          {"--dds-config", cfg_a, "--sensor-qos", "playback", "--set",
+                                           "delivery.resend_interval=1"})),
+                 (dir / "odometry.log").string());
+  Child play(in_ns(net.a(), {SLICT_PLAY_BIN, seq.bag, "--domain", std::to_string(kDomain), "--dds-config", cfg_a,
+                             "--rate", "1", "--wait-for-subscribers", "1", "--quiet"}),
+             (dir / "play.log").string());
+  ASSERT_TRUE(Listener::wait_until([&] { return index_lines(store) >= 5; }, 120s)) << odometry.log() << map.log();
+  // The cut: the map server's end of the link goes down for 30 s (its DDS lease runs out on both sides).
+  ASSERT_EQ(sh("ip -n " + net.b() + " link set " + net.veth_b() + " down"), 0);
+  const size_t stored_before = index_lines(store);
+  std::this_thread::sleep_for(30s);
+  const size_t stored_during = index_lines(store) - stored_before;
+  ASSERT_EQ(sh("ip -n " + net.b() + " link set " + net.veth_b() + " up"), 0);
+  ASSERT_EQ(play.wait(180s).value_or(-1), 0) << play.log();
+  // The backlog crosses once the link is back (bounded): the store stops growing.
+  size_t seen = 0;
+  auto last_change = std::chrono::steady_clock::now();
+  Listener::wait_until([&] {
+    const size_t n = index_lines(store);
+    if (n != seen) {
+      seen = n;
+      last_change = std::chrono::steady_clock::now();
+    }
+    return std::chrono::steady_clock::now() - last_change > 8s;
+  }, 180s);
+  const std::string odometry_log = stop(odometry, 12000ms);
+  const std::string map_log = stop(map);
+  std::printf("link cut for 30 s: %zu keyframes stored during the cut\n%s\n", stored_during,
+              summary_of(odometry_log, "odometry (robot 0):").c_str());
+  const long made = summary_number(odometry_log, "odometry (robot 0):", "keyframes");
+  EXPECT_LE(stored_during, 2u) << "keyframes crossed a link that was down";
+  EXPECT_EQ(summary_number(odometry_log, "odometry (robot 0):", "lost"), 0) << odometry_log;
+  EXPECT_EQ(summary_number(odometry_log, "odometry (robot 0):", "unacknowledged"), 0) << odometry_log;
+  EXPECT_GT(summary_number(odometry_log, "odometry (robot 0):", "re-sent"), 0) << odometry_log;
+  const std::regex waiting("at most (\\d+) waiting");
+  std::smatch m;
+  ASSERT_TRUE(std::regex_search(odometry_log, m, waiting)) << odometry_log;
+  EXPECT_GT(std::stol(m[1]), 10) << "the outage's backlog";
+  EXPECT_EQ(static_cast<long>(index_lines(store)), made) << "keyframes made vs stored\n" << map_log;
+  EXPECT_EQ(summary_number(map_log, "map server:", "bad keyframes"), 0) << map_log;
 }
 
 }  // namespace
