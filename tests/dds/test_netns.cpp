@@ -188,10 +188,7 @@ TEST(DdsNetns, AMapServerCutOffFor30sGetsEveryKeyframeAfterwards) {
   EXPECT_EQ(summary_number(odometry_log, "odometry (robot 0):", "lost"), 0) << odometry_log;
   EXPECT_EQ(summary_number(odometry_log, "odometry (robot 0):", "unacknowledged"), 0) << odometry_log;
   EXPECT_GT(summary_number(odometry_log, "odometry (robot 0):", "re-sent"), 0) << odometry_log;
-  const std::regex waiting("at most (\\d+) waiting");
-  std::smatch m;
-  ASSERT_TRUE(std::regex_search(odometry_log, m, waiting)) << odometry_log;
-  EXPECT_GT(std::stol(m[1]), 10) << "the outage's backlog";
+  EXPECT_GT(summary_number(odometry_log, "odometry (robot 0):", "waiting"), 10) << "the outage's backlog\n" << odometry_log;
   EXPECT_EQ(static_cast<long>(index_lines(store)), made) << "keyframes made vs stored\n" << map_log;
   EXPECT_EQ(summary_number(map_log, "map server:", "bad keyframes"), 0) << map_log;
 }

@@ -221,10 +221,7 @@ TEST(DdsPersist, MapServerUnreachableFor30sLosesNothing) {
   EXPECT_EQ(summary_number(odometry_log, "odometry (robot 0):", "unacknowledged"), 0) << odometry_log;
   EXPECT_GT(summary_number(odometry_log, "odometry (robot 0):", "re-sent"), 0) << odometry_log;
   // Counted: the backlog reached at least what was made during the outage.
-  const std::regex waiting("at most (\\d+) waiting");
-  std::smatch m;
-  ASSERT_TRUE(std::regex_search(odometry_log, m, waiting)) << odometry_log;
-  EXPECT_GE(std::stoul(m[1]), made_meanwhile);
+  EXPECT_GE(summary_number(odometry_log, "odometry (robot 0):", "waiting"), static_cast<long>(made_meanwhile)) << odometry_log;
   const std::set<uint64_t> in_store = stored_ids(store);
   EXPECT_EQ(static_cast<long>(in_store.size()), summary_number(odometry_log, "odometry (robot 0):", "keyframes"));
   EXPECT_EQ(in_store, listener.keyframe_ids());
