@@ -1,5 +1,6 @@
 #include "slict/interfaces/correction.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <string>
 #include <unordered_set>
@@ -101,6 +102,19 @@ std::optional<Pose> CorrectionTracker::first_frame_pose(uint64_t id) const {
   const auto it = keyframes_.find(id);
   if (it == keyframes_.end()) return std::nullopt;
   return to_first_frame(it->second.frame, it->second.T_epoch_body);
+}
+
+std::vector<size_t> newest_per_robot(const std::vector<Correction>& batch) {
+  std::unordered_map<uint32_t, size_t> newest;  // robot -> index
+  for (size_t i = 0; i < batch.size(); ++i) {
+    const auto [it, first] = newest.emplace(batch[i].robot_id, i);
+    if (!first && batch[i].sequence >= batch[it->second].sequence) it->second = i;
+  }
+  std::vector<size_t> out;
+  out.reserve(newest.size());
+  for (const auto& [robot, i] : newest) out.push_back(i);
+  std::sort(out.begin(), out.end());
+  return out;
 }
 
 }  // namespace slict

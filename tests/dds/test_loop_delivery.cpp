@@ -13,6 +13,7 @@
 #include <random>
 
 #include "loop_runs.hpp"
+#include "store_wait.hpp"
 #include "slict/mapping/keyframe_store.hpp"
 
 namespace slict::test {
@@ -163,11 +164,11 @@ void run_with_loop_outage(uint32_t domain, uint32_t reference_domain, const std:
 
   // The odometry stops re-sending once both servers acknowledged every keyframe: no keyframe for 4 s (four
   // re-send intervals) after the playback. Its summary then says whether any still waits. The listener's own
-  // view of the loop server's acknowledgements may miss one sent while it and the thawed server had not found
-  // each other again (volatile), which the odometry, had it missed it too, would have had re-sent.
-  ASSERT_TRUE(Listener::wait_until([&] { return listener.acked_ids() == listener.keyframe_ids(); }, scaled(180s)))
-      << listener.acked_ids().size() << " of " << listener.keyframe_ids().size()
-      << " keyframes acknowledged by the map server\n" << odometry.log();
+  // view of the servers' acknowledgements may miss one sent while it and a thawed or restarted server had not
+  // found each other again (volatile), which the odometry, had it missed it too, would have had re-sent: so
+  // the wait is on the map server's store.
+  ASSERT_TRUE(Listener::wait_until([&] { return stored_all_made(map_store, listener); }, scaled(180s)))
+      << listener.keyframe_ids().size() << " keyframes made, not all in the map server's store\n" << odometry.log();
   listener.wait_settled(4s, scaled(240s));
   std::this_thread::sleep_for(2s);
   const std::string odometry_log = stop(odometry, 12000ms);

@@ -16,6 +16,7 @@
 
 #include "loop_runs.hpp"
 #include "node_fixture.hpp"
+#include "store_wait.hpp"
 #include "slict/app/system_options.hpp"
 #include "slict/interfaces/options_yaml.hpp"
 #include "slict/loop/loop_component.hpp"
@@ -152,12 +153,8 @@ TEST(DdsPersist, KilledMapServerLosesNoAcknowledgedKeyframe) {
   ASSERT_EQ(play.wait(180s).value_or(-1), 0) << play.log();
 
   // The run finishes: the odometry's backlog drains into the last map server.
-  auto caught_up = [&] {
-    const auto sent = listener.keyframe_ids();
-    return !sent.empty() && listener.acked_ids() == sent;
-  };
-  ASSERT_TRUE(Listener::wait_until(caught_up, 120s))
-      << listener.acked_ids().size() << " of " << listener.keyframe_ids().size() << " keyframes acknowledged\n" << odometry.log();
+  ASSERT_TRUE(Listener::wait_until([&] { return stored_all_made(store, listener); }, 120s))
+      << stored_ids(store).size() << " of " << listener.keyframe_ids().size() << " keyframes stored\n" << odometry.log();
   const std::string odometry_log = stop(odometry, 12000ms);
   EXPECT_EQ(summary_number(odometry_log, "odometry (robot 0):", "lost"), 0) << odometry_log;
   EXPECT_EQ(summary_number(odometry_log, "odometry (robot 0):", "unacknowledged"), 0) << odometry_log;
@@ -210,8 +207,8 @@ TEST(DdsPersist, MapServerUnreachableFor30sLosesNothing) {
   EXPECT_EQ(listener.acked_ids().size(), acked_before) << "acknowledged while stopped";
   map.signal(SIGCONT);
   ASSERT_EQ(play.wait(180s).value_or(-1), 0) << play.log();
-  ASSERT_TRUE(Listener::wait_until([&] { return listener.acked_ids() == listener.keyframe_ids(); }, 120s))
-      << listener.acked_ids().size() << " of " << listener.keyframe_ids().size() << " keyframes acknowledged\n" << odometry.log();
+  ASSERT_TRUE(Listener::wait_until([&] { return stored_all_made(store, listener); }, 120s))
+      << stored_ids(store).size() << " of " << listener.keyframe_ids().size() << " keyframes stored\n" << odometry.log();
   const std::string odometry_log = stop(odometry, 12000ms);
   const std::string map_log = stop(map, 5000ms);
   std::printf("outage: %zu keyframes made while the map server was stopped\n%s\n", made_meanwhile,

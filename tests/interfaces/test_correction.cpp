@@ -1,6 +1,7 @@
 // CorrectionTracker (interfaces/correction.hpp) against hand-computed poses: no correction yet, listed and
 // unlisted keyframes, keyframes of several epochs, a keyframe that arrives after its correction, stale and
-// invalid corrections, and any arrival order giving the same poses.
+// invalid corrections, and any arrival order giving the same poses; newest_per_robot() against hand-picked
+// indices and against accepting every correction in turn.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -193,6 +194,57 @@ TEST(CorrectionTracker, AnyArrivalOrderGivesTheSamePoses) {
       const Pose a = *in_order.world_pose(i), b = *t.world_pose(i);
       EXPECT_EQ(a.p, b.p) << "round " << round << " keyframe " << i;
       EXPECT_EQ(a.q.coeffs(), b.q.coeffs()) << "round " << round << " keyframe " << i;
+    }
+  }
+}
+
+TEST(NewestPerRobot, PicksEachRobotsHighestSequenceInArrivalOrder) {
+  auto of = [](uint32_t robot, uint64_t seq) {
+    Correction c;
+    c.robot_id = robot;
+    c.sequence = seq;
+    return c;
+  };
+  EXPECT_TRUE(newest_per_robot({}).empty());
+  // Robot 1: 3, 5, 4 (5 wins, index 2); robot 0: 7 (index 0); robot 2: 2 and 2 again (the last, index 5).
+  const std::vector<Correction> batch{of(0, 7), of(1, 3), of(1, 5), of(1, 4), of(2, 2), of(2, 2)};
+  EXPECT_EQ(newest_per_robot(batch), (std::vector<size_t>{0, 2, 5}));
+}
+
+TEST(NewestPerRobot, TheNewestAloneGivesTheTrackerTheSamePosesAsEveryCorrectionInTurn) {
+  // Random batches of corrections for two robots, in a shuffled order: a tracker that accepts each in turn and
+  // one that accepts only newest_per_robot()'s end with the same world pose for every keyframe.
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> u(-5, 5);
+  for (int trial = 0; trial < 50; ++trial) {
+    std::vector<Correction> batch;
+    for (uint32_t robot = 0; robot < 2; ++robot) {
+      for (uint64_t seq = 1; seq <= 4; ++seq) {
+        Correction c;
+        c.robot_id = robot;
+        c.sequence = seq;
+        c.T_world_epoch = yaw(u(rng) * 10, {u(rng), u(rng), u(rng)});
+        for (uint64_t id = 0; id < 3; ++id) c.poses.push_back({id, yaw(u(rng) * 10, {u(rng), u(rng), u(rng)})});
+        batch.push_back(c);
+      }
+    }
+    std::shuffle(batch.begin(), batch.end(), rng);
+    std::vector<CorrectionTracker> every{CorrectionTracker(0), CorrectionTracker(1)};
+    std::vector<CorrectionTracker> newest = every;
+    for (auto* trackers : {&every, &newest}) {
+      for (uint32_t robot = 0; robot < 2; ++robot) {
+        for (uint64_t id = 0; id < 5; ++id) ASSERT_TRUE((*trackers)[robot].add_keyframe(id, kFrame0, at(double(id), 0, 0)).ok());
+      }
+    }
+    for (const Correction& c : batch) ASSERT_TRUE(every[c.robot_id].accept(c).ok());
+    const std::vector<size_t> chosen = newest_per_robot(batch);
+    ASSERT_EQ(chosen.size(), 2u);
+    for (size_t i : chosen) ASSERT_TRUE(newest[batch[i].robot_id].accept(batch[i]).ok());
+    for (uint32_t robot = 0; robot < 2; ++robot) {
+      EXPECT_EQ(newest[robot].correction().sequence, 4u);
+      for (uint64_t id = 0; id < 5; ++id) {  // 0-2 listed, 3 and 4 moved with their frame
+        expect_pose(newest[robot].world_pose(id), *every[robot].world_pose(id), "trial " + std::to_string(trial));
+      }
     }
   }
 }

@@ -1,6 +1,6 @@
 // The odometry's re-sends of keyframes that wait for acknowledgements (odometry/node/src/resend_policy.hpp):
 // at once when the writer matched a new reader (a server restarted) or a server acknowledged a later keyframe
-// (this one's copy is gone), else after resend_interval of silence, doubling per silent re-send up to 32
+// (this one's copy is gone), else after resend_interval of the server's silence, doubling per silent re-send up to 32
 // intervals, and never for silence while no server it waits for was heard from.
 #include <gtest/gtest.h>
 
@@ -79,9 +79,10 @@ TEST(ResendPolicy, NothingGoesForSilenceWhileNoServerItWaitsForWasHeardFrom) {
   EXPECT_EQ(resend_due(for_map, order, t0 + seconds(1000), kInterval, true, 0), Resend::kNewReader);
 }
 
-TEST(ResendPolicy, AServerThatIsBehindButInOrderGetsTwoCopiesOfEachInsteadOfFive) {
-  // Keyframes every 0.1 s; the server acknowledges each 10 s after it was made, in order. None is lost; each
-  // is re-sent for silence after 2 and 2 + 4 s (a re-send every 2 s would have sent it 5 times).
+TEST(ResendPolicy, AServerThatIsBehindButAcknowledgingGetsNoCopies) {
+  // Keyframes every 0.1 s; the server acknowledges each 10 s after it was made, in order. None is lost, and
+  // what it has not reached waits in its reader: nothing is re-sent (silence counted per keyframe, from its
+  // own publication, sent each of them twice, after 2 and 2 + 4 s).
   AckOrder order;
   std::vector<Publications> sent;
   int lost = 0, silent = 0;
@@ -89,9 +90,13 @@ TEST(ResendPolicy, AServerThatIsBehindButInOrderGetsTwoCopiesOfEachInsteadOfFive
   for (int k = 0; k < kKeyframes; ++k) {
     const SteadyTime now = t0 + std::chrono::milliseconds(100 * k);
     sent.push_back(sent_at(now));
-    if (k >= kBehind) order.acknowledged(0, sent[static_cast<size_t>(k - kBehind)]);
+    if (k >= kBehind) {
+      order.acknowledged(0, sent[static_cast<size_t>(k - kBehind)]);
+      order.heard_from(0, now);
+    }
+    const uint8_t heard = k >= kBehind ? 0b01 : 0;
     for (size_t i = k >= kBehind ? static_cast<size_t>(k - kBehind + 1) : 0; i < sent.size(); ++i) {
-      const Resend why = resend_due(sent[i], order, now, kInterval, false, kHeard);
+      const Resend why = resend_due(sent[i], order, now, kInterval, false, heard);
       if (why == Resend::kNo) continue;
       (why == Resend::kLost ? lost : silent) += 1;
       sent[i].sent = now;
@@ -99,8 +104,49 @@ TEST(ResendPolicy, AServerThatIsBehindButInOrderGetsTwoCopiesOfEachInsteadOfFive
     }
   }
   EXPECT_EQ(lost, 0);
-  // Two each for those made at least 6 s before the end (540), one for those made 2 to 6 s before it (40).
-  EXPECT_EQ(silent, 2 * 540 + 40);
+  EXPECT_EQ(silent, 0);
+}
+
+TEST(ResendPolicy, SilenceCountsFromTheServersLastAcknowledgementWhenThatIsLater) {
+  AckOrder order;
+  const Publications p = sent_at(t0);
+  order.heard_from(0, t0 + seconds(5));  // it acknowledged another keyframe at 5 s, then nothing
+  EXPECT_EQ(resend_due(p, order, t0 + seconds(6), kInterval, false, 0b01), Resend::kNo);
+  EXPECT_EQ(resend_due(p, order, t0 + seconds(7), kInterval, false, 0b01), Resend::kSilence);
+  // A keyframe published after the last acknowledgement: from its publication.
+  const Publications q = sent_at(t0 + seconds(8));
+  EXPECT_EQ(resend_due(q, order, t0 + seconds(9), kInterval, false, 0b01), Resend::kNo);
+  EXPECT_EQ(resend_due(q, order, t0 + seconds(10), kInterval, false, 0b01), Resend::kSilence);
+  // Owed to two servers: the one silent the longest decides. The loop server (bit 1) acknowledges on; the map
+  // server (bit 0) last did at 5 s.
+  order.heard_from(1, t0 + seconds(20));
+  const Publications both = sent_at(t0, 0b11);
+  EXPECT_EQ(resend_due(both, order, t0 + seconds(7), kInterval, false, 0b11), Resend::kSilence);
+  EXPECT_EQ(resend_due(sent_at(t0, 0b10), order, t0 + seconds(21), kInterval, false, 0b11), Resend::kNo);
+  EXPECT_EQ(resend_due(sent_at(t0, 0b10), order, t0 + seconds(22), kInterval, false, 0b11), Resend::kSilence);
+}
+
+TEST(ResendPolicy, AServerThatStallsGetsTheWaitingKeyframesAnIntervalAfterItsLastAcknowledgement) {
+  // Acknowledging in order, 10 s behind, then stalled at 30 s (SIGSTOP, a hung disk): the keyframes it had not
+  // reached go again at 32 s, then with the backoff, 4 s later.
+  AckOrder order;
+  std::vector<Publications> sent;
+  std::vector<int64_t> resent_at_ms;
+  for (int k = 0; k < 400; ++k) {
+    const SteadyTime now = t0 + std::chrono::milliseconds(100 * k);
+    sent.push_back(sent_at(now));
+    if (k >= 100 && k <= 300) {
+      order.acknowledged(0, sent[static_cast<size_t>(k - 100)]);
+      order.heard_from(0, now);
+    }
+    for (auto i = static_cast<size_t>(std::min(k, 300) - 100 + 1); i < sent.size(); ++i) {
+      if (resend_due(sent[i], order, now, kInterval, false, 0b01) != Resend::kSilence) continue;
+      if (i == 201) resent_at_ms.push_back(std::chrono::duration_cast<std::chrono::milliseconds>(now - t0).count());
+      sent[i].sent = now;
+      ++sent[i].silent_resends;
+    }
+  }
+  EXPECT_EQ(resent_at_ms, (std::vector<int64_t>{32000, 36000}));
 }
 
 }  // namespace

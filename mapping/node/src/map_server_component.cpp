@@ -329,22 +329,39 @@ struct MapServerComponent::Impl {
     return dt >= options.min_translation || dr >= options.min_rotation_deg;
   }
 
-  void on_correction(const dds::CorrectionDds& m) {
-    auto c = dds::from_dds(m);
-    if (!c.ok()) {
-      note(&MapServerStats::corrections_bad, "correction: " + c.error().message);
-      return;
+  /// Every correction waiting in the reader. Each carries its robot's whole state (interfaces/correction.hpp),
+  /// so of several for one robot only the newest is applied and the others are counted superseded: a map server
+  /// that fell behind (busy, or starved of CPU) otherwise moved the same keyframes once per correction, which
+  /// kept it behind.
+  void on_corrections() {
+    std::vector<Correction> got;
+    corrections.take([&](const dds::CorrectionDds& m) {
+      auto c = dds::from_dds(m);
+      if (!c.ok()) {
+        note(&MapServerStats::corrections_bad, "correction: " + c.error().message);
+        return;
+      }
+      got.push_back(std::move(*c));
+    });
+    const std::vector<size_t> newest = newest_per_robot(got);
+    {
+      std::lock_guard<std::mutex> lock(mutex);
+      stats.corrections_superseded += got.size() - newest.size();
     }
-    CorrectionTracker* t = tracker(c->robot_id);
+    for (size_t i : newest) on_correction(got[i]);
+  }
+
+  void on_correction(const Correction& c) {
+    CorrectionTracker* t = tracker(c.robot_id);
     if (t == nullptr) {
-      note(&MapServerStats::unknown_robot, "correction for unknown robot " + std::to_string(c->robot_id));
+      note(&MapServerStats::unknown_robot, "correction for unknown robot " + std::to_string(c.robot_id));
       return;
     }
     // All or nothing: the tracker adopts the correction only if every keyframe moves.
     CorrectionTracker before = *t;
-    auto accepted = t->accept(*c);
+    auto accepted = t->accept(c);
     if (!accepted.ok()) {
-      note(&MapServerStats::corrections_bad, "correction " + std::to_string(c->sequence) + ": " +
+      note(&MapServerStats::corrections_bad, "correction " + std::to_string(c.sequence) + ": " +
                                                   accepted.error().message);
       return;
     }
@@ -352,15 +369,15 @@ struct MapServerComponent::Impl {
       note(&MapServerStats::corrections_stale);
       return;
     }
-    auto& poses = in_map[c->robot_id];
+    auto& poses = in_map[c.robot_id];
     std::vector<uint64_t> to_move;
     for (const auto& [id, pose] : poses) {
       if (moves(pose, *t->world_pose(id))) to_move.push_back(id);
     }
     std::vector<std::pair<uint64_t, Pose>> moved;  // id, old pose
-    const Status applied = with_clouds(c->robot_id, to_move, [&](uint64_t id) -> Status {
+    const Status applied = with_clouds(c.robot_id, to_move, [&](uint64_t id) -> Status {
       const Pose target = *t->world_pose(id);
-      SLICT_RETURN_IF_ERROR(map->move_keyframe(map_key(c->robot_id, id), target));
+      SLICT_RETURN_IF_ERROR(map->move_keyframe(map_key(c.robot_id, id), target));
       moved.emplace_back(id, poses[id]);
       poses[id] = target;
       return ok_status();
@@ -369,14 +386,14 @@ struct MapServerComponent::Impl {
       std::vector<uint64_t> back;
       for (auto it = moved.rbegin(); it != moved.rend(); ++it) back.push_back(it->first);
       size_t k = moved.size();
-      const Status undone = with_clouds(c->robot_id, back, [&](uint64_t id) {
+      const Status undone = with_clouds(c.robot_id, back, [&](uint64_t id) {
         --k;
-        (void)map->move_keyframe(map_key(c->robot_id, id), moved[k].second);
+        (void)map->move_keyframe(map_key(c.robot_id, id), moved[k].second);
         poses[id] = moved[k].second;
         return ok_status();
       });
       *t = std::move(before);
-      note(&MapServerStats::corrections_bad, "correction " + std::to_string(c->sequence) + ": " + applied.error().message +
+      note(&MapServerStats::corrections_bad, "correction " + std::to_string(c.sequence) + ": " + applied.error().message +
                                                  (undone.ok() ? "" : "; undoing it: " + undone.error().message));
       return;
     }
@@ -385,7 +402,7 @@ struct MapServerComponent::Impl {
     if (store) {
       std::vector<KeyframePose> now;
       for (const auto& [id, old_pose] : moved) now.push_back({id, poses[id]});
-      const Status s = store->update(c->robot_id, now, &*c);
+      const Status s = store->update(c.robot_id, now, &c);
       if (!s.ok()) note(&MapServerStats::store_errors, "keyframe store: " + s.error().message);
     }
     {
@@ -548,9 +565,7 @@ Result<std::unique_ptr<MapServerComponent>> MapServerComponent::create(std::shar
   SLICT_RETURN_IF_ERROR(executor.add_reader(m.keyframes.handle(), [self] {
     self->keyframes.take([self](const dds::KeyframeDds& k) { self->on_keyframe(k); }, 1);
   }));
-  SLICT_RETURN_IF_ERROR(executor.add_reader(m.corrections.handle(), [self] {
-    self->corrections.take([self](const dds::CorrectionDds& c) { self->on_correction(c); }, 1);
-  }));
+  SLICT_RETURN_IF_ERROR(executor.add_reader(m.corrections.handle(), [self] { self->on_corrections(); }));
   SLICT_ASSIGN_OR_RETURN(m.stats_server,
                          StatsServer::create(p, executor, ns + "/get_map_stats",
                                              [self](const auto& req, const auto& reply) { self->answer_stats(req, reply); }));
@@ -570,7 +585,7 @@ void MapServerComponent::finish() {
   Impl& m = *impl_;
   // Keyframes first: a correction naming one of them then finds it.
   m.keyframes.take([&m](const dds::KeyframeDds& k) { m.on_keyframe(k); });
-  m.corrections.take([&m](const dds::CorrectionDds& c) { m.on_correction(c); });
+  m.on_corrections();
 }
 
 MapServerStats MapServerComponent::stats() const {
@@ -610,7 +625,7 @@ std::string MapServerComponent::summary() const {
   std::ostringstream o;
   o << "map server: " << s.keyframes << " keyframes from " << impl_->in_map.size() << " robot(s), "
     << s.corrections_applied << " corrections applied (" << s.keyframes_moved << " keyframe moves, "
-    << s.corrections_stale << " stale, " << s.corrections_bad << " bad), " << s.stored << " stored (" << s.restored
+    << s.corrections_stale << " stale, " << s.corrections_superseded << " superseded, " << s.corrections_bad << " bad), " << s.stored << " stored (" << s.restored
     << " rebuilt from the store in " << s.restore_s << " s, " << s.acks << " acknowledgements, " << s.store_errors
     << " store errors), " << s.snapshots
     << " snapshots, " << s.requests << " requests (" << s.bad_requests << " bad); " << s.bad_keyframes << " bad keyframes, " << s.duplicate_keyframes

@@ -311,19 +311,33 @@ struct OdometryComponent::Impl {
     drain();
   }
 
-  void on_correction(const dds::CorrectionDds& m) {
-    auto c = dds::from_dds(m);
-    if (!c.ok()) {
-      count(&OdometryComponentStats::corrections_bad, "correction: " + c.error().message);
-      return;
+  /// Every correction waiting in the reader, of this robot only the newest (interfaces/correction.hpp: each
+  /// carries the whole state; applying each in turn moved the keyframes of the map once per correction). The
+  /// others are counted superseded.
+  void on_corrections() {
+    std::vector<Correction> mine;
+    corrections.take([&](const dds::CorrectionDds& m) {
+      auto c = dds::from_dds(m);
+      if (!c.ok()) {
+        count(&OdometryComponentStats::corrections_bad, "correction: " + c.error().message);
+      } else if (c->robot_id != options.robot_id) {
+        count(&OdometryComponentStats::corrections_other_robot);
+      } else {
+        mine.push_back(std::move(*c));
+      }
+    });
+    const std::vector<size_t> newest = newest_per_robot(mine);
+    {
+      std::lock_guard<std::mutex> lock(mutex);
+      stats.corrections_superseded += mine.size() - newest.size();
     }
-    if (c->robot_id != options.robot_id) {
-      count(&OdometryComponentStats::corrections_other_robot);
-      return;
-    }
-    auto applied = epochs.apply(*c, *estimator);
+    for (size_t i : newest) on_correction(mine[i]);
+  }
+
+  void on_correction(const Correction& c) {
+    auto applied = epochs.apply(c, *estimator);
     if (!applied.ok()) {
-      count(&OdometryComponentStats::corrections_bad, "correction " + std::to_string(c->sequence) + ": " +
+      count(&OdometryComponentStats::corrections_bad, "correction " + std::to_string(c.sequence) + ": " +
                                                            applied.error().message);
       return;
     }
@@ -448,6 +462,7 @@ struct OdometryComponent::Impl {
     if (a.robot_id != options.robot_id || a.acknowledger >= 8) return;
     const auto bit = static_cast<uint8_t>(1u << a.acknowledger);
     heard = static_cast<uint8_t>(heard | bit);
+    ack_order.heard_from(a.acknowledger, std::chrono::steady_clock::now());
     const auto it = waiting.find(a.keyframe_id);
     if (it == waiting.end()) return;
     detail::Publications& pub = it->second.pub;
@@ -587,7 +602,7 @@ Result<std::unique_ptr<OdometryComponent>> OdometryComponent::create(std::shared
     executor.add_timer(Duration::milliseconds(100), [self] { self->check_sensor_publishers(); });
   }
   SLICT_RETURN_IF_ERROR(executor.add_reader(m.corrections.handle(), [self] {
-    self->corrections.take([self](const dds::CorrectionDds& msg) { self->on_correction(msg); }, 1);
+    self->on_corrections();
   }));
   return std::unique_ptr<OdometryComponent>(new OdometryComponent(std::move(impl)));
 }
@@ -645,7 +660,7 @@ std::string OdometryComponent::summary() const {
       << s.keyframes_lost << " lost";
   }
   o << "), "
-    << s.corrections_applied << " corrections applied (" << s.corrections_stale << " stale, "
+    << s.corrections_applied << " corrections applied (" << s.corrections_stale << " stale, " << s.corrections_superseded << " superseded, "
     << s.corrections_other_robot << " for other robots, " << s.corrections_bad << " bad); received " << s.clouds
     << " clouds, " << s.imu << " imu; bad " << s.bad_clouds << " clouds, " << s.bad_imu << " imu; out of order "
     << s.out_of_order_clouds << " clouds, " << s.out_of_order_imu << " imu; duplicate " << s.duplicate_clouds

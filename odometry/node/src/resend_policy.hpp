@@ -14,16 +14,23 @@
 //   keyframes in id order and acknowledges none of the ones after a gap until the gap is filled, so the odometry
 //   would see no later acknowledgement and re-send the gap only after its backed-off silence (up to 32
 //   intervals), by which time the loop server's delivery.gap_wait had given the gap up.
-// - Silence: not acknowledged within resend_interval of its last publication by a server it waits for that
-//   has acknowledged anything (`heard`); each such re-send doubles the wait before the next (up to kMaxBackoff
-//   doublings), so a dead server costs a few copies, not one per interval; a server that comes back
-//   acknowledges the newer keyframes, which makes the older ones lost. Nothing is re-sent for silence while
-//   no server it waits for was ever heard from (none runs): other readers of the topic, a recorder, would get
-//   copies for nothing; a server that starts later is a new reader.
+// - Silence: a server it waits for that has acknowledged anything (`heard`) has acknowledged nothing of this
+//   robot for resend_interval, counted from this keyframe's last publication or the server's last
+//   acknowledgement, whichever is later. A server that goes on acknowledging is working through what it was
+//   sent, in order: what it has not reached waits in its reader, and a copy would only queue behind it (the
+//   soak's map server, 150 keyframes behind at 10x while applying corrections, got a copy of nearly every
+//   keyframe when silence was counted per keyframe). One that stopped (stalled, dead before its lease ran
+//   out, or done with all but a keyframe it dropped at the end of a run) gets the copy. Each such re-send
+//   doubles the wait before the next (up to kMaxBackoff doublings), so a dead server costs a few copies, not
+//   one per interval; a server that comes back acknowledges the newer keyframes, which makes the older ones
+//   lost. Nothing is re-sent for silence while no server it waits for was ever heard from (none runs): other
+//   readers of the topic, a recorder, would get copies for nothing; a server that starts later is a new
+//   reader.
 #include <algorithm>
 #include <array>
 #include <chrono>
 #include <cstdint>
+#include <optional>
 
 namespace slict::odometry::detail {
 
@@ -39,12 +46,29 @@ struct Publications {
   uint8_t owed = 0;             // bits of the acknowledgers still to acknowledge it
 };
 
-/// Per acknowledger (a bit of `owed`): the latest first publication of a keyframe it acknowledged.
+/// Per acknowledger (a bit of `owed`): the latest first publication of a keyframe it acknowledged, and when
+/// it last acknowledged anything of this robot.
 class AckOrder {
  public:
   void acknowledged(int acknowledger, const Publications& p) {
     SteadyTime& t = newest_[static_cast<size_t>(acknowledger)];
     t = std::max(t, p.first_sent);
+  }
+  /// Any acknowledgement of this robot's keyframes at `now`, a copy's or a forgotten keyframe's too.
+  void heard_from(int acknowledger, SteadyTime now) {
+    SteadyTime& t = last_heard_[static_cast<size_t>(acknowledger)];
+    t = std::max(t, now);
+  }
+  /// The latest of p's last publication and the last acknowledgement of a server p waits for among `heard`:
+  /// silence is counted from it. nullopt: no such server.
+  std::optional<SteadyTime> silent_since(const Publications& p, uint8_t heard) const {
+    std::optional<SteadyTime> since;
+    for (size_t b = 0; b < last_heard_.size(); ++b) {
+      if (((p.owed & heard) >> b & 1u) == 0) continue;
+      const SteadyTime t = std::max(p.sent, last_heard_[b]);
+      since = since ? std::min(*since, t) : t;  // the server silent the longest
+    }
+    return since;
   }
   /// A server that `p` waits for acknowledged a keyframe first published after p's latest publication.
   bool lost(const Publications& p) const {
@@ -56,6 +80,7 @@ class AckOrder {
 
  private:
   std::array<SteadyTime, 8> newest_{};
+  std::array<SteadyTime, 8> last_heard_{};
 };
 
 enum class Resend { kNo, kNewReader, kLost, kSilence };
@@ -66,9 +91,10 @@ inline Resend resend_due(const Publications& p, const AckOrder& order, SteadyTim
                          std::chrono::nanoseconds interval, bool new_reader, uint8_t heard) {
   if (new_reader) return Resend::kNewReader;
   if (order.lost(p)) return Resend::kLost;
-  if ((p.owed & heard) == 0) return Resend::kNo;
+  const std::optional<SteadyTime> since = order.silent_since(p, heard);
+  if (!since) return Resend::kNo;
   const auto wait = interval * (int64_t{1} << std::min(p.silent_resends, kMaxBackoff));
-  return now - p.sent >= wait ? Resend::kSilence : Resend::kNo;
+  return now - *since >= wait ? Resend::kSilence : Resend::kNo;
 }
 
 }  // namespace slict::odometry::detail

@@ -58,6 +58,12 @@ struct Correction {
 /// has the identity T_first_epoch; otherwise the error names the first thing wrong.
 Status validate(const Correction& correction);
 
+/// Of corrections received together (waiting in a reader), the ones worth applying, as indices in arrival
+/// order: per robot the one with the highest sequence (of equal ones the last). Each correction carries its
+/// robot's whole state, so the others say nothing the chosen one does not; applying each in turn would move
+/// the same keyframes once per correction.
+std::vector<size_t> newest_per_robot(const std::vector<Correction>& batch);
+
 /// What a receiver makes of the keyframes and corrections of one robot, in whatever order they arrive: the map
 /// server's view, and the odometry's (odometry::OdometryEpochs). Pure data, no threads.
 class CorrectionTracker {

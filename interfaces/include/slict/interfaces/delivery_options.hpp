@@ -50,9 +50,10 @@ struct DeliveryOptions final : Options {
             "an id goes in); then it is given up, and if it comes later it goes in late (both counted); 0: no "
             "waiting");
     v.field("resend_interval", resend_interval, Range::closed(0.05, 3600),
-            "s: an unacknowledged keyframe is sent again this long after it was last sent, each such re-send "
-            "doubling the wait (to 32x at most); one sent before a keyframe a server then acknowledged is sent "
-            "again at once (its copy was lost)");
+            "s: an unacknowledged keyframe is sent again when a server it waits for has acknowledged nothing "
+            "for this long since it was last sent (a server that goes on acknowledging is working through its "
+            "backlog), each such re-send doubling the wait (to 32x at most); one sent before a keyframe a server "
+            "then acknowledged is sent again at once (its copy was lost)");
     v.field("max_unacknowledged", max_unacknowledged, Range::closed(1, 10000000),
             "most keyframes the odometry keeps waiting for an acknowledgement; one more drops the oldest (counted "
             "as lost and reported)");

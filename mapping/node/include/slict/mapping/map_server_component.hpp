@@ -2,7 +2,8 @@
 // The map server as a DDS component (ARCHITECTURE.md): the authoritative global multi-scale surfel map.
 // - Subscribes <ns>/keyframes (one or several odometry processes; robots not in `robots` are counted and
 //   ignored) and inserts each keyframe at its world pose: its odometry pose moved by the latest correction
-//   of its robot (CorrectionTracker), so a keyframe heard of after its correction lands where the correction
+//   of its robot (CorrectionTracker; of several corrections waiting together it applies the newest of each
+//   robot alone, each carrying the whole state), so a keyframe heard of after its correction lands where the correction
 //   put it. With a keyframe store (store_path), each keyframe is committed to it, then acknowledged on
 //   <ns>/keyframe_acks (KeyframeAck); a keyframe already in the map (an odometry re-sending one whose
 //   acknowledgement it missed) is not inserted again, only acknowledged again.
@@ -75,6 +76,7 @@ struct MapServerStats {
   uint64_t duplicate_keyframes = 0;  // an id already in the map
   uint64_t unknown_robot = 0;        // keyframes or corrections of robots not configured
   uint64_t corrections_applied = 0, corrections_stale = 0, corrections_bad = 0;
+  uint64_t corrections_superseded = 0;  // not applied: a newer one for the robot waited beside it
   uint64_t keyframes_moved = 0;      // over all corrections
   uint64_t snapshots = 0, requests = 0, bad_requests = 0;  // requests: every service call; bad: error replies
   uint64_t stored = 0;               // committed to the keyframe store

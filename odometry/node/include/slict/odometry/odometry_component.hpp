@@ -8,12 +8,14 @@
 //   <ns>/path       nav_msgs/Path of the keyframes' corrected poses (frame "map"), at every new keyframe and
 //                   correction
 //   <ns>/keyframes  slict_msgs/Keyframe of every keyframe, tagged with the robot id and its odometry frame
-// and applies the corrections on <ns>/corrected_poses of its robot whenever they arrive (between two scans).
+// and applies the corrections on <ns>/corrected_poses of its robot whenever they arrive (between two scans; of
+// several waiting together the newest alone, each carrying the whole state).
 // With delivery.keep_until_acknowledged (the default) it keeps every keyframe it published until every server
 // of delivery.acknowledged_by (the map server, the loop server, or both) acknowledged it on <ns>/keyframe_acks
 // (committed to its store; the loop server without a store: in its pose graph), and publishes the waiting ones
 // again: all of them when a reader of <ns>/keyframes matched (a server started or restarted), one that a
-// server it heard from did not acknowledge within delivery.resend_interval (resend_policy.hpp); at most
+// server it heard from did not acknowledge while it acknowledged nothing for delivery.resend_interval
+// (resend_policy.hpp); at most
 // delivery.max_unacknowledged keyframes and max_unacknowledged_mb MiB of clouds wait (past either the oldest
 // is dropped: counted as lost). A server waited for that is down, unreachable, frozen or restarting therefore
 // gets every keyframe once it is back. Its stop waits (bounded) only for the servers it heard from.
@@ -111,6 +113,7 @@ struct OdometryComponentStats {
   uint64_t max_unacknowledged = 0;           // the most that waited at once
   uint64_t keyframes_lost = 0;               // dropped unacknowledged (more than max_unacknowledged waited)
   uint64_t corrections_applied = 0, corrections_stale = 0, corrections_other_robot = 0, corrections_bad = 0;
+  uint64_t corrections_superseded = 0;  // not applied: a newer one for this robot waited beside it
   uint64_t degenerate_scans = 0;
   uint64_t trajectory_errors = 0;           // states not written to trajectory_path (non-finite, failed write)
   std::string trajectory_error;             // the first of those, in words
