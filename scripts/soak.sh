@@ -3,7 +3,8 @@
 # processes, each with its keyframe store, acknowledgements on), sampling every process's resident memory
 # (VmRSS from /proc/PID/status) into a CSV: seconds since the playback started, one column per process in MB,
 # then the keyframes in the map server's store and the seconds of data played so far. At the end it prints each
-# process's summary line, slict_play's lines, the first, middle and last samples, and the ATE of the odometry's
+# process's summary line, slict_play's lines, the first, middle and last samples, each process's CPU time per
+# second of data (the CSV's last columns: CPU seconds so far), and the ATE of the odometry's
 # published poses and of the map server's final keyframe poses against the simulator's ground truth.
 # usage: scripts/soak.sh [BUILD_DIR] [OUT_DIR] [DURATION_S] [RATE] [DOMAIN] [PERIOD_S] [MAX_LEAD_S] [MAX_WALL_S]
 #        defaults: build/, BUILD_DIR/soak/, 3600 s of data, played at 10x, DDS domain 9, a sample every 5 s,
@@ -32,6 +33,8 @@ bench=soak
 source "$here/scripts/bench_processes.sh"
 
 rss_mb() { awk '/^VmRSS:/ {printf "%.1f", $2 / 1024}' "/proc/$1/status" 2>/dev/null || echo ""; }
+ticks=$(getconf CLK_TCK)
+cpu_s() { awk -v t="$ticks" '{printf "%.1f", ($14 + $15) / t}' "/proc/$1/stat" 2>/dev/null || echo ""; }
 stored() { sqlite3 -readonly "$out/map.db" "SELECT count(*) FROM keyframes" 2>/dev/null || echo ""; }
 data_s() { grep -o "[0-9.]* s of data" "$out/play.err" 2>/dev/null | tail -1 | cut -d' ' -f1 || echo ""; }
 
@@ -52,10 +55,14 @@ odom=$!; pids+=("$odom")
 play=$!; pids+=("$play")
 
 csv=$out/rss.csv
-echo "t_s,odometry_mb,map_server_mb,loop_server_mb,stored_keyframes,data_s" > "$csv"
+echo "t_s,odometry_mb,map_server_mb,loop_server_mb,stored_keyframes,data_s,odometry_cpu_s,map_server_cpu_s,loop_server_cpu_s,play_cpu_s" > "$csv"
 start=$(date +%s.%N)
 elapsed() { awk -v s="$start" -v n="$(date +%s.%N)" 'BEGIN {printf "%.1f", n - s}'; }
-sample() { echo "$(elapsed),$(rss_mb "$odom"),$(rss_mb "$map"),$(rss_mb "$loop"),$(stored),$(data_s)" >> "$csv"; }
+play_cpu=""
+sample() {
+  local p; p=$(cpu_s "$play"); [ -n "$p" ] && play_cpu=$p
+  echo "$(elapsed),$(rss_mb "$odom"),$(rss_mb "$map"),$(rss_mb "$loop"),$(stored),$(data_s),$(cpu_s "$odom"),$(cpu_s "$map"),$(cpu_s "$loop"),$play_cpu" >> "$csv"
+}
 while kill -0 "$play" 2>/dev/null; do
   sample
   if [ "$max_wall" != 0 ] && awk -v e="$(elapsed)" -v m="$max_wall" 'BEGIN {exit !(e >= m)}'; then
@@ -68,7 +75,6 @@ wait "$play" || { echo "soak: slict_play failed (see $out/play.log, $out/play.er
 # The odometry works off what it holds (idle: under 5 % of a CPU over a period; its timers keep it above 0),
 # for 600 s at most; then it stops (its last keyframes wait for their acknowledgements).
 last=""
-ticks=$(getconf CLK_TCK)
 for _ in $(seq $((600 / period + 1))); do
   sample
   now=$(awk '{print $14 + $15}' "/proc/$odom/stat")
@@ -76,6 +82,9 @@ for _ in $(seq $((600 / period + 1))); do
   last=$now
   sleep "$period"
 done
+# CPU time (user + system, all threads) of each process over the run, per second of data played: two CPUs
+# (this machine's) can play the data at most 2 / (their sum) times real time with every process keeping up.
+cpu_line=$(tail -1 "$csv")
 for p in "$odom" "$loop" "$map"; do kill -INT "$p"; wait "$p" || true; done
 pids=()
 grep -h "^odometry (robot\|^map server:\|^loop server:" "$out/odometry.log" "$out/map.log" "$out/loop.log"
@@ -83,6 +92,7 @@ cat "$out/play.log"
 n=$(($(wc -l < "$csv") - 1))
 echo "samples (of $n): $(sed -n 2p "$csv") | $(sed -n "$((n / 2 + 1))p" "$csv") | $(tail -1 "$csv")"
 echo "csv: $csv"
+echo "$cpu_line" | awk -F, -v n="$(nproc)" '$6 > 0 {s = $7 + $8 + $9 + $10; printf "cpu s (per s of data): odometry %.1f (%.3f), map server %.1f (%.3f), loop server %.1f (%.3f), slict_play %.1f (%.3f); sum %.3f per s of data: at most %.1fx real time on %d CPUs\n", $7, $7 / $6, $8, $8 / $6, $9, $9 / $6, $10, $10 / $6, s / $6, n * $6 / s, n}'
 # Accuracy over the run: the odometry's poses as it published them (each in the frame of its corrections so far),
 # and the keyframe poses the map server ended with (every correction applied), against the simulator's truth.
 for est in "$out/odometry/odometry.tum" "$out/map/keyframes.tum"; do
