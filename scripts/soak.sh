@@ -14,6 +14,9 @@
 # the playback at most MAX_LEAD_S seconds of data ahead of the newest pose the odometry published, so what the
 # odometry holds unprocessed stays bounded and its memory is not the backlog's (BENCHMARK.md "Soak"). With
 # MAX_WALL_S > 0 the playback stops (SIGINT) after that many wall seconds; the data played is in play.log.
+# SOAK_SET: extra --set KEY=VALUE for every process; SOAK_ODOMETRY_PREFIX: a command the odometry runs under
+# (e.g. "heaptrack -o build/soak/odometry"); SOAK_ODOMETRY_KILL=1: the odometry is SIGKILLed at the end instead
+# of stopped, so that heaptrack's "leaked" lists what it held then (BENCHMARK.md "Soak: the odometry's heap").
 set -euo pipefail
 here=$(cd "$(dirname "$0")/.." && pwd)
 build=${1:-$here/build}
@@ -48,8 +51,17 @@ for kv in ${SOAK_SET:-}; do common+=(--set "$kv"); done  # e.g. SOAK_SET="delive
 map=$!; pids+=("$map")
 "$tools/nodes/slict_loop_server" "${common[@]}" --store "$out/loop.db" > "$out/loop.log" 2>&1 &
 loop=$!; pids+=("$loop")
-"$tools/nodes/slict_odometry" "${common[@]}" --sensor-qos playback --out "$out/odometry" > "$out/odometry.log" 2>&1 &
-odom=$!; pids+=("$odom")
+# shellcheck disable=SC2086  # the prefix is words
+${SOAK_ODOMETRY_PREFIX:-} "$tools/nodes/slict_odometry" "${common[@]}" --sensor-qos playback --out "$out/odometry" \
+  > "$out/odometry.log" 2>&1 &
+odom=$!; odom_job=$odom; pids+=("$odom")
+if [ -n "${SOAK_ODOMETRY_PREFIX:-}" ]; then  # the odometry is the prefix's child: its own pid for /proc
+  for _ in $(seq 100); do
+    child=$(pgrep -n -x slict_odometry || true)
+    [ -n "$child" ] && odom=$child && pids+=("$odom") && break
+    sleep 0.1
+  done
+fi
 "$tools/play/slict_play" "$seq" --domain "$domain" --rate "$rate" --wait-for-subscribers 1 --max-lead "$max_lead" \
   --wait-timeout 300 > "$out/play.log" 2> "$out/play.err" &
 play=$!; pids+=("$play")
@@ -85,7 +97,13 @@ done
 # CPU time (user + system, all threads) of each process over the run, per second of data played: two CPUs
 # (this machine's) can play the data at most 2 / (their sum) times real time with every process keeping up.
 cpu_line=$(tail -1 "$csv")
-for p in "$odom" "$loop" "$map"; do kill -INT "$p"; wait "$p" || true; done
+if [ "${SOAK_ODOMETRY_KILL:-0}" = 1 ]; then  # heaptrack's "leaked" then lists what the odometry held at the end
+  kill -KILL "$odom"
+else
+  kill -INT "$odom"
+fi
+wait "$odom_job" || true
+for p in "$loop" "$map"; do kill -INT "$p"; wait "$p" || true; done
 pids=()
 grep -h "^odometry (robot\|^map server:\|^loop server:" "$out/odometry.log" "$out/map.log" "$out/loop.log"
 cat "$out/play.log"
