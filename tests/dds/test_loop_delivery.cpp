@@ -43,14 +43,24 @@ std::vector<uint64_t> ids_of(const std::vector<Keyframe>& keyframes) {
 }
 
 /// The live loop server's corrections (ids from `live_base`) against the reference's (ids from `ref_base`):
-/// the same ones, poses within 1 um.
+/// the same ones, poses within 1 um. With `all_heard` false the listener may have missed some, but not the
+/// newest: a loop server killed soon after a restart may have published corrections before the listener found
+/// its writer again (they die with it), and its successor publishes again only the newest it restored. Each
+/// correction carries the whole state, so the newest is what every receiver ends with.
 void expect_same_corrections(const std::map<uint64_t, Correction>& live, uint64_t live_base,
-                             const std::map<uint64_t, Correction>& ref, uint64_t ref_base) {
+                             const std::map<uint64_t, Correction>& ref, uint64_t ref_base, bool all_heard = true) {
   std::map<uint64_t, const Correction*> a, b;
   for (const auto& [id, c] : live) a[id - live_base] = &c;
   for (const auto& [id, c] : ref) b[id - ref_base] = &c;
-  ASSERT_EQ(a.size(), b.size()) << "corrections published live vs by the loop server that never stopped";
+  ASSERT_FALSE(b.empty());
+  if (all_heard) {
+    ASSERT_EQ(a.size(), b.size()) << "corrections published live vs by the loop server that never stopped";
+  } else {
+    ASSERT_FALSE(a.empty());
+    ASSERT_EQ(a.rbegin()->first, b.rbegin()->first) << "the newest correction published live is not the reference's";
+  }
   for (const auto& [seq, r] : b) {
+    if (!all_heard && a.count(seq) == 0) continue;
     ASSERT_EQ(a.count(seq), 1u) << "correction " << seq << " of the reference was not published live";
     const Correction& l = *a.at(seq);
     ASSERT_EQ(l.poses.size(), r->poses.size()) << "correction " << seq;
@@ -173,7 +183,10 @@ void run_with_loop_outage(uint32_t domain, uint32_t reference_domain, const std:
   std::this_thread::sleep_for(2s);
   const std::string odometry_log = stop(odometry, 12000ms);
   const std::string loop_log = stop(loop, 5000ms);
-  stop(map, 5000ms);
+  // The map server's reader may still hold copies: every restart of the loop server is a new reader, and each
+  // one got every waiting keyframe, the map server too (2116 such copies in a 20-kill run); it acknowledges
+  // each again on its way out, which took 8.9 s on a loaded machine.
+  stop(map, scaled(20000ms));
   const std::string what = outage == Outage::kFrozen      ? "stopped for " + std::to_string(away.count()) + " s"
                            : outage == Outage::kRestarted ? "killed and restarted after " + std::to_string(away.count()) + " s"
                                                           : "killed " + std::to_string(kRandomKills) + " times";
@@ -215,7 +228,7 @@ void run_with_loop_outage(uint32_t domain, uint32_t reference_domain, const std:
   std::printf("%zu corrections published live, %zu by the loop server that never stopped\n", live_corrections.size(),
               reference.corrections.size());
   ASSERT_GE(reference.corrections.size(), 1u) << "the sequence must close a loop";
-  expect_same_corrections(live_corrections, live.id_base, reference.corrections, 5000);
+  expect_same_corrections(live_corrections, live.id_base, reference.corrections, 5000, outage != Outage::kKilledRandomly);
 
   // The pose graph a loop server restores from the live store is the one that never stopped had.
   const auto graph = restored_graph(reference_domain, loop_store);
