@@ -153,7 +153,10 @@ TEST(DdsPersist, KilledMapServerLosesNoAcknowledgedKeyframe) {
   ASSERT_EQ(play.wait(180s).value_or(-1), 0) << play.log();
 
   // The run finishes: the odometry's backlog drains into the last map server.
-  ASSERT_TRUE(Listener::wait_until([&] { return stored_all_made(store, listener); }, 120s))
+  // The odometry first works off what it holds (a sanitizer build falls minutes behind the playback), so that
+  // the store is compared with every keyframe it made and its stop has nothing left to process.
+  listener.wait_settled(4s, scaled(240s));
+  ASSERT_TRUE(Listener::wait_until([&] { return stored_all_made(store, listener); }, scaled(120s)))
       << stored_ids(store).size() << " of " << listener.keyframe_ids().size() << " keyframes stored\n" << odometry.log();
   const std::string odometry_log = stop(odometry, 12000ms);
   EXPECT_EQ(summary_number(odometry_log, "odometry (robot 0):", "lost"), 0) << odometry_log;
@@ -207,7 +210,10 @@ TEST(DdsPersist, MapServerUnreachableFor30sLosesNothing) {
   EXPECT_EQ(listener.acked_ids().size(), acked_before) << "acknowledged while stopped";
   map.signal(SIGCONT);
   ASSERT_EQ(play.wait(180s).value_or(-1), 0) << play.log();
-  ASSERT_TRUE(Listener::wait_until([&] { return stored_all_made(store, listener); }, 120s))
+  // The odometry first works off what it holds (a sanitizer build falls minutes behind the playback), so that
+  // the store is compared with every keyframe it made and its stop has nothing left to process.
+  listener.wait_settled(4s, scaled(240s));
+  ASSERT_TRUE(Listener::wait_until([&] { return stored_all_made(store, listener); }, scaled(120s)))
       << stored_ids(store).size() << " of " << listener.keyframe_ids().size() << " keyframes stored\n" << odometry.log();
   const std::string odometry_log = stop(odometry, 12000ms);
   const std::string map_log = stop(map, 5000ms);
