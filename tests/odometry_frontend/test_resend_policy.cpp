@@ -77,6 +77,11 @@ TEST(ResendPolicy, NothingGoesForSilenceWhileNoServerItWaitsForWasHeardFrom) {
   EXPECT_EQ(resend_due(for_map, order, t0 + seconds(1000), kInterval, false, 0b01), Resend::kSilence);
   // A server that starts later is a new reader: it gets the keyframe at once.
   EXPECT_EQ(resend_due(for_map, order, t0 + seconds(1000), kInterval, true, 0), Resend::kNewReader);
+  // heard(): the servers heard_from() names.
+  EXPECT_EQ(order.heard(), 0);
+  order.heard_from(0, t0);
+  order.heard_from(2, t0);
+  EXPECT_EQ(order.heard(), 0b101);
 }
 
 TEST(ResendPolicy, AServerThatIsBehindButAcknowledgingGetsNoCopies) {

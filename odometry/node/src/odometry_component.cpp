@@ -85,7 +85,6 @@ struct OdometryComponent::Impl {
   std::map<uint64_t, Unacknowledged> waiting;  // by keyframe id; executor thread (and finish())
   detail::AckOrder ack_order;                  // resend_policy.hpp
   uint32_t readers_matched = 0;                // the keyframe writer's matches (total) at the last resend()
-  uint8_t heard = 0;                           // acknowledgers (bits) that acknowledged any keyframe of this robot
   size_t waiting_bytes = 0;                    // of the waiting keyframes' clouds
   std::optional<TrajectoryStream> trajectory;  // options.trajectory_path
 
@@ -461,7 +460,6 @@ struct OdometryComponent::Impl {
   void on_ack(const dds::KeyframeAckDds& a) {
     if (a.robot_id != options.robot_id || a.acknowledger >= 8) return;
     const auto bit = static_cast<uint8_t>(1u << a.acknowledger);
-    heard = static_cast<uint8_t>(heard | bit);
     ack_order.heard_from(a.acknowledger, std::chrono::steady_clock::now());
     const auto it = waiting.find(a.keyframe_id);
     if (it == waiting.end()) return;
@@ -491,7 +489,7 @@ struct OdometryComponent::Impl {
     uint64_t lost = 0, silent = 0, rejoined = 0;
     for (auto& [id, u] : waiting) {
       if (u.queued->load()) continue;
-      const detail::Resend why = detail::resend_due(u.pub, ack_order, now, interval, new_reader, heard);
+      const detail::Resend why = detail::resend_due(u.pub, ack_order, now, interval, new_reader, ack_order.heard());
       if (why == detail::Resend::kNo) continue;
       send(u);
       if (why == detail::Resend::kLost || why == detail::Resend::kNewReader) {
@@ -510,7 +508,7 @@ struct OdometryComponent::Impl {
 
   /// A waiting keyframe is owed by a server this odometry heard from.
   bool owed_to_one_heard() const {
-    return std::any_of(waiting.begin(), waiting.end(), [this](const auto& w) { return (w.second.pub.owed & heard) != 0; });
+    return std::any_of(waiting.begin(), waiting.end(), [heard = ack_order.heard()](const auto& w) { return (w.second.pub.owed & heard) != 0; });
   }
 
   /// finish(): acknowledgements (and re-sends) until no keyframe waits for a server heard from, or `flush`

@@ -58,7 +58,10 @@ class AckOrder {
   void heard_from(int acknowledger, SteadyTime now) {
     SteadyTime& t = last_heard_[static_cast<size_t>(acknowledger)];
     t = std::max(t, now);
+    heard_ = static_cast<uint8_t>(heard_ | (1u << acknowledger));
   }
+  /// The acknowledgers (bits, as Publications::owed) heard_from() so far.
+  uint8_t heard() const { return heard_; }
   /// The latest of p's last publication and the last acknowledgement of a server p waits for among `heard`:
   /// silence is counted from it. nullopt: no such server.
   std::optional<SteadyTime> silent_since(const Publications& p, uint8_t heard) const {
@@ -81,6 +84,7 @@ class AckOrder {
  private:
   std::array<SteadyTime, 8> newest_{};
   std::array<SteadyTime, 8> last_heard_{};
+  uint8_t heard_ = 0;
 };
 
 enum class Resend { kNo, kNewReader, kLost, kSilence };
