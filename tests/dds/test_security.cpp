@@ -448,6 +448,15 @@ TEST(SecurityNodes, TheSecuredRunWorksShutsOutStrangersAndEncryptsTheTraffic) {
   // The lidar never paused in either run, whatever the stranger's IMU samples on another clock did.
   EXPECT_EQ(summary_number(s.odometry_log, "odometry (robot 1):", "lidar gaps"), 0) << s.odometry_log;
   EXPECT_EQ(summary_number(u.odometry_log, "odometry (robot 1):", "lidar gaps"), 0) << u.odometry_log;
+  // Nor did the IMU: the stranger's samples, before the data, among it and after it, are each counted stray
+  // (ClockSteps), none taken for a gap or a step of the IMU's clock.
+  for (const SecureRun* r : {&s, &u}) {
+    EXPECT_EQ(summary_number(r->odometry_log, "odometry (robot 1):", "imu gaps"), 0) << r->odometry_log;
+    EXPECT_EQ(summary_number(r->odometry_log, "odometry (robot 1):", "clock jumps"), 0) << r->odometry_log;
+  }
+  EXPECT_EQ(summary_number(u.odometry_log, "odometry (robot 1):", "imu; \\d+ degenerate"),
+            received_sensor_messages(u.odometry_log) - u.played)
+      << u.odometry_log;
 
   if (!s.captured || !u.captured) {
     GTEST_SKIP() << "tcpdump cannot capture on lo here (needs root or CAP_NET_RAW): the capture checks did not run";

@@ -175,24 +175,107 @@ TEST_F(ClockStepsTest, ASecondImuPublisherOnItsOwnClockIsDroppedAndNeverTakenFor
   EXPECT_EQ(clock.held(), 0u);
 }
 
-TEST_F(ClockStepsTest, ASecondImuPublisherThatStartedBeforeTheDataDoesNotMakeTheDataAStepOfItsClock) {
-  // The stray publisher's samples come first: what the stream's clock is cannot be told until the lidar
-  // delivers; from then on the strays are dropped.
+TEST_F(ClockStepsTest, ASecondImuPublisherThatStartedBeforeTheDataIsDroppedAndMakesNoGap) {
+  // The stray publisher's samples come first, alone, then the data's IMU, then its first scan (at the end of
+  // its sweep): the scan's stamp tells the IMU's clock, and the strays before it are dropped as strays, not
+  // passed on as the start of a 1000 s IMU gap; from then on each stray is dropped as it comes.
   int stray = 0;
-  for (int i = 0; i < 5; ++i) add(0, 1.0 + 0.05 * stray++);
+  for (int i = 0; i < 60; ++i) add(0, 1.0 + 0.05 * stray++);
+  EXPECT_EQ(clock.held(), 60u);  // nothing tells the IMU's clock yet
+  EXPECT_TRUE(out.empty());
   for (long k = 0; k < 400; ++k) {
     const double t = 1000.0 + static_cast<double>(k) / 200.0;
     add(0, t);
-    if (k % 20 == 19) add(1, t);  // the first scan arrives at the end of its sweep
+    if (k % 20 == 19) add(1, t);
     if (k % 10 == 5) add(0, 1.0 + 0.05 * stray++);
   }
-  for (const auto& s : steps) EXPECT_EQ(s.kind, Kind::kStray);
-  EXPECT_GE(steps.size(), 35u);  // every stray after the first scan
+  size_t dropped = 0;
+  for (const auto& s : steps) {
+    EXPECT_EQ(s.kind, Kind::kStray);
+    EXPECT_EQ(s.offset, Duration());
+    dropped += s.dropped;
+  }
+  EXPECT_EQ(dropped, static_cast<size_t>(stray));  // every stray, and nothing else
   const auto imu = internal(0);
-  ASSERT_GE(imu.size(), 400u);
-  EXPECT_EQ(imu.size(), 400u + 5u + 40u - steps.size());  // the strays before the first scan went on as they were
-  EXPECT_EQ(imu.back(), 1000.0 + 399.0 / 200.0);           // the data keeps its stamps
+  ASSERT_EQ(imu.size(), 400u);
+  EXPECT_EQ(imu.front(), 1000.0);
+  EXPECT_NEAR(largest_step(0), 0.005, 1e-9);
+  EXPECT_EQ(imu.back(), 1000.0 + 399.0 / 200.0);  // the data keeps its stamps
   EXPECT_EQ(internal(1).back(), 1000.0 + 399.0 / 200.0);
+  EXPECT_EQ(clock.held(), 0u);
+}
+
+TEST_F(ClockStepsTest, WhatTheFirstStreamDeliveredAloneGoesOnAsItIsWhenNoneOfItIsNearTheSecondStreamsClock) {
+  // An IMU and a lidar on clocks 100 s apart (each on its own, neither stepping): nothing is dropped.
+  for (int i = 0; i < 30; ++i) add(0, 100.0 + 0.005 * i);
+  add(1, 0.2);
+  EXPECT_TRUE(steps.empty());
+  EXPECT_EQ(internal(0).size(), 30u);
+  EXPECT_EQ(internal(1).size(), 1u);
+  // Alone for longer than `forward` of its own data, the oldest go on as they are.
+  ClockSteps<Sample> alone{{kImu, kLidar}, Duration::seconds(5), Duration::seconds(2)};
+  size_t passed = 0;
+  auto restamp = [](Sample& s, Time internal) { s.stamp = internal; };
+  for (int i = 0; i < 1500; ++i) {
+    alone.add(0, Sample{}, Time::from_seconds(0.005 * i), restamp, [&](Sample) { ++passed; },
+              [](const ClockSteps<Sample>::Step&) {});
+  }
+  EXPECT_EQ(passed, 500u);
+  EXPECT_EQ(alone.held(), 1000u);
+  alone.flush(restamp, [&](Sample) { ++passed; }, [](const ClockSteps<Sample>::Step&) {});
+  EXPECT_EQ(passed, 1500u);
+}
+
+TEST_F(ClockStepsTest, ASecondImuPublisherThatGoesOnAfterTheDataEndedIsDroppedNotTakenForAClockStep) {
+  // The data ends at 5 s; a publisher on the IMU's topic with its own clock goes on alone for 5 s at 20 Hz.
+  // Taken for a step of the IMU's clock, its samples would carry the IMU's timeline 5 s past the last scan:
+  // a lidar stop that never was.
+  run(0, 5);
+  for (int i = 0; i < 100; ++i) add(0, -1000.0 + 0.05 * i);
+  clock.flush([](Sample& s, Time internal) { s.stamp = internal; }, [this](Sample s) { out.push_back(s); },
+              [this](const ClockSteps<Sample>::Step& s) { steps.push_back(s); });
+  size_t dropped = 0;
+  for (const auto& s : steps) {
+    EXPECT_EQ(s.kind, Kind::kStray);
+    dropped += s.dropped;
+  }
+  EXPECT_EQ(dropped, 100u);
+  EXPECT_EQ(internal(0).size(), 1000u);
+  EXPECT_EQ(internal(0).back(), 4.995);
+  EXPECT_EQ(clock.held(), 0u);
+}
+
+TEST_F(ClockStepsTest, AStepOfTheImuClockAloneWaitsForTheLidarToGoOnPastIt) {
+  // The IMU's clock steps back 100 s at 400 Hz (the lidar on another clock, not stepping): the stepped samples
+  // wait until a scan stamped past the step shows the data going on (up to 200 ms, 80 samples), then are a
+  // clock step; none is lost.
+  ClockSteps<Sample> fast{{Duration::microseconds(2500), kLidar}, Duration::seconds(5), Duration::seconds(2)};
+  std::vector<Sample> got;
+  std::vector<ClockSteps<Sample>::Step> seen;
+  auto feed = [&](size_t stream, double t) {
+    fast.add(stream, Sample{stream, Time::from_seconds(t)}, Time::from_seconds(t),
+             [](Sample& s, Time internal) { s.stamp = internal; }, [&](Sample s) { got.push_back(s); },
+             [&](const ClockSteps<Sample>::Step& s) { seen.push_back(s); });
+  };
+  for (long k = 0; k < 4000; ++k) {  // 10 s; a scan stamped at its sweep's start arrives after the sweep
+    const double t = static_cast<double>(k) / 400.0;
+    feed(0, t >= 5.0 ? t - 100.0 : t);
+    if (k % 40 == 39 && k > 40) feed(1, t - 0.0975);
+  }
+  ASSERT_EQ(seen.size(), 1u);
+  EXPECT_EQ(seen[0].kind, Kind::kClock);
+  EXPECT_EQ(seen[0].stream, 0u);
+  size_t imu = 0;
+  double largest = 0, last = -1;
+  for (const Sample& s : got) {
+    if (s.stream != 0) continue;
+    ++imu;
+    if (last >= 0) largest = std::max(largest, s.stamp.seconds() - last);
+    last = s.stamp.seconds();
+  }
+  EXPECT_EQ(imu, 4000u);
+  EXPECT_NEAR(largest, 0.0025, 1e-9);
+  EXPECT_EQ(fast.held(), 0u);
 }
 
 TEST_F(ClockStepsTest, TwoWildStampsInARowAreDroppedAndAThirdClockIsNotConfirmedByThem) {
@@ -286,10 +369,12 @@ TEST(PublicationOrder, ABacklogTakenReaderByReaderStillShowsAClockStepOfEveryStr
       }
     }
   }
-  // What reader order alone made of it once a turn held more than the 5 s forward threshold: a gap.
+  // What reader order alone made of it once a turn held more than the 5 s forward threshold: no clock step
+  // (the lidar's first turn, alone, is judged by the IMU's first stamp: its scans past the step are strays).
   const auto unordered = steps_of_backlog(6.0, 10.0, false);
   ASSERT_FALSE(unordered.empty());
-  EXPECT_EQ(unordered[0].kind, Kind::kGap);
+  EXPECT_EQ(unordered[0].kind, Kind::kStray);
+  EXPECT_EQ(unordered[0].stream, 1u);
   // Without source timestamps the reader order stays (a short turn: still one clock step per stream).
   const auto untimed = steps_of_backlog(0.05, 10.0, true, false);
   ASSERT_EQ(untimed.size(), 2u);

@@ -18,12 +18,20 @@
 // - Streams on one clock step by the same amount: a step within a period (+ 10 ms) of one another stream took
 //   near the same instant takes exactly that offset, so the streams stay aligned with each other to the
 //   nanosecond. A stream on another clock that does not step is left as it is.
-// - Until another stream has delivered a sample a jump is left as it is (nothing to tell it by).
-// - A step is the clock's only once the stream stays on the new clock: the IMU's stepped samples wait until
-//   `kConfirm` of them in a row are on it; a lidar's wait until the IMU steps the same way, or (back) until
-//   `kConfirm` scans in a row are on it. A sample on the stream's old clock meanwhile shows the waiting ones
+// - The first stream to deliver waits (up to `forward` of its own data, the oldest going on as they are) until a
+//   second stream delivers: until then nothing tells its clock. The second stream's first stamp judges the
+//   waiting samples: if some lie within `forward` of it, those that do not were strays (a second publisher on
+//   the topic that started before the data) and are dropped and reported; if none do, all go on as they are.
+// - A step is the clock's only once the stream stays on the new clock while the data goes on: the IMU's stepped
+//   samples wait until `kConfirm` of them in a row are on it and another stream went on past the step (its
+//   newest lies more than a period of the IMU past the IMU's last sample on the old clock, or it waits on a step
+//   of its own); a lidar's wait until the IMU steps the same way, or (back) until `kConfirm` scans in a row are
+//   on it and the IMU went on past them. A sample on the stream's old clock meanwhile shows the waiting ones
 //   were strays (a second publisher on the topic with its own clock, one wild stamp): they are dropped and
-//   reported, never taken as a step, so two clocks interleaved on one topic cannot make the offset flip.
+//   reported, never taken as a step, so two clocks interleaved on one topic cannot make the offset flip. So are
+//   samples on a new clock that no other stream goes on beside (a second publisher that goes on after the data
+//   ended): they wait, bounded (three of the slowest stream's periods of their own data, at least `max_held`),
+//   and are then dropped and reported, and so at the end.
 #include <algorithm>
 #include <cstddef>
 #include <cstdint>
@@ -63,6 +71,17 @@ class ClockSteps {
   template <class Restamp, class Pass, class Report>
   void add(size_t stream, Event e, Time stamp, Restamp&& restamp, Pass&& pass, Report&& report) {
     Stream& st = streams_[stream];
+    ++st.received;
+    if (!others_received(stream)) {  // the first stream: nothing tells its clock yet
+      st.early.emplace_back(std::move(e), stamp);
+      if (st.early.size() > early_bound(stream)) {
+        auto [x, s] = std::move(st.early.front());
+        st.early.pop_front();
+        go(stream, std::move(x), s - st.offset, restamp, pass);
+      }
+      return;
+    }
+    if (st.received == 1) judge_early(stream, stamp, restamp, pass, report);
     if (st.held) {
       if (continues(st, stamp - st.offset)) {
         drop_held(stream, report);  // the old clock goes on: what waited was stray; this one goes on below
@@ -72,8 +91,12 @@ class ClockSteps {
         st.held->events.emplace_back(std::move(e), stamp);
         if (confirmed(stream)) {
           resolve(stream, true, restamp, pass, report);
-        } else if (st.held->events.size() > max_held_) {
-          resolve(stream, false, restamp, pass, report);
+        } else if (st.held->events.size() > held_bound(stream)) {
+          if (confirmable(stream)) {
+            drop_held(stream, report);  // on a new clock with no other stream going on beside: strays
+          } else {
+            resolve(stream, false, restamp, pass, report);
+          }
         }
         return;
       }
@@ -114,18 +137,33 @@ class ClockSteps {
     return internal;
   }
 
-  /// Everything held goes on (the streams' end: nothing more will decide it): a forward step of a lidar as a
-  /// gap, the others as clock steps (the samples are kept either way), reported.
+  /// Everything held goes on (the streams' end: nothing more will decide it), reported: a forward step of a
+  /// lidar as a gap; the IMU's step, or a lidar's step back, as a clock step if `kConfirm` samples are on the
+  /// new clock and another stream went on beside them, else as strays (dropped: nothing went on beside them);
+  /// what the first stream delivered while it was alone as it is.
   template <class Restamp, class Pass, class Report>
   void flush(Restamp&& restamp, Pass&& pass, Report&& report) {
     for (size_t s = 0; s < streams_.size(); ++s) {
-      if (streams_[s].held) resolve(s, s == 0 || streams_[s].held->step < Duration(), restamp, pass, report);
+      Stream& st = streams_[s];
+      while (!st.early.empty()) {
+        auto [x, stamp] = std::move(st.early.front());
+        st.early.pop_front();
+        go(s, std::move(x), stamp - st.offset, restamp, pass);
+      }
+      if (!st.held) continue;
+      if (!confirmable(s)) {
+        resolve(s, false, restamp, pass, report);
+      } else if (confirmed(s)) {
+        resolve(s, true, restamp, pass, report);
+      } else {
+        drop_held(s, report);
+      }
     }
   }
 
   size_t held() const {
     size_t n = 0;
-    for (const Stream& s : streams_) n += s.held ? s.held->events.size() : 0;
+    for (const Stream& s : streams_) n += (s.held ? s.held->events.size() : 0) + s.early.size();
     return n;
   }
 
@@ -144,6 +182,8 @@ class ClockSteps {
     Duration offset;
     std::optional<Time> newest;                   // newest internal stamp that went on
     std::optional<Held> held;
+    std::deque<std::pair<Event, Time>> early;     // the first stream's samples, until a second stream delivers
+    uint64_t received = 0;                        // samples given to add()
     std::vector<std::pair<Time, Duration>> history;  // (internal stamp from which, offset)
   };
   /// A clock step some stream took: its offset change, where on the internal timeline, and which streams
@@ -169,11 +209,72 @@ class ClockSteps {
     return d >= -backward_ && d <= forward_;
   }
 
-  /// The held samples' step is the clock's by themselves: kConfirm in a row on the new clock (the IMU, or a
-  /// lidar's step back; a lidar's step forward waits for the IMU, which tells a step from a stop).
+  /// The held samples' step can be the clock's by themselves: the IMU's, or a lidar's step back (a lidar's
+  /// step forward waits for the IMU, which tells a step from a stop).
+  bool confirmable(size_t stream) const { return stream == 0 || streams_[stream].held->step < Duration(); }
+  /// ... and is: kConfirm in a row on the new clock, while another stream goes on beside them.
   bool confirmed(size_t stream) const {
-    const Held& h = *streams_[stream].held;
-    return (stream == 0 || h.step < Duration()) && h.events.size() >= kConfirm;
+    return confirmable(stream) && streams_[stream].held->events.size() >= kConfirm && others_go_on(stream);
+  }
+  /// Another stream went on past `stream`'s last sample on its old clock: its newest lies more than a period
+  /// of `stream` past it, or it holds a step of its own. Not so when the data ended and a second publisher
+  /// on `stream`'s topic goes on alone.
+  bool others_go_on(size_t stream) const {
+    const Stream& st = streams_[stream];
+    for (size_t s = 0; s < streams_.size(); ++s) {
+      if (s == stream) continue;
+      if (streams_[s].held) return true;
+      if (streams_[s].newest && *streams_[s].newest > *st.newest + st.period) return true;
+    }
+    return false;
+  }
+  /// How many samples a step may hold: three periods of the slowest stream at `stream`'s rate (the IMU waits
+  /// for a lidar scan past its step), at least max_held.
+  size_t held_bound(size_t stream) const {
+    Duration slowest;
+    for (const Stream& s : streams_) slowest = std::max(slowest, s.period);
+    const Duration own = streams_[stream].period;
+    const auto n = own > Duration() ? static_cast<size_t>(3 * slowest.ns() / own.ns()) : size_t{0};
+    return std::max(max_held_, n);
+  }
+  /// How many samples the first stream holds while it is alone: `forward` of its own data, at least max_held.
+  size_t early_bound(size_t stream) const {
+    const Duration own = streams_[stream].period;
+    const auto n = own > Duration() ? static_cast<size_t>(forward_.ns() / own.ns()) : size_t{0};
+    return std::max(max_held_, n);
+  }
+  /// Some other stream has received a sample.
+  bool others_received(size_t stream) const {
+    for (size_t s = 0; s < streams_.size(); ++s) {
+      if (s != stream && streams_[s].received > 0) return true;
+    }
+    return false;
+  }
+  /// `stream`'s first sample, stamped `first`, judges what the first stream holds: the samples within
+  /// `forward` of it go on; if there are any, the others were strays (dropped and reported), else all go on.
+  template <class Restamp, class Pass, class Report>
+  void judge_early(size_t stream, Time first, Restamp& restamp, Pass& pass, Report& report) {
+    for (size_t s = 0; s < streams_.size(); ++s) {
+      Stream& st = streams_[s];
+      if (s == stream || st.early.empty()) continue;
+      auto near = [&](Time stamp) {
+        const Duration d = stamp - first;
+        return d >= -forward_ && d <= forward_;
+      };
+      const bool any = std::any_of(st.early.begin(), st.early.end(), [&](const auto& x) { return near(x.second); });
+      size_t dropped = 0;
+      std::optional<Duration> off;
+      for (auto& [x, stamp] : st.early) {
+        if (!any || near(stamp)) {
+          go(s, std::move(x), stamp - st.offset, restamp, pass);
+        } else {
+          if (!off) off = stamp - first;
+          ++dropped;
+        }
+      }
+      st.early.clear();
+      if (dropped > 0) report(Step{s, *off, Kind::kStray, st.offset, dropped});
+    }
   }
 
   template <class Report>
@@ -183,8 +284,7 @@ class ClockSteps {
     st.held.reset();
   }
 
-  /// Some other stream has delivered a sample (before, a stream's jump is left as it is: a second publisher
-  /// that started before the data would otherwise make the data's start look like a step of its clock).
+  /// Some other stream has delivered a sample (before, a stream's jump is left as it is).
   bool others_started(size_t stream) const {
     for (size_t s = 0; s < streams_.size(); ++s) {
       if (s != stream && streams_[s].newest) return true;

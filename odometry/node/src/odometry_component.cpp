@@ -196,8 +196,8 @@ struct OdometryComponent::Impl {
       count(st.stream == 0 ? &OdometryComponentStats::stray_imu : &OdometryComponentStats::stray_clouds,
             topic_of(st.stream) + ": " + std::to_string(st.dropped) + " sample(s) stamped " +
                 std::to_string(st.step.seconds()) +
-                " s off the stream's clock between samples on it: dropped (a second publisher on the topic with "
-                "its own clock, or a wild stamp)");
+                " s off the stream's clock, which the other streams' samples showed: dropped (a second publisher on "
+                "the topic with its own clock, or a wild stamp)");
       return;
     }
     if (st.stream == 0) ++imu_clock_steps;
