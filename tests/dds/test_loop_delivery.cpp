@@ -43,25 +43,22 @@ std::vector<uint64_t> ids_of(const std::vector<Keyframe>& keyframes) {
 }
 
 /// The live loop server's corrections (ids from `live_base`) against the reference's (ids from `ref_base`):
-/// the same ones, poses within 1 um. With `all_heard` false the listener may have missed some, but not the
-/// newest: a loop server killed soon after a restart may have published corrections before the listener found
-/// its writer again (they die with it), and its successor publishes again only the newest it restored. Each
-/// correction carries the whole state, so the newest is what every receiver ends with.
+/// the newest the same, and every one the listener heard the same, poses within 1 um. The listener may have
+/// missed some: a loop server frozen past its lease, or killed soon after a restart, may have published
+/// corrections before the listener found its writer again (they are lost to it, or die with the server), and a
+/// restarted one publishes again only the newest it restored. Each correction carries the whole state, so the
+/// newest is what every receiver ends with.
 void expect_same_corrections(const std::map<uint64_t, Correction>& live, uint64_t live_base,
-                             const std::map<uint64_t, Correction>& ref, uint64_t ref_base, bool all_heard = true) {
+                             const std::map<uint64_t, Correction>& ref, uint64_t ref_base) {
   std::map<uint64_t, const Correction*> a, b;
   for (const auto& [id, c] : live) a[id - live_base] = &c;
   for (const auto& [id, c] : ref) b[id - ref_base] = &c;
   ASSERT_FALSE(b.empty());
-  if (all_heard) {
-    ASSERT_EQ(a.size(), b.size()) << "corrections published live vs by the loop server that never stopped";
-  } else {
-    ASSERT_FALSE(a.empty());
-    ASSERT_EQ(a.rbegin()->first, b.rbegin()->first) << "the newest correction published live is not the reference's";
-  }
+  ASSERT_FALSE(a.empty());
+  ASSERT_EQ(a.rbegin()->first, b.rbegin()->first) << "the newest correction published live is not the reference's";
+  for (const auto& [seq, l] : a) ASSERT_EQ(b.count(seq), 1u) << "correction " << seq << " published live, not by the reference";
   for (const auto& [seq, r] : b) {
-    if (!all_heard && a.count(seq) == 0) continue;
-    ASSERT_EQ(a.count(seq), 1u) << "correction " << seq << " of the reference was not published live";
+    if (a.count(seq) == 0) continue;
     const Correction& l = *a.at(seq);
     ASSERT_EQ(l.poses.size(), r->poses.size()) << "correction " << seq;
     for (size_t i = 0; i < r->poses.size(); ++i) {
@@ -228,7 +225,9 @@ void run_with_loop_outage(uint32_t domain, uint32_t reference_domain, const std:
   std::printf("%zu corrections published live, %zu by the loop server that never stopped\n", live_corrections.size(),
               reference.corrections.size());
   ASSERT_GE(reference.corrections.size(), 1u) << "the sequence must close a loop";
-  expect_same_corrections(live_corrections, live.id_base, reference.corrections, 5000, outage != Outage::kKilledRandomly);
+  // A frozen server's lease runs out too: it comes back as a new reader and writer, and the listener once heard 39
+  // of its 40 corrections.
+  expect_same_corrections(live_corrections, live.id_base, reference.corrections, 5000);
 
   // The pose graph a loop server restores from the live store is the one that never stopped had.
   const auto graph = restored_graph(reference_domain, loop_store);

@@ -308,12 +308,98 @@ TEST(KeyframeStore, ASalvageCopiesWhatIsIntactIntoANewStoreAServerCanStartOn) {
 }
 
 TEST(KeyframeStore, AnotherSchemaVersionIsRefused) {
-  const std::string path = make_store("version", 2);
-  sql(path, "PRAGMA user_version = 2");
-  expect_refused(path, "schema version 2");
+  for (const int version : {0, kKeyframeStoreVersion + 1}) {
+    const std::string path = make_store("version", 2);
+    sql(path, ("PRAGMA user_version = " + std::to_string(version)).c_str());
+    const std::string what = "schema version " + std::to_string(version) + ";";
+    expect_refused(path, what);
+    auto read = read_keyframe_store(path);
+    ASSERT_FALSE(read.ok());
+    EXPECT_NE(read.error().message.find(what), std::string::npos) << read.error().message;
+  }
+}
+
+TEST(KeyframeStore, AVersionOneStoreIsReadAsItIsAndGainsTheWorldsTableWhenOpenedForWriting) {
+  // Version 1 kept a keyframe's corrected world pose in its keyframes row (no worlds table).
+  const std::string path = make_store("version1", 3);
+  sql(path, "UPDATE keyframes SET world = (SELECT pose FROM keyframes WHERE id = 2), world_crc = (SELECT world_crc "
+            "FROM keyframes WHERE id = 2) WHERE id = 0; DROP TABLE worlds; PRAGMA user_version = 1");
+  const std::string before = bytes_of(path);
   auto read = read_keyframe_store(path);
-  ASSERT_FALSE(read.ok());
-  EXPECT_NE(read.error().message.find("schema version 2"), std::string::npos);
+  ASSERT_TRUE(read.ok()) << read.error().message;
+  EXPECT_TRUE(read->problems.empty()) << read->problems.front();
+  ASSERT_EQ(read->keyframes.size(), 3u);
+  expect_same_pose(read->keyframes[0].T_world_body, make_keyframe(0, 2, 2000).T_world_body);
+  EXPECT_TRUE(check_keyframe_store(path).ok());
+  EXPECT_EQ(stored_keyframe_count(path).value(), 3u);
+  EXPECT_EQ(bytes_of(path), before) << "reading a version-1 store changed it";
+  {
+    auto store = KeyframeStore::open(path);
+    ASSERT_TRUE(store.ok()) << store.error().message;
+    const Pose moved = shifted(make_keyframe(0, 1, 2000).T_world_body, 3.0);
+    ASSERT_TRUE(store->update(0, {{1, moved}}, nullptr).ok());
+    auto loaded = store->load();
+    ASSERT_TRUE(loaded.ok()) << loaded.error().message;
+    expect_same_pose(loaded->keyframes[0].T_world_body, make_keyframe(0, 2, 2000).T_world_body);
+    expect_same_pose(loaded->keyframes[1].T_world_body, moved);
+  }
+  // Now version 2 in the file's own header (what an older slict checks, and refuses).
+  const std::string now = bytes_of(path);
+  ASSERT_GE(now.size(), 64u);
+  EXPECT_EQ(static_cast<unsigned char>(now[63]), static_cast<unsigned char>(kKeyframeStoreVersion));
+}
+
+/// The integer the query's first row has in its first column (-1 when there is none).
+int64_t sql_int(const std::string& path, const char* query) {
+  sqlite3* db = nullptr;
+  int64_t v = -1;
+  if (sqlite3_open_v2(path.c_str(), &db, SQLITE_OPEN_READONLY, nullptr) == SQLITE_OK) {
+    sqlite3_stmt* st = nullptr;
+    if (sqlite3_prepare_v2(db, query, -1, &st, nullptr) == SQLITE_OK && sqlite3_step(st) == SQLITE_ROW) {
+      v = sqlite3_column_int64(st, 0);
+    }
+    sqlite3_finalize(st);
+  }
+  sqlite3_close(db);
+  return v;
+}
+
+TEST(KeyframeStore, ACorrectionWritesTheWorldPosesBesideTheKeyframeRowsAndLeavesThoseAsTheyWere) {
+  // The keyframes rows (their clouds) stay as put() wrote them: a row rewritten for its world pose made SQLite
+  // read its whole cloud, for every keyframe a correction moved.
+  const std::string path = make_store("world_only", 40);
+  const int64_t rows_before = sql_int(path, "SELECT sum(length(world) + length(cloud) + world_crc % 7) FROM keyframes");
+  auto store = KeyframeStore::open(path);
+  ASSERT_TRUE(store.ok()) << store.error().message;
+  std::vector<KeyframePose> moved;
+  for (uint64_t id = 0; id < 40; ++id) moved.push_back({id, shifted(make_keyframe(0, id, 2000).T_world_body, 0.5)});
+  ASSERT_TRUE(store->update(0, moved, nullptr).ok());
+  EXPECT_EQ(sql_int(path, "SELECT count(*) FROM worlds"), 40);
+  EXPECT_EQ(sql_int(path, "SELECT sum(length(world) + length(cloud) + world_crc % 7) FROM keyframes"), rows_before);
+  ASSERT_TRUE(store->update(0, {moved[3]}, nullptr).ok());  // again: replaced, not added
+  EXPECT_EQ(sql_int(path, "SELECT count(*) FROM worlds"), 40);
+  auto loaded = store->load();
+  ASSERT_TRUE(loaded.ok()) << loaded.error().message;
+  for (uint64_t id = 0; id < 40; ++id) expect_same_pose(loaded->keyframes[id].T_world_body, moved[id].T_world_body);
+}
+
+TEST(KeyframeStore, ADamagedCorrectedWorldPoseSkipsThatKeyframeOnly) {
+  const std::string path = make_store("damaged_world", 3);
+  {
+    auto store = KeyframeStore::open(path);
+    ASSERT_TRUE(store.ok()) << store.error().message;
+    ASSERT_TRUE(store->update(0, {{1, Pose()}, {2, Pose()}}, nullptr).ok());
+  }
+  sql(path, "UPDATE worlds SET world_crc = world_crc + 1 WHERE id = 1");
+  auto read = read_keyframe_store(path);
+  ASSERT_TRUE(read.ok()) << read.error().message;
+  ASSERT_EQ(read->problems.size(), 1u);
+  EXPECT_NE(read->problems[0].find("keyframe 1 of robot 0: its corrected world pose"), std::string::npos)
+      << read->problems[0];
+  ASSERT_EQ(read->keyframes.size(), 2u);
+  EXPECT_EQ(read->keyframes[0].keyframe.id, 0u);
+  EXPECT_EQ(read->keyframes[1].keyframe.id, 2u);
+  expect_same_pose(read->keyframes[1].T_world_body, Pose());
 }
 
 TEST(KeyframeStore, TruncatedFileIsRefusedAndItsIntactRowsRecovered) {

@@ -15,7 +15,7 @@ foreach(_src ${_benches})
     target_link_libraries(${_name} PRIVATE slict_mapping slict_mapping_io)
   endif()
   if(_name MATCHES "^bench_store" AND TARGET slict_mapping)
-    target_link_libraries(${_name} PRIVATE slict_mapping_io)
+    target_link_libraries(${_name} PRIVATE slict_mapping_io SQLite::SQLite3)  # SQLite: the version-1 update, for comparison
   endif()
   if(_name MATCHES "^bench_frontend" AND TARGET slict_odometry)
     target_link_libraries(${_name} PRIVATE slict_odometry)

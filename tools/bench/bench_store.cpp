@@ -1,11 +1,16 @@
 // The keyframe store (slict/mapping/keyframe_store.hpp): the cost of committing one keyframe with each
 // synchronous policy (what the map server pays before it acknowledges a keyframe), and of reading a store
-// back (what a restarted map server reads before it rebuilds its map). Keyframes of 15 000 points (360 kB of
-// cloud), the size of the simulated sequences' keyframes. Results: BENCHMARK.md "Keyframe store".
+// back (what a restarted map server reads before it rebuilds its map), and of a correction's new world poses
+// (KeyframeStore::update: rows of the worlds table), against what schema version 1 did (an UPDATE of each moved
+// keyframe's row, which made SQLite read the row's cloud). Keyframes of 15 000 points (360 kB of cloud), the
+// size of the simulated sequences' keyframes. Results: BENCHMARK.md "Keyframe store".
 #include <benchmark/benchmark.h>
+
+#include <sqlite3.h>
 
 #include <filesystem>
 #include <random>
+#include <vector>
 
 #include "slict/mapping/keyframe_store.hpp"
 
@@ -79,5 +84,92 @@ void BM_StoreRead(benchmark::State& state) {
   state.SetItemsProcessed(state.iterations() * state.range(0));
 }
 BENCHMARK(BM_StoreRead)->Arg(200)->Unit(benchmark::kMillisecond);
+
+/// What a map server reads back for a correction: the clouds of 100 of 300 stored keyframes, by id, in one
+/// KeyframeStore::clouds() call, from a store with pages of Arg bytes (65536 as open() makes them; 4096, the
+/// page size before, by a VACUUM of the same store).
+void BM_StoreClouds(benchmark::State& state) {
+  const auto page = state.range(0);
+  const std::string path = fresh("clouds_" + std::to_string(page));
+  {
+    auto store = KeyframeStore::open(path, slict::StoreSyncPolicy::kNormal);
+    for (uint64_t i = 0; i < 300; ++i) {
+      const slict::Keyframe kf = keyframe(i);
+      (void)store->put(kf, kf.T_world_body);
+    }
+  }
+  if (page != 65536) {
+    sqlite3* db = nullptr;
+    sqlite3_open(path.c_str(), &db);
+    const std::string sql = "PRAGMA journal_mode = DELETE; PRAGMA page_size = " + std::to_string(page) +
+                            "; VACUUM; PRAGMA journal_mode = WAL";
+    if (sqlite3_exec(db, sql.c_str(), nullptr, nullptr, nullptr) != SQLITE_OK) state.SkipWithError(sqlite3_errmsg(db));
+    sqlite3_close(db);
+  }
+  auto store = KeyframeStore::open(path, slict::StoreSyncPolicy::kNormal);
+  if (!store.ok()) {
+    state.SkipWithError(store.error().message.c_str());
+    return;
+  }
+  std::vector<uint64_t> ids;
+  for (uint64_t i = 0; i < 300; i += 3) ids.push_back(i);
+  for (auto _ : state) {
+    auto clouds = store->clouds(0, ids);
+    if (!clouds.ok() || clouds->size() != ids.size()) state.SkipWithError("read failed");
+  }
+  state.SetItemsProcessed(state.iterations() * static_cast<int64_t>(ids.size()));
+  state.SetLabel("pages of " + std::to_string(page) + " bytes");
+}
+BENCHMARK(BM_StoreClouds)->Arg(4096)->Arg(65536)->Unit(benchmark::kMillisecond)->MinTime(2.0);
+
+/// One correction that moves every one of 300 stored keyframes: KeyframeStore::update (Arg 2, schema version 2),
+/// or the statement version 1 ran for each (Arg 1: the keyframes row's world and world_crc rewritten), through a
+/// second connection to the same file, each in one transaction (synchronous normal).
+void BM_StoreCorrection(benchmark::State& state) {
+  constexpr uint64_t kKeyframes = 300;
+  const bool v1 = state.range(0) == 1;
+  const std::string path = fresh(v1 ? "update_v1" : "update_v2");
+  auto store = KeyframeStore::open(path, slict::StoreSyncPolicy::kNormal);
+  if (!store.ok()) {
+    state.SkipWithError(store.error().message.c_str());
+    return;
+  }
+  for (uint64_t i = 0; i < kKeyframes; ++i) {
+    const slict::Keyframe kf = keyframe(i);
+    (void)store->put(kf, kf.T_world_body);
+  }
+  sqlite3* db = nullptr;
+  sqlite3_stmt* st = nullptr;
+  if (v1) {
+    sqlite3_open(path.c_str(), &db);
+    sqlite3_exec(db, "PRAGMA synchronous = NORMAL", nullptr, nullptr, nullptr);
+    sqlite3_prepare_v2(db, "UPDATE keyframes SET world = ?, world_crc = ? WHERE robot = 0 AND id = ?", -1, &st, nullptr);
+  }
+  double dx = 0;
+  for (auto _ : state) {
+    dx += 0.01;
+    std::vector<slict::KeyframePose> moved;
+    for (uint64_t i = 0; i < kKeyframes; ++i) moved.push_back({i, slict::Pose(Eigen::Quaterniond::Identity(), Eigen::Vector3d(dx, 0, 0))});
+    if (!v1) {
+      if (!store->update(0, moved, nullptr).ok()) state.SkipWithError("update failed");
+      continue;
+    }
+    sqlite3_exec(db, "BEGIN IMMEDIATE", nullptr, nullptr, nullptr);
+    for (const slict::KeyframePose& k : moved) {
+      const double v[7] = {k.T_world_body.p.x(), 0, 0, 0, 0, 0, 1};
+      sqlite3_bind_blob(st, 1, v, sizeof(v), SQLITE_TRANSIENT);
+      sqlite3_bind_int64(st, 2, 0);
+      sqlite3_bind_int64(st, 3, static_cast<int64_t>(k.id));
+      if (sqlite3_step(st) != SQLITE_DONE) state.SkipWithError(sqlite3_errmsg(db));
+      sqlite3_reset(st);
+    }
+    sqlite3_exec(db, "COMMIT", nullptr, nullptr, nullptr);
+  }
+  sqlite3_finalize(st);
+  sqlite3_close(db);
+  state.SetItemsProcessed(state.iterations() * static_cast<int64_t>(kKeyframes));
+  state.SetLabel(v1 ? "version 1: keyframes rows rewritten" : "version 2: worlds rows");
+}
+BENCHMARK(BM_StoreCorrection)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->MinTime(3.0);
 
 }  // namespace

@@ -13,6 +13,7 @@
 #include <bit>
 #include <cstring>
 #include <filesystem>
+#include <map>
 #include <optional>
 #include <fstream>
 #include <set>
@@ -36,7 +37,15 @@ const char* const kSchema =
     " PRIMARY KEY(robot, id)) WITHOUT ROWID;"
     "CREATE TABLE corrections(robot INTEGER PRIMARY KEY, sequence INTEGER NOT NULL, data BLOB NOT NULL,"
     " crc INTEGER NOT NULL);"
-    "CREATE TABLE meta(key TEXT PRIMARY KEY, value INTEGER NOT NULL);";
+    "CREATE TABLE meta(key TEXT PRIMARY KEY, value INTEGER NOT NULL);"
+    "CREATE TABLE worlds(robot INTEGER NOT NULL, id INTEGER NOT NULL, world BLOB NOT NULL, world_crc INTEGER NOT NULL,"
+    " PRIMARY KEY(robot, id)) WITHOUT ROWID;";
+/// Version 1 had no `worlds` table (a correction rewrote keyframes.world, which made SQLite read the row's
+/// whole cloud for each keyframe moved); read as it is, and given the table when opened for writing.
+constexpr int kOldestVersion = 1;
+const char* const kWorldsTable =
+    "CREATE TABLE IF NOT EXISTS worlds(robot INTEGER NOT NULL, id INTEGER NOT NULL, world BLOB NOT NULL,"
+    " world_crc INTEGER NOT NULL, PRIMARY KEY(robot, id)) WITHOUT ROWID;";
 
 // ---- little binary records --------------------------------------------------------------------------------
 
@@ -242,9 +251,10 @@ Status check_identity(const std::string& path) {
     return make_error(ErrorCode::kUnsupported, path + ": not a slict keyframe store (an SQLite database with application_id " +
                                                    std::to_string(app) + ")");
   }
-  if (version != kKeyframeStoreVersion) {
+  if (version < static_cast<uint32_t>(kOldestVersion) || version > static_cast<uint32_t>(kKeyframeStoreVersion)) {
     return make_error(ErrorCode::kUnsupported, path + ": keyframe store of schema version " + std::to_string(version) +
-                                                   "; this slict reads version " + std::to_string(kKeyframeStoreVersion));
+                                                   "; this slict reads versions " + std::to_string(kOldestVersion) +
+                                                   " to " + std::to_string(kKeyframeStoreVersion));
   }
   return ok_status();
 }
@@ -269,7 +279,25 @@ bool is_empty_file(const std::string& path) {
   return !fs::exists(path, ec) || fs::file_size(path, ec) == 0;
 }
 
+/// A version-1 store gains the `worlds` table (nothing else changes: its rows stay as they are), in one
+/// transaction, and a checkpoint puts the new version into the file's header.
+Status upgrade_schema(sqlite3* db, const std::string& path) {
+  SLICT_RETURN_IF_ERROR(exec(db, path, "BEGIN IMMEDIATE"));
+  Status s = exec(db, path, kWorldsTable);
+  if (s.ok()) s = exec(db, path, ("PRAGMA user_version = " + std::to_string(kKeyframeStoreVersion)).c_str());
+  if (!s.ok()) {
+    (void)exec(db, path, "ROLLBACK");
+    return s;
+  }
+  SLICT_RETURN_IF_ERROR(exec(db, path, "COMMIT"));
+  (void)exec(db, path, "PRAGMA wal_checkpoint(TRUNCATE)");
+  return ok_status();
+}
+
 Status create_schema(sqlite3* db, const std::string& path) {
+  // 64 kB pages (before the first table: fixed from then on): a cloud of 360 kB spans 6 overflow pages instead
+  // of 90, each of which SQLite reads with its own pread, so reading clouds back costs a ninth.
+  SLICT_RETURN_IF_ERROR(exec(db, path, "PRAGMA page_size = 65536"));
   SLICT_RETURN_IF_ERROR(exec(db, path, "BEGIN IMMEDIATE"));
   Status s = exec(db, path, kSchema);
   if (s.ok()) s = exec(db, path, ("PRAGMA application_id = " + std::to_string(kApplicationId)).c_str());
@@ -296,9 +324,43 @@ void scan(sqlite3* db, const std::string& path, const char* sql, const char* wha
   if (rc != SQLITE_DONE) problems.push_back(path + ": reading " + what + " stopped: " + sqlite3_errmsg(db));
 }
 
+/// The store has a `worlds` table (version 2 on; a version-1 store opened read-only has none).
+bool has_worlds(sqlite3* db) {
+  sqlite3_stmt* raw = nullptr;
+  if (sqlite3_prepare_v2(db, "SELECT 1 FROM sqlite_master WHERE type = 'table' AND name = 'worlds'", -1, &raw,
+                         nullptr) != SQLITE_OK) {
+    sqlite3_finalize(raw);
+    return false;
+  }
+  const bool found = sqlite3_step(raw) == SQLITE_ROW;
+  sqlite3_finalize(raw);
+  return found;
+}
+
+using Worlds = std::map<std::pair<uint32_t, uint64_t>, std::optional<Pose>>;  // nullopt: a damaged row
+
+/// The world poses corrections gave keyframes since they were stored (the `worlds` table), checked.
+Worlds read_worlds(sqlite3* db, const std::string& path, std::vector<std::string>& problems) {
+  Worlds out;
+  if (!has_worlds(db)) return out;
+  scan(db, path, "SELECT robot, id, world, world_crc FROM worlds", "worlds", problems, [&](sqlite3_stmt* st) {
+    const std::pair<uint32_t, uint64_t> key{static_cast<uint32_t>(sqlite3_column_int64(st, 0)),
+                                            static_cast<uint64_t>(sqlite3_column_int64(st, 1))};
+    const std::string world = blob(st, 2);
+    if (world.size() != kPoseBytes || crc_of({world}) != static_cast<uint32_t>(sqlite3_column_int64(st, 3))) {
+      out[key] = std::nullopt;
+      return;
+    }
+    out[key] = Cursor{world.data(), world.size()}.pose();
+  });
+  return out;
+}
+
 /// One keyframe row; nothing (and a problem listed) when its checksum or layout is wrong. With `decode` false the
 /// row is only checked (nothing is returned for an intact one either): what a check of a whole store needs.
-std::optional<StoredKeyframe> keyframe_row(sqlite3_stmt* st, std::vector<std::string>& problems, bool decode = true) {
+/// Its world pose is its row in `worlds` when it has one (a damaged one skips the keyframe too).
+std::optional<StoredKeyframe> keyframe_row(sqlite3_stmt* st, const Worlds& worlds, std::vector<std::string>& problems,
+                                           bool decode = true) {
   const auto robot = static_cast<uint32_t>(sqlite3_column_int64(st, 0));
   const auto id = static_cast<uint64_t>(sqlite3_column_int64(st, 1));
   const int64_t stamp_ns = sqlite3_column_int64(st, 2), epoch = sqlite3_column_int64(st, 3);
@@ -316,6 +378,11 @@ std::optional<StoredKeyframe> keyframe_row(sqlite3_stmt* st, std::vector<std::st
     problems.push_back(which + ": checksum mismatch (skipped)");
     return std::nullopt;
   }
+  const auto moved = worlds.find({robot, id});
+  if (moved != worlds.end() && !moved->second) {
+    problems.push_back(which + ": its corrected world pose has a checksum or length mismatch (skipped)");
+    return std::nullopt;
+  }
   if (!decode) return std::nullopt;
   StoredKeyframe k;
   k.keyframe.id = id;
@@ -324,7 +391,7 @@ std::optional<StoredKeyframe> keyframe_row(sqlite3_stmt* st, std::vector<std::st
   k.keyframe.frame.epoch = static_cast<uint32_t>(epoch);
   k.keyframe.frame.T_first_epoch = Cursor{first.data(), first.size()}.pose();
   k.keyframe.T_world_body = Cursor{pose.data(), pose.size()}.pose();
-  k.T_world_body = Cursor{world.data(), world.size()}.pose();
+  k.T_world_body = moved != worlds.end() ? *moved->second : Cursor{world.data(), world.size()}.pose();
   k.keyframe.cloud_body = std::make_shared<const PointCloud>(decode_cloud(cloud.data(), points, k.keyframe.stamp));
   return k;
 }
@@ -333,10 +400,11 @@ std::optional<StoredKeyframe> keyframe_row(sqlite3_stmt* st, std::vector<std::st
 /// then ordered by arrival. With `keep` false the rows are checked only (out.keyframes stays empty).
 void read_keyframes(sqlite3* db, const std::string& path, StoreContents& out, bool keep) {
   std::vector<std::pair<int64_t, StoredKeyframe>> rows;  // arrival, keyframe
+  const Worlds worlds = read_worlds(db, path, out.problems);
   scan(db, path,
        "SELECT robot, id, stamp_ns, epoch, first_epoch, pose, world, points, cloud, crc, world_crc, arrival FROM keyframes",
        "keyframes", out.problems, [&](sqlite3_stmt* st) {
-         if (auto k = keyframe_row(st, out.problems, keep)) rows.emplace_back(sqlite3_column_int64(st, 11), std::move(*k));
+         if (auto k = keyframe_row(st, worlds, out.problems, keep)) rows.emplace_back(sqlite3_column_int64(st, 11), std::move(*k));
        });
   std::stable_sort(rows.begin(), rows.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
   for (auto& [arrival, k] : rows) out.keyframes.push_back(std::move(k));
@@ -437,6 +505,7 @@ Result<KeyframeStore> KeyframeStore::open(const std::string& path, StoreSyncPoli
       return make_error(ErrorCode::kCorrupt, path + ": the keyframe store is damaged (" + problems.front() +
                                                  "); it is left as it is: slict_remap --keyframes FILE --salvage NEW copies its intact rows into a new store");
     }
+    if (!has_worlds(d)) SLICT_RETURN_IF_ERROR(upgrade_schema(d, path));
   }
   {
     SLICT_ASSIGN_OR_RETURN(Stmt wal, prepare(d, path, "PRAGMA journal_mode = WAL"));
@@ -451,7 +520,7 @@ Result<KeyframeStore> KeyframeStore::open(const std::string& path, StoreSyncPoli
                                                "INSERT INTO keyframes(robot, id, stamp_ns, epoch, first_epoch, pose, world,"
                                                " points, cloud, crc, world_crc, arrival) VALUES(?,?,?,?,?,?,?,?,?,?,?,?)"));
   SLICT_ASSIGN_OR_RETURN(impl->update_world,
-                         prepare(d, path, "UPDATE keyframes SET world = ?, world_crc = ? WHERE robot = ? AND id = ?"));
+                         prepare(d, path, "INSERT OR REPLACE INTO worlds(robot, id, world, world_crc) VALUES(?,?,?,?)"));
   SLICT_ASSIGN_OR_RETURN(impl->put_correction,
                          prepare(d, path, "INSERT OR REPLACE INTO corrections(robot, sequence, data, crc) VALUES(?,?,?,?)"));
   SLICT_ASSIGN_OR_RETURN(impl->put_meta, prepare(d, path, "INSERT OR REPLACE INTO meta(key, value) VALUES(?,?)"));
@@ -515,10 +584,10 @@ Status KeyframeStore::update(uint32_t robot, const std::vector<KeyframePose>& wo
   for (const KeyframePose& k : world_poses) {
     const std::string world = pose_bytes(k.T_world_body);
     sqlite3_stmt* st = m.update_world.get();
-    bind_blob(st, 1, world);
-    sqlite3_bind_int64(st, 2, crc_of({world}));
-    sqlite3_bind_int64(st, 3, robot);
-    sqlite3_bind_int64(st, 4, static_cast<int64_t>(k.id));
+    sqlite3_bind_int64(st, 1, robot);
+    sqlite3_bind_int64(st, 2, static_cast<int64_t>(k.id));
+    bind_blob(st, 3, world);
+    sqlite3_bind_int64(st, 4, crc_of({world}));
     s = m.step(st, "cannot update keyframe " + std::to_string(k.id));
     if (!s.ok()) break;
   }

@@ -2,16 +2,20 @@
 // The keyframe store: one SQLite database (WAL journal) that holds every robot's keyframes, what the map server
 // persists, what slict_offline writes, what slict_remap and a restarted server rebuild a map from.
 //
-// Schema version 1 (PRAGMA application_id = 0x534C4B53 "SLKS", PRAGMA user_version = 1):
+// Schema version 2 (PRAGMA application_id = 0x534C4B53 "SLKS", PRAGMA user_version = 2):
 //   keyframes(robot, id, stamp_ns, epoch, first_epoch, pose, world, points, cloud, crc, world_crc, arrival),
 //             primary key (robot, id); arrival: 0, 1, 2, ... in the order put() stored them
 //     first_epoch, pose, world: 7 little-endian doubles (x y z qx qy qz qw): the keyframe's odometry frame in
-//     frame 0 (T_first_epoch), its pose in that frame as the odometry made it (T_epoch_body) and its current
-//     pose in the store owner's world (T_world_body: after every correction the owner applied);
+//     frame 0 (T_first_epoch), its pose in that frame as the odometry made it (T_epoch_body) and its pose in the
+//     store owner's world when it was stored (T_world_body);
 //     cloud: `points` records of 24 bytes (f32 x y z intensity, i32 dt_ns, u16 ring, u8 lidar_id, u8 0), body
 //     frame; crc: CRC-32 of stamp, epoch, first_epoch, pose and cloud; world_crc: CRC-32 of world
+//   worlds(robot, id, world, world_crc), primary key (robot, id): the current world pose of each keyframe a
+//     correction moved since it was stored (its row in keyframes, with the cloud, is never rewritten)
 //   corrections(robot primary key, sequence, data, crc): the newest correction of each robot the owner applied
 //   meta(key primary key, value): integers the owner keeps (the loop server's correction id base)
+//
+// Pages of 64 kB in a store open() creates (a store made before keeps its page size).
 //
 // Durability. Every put() and update() is one transaction. synchronous = full (the default): a committed
 // transaction is on disk (fsync of the WAL) before the call returns, so it survives a process kill and a power
@@ -21,8 +25,12 @@
 // writes a store at a time (an advisory lock on FILE.lock, dropped by the kernel when the process dies); readers
 // may read it meanwhile.
 //
+// Versions. Version 1 had no worlds table (update() rewrote keyframes.world, which made SQLite read each moved
+// row's whole cloud). A version-1 store is read as it is; open() gives it the worlds table and version 2 (one
+// transaction; no row changes), after which a slict that reads only version 1 refuses it.
+//
 // Opening. A file that is not an SQLite database, an SQLite database that is not a slict keyframe store, one of
-// another schema version, or one whose pages fail SQLite's quick_check is an error naming the file and the
+// another schema version (not 1 or 2), or one whose pages fail SQLite's quick_check is an error naming the file and the
 // problem, and the file is never written. read_keyframe_store() salvages what it can from such a file (see there).
 #include <cstdint>
 #include <map>
@@ -39,7 +47,7 @@
 
 namespace slict::mapping {
 
-inline constexpr int kKeyframeStoreVersion = 1;
+inline constexpr int kKeyframeStoreVersion = 2;
 
 /// One stored keyframe: as the odometry made it (id, stamp, frame, T_world_body = its pose in that frame, cloud,
 /// robot) and where the store's owner has it now.
@@ -88,7 +96,7 @@ class KeyframeStore {
   std::unique_ptr<Impl> impl_;
 };
 
-/// Reads FILE without writing to it. A file that is not a slict store of this version is an error (as open()).
+/// Reads FILE without writing to it. A file that is not a slict store of version 1 or 2 is an error (as open()).
 /// A damaged one (quick_check fails, a row's checksum does not match, a scan stops at a corrupt page) is read as
 /// far as SQLite can: the intact rows are returned and every problem is listed in `problems`.
 Result<StoreContents> read_keyframe_store(const std::string& path);
@@ -108,7 +116,7 @@ Result<SalvageSummary> salvage_keyframe_store(const std::string& damaged, const 
 /// How many keyframes FILE holds (read-only; works while a writer has it open).
 Result<uint64_t> stored_keyframe_count(const std::string& path);
 
-/// Ok when FILE is a slict keyframe store of this version (or does not exist); the error names what it is not.
+/// Ok when FILE is a slict keyframe store of version 1 or 2 (or does not exist); the error names what it is not.
 Status check_keyframe_store(const std::string& path);
 
 /// Removes a store (FILE, FILE-wal, FILE-shm, FILE.lock) when check_keyframe_store() says it is one, no process
