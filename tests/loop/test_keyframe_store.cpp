@@ -368,14 +368,14 @@ TEST(KeyframeStore, ACorrectionWritesTheWorldPosesBesideTheKeyframeRowsAndLeaves
   // The keyframes rows (their clouds) stay as put() wrote them: a row rewritten for its world pose made SQLite
   // read its whole cloud, for every keyframe a correction moved.
   const std::string path = make_store("world_only", 40);
-  const int64_t rows_before = sql_int(path, "SELECT sum(length(world) + length(cloud) + world_crc % 7) FROM keyframes");
+  const int64_t rows_before = sql_int(path, "SELECT sum(world_crc) + sum(crc) FROM keyframes");
   auto store = KeyframeStore::open(path);
   ASSERT_TRUE(store.ok()) << store.error().message;
   std::vector<KeyframePose> moved;
   for (uint64_t id = 0; id < 40; ++id) moved.push_back({id, shifted(make_keyframe(0, id, 2000).T_world_body, 0.5)});
   ASSERT_TRUE(store->update(0, moved, nullptr).ok());
   EXPECT_EQ(sql_int(path, "SELECT count(*) FROM worlds"), 40);
-  EXPECT_EQ(sql_int(path, "SELECT sum(length(world) + length(cloud) + world_crc % 7) FROM keyframes"), rows_before);
+  EXPECT_EQ(sql_int(path, "SELECT sum(world_crc) + sum(crc) FROM keyframes"), rows_before);
   ASSERT_TRUE(store->update(0, {moved[3]}, nullptr).ok());  // again: replaced, not added
   EXPECT_EQ(sql_int(path, "SELECT count(*) FROM worlds"), 40);
   auto loaded = store->load();

@@ -85,6 +85,19 @@ void BM_StoreRead(benchmark::State& state) {
 }
 BENCHMARK(BM_StoreRead)->Arg(200)->Unit(benchmark::kMillisecond);
 
+/// Rewrites the closed store `path` with pages of `page` bytes (a VACUUM: the same rows), as stores were made
+/// before version 2 (4096); empty when done, else SQLite's message.
+std::string repage(const std::string& path, int64_t page) {
+  sqlite3* db = nullptr;
+  sqlite3_open(path.c_str(), &db);
+  const std::string sql = "PRAGMA journal_mode = DELETE; PRAGMA page_size = " + std::to_string(page) +
+                          "; VACUUM; PRAGMA journal_mode = WAL";
+  std::string error;
+  if (sqlite3_exec(db, sql.c_str(), nullptr, nullptr, nullptr) != SQLITE_OK) error = sqlite3_errmsg(db);
+  sqlite3_close(db);
+  return error;
+}
+
 /// What a map server reads back for a correction: the clouds of 100 of 300 stored keyframes, by id, in one
 /// KeyframeStore::clouds() call, from a store with pages of Arg bytes (65536 as open() makes them; 4096, the
 /// page size before, by a VACUUM of the same store).
@@ -99,12 +112,7 @@ void BM_StoreClouds(benchmark::State& state) {
     }
   }
   if (page != 65536) {
-    sqlite3* db = nullptr;
-    sqlite3_open(path.c_str(), &db);
-    const std::string sql = "PRAGMA journal_mode = DELETE; PRAGMA page_size = " + std::to_string(page) +
-                            "; VACUUM; PRAGMA journal_mode = WAL";
-    if (sqlite3_exec(db, sql.c_str(), nullptr, nullptr, nullptr) != SQLITE_OK) state.SkipWithError(sqlite3_errmsg(db));
-    sqlite3_close(db);
+    if (const std::string e = repage(path, page); !e.empty()) state.SkipWithError(e.c_str());
   }
   auto store = KeyframeStore::open(path, slict::StoreSyncPolicy::kNormal);
   if (!store.ok()) {
@@ -124,19 +132,26 @@ BENCHMARK(BM_StoreClouds)->Arg(4096)->Arg(65536)->Unit(benchmark::kMillisecond)-
 
 /// One correction that moves every one of 300 stored keyframes: KeyframeStore::update (Arg 2, schema version 2),
 /// or the statement version 1 ran for each (Arg 1: the keyframes row's world and world_crc rewritten), through a
-/// second connection to the same file, each in one transaction (synchronous normal).
+/// second connection to the same file, each in one transaction (synchronous normal); version 1 on the 4 kB
+/// pages its stores had.
 void BM_StoreCorrection(benchmark::State& state) {
   constexpr uint64_t kKeyframes = 300;
   const bool v1 = state.range(0) == 1;
   const std::string path = fresh(v1 ? "update_v1" : "update_v2");
+  {
+    auto made = KeyframeStore::open(path, slict::StoreSyncPolicy::kNormal);
+    for (uint64_t i = 0; i < kKeyframes; ++i) {
+      const slict::Keyframe kf = keyframe(i);
+      (void)made->put(kf, kf.T_world_body);
+    }
+  }
+  if (v1) {
+    if (const std::string e = repage(path, 4096); !e.empty()) state.SkipWithError(e.c_str());
+  }
   auto store = KeyframeStore::open(path, slict::StoreSyncPolicy::kNormal);
   if (!store.ok()) {
     state.SkipWithError(store.error().message.c_str());
     return;
-  }
-  for (uint64_t i = 0; i < kKeyframes; ++i) {
-    const slict::Keyframe kf = keyframe(i);
-    (void)store->put(kf, kf.T_world_body);
   }
   sqlite3* db = nullptr;
   sqlite3_stmt* st = nullptr;

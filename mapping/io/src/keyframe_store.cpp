@@ -37,11 +37,10 @@ const char* const kSchema =
     " PRIMARY KEY(robot, id)) WITHOUT ROWID;"
     "CREATE TABLE corrections(robot INTEGER PRIMARY KEY, sequence INTEGER NOT NULL, data BLOB NOT NULL,"
     " crc INTEGER NOT NULL);"
-    "CREATE TABLE meta(key TEXT PRIMARY KEY, value INTEGER NOT NULL);"
-    "CREATE TABLE worlds(robot INTEGER NOT NULL, id INTEGER NOT NULL, world BLOB NOT NULL, world_crc INTEGER NOT NULL,"
-    " PRIMARY KEY(robot, id)) WITHOUT ROWID;";
+    "CREATE TABLE meta(key TEXT PRIMARY KEY, value INTEGER NOT NULL);";
 /// Version 1 had no `worlds` table (a correction rewrote keyframes.world, which made SQLite read the row's
-/// whole cloud for each keyframe moved); read as it is, and given the table when opened for writing.
+/// whole cloud for each keyframe moved); read as it is, and given the table when opened for writing. A new
+/// store gets it after kSchema.
 constexpr int kOldestVersion = 1;
 const char* const kWorldsTable =
     "CREATE TABLE IF NOT EXISTS worlds(robot INTEGER NOT NULL, id INTEGER NOT NULL, world BLOB NOT NULL,"
@@ -279,34 +278,43 @@ bool is_empty_file(const std::string& path) {
   return !fs::exists(path, ec) || fs::file_size(path, ec) == 0;
 }
 
-/// A version-1 store gains the `worlds` table (nothing else changes: its rows stay as they are), in one
-/// transaction, and a checkpoint puts the new version into the file's header.
-Status upgrade_schema(sqlite3* db, const std::string& path) {
+/// `body` in one write transaction: committed when it succeeds, rolled back when it fails.
+template <class F>
+Status in_transaction(sqlite3* db, const std::string& path, F&& body) {
   SLICT_RETURN_IF_ERROR(exec(db, path, "BEGIN IMMEDIATE"));
-  Status s = exec(db, path, kWorldsTable);
-  if (s.ok()) s = exec(db, path, ("PRAGMA user_version = " + std::to_string(kKeyframeStoreVersion)).c_str());
+  const Status s = body();
   if (!s.ok()) {
     (void)exec(db, path, "ROLLBACK");
     return s;
   }
-  SLICT_RETURN_IF_ERROR(exec(db, path, "COMMIT"));
-  (void)exec(db, path, "PRAGMA wal_checkpoint(TRUNCATE)");
-  return ok_status();
+  return exec(db, path, "COMMIT");
+}
+
+Status set_version(sqlite3* db, const std::string& path) {
+  return exec(db, path, ("PRAGMA user_version = " + std::to_string(kKeyframeStoreVersion)).c_str());
+}
+
+/// A version-1 store gains the `worlds` table (nothing else changes: its rows stay as they are), in one
+/// transaction, and a checkpoint puts the new version into the file's header.
+Status upgrade_schema(sqlite3* db, const std::string& path) {
+  const Status s = in_transaction(db, path, [&]() -> Status {
+    SLICT_RETURN_IF_ERROR(exec(db, path, kWorldsTable));
+    return set_version(db, path);
+  });
+  if (s.ok()) (void)exec(db, path, "PRAGMA wal_checkpoint(TRUNCATE)");
+  return s;
 }
 
 Status create_schema(sqlite3* db, const std::string& path) {
   // 64 kB pages (before the first table: fixed from then on): a cloud of 360 kB spans 6 overflow pages instead
   // of 90, each of which SQLite reads with its own pread, so reading clouds back costs a ninth.
   SLICT_RETURN_IF_ERROR(exec(db, path, "PRAGMA page_size = 65536"));
-  SLICT_RETURN_IF_ERROR(exec(db, path, "BEGIN IMMEDIATE"));
-  Status s = exec(db, path, kSchema);
-  if (s.ok()) s = exec(db, path, ("PRAGMA application_id = " + std::to_string(kApplicationId)).c_str());
-  if (s.ok()) s = exec(db, path, ("PRAGMA user_version = " + std::to_string(kKeyframeStoreVersion)).c_str());
-  if (!s.ok()) {
-    (void)exec(db, path, "ROLLBACK");
-    return s;
-  }
-  return exec(db, path, "COMMIT");
+  return in_transaction(db, path, [&]() -> Status {
+    SLICT_RETURN_IF_ERROR(exec(db, path, kSchema));
+    SLICT_RETURN_IF_ERROR(exec(db, path, kWorldsTable));
+    SLICT_RETURN_IF_ERROR(exec(db, path, ("PRAGMA application_id = " + std::to_string(kApplicationId)).c_str()));
+    return set_version(db, path);
+  });
 }
 
 /// Runs `sql` and hands every row to `row`; a failure to prepare, or a scan cut short by a damaged page, is
@@ -325,16 +333,9 @@ void scan(sqlite3* db, const std::string& path, const char* sql, const char* wha
 }
 
 /// The store has a `worlds` table (version 2 on; a version-1 store opened read-only has none).
-bool has_worlds(sqlite3* db) {
-  sqlite3_stmt* raw = nullptr;
-  if (sqlite3_prepare_v2(db, "SELECT 1 FROM sqlite_master WHERE type = 'table' AND name = 'worlds'", -1, &raw,
-                         nullptr) != SQLITE_OK) {
-    sqlite3_finalize(raw);
-    return false;
-  }
-  const bool found = sqlite3_step(raw) == SQLITE_ROW;
-  sqlite3_finalize(raw);
-  return found;
+bool has_worlds(sqlite3* db, const std::string& path) {
+  auto s = prepare(db, path, "SELECT 1 FROM sqlite_master WHERE type = 'table' AND name = 'worlds'");
+  return s.ok() && sqlite3_step(s->get()) == SQLITE_ROW;
 }
 
 using Worlds = std::map<std::pair<uint32_t, uint64_t>, std::optional<Pose>>;  // nullopt: a damaged row
@@ -342,7 +343,7 @@ using Worlds = std::map<std::pair<uint32_t, uint64_t>, std::optional<Pose>>;  //
 /// The world poses corrections gave keyframes since they were stored (the `worlds` table), checked.
 Worlds read_worlds(sqlite3* db, const std::string& path, std::vector<std::string>& problems) {
   Worlds out;
-  if (!has_worlds(db)) return out;
+  if (!has_worlds(db, path)) return out;
   scan(db, path, "SELECT robot, id, world, world_crc FROM worlds", "worlds", problems, [&](sqlite3_stmt* st) {
     const std::pair<uint32_t, uint64_t> key{static_cast<uint32_t>(sqlite3_column_int64(st, 0)),
                                             static_cast<uint64_t>(sqlite3_column_int64(st, 1))};
@@ -505,7 +506,7 @@ Result<KeyframeStore> KeyframeStore::open(const std::string& path, StoreSyncPoli
       return make_error(ErrorCode::kCorrupt, path + ": the keyframe store is damaged (" + problems.front() +
                                                  "); it is left as it is: slict_remap --keyframes FILE --salvage NEW copies its intact rows into a new store");
     }
-    if (!has_worlds(d)) SLICT_RETURN_IF_ERROR(upgrade_schema(d, path));
+    if (!has_worlds(d, path)) SLICT_RETURN_IF_ERROR(upgrade_schema(d, path));
   }
   {
     SLICT_ASSIGN_OR_RETURN(Stmt wal, prepare(d, path, "PRAGMA journal_mode = WAL"));
@@ -578,33 +579,25 @@ Status KeyframeStore::update(uint32_t robot, const std::vector<KeyframePose>& wo
                                                   std::to_string(robot) + " is not stored");
     }
   }
-  sqlite3* d = m.db.get();
-  SLICT_RETURN_IF_ERROR(exec(d, m.path, "BEGIN IMMEDIATE"));
-  Status s = ok_status();
-  for (const KeyframePose& k : world_poses) {
-    const std::string world = pose_bytes(k.T_world_body);
-    sqlite3_stmt* st = m.update_world.get();
-    sqlite3_bind_int64(st, 1, robot);
-    sqlite3_bind_int64(st, 2, static_cast<int64_t>(k.id));
-    bind_blob(st, 3, world);
-    sqlite3_bind_int64(st, 4, crc_of({world}));
-    s = m.step(st, "cannot update keyframe " + std::to_string(k.id));
-    if (!s.ok()) break;
-  }
-  if (s.ok() && correction != nullptr) {
+  return in_transaction(m.db.get(), m.path, [&]() -> Status {
+    for (const KeyframePose& k : world_poses) {
+      const std::string world = pose_bytes(k.T_world_body);
+      sqlite3_stmt* st = m.update_world.get();
+      sqlite3_bind_int64(st, 1, robot);
+      sqlite3_bind_int64(st, 2, static_cast<int64_t>(k.id));
+      bind_blob(st, 3, world);
+      sqlite3_bind_int64(st, 4, crc_of({world}));
+      SLICT_RETURN_IF_ERROR(m.step(st, "cannot update keyframe " + std::to_string(k.id)));
+    }
+    if (correction == nullptr) return ok_status();
     const std::string data = correction_bytes(*correction);
     sqlite3_stmt* st = m.put_correction.get();
     sqlite3_bind_int64(st, 1, robot);
     sqlite3_bind_int64(st, 2, static_cast<int64_t>(correction->sequence));
     bind_blob(st, 3, data);
     sqlite3_bind_int64(st, 4, crc_of({data}));
-    s = m.step(st, "cannot store correction " + std::to_string(correction->sequence));
-  }
-  if (!s.ok()) {
-    (void)exec(d, m.path, "ROLLBACK");
-    return s;
-  }
-  return exec(d, m.path, "COMMIT");
+    return m.step(st, "cannot store correction " + std::to_string(correction->sequence));
+  });
 }
 
 Result<std::vector<std::shared_ptr<const PointCloud>>> KeyframeStore::clouds(uint32_t robot,

@@ -106,11 +106,7 @@ class ClockSteps {
       go(stream, std::move(e), t, restamp, pass);
       return;
     }
-    const Duration step = t - *st.newest;
-    if (!others_started(stream)) {  // nothing to tell a clock step from a gap or a stray by: as it is
-      go(stream, std::move(e), t, restamp, pass);
-      return;
-    }
+    const Duration step = t - *st.newest;  // another stream has delivered by now (judge_early)
     if (step > forward_ && covered(stream, *st.newest + step / 2)) {
       report(Step{stream, step, Kind::kGap, st.offset});
     } else if (step > forward_ || step < -backward_) {
@@ -282,14 +278,6 @@ class ClockSteps {
     Stream& st = streams_[stream];
     report(Step{stream, st.held->step, Kind::kStray, st.offset, st.held->events.size()});
     st.held.reset();
-  }
-
-  /// Some other stream has delivered a sample (before, a stream's jump is left as it is).
-  bool others_started(size_t stream) const {
-    for (size_t s = 0; s < streams_.size(); ++s) {
-      if (s != stream && streams_[s].newest) return true;
-    }
-    return false;
   }
 
   /// Another stream's samples went past `t` (internal time).
