@@ -401,7 +401,8 @@ void Estimator::Impl::associate(ScanReport& report, bool all_scans) {
 }
 
 void Estimator::Impl::add_lidar_factors(ceres::Problem& problem) {
-  // One batched residual block per pair of consecutive states (the points measured between them).
+  // One batched residual block per pair of consecutive states (the points measured between them), its rows
+  // compressed to 13 with the same cost, gradient and Gauss-Newton matrix (factors.hpp).
   std::map<uint64_t, std::vector<PointToSurfelBatchFactor::Item>> by_state;
   for (const auto& scan : scans) {
     for (const LidarFactorData& f : scan.factors) {
@@ -410,7 +411,8 @@ void Estimator::Impl::add_lidar_factors(ceres::Problem& problem) {
     }
   }
   for (auto& [id, items] : by_state) {
-    auto* cost = new PointToSurfelBatchFactor(std::move(items), opt.huber / opt.lidar_sigma);
+    auto* cost = new PointToSurfelBatchFactor(std::move(items), opt.huber / opt.lidar_sigma,
+                                             PointToSurfelBatchFactor::Rows::kCompressed);
     problem.AddResidualBlock(project_positions(cost, degeneracy, state(id).pose, state(id + 1).pose), nullptr,
                              state(id).pose, state(id + 1).pose);
   }

@@ -1,7 +1,9 @@
 #include "slict/odometry/factors.hpp"
 
+#include <Eigen/Cholesky>
 #include <cmath>
 #include <utility>
+#include <vector>
 
 #include "slict/interfaces/lie.hpp"
 
@@ -288,30 +290,87 @@ bool PointToSurfelFactor::Evaluate(double const* const* parameters, double* resi
   return true;
 }
 
-PointToSurfelBatchFactor::PointToSurfelBatchFactor(std::vector<Item> items, double huber)
-    : items_(std::move(items)), huber_(huber) {
-  set_num_residuals(static_cast<int>(items_.size()));
+PointToSurfelBatchFactor::PointToSurfelBatchFactor(std::vector<Item> items, double huber, Rows rows)
+    : items_(std::move(items)), huber_(huber),
+      compressed_(rows == Rows::kCompressed && items_.size() > static_cast<size_t>(kCompressedRows)) {
+  set_num_residuals(compressed_ ? kCompressedRows : static_cast<int>(items_.size()));
   mutable_parameter_block_sizes()->assign({7, 7});
 }
 
+namespace {
+
+/// Huber by the square-root reparametrisation (see the header): r' and the Jacobian's scale.
+std::pair<double, double> huber_rows(double r, double huber) {
+  const double a = std::abs(r);
+  if (huber <= 0 || a <= huber) return {r, 1.0};
+  const double r_out = std::copysign(std::sqrt(2.0 * huber * a - huber * huber), r);
+  return {r_out, huber / std::abs(r_out)};
+}
+
+}  // namespace
+
 bool PointToSurfelBatchFactor::Evaluate(double const* const* parameters, double* residuals, double** jacobians) const {
+  if (compressed_) return evaluate_compressed(parameters, residuals, jacobians);
   const bool jac = jacobians != nullptr && (jacobians[0] != nullptr || jacobians[1] != nullptr);
   const Segment seg(parameters[0], parameters[1], jac);
   for (size_t i = 0; i < items_.size(); ++i) {
     Rodrigues rel;
-    const double r = seg.residual(items_[i], &rel);
-    // Huber by the square-root reparametrisation (see the header).
-    double r_out = r, scale = 1.0;
-    const double a = std::abs(r);
-    if (huber_ > 0 && a > huber_) {
-      r_out = std::copysign(std::sqrt(2.0 * huber_ * a - huber_ * huber_), r);
-      scale = huber_ / std::abs(r_out);
-    }
+    const auto [r_out, scale] = huber_rows(seg.residual(items_[i], &rel), huber_);
     residuals[i] = r_out;
     if (jac) {
       seg.jacobian(items_[i], rel, scale, jacobians[0] ? jacobians[0] + 7 * i : nullptr,
                    jacobians[1] ? jacobians[1] + 7 * i : nullptr);
     }
+  }
+  return true;
+}
+
+bool PointToSurfelBatchFactor::evaluate_compressed(double const* const* parameters, double* residuals,
+                                                   double** jacobians) const {
+  constexpr int n = kCompressedRows;
+  using Row7 = Eigen::Matrix<double, 1, 7>;
+  using Vector13 = Eigen::Matrix<double, n, 1>;
+  using Matrix13 = Eigen::Matrix<double, n, n>;
+  const bool jac = jacobians != nullptr && (jacobians[0] != nullptr || jacobians[1] != nullptr);
+  const Segment seg(parameters[0], parameters[1], jac);
+  Map<Vector13> out(residuals);
+  out.setZero();
+  if (!jac) {
+    double sum = 0;
+    for (const Item& it : items_) {
+      Rodrigues rel;
+      const double r = huber_rows(seg.residual(it, &rel), huber_).first;
+      sum += r * r;
+    }
+    out[0] = std::sqrt(sum);
+    return true;
+  }
+  // A^T, A = [J_a | J_b | r] in tangent columns (one column per point), then its Gram matrix in one product.
+  thread_local std::vector<double> buffer;
+  buffer.resize(static_cast<size_t>(n) * items_.size());
+  Map<Eigen::Matrix<double, n, Eigen::Dynamic>> At(buffer.data(), n, static_cast<Eigen::Index>(items_.size()));
+  Row7 Ja, Jb;
+  for (size_t i = 0; i < items_.size(); ++i) {
+    Rodrigues rel;
+    const auto [r, scale] = huber_rows(seg.residual(items_[i], &rel), huber_);
+    seg.jacobian(items_[i], rel, scale, Ja.data(), Jb.data());
+    auto a = At.col(static_cast<Eigen::Index>(i));
+    a << Ja.leftCols<6>().transpose(), Jb.leftCols<6>().transpose(), r;
+  }
+  Matrix13 G;
+  G.noalias() = At * At.transpose();
+  // G = P^T L D L^T P, so R = D^1/2 L^T P has R^T R = G (D >= 0 for a Gram matrix; rounding is clamped).
+  const Eigen::LDLT<Matrix13, Eigen::Lower> ldlt(G);
+  const Vector13 d = ldlt.vectorD().cwiseMax(0.0).cwiseSqrt();
+  const Matrix13 DU = d.asDiagonal() * Matrix13(ldlt.matrixU());
+  const Matrix13 R = DU * ldlt.transpositionsP().transpose();
+  out = R.col(n - 1);
+  using RowJac = Eigen::Matrix<double, n, 7, Eigen::RowMajor>;
+  for (int b = 0; b < 2; ++b) {
+    if (jacobians[b] == nullptr) continue;
+    Map<RowJac> J(jacobians[b]);
+    J.leftCols<6>() = R.middleCols<6>(6 * b);
+    J.col(6).setZero();
   }
   return true;
 }

@@ -4,6 +4,8 @@
 
 #include <random>
 
+#include <ceres/ceres.h>
+
 #include <ceres/loss_function.h>
 
 #include "analytic_motion.hpp"
@@ -258,6 +260,142 @@ TEST(PointToSurfelBatchFactor, CostAndGradientEqualSingleFactorsWithHuberLoss) {
   Eigen::Matrix<double, 1, 14> grad_batch;
   grad_batch << rv.transpose() * Ja, rv.transpose() * Jb;
   EXPECT_NEAR((grad_batch - grad_single).norm(), 0.0, 1e-9 * grad_single.norm());
+}
+
+
+/// The Gauss-Newton terms of a factor at one point (ambient columns): 0.5 ||r||^2, J^T r and J^T J.
+struct NormalTerms {
+  double cost = 0;
+  Eigen::Matrix<double, 14, 1> gradient;
+  Eigen::Matrix<double, 14, 14> hessian;
+};
+
+NormalTerms normal_terms(const ceres::CostFunction& f, const double* const* params) {
+  const int nr = f.num_residuals();
+  Eigen::VectorXd r(nr);
+  Eigen::Matrix<double, Eigen::Dynamic, 7, Eigen::RowMajor> Ja(nr, 7), Jb(nr, 7);
+  double* jac[] = {Ja.data(), Jb.data()};
+  EXPECT_TRUE(f.Evaluate(params, r.data(), jac));
+  Eigen::Matrix<double, Eigen::Dynamic, 14> J(nr, 14);
+  J << Ja, Jb;
+  NormalTerms t;
+  t.cost = 0.5 * r.squaredNorm();
+  t.gradient = J.transpose() * r;
+  t.hessian = J.transpose() * J;
+  // A cost alone (a trust-region candidate) must be the same cost.
+  Eigen::VectorXd r_only(nr);
+  EXPECT_TRUE(f.Evaluate(params, r_only.data(), nullptr));
+  EXPECT_NEAR(0.5 * r_only.squaredNorm(), t.cost, 1e-12 * t.cost);
+  return t;
+}
+
+std::vector<PointToSurfelBatchFactor::Item> random_items(std::mt19937& rng, int count, bool one_plane) {
+  std::uniform_real_distribution<double> u(-1, 1);
+  const Eigen::Vector3d plane_normal = Eigen::Vector3d(0.2, -0.3, 0.9).normalized();
+  std::vector<PointToSurfelBatchFactor::Item> items;
+  for (int k = 0; k < count; ++k) {
+    const Eigen::Vector3d n = one_plane ? plane_normal : Eigen::Vector3d(u(rng), u(rng), u(rng)).normalized();
+    items.push_back({10 * Eigen::Vector3d(u(rng), u(rng), u(rng)), n, Eigen::Vector3d(u(rng), u(rng), u(rng)),
+                     one_plane ? 0.0 : 0.5 * (u(rng) + 1), 20.0});
+  }
+  return items;
+}
+
+TEST(PointToSurfelBatchFactor, CompressedRowsKeepCostGradientAndGaussNewtonMatrix) {
+  std::mt19937 rng(14);
+  int trials = 0;
+  for (const bool one_plane : {false, true}) {
+    for (const int count : {14, 60, 400}) {
+      for (int trial = 0; trial < 3; ++trial) {
+        const auto [a, b] = random_state_pair(rng, trial == 0 ? 0.8 : 0.03);
+        const auto pa = pose_block(a), pb = pose_block(b);
+        const double* params[] = {pa.data(), pb.data()};
+        const auto items = random_items(rng, count, one_plane);
+        const PointToSurfelBatchFactor each(items, 2.0);
+        const PointToSurfelBatchFactor compressed(items, 2.0, PointToSurfelBatchFactor::Rows::kCompressed);
+        ASSERT_TRUE(compressed.compressed());
+        ASSERT_EQ(compressed.num_residuals(), PointToSurfelBatchFactor::kCompressedRows);
+        const NormalTerms e = normal_terms(each, params), c = normal_terms(compressed, params);
+        EXPECT_NEAR(c.cost, e.cost, 1e-12 * e.cost);
+        EXPECT_LT((c.gradient - e.gradient).norm(), 1e-11 * e.gradient.norm());
+        EXPECT_LT((c.hessian - e.hessian).norm(), 1e-11 * e.hessian.norm());
+        if (one_plane) {
+          // Every point on one plane at s = 0: J^T J has rank 3 (the plane's normal and two tilts), below
+          // the 12 tangent columns, so the factorisation meets zero pivots.
+          Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, 14, 14>> eig(e.hessian);
+          EXPECT_LT(eig.eigenvalues()[10], 1e-9 * eig.eigenvalues()[13]);
+        }
+        ++trials;
+      }
+    }
+  }
+  EXPECT_EQ(trials, 18);
+}
+
+TEST(PointToSurfelBatchFactor, FewPointsKeepTheirOwnRows) {
+  std::mt19937 rng(15);
+  const auto items = random_items(rng, PointToSurfelBatchFactor::kCompressedRows, false);
+  const PointToSurfelBatchFactor f(items, 2.0, PointToSurfelBatchFactor::Rows::kCompressed);
+  EXPECT_FALSE(f.compressed());
+  EXPECT_EQ(f.num_residuals(), PointToSurfelBatchFactor::kCompressedRows);
+}
+
+TEST(PointToSurfelBatchFactor, CeresSolvesCompressedAndPerPointRowsToTheSamePoses) {
+  // A segment pulled towards surfels from a perturbed start: the trust-region path depends on the rows
+  // only through J^T J, J^T r and ||r||, so both forms take the same steps up to rounding.
+  std::mt19937 rng(16);
+  std::uniform_real_distribution<double> u(-1, 1);
+  NavState a, b;
+  a.q_world_body = lie::exp_quat(Eigen::Vector3d(0.1, -0.05, 0.3));
+  b.q_world_body = a.q_world_body * lie::exp_quat(Eigen::Vector3d(0.01, 0.0, 0.04));
+  a.p_world_body = Eigen::Vector3d(1, 2, 0.5);
+  b.p_world_body = Eigen::Vector3d(1.6, 2.1, 0.52);
+  const auto pa = pose_block(a), pb = pose_block(b);
+  std::vector<PointToSurfelBatchFactor::Item> items;
+  for (int k = 0; k < 300; ++k) {
+    PointToSurfelBatchFactor::Item it{8 * Eigen::Vector3d(u(rng), u(rng), u(rng)),
+                                      Eigen::Vector3d(u(rng), u(rng), u(rng)).normalized(), Eigen::Vector3d::Zero(),
+                                      0.5 * (u(rng) + 1), 1.0};
+    // The surfel's mean: the point where the true poses put it, plus noise along the normal (the Huber branch
+    // is covered by the test above).
+    const PointToSurfelFactor probe(it.f_body, it.s, it.normal, Eigen::Vector3d::Zero(), 1.0);
+    const double* params[] = {pa.data(), pb.data()};
+    double r = 0;
+    ASSERT_TRUE(probe.Evaluate(params, &r, nullptr));
+    it.mean = r * it.normal + 0.01 * u(rng) * it.normal;
+    items.push_back(it);
+  }
+  std::vector<double> start_a = pa, start_b = pb;
+  start_a[0] += 0.05;
+  start_b[1] -= 0.04;
+  PoseManifold pm;
+  std::vector<std::vector<double>> solved;
+  std::vector<int> iterations;
+  for (const auto rows : {PointToSurfelBatchFactor::Rows::kEach, PointToSurfelBatchFactor::Rows::kCompressed}) {
+    std::vector<double> xa = start_a, xb = start_b;
+    ceres::Problem::Options po;
+    po.manifold_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
+    ceres::Problem problem(po);
+    problem.AddParameterBlock(xa.data(), 7, &pm);
+    problem.AddParameterBlock(xb.data(), 7, &pm);
+    problem.AddResidualBlock(new PointToSurfelBatchFactor(items, 0.1, rows), nullptr, xa.data(), xb.data());
+    ceres::Solver::Options so;
+    so.linear_solver_type = ceres::SPARSE_NORMAL_CHOLESKY;
+    so.max_num_iterations = 20;
+    so.logging_type = ceres::SILENT;
+    ceres::Solver::Summary summary;
+    ceres::Solve(so, &problem, &summary);
+    ASSERT_TRUE(summary.IsSolutionUsable());
+    iterations.push_back(static_cast<int>(summary.iterations.size()));
+    xa.insert(xa.end(), xb.begin(), xb.end());
+    solved.push_back(xa);
+  }
+  EXPECT_EQ(iterations[0], iterations[1]);
+  for (size_t i = 0; i < solved[0].size(); ++i) EXPECT_NEAR(solved[0][i], solved[1][i], 1e-9) << i;
+  // And the solve did move the poses: their position errors, 5 and 4 cm at the start, end near the noise.
+  const Eigen::Map<const Eigen::Vector3d> ta(pa.data()), tb(pb.data()), sa(solved[1].data()), sb(solved[1].data() + 7);
+  EXPECT_LT((sa - ta).norm(), 0.003);
+  EXPECT_LT((sb - tb).norm(), 0.003);
 }
 
 }  // namespace

@@ -86,19 +86,35 @@ class PointToSurfelFactor final : public ceres::SizedCostFunction<1, 7, 7> {
 /// Each residual keeps its own Huber loss (threshold `huber` in units of the weighted residual; <= 0: none),
 /// applied as r' = sign(r) sqrt(rho(r^2)), J' = J rho'(r^2) |r| / |r'|, whose cost 0.5 r'^2 = 0.5 rho(r^2) and
 /// gradient equal those of a PointToSurfelFactor with ceres::HuberLoss(huber).
+///
+/// Rows::kCompressed (with more than kCompressedRows points) replaces the K rows by kCompressedRows = 13 with
+/// the same cost, gradient and Gauss-Newton matrix: with A = [J | r] (K x 13, J in the two poses' 6 tangent
+/// columns each, after the Huber step), A^T A = R^T R for R = D^1/2 L^T P, the pivoted LDL^T = P A^T A P^T
+/// (robust for a singular A^T A, as in a corridor); the rows of R replace the K rows (the residual in
+/// column 13, the Jacobians in the first 12, the ambient 7th columns 0). Ceres' trust-region step depends on
+/// J and r only through J^T J, J^T r, ||r||^2 and J's column norms (the diagonal of J^T J), so the solver
+/// takes the same steps in exact arithmetic while its own per-row work (the evaluation checks, the
+/// manifold's product, J^T J, J x) is on 13 rows instead of K. Without Jacobians (a candidate's cost) row 0
+/// holds ||r|| and the others 0. A row then is not one point's residual: per-point rows need Rows::kEach.
 class PointToSurfelBatchFactor final : public ceres::CostFunction {
  public:
   struct Item {
     Eigen::Vector3d f_body, normal, mean;
     double s = 0, weight = 1;
   };
-  PointToSurfelBatchFactor(std::vector<Item> items, double huber);
+  enum class Rows { kEach, kCompressed };
+  static constexpr int kCompressedRows = 13;
+  PointToSurfelBatchFactor(std::vector<Item> items, double huber, Rows rows = Rows::kEach);
   bool Evaluate(double const* const* parameters, double* residuals, double** jacobians) const override;
   size_t size() const { return items_.size(); }
+  bool compressed() const { return compressed_; }
 
  private:
+  bool evaluate_compressed(double const* const* parameters, double* residuals, double** jacobians) const;
+
   std::vector<Item> items_;
   double huber_;
+  bool compressed_;
 };
 
 /// Point-to-surfel factor tied to one state (a point measured exactly at a state instant).
