@@ -50,19 +50,57 @@ struct Candidate {
   double distance = 0;
 };
 
+struct Visit {
+  VoxelKey key;
+  uint32_t slot = kNoNode;
+};
+
 /// The per-point query: stage (a) minus the cube test (done by the caller), stage (b), and the keep rule.
 class PointQuery {
  public:
   PointQuery(const NodeStore& store, const Eigen::Vector3d& f, double range, const AssociationOptions& o,
-             std::vector<SurfelMatch>& out)
-      : store_(store), f_(f), range_(range), o_(o), r2_(o.radius * o.radius), out_(out) {}
+             std::vector<SurfelMatch>& out, std::vector<Visit>& visits, bool defer)
+      : store_(store), f_(f), range_(range), o_(o), r2_(o.radius * o.radius), out_(out), visits_(visits),
+        defer_(defer && o.keep != AssociationKeep::kAll) {
+    visits_.clear();
+  }
 
   double r2() const { return r2_; }
   const Eigen::Vector3d& point() const { return f_; }
 
-  /// Stage (a) predicates on N and rho, then stage (b), for a node whose cube meets the sphere.
-  void evaluate(const VoxelKey& key, uint32_t slot) {
+  /// A node whose cube meets the sphere: evaluated at once, or when finish() reaches its depth (deferred).
+  void visit(const VoxelKey& key, uint32_t slot) {
     if (key.depth < o_.depth_min || key.depth > o_.depth_max) return;
+    if (defer_) {
+      visits_.push_back(Visit{key, slot});
+    } else {
+      evaluate(key, slot);
+    }
+  }
+
+  /// kFinest: appends the finest depth whose nearest surfel scores above min_score (kAll appends as it goes).
+  /// Deferred, the depths are evaluated finest first and the coarser ones only while none has matched: the
+  /// nearest surfel of a depth, the least (|d|, key), does not depend on the order its nodes are evaluated
+  /// in, so the result is that of evaluating every node (associate_all_nodes does, as the reference).
+  void finish() {
+    if (o_.keep == AssociationKeep::kAll) return;
+    for (int d = std::max(o_.depth_min, 0); d <= std::min(o_.depth_max, store_.depth_max); ++d) {
+      for (const Visit& v : visits_) {
+        if (v.key.depth == d) evaluate(v.key, v.slot);
+      }
+      const auto& best = best_[static_cast<size_t>(d)];
+      if (!best) continue;
+      SurfelMatch m = to_match(*best);
+      if (m.score > o_.min_score) {
+        out_.push_back(m);
+        return;
+      }
+    }
+  }
+
+ private:
+  /// Stage (a) predicates on N and rho, then stage (b).
+  void evaluate(const VoxelKey& key, uint32_t slot) {
     const Level& level = store_.level(key.depth);
     if ((load_tag(level.cache(slot)) >> 8) < static_cast<uint32_t>(o_.min_points)) return;
     const CachedSurfel s = cached_surfel(level, slot);
@@ -81,21 +119,6 @@ class PointQuery {
     }
   }
 
-  /// kFinest: appends the finest depth whose nearest surfel scores above min_score (kAll appends as it goes).
-  void finish() const {
-    if (o_.keep == AssociationKeep::kAll) return;
-    for (int d = std::max(o_.depth_min, 0); d <= std::min(o_.depth_max, store_.depth_max); ++d) {
-      const auto& best = best_[static_cast<size_t>(d)];
-      if (!best) continue;
-      SurfelMatch m = to_match(*best);
-      if (m.score > o_.min_score) {
-        out_.push_back(m);
-        return;
-      }
-    }
-  }
-
- private:
   static bool less(const VoxelKey& a, const VoxelKey& b) {
     return a.x != b.x ? a.x < b.x : (a.y != b.y ? a.y < b.y : a.z < b.z);
   }
@@ -119,12 +142,14 @@ class PointQuery {
   const AssociationOptions& o_;
   double r2_;
   std::vector<SurfelMatch>& out_;
+  std::vector<Visit>& visits_;
+  bool defer_;
   std::array<std::optional<Candidate>, kMaxDepth + 1> best_;
 };
 
 /// Visits the node, then every existing child whose cube meets the sphere.
 void descend(const NodeStore& store, PointQuery& q, int lowest, const VoxelKey& key, uint32_t slot) {
-  q.evaluate(key, slot);
+  q.visit(key, slot);
   const int child_depth = key.depth - 1;
   if (child_depth < lowest) return;
   const NodeLinks& links = store.level(key.depth).links(slot);
@@ -171,7 +196,8 @@ void associate_tree(const NodeStore& store, const Eigen::Vector3d& f, double ran
   if (!f.allFinite() || store.top.empty()) return;
   const double e = store.edge(store.depth_max);
   if (!(f.cwiseAbs().maxCoeff() <= store.extent() + e)) return;
-  PointQuery q(store, f, range, o, out);
+  thread_local std::vector<Visit> visits;
+  PointQuery q(store, f, range, o, out, visits, true);
   const int lowest = std::max(o.depth_min, store.depth_min);
   const auto [x0, x1] = axis_candidates(f.x(), o.radius, e);
   const auto [y0, y1] = axis_candidates(f.y(), o.radius, e);
@@ -193,10 +219,11 @@ void associate_tree(const NodeStore& store, const Eigen::Vector3d& f, double ran
 void associate_all_nodes(const NodeStore& store, const Eigen::Vector3d& f, double range, const AssociationOptions& o,
                          std::vector<SurfelMatch>& out) {
   if (!f.allFinite()) return;
-  PointQuery q(store, f, range, o, out);
+  std::vector<Visit> visits;
+  PointQuery q(store, f, range, o, out, visits, false);
   visit_nodes(store, [&](const VoxelKey& key, uint32_t slot) {
     if (cube_distance2(voxel_lower(key, store.leaf_size), voxel_upper(key, store.leaf_size), f) <= q.r2()) {
-      q.evaluate(key, slot);
+      q.visit(key, slot);
     }
   });
   q.finish();

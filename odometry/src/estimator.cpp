@@ -182,7 +182,6 @@ struct Estimator::Impl {
   /// Keyframes leave the map until at most keyframes.max_in_map are in it: superseded ones first, then the
   /// farthest from `p_robot`.
   void bound_map_keyframes(const Eigen::Vector3d& p_robot);
-  Pose pose_at(const WindowScan& scan, const FactorPoint& p);
   std::shared_ptr<PointCloud> deskew_to_end(const WindowScan& scan);
 };
 
@@ -357,12 +356,6 @@ Result<ScanReport> Estimator::Impl::process_initialized(const ScanBundle& b) {
   return report;
 }
 
-Pose Estimator::Impl::pose_at(const WindowScan&, const FactorPoint& p) {
-  const StateSlot& a = state(p.state);
-  const StateSlot& b = state(p.state + 1);
-  return lie::interpolate(a.x.T_world_body(), b.x.T_world_body(), p.s);
-}
-
 void Estimator::Impl::associate(ScanReport& report, bool all_scans) {
   // The newest scan is re-associated every round (METHOD.md step 7); older scans, whose states move
   // little once they have been solved, only in the first round of each bundle.
@@ -371,11 +364,19 @@ void Estimator::Impl::associate(ScanReport& report, bool all_scans) {
   std::vector<double> ranges;
   std::vector<std::pair<size_t, size_t>> owner;  // (scan, point)
   const size_t first = all_scans ? 0 : scans.size() - 1;
+  // Each point at its time between its two states (eq. 7), one interpolator per state pair: Log(R_a^T R_b)
+  // once, not per point.
+  std::vector<std::optional<lie::Interpolator>> segments(states.size());
+  const auto segment = [&](uint64_t id) -> const lie::Interpolator& {
+    auto& seg = segments[static_cast<size_t>(id - base_id)];
+    if (!seg) seg.emplace(state(id).x.T_world_body(), state(id + 1).x.T_world_body());
+    return *seg;
+  };
   for (size_t si = first; si < scans.size(); ++si) {
     WindowScan& scan = scans[si];
     for (size_t pi = 0; pi < scan.points.size(); ++pi) {
       const FactorPoint& p = scan.points[pi];
-      world.push_back(pose_at(scan, p) * p.f_body);
+      world.push_back(segment(p.state).at(p.s) * p.f_body);
       ranges.push_back(p.range);
       owner.emplace_back(si, pi);
     }
