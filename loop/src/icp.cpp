@@ -6,8 +6,10 @@
 //   dr/dphi = (p x a)^T,   dr/drho = a^T.
 // Each iteration solves (sum w J^T J) delta = -(sum w J^T r) and sets T <- T (+) delta.
 #include <cmath>
+#include <cstdint>
 #include <limits>
 #include <string>
+#include <vector>
 
 #include <Eigen/Cholesky>
 #include <Eigen/Eigenvalues>
@@ -41,16 +43,18 @@ struct NormalEquations {
 /// The sums are bitwise reproducible: the source is cut into the same chunks and the partial sums joined
 /// in the same tree on every run, whatever the scheduling and the number of threads
 /// (parallel_deterministic_reduce with a simple_partitioner), so a loaded machine gives the same ICP result.
+/// `match`: per source point its target match (SIZE_MAX: none), in: the previous iteration's, which narrow
+/// the nearest-point searches without changing their answers, out: this one's.
 NormalEquations accumulate(const Points& source, const IcpTarget& target, const Pose& T, double max_distance,
-                           RobustKernel kernel, double kernel_scale) {
+                           RobustKernel kernel, double kernel_scale, std::vector<size_t>& match) {
   const Eigen::Matrix3d R = T.R();
   const Points& q_pts = target.points();
   // The correspondences first, then the normals they need (computed once per target), then the sums.
-  std::vector<size_t> match(source.size(), SIZE_MAX);
+  match.resize(source.size(), SIZE_MAX);
   tbb::parallel_for(tbb::blocked_range<size_t>(0, source.size(), 512), [&](const tbb::blocked_range<size_t>& range) {
     for (size_t i = range.begin(); i != range.end(); ++i) {
       size_t j = 0;
-      if (target.nearest(R * source[i] + T.p, max_distance, j)) match[i] = j;
+      match[i] = target.nearest(R * source[i] + T.p, max_distance, j, match[i]) ? j : SIZE_MAX;
     }
   });
   target.prepare_normals(match);
@@ -84,12 +88,12 @@ NormalEquations accumulate(const Points& source, const IcpTarget& target, const 
 
 /// Runs one stage of the schedule; returns false (with a message) when the system cannot be solved.
 bool run_stage(const Points& source, const IcpTarget& target, double distance, const IcpOptions& options,
-               IcpResult& result, bool& stage_converged) {
+               IcpResult& result, bool& stage_converged, std::vector<size_t>& match) {
   stage_converged = false;
   const double kernel_scale = options.kernel_scale_ratio * distance;
   for (int it = 0; it < options.max_iterations; ++it) {
     const NormalEquations ne =
-        accumulate(source, target, result.T_target_source, distance, options.kernel, kernel_scale);
+        accumulate(source, target, result.T_target_source, distance, options.kernel, kernel_scale, match);
     ++result.iterations;
     if (ne.count < static_cast<size_t>(options.min_correspondences)) {
       result.message = std::to_string(ne.count) + " correspondences within " + std::to_string(distance) +
@@ -115,10 +119,11 @@ bool run_stage(const Points& source, const IcpTarget& target, double distance, c
 }
 
 /// Inliers, fitness and information at the final pose, with the final stage's distance.
-void final_statistics(const Points& source, const IcpTarget& target, const IcpOptions& options, IcpResult& result) {
+void final_statistics(const Points& source, const IcpTarget& target, const IcpOptions& options, IcpResult& result,
+                      std::vector<size_t>& match) {
   const double distance = options.correspondence_distances.back();
   const NormalEquations ne = accumulate(source, target, result.T_target_source, distance, options.kernel,
-                                        options.kernel_scale_ratio * distance);
+                                        options.kernel_scale_ratio * distance, match);
   result.inliers = ne.count;
   result.inlier_ratio = static_cast<double>(ne.count) / static_cast<double>(source.size());
   result.fitness = ne.count > 0 ? std::sqrt(ne.sum_r2 / static_cast<double>(ne.count)) : 0.0;
@@ -144,10 +149,11 @@ Result<IcpResult> register_point_to_plane(const Points& source_points, const Icp
   // (A target with fewer usable normals than min_correspondences fails in the first stage, naming the
   // correspondences it found; counting the normals up front would compute all of them.)
   bool stage_converged = false;
+  std::vector<size_t> match(source.size(), SIZE_MAX);  // each iteration's matches, the next one's hints
   for (double distance : options.correspondence_distances) {
-    if (!run_stage(source, target, distance, options, result, stage_converged)) return result;
+    if (!run_stage(source, target, distance, options, result, stage_converged, match)) return result;
   }
-  final_statistics(source, target, options, result);
+  final_statistics(source, target, options, result, match);
   result.converged = stage_converged;
   if (!stage_converged) {
     result.message = "no convergence within " + std::to_string(options.max_iterations) + " iterations of the final stage";

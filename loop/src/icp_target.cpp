@@ -107,9 +107,9 @@ void IcpTarget::prepare_normals(const std::vector<size_t>& indices) const {
 
 const Eigen::Vector3d& IcpTarget::normal(size_t j) const { return impl_->normals[j]; }
 
-bool IcpTarget::nearest(const Eigen::Vector3d& p_target, double max_distance, size_t& index) const {
+bool IcpTarget::nearest(const Eigen::Vector3d& p_target, double max_distance, size_t& index, size_t hint) const {
   double d2 = 0;
-  return impl_->tree.nearest(p_target, max_distance * max_distance, index, d2);
+  return impl_->tree.nearest(p_target, max_distance * max_distance, index, d2, hint);
 }
 
 }  // namespace slict::loop

@@ -1,7 +1,11 @@
 #pragma once
 // A static nanoflann k-d tree over a vector of 3-D points (internal to slict_loop: nanoflann stays out
 // of the public headers). Queries are const and safe from several threads.
+#include <algorithm>
+#include <cmath>
 #include <cstddef>
+#include <cstdint>
+#include <limits>
 #include <memory>
 #include <vector>
 
@@ -25,13 +29,49 @@ class PointKdTree {
     return tree_.knnSearch(q.data(), k, indices, distances_sq);
   }
 
-  /// The nearest point within sqrt(max_distance_sq), or false.
-  bool nearest(const Eigen::Vector3d& q, double max_distance_sq, size_t& index, double& distance_sq) const {
-    if (knn(q, 1, &index, &distance_sq) == 0) return false;
-    return distance_sq <= max_distance_sq;
+  /// The nearest point within sqrt(max_distance_sq), or false: the point knn(q, 1) finds (the first one the
+  /// search meets among equally near ones), when it lies that close. The search keeps to the ball: it starts
+  /// with the bound as its worst distance, and with `hint` (any point index, SIZE_MAX for none) with that
+  /// point's distance when it is nearer, so it skips every part of the tree farther than that. Only parts
+  /// holding no point nearer than the bound are skipped, and the parts searched are met in the same order, so
+  /// the answer is knn's.
+  bool nearest(const Eigen::Vector3d& q, double max_distance_sq, size_t& index, double& distance_sq,
+               size_t hint = SIZE_MAX) const {
+    if (size() == 0) return false;
+    // Strictly nearer than the bound is taken (nanoflann's test): just above max_distance_sq, and above the
+    // hint's distance by more than the rounding of the tree's own sum of squares.
+    double bound = std::nextafter(max_distance_sq, std::numeric_limits<double>::infinity());
+    if (hint < size()) {
+      const double d = ((*adaptor_.points)[hint] - q).squaredNorm();
+      bound = std::min(bound, std::nextafter(d * (1.0 + 1e-9), std::numeric_limits<double>::infinity()));
+    }
+    NearestWithin result{bound};
+    tree_.findNeighbors(result, q.data(), nanoflann::SearchParams());
+    if (!result.found) return false;
+    index = result.index;
+    distance_sq = result.bound;
+    return true;
   }
 
  private:
+  /// A nanoflann result set of one: the nearest point strictly within `bound` (squared), the first met
+  /// among equals, as KNNResultSet(1) keeps it.
+  struct NearestWithin {
+    double bound;
+    size_t index = SIZE_MAX;
+    bool found = false;
+    double worstDist() const { return bound; }
+    bool addPoint(double dist, size_t i) {
+      if (dist < bound) {
+        bound = dist;
+        index = i;
+        found = true;
+      }
+      return true;
+    }
+    bool full() const { return found; }
+  };
+
   struct Adaptor {
     const std::vector<Eigen::Vector3d>* points;
     size_t kdtree_get_point_count() const { return points->size(); }

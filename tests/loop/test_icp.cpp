@@ -3,7 +3,10 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
+#include <limits>
+#include <random>
 
 #include <Eigen/Eigenvalues>
 
@@ -91,6 +94,54 @@ TEST(Icp, NormalsComputedOnDemandGiveTheResultOfAllNormalsUpFront) {
   const Points& ln = lazy.normals();
   const Points& en = eager.normals();
   for (size_t j = 0; j < lazy.size(); ++j) ASSERT_EQ(ln[j], en[j]) << j;
+}
+
+TEST(Icp, NearestIsTheBruteForceNearestWithAndWithoutHints) {
+  // A grid target (spacing 0.1 m) makes exact ties: a query at a cell's centre has 8 equally near points,
+  // one on a face 2. Every answer must be a nearest point within the bound, and the same index whatever
+  // the hint (none, the answer itself, a far point, a neighbour).
+  Points grid;
+  for (int x = 0; x < 20; ++x)
+    for (int y = 0; y < 20; ++y)
+      for (int z = 0; z < 5; ++z) grid.emplace_back(0.1 * x, 0.1 * y, 0.1 * z);
+  IcpOptions options;
+  options.normal_neighbours = 5;
+  const IcpTarget target = build_target(grid, options);
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> u(-0.3, 2.3);
+  std::uniform_int_distribution<size_t> any(0, grid.size() - 1);
+  int found = 0, ties = 0;
+  for (int k = 0; k < 3000; ++k) {
+    Eigen::Vector3d q(u(rng), u(rng), 0.5 * u(rng));
+    if (k % 3 == 0) q = 0.1 * (q / 0.1).array().floor().matrix() + Eigen::Vector3d::Constant(0.05);  // a centre
+    if (k % 3 == 1) q = 0.1 * (q / 0.1).array().round().matrix() + Eigen::Vector3d(0.05, 0, 0);     // a face
+    const double max_distance = k % 2 == 0 ? 0.3 : 0.07;
+    double best = std::numeric_limits<double>::infinity();
+    int at_best = 0;
+    for (const auto& g : grid) {
+      const double d = (g - q).norm();
+      if (d < best - 1e-12) {
+        best = d;
+        at_best = 1;
+      } else if (std::abs(d - best) <= 1e-12) {
+        ++at_best;
+      }
+    }
+    size_t plain = SIZE_MAX;
+    const bool ok = target.nearest(q, max_distance, plain);
+    ASSERT_EQ(ok, best <= max_distance) << k;
+    if (!ok) continue;
+    ++found;
+    if (at_best > 1) ++ties;
+    ASSERT_NEAR((grid[plain] - q).norm(), best, 1e-12) << k;
+    for (const size_t hint : {plain, any(rng), (plain + 1) % grid.size(), size_t{SIZE_MAX}}) {
+      size_t hinted = SIZE_MAX;
+      ASSERT_TRUE(target.nearest(q, max_distance, hinted, hint)) << k;
+      ASSERT_EQ(hinted, plain) << k << " hint " << hint;
+    }
+  }
+  EXPECT_GT(found, 1000);
+  EXPECT_GT(ties, 500);
 }
 
 TEST(Icp, ConvergenceBasin) {

@@ -7,6 +7,7 @@
 //   T (+) [phi; rho] = (R Exp(phi), t + R rho), phi in rad, rho in m, both in the source frame,
 // so T_target_source (+) delta composes on the right, and relative poses share the same tangent.
 #include <cstddef>
+#include <cstdint>
 #include <memory>
 #include <string>
 #include <vector>
@@ -50,8 +51,9 @@ class IcpTarget {
   void prepare_normals(const std::vector<size_t>& indices) const;
   /// The normal of target point j; prepare_normals() must have covered j.
   const Eigen::Vector3d& normal(size_t j) const;
-  /// Index of the nearest target point within max_distance (m), or false.
-  bool nearest(const Eigen::Vector3d& p_target, double max_distance, size_t& index) const;
+  /// Index of the nearest target point within max_distance (m), or false. `hint`: a target index likely
+  /// near (the previous iteration's match) that narrows the search; the answer does not depend on it.
+  bool nearest(const Eigen::Vector3d& p_target, double max_distance, size_t& index, size_t hint = SIZE_MAX) const;
 
  private:
   struct Impl;
