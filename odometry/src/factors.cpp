@@ -359,7 +359,8 @@ bool PointToSurfelBatchFactor::evaluate_compressed(double const* const* paramete
   }
   Matrix13 G;
   G.noalias() = At * At.transpose();
-  // G = P^T L D L^T P, so R = D^1/2 L^T P has R^T R = G (D >= 0 for a Gram matrix; rounding is clamped).
+  // The pivoted LDL^T of G: R = D^1/2 L^T with the pivoting undone on its columns has R^T R = G (D >= 0 for a
+  // Gram matrix; rounding below 0 is clamped). tests/odometry: the cost, J^T r and J^T J of both forms agree.
   const Eigen::LDLT<Matrix13, Eigen::Lower> ldlt(G);
   const Vector13 d = ldlt.vectorD().cwiseMax(0.0).cwiseSqrt();
   const Matrix13 DU = d.asDiagonal() * Matrix13(ldlt.matrixU());
