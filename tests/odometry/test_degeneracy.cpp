@@ -203,6 +203,44 @@ TEST(PositionProjectedFactor, JacobiansMatchNumericAndDegenerateMotionIsInvisibl
   }
 }
 
+TEST(PositionProjectedFactor, OverCompressedRowsKeepsThePerPointCostGradientAndGaussNewtonMatrix) {
+  // The estimator projects the compressed batch (factors.hpp Rows::kCompressed): the projection is linear
+  // in the Jacobian, so J^T J, J^T r and the cost must be those of the projected per-point rows.
+  std::mt19937 rng(6);
+  std::uniform_real_distribution<double> u(-1, 1);
+  for (int trial = 0; trial < 10; ++trial) {
+    const Eigen::Quaterniond qa = lie::exp_quat(Vector3d(u(rng), u(rng), u(rng)));
+    const Eigen::Quaterniond qb = qa * lie::exp_quat(0.05 * Vector3d(u(rng), u(rng), u(rng)));
+    const Vector3d pa = 10 * Vector3d(u(rng), u(rng), u(rng)), pb = pa + Vector3d(u(rng), u(rng), u(rng));
+    const Vector3d d = Vector3d(u(rng), u(rng), u(rng)).normalized();
+    const Eigen::Matrix3d P = Eigen::Matrix3d::Identity() - d * d.transpose();
+    const Vector3d p0a = pa + 0.3 * Vector3d(u(rng), u(rng), u(rng));
+    const Vector3d p0b = pb + 0.3 * Vector3d(u(rng), u(rng), u(rng));
+    std::vector<PointToSurfelBatchFactor::Item> items;
+    for (int i = 0; i < 80; ++i) {
+      items.push_back({20 * Vector3d(u(rng), u(rng), u(rng)), Vector3d(u(rng), u(rng), u(rng)).normalized(),
+                       Vector3d(u(rng), u(rng), u(rng)), 0.5 * (u(rng) + 1), 1.5});
+    }
+    const PositionProjectedFactor each(std::make_unique<PointToSurfelBatchFactor>(items, 20.0), P, p0a, p0b);
+    const PositionProjectedFactor compressed(
+        std::make_unique<PointToSurfelBatchFactor>(items, 20.0, PointToSurfelBatchFactor::Rows::kCompressed), P, p0a,
+        p0b);
+    ASSERT_EQ(compressed.num_residuals(), PointToSurfelBatchFactor::kCompressedRows);
+    const auto A = pose_block(qa, pa), B = pose_block(qb, pb);
+    RowJacobian ea, eb, ca, cb;
+    const Eigen::VectorXd re = evaluate(each, A, B, &ea, &eb), rc = evaluate(compressed, A, B, &ca, &cb);
+    Eigen::MatrixXd Je(re.size(), 14), Jc(rc.size(), 14);
+    Je << ea, eb;
+    Jc << ca, cb;
+    EXPECT_NEAR(rc.squaredNorm(), re.squaredNorm(), 1e-12 * re.squaredNorm());
+    EXPECT_LT((Jc.transpose() * rc - Je.transpose() * re).norm(), 1e-11 * (Je.transpose() * re).norm());
+    EXPECT_LT((Jc.transpose() * Jc - Je.transpose() * Je).norm(), 1e-11 * (Je.transpose() * Je).norm());
+    // No information along d in the compressed rows either.
+    EXPECT_LT((ca.leftCols<3>() * d).cwiseAbs().maxCoeff(), 1e-9 * ca.cwiseAbs().maxCoeff());
+    EXPECT_LT((cb.leftCols<3>() * d).cwiseAbs().maxCoeff(), 1e-9 * cb.cwiseAbs().maxCoeff());
+  }
+}
+
 TEST(PositionProjectedFactor, LeftAsItIsWhenNothingIsDegenerate) {
   const auto A = pose_block(Eigen::Quaterniond::Identity(), Vector3d(1, 2, 3));
   DegeneracyAnalysis none;

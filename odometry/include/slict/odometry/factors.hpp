@@ -95,7 +95,9 @@ class PointToSurfelFactor final : public ceres::SizedCostFunction<1, 7, 7> {
 /// J and r only through J^T J, J^T r, ||r||^2 and J's column norms (the diagonal of J^T J), so the solver
 /// takes the same steps in exact arithmetic while its own per-row work (the evaluation checks, the
 /// manifold's product, J^T J, J x) is on 13 rows instead of K. Without Jacobians (a candidate's cost) row 0
-/// holds ||r|| and the others 0. A row then is not one point's residual: per-point rows need Rows::kEach.
+/// holds ||r|| and the others 0. A row then is not one point's residual: per-point rows need Rows::kEach. Nor
+/// are the Jacobian rows the derivatives of the residual rows (R itself moves with the poses), so Ceres'
+/// gradient checker does not apply to the compressed form; tests/odometry compare its normal equations.
 class PointToSurfelBatchFactor final : public ceres::CostFunction {
  public:
   struct Item {
