@@ -58,11 +58,12 @@ struct Visit {
 /// The per-point query: stage (a) minus the cube test (done by the caller), stage (b), and the keep rule.
 class PointQuery {
  public:
+  /// `deferred`: kFinest's nodes wait there for finish() (cleared here); null: every node is evaluated at once.
   PointQuery(const NodeStore& store, const Eigen::Vector3d& f, double range, const AssociationOptions& o,
-             std::vector<SurfelMatch>& out, std::vector<Visit>& visits, bool defer)
-      : store_(store), f_(f), range_(range), o_(o), r2_(o.radius * o.radius), out_(out), visits_(visits),
-        defer_(defer && o.keep != AssociationKeep::kAll) {
-    visits_.clear();
+             std::vector<SurfelMatch>& out, std::vector<Visit>* deferred)
+      : store_(store), f_(f), range_(range), o_(o), r2_(o.radius * o.radius), out_(out),
+        deferred_(o.keep == AssociationKeep::kAll ? nullptr : deferred) {
+    if (deferred_) deferred_->clear();
   }
 
   double r2() const { return r2_; }
@@ -71,8 +72,8 @@ class PointQuery {
   /// A node whose cube meets the sphere: evaluated at once, or when finish() reaches its depth (deferred).
   void visit(const VoxelKey& key, uint32_t slot) {
     if (key.depth < o_.depth_min || key.depth > o_.depth_max) return;
-    if (defer_) {
-      visits_.push_back(Visit{key, slot});
+    if (deferred_) {
+      deferred_->push_back(Visit{key, slot});
     } else {
       evaluate(key, slot);
     }
@@ -85,8 +86,10 @@ class PointQuery {
   void finish() {
     if (o_.keep == AssociationKeep::kAll) return;
     for (int d = std::max(o_.depth_min, 0); d <= std::min(o_.depth_max, store_.depth_max); ++d) {
-      for (const Visit& v : visits_) {
-        if (v.key.depth == d) evaluate(v.key, v.slot);
+      if (deferred_) {
+        for (const Visit& v : *deferred_) {
+          if (v.key.depth == d) evaluate(v.key, v.slot);
+        }
       }
       const auto& best = best_[static_cast<size_t>(d)];
       if (!best) continue;
@@ -142,8 +145,7 @@ class PointQuery {
   const AssociationOptions& o_;
   double r2_;
   std::vector<SurfelMatch>& out_;
-  std::vector<Visit>& visits_;
-  bool defer_;
+  std::vector<Visit>* deferred_;
   std::array<std::optional<Candidate>, kMaxDepth + 1> best_;
 };
 
@@ -196,8 +198,8 @@ void associate_tree(const NodeStore& store, const Eigen::Vector3d& f, double ran
   if (!f.allFinite() || store.top.empty()) return;
   const double e = store.edge(store.depth_max);
   if (!(f.cwiseAbs().maxCoeff() <= store.extent() + e)) return;
-  thread_local std::vector<Visit> visits;
-  PointQuery q(store, f, range, o, out, visits, true);
+  thread_local std::vector<Visit> deferred;
+  PointQuery q(store, f, range, o, out, &deferred);
   const int lowest = std::max(o.depth_min, store.depth_min);
   const auto [x0, x1] = axis_candidates(f.x(), o.radius, e);
   const auto [y0, y1] = axis_candidates(f.y(), o.radius, e);
@@ -219,8 +221,7 @@ void associate_tree(const NodeStore& store, const Eigen::Vector3d& f, double ran
 void associate_all_nodes(const NodeStore& store, const Eigen::Vector3d& f, double range, const AssociationOptions& o,
                          std::vector<SurfelMatch>& out) {
   if (!f.allFinite()) return;
-  std::vector<Visit> visits;
-  PointQuery q(store, f, range, o, out, visits, false);
+  PointQuery q(store, f, range, o, out, nullptr);
   visit_nodes(store, [&](const VoxelKey& key, uint32_t slot) {
     if (cube_distance2(voxel_lower(key, store.leaf_size), voxel_upper(key, store.leaf_size), f) <= q.r2()) {
       q.visit(key, slot);
