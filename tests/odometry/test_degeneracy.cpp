@@ -158,24 +158,40 @@ void expect_jacobians_match(const ceres::CostFunction& f, const std::vector<doub
   }
 }
 
+/// Two poses, a degenerate direction d with its projector P, linearisation positions 0.3 m away (so the
+/// projection matters), and `count` points between the poses (weights that put some residuals beyond a
+/// Huber threshold of 20).
+struct ProjectionCase {
+  Eigen::Quaterniond qa, qb;
+  Vector3d pa, pb, d, p0a, p0b;
+  Eigen::Matrix3d P;
+  std::vector<PointToSurfelBatchFactor::Item> items;
+};
+
+ProjectionCase random_projection_case(std::mt19937& rng, double turn, int count) {
+  std::uniform_real_distribution<double> u(-1, 1);
+  ProjectionCase c;
+  c.qa = lie::exp_quat(Vector3d(u(rng), u(rng), u(rng)));
+  c.qb = c.qa * lie::exp_quat(turn * Vector3d(u(rng), u(rng), u(rng)));
+  c.pa = 10 * Vector3d(u(rng), u(rng), u(rng));
+  c.pb = c.pa + Vector3d(u(rng), u(rng), u(rng));
+  c.d = Vector3d(u(rng), u(rng), u(rng)).normalized();
+  c.P = Eigen::Matrix3d::Identity() - c.d * c.d.transpose();
+  c.p0a = c.pa + 0.3 * Vector3d(u(rng), u(rng), u(rng));
+  c.p0b = c.pb + 0.3 * Vector3d(u(rng), u(rng), u(rng));
+  for (int i = 0; i < count; ++i) {
+    c.items.push_back({20 * Vector3d(u(rng), u(rng), u(rng)), Vector3d(u(rng), u(rng), u(rng)).normalized(),
+                       Vector3d(u(rng), u(rng), u(rng)), 0.5 * (u(rng) + 1), 1.5});
+  }
+  return c;
+}
+
 TEST(PositionProjectedFactor, JacobiansMatchNumericAndDegenerateMotionIsInvisible) {
   std::mt19937 rng(5);
-  std::uniform_real_distribution<double> u(-1, 1);
   for (int trial = 0; trial < 20; ++trial) {
-    const Eigen::Quaterniond qa = lie::exp_quat(Vector3d(u(rng), u(rng), u(rng)));
-    const Eigen::Quaterniond qb = qa * lie::exp_quat(0.5 * Vector3d(u(rng), u(rng), u(rng)));
-    const Vector3d pa = 10 * Vector3d(u(rng), u(rng), u(rng)), pb = pa + Vector3d(u(rng), u(rng), u(rng));
-    const Vector3d d = Vector3d(u(rng), u(rng), u(rng)).normalized();
-    const Eigen::Matrix3d P = Eigen::Matrix3d::Identity() - d * d.transpose();
-    // Linearised 0.3 m away from the evaluation point, so the projection matters.
-    const Vector3d p0a = pa + 0.3 * Vector3d(u(rng), u(rng), u(rng));
-    const Vector3d p0b = pb + 0.3 * Vector3d(u(rng), u(rng), u(rng));
     // One point (eq. 7) and a batch of points with the Huber loss inside (some residuals beyond it).
-    std::vector<PointToSurfelBatchFactor::Item> items;
-    for (int i = 0; i < 5; ++i) {
-      items.push_back({20 * Vector3d(u(rng), u(rng), u(rng)), Vector3d(u(rng), u(rng), u(rng)).normalized(),
-                       Vector3d(u(rng), u(rng), u(rng)), 0.5 * (u(rng) + 1), 1.5});
-    }
+    const ProjectionCase c = random_projection_case(rng, 0.5, 5);
+    const auto& [qa, qb, pa, pb, d, p0a, p0b, P, items] = c;
     const auto& it = items.front();
     std::vector<std::pair<std::unique_ptr<ceres::CostFunction>, std::unique_ptr<ceres::CostFunction>>> cases;
     cases.emplace_back(std::make_unique<PointToSurfelFactor>(it.f_body, it.s, it.normal, it.mean, it.weight),
@@ -207,20 +223,9 @@ TEST(PositionProjectedFactor, OverCompressedRowsKeepsThePerPointCostGradientAndG
   // The estimator projects the compressed batch (factors.hpp Rows::kCompressed): the projection is linear
   // in the Jacobian, so J^T J, J^T r and the cost must be those of the projected per-point rows.
   std::mt19937 rng(6);
-  std::uniform_real_distribution<double> u(-1, 1);
   for (int trial = 0; trial < 10; ++trial) {
-    const Eigen::Quaterniond qa = lie::exp_quat(Vector3d(u(rng), u(rng), u(rng)));
-    const Eigen::Quaterniond qb = qa * lie::exp_quat(0.05 * Vector3d(u(rng), u(rng), u(rng)));
-    const Vector3d pa = 10 * Vector3d(u(rng), u(rng), u(rng)), pb = pa + Vector3d(u(rng), u(rng), u(rng));
-    const Vector3d d = Vector3d(u(rng), u(rng), u(rng)).normalized();
-    const Eigen::Matrix3d P = Eigen::Matrix3d::Identity() - d * d.transpose();
-    const Vector3d p0a = pa + 0.3 * Vector3d(u(rng), u(rng), u(rng));
-    const Vector3d p0b = pb + 0.3 * Vector3d(u(rng), u(rng), u(rng));
-    std::vector<PointToSurfelBatchFactor::Item> items;
-    for (int i = 0; i < 80; ++i) {
-      items.push_back({20 * Vector3d(u(rng), u(rng), u(rng)), Vector3d(u(rng), u(rng), u(rng)).normalized(),
-                       Vector3d(u(rng), u(rng), u(rng)), 0.5 * (u(rng) + 1), 1.5});
-    }
+    const ProjectionCase c = random_projection_case(rng, 0.05, 80);
+    const auto& [qa, qb, pa, pb, d, p0a, p0b, P, items] = c;
     const PositionProjectedFactor each(std::make_unique<PointToSurfelBatchFactor>(items, 20.0), P, p0a, p0b);
     const PositionProjectedFactor compressed(
         std::make_unique<PointToSurfelBatchFactor>(items, 20.0, PointToSurfelBatchFactor::Rows::kCompressed), P, p0a,
