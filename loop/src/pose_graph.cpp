@@ -7,6 +7,8 @@
 #include <cmath>
 #include <memory>
 
+#include <omp.h>
+
 #include <Eigen/Eigenvalues>
 #include <ceres/autodiff_cost_function.h>
 #include <ceres/loss_function.h>
@@ -101,6 +103,28 @@ ceres::LossFunction* make_loss(RobustKernel kernel, double scale) {
 struct NodeBlocks {
   std::vector<Eigen::Quaterniond> q;
   std::vector<Eigen::Vector3d> p;
+};
+
+/// CHOLMOD's supernodal factorisation runs short loops (zeroing and scattering into each supernode) in OpenMP teams
+/// of a size fixed when it was built (CHOLMOD_OMP_NUM_THREADS, 4 in Debian 12's libcholmod3) whatever the machine
+/// has. On a large pose graph waking and parking those threads cost more than the loops: the last solve of the hour's
+/// soak graph (3636 nodes) took 0.73 s of CPU and 0.66 s of wall time with them, 0.61 and 0.58 s without, and the
+/// loop server's replay of the hour 17 % less CPU (BENCHMARK.md "The loop server's pose graph"). With options.num_threads 1 the solve keeps to the calling thread: OpenMP's
+/// max-active-levels, an ICV of the calling thread, is 0 while it runs (every parallel region then has one thread)
+/// and restored after. The loops write disjoint entries, so the factor is the same either way.
+class SerialOpenMp {
+ public:
+  explicit SerialOpenMp(bool serial) : previous_(serial ? omp_get_max_active_levels() : -1) {
+    if (serial) omp_set_max_active_levels(0);
+  }
+  ~SerialOpenMp() {
+    if (previous_ >= 0) omp_set_max_active_levels(previous_);
+  }
+  SerialOpenMp(const SerialOpenMp&) = delete;
+  SerialOpenMp& operator=(const SerialOpenMp&) = delete;
+
+ private:
+  int previous_;
 };
 
 void configure_solver(const PoseGraphOptions& options, ceres::Solver::Options& solver) {
@@ -233,7 +257,10 @@ Result<PoseGraphResult> PoseGraph::solve(const PoseGraphOptions& options) const 
     ceres::Solver::Options solver_options;
     configure_solver(options, solver_options);
     ceres::Solver::Summary summary;
-    ceres::Solve(solver_options, &problem, &summary);
+    {
+      const SerialOpenMp serial(options.num_threads == 1);
+      ceres::Solve(solver_options, &problem, &summary);
+    }
     if (!summary.IsSolutionUsable()) {
       return make_error(ErrorCode::kFailed, "pose graph: Ceres found no usable solution: " + summary.message);
     }

@@ -8,6 +8,8 @@
 #include <cstdio>
 #include <random>
 
+#include <omp.h>
+
 #include "sim_scene.hpp"
 #include "slict/interfaces/lie.hpp"
 #include "slict/loop/pose_graph.hpp"
@@ -162,6 +164,25 @@ TEST(PoseGraph, OdometryOnlyKeepsTheChain) {
   for (size_t i = 0; i < s.odometry.size(); ++i) {
     EXPECT_LT((result->poses[i].second.p - s.odometry[i].p).norm(), 1e-6) << i;
   }
+}
+
+TEST(PoseGraph, TheCallersOpenMpSettingIsRestoredAfterASolve) {
+  // With num_threads 1 the solve runs CHOLMOD's OpenMP regions on the calling thread (max-active-levels 0 while
+  // it runs, pose_graph.cpp) and leaves the caller's setting as it found it; other thread counts leave it alone.
+  Scenario s = make_scenario();
+  add_true_loops(s);
+  const int before = omp_get_max_active_levels();
+  for (const int levels : {1, 3, 0}) {
+    omp_set_max_active_levels(levels);
+    for (const int threads : {1, 2}) {
+      PoseGraphOptions options;
+      options.num_threads = threads;
+      ASSERT_TRUE(s.graph.solve(options).ok());
+      EXPECT_EQ(omp_get_max_active_levels(), std::min(levels, omp_get_supported_active_levels()))
+          << "levels " << levels << ", threads " << threads;
+    }
+  }
+  omp_set_max_active_levels(before);
 }
 
 TEST(PoseGraph, ResidualIsThePerturbationOfTheMeasurement) {
