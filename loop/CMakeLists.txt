@@ -4,6 +4,6 @@ file(GLOB SLICT_LOOP_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*
 slict_library(slict_loop
   SOURCES ${SLICT_LOOP_SOURCES}
   PUBLIC_DEPS slict_interfaces Eigen3::Eigen
-  PRIVATE_DEPS Ceres::ceres OpenMP::OpenMP_CXX nanoflann::nanoflann TBB::tbb tsl::robin_map)
+  PRIVATE_DEPS Ceres::ceres SuiteSparse::CHOLMOD OpenMP::OpenMP_CXX nanoflann::nanoflann TBB::tbb tsl::robin_map)
 set_target_properties(slict_loop PROPERTIES EXPORT_NAME loop)
 add_subdirectory(node)

@@ -195,7 +195,7 @@ void PoseGraphOptions::describe(FieldVisitor& v) {
   v.field("function_tolerance", function_tolerance, Range::positive(), "relative cost decrease that ends the solve");
   v.field("num_threads", num_threads, Range::closed(1, 256),
           "threads of the Ceres solver; above 1 Ceres sums the cost and gradient per thread in scheduling order, "
-          "so runs can differ in the last bits (1: reproducible)");
+          "so runs can differ in the last bits (1: reproducible, and CHOLMOD's OpenMP regions on the same thread)");
 }
 
 Status PoseGraphOptions::validate() const {

@@ -8,11 +8,13 @@
 #include <memory>
 
 #include <omp.h>
+#include <suitesparse/cholmod.h>
 
 #include <Eigen/Eigenvalues>
 #include <ceres/autodiff_cost_function.h>
 #include <ceres/loss_function.h>
 #include <ceres/manifold.h>
+#include <ceres/ordered_groups.h>
 #include <ceres/problem.h>
 #include <ceres/rotation.h>
 #include <ceres/solver.h>
@@ -126,6 +128,47 @@ class SerialOpenMp {
  private:
   int previous_;
 };
+
+/// An elimination order of the nodes for the sparse Cholesky factorisation: CHOLMOD's analysis of the nodes'
+/// adjacency (one entry per node, an edge joins two) tries AMD and METIS's nested dissection and keeps the
+/// better. Ceres alone orders by AMD. On the graphs of long runs, many laps of the same streets with loop
+/// edges between them, nested dissection needs less fill and fewer flops: 24 % fewer for the last solve of the
+/// hour's soak (3636 nodes), which took 0.53 s of CPU instead of 0.61 (BENCHMARK.md "The loop server's pose
+/// graph"). METIS's seed is fixed, so the order, and the solve, are the same on every run. Empty when CHOLMOD
+/// fails (Ceres then orders by AMD itself).
+std::vector<size_t> elimination_order(size_t nodes, const std::vector<std::pair<size_t, size_t>>& edges) {
+  cholmod_common c;
+  cholmod_start(&c);
+  c.nmethods = 2;
+  c.method[0].ordering = CHOLMOD_AMD;
+  c.method[1].ordering = CHOLMOD_METIS;
+  c.postorder = 1;
+  std::vector<size_t> order;
+  // The pattern of the upper triangle: the diagonal and one entry per edge (duplicates are summed away).
+  cholmod_triplet* pattern = cholmod_allocate_triplet(nodes, nodes, nodes + edges.size(), 1, CHOLMOD_PATTERN, &c);
+  if (pattern != nullptr) {
+    auto* rows = static_cast<int*>(pattern->i);
+    auto* cols = static_cast<int*>(pattern->j);
+    size_t k = 0;
+    for (size_t i = 0; i < nodes; ++i, ++k) rows[k] = cols[k] = static_cast<int>(i);
+    for (const auto& [a, b] : edges) {
+      rows[k] = static_cast<int>(std::min(a, b));
+      cols[k++] = static_cast<int>(std::max(a, b));
+    }
+    pattern->nnz = k;
+    cholmod_sparse* A = cholmod_triplet_to_sparse(pattern, k, &c);
+    cholmod_factor* L = A != nullptr ? cholmod_analyze(A, &c) : nullptr;
+    if (L != nullptr && c.status == CHOLMOD_OK) {
+      const auto* perm = static_cast<const int*>(L->Perm);
+      order.assign(perm, perm + nodes);
+    }
+    cholmod_free_factor(&L, &c);
+    cholmod_free_sparse(&A, &c);
+    cholmod_free_triplet(&pattern, &c);
+  }
+  cholmod_finish(&c);
+  return order;
+}
 
 void configure_solver(const PoseGraphOptions& options, ceres::Solver::Options& solver) {
   solver.linear_solver_type = ceres::SPARSE_NORMAL_CHOLESKY;
@@ -256,6 +299,21 @@ Result<PoseGraphResult> PoseGraph::solve(const PoseGraphOptions& options) const 
   if (problem.NumResidualBlocks() > 0) {
     ceres::Solver::Options solver_options;
     configure_solver(options, solver_options);
+    std::vector<std::pair<size_t, size_t>> adjacency;
+    adjacency.reserve(edges_.size());
+    for (const PoseGraphEdge& e : edges_) adjacency.emplace_back(index_of_id_.at(e.from), index_of_id_.at(e.to));
+    const std::vector<size_t> order = elimination_order(nodes_.size(), adjacency);
+    if (!order.empty()) {
+      // One group per node, eliminated in group order (Ceres keeps the groups' order and orders within each).
+      auto groups = std::make_shared<ceres::ParameterBlockOrdering>();
+      for (size_t k = 0; k < order.size(); ++k) {
+        const size_t i = order[k];
+        if (!problem.HasParameterBlock(blocks.q[i].coeffs().data())) continue;
+        groups->AddElementToGroup(blocks.q[i].coeffs().data(), static_cast<int>(k));
+        groups->AddElementToGroup(blocks.p[i].data(), static_cast<int>(k));
+      }
+      solver_options.linear_solver_ordering = groups;
+    }
     ceres::Solver::Summary summary;
     {
       const SerialOpenMp serial(options.num_threads == 1);
