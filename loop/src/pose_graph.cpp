@@ -107,13 +107,14 @@ struct NodeBlocks {
   std::vector<Eigen::Vector3d> p;
 };
 
-/// CHOLMOD's supernodal factorisation runs short loops (zeroing and scattering into each supernode) in OpenMP teams
-/// of a size fixed when it was built (CHOLMOD_OMP_NUM_THREADS, 4 in Debian 12's libcholmod3) whatever the machine
-/// has. On a large pose graph waking and parking those threads cost more than the loops: the last solve of the hour's
-/// soak graph (3636 nodes) took 0.73 s of CPU and 0.66 s of wall time with them, 0.61 and 0.58 s without, and the
-/// loop server's replay of the hour 17 % less CPU (BENCHMARK.md "The loop server's pose graph"). With options.num_threads 1 the solve keeps to the calling thread: OpenMP's
-/// max-active-levels, an ICV of the calling thread, is 0 while it runs (every parallel region then has one thread)
-/// and restored after. The loops write disjoint entries, so the factor is the same either way.
+/// CHOLMOD's supernodal factorisation runs short loops (zeroing and scattering into each supernode) in OpenMP
+/// teams of a size fixed when it was built (CHOLMOD_OMP_NUM_THREADS, 4 in Debian 12's libcholmod3), whatever the
+/// machine has. On a large pose graph waking and parking those threads cost more than the loops: the last solve of
+/// the hour's soak graph (3636 nodes) took 0.73 s of CPU and 0.66 s of wall time with them, 0.61 and 0.58 s without,
+/// and the loop server's replay of the hour needed 17 % less CPU (BENCHMARK.md "The loop server's pose graph").
+/// With options.num_threads 1 the solve keeps to the calling thread: OpenMP's max-active-levels, an ICV of the
+/// calling thread, is 0 while it runs (every parallel region then has one thread) and restored after. The loops
+/// write disjoint entries, so the factor is the same either way.
 class SerialOpenMp {
  public:
   explicit SerialOpenMp(bool serial) : previous_(serial ? omp_get_max_active_levels() : -1) {
@@ -133,8 +134,8 @@ class SerialOpenMp {
 /// adjacency (one entry per node, an edge joins two) tries AMD and METIS's nested dissection and keeps the
 /// better. Ceres alone orders by AMD. On the graphs of long runs, many laps of the same streets with loop
 /// edges between them, nested dissection needs less fill and fewer flops: 24 % fewer for the last solve of the
-/// hour's soak (3636 nodes), which took 0.53 s of CPU instead of 0.61 (BENCHMARK.md "The loop server's pose
-/// graph"). METIS's seed is fixed, so the order, and the solve, are the same on every run. Empty when CHOLMOD
+/// hour's soak (3636 nodes), which took 0.50-0.51 s of CPU instead of 0.59-0.61 (BENCHMARK.md "The loop server's
+/// pose graph"). METIS's seed is fixed, so the order, and the solve, are the same on every run. Empty when CHOLMOD
 /// fails (Ceres then orders by AMD itself).
 std::vector<size_t> elimination_order(size_t nodes, const std::vector<std::pair<size_t, size_t>>& edges) {
   cholmod_common c;
