@@ -110,7 +110,7 @@ struct NodeBlocks {
 /// CHOLMOD's supernodal factorisation runs short loops (zeroing and scattering into each supernode) in OpenMP
 /// teams of a size fixed when it was built (CHOLMOD_OMP_NUM_THREADS, 4 in Debian 12's libcholmod3), whatever the
 /// machine has. On a large pose graph waking and parking those threads cost more than the loops: the last solve of
-/// the hour's soak graph (3636 nodes) took 0.73 s of CPU and 0.66 s of wall time with them, 0.61 and 0.58 s without,
+/// the hour's soak graph (3636 nodes) took 0.73-0.75 s of CPU with them and 0.59-0.61 s without (wall time too),
 /// and the loop server's replay of the hour needed 17 % less CPU (BENCHMARK.md "The loop server's pose graph").
 /// With options.num_threads 1 the solve keeps to the calling thread: OpenMP's max-active-levels, an ICV of the
 /// calling thread, is 0 while it runs (every parallel region then has one thread) and restored after. The loops
@@ -134,7 +134,7 @@ class SerialOpenMp {
 /// adjacency (one entry per node, an edge joins two) tries AMD and METIS's nested dissection and keeps the
 /// better. Ceres alone orders by AMD. On the graphs of long runs, many laps of the same streets with loop
 /// edges between them, nested dissection needs less fill and fewer flops: 24 % fewer for the last solve of the
-/// hour's soak (3636 nodes), which took 0.50-0.51 s of CPU instead of 0.59-0.61 (BENCHMARK.md "The loop server's
+/// hour's soak (3636 nodes), which took 0.50-0.53 s of CPU instead of 0.59-0.61 (BENCHMARK.md "The loop server's
 /// pose graph"). METIS's seed is fixed, so the order, and the solve, are the same on every run. Empty when CHOLMOD
 /// fails (Ceres then orders by AMD itself).
 std::vector<size_t> elimination_order(size_t nodes, const std::vector<std::pair<size_t, size_t>>& edges) {
@@ -278,9 +278,12 @@ Result<PoseGraphResult> PoseGraph::solve(const PoseGraphOptions& options) const 
   problem_options.manifold_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
   ceres::Problem problem(problem_options);
   ceres::EigenQuaternionManifold quaternion_manifold;
+  std::vector<std::pair<size_t, size_t>> adjacency;  // each edge's two nodes, for the elimination order
+  adjacency.reserve(edges_.size());
   for (const PoseGraphEdge& e : edges_) {
     const size_t a = index_of_id_.at(e.from);
     const size_t b = index_of_id_.at(e.to);
+    adjacency.emplace_back(a, b);
     auto* cost = new ceres::AutoDiffCostFunction<EdgeCost, 6, 4, 3, 4, 3>(new EdgeCost(e));
     ceres::LossFunction* loss = e.loop ? make_loss(options.loop_kernel, options.loop_kernel_scale) : nullptr;
     problem.AddResidualBlock(cost, loss, blocks.q[a].coeffs().data(), blocks.p[a].data(), blocks.q[b].coeffs().data(),
@@ -300,9 +303,6 @@ Result<PoseGraphResult> PoseGraph::solve(const PoseGraphOptions& options) const 
   if (problem.NumResidualBlocks() > 0) {
     ceres::Solver::Options solver_options;
     configure_solver(options, solver_options);
-    std::vector<std::pair<size_t, size_t>> adjacency;
-    adjacency.reserve(edges_.size());
-    for (const PoseGraphEdge& e : edges_) adjacency.emplace_back(index_of_id_.at(e.from), index_of_id_.at(e.to));
     const std::vector<size_t> order = elimination_order(nodes_.size(), adjacency);
     if (!order.empty()) {
       // One group per node, eliminated in group order (Ceres keeps the groups' order and orders within each).
