@@ -6,7 +6,7 @@ find_package(yaml-cpp REQUIRED)
 find_package(spdlog REQUIRED)
 find_package(TBB REQUIRED)
 find_package(Ceres 2.1 REQUIRED)
-find_package(OpenMP REQUIRED COMPONENTS CXX)  # only its runtime calls: the pose graph keeps CHOLMOD to one thread
+find_package(OpenMP REQUIRED COMPONENTS CXX)  # its runtime alone (loop/CMakeLists.txt)
 find_package(nanoflann REQUIRED)
 find_package(tsl-robin-map REQUIRED)
 find_package(SQLite3 REQUIRED)

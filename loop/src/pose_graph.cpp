@@ -130,23 +130,23 @@ class SerialOpenMp {
   int previous_;
 };
 
-/// An elimination order of the nodes for the sparse Cholesky factorisation: CHOLMOD's analysis of the nodes'
-/// adjacency (one entry per node, an edge joins two) tries AMD and METIS's nested dissection and keeps the
-/// better. Ceres alone orders by AMD. On the graphs of long runs, many laps of the same streets with loop
-/// edges between them, nested dissection needs less fill and fewer flops: 24 % fewer for the last solve of the
-/// hour's soak (3636 nodes), which took 0.50-0.53 s of CPU instead of 0.59-0.61 (BENCHMARK.md "The loop server's
-/// pose graph"). METIS's seed is fixed, so the order, and the solve, are the same on every run. Empty when CHOLMOD
-/// fails (Ceres then orders by AMD itself).
+/// An elimination order of the nodes for the sparse Cholesky factorisation, or empty to leave Ceres its own AMD
+/// order. When AMD's factor is heavy, at least 5 times the nonzeros of the nodes' adjacency pattern (CHOLMOD's own
+/// rule for trying METIS), METIS's nested dissection is analysed too and its order kept if it needs fewer flops.
+/// That is the case on the graphs of long runs, many laps of the same streets tied by loop edges: 24 % fewer
+/// flops for the last solve of the hour's soak (3636 nodes), which took 0.50-0.53 s of CPU instead of 0.59-0.61
+/// (BENCHMARK.md "The loop server's pose graph"). A sparse graph (a chain with a few loops) keeps Ceres' order and
+/// pays only the AMD analysis of its nodes. METIS's seed is fixed, so the order, and the solve, are the same on
+/// every run. Empty too when CHOLMOD fails.
 std::vector<size_t> elimination_order(size_t nodes, const std::vector<std::pair<size_t, size_t>>& edges) {
   cholmod_common c;
   cholmod_start(&c);
-  c.nmethods = 2;
-  c.method[0].ordering = CHOLMOD_AMD;
-  c.method[1].ordering = CHOLMOD_METIS;
+  c.nmethods = 1;
   c.postorder = 1;
   std::vector<size_t> order;
   // The pattern of the upper triangle: the diagonal and one entry per edge (duplicates are summed away).
   cholmod_triplet* pattern = cholmod_allocate_triplet(nodes, nodes, nodes + edges.size(), 1, CHOLMOD_PATTERN, &c);
+  cholmod_sparse* A = nullptr;
   if (pattern != nullptr) {
     auto* rows = static_cast<int*>(pattern->i);
     auto* cols = static_cast<int*>(pattern->j);
@@ -157,16 +157,30 @@ std::vector<size_t> elimination_order(size_t nodes, const std::vector<std::pair<
       cols[k++] = static_cast<int>(std::max(a, b));
     }
     pattern->nnz = k;
-    cholmod_sparse* A = cholmod_triplet_to_sparse(pattern, k, &c);
-    cholmod_factor* L = A != nullptr ? cholmod_analyze(A, &c) : nullptr;
+    A = cholmod_triplet_to_sparse(pattern, k, &c);
+  }
+  // The flops of one ordering method's factor (< 0 when the analysis failed); its order into `perm`.
+  const auto analyse = [&](int method, std::vector<size_t>* perm) {
+    c.method[0].ordering = method;
+    cholmod_factor* L = cholmod_analyze(A, &c);
+    double flops = -1;
     if (L != nullptr && c.status == CHOLMOD_OK) {
-      const auto* perm = static_cast<const int*>(L->Perm);
-      order.assign(perm, perm + nodes);
+      flops = c.fl;
+      if (perm) perm->assign(static_cast<const int*>(L->Perm), static_cast<const int*>(L->Perm) + nodes);
     }
     cholmod_free_factor(&L, &c);
-    cholmod_free_sparse(&A, &c);
-    cholmod_free_triplet(&pattern, &c);
+    return flops;
+  };
+  if (A != nullptr) {
+    const double amd_flops = analyse(CHOLMOD_AMD, nullptr);
+    if (amd_flops >= 0 && c.lnz >= 5.0 * static_cast<double>(cholmod_nnz(A, &c))) {
+      std::vector<size_t> metis;
+      const double metis_flops = analyse(CHOLMOD_METIS, &metis);
+      if (metis_flops >= 0 && metis_flops < amd_flops) order = std::move(metis);
+    }
   }
+  cholmod_free_sparse(&A, &c);
+  cholmod_free_triplet(&pattern, &c);
   cholmod_finish(&c);
   return order;
 }
